@@ -1,0 +1,28 @@
+# beltsync: `make test` and `make report` each build .venv from pyproject.toml when it is
+# missing or older than pyproject.toml, so a fresh machine with Python 3.11 and pip suffices.
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: test report bench venv clean
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+report: $(STAMP)
+	$(BIN)/beltsync report -o reports/beltsync-report.pdf
+
+bench: $(STAMP)
+	$(BIN)/beltsync bench
+
+clean:
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache

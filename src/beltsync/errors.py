@@ -1,0 +1,61 @@
+"""Errors that reach the user as one clear line.
+
+Every error a user can cause (bad YAML, a bad parameter, a bad command-line argument)
+is a :class:`BeltsyncError`. The command line prints ``str(error)`` and exits with
+status 2; nothing else is printed, no traceback.
+
+The message format is ``FILE:LINE: FIELD: what is wrong; what was expected``, with the
+parts that are unknown left out.
+"""
+
+from __future__ import annotations
+
+
+class BeltsyncError(Exception):
+    """Base class of every error caused by the user's input.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what was expected.
+    file : str, optional
+        The file the error is in.
+    line : int, optional
+        1-based line number in `file`.
+    field : str, optional
+        Dotted path of the offending field, for example ``blocks.arm.params.m1``.
+    """
+
+    def __init__(self, message: str, *, file: str | None = None,
+                 line: int | None = None, field: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.file = file
+        self.line = line
+        self.field = field
+
+    def __str__(self) -> str:
+        where = ""
+        if self.file is not None:
+            where = str(self.file)
+            if self.line is not None:
+                where += f":{self.line}"
+            where += ": "
+        field = f"{self.field}: " if self.field else ""
+        return f"{where}{field}{self.message}"
+
+
+class ParameterError(BeltsyncError):
+    """A block parameter is unknown, of the wrong shape, or outside its domain."""
+
+
+class SignalError(BeltsyncError):
+    """A signal has the wrong size or an unknown name."""
+
+
+class DiagramError(BeltsyncError):
+    """A diagram or composite block is malformed."""
+
+
+class SimulationError(BeltsyncError):
+    """A simulation could not be set up (bad solver, step or stop time)."""

@@ -1,0 +1,26 @@
+"""Primitive block types, one module per subject.
+
+Importing this package registers every built-in block type (see
+:func:`beltsync.primitives.base.block_types`).
+"""
+
+from beltsync.primitives import (  # noqa: F401  (each module registers its types)
+    arm,
+    belt,
+    control,
+    engagement,
+    guidance,
+    linear,
+    math,
+    sources,
+)
+from beltsync.primitives.base import (  # noqa: F401
+    Block,
+    Parameter,
+    Primitive,
+    Signal,
+    block_types,
+    get_type,
+    make_block,
+    register,
+)

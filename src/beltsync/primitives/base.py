@@ -1,0 +1,598 @@
+"""The contract every primitive block type follows.
+
+A *primitive* is a block type written in Python. It declares, in one place and by name:
+
+- its input, output and state signals (:class:`Signal`, with sizes and units),
+- its parameters (:class:`Parameter`, with units, defaults and domains),
+- for each output, the inputs it feeds through from (``Signal.feedthrough``),
+
+and it supplies pure functions of time ``t`` (s), state ``x``, input ``u`` and packed
+parameters ``p``:
+
+``update(t, x, u, p) -> dx``
+    Derivative of the continuous states, shape ``(n_continuous,)``.
+``output(t, x, u, p) -> y``
+    All outputs concatenated in declaration order, shape ``(n_outputs,)``.
+``hold(t, x, u, p) -> xh``
+    New values of the *held* states at a sample hit ``t = k * sample_time``, shape
+    ``(n_held,)``. Only blocks with held states define it.
+
+``x`` is ``[continuous states, held states]`` and ``u`` is all inputs concatenated in
+declaration order. ``p`` is a named tuple of the block's parameters (``p.m1``), so the
+same functions can later be compiled. Nothing here keeps hidden state or draws random
+numbers when called: python-control calls output functions several times per step with
+trial inputs.
+
+Held states are Simulink's discrete states: they change only at sample hits, where the
+simulator calls ``hold``; between hits their derivative is zero. A python-control
+simulation that does not know about sample hits sees them as constants.
+
+A :class:`Block` is one use of a block type in a model: a name, validated parameters and
+the resolved signals. :meth:`Block.system` turns it into a python-control system whose
+signal names are the block's (``tau[0]``, ``tau[1]``; a signal of size 1 is just ``v``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections import namedtuple
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import control as ct
+import numpy as np
+
+from beltsync.errors import ParameterError, SignalError
+
+__all__ = [
+    "Signal", "Parameter", "Primitive", "Block", "register", "get_type",
+    "block_types", "make_block", "signal_labels",
+]
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A named vector signal of a block: an input, an output or a state.
+
+    Parameters
+    ----------
+    name : str
+        Port name, unique among the block's inputs (or outputs, or states).
+    size : int
+        Number of elements; a signal of size 1 is a scalar.
+    unit : str
+        Physical unit of every element (``"rad/s"``, ``"N*m"``, ``"-"``).
+    description : str
+        One line for people: what the signal is, with the paper's symbol.
+    feedthrough : tuple of str
+        Outputs only: the inputs whose current value this output depends on directly
+        (not through a state). Used to find algebraic loops port by port.
+    initial : str, optional
+        States only: the parameter holding the initial value (same size).
+    """
+
+    name: str
+    size: int = 1
+    unit: str = "-"
+    description: str = ""
+    feedthrough: tuple[str, ...] = ()
+    initial: str | None = None
+
+    def labels(self) -> list[str]:
+        """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""
+        return signal_labels(self.name, self.size)
+
+
+def signal_labels(name: str, size: int) -> list[str]:
+    """Labels of a signal of `size` elements, as python-control names them."""
+    if size == 1:
+        return [name]
+    return [f"{name}[{i}]" for i in range(size)]
+
+
+_DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
+            "bool", "choice", "text")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named parameter of a block type.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name (python identifier).
+    default : object
+        Default value; ``None`` makes the parameter required.
+    unit : str
+        Physical unit (``"kg"``, ``"m"``, ``"-"``).
+    description : str
+        One line: what it is, with the paper's symbol and equation.
+    domain : str
+        One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
+        ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``.
+        Applies to every element of an array parameter.
+    shape : tuple
+        ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
+        vector of any length, ``("*", "*")`` for a matrix of any shape.
+    choices : tuple of str
+        Allowed values when ``domain == "choice"``.
+    """
+
+    name: str
+    default: Any
+    unit: str = "-"
+    description: str = ""
+    domain: str = "real"
+    shape: tuple = ()
+    choices: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.domain not in _DOMAINS:
+            raise ValueError(f"parameter {self.name}: unknown domain {self.domain!r}")
+
+    def coerce(self, value: Any, block: str) -> Any:
+        """Check `value` against the declaration and return it in canonical form.
+
+        Scalars become ``float`` (``int`` for integer domains, ``bool`` for ``bool``,
+        ``str`` for ``choice`` and ``text``); arrays become read-only float arrays.
+
+        Raises
+        ------
+        ParameterError
+            Naming the block, the parameter and the value, and what was expected.
+        """
+        where = f"block {block!r}: parameter {self.name!r}"
+        if value is None:
+            raise ParameterError(f"{where} is required ({self.description or self.unit})")
+        if self.domain in ("choice", "text"):
+            if not isinstance(value, str):
+                raise ParameterError(f"{where}: expected a string, got {value!r}")
+            if self.domain == "choice" and value not in self.choices:
+                raise ParameterError(
+                    f"{where}: {value!r} is not one of {', '.join(self.choices)}")
+            return value
+        if self.domain == "bool":
+            if isinstance(value, (bool, np.bool_)):
+                return bool(value)
+            if isinstance(value, (int, float)) and value in (0, 1):
+                return bool(value)
+            raise ParameterError(f"{where}: expected true or false, got {value!r}")
+        if isinstance(value, bool) or isinstance(value, str):
+            raise ParameterError(f"{where}: expected a number, got {value!r}")
+        try:
+            array = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{where}: expected a number or a list of numbers, "
+                                 f"got {value!r}") from None
+        self._check_shape(array, where)
+        if not np.all(np.isfinite(array)):
+            raise ParameterError(f"{where}: expected finite numbers, got {value!r}")
+        self._check_domain(array, where, value)
+        if self.shape == ():
+            scalar = float(array)
+            return int(scalar) if self.domain in ("integer", "positive_integer") else scalar
+        array.setflags(write=False)
+        return array
+
+    def _check_shape(self, array: np.ndarray, where: str) -> None:
+        if len(self.shape) != array.ndim:
+            kind = {0: "a number", 1: "a list of numbers", 2: "a list of rows"}
+            raise ParameterError(f"{where}: expected {kind.get(len(self.shape), 'an array')}"
+                                 f"{self._shape_text()}, got shape {array.shape}")
+        for want, got in zip(self.shape, array.shape):
+            if want != "*" and want != got:
+                raise ParameterError(f"{where}: expected{self._shape_text()}, "
+                                     f"got shape {array.shape}")
+
+    def _shape_text(self) -> str:
+        if self.shape == ():
+            return ""
+        return " of shape (" + ", ".join(map(str, self.shape)) + ("," if len(self.shape) == 1 else "") + ")"
+
+    def _check_domain(self, array: np.ndarray, where: str, value: Any) -> None:
+        if self.domain == "positive" and not np.all(array > 0):
+            raise ParameterError(f"{where} must be positive, got {value!r}")
+        if self.domain == "nonnegative" and not np.all(array >= 0):
+            raise ParameterError(f"{where} must be non-negative, got {value!r}")
+        if self.domain in ("integer", "positive_integer"):
+            if not np.all(array == np.round(array)):
+                raise ParameterError(f"{where} must be a whole number, got {value!r}")
+            if self.domain == "positive_integer" and not np.all(array > 0):
+                raise ParameterError(f"{where} must be a positive whole number, "
+                                     f"got {value!r}")
+
+    def describe(self) -> dict:
+        """JSON-ready description."""
+        default = self.default
+        if isinstance(default, np.ndarray):
+            default = default.tolist()
+        elif isinstance(default, tuple):
+            default = list(default)
+        out = {"name": self.name, "default": default, "unit": self.unit,
+               "description": self.description, "domain": self.domain}
+        if self.shape != ():
+            out["shape"] = list(self.shape)
+        if self.choices:
+            out["choices"] = list(self.choices)
+        return out
+
+
+class Primitive:
+    """Base class of block types written in Python.
+
+    Subclasses set the class attributes below (all immutable tuples) and the static
+    methods ``update``, ``output`` (and ``hold`` if they have held states). Blocks whose
+    signal sizes depend on parameters override :meth:`input_signals` and friends.
+    Linear block types return their matrices from :meth:`linear_matrices` and become
+    python-control state-space systems.
+
+    Attributes
+    ----------
+    type_name : str
+        The name diagrams use (``two_link_arm``).
+    equations : str
+        The paper's equation numbers the block implements (``"Eqs. 9-13"``), or ``""``.
+    inputs, outputs, states, held_states : tuple of Signal
+    params : tuple of Parameter
+    sample_time : str or None
+        Name of the parameter giving the period (s) of the sample hits at which held
+        states are updated; ``None`` if the block has none.
+    """
+
+    type_name: ClassVar[str] = ""
+    equations: ClassVar[str] = ""
+    inputs: ClassVar[tuple[Signal, ...]] = ()
+    outputs: ClassVar[tuple[Signal, ...]] = ()
+    states: ClassVar[tuple[Signal, ...]] = ()
+    held_states: ClassVar[tuple[Signal, ...]] = ()
+    params: ClassVar[tuple[Parameter, ...]] = ()
+    sample_time: ClassVar[str | None] = None
+    Params: ClassVar[type]
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        names = [p.name for p in cls.params]
+        if len(set(names)) != len(names):
+            raise TypeError(f"{cls.__name__}: duplicate parameter names")
+        cls.Params = namedtuple(f"{cls.__name__}Params", names)
+
+    # -- signals, possibly sized by the parameters ---------------------------------
+    @classmethod
+    def input_signals(cls, p) -> tuple[Signal, ...]:
+        """Input signals for parameters `p` (default: the class attribute)."""
+        return cls.inputs
+
+    @classmethod
+    def output_signals(cls, p) -> tuple[Signal, ...]:
+        """Output signals for parameters `p` (default: the class attribute)."""
+        return cls.outputs
+
+    @classmethod
+    def state_signals(cls, p) -> tuple[Signal, ...]:
+        """Continuous state signals for parameters `p` (default: the class attribute)."""
+        return cls.states
+
+    @classmethod
+    def held_signals(cls, p) -> tuple[Signal, ...]:
+        """Held (sampled) state signals for parameters `p` (default: class attribute)."""
+        return cls.held_states
+
+    @classmethod
+    def check(cls, p) -> None:
+        """Check relations between parameters; raise ParameterError. Default: none."""
+
+    @classmethod
+    def initial_held(cls, p) -> np.ndarray:
+        """Values of the held states before the first sample hit (default: the
+        ``initial`` parameters of the held signals, else zeros)."""
+        return _initial_values(cls.held_signals(p), p)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        """``(A, B, C, D)`` for linear block types; ``None`` for nonlinear ones."""
+        return None
+
+    # -- the maths (pure) ---------------------------------------------------------
+    @staticmethod
+    def update(t, x, u, p):
+        """Derivative of the continuous states; stateless blocks need not define it."""
+        return np.zeros(0)
+
+    @staticmethod
+    def output(t, x, u, p):  # pragma: no cover - every block defines it
+        raise NotImplementedError
+
+    @staticmethod
+    def hold(t, x, u, p):
+        """New held-state values at a sample hit; blocks without held states return
+        an empty array."""
+        return np.zeros(0)
+
+    # -- documentation ------------------------------------------------------------
+    @classmethod
+    def summary(cls) -> str:
+        """First line of the class docstring."""
+        doc = (cls.__doc__ or "").strip()
+        return doc.splitlines()[0] if doc else ""
+
+    @classmethod
+    def describe(cls) -> dict:
+        """Ports, states and parameters, JSON-ready, with the default parameters'
+        signal sizes (``"*"`` marks a size that follows the parameters)."""
+        try:
+            p = cls.Params(*[par.coerce(par.default, cls.type_name) for par in cls.params])
+            sized = True
+        except ParameterError:
+            p, sized = None, False
+
+        def sigs(getter, attr):
+            signals = getter(p) if sized else attr
+            return [_describe_signal(s) for s in signals]
+        return {
+            "name": cls.type_name,
+            "summary": cls.summary(),
+            "equations": cls.equations,
+            "linear": cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__,
+            "inputs": sigs(cls.input_signals, cls.inputs),
+            "outputs": sigs(cls.output_signals, cls.outputs),
+            "states": sigs(cls.state_signals, cls.states)
+            + sigs(cls.held_signals, cls.held_states),
+            "params": [par.describe() for par in cls.params],
+            "sample_time": cls.sample_time,
+        }
+
+
+def _describe_signal(s: Signal) -> dict:
+    out = {"name": s.name, "size": s.size, "unit": s.unit, "description": s.description}
+    if s.feedthrough:
+        out["feedthrough"] = list(s.feedthrough)
+    if s.initial:
+        out["initial"] = s.initial
+    return out
+
+
+def _initial_values(signals, p) -> np.ndarray:
+    values = []
+    for s in signals:
+        if s.initial is None:
+            values.append(np.zeros(s.size))
+        else:
+            values.append(np.broadcast_to(np.asarray(getattr(p, s.initial), float),
+                                          (s.size,)))
+    return np.concatenate(values) if values else np.zeros(0)
+
+
+# -- registry ---------------------------------------------------------------------
+_REGISTRY: dict[str, type[Primitive]] = {}
+
+
+def register(cls: type[Primitive]) -> type[Primitive]:
+    """Class decorator: make a block type known to diagrams by its ``type_name``."""
+    if not cls.type_name:
+        raise TypeError(f"{cls.__name__} has no type_name")
+    if cls.type_name in _REGISTRY and _REGISTRY[cls.type_name] is not cls:
+        raise TypeError(f"block type {cls.type_name!r} registered twice")
+    _REGISTRY[cls.type_name] = cls
+    return cls
+
+
+def block_types() -> dict[str, type[Primitive]]:
+    """All registered block types by name, sorted."""
+    import beltsync.primitives  # noqa: F401  (registers the built-in types)
+    return dict(sorted(_REGISTRY.items()))
+
+
+def get_type(type_name: str) -> type[Primitive]:
+    """The block type called `type_name`.
+
+    Raises
+    ------
+    ParameterError
+        If there is none, suggesting the closest names.
+    """
+    types = block_types()
+    if type_name not in types:
+        close = difflib.get_close_matches(str(type_name), list(types), n=3, cutoff=0.5)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        raise ParameterError(f"unknown block type {type_name!r}{hint}")
+    return types[type_name]
+
+
+# -- blocks -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Block:
+    """One use of a primitive block type in a model.
+
+    Build with :func:`make_block`. The signal tuples are resolved for the block's
+    parameters. ``x`` is ``[continuous states, held states]``.
+    """
+
+    name: str
+    type: type[Primitive]
+    params: Any
+    inputs: tuple[Signal, ...]
+    outputs: tuple[Signal, ...]
+    states: tuple[Signal, ...]
+    held_states: tuple[Signal, ...]
+    _offsets: dict = field(default_factory=dict, repr=False, compare=False)
+
+    # sizes
+    @property
+    def n_inputs(self) -> int:
+        return sum(s.size for s in self.inputs)
+
+    @property
+    def n_outputs(self) -> int:
+        return sum(s.size for s in self.outputs)
+
+    @property
+    def n_continuous(self) -> int:
+        return sum(s.size for s in self.states)
+
+    @property
+    def n_held(self) -> int:
+        return sum(s.size for s in self.held_states)
+
+    @property
+    def n_states(self) -> int:
+        return self.n_continuous + self.n_held
+
+    @property
+    def sample_period(self) -> float:
+        """Period (s) of the block's sample hits; 0.0 if it has none."""
+        if self.type.sample_time is None or self.n_held == 0:
+            return 0.0
+        return float(getattr(self.params, self.type.sample_time))
+
+    def input_slice(self, name: str) -> slice:
+        """Where input `name` sits in ``u``."""
+        return _slices(self.inputs)[name]
+
+    def output_slice(self, name: str) -> slice:
+        """Where output `name` sits in ``y``."""
+        return _slices(self.outputs)[name]
+
+    def state_slice(self, name: str) -> slice:
+        """Where state `name` (continuous or held) sits in ``x``."""
+        return _slices(self.states + self.held_states)[name]
+
+    def labels(self, kind: str) -> list[str]:
+        """Signal labels of ``inputs``, ``outputs`` or ``states``."""
+        signals = {"inputs": self.inputs, "outputs": self.outputs,
+                   "states": self.states + self.held_states}[kind]
+        return [label for s in signals for label in s.labels()]
+
+    def initial_state(self) -> np.ndarray:
+        """``[continuous initial values, held initial values]``, shape ``(n_states,)``."""
+        return np.concatenate([_initial_values(self.states, self.params),
+                               np.asarray(self.type.initial_held(self.params), float)])
+
+    # checked calls of the pure functions
+    def _check(self, x, u):
+        x = np.asarray(x, dtype=float).reshape(-1)
+        u = np.asarray(u, dtype=float).reshape(-1)
+        if u.size != self.n_inputs:
+            layout = ", ".join(f"{s.name}[{s.size}]" for s in self.inputs) or "none"
+            raise SignalError(f"block {self.name!r} ({self.type.type_name}): input has "
+                              f"{u.size} elements, expected {self.n_inputs} ({layout})")
+        if x.size != self.n_states:
+            raise SignalError(f"block {self.name!r} ({self.type.type_name}): state has "
+                              f"{x.size} elements, expected {self.n_states}")
+        return x, u
+
+    def update(self, t: float, x, u) -> np.ndarray:
+        """Derivative of all states (held ones: zero), shape ``(n_states,)``."""
+        x, u = self._check(x, u)
+        dx = np.asarray(self.type.update(t, x, u, self.params), dtype=float).reshape(-1)
+        if self.n_held:
+            dx = np.concatenate([dx, np.zeros(self.n_held)])
+        return dx
+
+    def output(self, t: float, x, u) -> np.ndarray:
+        """All outputs, shape ``(n_outputs,)``."""
+        x, u = self._check(x, u)
+        return np.asarray(self.type.output(t, x, u, self.params), dtype=float).reshape(-1)
+
+    def hold(self, t: float, x, u) -> np.ndarray:
+        """New held-state values at the sample hit at time `t`, shape ``(n_held,)``."""
+        x, u = self._check(x, u)
+        return np.asarray(self.type.hold(t, x, u, self.params), dtype=float).reshape(-1)
+
+    def feedthrough_pairs(self) -> list[tuple[str, str]]:
+        """``(output, input)`` pairs with a direct path from input to output."""
+        return [(s.name, i) for s in self.outputs for i in s.feedthrough]
+
+    def system(self) -> ct.InputOutputSystem:
+        """The block as a python-control system with the block's signal names.
+
+        Linear block types give a ``StateSpace`` system, the others a
+        ``NonlinearIOSystem``. Parameters are baked in; held states have zero
+        derivative (the simulator updates them at sample hits).
+        """
+        names = dict(inputs=self.labels("inputs"), outputs=self.labels("outputs"),
+                     states=self.labels("states"), name=self.name)
+        matrices = self.type.linear_matrices(self.params)
+        if matrices is not None:
+            A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in matrices)
+            A = A.reshape(self.n_states, self.n_states)
+            B = B.reshape(self.n_states, self.n_inputs)
+            C = C.reshape(self.n_outputs, self.n_states)
+            D = D.reshape(self.n_outputs, self.n_inputs)
+            return ct.ss(A, B, C, D, **names)
+        kind, params = self.type, self.params
+        n_held = self.n_held
+
+        def updfcn(t, x, u, _params):
+            dx = np.asarray(kind.update(t, x, u, params), dtype=float).reshape(-1)
+            return np.concatenate([dx, np.zeros(n_held)]) if n_held else dx
+
+        def outfcn(t, x, u, _params):
+            return np.asarray(kind.output(t, x, u, params), dtype=float).reshape(-1)
+
+        return ct.nlsys(updfcn if self.n_states else None, outfcn, **names)
+
+
+def _slices(signals) -> dict[str, slice]:
+    out, start = {}, 0
+    for s in signals:
+        out[s.name] = slice(start, start + s.size)
+        start += s.size
+    return out
+
+
+def make_block(type_name: str | type[Primitive], name: str | None = None,
+               params: dict | None = None, **overrides) -> Block:
+    """Make a block of type `type_name` with validated parameters.
+
+    Parameters
+    ----------
+    type_name : str or Primitive subclass
+        The block type.
+    name : str, optional
+        The block's name in the model (default: the type name).
+    params : dict, optional
+        Parameter values; the others take their defaults.
+    **overrides
+        More parameter values, as keywords.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown parameter name (with the closest names), a value of the wrong
+        shape or outside its domain, or a missing required parameter.
+    """
+    kind = get_type(type_name) if isinstance(type_name, str) else type_name
+    name = name or kind.type_name
+    given = dict(params or {})
+    given.update(overrides)
+    declared = {p.name: p for p in kind.params}
+    for key in given:
+        if key not in declared:
+            close = difflib.get_close_matches(key, list(declared), n=3, cutoff=0.5)
+            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            known = ", ".join(declared) or "none"
+            raise ParameterError(f"block {name!r} ({kind.type_name}): unknown parameter "
+                                 f"{key!r}{hint} (known: {known})")
+    values = [par.coerce(given.get(par.name, par.default), name) for par in kind.params]
+    p = kind.Params(*values)
+    try:
+        kind.check(p)
+    except ParameterError as error:
+        if not error.message.startswith("block "):
+            error.message = f"block {name!r} ({kind.type_name}): {error.message}"
+            error.args = (error.message,)
+        raise
+    return Block(name=name, type=kind, params=p,
+                 inputs=tuple(kind.input_signals(p)), outputs=tuple(kind.output_signals(p)),
+                 states=tuple(kind.state_signals(p)), held_states=tuple(kind.held_signals(p)))
+
+
+def sample_index(t: float, period: float) -> int:
+    """Index k of the latest sample hit ``k * period <= t`` (robust to round-off).
+
+    Times within 1e-9 of a period of a hit count as the hit, so ``t = k * h`` computed
+    from an integer step counter maps to ``k`` even after rounding.
+    """
+    return int(math.floor(t / period + 1e-9))
