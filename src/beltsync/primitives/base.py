@@ -504,15 +504,18 @@ class Block:
         """``(output, input)`` pairs with a direct path from input to output."""
         return [(s.name, i) for s in self.outputs for i in s.feedthrough]
 
-    def system(self) -> ct.InputOutputSystem:
+    def system(self, name: str | None = None) -> ct.InputOutputSystem:
         """The block as a python-control system with the block's signal names.
 
         Linear block types give a ``StateSpace`` system, the others a
         ``NonlinearIOSystem``. Parameters are baked in; held states have zero
-        derivative (the simulator updates them at sample hits).
+        derivative (the simulator updates them at sample hits). `name` replaces the
+        block's name as the system's name.
         """
         names = dict(inputs=self.labels("inputs"), outputs=self.labels("outputs"),
-                     states=self.labels("states"), name=self.name)
+                     name=name or self.name)
+        if self.n_states:
+            names["states"] = self.labels("states")
         matrices = self.type.linear_matrices(self.params)
         if matrices is not None:
             A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in matrices)

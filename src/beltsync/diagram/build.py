@@ -1,0 +1,160 @@
+"""Resolved models as python-control interconnections.
+
+Two shapes of the same model:
+
+- :func:`build_system` nests: each composite becomes a ``control.interconnect`` of its
+  blocks, with the composite's port names, used as one subsystem of its parent, as a
+  Simulink subsystem. This is the shape for inspection, operating points and
+  linearization.
+- :func:`build_flat_system` interconnects every primitive at one level (subsystems named
+  by their dotted paths with ``/``), so that any signal anywhere can be an output:
+  the reference path of the simulator logs signals from it.
+
+Signals keep the diagram's names: ``tau[0]``, ``tau[1]`` for a vector ``tau`` and just
+``v`` for a scalar.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control as ct
+
+from beltsync.diagram.flatten import FlatModel, flatten
+from beltsync.diagram.resolve import Model
+from beltsync.primitives.base import signal_labels
+
+__all__ = ["build_system", "build_flat_system", "element_label", "signal_spec"]
+
+
+def element_label(port: str, size: int, k: int) -> str:
+    """Label of element `k` of a port of `size` elements."""
+    return port if size == 1 else f"{port}[{k}]"
+
+
+def signal_spec(port: str, size: int, start: int, stop: int) -> str:
+    """python-control's spelling of elements ``[start, stop)`` of a port."""
+    if size == 1:
+        return port
+    if stop - start == 1:
+        return f"{port}[{start}]"
+    return f"{port}[{start}:{stop}]"
+
+
+def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSystem:
+    """The model as nested python-control interconnections.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram or composite.
+    name : str, optional
+        Name of the system (default: the model's name).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Inputs and outputs are the model's ``inputs:`` and ``outputs:``, states are
+        named by python-control from the subsystems' names.
+    """
+    systems = []
+    for node_name, node in model.nodes.items():
+        if node.is_composite:
+            systems.append(build_system(node.model, name=node_name))
+        else:
+            systems.append(node.block.system())
+    connections = []
+    for c in model.connections:
+        target = model.nodes[c.target]
+        source = model.nodes[c.source]
+        connections.append([
+            (c.target, signal_spec(c.target_port, target.inputs[c.target_port].size,
+                                   c.target_start, c.target_stop)),
+            (c.source, signal_spec(c.source_port, source.outputs[c.source_port].size,
+                                   c.source_start, c.source_stop)),
+        ])
+    inplist, input_labels = [], []
+    for input_name, exposed in model.inputs.items():
+        targets = []
+        for node_name, port, start, stop in exposed.targets:
+            size = model.nodes[node_name].inputs[port].size
+            targets.append((node_name, signal_spec(port, size, start, stop)))
+        inplist.append(targets if len(targets) > 1 else targets[0])
+        input_labels += signal_labels(input_name, exposed.port.size)
+    outlist, output_labels = [], []
+    for output_name, exposed in model.outputs.items():
+        size = model.nodes[exposed.node].outputs[exposed.node_port].size
+        outlist.append((exposed.node, signal_spec(exposed.node_port, size, exposed.start,
+                                                  exposed.stop)))
+        output_labels += signal_labels(output_name, exposed.port.size)
+    return _interconnect(systems, connections, inplist, outlist, input_labels,
+                         output_labels, name or model.name)
+
+
+def build_flat_system(model: Model, outputs: dict | None = None,
+                      flat: FlatModel | None = None) -> ct.InterconnectedSystem:
+    """Every primitive of `model` interconnected at one level.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram.
+    outputs : dict, optional
+        ``{label: (leaf path, port)}``: the signals to make outputs, each labelled
+        ``label`` (``label[k]`` for vectors; python-control allows no ``.`` in a label).
+        Default: every output of every primitive, labelled ``path/port`` with the
+        path's dots as ``/``.
+    flat : FlatModel, optional
+        The flattened model, if already computed.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Inputs: the diagram's inputs. Subsystems are named by their dotted paths with
+        ``/`` in place of ``.``.
+    """
+    flat = flat or flatten(model)
+    names = [leaf.path.replace(".", "/") for leaf in flat.leaves]
+    systems = [leaf.block.system(name=name) for leaf, name in zip(flat.leaves, names)]
+    connections, inputs_fed = [], {}
+    for i, leaf in enumerate(flat.leaves):
+        labels = leaf.block.labels("inputs")
+        for k, source in enumerate(flat.sources[i]):
+            if source[0] == "out":
+                src_leaf = flat.leaves[source[1]]
+                connections.append([(names[i], labels[k]),
+                                    (names[source[1]],
+                                     src_leaf.block.labels("outputs")[source[2]])])
+            else:
+                _, input_name, m = source
+                inputs_fed.setdefault((input_name, m), []).append((names[i], labels[k]))
+    inplist, input_labels = [], []
+    for input_name, size in flat.inputs.items():
+        for m in range(size):
+            targets = inputs_fed.get((input_name, m), [])
+            inplist.append(targets if len(targets) != 1 else targets[0])
+            input_labels.append(element_label(input_name, size, m))
+    if outputs is None:
+        outputs = {f"{leaf.path}/{s.name}".replace(".", "/"): (leaf.path, s.name)
+                   for leaf in flat.leaves for s in leaf.block.outputs}
+    outlist, output_labels = [], []
+    for label, (path, port) in outputs.items():
+        i = flat.index(path)
+        block = flat.leaves[i].block
+        size = block.outputs[[s.name for s in block.outputs].index(port)].size
+        outlist.append((names[i], signal_spec(port, size, 0, size)))
+        output_labels += signal_labels(label, size)
+    return _interconnect(systems, connections, inplist, outlist, input_labels,
+                         output_labels, model.name)
+
+
+def _interconnect(systems, connections, inplist, outlist, input_labels, output_labels,
+                  name):
+    with warnings.catch_warnings():
+        # python-control warns about outputs of subsystems that nothing reads; in a
+        # block diagram that is normal (a logged-only signal, an unused flag).
+        warnings.filterwarnings("ignore", message=".*[Uu]nused.*")
+        return ct.interconnect(systems, connections=connections, inplist=inplist,
+                               outlist=outlist, inputs=input_labels or None,
+                               outputs=output_labels or None, name=name,
+                               check_unused=False)

@@ -1,0 +1,219 @@
+"""A resolved model seen as one flat graph of primitive blocks.
+
+Composites disappear: every input element of every primitive is traced, through
+composite boundaries, to the primitive output element (or the diagram input element)
+that drives it. On that graph, port by port, this module finds algebraic loops and the
+order in which outputs can be computed. It serves the algebraic-loop check, the flat
+python-control interconnection and the compiled fast path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from beltsync.diagram.resolve import Model
+from beltsync.errors import DiagramError
+from beltsync.primitives.base import Block
+
+__all__ = ["Leaf", "FlatModel", "flatten"]
+
+
+@dataclass(frozen=True)
+class Leaf:
+    """A primitive block of the flat model, with its dotted path."""
+
+    path: str
+    block: Block
+    file: str
+    line: int | None
+
+
+@dataclass
+class FlatModel:
+    """The flat graph.
+
+    Attributes
+    ----------
+    leaves : list of Leaf
+        Every primitive, in file order (depth first).
+    sources : list of list of tuple
+        ``sources[i][k]`` drives element k of leaf i's input vector:
+        ``("out", j, m)`` (element m of leaf j's output vector) or
+        ``("in", name, m)`` (element m of the diagram input `name`).
+    order : list of tuple
+        ``(leaf index, output port names)`` in an order where every output is computed
+        after the outputs it feeds through from.
+    inputs : dict
+        Diagram input sizes by name.
+    """
+
+    leaves: list
+    sources: list
+    order: list
+    inputs: dict
+
+    def index(self, path: str) -> int:
+        """Index of the leaf at dotted `path`."""
+        for i, leaf in enumerate(self.leaves):
+            if leaf.path == path:
+                return i
+        raise KeyError(path)
+
+
+class _Context:
+    def __init__(self, model: Model, prefix: tuple, parent: "_Context | None",
+                 node_name: str | None):
+        self.model, self.prefix, self.parent, self.node_name = model, prefix, parent, node_name
+        self.drivers = {}
+        for c in model.connections:
+            for k in range(c.target_start, c.target_stop):
+                self.drivers[(c.target, c.target_port, k)] = (
+                    "wire", c.source, c.source_port, c.source_start + k - c.target_start)
+        for name, exposed in model.inputs.items():
+            for node, port, start, stop in exposed.targets:
+                for k in range(start, stop):
+                    self.drivers[(node, port, k)] = ("input", name, k - start)
+        self.children = {}
+
+    def child(self, name: str) -> "_Context":
+        if name not in self.children:
+            self.children[name] = _Context(self.model.nodes[name].model,
+                                           self.prefix + (name,), self, name)
+        return self.children[name]
+
+
+def flatten(model: Model) -> FlatModel:
+    """Flatten `model` and check it for algebraic loops.
+
+    Raises
+    ------
+    DiagramError
+        If outputs depend on themselves through feedthrough, naming every block and port
+        on the loop.
+    """
+    leaves, contexts = [], []
+    root = _Context(model, (), None, None)
+
+    def collect(ctx: _Context):
+        for name, node in ctx.model.nodes.items():
+            if node.is_composite:
+                collect(ctx.child(name))
+            else:
+                leaves.append(Leaf(".".join(ctx.prefix + (name,)), node.block, node.file,
+                                   node.spec.line))
+                contexts.append((ctx, name))
+    collect(root)
+    index = {leaf.path: i for i, leaf in enumerate(leaves)}
+
+    def output_source(ctx: _Context, node_name: str, port: str, k: int):
+        node = ctx.model.nodes[node_name]
+        if not node.is_composite:
+            i = index[".".join(ctx.prefix + (node_name,))]
+            return ("out", i, node.block.output_slice(port).start + k)
+        exposed = node.model.outputs[port]
+        return output_source(ctx.child(node_name), exposed.node, exposed.node_port,
+                             exposed.start + k)
+
+    def input_source(ctx: _Context, node_name: str, port: str, k: int):
+        kind, *rest = ctx.drivers[(node_name, port, k)]
+        if kind == "wire":
+            source, source_port, m = rest
+            return output_source(ctx, source, source_port, m)
+        name, m = rest
+        if ctx.parent is None:
+            return ("in", name, m)
+        return input_source(ctx.parent, ctx.node_name, name, m)
+
+    sources = []
+    for (ctx, name), leaf in zip(contexts, leaves):
+        row = []
+        for signal in leaf.block.inputs:
+            for k in range(signal.size):
+                row.append(input_source(ctx, name, signal.name, k))
+        sources.append(row)
+    inputs = {name: exposed.port.size for name, exposed in model.inputs.items()}
+    order = _output_order(leaves, sources)
+    return FlatModel(leaves, sources, order, inputs)
+
+
+def _port_of(block: Block, k: int, outputs: bool) -> str:
+    signals = block.outputs if outputs else block.inputs
+    start = 0
+    for s in signals:
+        if start <= k < start + s.size:
+            return s.name
+        start += s.size
+    raise IndexError(k)
+
+
+def _output_order(leaves: list, sources: list) -> list:
+    """Topological order of output ports; raise on an algebraic loop."""
+    # Port graph: ("o", i, port) -> ("i", j, port) by wires, ("i", i, p) -> ("o", i, q)
+    # by feedthrough. Only output nodes are ordered; input nodes are pass-through.
+    depends: dict = {}
+    for i, leaf in enumerate(leaves):
+        feeders: dict = {}
+        for k, source in enumerate(sources[i]):
+            if source[0] == "out":
+                port = _port_of(leaf.block, k, outputs=False)
+                feeders.setdefault(port, set()).add(
+                    (source[1], _port_of(leaves[source[1]].block, source[2], outputs=True)))
+        for signal in leaf.block.outputs:
+            deps = set()
+            for inp in signal.feedthrough:
+                deps |= {(j, q, inp) for j, q in feeders.get(inp, ())}
+            depends[(i, signal.name)] = deps
+    order, state = [], {}
+
+    def visit(start):
+        # iterative depth-first search, to keep deep diagrams off the recursion limit;
+        # trail holds (output node, input of the previous node's block it feeds through)
+        stack = [(start, iter(sorted(depends[start], key=str)))]
+        state[start] = "open"
+        trail = [(start, None)]
+        while stack:
+            node, children = stack[-1]
+            for j, q, via in children:
+                child = (j, q)
+                if state.get(child) == "open":
+                    at = [n for n, _ in trail].index(child)
+                    raise _loop_error(leaves, trail[at:] + [(child, via)])
+                if child not in state:
+                    state[child] = "open"
+                    trail.append((child, via))
+                    stack.append((child, iter(sorted(depends[child], key=str))))
+                    break
+            else:
+                stack.pop()
+                trail.pop()
+                state[node] = "done"
+                order.append(node)
+    for key in depends:
+        if key not in state:
+            visit(key)
+    grouped: list = []
+    for i, port in order:
+        if grouped and grouped[-1][0] == i:
+            grouped[-1][1].append(port)
+        else:
+            grouped.append((i, [port]))
+    return [(i, tuple(ports)) for i, ports in grouped]
+
+
+def _loop_error(leaves: list, cycle: list) -> DiagramError:
+    """`cycle`: ``[(node, via), ...]`` with ``cycle[m + 1]`` feeding ``cycle[m]`` through
+    input ``cycle[m + 1].via``; the first and last nodes are the same."""
+    parts = []
+    for m in range(len(cycle) - 1, 0, -1):
+        (j, q), via = cycle[m]
+        (i, _), _ = cycle[m - 1]
+        parts.append(f"{leaves[j].path}.{q} -> {leaves[i].path}.{via}")
+    (i, q), _ = cycle[0]
+    text = " -> ".join(parts + [f"{leaves[i].path}.{q}"])
+    blocks = sorted({leaves[n[0]].path for n, _ in cycle})
+    first = leaves[i]
+    return DiagramError(f"algebraic loop through {', '.join(blocks)}: {text} (each input "
+                        "on it feeds straight through to the next output; break it with "
+                        "a block that has state, such as a filter or an integrator)",
+                        file=first.file, line=first.line,
+                        field=f"blocks.{first.path.split('.')[-1]}")

@@ -1,0 +1,481 @@
+"""From a checked file to a resolved model: types found, parameters evaluated, wires
+checked element by element.
+
+:func:`load_model` is the entry point: it reads a diagram, finds every block type (a
+primitive, or a composite ``NAME.yaml`` on the library path), evaluates parameters with
+the ``--set`` overrides, resolves composites recursively, and checks every wire: ports
+exist, sizes agree, each input element is driven exactly once. The result is a tree of
+:class:`Model` and :class:`Node` objects, which :mod:`beltsync.diagram.build` turns into
+python-control systems and :mod:`beltsync.diagram.flatten` into one flat graph.
+
+Library path for composite types, first match wins: the folder of the file that uses the
+type, the folders given with ``library=`` (``--library``), then the repository's
+``blocks/`` folder.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from beltsync.diagram.params import evaluate_raw
+from beltsync.diagram.spec import BlockSpec, ModelSpec, PortRef, load_spec
+from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.primitives.base import Block, block_types, make_block
+
+__all__ = ["Port", "Node", "Connection", "Model", "load_model", "resolve_spec",
+           "default_library", "split_overrides"]
+
+
+def default_library() -> list[Path]:
+    """The repository's ``blocks/`` folder, if this is a source checkout."""
+    root = Path(__file__).resolve().parents[3]
+    folder = root / "blocks"
+    return [folder] if folder.is_dir() else []
+
+
+@dataclass(frozen=True)
+class Port:
+    """A resolved port: size, unit and (outputs) the inputs it feeds through from."""
+
+    name: str
+    size: int
+    unit: str = "-"
+    description: str = ""
+    feedthrough: frozenset = frozenset()
+
+
+@dataclass
+class Node:
+    """A block of a model: a primitive (`block`) or a composite (`model`)."""
+
+    name: str
+    spec: BlockSpec
+    file: str
+    inputs: dict
+    outputs: dict
+    block: Block | None = None
+    model: "Model | None" = None
+
+    @property
+    def is_composite(self) -> bool:
+        return self.model is not None
+
+    @property
+    def type_name(self) -> str:
+        return self.spec.type
+
+
+@dataclass(frozen=True)
+class Connection:
+    """A checked wire: elements ``[source_start, source_stop)`` of an output drive
+    elements ``[target_start, target_stop)`` of an input."""
+
+    source: str
+    source_port: str
+    source_start: int
+    source_stop: int
+    target: str
+    target_port: str
+    target_start: int
+    target_stop: int
+    line: int | None = None
+    source_size: int = 0
+    target_size: int = 0
+
+    def text(self) -> str:
+        """``source.port[a:b] -> target.port[c:d]``, ranges shown only where they are
+        not the whole port."""
+        return (f"{self.source}.{_label(self.source_port, self.source_start, self.source_stop, self.source_size)}"
+                f" -> {self.target}.{_label(self.target_port, self.target_start, self.target_stop, self.target_size)}")
+
+
+def _label(port: str, start: int, stop: int, size: int) -> str:
+    if start == 0 and stop == size:
+        return port
+    return f"{port}[{start}:{stop}]" if stop - start > 1 else f"{port}[{start}]"
+
+
+@dataclass
+class ExposedInput:
+    """A model input and the ports it feeds."""
+
+    port: Port
+    targets: list            # of (node, port, start, stop)
+    line: int | None = None
+
+
+@dataclass
+class ExposedOutput:
+    """A model output and the port it shows."""
+
+    port: Port
+    node: str
+    node_port: str
+    start: int
+    stop: int
+    line: int | None = None
+
+
+@dataclass
+class Model:
+    """A resolved diagram or composite block."""
+
+    spec: ModelSpec
+    params: dict
+    nodes: dict
+    connections: list
+    inputs: dict = field(default_factory=dict)
+    outputs: dict = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def file(self) -> str:
+        return self.spec.file
+
+    def find(self, path: tuple[str, ...]) -> Node:
+        """The node at `path` (``("manipulator", "arm")``)."""
+        model, node = self, None
+        for i, name in enumerate(path):
+            if model is None or name not in model.nodes:
+                raise KeyError(".".join(path[:i + 1]))
+            node = model.nodes[name]
+            model = node.model
+        return node
+
+    def leaves(self, prefix: tuple = ()):
+        """``(path, Block)`` of every primitive, depth first in file order."""
+        for name, node in self.nodes.items():
+            if node.is_composite:
+                yield from node.model.leaves(prefix + (name,))
+            else:
+                yield prefix + (name,), node.block
+
+
+def split_overrides(overrides: dict) -> tuple[dict, dict]:
+    """Split ``{"a": v, "b.c": w, "b.d.e": z}`` into own names ``{"a": v}`` and per
+    block ``{"b": {"c": w, "d.e": z}}``."""
+    own, per_block = {}, {}
+    for key, value in overrides.items():
+        head, _, rest = key.partition(".")
+        if rest:
+            per_block.setdefault(head, {})[rest] = value
+        else:
+            own[key] = value
+    return own, per_block
+
+
+def load_model(path: str | Path, overrides: dict | None = None,
+               library: list | None = None) -> Model:
+    """Read, resolve and check the diagram in `path`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The diagram file.
+    overrides : dict, optional
+        ``{"manipulator.arm.m1": "12", "v_belt": "1.0"}``: raw values (strings are
+        expressions, evaluated in the diagram's parameter scope) for diagram parameters
+        (no dot), block parameters (``block.param``) or parameters deep inside composites.
+    library : list of path, optional
+        More folders to search for composite blocks.
+
+    Raises
+    ------
+    DiagramError, ParameterError
+        With the file, line and field of the first problem.
+    """
+    spec = load_spec(path, kind="diagram")
+    return resolve_spec(spec, _raw_overrides(overrides or {}), library or [])
+
+
+@dataclass(frozen=True)
+class _Raw:
+    """An override from the command line, evaluated where it lands."""
+
+    text: str
+
+
+def _raw_overrides(overrides: dict) -> dict:
+    return {key: value if not isinstance(value, str) else _Raw(value)
+            for key, value in overrides.items()}
+
+
+def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
+                 given: dict | None = None, given_lines: dict | None = None,
+                 given_file: str | None = None, stack: tuple = ()) -> Model:
+    """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
+    values from its use site, `stack` the composite files being resolved."""
+    own, per_block = split_overrides(overrides)
+    params_spec = dict(spec.parameters)
+    lines = dict(spec.parameter_lines)
+    if spec.kind == "diagram" and spec.seed is not None:
+        params_spec.setdefault("seed", spec.seed)
+        lines.setdefault("seed", spec.lines.get("seed"))
+    given = dict(given or {})
+    given_lines = dict(given_lines or {})
+    # Overrides of the model's own parameters are evaluated in order, each seeing the
+    # parameters before it.
+    scope = _evaluate_with_overrides(spec, params_spec, lines, given, given_lines,
+                                     given_file, own)
+    for name in per_block:
+        if name not in spec.blocks:
+            close = difflib.get_close_matches(name, list(spec.blocks), n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise DiagramError(f"--set {name}...: no block or parameter {name!r}{hint}",
+                               file=spec.file, field=name)
+    nodes = {}
+    for name, block_spec in spec.blocks.items():
+        nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
+                                    library, stack)
+    model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
+    _resolve_wires(model)
+    _resolve_inputs(model)
+    _resolve_outputs(model)
+    _check_coverage(model)
+    return model
+
+
+def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given_file,
+                             own) -> dict:
+    unknown = [k for k in own if k not in params_spec]
+    if unknown:
+        known = ", ".join(params_spec) or "none"
+        raise DiagramError(f"--set {unknown[0]}: the {spec.kind} has no parameter "
+                           f"{unknown[0]!r} (parameters: {known}; a block parameter is "
+                           "set as block.param)", file=spec.file, field=unknown[0])
+    scope: dict = {}
+    for name, raw in params_spec.items():
+        if name in own:
+            value = own[name]
+            scope[name] = evaluate_raw(value.text if isinstance(value, _Raw) else value,
+                                       scope, file="--set", line=None, field=name)
+        elif name in given:
+            scope[name] = given[name]
+        else:
+            scope[name] = evaluate_raw(raw, scope, file=spec.file, line=lines.get(name),
+                                       field=f"parameters.{name}")
+    extra = [k for k in given if k not in params_spec]
+    if extra:
+        close = difflib.get_close_matches(extra[0], list(params_spec), n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        known = ", ".join(params_spec) or "none"
+        raise DiagramError(f"composite block {spec.name!r} has no parameter {extra[0]!r}"
+                           f"{hint} (parameters: {known})", file=given_file or spec.file,
+                           line=given_lines.get(extra[0]), field=extra[0])
+    return scope
+
+
+def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides: dict,
+                  library: list, stack: tuple) -> Node:
+    field_prefix = f"blocks.{block_spec.name}"
+    types = block_types()
+    if block_spec.type in types:
+        kind = types[block_spec.type]
+        domains = {p.name: p.domain for p in kind.params}
+        values = {}
+        for key, raw in block_spec.params.items():
+            values[key] = evaluate_raw(raw, scope, file=spec.file,
+                                       line=block_spec.param_lines.get(key),
+                                       field=f"{field_prefix}.{key}", words=False,
+                                       text=domains.get(key) in ("choice", "text"))
+        for key, raw in overrides.items():
+            if "." in key:
+                raise DiagramError(f"--set {block_spec.name}.{key}: {block_spec.name!r} is "
+                                   f"a primitive ({block_spec.type}); set "
+                                   f"{block_spec.name}.PARAM", file="--set",
+                                   field=f"{block_spec.name}.{key}")
+            text = raw.text if isinstance(raw, _Raw) else raw
+            values[key] = evaluate_raw(text, scope, file="--set", line=None,
+                                       field=f"{block_spec.name}.{key}", words=False,
+                                       text=domains.get(key) in ("choice", "text"))
+        try:
+            block = make_block(kind, block_spec.name, values)
+        except BeltsyncError as error:
+            key = _param_in_message(error.message, values)
+            line = block_spec.param_lines.get(key, block_spec.line)
+            raise DiagramError(error.message, file=spec.file, line=line,
+                               field=f"{field_prefix}.{key}" if key else field_prefix) \
+                from None
+        inputs = {s.name: Port(s.name, s.size, s.unit, s.description) for s in block.inputs}
+        outputs = {s.name: Port(s.name, s.size, s.unit, s.description,
+                                frozenset(s.feedthrough)) for s in block.outputs}
+        return Node(block_spec.name, block_spec, spec.file, inputs, outputs, block=block)
+    path = _find_composite(block_spec.type, spec.file, library)
+    if path is None:
+        names = list(types) + _composite_names(spec.file, library)
+        close = difflib.get_close_matches(block_spec.type, names, n=3, cutoff=0.5)
+        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+        raise DiagramError(f"unknown block type {block_spec.type!r}{hint} (neither a "
+                           f"primitive nor a {block_spec.type}.yaml on the library path)",
+                           file=spec.file, line=block_spec.line, field=f"{field_prefix}.type")
+    key = str(path.resolve())
+    if key in stack:
+        chain = " -> ".join(Path(s).stem for s in stack + (key,))
+        raise DiagramError(f"composite block includes itself: {chain}", file=spec.file,
+                           line=block_spec.line, field=f"{field_prefix}.type")
+    inner_spec = load_spec(path, kind="block")
+    given = {}
+    for name, raw in block_spec.params.items():
+        given[name] = evaluate_raw(raw, scope, file=spec.file,
+                                   line=block_spec.param_lines.get(name),
+                                   field=f"{field_prefix}.{name}")
+    inner = resolve_spec(inner_spec, overrides, library, given=given,
+                         given_lines=block_spec.param_lines, given_file=spec.file,
+                         stack=stack + (key,))
+    inputs = {name: e.port for name, e in inner.inputs.items()}
+    outputs = {name: e.port for name, e in inner.outputs.items()}
+    return Node(block_spec.name, block_spec, spec.file, inputs, outputs, model=inner)
+
+
+def _param_in_message(message: str, values: dict) -> str | None:
+    import re
+    match = re.search(r"parameter '([A-Za-z_0-9]+)'", message)
+    return match.group(1) if match else None
+
+
+def _find_composite(type_name: str, file: str, library: list) -> Path | None:
+    for folder in [Path(file).parent, *map(Path, library), *default_library()]:
+        candidate = folder / f"{type_name}.yaml"
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _composite_names(file: str, library: list) -> list[str]:
+    names = []
+    for folder in [Path(file).parent, *map(Path, library), *default_library()]:
+        if folder.is_dir():
+            names += [p.stem for p in folder.glob("*.yaml")]
+    return names
+
+
+def _port(model: Model, ref: PortRef, direction: str, field_name: str) -> tuple:
+    """``(node, Port, start, stop)`` for `ref`, checked."""
+    spec = model.spec
+    if ref.block not in model.nodes:
+        close = difflib.get_close_matches(ref.block, list(model.nodes), n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise DiagramError(f"{ref}: no block {ref.block!r}{hint}", file=spec.file,
+                           line=ref.line, field=field_name)
+    node = model.nodes[ref.block]
+    ports = node.outputs if direction == "output" else node.inputs
+    other = node.inputs if direction == "output" else node.outputs
+    if ref.port not in ports:
+        if ref.port in other:
+            what = "an input" if direction == "output" else "an output"
+            raise DiagramError(f"{ref}: {ref.port!r} is {what} of {ref.block!r}; expected "
+                               f"{'an output' if direction == 'output' else 'an input'} "
+                               f"({', '.join(ports) or 'none'})",
+                               file=spec.file, line=ref.line, field=field_name)
+        close = difflib.get_close_matches(ref.port, list(ports), n=1, cutoff=0.5)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise DiagramError(f"{ref}: block {ref.block!r} ({node.type_name}) has no {direction} "
+                           f"{ref.port!r}{hint} ({direction}s: {', '.join(ports) or 'none'})",
+                           file=spec.file, line=ref.line, field=field_name)
+    port = ports[ref.port]
+    start = 0 if ref.start is None else ref.start
+    stop = port.size if ref.stop is None else ref.stop
+    if stop > port.size:
+        raise DiagramError(f"{ref}: {ref.block}.{ref.port} has {port.size} element"
+                           f"{'s' if port.size != 1 else ''} (indices 0 to {port.size - 1})",
+                           file=spec.file, line=ref.line, field=field_name)
+    return node, port, start, stop
+
+
+def _resolve_wires(model: Model) -> None:
+    for i, wire in enumerate(model.spec.wires):
+        where = f"wires[{i}]"
+        src, src_port, s0, s1 = _port(model, wire.source, "output", where)
+        dst, dst_port, t0, t1 = _port(model, wire.target, "input", where)
+        if s1 - s0 != t1 - t0:
+            raise DiagramError(f"{wire.source} -> {wire.target}: sizes differ ({s1 - s0} "
+                               f"element{'s' if s1 - s0 != 1 else ''} to {t1 - t0})",
+                               file=model.file, line=wire.line, field=where)
+        model.connections.append(Connection(src.name, src_port.name, s0, s1, dst.name,
+                                            dst_port.name, t0, t1, wire.line,
+                                            src_port.size, dst_port.size))
+
+
+def _resolve_inputs(model: Model) -> None:
+    for name, refs in model.spec.inputs.items():
+        targets, size, unit = [], None, "-"
+        for ref in refs:
+            node, port, start, stop = _port(model, ref, "input", f"inputs.{name}")
+            if size is not None and stop - start != size:
+                raise DiagramError(f"input {name!r} feeds ports of different sizes "
+                                   f"({size} and {stop - start})", file=model.file,
+                                   line=ref.line, field=f"inputs.{name}")
+            size, unit = stop - start, port.unit
+            targets.append((node.name, port.name, start, stop))
+        model.inputs[name] = ExposedInput(Port(name, size, unit), targets, refs[0].line)
+
+
+def _resolve_outputs(model: Model) -> None:
+    for name, ref in model.spec.outputs.items():
+        node, port, start, stop = _port(model, ref, "output", f"outputs.{name}")
+        model.outputs[name] = ExposedOutput(Port(name, stop - start, port.unit,
+                                                 port.description),
+                                            node.name, port.name, start, stop, ref.line)
+    feedthrough = _composite_feedthrough(model)
+    for name, exposed in model.outputs.items():
+        exposed.port = Port(name, exposed.port.size, exposed.port.unit,
+                            exposed.port.description, frozenset(feedthrough[name]))
+
+
+def _composite_feedthrough(model: Model) -> dict:
+    """For each exposed output, the exposed inputs with a direct path to it."""
+    drivers: dict = {}
+    for c in model.connections:
+        drivers.setdefault((c.target, c.target_port), set()).add((c.source, c.source_port))
+    fed_by_input: dict = {}
+    for name, exposed in model.inputs.items():
+        for node, port, _, _ in exposed.targets:
+            fed_by_input.setdefault((node, port), set()).add(name)
+    out = {}
+    for name, exposed in model.outputs.items():
+        found, seen = set(), set()
+        stack = [(exposed.node, exposed.node_port)]
+        while stack:
+            node_name, out_port = stack.pop()
+            if (node_name, out_port) in seen:
+                continue
+            seen.add((node_name, out_port))
+            node = model.nodes[node_name]
+            for in_port in node.outputs[out_port].feedthrough:
+                found |= fed_by_input.get((node_name, in_port), set())
+                stack.extend(drivers.get((node_name, in_port), ()))
+        out[name] = found
+    return out
+
+
+def _check_coverage(model: Model) -> None:
+    driven: dict = {}
+    for c in model.connections:
+        for k in range(c.target_start, c.target_stop):
+            driven.setdefault((c.target, c.target_port, k), []).append(
+                (c.line, f"{c.source}.{c.source_port}"))
+    for name, exposed in model.inputs.items():
+        for node, port, start, stop in exposed.targets:
+            for k in range(start, stop):
+                driven.setdefault((node, port, k), []).append((exposed.line,
+                                                               f"input {name!r}"))
+    for node in model.nodes.values():
+        for port in node.inputs.values():
+            for k in range(port.size):
+                label = f"{node.name}.{port.name}" + (f"[{k}]" if port.size > 1 else "")
+                sources = driven.get((node.name, port.name, k), [])
+                if len(sources) > 1:
+                    (line1, src1), (line2, src2) = sources[0], sources[1]
+                    raise DiagramError(f"{label} is wired twice: from {src1} (line {line1}) "
+                                       f"and from {src2}", file=model.file, line=line2,
+                                       field="wires")
+                if not sources:
+                    raise DiagramError(f"{label} is not wired (every input needs a source; "
+                                       f"expose it under 'inputs:' or wire it)",
+                                       file=model.file, line=node.spec.line,
+                                       field=f"blocks.{node.name}")
