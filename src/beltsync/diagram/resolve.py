@@ -24,8 +24,8 @@ from beltsync.diagram.spec import BlockSpec, ModelSpec, PortRef, load_spec
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import Block, block_types, make_block
 
-__all__ = ["Port", "Node", "Connection", "Model", "load_model", "resolve_spec",
-           "default_library", "split_overrides"]
+__all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
+           "load_model", "resolve_spec", "default_library", "split_overrides"]
 
 
 def default_library() -> list[Path]:
@@ -118,6 +118,44 @@ class ExposedOutput:
     line: int | None = None
 
 
+@dataclass(frozen=True)
+class SignalPath:
+    """A primitive's output (or some of its elements), found from a dotted path that
+    may name a composite's exposed output."""
+
+    leaf: str            # dotted path of the primitive
+    port: str
+    start: int
+    stop: int
+    text: str
+
+    @property
+    def size(self) -> int:
+        return self.stop - self.start
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Evaluated solver settings: `method`, `step` (s), `stop_time` (s), tolerances."""
+
+    method: str
+    step: float
+    stop_time: float
+    rtol: float
+    atol: float
+
+
+@dataclass(frozen=True)
+class Stop:
+    """Evaluated stop condition: ``signal`` below (or above) ``threshold`` once
+    ``t >= after``."""
+
+    signal: SignalPath
+    threshold: float
+    direction: str
+    after: float
+
+
 @dataclass
 class Model:
     """A resolved diagram or composite block."""
@@ -128,6 +166,46 @@ class Model:
     connections: list
     inputs: dict = field(default_factory=dict)
     outputs: dict = field(default_factory=dict)
+    solver: Solver | None = None
+    stop: Stop | None = None
+    log: dict = field(default_factory=dict)       # label -> SignalPath
+
+    def signal(self, path: tuple, port: str, start=None, stop=None, text="") -> SignalPath:
+        """The primitive output behind ``path.port`` (through composites' outputs).
+
+        Raises
+        ------
+        KeyError
+            With a message naming what is missing.
+        """
+        model, prefix = self, ()
+        for i, name in enumerate(path[:-1]):
+            if model is None or name not in model.nodes:
+                raise KeyError(f"no block {'.'.join(path[:i + 1])!r}")
+            model = model.nodes[name].model
+            prefix += (name,)
+            if model is None:
+                raise KeyError(f"{'.'.join(prefix)!r} is a primitive, not a composite")
+        name = path[-1]
+        if name not in model.nodes:
+            raise KeyError(f"no block {'.'.join(prefix + (name,))!r}")
+        node = model.nodes[name]
+        if port not in node.outputs:
+            raise KeyError(f"block {'.'.join(prefix + (name,))!r} has no output {port!r} "
+                           f"(outputs: {', '.join(node.outputs) or 'none'})")
+        size = node.outputs[port].size
+        start = 0 if start is None else start
+        stop = size if stop is None else stop
+        if stop > size:
+            raise KeyError(f"{text or port}: the port has {size} elements")
+        while node.is_composite:
+            exposed = node.model.outputs[port]
+            prefix += (name,)
+            name, port = exposed.node, exposed.node_port
+            start, stop = exposed.start + start, exposed.start + stop
+            node = node.model.nodes[name]
+        return SignalPath(".".join(prefix + (name,)), port, start, stop,
+                          text or ".".join(path + (port,)))
 
     @property
     def name(self) -> str:
@@ -189,8 +267,11 @@ def load_model(path: str | Path, overrides: dict | None = None,
     DiagramError, ParameterError
         With the file, line and field of the first problem.
     """
+    from beltsync.diagram.flatten import flatten
     spec = load_spec(path, kind="diagram")
-    return resolve_spec(spec, _raw_overrides(overrides or {}), library or [])
+    model = resolve_spec(spec, _raw_overrides(overrides or {}), library or [])
+    flatten(model)  # the algebraic-loop check, port by port
+    return model
 
 
 @dataclass(frozen=True)
@@ -237,7 +318,72 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     _resolve_inputs(model)
     _resolve_outputs(model)
     _check_coverage(model)
+    if spec.kind == "diagram":
+        _resolve_run_settings(model)
     return model
+
+
+def _number(raw, scope, file, line, field_name, *, positive=False, nonnegative=False):
+    value = evaluate_raw(raw, scope, file=file, line=line, field=field_name, words=False)
+    if isinstance(value, str) or getattr(value, "ndim", 0) != 0:
+        raise DiagramError(f"expected a number, got {raw!r}", file=file, line=line,
+                           field=field_name)
+    value = float(value)
+    if not value == value or value in (float("inf"), float("-inf")):
+        raise DiagramError(f"expected a finite number, got {raw!r}", file=file, line=line,
+                           field=field_name)
+    if positive and value <= 0:
+        raise DiagramError(f"must be positive, got {raw!r}", file=file, line=line,
+                           field=field_name)
+    if nonnegative and value < 0:
+        raise DiagramError(f"must be non-negative, got {raw!r}", file=file, line=line,
+                           field=field_name)
+    return value
+
+
+def _signal_path(model: Model, ref: PortRef, field_name: str) -> SignalPath:
+    try:
+        return model.signal(ref.path, ref.port, ref.start, ref.stop, str(ref))
+    except KeyError as error:
+        raise DiagramError(f"{ref}: {error.args[0]}", file=model.file, line=ref.line,
+                           field=field_name) from None
+
+
+def _resolve_run_settings(model: Model) -> None:
+    """Evaluate and check the diagram's solver, stop condition and logged signals."""
+    from beltsync.sim.solvers import get_solver
+    spec, scope, file = model.spec, model.params, model.file
+    solver_spec = spec.solver
+    lines = solver_spec.lines
+    try:
+        method, _ = get_solver(solver_spec.method)
+    except BeltsyncError as error:
+        raise DiagramError(error.message, file=file, line=lines.get("method"),
+                           field="solver.method") from None
+    step = _number(solver_spec.step, scope, file, lines.get("step"), "solver.step",
+                   positive=True)
+    stop_time = _number(solver_spec.stop_time, scope, file, lines.get("stop_time"),
+                        "solver.stop_time", positive=True)
+    rtol = _number(solver_spec.rtol, scope, file, lines.get("rtol"), "solver.rtol",
+                   positive=True)
+    atol = _number(solver_spec.atol, scope, file, lines.get("atol"), "solver.atol",
+                   positive=True)
+    model.solver = Solver(method, step, stop_time, rtol, atol)
+    if spec.stop is not None:
+        stop = spec.stop
+        signal = _signal_path(model, stop.signal, "stop.signal")
+        if signal.size != 1:
+            raise DiagramError(f"{stop.signal}: the stop condition watches one element; "
+                               f"this signal has {signal.size} (select one, as "
+                               f"{stop.signal}[0])", file=file, line=stop.signal.line,
+                               field="stop.signal")
+        threshold = _number(getattr(stop, "threshold"), scope, file,
+                            stop.lines.get(stop.direction), f"stop.{stop.direction}")
+        after = _number(stop.after, scope, file, stop.lines.get("after"), "stop.after",
+                        nonnegative=True)
+        model.stop = Stop(signal, threshold, stop.direction, after)
+    for label, ref in spec.log.items():
+        model.log[label] = _signal_path(model, ref, f"log.{label}")
 
 
 def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given_file,
