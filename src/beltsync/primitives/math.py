@@ -1,1 +1,420 @@
-"""(being written)"""
+"""Generic maths blocks: saturation, gain, sum, product, filtered derivative, integrator.
+
+Element counts
+--------------
+A block with a ``size`` parameter works element by element on vectors of ``n``
+elements. Its value parameters (limits, initial values, time constants) are
+:class:`BroadcastParameter`: each is one number or a list of numbers, and ``n`` is the
+numpy broadcast of ``size`` and their lengths (each must be 1 or ``n``). So
+``initial: [0, 1, 2]`` alone makes a 3-element integrator, and ``size: 3`` with
+``initial: 0`` makes the same block with zero initial values.
+
+This module is ``beltsync.primitives.math``; imports are absolute, so ``import math``
+anywhere (also here) still gives the standard library. It does not need it: the kernels
+use numpy on small arrays.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from beltsync.errors import ParameterError
+from beltsync.primitives.base import Parameter, Primitive, Signal, register
+
+__all__ = [
+    "BroadcastParameter", "broadcast_size", "sized", "feedthrough_if",
+    "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator",
+]
+
+
+# -- parameters that broadcast -------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class BroadcastParameter(Parameter):
+    """A vector (``shape=("*",)``) or matrix (``("*", "*")``) parameter that also
+    accepts a single number.
+
+    A number is kept as a read-only 0-d float array; the block broadcasts it over the
+    elements (numpy's rules). Everything else is checked as by :class:`Parameter`.
+    """
+
+    def _check_shape(self, array: np.ndarray, where: str) -> None:
+        if array.ndim == 0:
+            return
+        if array.ndim != len(self.shape):
+            kind = "a list of numbers" if len(self.shape) == 1 else "a list of rows"
+            raise ParameterError(f"{where}: expected a number or {kind}, "
+                                 f"got shape {array.shape}")
+        if array.size == 0:
+            raise ParameterError(f"{where}: expected at least one number, got an empty list")
+        super()._check_shape(array, where)
+
+    def describe(self) -> dict:
+        """JSON-ready description; ``broadcast: true`` marks that a number is accepted."""
+        out = super().describe()
+        out["broadcast"] = True
+        return out
+
+
+def broadcast_size(p, names, size: str | None = "size") -> int:
+    """Number of elements ``n`` shared by a block's signals and parameters.
+
+    Parameters
+    ----------
+    p : namedtuple
+        The block's parameters.
+    names : sequence of str
+        Value parameters (scalars or vectors) that must broadcast to ``n`` elements.
+    size : str or None
+        Name of the block's ``size`` parameter, or ``None`` if it has none.
+
+    Returns
+    -------
+    int
+        ``n``: the largest of ``size`` and the parameters' lengths.
+
+    Raises
+    ------
+    ParameterError
+        If a length is neither 1 nor ``n``; the message names both parameters.
+    """
+    lengths = {name: int(np.size(getattr(p, name))) for name in names}
+    if size is not None:
+        lengths[size] = int(getattr(p, size))
+    n = max(lengths.values(), default=1)
+    widest = max(lengths, key=lengths.get)
+    for name, length in lengths.items():
+        if length not in (1, n):
+            value = np.asarray(getattr(p, name)).tolist()
+            raise ParameterError(
+                f"parameter {name!r} = {value!r} gives {length} elements but parameter "
+                f"{widest!r} gives {n}; each must give 1 or the same number")
+    return n
+
+
+def sized(signal: Signal, size: int, **changes) -> Signal:
+    """`signal` with `size` elements (and any other field `changes`)."""
+    return dataclasses.replace(signal, size=size, **changes)
+
+
+def feedthrough_if(D, inputs: tuple[str, ...]) -> tuple[str, ...]:
+    """`inputs` if the feedthrough matrix `D` has a non-zero element, else ``()``."""
+    return tuple(inputs) if np.any(np.asarray(D) != 0) else ()
+
+
+def _no_states(n_inputs: int, n_outputs: int):
+    """``A, B, C`` of a static (stateless) linear block."""
+    return np.zeros((0, 0)), np.zeros((0, n_inputs)), np.zeros((n_outputs, 0))
+
+
+_SIZE = Parameter("size", 1, description="number of elements of each signal (or follow "
+                  "the value parameters)", domain="positive_integer")
+
+
+# -- saturation ----------------------------------------------------------------------
+@register
+class Saturation(Primitive):
+    """Limit each element: y = min(max(u, lower), upper).
+
+    ``lower`` and ``upper`` default to Simulink's -0.5 and 0.5 and are in the unit of
+    ``u``; ``lower == upper`` is allowed (a constant output).
+    """
+
+    type_name = "saturation"
+    inputs = (Signal("u", description="signal to limit"),)
+    outputs = (Signal("y", description="limited signal", feedthrough=("u",)),)
+    params = (
+        BroadcastParameter("lower", -0.5, description="lower limit (unit of u)", shape=("*",)),
+        BroadcastParameter("upper", 0.5, description="upper limit (unit of u)", shape=("*",)),
+        _SIZE,
+    )
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, ("lower", "upper"))
+        if np.any(p.lower > p.upper):
+            raise ParameterError(f"parameter 'lower' = {p.lower.tolist()!r} exceeds "
+                                 f"parameter 'upper' = {p.upper.tolist()!r}")
+
+    @classmethod
+    def input_signals(cls, p):
+        return (sized(cls.inputs[0], broadcast_size(p, ("lower", "upper"))),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, ("lower", "upper"))),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = min(max(u, lower), upper), shape (n,)."""
+        return np.minimum(np.maximum(u, p.lower), p.upper)
+
+
+# -- gain ----------------------------------------------------------------------------
+@register
+class Gain(Primitive):
+    """Multiply by a gain: y = K u.
+
+    A number ``K`` multiplies every element (``u`` and ``y`` have ``size`` elements);
+    a matrix ``K`` of shape (rows, columns) takes ``u`` of ``columns`` elements to ``y``
+    of ``rows`` elements (``size`` must then be 1 or ``columns``).
+    """
+
+    type_name = "gain"
+    inputs = (Signal("u", description="input"),)
+    outputs = (Signal("y", description="K u", feedthrough=("u",)),)
+    params = (
+        BroadcastParameter("K", 1.0, description="gain: a number or a matrix",
+                           shape=("*", "*")),
+        _SIZE,
+    )
+
+    @classmethod
+    def shape(cls, p) -> tuple[int, int]:
+        """``(n_outputs, n_inputs)`` of the block for parameters `p`."""
+        if p.K.ndim == 0:
+            return p.size, p.size
+        return p.K.shape
+
+    @classmethod
+    def check(cls, p) -> None:
+        if p.K.ndim == 2 and p.size not in (1, p.K.shape[1]):
+            raise ParameterError(f"parameter 'size' = {p.size} differs from the "
+                                 f"{p.K.shape[1]} columns of parameter 'K'")
+
+    @classmethod
+    def input_signals(cls, p):
+        return (sized(cls.inputs[0], cls.shape(p)[1]),)
+
+    @classmethod
+    def output_signals(cls, p):
+        D = cls.linear_matrices(p)[3]
+        return (sized(cls.outputs[0], cls.shape(p)[0], feedthrough=feedthrough_if(D, ("u",))),)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        n_outputs, n_inputs = cls.shape(p)
+        D = p.K * np.eye(p.size) if p.K.ndim == 0 else np.array(p.K)
+        return (*_no_states(n_inputs, n_outputs), D)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = K u, shape (rows of K,) or (size,)."""
+        if p.K.ndim == 0:
+            return p.K * u
+        return p.K @ u
+
+
+# -- sum and product -----------------------------------------------------------------
+def _check_operators(p, name: str, allowed: str) -> None:
+    text = getattr(p, name)
+    if not text or any(c not in allowed for c in text):
+        raise ParameterError(f"parameter {name!r} = {text!r}: expected one or more of "
+                             f"{' '.join(repr(c) for c in allowed)}, one per input")
+
+
+def _numbered_inputs(text: str, size: int, description: str) -> tuple[Signal, ...]:
+    return tuple(Signal(f"u{j + 1}", size, description=f"{description} {c!r}")
+                 for j, c in enumerate(text))
+
+
+@register
+class Sum(Primitive):
+    """Add and subtract inputs: y = s1 u1 + s2 u2 + ..., one input per sign.
+
+    ``signs`` is a text such as ``"+-+"``; input ``u<j>`` (numbered from 1, also when
+    there is one sign) gets the j-th sign. Every input and ``y`` have ``size`` elements.
+    """
+
+    type_name = "sum"
+    outputs = (Signal("y", description="signed sum of the inputs"),)
+    params = (
+        Parameter("signs", "++", description="one '+' or '-' per input", domain="text"),
+        _SIZE,
+    )
+
+    @classmethod
+    def check(cls, p) -> None:
+        _check_operators(p, "signs", "+-")
+
+    @classmethod
+    def input_signals(cls, p):
+        return _numbered_inputs(p.signs, p.size, "term with sign")
+
+    @classmethod
+    def output_signals(cls, p):
+        names = tuple(f"u{j + 1}" for j in range(len(p.signs)))
+        return (sized(cls.outputs[0], p.size, feedthrough=names),)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        signs = np.array([1.0 if c == "+" else -1.0 for c in p.signs])
+        D = np.kron(signs[np.newaxis, :], np.eye(p.size))
+        return (*_no_states(len(p.signs) * p.size, p.size), D)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """Signed sum of the inputs, shape (size,)."""
+        n = p.size
+        y = np.zeros(n)
+        for j in range(len(p.signs)):
+            if p.signs[j] == "+":
+                y = y + u[j * n:(j + 1) * n]
+            else:
+                y = y - u[j * n:(j + 1) * n]
+        return y
+
+
+@register
+class Product(Primitive):
+    """Multiply and divide inputs element by element: y = u1 * u2 / u3 for ``"**/"``.
+
+    ``ops`` is a text of ``*`` and ``/``, one per input ``u<j>`` (numbered from 1); a
+    leading ``/`` gives the reciprocal of ``u1``. Division follows numpy: x/0 is +-inf,
+    0/0 is nan (with numpy's RuntimeWarning); the block never raises, as a kernel called
+    with trial inputs must not.
+    """
+
+    type_name = "product"
+    outputs = (Signal("y", description="element-wise product / quotient of the inputs"),)
+    params = (
+        Parameter("ops", "**", description="one '*' or '/' per input", domain="text"),
+        _SIZE,
+    )
+
+    @classmethod
+    def check(cls, p) -> None:
+        _check_operators(p, "ops", "*/")
+
+    @classmethod
+    def input_signals(cls, p):
+        return _numbered_inputs(p.ops, p.size, "factor with operator")
+
+    @classmethod
+    def output_signals(cls, p):
+        names = tuple(f"u{j + 1}" for j in range(len(p.ops)))
+        return (sized(cls.outputs[0], p.size, feedthrough=names),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """Element-wise product / quotient of the inputs, shape (size,)."""
+        n = p.size
+        y = np.ones(n)
+        for j in range(len(p.ops)):
+            if p.ops[j] == "*":
+                y = y * u[j * n:(j + 1) * n]
+            else:
+                y = y / u[j * n:(j + 1) * n]
+        return y
+
+
+# -- filtered derivative -------------------------------------------------------------
+@register
+class Derivative(Primitive):
+    """Filtered derivative of each element: Y(s) = s / (time_constant s + 1) U(s).
+
+    State ``filter`` is the input through the low-pass 1/(tau s + 1):
+    d(filter)/dt = (u - filter) / tau and y = (u - filter) / tau.
+
+    Why filtered: Simulink's Derivative block differences the last two major time steps,
+    which is not an ODE and depends on the solver's step; a pure s is improper, so it
+    has no state-space form (no python-control system) and its gain grows without bound
+    with frequency, turning sample-and-hold sensor noise into impulses. The filter gives
+    the exact derivative below 1/tau rad/s and a finite gain 1/tau above. ``initial``
+    is the filter state at t = 0: set it to u(0) to start with y(0) = 0 (no kick).
+    """
+
+    type_name = "derivative"
+    inputs = (Signal("u", description="signal to differentiate"),)
+    outputs = (Signal("y", description="filtered du/dt (unit of u per s)", feedthrough=("u",)),)
+    states = (Signal("filter", description="u low-pass filtered by 1/(tau s + 1)",
+                     initial="initial"),)
+    params = (
+        BroadcastParameter("time_constant", None, unit="s", description="filter time "
+                           "constant tau (no default: it sets the bandwidth 1/tau)",
+                           domain="positive", shape=("*",)),
+        BroadcastParameter("initial", 0.0, description="initial filter state (unit of u)",
+                           shape=("*",)),
+        _SIZE,
+    )
+    _VALUES = ("time_constant", "initial")
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, cls._VALUES)
+
+    @classmethod
+    def input_signals(cls, p):
+        return (sized(cls.inputs[0], broadcast_size(p, cls._VALUES)),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
+
+    @classmethod
+    def state_signals(cls, p):
+        return (sized(cls.states[0], broadcast_size(p, cls._VALUES)),)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        n = broadcast_size(p, cls._VALUES)
+        rate = np.diag(np.broadcast_to(1.0 / p.time_constant, (n,)))
+        return -rate, rate, -rate, rate
+
+    @staticmethod
+    def update(t, x, u, p):
+        """d(filter)/dt = (u - filter) / tau, shape (n,)."""
+        return (u - x) / p.time_constant
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = (u - filter) / tau, shape (n,)."""
+        return (u - x) / p.time_constant
+
+
+# -- integrator ----------------------------------------------------------------------
+@register
+class Integrator(Primitive):
+    """Integrate each element: dx/dt = u, y = x, x(0) = initial."""
+
+    type_name = "integrator"
+    inputs = (Signal("u", description="integrand"),)
+    outputs = (Signal("y", description="integral of u (unit of u times s)"),)
+    states = (Signal("x", description="integral of u (unit of u times s)", initial="initial"),)
+    params = (
+        BroadcastParameter("initial", 0.0, description="x at t = 0 (unit of u times s)",
+                           shape=("*",)),
+        _SIZE,
+    )
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, ("initial",))
+
+    @classmethod
+    def input_signals(cls, p):
+        return (sized(cls.inputs[0], broadcast_size(p, ("initial",))),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, ("initial",))),)
+
+    @classmethod
+    def state_signals(cls, p):
+        return (sized(cls.states[0], broadcast_size(p, ("initial",))),)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        n = broadcast_size(p, ("initial",))
+        return np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))
+
+    @staticmethod
+    def update(t, x, u, p):
+        """dx/dt = u, shape (n,)."""
+        return np.array(u, dtype=float)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = x, shape (n,)."""
+        return np.array(x, dtype=float)

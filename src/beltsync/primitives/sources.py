@@ -1,1 +1,295 @@
-"""(being written)"""
+"""Source blocks: constant, step, ramp, clock, uniform noise, and the zero-order hold.
+
+Sources have no inputs (except ``zero_order_hold``). Value parameters are a number or a
+list of numbers; the output's element count is the broadcast of ``size`` and their
+lengths (see :mod:`beltsync.primitives.math`).
+
+Noise is sample-and-hold and *counter-based*: the value of sample ``k`` of element
+``i`` is a pure function of ``(seed, i, k)`` (:func:`uniform_unit`), computed by the
+held state's ``hold`` at the sample hit ``t = k * sample_time``. Nothing is drawn when a
+kernel is called, so the same model with the same seed gives the same noise whatever
+the solver, the order of calls or the number of trial evaluations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beltsync.errors import ParameterError
+from beltsync.primitives.base import Parameter, Primitive, Signal, register, sample_index
+from beltsync.primitives.math import BroadcastParameter, broadcast_size, sized
+
+__all__ = [
+    "mix64", "uniform_unit", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
+    "ZeroOrderHold",
+]
+
+_SIZE = Parameter("size", 1, description="number of output elements (or follow the "
+                  "value parameters)", domain="positive_integer")
+
+
+def _value(name: str, default: float, description: str) -> BroadcastParameter:
+    return BroadcastParameter(name, default, description=description, shape=("*",))
+
+
+def _elements(value, n: int) -> np.ndarray:
+    """`value` (a number or n numbers) as a new float array of shape (n,)."""
+    return np.zeros(n) + value
+
+
+# -- deterministic signals -----------------------------------------------------------
+@register
+class Constant(Primitive):
+    """Constant output: y = value (one element per element of ``value``)."""
+
+    type_name = "constant"
+    outputs = (Signal("y", description="the constant value"),)
+    params = (_value("value", 1.0, "output value: a number or a list"),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], int(np.size(p.value))),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = value, shape (n,)."""
+        return _elements(p.value, p.value.size)
+
+
+@register
+class Step(Primitive):
+    """Step: y = initial for t < step_time, y = final for t >= step_time (Simulink)."""
+
+    type_name = "step"
+    outputs = (Signal("y", description="initial before step_time, final from it on"),)
+    params = (
+        Parameter("step_time", 1.0, unit="s", description="time of the step"),
+        _value("initial", 0.0, "value before step_time"),
+        _value("final", 1.0, "value from step_time on"),
+        _SIZE,
+    )
+    _VALUES = ("initial", "final")
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, cls._VALUES)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """The step's value at time `t` (s), shape (n,)."""
+        n = max(p.size, p.initial.size, p.final.size)
+        return _elements(p.final if t >= p.step_time else p.initial, n)
+
+
+@register
+class Ramp(Primitive):
+    """Ramp: y = initial + slope * max(0, t - start_time)."""
+
+    type_name = "ramp"
+    outputs = (Signal("y", description="initial, then rising at slope from start_time"),)
+    params = (
+        _value("slope", 1.0, "rate of change after start_time (unit of y per s)"),
+        Parameter("start_time", 0.0, unit="s", description="time the ramp starts"),
+        _value("initial", 0.0, "value up to start_time"),
+        _SIZE,
+    )
+    _VALUES = ("slope", "initial")
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, cls._VALUES)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """The ramp's value at time `t` (s), shape (n,)."""
+        n = max(p.size, p.slope.size, p.initial.size)
+        return _elements(p.initial + p.slope * max(0.0, t - p.start_time), n)
+
+
+@register
+class Clock(Primitive):
+    """Simulation time: y = t."""
+
+    type_name = "clock"
+    outputs = (Signal("y", unit="s", description="time t"),)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = t (s), shape (1,)."""
+        return np.array([t], dtype=float)
+
+
+# -- counter-based uniform numbers ---------------------------------------------------
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)   # 2**64 / golden ratio: splitmix64's increment
+_MIX_1 = np.uint64(0xBF58476D1CE4E5B9)    # splitmix64's finaliser (Steele, Lea, Flood 2014)
+_MIX_2 = np.uint64(0x94D049BB133111EB)
+_SHIFT_1, _SHIFT_2, _SHIFT_3 = np.uint64(30), np.uint64(27), np.uint64(31)
+_MANTISSA_SHIFT = np.uint64(11)           # keep the top 53 bits: a double's precision
+_UNIT = 1.0 / 9007199254740992.0          # 2**-53
+SEED_LIMIT = 2 ** 53                      # seeds pass through float parameters exactly below it
+
+
+def mix64(z: np.ndarray) -> np.ndarray:
+    """splitmix64's finaliser, element by element: a bijection of uint64 with
+    avalanche (every input bit flips each output bit with probability about 1/2).
+
+    Parameters
+    ----------
+    z : ndarray of uint64, shape (n,)
+        Arrays only: numpy wraps array arithmetic modulo 2**64 silently, as numba does.
+
+    Returns
+    -------
+    ndarray of uint64, shape (n,)
+    """
+    z = (z ^ (z >> _SHIFT_1)) * _MIX_1
+    z = (z ^ (z >> _SHIFT_2)) * _MIX_2
+    return z ^ (z >> _SHIFT_3)
+
+
+def uniform_unit(seed: int, n: int, k: int) -> np.ndarray:
+    """Sample `k` of elements ``0..n-1`` of the uniform stream `seed`, in [0, 1).
+
+    The key is hashed in three rounds, ``h = mix64(mix64(mix64(seed + G) + (i + 1) G)
+    + (k + 1) G)`` with G splitmix64's golden increment; for a fixed seed and element
+    each round is a bijection of k, so no two samples of one element share a hash. The
+    top 53 bits give a double ``m * 2**-53``, m in [0, 2**53).
+
+    Parameters
+    ----------
+    seed : int
+        Stream, ``0 <= seed < 2**53``.
+    n : int
+        Number of elements.
+    k : int
+        Sample index, ``k >= 0``.
+
+    Returns
+    -------
+    ndarray of float, shape (n,)
+        Values in [0, 1).
+    """
+    h = mix64(np.full(n, seed, dtype=np.uint64) + _GOLDEN)
+    h = mix64(h + (np.arange(n, dtype=np.uint64) + np.uint64(1)) * _GOLDEN)
+    h = mix64(h + np.full(n, k + 1, dtype=np.uint64) * _GOLDEN)
+    return (h >> _MANTISSA_SHIFT).astype(np.float64) * _UNIT
+
+
+@register
+class UniformNoise(Primitive):
+    """Sample-and-hold uniform noise in [low, high), independent per element.
+
+    At the sample hit ``t_k = k * sample_time`` the held state ``value`` becomes
+    ``low + (high - low) * uniform_unit(seed, n, k)`` and the output holds it until the
+    next hit; ``hold(t, ...)`` uses k = sample_index(t, sample_time), so a call between
+    hits gives the latest hit's value. Before any hit (and for t < 0) the value is sample
+    0. Elements are separate streams, and one seed gives one realisation: use different
+    seeds for independent noise sources. The paper's disturbances (Section 9) are of
+    this kind: +-10 N*m on the joint torques, +-1e-3 rad on the angle sensors.
+    """
+
+    type_name = "uniform_noise"
+    outputs = (Signal("y", description="the held noise sample"),)
+    held_states = (Signal("value", description="noise sample of the latest hit"),)
+    sample_time = "sample_time"
+    params = (
+        _value("low", -1.0, "lower end of the range (Simulink's default -1)"),
+        _value("high", 1.0, "upper end of the range (Simulink's default 1)"),
+        _SIZE,
+        Parameter("seed", 0, description="stream number, 0 <= seed < 2**53",
+                  domain="integer"),
+        Parameter("sample_time", None, unit="s", description="period of the samples "
+                  "(no default: it is a modelling choice)", domain="positive"),
+    )
+    _VALUES = ("low", "high")
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, cls._VALUES)
+        if np.any(p.low > p.high):
+            raise ParameterError(f"parameter 'low' = {p.low.tolist()!r} exceeds "
+                                 f"parameter 'high' = {p.high.tolist()!r}")
+        if not 0 <= p.seed < SEED_LIMIT:
+            raise ParameterError(f"parameter 'seed' = {p.seed!r} must be in [0, 2**53)")
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
+
+    @classmethod
+    def held_signals(cls, p):
+        return (sized(cls.held_states[0], broadcast_size(p, cls._VALUES)),)
+
+    @classmethod
+    def initial_held(cls, p) -> np.ndarray:
+        """Sample 0, shape (n,)."""
+        return cls.hold(0.0, np.zeros(0), np.zeros(0), p)
+
+    @staticmethod
+    def hold(t, x, u, p):
+        """The sample of the hit at or before time `t` (s), shape (n,)."""
+        n = max(p.size, p.low.size, p.high.size)
+        k = max(sample_index(t, p.sample_time), 0)
+        return p.low + (p.high - p.low) * uniform_unit(p.seed, n, k)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = value, shape (n,)."""
+        return np.array(x, dtype=float)
+
+
+@register
+class ZeroOrderHold(Primitive):
+    """Sample the input at the hits ``t_k = k * sample_time`` and hold it.
+
+    The output is the held state alone (no direct feedthrough): ``y = initial`` until
+    the simulator's first call of ``hold``, then ``y(t) = u(t_k)`` for
+    ``t_k <= t < t_(k+1)``. Whether the first hit is at t = 0 is the simulator's rule.
+    """
+
+    type_name = "zero_order_hold"
+    inputs = (Signal("u", description="signal to sample"),)
+    outputs = (Signal("y", description="u at the latest sample hit"),)
+    held_states = (Signal("value", description="u at the latest sample hit",
+                          initial="initial"),)
+    sample_time = "sample_time"
+    params = (
+        Parameter("sample_time", None, unit="s", description="sampling period",
+                  domain="positive"),
+        _value("initial", 0.0, "output before the first sample hit (unit of u)"),
+        _SIZE,
+    )
+
+    @classmethod
+    def check(cls, p) -> None:
+        broadcast_size(p, ("initial",))
+
+    @classmethod
+    def input_signals(cls, p):
+        return (sized(cls.inputs[0], broadcast_size(p, ("initial",))),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return (sized(cls.outputs[0], broadcast_size(p, ("initial",))),)
+
+    @classmethod
+    def held_signals(cls, p):
+        return (sized(cls.held_states[0], broadcast_size(p, ("initial",))),)
+
+    @staticmethod
+    def hold(t, x, u, p):
+        """New held value: the input now, shape (n,)."""
+        return np.array(u, dtype=float)
+
+    @staticmethod
+    def output(t, x, u, p):
+        """y = held value, shape (n,)."""
+        return np.array(x, dtype=float)

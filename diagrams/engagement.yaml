@@ -1,0 +1,61 @@
+diagram: engagement
+description: >
+  The paper's Figure 6: the arm (with torque disturbance and angle-sensor noise) is
+  steered by the LHG law onto the slot of the moving belt, its joints driven by the
+  computed-torque PI controller; ODE5 at 1e-4 s, stopping at the catch. Values: Table 1,
+  and configuration 1 (tip from (-0.5, -0.5) m, belt at 0.5 m/s). Values marked
+  "reconstructed" are not in the paper (see docs/reproduction.md).
+parameters:
+  # configuration 1 (Figure 9): initial tip position and belt speed
+  x_P0: -0.5                  # m
+  y_P0: -0.5                  # m
+  v_belt: 0.5                 # m/s
+  v_Pe: 1.0                   # m/s, initial engagement speed (reconstructed)
+  catch_tolerance: 0.01       # m, range that counts as a catch (reconstructed)
+  # Table 1
+  a1: 1.25
+  a2: 1.25
+  # elbow-up start posture from the tip position (inverse kinematics, theta2 < 0)
+  theta2_0: -acos((x_P0**2 + y_P0**2 - a1**2 - a2**2) / (2*a1*a2))
+  theta1_0: atan2(y_P0, x_P0) - atan2(a2*sin(theta2_0), a1 + a2*cos(theta2_0))
+seed: 1
+blocks:
+  manipulator:
+    type: manipulator
+    a1: a1
+    a2: a2
+    theta0: [theta1_0, theta2_0]
+    seed: seed
+  belt: {type: moving_belt, speed: v_belt}
+  guidance: {type: guidance, a1: a1, a2: a2, v_Pe: v_Pe}
+  controller: {type: controller, a1: a1, theta0: [theta1_0, theta2_0]}
+  tip: {type: tip_kinematics, a1: a1, a2: a2}     # true tip state, for the figures
+wires:
+  - manipulator.theta_measured -> guidance.theta
+  - manipulator.theta_dot_measured -> guidance.theta_dot
+  - belt.position -> guidance.slot_position
+  - belt.velocity -> guidance.slot_velocity
+  - belt.speed -> guidance.slot_speed
+  - belt.heading -> guidance.slot_heading
+  - manipulator.theta_measured -> controller.theta
+  - manipulator.theta_dot_measured -> controller.theta_dot
+  - guidance.theta_dot_cmd -> controller.theta_dot_cmd
+  - controller.tau -> manipulator.tau
+  - manipulator.theta -> tip.theta
+  - manipulator.theta_dot -> tip.theta_dot
+solver: {method: ode5, step: 1.0e-4, stop_time: 2.0}
+stop:
+  signal: guidance.range
+  below: catch_tolerance
+  after: 0.1                  # s, armed after the start-up ramp
+log:
+  theta: manipulator.theta
+  theta_dot: manipulator.theta_dot
+  theta_ddot: manipulator.theta_ddot
+  tip_position: tip.position
+  tip_speed: tip.speed
+  slot_position: belt.position
+  range: guidance.range
+  theta_dot_cmd: guidance.theta_dot_cmd
+  tau: controller.tau
+  no_solution: guidance.no_solution
