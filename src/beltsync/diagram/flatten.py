@@ -191,13 +191,35 @@ def _output_order(leaves: list, sources: list) -> list:
     for key in depends:
         if key not in state:
             visit(key)
-    grouped: list = []
-    for i, port in order:
-        if grouped and grouped[-1][0] == i:
-            grouped[-1][1].append(port)
+    return _group(order, depends, len(leaves))
+
+
+def _group(order: list, depends: dict, n_leaves: int) -> list:
+    """Regroup a valid port order so that each block is evaluated as few times as
+    possible: whole blocks when all their outputs are ready, else the ready part."""
+    del order  # the depth-first order proved acyclicity; regroup from the dependencies
+    remaining = {}
+    for (i, port) in depends:
+        remaining.setdefault(i, []).append(port)
+    done: set = set()
+
+    def ready(i, port):
+        return all((j, q) in done for j, q, _ in depends[(i, port)])
+
+    grouped = []
+    while remaining:
+        whole = next((i for i in sorted(remaining)
+                      if all(ready(i, port) for port in remaining[i])), None)
+        if whole is not None:
+            ports = remaining.pop(whole)
         else:
-            grouped.append((i, [port]))
-    return [(i, tuple(ports)) for i, ports in grouped]
+            whole = next(i for i in sorted(remaining)
+                         if any(ready(i, port) for port in remaining[i]))
+            ports = [port for port in remaining[whole] if ready(whole, port)]
+            remaining[whole] = [p for p in remaining[whole] if p not in ports]
+        done.update((whole, port) for port in ports)
+        grouped.append((whole, tuple(ports)))
+    return grouped
 
 
 def _loop_error(leaves: list, cycle: list) -> DiagramError:
