@@ -75,11 +75,16 @@ def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSyst
         ])
     inplist, input_labels = [], []
     for input_name, exposed in model.inputs.items():
-        targets = []
-        for node_name, port, start, stop in exposed.targets:
-            size = model.nodes[node_name].inputs[port].size
-            targets.append((node_name, signal_spec(port, size, start, stop)))
-        inplist.append(targets if len(targets) > 1 else targets[0])
+        # One inplist entry per element: python-control reads a list of targets as a
+        # single input feeding all of them, so a vector input that fans out to several
+        # ports is given element by element.
+        for m in range(exposed.port.size):
+            targets = []
+            for node_name, port, start, stop in exposed.targets:
+                size = model.nodes[node_name].inputs[port].size
+                targets.append((node_name, signal_spec(port, size, start + m,
+                                                       start + m + 1)))
+            inplist.append(targets if len(targets) > 1 else targets[0])
         input_labels += signal_labels(input_name, exposed.port.size)
     outlist, output_labels = [], []
     for output_name, exposed in model.outputs.items():
@@ -154,7 +159,9 @@ def _interconnect(systems, connections, inplist, outlist, input_labels, output_l
         # python-control warns about outputs of subsystems that nothing reads; in a
         # block diagram that is normal (a logged-only signal, an unused flag).
         warnings.filterwarnings("ignore", message=".*[Uu]nused.*")
-        return ct.interconnect(systems, connections=connections, inplist=inplist,
+        # An empty list would be read by python-control as one empty connection (its
+        # single-connection shorthand tests all() of the items); False means "none".
+        return ct.interconnect(systems, connections=connections or False, inplist=inplist,
                                outlist=outlist, inputs=input_labels or None,
                                outputs=output_labels or None, name=name,
                                check_unused=False)

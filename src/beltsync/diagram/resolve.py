@@ -16,9 +16,11 @@ type, the folders given with ``library=`` (``--library``), then the repository's
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.expressions import CONSTANTS
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.spec import BlockSpec, ModelSpec, PortRef, load_spec
 from beltsync.errors import BeltsyncError, DiagramError
@@ -169,6 +171,7 @@ class Model:
     solver: Solver | None = None
     stop: Stop | None = None
     log: dict = field(default_factory=dict)       # label -> SignalPath
+    fail_on: tuple = ()                           # SignalPaths of flags (> 0.5 ends a run)
 
     def signal(self, path: tuple, port: str, start=None, stop=None, text="") -> SignalPath:
         """The primitive output behind ``path.port`` (through composites' outputs).
@@ -288,9 +291,16 @@ def _raw_overrides(overrides: dict) -> dict:
 
 def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                  given: dict | None = None, given_lines: dict | None = None,
-                 given_file: str | None = None, stack: tuple = ()) -> Model:
+                 given_file: str | None = None, stack: tuple = (),
+                 given_origins: dict | None = None, path: tuple = ()) -> Model:
     """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
-    values from its use site, `stack` the composite files being resolved."""
+    values from its use site, `stack` the composite files being resolved.
+
+    `given_origins` gives, for each name in `given`, ``(file, line, field)`` of the place
+    its value was written (the use site, or further out when the use site only passes a
+    parameter of its own on); `path` is the composite's place in the diagram
+    (``("manipulator",)``), for naming ``--set`` fields.
+    """
     own, per_block = split_overrides(overrides)
     params_spec = dict(spec.parameters)
     lines = dict(spec.parameter_lines)
@@ -302,7 +312,9 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     # Overrides of the model's own parameters are evaluated in order, each seeing the
     # parameters before it.
     scope = _evaluate_with_overrides(spec, params_spec, lines, given, given_lines,
-                                     given_file, own)
+                                     given_file, own, path)
+    origins = _origins(spec, params_spec, lines, given, given_lines, given_file,
+                       given_origins or {}, own, path)
     for name in per_block:
         if name not in spec.blocks:
             close = difflib.get_close_matches(name, list(spec.blocks), n=1, cutoff=0.6)
@@ -312,7 +324,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     nodes = {}
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
-                                    library, stack)
+                                    library, stack, origins, path)
     model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
     _resolve_wires(model)
     _resolve_inputs(model)
@@ -384,10 +396,44 @@ def _resolve_run_settings(model: Model) -> None:
         model.stop = Stop(signal, threshold, stop.direction, after)
     for label, ref in spec.log.items():
         model.log[label] = _signal_path(model, ref, f"log.{label}")
+    model.fail_on = tuple(_signal_path(model, ref, f"fail_on[{i}]")
+                          for i, ref in enumerate(spec.fail_on))
+
+
+def _is_word_default(params_spec: dict, name: str) -> bool:
+    """Whether the default of parameter `name` is a bare word (a choice such as
+    ``friction: paper``) rather than a number or an expression."""
+    raw = params_spec.get(name)
+    if not isinstance(raw, str) or not _WORD.match(raw.strip()):
+        return False
+    text = raw.strip()
+    earlier = list(params_spec)[:list(params_spec).index(name)]
+    if text in earlier:                # the value of an earlier parameter
+        return _is_word_default(params_spec, text)
+    return text not in CONSTANTS
+
+
+_WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _origins(spec, params_spec, lines, given, given_lines, given_file, given_origins,
+             own, path) -> dict:
+    """``(file, line, field)`` where the value of each of the model's parameters was
+    written: ``--set``, the composite's use site (or further out), or its own default."""
+    origins = {}
+    for name in params_spec:
+        if name in own:
+            origins[name] = ("--set", None, ".".join(path + (name,)))
+        elif name in given:
+            origins[name] = given_origins.get(name, (given_file or spec.file,
+                                                     given_lines.get(name), name))
+        else:
+            origins[name] = (spec.file, lines.get(name), f"parameters.{name}")
+    return origins
 
 
 def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given_file,
-                             own) -> dict:
+                             own, path=()) -> dict:
     unknown = [k for k in own if k not in params_spec]
     if unknown:
         known = ", ".join(params_spec) or "none"
@@ -398,8 +444,12 @@ def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given
     for name, raw in params_spec.items():
         if name in own:
             value = own[name]
+            # a bare word stands for itself only where the default is a word too, so
+            # that a misspelt name is reported here and not deep inside the model
             scope[name] = evaluate_raw(value.text if isinstance(value, _Raw) else value,
-                                       scope, file="--set", line=None, field=name)
+                                       scope, file="--set", line=None,
+                                       field=".".join(path + (name,)),
+                                       words=_is_word_default(params_spec, name))
         elif name in given:
             scope[name] = given[name]
         else:
@@ -417,7 +467,8 @@ def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given
 
 
 def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides: dict,
-                  library: list, stack: tuple) -> Node:
+                  library: list, stack: tuple, origins: dict | None = None,
+                  path: tuple = ()) -> Node:
     field_prefix = f"blocks.{block_spec.name}"
     types = block_types()
     if block_spec.type in types:
@@ -444,38 +495,83 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
         except BeltsyncError as error:
             key = _param_in_message(error.message, values)
             line = block_spec.param_lines.get(key, block_spec.line)
-            raise DiagramError(error.message, file=spec.file, line=line,
+            message = _one_line(error.message)
+            if key in overrides:
+                raise DiagramError(message, file="--set",
+                                   field=".".join(path + (block_spec.name, key))) from None
+            raw = block_spec.params.get(key)
+            origin = _outside_origin(raw, origins or {}, spec.file)
+            if origin is not None:
+                # the value was written outside this composite: point there
+                file, origin_line, origin_field = origin
+                raise DiagramError(f"{message} (passed in as {spec.kind} {spec.name!r}'s "
+                                   f"parameter {raw.strip()!r}, used at "
+                                   f"{spec.file}:{line})", file=file, line=origin_line,
+                                   field=origin_field) from None
+            raise DiagramError(message, file=spec.file, line=line,
                                field=f"{field_prefix}.{key}" if key else field_prefix) \
                 from None
         inputs = {s.name: Port(s.name, s.size, s.unit, s.description) for s in block.inputs}
         outputs = {s.name: Port(s.name, s.size, s.unit, s.description,
                                 frozenset(s.feedthrough)) for s in block.outputs}
         return Node(block_spec.name, block_spec, spec.file, inputs, outputs, block=block)
-    path = _find_composite(block_spec.type, spec.file, library)
-    if path is None:
+    composite_path = _find_composite(block_spec.type, spec.file, library)
+    if composite_path is None:
         names = list(types) + _composite_names(spec.file, library)
         close = difflib.get_close_matches(block_spec.type, names, n=3, cutoff=0.5)
         hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
         raise DiagramError(f"unknown block type {block_spec.type!r}{hint} (neither a "
                            f"primitive nor a {block_spec.type}.yaml on the library path)",
                            file=spec.file, line=block_spec.line, field=f"{field_prefix}.type")
-    key = str(path.resolve())
+    key = str(composite_path.resolve())
     if key in stack:
         chain = " -> ".join(Path(s).stem for s in stack + (key,))
         raise DiagramError(f"composite block includes itself: {chain}", file=spec.file,
                            line=block_spec.line, field=f"{field_prefix}.type")
-    inner_spec = load_spec(path, kind="block")
-    given = {}
+    inner_spec = load_spec(composite_path, kind="block")
+    given, given_origins = {}, {}
     for name, raw in block_spec.params.items():
+        # A bare word naming nothing here stands for itself only where the composite's
+        # default is a word (a choice passed down); else it is a misspelt name.
         given[name] = evaluate_raw(raw, scope, file=spec.file,
                                    line=block_spec.param_lines.get(name),
-                                   field=f"{field_prefix}.{name}")
+                                   field=f"{field_prefix}.{name}",
+                                   words=_is_word_default(inner_spec.parameters, name))
+        given_origins[name] = _outside_origin(raw, origins or {}, spec.file) or (
+            spec.file, block_spec.param_lines.get(name), f"{field_prefix}.{name}")
+        if (isinstance(given[name], str) and name in inner_spec.parameters
+                and not _is_word_default(inner_spec.parameters, name)):
+            # a word (a choice, from a parameter of this model) where the composite
+            # expects a number: report it where the word was written
+            where = (origins or {}).get(raw.strip()) if isinstance(raw, str) else None
+            file, line, field_name = where or given_origins[name]
+            raise DiagramError(f"{given[name]!r} is a word, but parameter {name!r} of "
+                               f"composite {inner_spec.name!r} takes a value like its "
+                               f"default {inner_spec.parameters[name]!r}", file=file,
+                               line=line, field=field_name)
     inner = resolve_spec(inner_spec, overrides, library, given=given,
                          given_lines=block_spec.param_lines, given_file=spec.file,
-                         stack=stack + (key,))
+                         stack=stack + (key,), given_origins=given_origins,
+                         path=path + (block_spec.name,))
     inputs = {name: e.port for name, e in inner.inputs.items()}
     outputs = {name: e.port for name, e in inner.outputs.items()}
     return Node(block_spec.name, block_spec, spec.file, inputs, outputs, model=inner)
+
+
+def _one_line(message: str) -> str:
+    """`message` on one line (numpy prints matrices over several)."""
+    return re.sub(r"\s*\n\s*", " ", message).strip()
+
+
+def _outside_origin(raw, origins: dict, file: str):
+    """``(file, line, field)`` where the value of `raw` was written, if `raw` is just
+    the name of a parameter whose value came from outside `file`; else None."""
+    if not isinstance(raw, str):
+        return None
+    origin = origins.get(raw.strip())
+    if origin is None or origin[0] == file:
+        return None
+    return origin
 
 
 def _param_in_message(message: str, values: dict) -> str | None:

@@ -26,7 +26,7 @@ _REF_RE = re.compile(rf"^\s*(?P<path>{_NAME}(?:\.{_NAME})*)\.(?P<port>{_NAME})"
                      r"(?:\[\s*(?P<start>\d+)\s*(?::\s*(?P<stop>\d+)\s*)?\])?\s*$")
 _RESERVED = {"t", "time"}
 DIAGRAM_KEYS = ("diagram", "description", "parameters", "blocks", "wires", "inputs",
-                "outputs", "solver", "stop", "log", "seed")
+                "outputs", "solver", "stop", "fail_on", "log", "seed")
 BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs")
 SOLVER_KEYS = ("method", "step", "stop_time", "rtol", "atol")
 STOP_KEYS = ("signal", "below", "above", "after")
@@ -119,6 +119,7 @@ class ModelSpec:
     solver: SolverSpec | None = None
     stop: StopSpec | None = None
     log: dict = field(default_factory=dict)      # name -> PortRef
+    fail_on: tuple = ()                          # PortRefs of flags that end a run
     seed: Any = None
     lines: dict = field(default_factory=dict)
 
@@ -193,7 +194,8 @@ def load_spec(path: str | Path, kind: str | None = None) -> ModelSpec:
                 wires=wires, inputs=inputs, outputs=outputs, lines=dict(data.lines))
     if kind == "diagram":
         spec.update(solver=_solver(data, file), stop=_stop(data, file),
-                    log=_log(data, file), seed=data.get("seed"))
+                    log=_log(data, file), fail_on=_fail_on(data, file),
+                    seed=data.get("seed"))
     return ModelSpec(**spec)
 
 
@@ -377,3 +379,15 @@ def _log(data, file) -> dict:
         return out
     raise DiagramError("expected a list of signals like 'arm.theta'", file=file,
                        line=data.line_of("log"), field="log")
+
+
+def _fail_on(data, file) -> tuple:
+    flags = data.get("fail_on")
+    if flags is None:
+        return ()
+    if not isinstance(flags, LineList):
+        raise DiagramError("expected a list of flag signals like 'guidance.no_solution'",
+                           file=file, line=data.line_of("fail_on"), field="fail_on")
+    return tuple(parse_port_ref(item, file=file, line=flags.line_of(i),
+                                field_name=f"fail_on[{i}]", single_block=False)
+                 for i, item in enumerate(flags))

@@ -20,8 +20,8 @@ __all__ = ["controllable_canonical", "TransferFunction", "StateSpace", "PID"]
 # -- transfer function ---------------------------------------------------------------
 def _normalised(num, den):
     """``(a, b)``: den[1:] / den[0] (n,) and num padded to n + 1 terms / den[0]."""
-    den = np.asarray(den, dtype=float)
-    num = np.asarray(num, dtype=float)
+    den = np.asarray(den, dtype=np.float64)
+    num = np.asarray(num, dtype=np.float64)
     n = den.size - 1
     b = np.zeros(n + 1)
     kept = min(num.size, n + 1)          # leading zeros beyond den's length drop out
@@ -269,7 +269,7 @@ class PID(Primitive):
         n = broadcast_size(p, cls._VALUES)
 
         def diag(v):
-            return np.diag(np.broadcast_to(np.asarray(v, dtype=float), (n,)))
+            return np.diag(np.broadcast_to(np.asarray(v, dtype=np.float64), (n,)))
         zero = np.zeros((n, n))
         A = np.block([[zero, zero], [zero, -diag(1.0 / p.tf)]])
         B = np.vstack([np.eye(n), diag(1.0 / p.tf)])

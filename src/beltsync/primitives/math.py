@@ -201,9 +201,11 @@ class Gain(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """y = K u, shape (rows of K,) or (size,)."""
-        if p.K.ndim == 0:
-            return p.K * u
-        return p.K @ u
+        # one code path for a number and a matrix, so that numba can compile it
+        K = p.K.ravel()
+        if K.size == 1:
+            return K[0] * u
+        return np.dot(K.reshape((K.size // u.size, u.size)), u)
 
 
 # -- sum and product -----------------------------------------------------------------
@@ -412,9 +414,9 @@ class Integrator(Primitive):
     @staticmethod
     def update(t, x, u, p):
         """dx/dt = u, shape (n,)."""
-        return np.array(u, dtype=float)
+        return u.copy()
 
     @staticmethod
     def output(t, x, u, p):
         """y = x, shape (n,)."""
-        return np.array(x, dtype=float)
+        return x.copy()

@@ -124,7 +124,7 @@ class Clock(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """y = t (s), shape (1,)."""
-        return np.array([t], dtype=float)
+        return np.array([t], dtype=np.float64)
 
 
 # -- counter-based uniform numbers ---------------------------------------------------
@@ -243,7 +243,7 @@ class UniformNoise(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """y = value, shape (n,)."""
-        return np.array(x, dtype=float)
+        return x.copy()
 
 
 @register
@@ -287,9 +287,9 @@ class ZeroOrderHold(Primitive):
     @staticmethod
     def hold(t, x, u, p):
         """New held value: the input now, shape (n,)."""
-        return np.array(u, dtype=float)
+        return u.copy()
 
     @staticmethod
     def output(t, x, u, p):
         """y = held value, shape (n,)."""
-        return np.array(x, dtype=float)
+        return x.copy()

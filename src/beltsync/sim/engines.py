@@ -1,0 +1,93 @@
+"""Ways of evaluating a flat model: signals, derivatives and sample-hit updates.
+
+Every engine answers the same three questions about the flat model of
+:mod:`beltsync.sim.layout`:
+
+``signals(t, x, u) -> y``
+    all primitive outputs followed by the diagram inputs, shape ``(n_signals,)``;
+``derivatives(t, x, u) -> dx``
+    shape ``(n_states,)``; held states have zero derivative;
+``hold(t, x, u, leaves) -> x``
+    the state with the held states of `leaves` replaced at a sample hit.
+
+:class:`ReferenceEngine` asks python-control (the flat interconnection of
+:func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
+but python-control is the ground truth. :class:`PythonEngine` calls the blocks' own
+functions once per evaluation group in feedthrough order; it runs any block written in
+Python. The compiled engine lives in :mod:`beltsync.sim.compiled`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beltsync.diagram.build import build_flat_system
+from beltsync.sim.layout import Layout
+
+__all__ = ["ReferenceEngine", "PythonEngine"]
+
+
+class PythonEngine:
+    """The flat model evaluated block by block with the blocks' pure functions."""
+
+    name = "python"
+
+    def __init__(self, layout: Layout):
+        self.layout = layout
+        leaves = layout.flat.leaves
+        self._steps = []
+        for i, ports in layout.flat.order:
+            block = leaves[i].block
+            slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
+            self._steps.append((block.type.output, block.params, layout.state_slice(i),
+                                layout.gathers[i], slices))
+        self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
+                          layout.state_slice(i), layout.continuous_slice(i),
+                          layout.gathers[i])
+                         for i in range(len(leaves)) if leaves[i].block.n_continuous]
+        self._n_out = int(layout.y_offsets[-1])
+
+    def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        y = np.zeros(self.layout.n_signals)
+        y[self._n_out:] = u
+        for output, params, xs, gather, slices in self._steps:
+            out = output(t, x[xs], y[gather], params)
+            for local, where in slices:
+                y[where] = out[local]
+        return y
+
+    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        y = self.signals(t, x, u)
+        dx = np.zeros(x.size)
+        for update, params, xs, cs, gather in self._updates:
+            dx[cs] = update(t, x[xs], y[gather], params)
+        return dx
+
+    def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
+        y = self.signals(t, x, u)
+        x = x.copy()
+        layout = self.layout
+        for i in leaves:
+            block = layout.flat.leaves[i].block
+            xs = layout.state_slice(i)
+            x[layout.held_slice(i)] = block.type.hold(t, x[xs], y[layout.gathers[i]],
+                                                      block.params)
+        return x
+
+
+class ReferenceEngine(PythonEngine):
+    """The flat python-control interconnection: python-control computes every output
+    and derivative; only the sample-hit updates use the blocks' ``hold`` functions."""
+
+    name = "reference"
+
+    def __init__(self, layout: Layout, model):
+        super().__init__(layout)
+        self.system = build_flat_system(model, flat=layout.flat)
+
+    def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
+        return np.concatenate([out, np.asarray(u, dtype=float).reshape(-1)])
+
+    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)

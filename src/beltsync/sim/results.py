@@ -1,0 +1,125 @@
+"""The result of a simulation run, and its export to CSV, NPZ and JSON."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SimulationResult", "write_atomic"]
+
+
+@dataclass
+class SimulationResult:
+    """What a run computed, and why it ended.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_times,)
+        Times (s): every step ``t_n = n * step`` from 0, then the stop time if the run
+        ended inside a step.
+    signals : dict of ndarray
+        Logged signals by label, each of shape ``(n_times,)`` (one element) or
+        ``(n_times, size)``.
+    stop_reason : str
+        ``"stop_time"``, ``"condition"`` (the diagram's stop condition held),
+        ``"flag"`` (a ``fail_on`` flag was raised), ``"nonfinite"`` (a NaN or Inf in the
+        state or a signal) or ``"error"`` (a block raised an arithmetic error).
+    stop_time : float
+        When the run ended (s).
+    message : str
+        One line: why, when, and for a failure which block and values.
+    solver, step, seed, path : 
+        Solver name, step (s), the diagram's seed (or None) and the engine
+        (``"reference"``, ``"python"`` or ``"compiled"``).
+    final_state : ndarray
+        The state at `stop_time`.
+    """
+
+    time: np.ndarray
+    signals: dict
+    stop_reason: str
+    stop_time: float
+    message: str
+    solver: str
+    step: float
+    seed: int | None = None
+    path: str = ""
+    final_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    labels: dict = field(default_factory=dict)
+
+    def __getitem__(self, label: str) -> np.ndarray:
+        return self.signals[label]
+
+    def column_names(self) -> list[str]:
+        """CSV column names: ``time`` then ``label`` or ``label[k]``."""
+        names = ["time"]
+        for label, values in self.signals.items():
+            if values.ndim == 1:
+                names.append(label)
+            else:
+                names += [f"{label}[{k}]" for k in range(values.shape[1])]
+        return names
+
+    def table(self) -> np.ndarray:
+        """Every logged value as one array, shape ``(n_times, n_columns)``."""
+        columns = [self.time[:, None]]
+        for values in self.signals.values():
+            columns.append(values[:, None] if values.ndim == 1 else values)
+        return np.hstack(columns)
+
+    def summary(self) -> dict:
+        """JSON-ready facts of the run (not the time series)."""
+        return {"stop_reason": self.stop_reason, "stop_time": self.stop_time,
+                "message": self.message, "solver": self.solver, "step": self.step,
+                "seed": self.seed, "path": self.path, "n_times": int(self.time.size)}
+
+    def to_time_response(self):
+        """The logged signals as a python-control ``TimeResponseData``."""
+        import control as ct
+        table = self.table()
+        return ct.TimeResponseData(self.time, table[:, 1:].T,
+                                   output_labels=self.column_names()[1:],
+                                   title=f"{self.solver} run", issiso=False)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write ``time`` and every logged signal as CSV (written atomically)."""
+        def write(handle):
+            writer = csv.writer(handle)
+            writer.writerow(self.column_names())
+            for row in self.table():
+                writer.writerow([repr(float(v)) for v in row])
+        return write_atomic(path, write, text=True)
+
+    def to_npz(self, path: str | Path) -> Path:
+        """Write every logged signal and ``time`` as a NumPy ``.npz`` archive."""
+        arrays = {"time": self.time, **{k: v for k, v in self.signals.items()}}
+        return write_atomic(path, lambda handle: np.savez(handle, **arrays))
+
+    def to_json(self, path: str | Path) -> Path:
+        """Write the summary and every logged signal as JSON."""
+        data = dict(self.summary())
+        data["time"] = self.time.tolist()
+        data["signals"] = {k: v.tolist() for k, v in self.signals.items()}
+        return write_atomic(path, lambda handle: json.dump(data, handle), text=True)
+
+
+def write_atomic(path: str | Path, write, text: bool = False) -> Path:
+    """Call ``write(handle)`` on a temporary file beside `path`, then move it into
+    place: a failure leaves any earlier file intact and no partial file behind."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w" if text else "wb", **({"newline": ""} if text else {})) as f:
+            write(f)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
