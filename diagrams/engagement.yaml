@@ -30,6 +30,7 @@ blocks:
   guidance: {type: guidance, a1: a1, a2: a2, v_Pe: v_Pe}
   controller: {type: controller, a1: a1, theta0: [theta1_0, theta2_0]}
   tip: {type: tip_kinematics, a1: a1, a2: a2}     # true tip state, for the figures
+  catch: {type: engagement_geometry}               # true tip-to-slot geometry: the catch
 wires:
   - manipulator.theta_measured -> guidance.theta
   - manipulator.theta_dot_measured -> guidance.theta_dot
@@ -43,9 +44,13 @@ wires:
   - controller.tau -> manipulator.tau
   - manipulator.theta -> tip.theta
   - manipulator.theta_dot -> tip.theta_dot
+  - tip.position -> catch.tip_position
+  - tip.velocity -> catch.tip_velocity
+  - belt.position -> catch.slot_position
+  - belt.velocity -> catch.slot_velocity
 solver: {method: ode5, step: 1.0e-4, stop_time: 2.0}
 stop:
-  signal: guidance.range
+  signal: catch.range         # the true range: the guidance only sees the measured one
   below: catch_tolerance
   after: 0.1                  # s, armed after the start-up ramp
 log:
@@ -55,7 +60,8 @@ log:
   tip_position: tip.position
   tip_speed: tip.speed
   slot_position: belt.position
-  range: guidance.range
+  range: catch.range
+  measured_range: guidance.range
   theta_dot_cmd: guidance.theta_dot_cmd
   tau: controller.tau
   no_solution: guidance.no_solution

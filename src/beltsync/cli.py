@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -78,6 +79,80 @@ def _cmd_draw(args) -> int:
     return 0
 
 
+def _positive(text: str, option: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise BeltsyncError(f"{option} {text!r}: expected a number") from None
+    if not value > 0 or value == float("inf"):
+        raise BeltsyncError(f"{option} {text!r}: must be a positive number")
+    return value
+
+
+def _load_for_run(args):
+    from beltsync.diagram.resolve import load_model
+    overrides = _overrides(args.set)
+    if args.seed is not None:
+        if args.seed < 0:
+            raise BeltsyncError(f"--seed {args.seed}: expected a whole number >= 0")
+        overrides["seed"] = str(args.seed)
+    return load_model(args.file, overrides, args.library)
+
+
+def _cmd_simulate(args) -> int:
+    from beltsync.analysis.engagement import is_engagement
+    from beltsync.analysis.summary import run_metrics, summary_text
+    from beltsync.sim.run import simulate
+    from beltsync.sim.solvers import get_solver
+    model = _load_for_run(args)
+    if args.solver:
+        get_solver(args.solver)
+    step = _positive(args.step, "--step") if args.step else None
+    stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
+    result = simulate(model, engine=args.engine, solver=args.solver, step=step,
+                      stop_time=stop_time)
+    files = []
+    if args.out:
+        from beltsync.analysis.figures import engagement_figures, signal_figures
+        out = Path(args.out)
+        files += [result.to_csv(out / f"{model.name}.csv"), result.to_npz(out / f"{model.name}.npz"),
+                  result.to_json(out / f"{model.name}.json")]
+        if is_engagement(result):
+            belt = _belt_geometry(model)
+            files += engagement_figures(result, out, prefix=f"{model.name}_", belt=belt)
+        else:
+            files += signal_figures(result, out)
+    if args.json:
+        data = dict(result.summary())
+        data["diagram"] = model.name
+        data["metrics"] = run_metrics(result)
+        data["files"] = [str(f) for f in files]
+        print(json.dumps(data, indent=2))
+    else:
+        print(summary_text(result, model.name))
+        for f in files:
+            print(f"  wrote {f}")
+    return 0
+
+
+def _belt_geometry(model) -> dict | None:
+    """L, rho and d of the first belt block in the model, for drawing the belt."""
+    for path, block in model.leaves():
+        if block.type.type_name == "belt":
+            p = block.params
+            return {"L": p.L, "rho": p.rho, "d": p.d}
+    return None
+
+
+def _cmd_bench(args) -> int:
+    from beltsync.bench import run_bench
+    report = run_bench(runs=args.runs, warm=args.warm, progress=not args.json,
+                       jobs=args.jobs)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from beltsync import __version__
     parser = _Parser(prog="beltsync", description="Block-diagram control-systems toolbox.")
@@ -104,6 +179,25 @@ def _parser() -> argparse.ArgumentParser:
     draw.add_argument("-o", "--output", required=True, help="FILE.png, .pdf or .svg")
     draw.add_argument("--expand", action="store_true", help="draw composites' insides")
     draw.set_defaults(run=_cmd_draw)
+
+    simulate = sub.add_parser("simulate", help="run a diagram")
+    model_args(simulate)
+    simulate.add_argument("--solver", help="ode1..ode5, RK45, DOP853, LSODA")
+    simulate.add_argument("--step", help="fixed step (s)")
+    simulate.add_argument("--stop-time", help="stop time (s)")
+    simulate.add_argument("--seed", type=int, help="the diagram's seed parameter")
+    simulate.add_argument("--engine", choices=("compiled", "python", "reference"),
+                          default="compiled", help="compiled (default), python or reference")
+    simulate.add_argument("--out", metavar="DIR", help="write CSV, NPZ, JSON and figures here")
+    simulate.add_argument("--json", action="store_true", help="print one JSON object")
+    simulate.set_defaults(run=_cmd_simulate)
+
+    bench = sub.add_parser("bench", help="measure the reference and fast paths")
+    bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")
+    bench.add_argument("--warm", type=int, default=5, help="warm fast-path runs (5)")
+    bench.add_argument("--jobs", type=int, default=0, help="processes (0: all cores)")
+    bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.set_defaults(run=_cmd_bench)
     return parser
 
 
@@ -112,7 +206,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = _parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        status = args.run(args)
+        sys.stdout.flush()   # inside the try: a closed pipe shows up here
+        return status
+    except BrokenPipeError:
+        # the reader went away (beltsync check FILE | head): stop quietly, and keep
+        # Python from complaining again when it flushes stdout at exit
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except BeltsyncError as error:
         sys.stderr.write(f"beltsync: {error}\n")
         return 2

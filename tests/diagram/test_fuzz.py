@@ -33,7 +33,7 @@ TOKENS = ["x", "-1", "0", "1e999", "-1e999", "[1,2]", "[[1, 2], [3]]", "[]", "{}
           "1 % 0", "log(0)", "sqrt(-1)", "2**99999", "__import__", "__import__('os')",
           "().__class__", "!!python/object:os.system", "!!python/name:os.system", "!tag",
           "null", "~", "''", "'a': b", "nan", "inf", "true", "&a", "*a", "x.y", "1e-320"]
-CHARACTERS = " :-[]{},.#'\"!&*|>%@`\tax0_\\"
+CHARACTERS = " :-[]{},.#'\"!&*|>%@`\tax0_\\\x01\x7f"   # with two control characters
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?(?![\w.])")
 MUTATIONS_PER_FILE = 45          # 9 files: ~400 mutations, a few seconds
 OVERRIDES_PER_DIAGRAM = 12
@@ -158,3 +158,67 @@ def test_random_overrides_load_or_fail_cleanly(source):
         overrides = {rng.choice(keys): rng.choice(TOKENS + ["1", "2*pi", "-0.5"])
                      for _ in range(rng.randint(1, 2))}
         check_outcome(source, files, overrides, f"--- {source.name} with --set {overrides}")
+
+
+# Inputs that crashed the loader before (each fixed in src/beltsync/diagram/), as
+# mutations of the DC-motor example: (old text, new text).
+DC_MOTOR = ROOT / "diagrams" / "examples" / "dc_motor.yaml"
+HOSTILE = [
+    ("J: 0.01", "J: 0.01\x01"),                        # PyYAML's reader: control character
+    ("J: 0.01", "J: !!float abc"),                     # standard tags whose constructors
+    ("J: 0.01", "J: !!bool maybe"),                    # fail with plain Python errors
+    ("J: 0.01", "J: !!timestamp 2001-13-45"),
+    ("J: 0.01", "J: !!seq {a: 1}"),
+    ("J: 0.01", "J: " + "[" * 1200 + "]" * 1200),      # nesting beyond the recursion
+    #                                                    limit (no line: PyYAML gives none)
+    ("J: 0.01", "J: " + "1" + " + 1" * 900),           # an expression nested as deeply
+    ("A: [[-b/J, K/J]", "A: [[-1e999, K/J]"),          # numpy prints the matrix on 2 lines
+]
+
+
+@pytest.mark.parametrize("old, new", HOSTILE, ids=range(len(HOSTILE)))
+def test_hostile_inputs_fail_cleanly(tmp_path, old, new):
+    original = DC_MOTOR.read_text()
+    assert old in original
+    path = tmp_path / DC_MOTOR.name
+    path.write_text(original.replace(old, new, 1))
+    line = original[:original.index(old)].count("\n") + 1
+    with pytest.raises(BeltsyncError) as info:
+        load_model(path)
+    message = str(info.value)
+    assert "\n" not in message
+    if "nested too deeply" in message and "expression" not in message:
+        assert message.startswith(f"{path}: YAML nested too deeply"), message
+    else:
+        assert message.startswith(f"{path}:{line}:"), message
+
+
+def test_values_passed_into_composites_are_blamed_where_written(tmp_path):
+    engagement = (ROOT / "diagrams" / "engagement.yaml").read_text()
+    path = tmp_path / "engagement.yaml"
+
+    def first_error(old, new):
+        assert old in engagement
+        path.write_text(engagement.replace(old, new, 1))
+        with pytest.raises(BeltsyncError) as info:
+            load_model(path)
+        return str(info.value)
+
+    def line_of(text):
+        return engagement[:engagement.index(text)].count("\n") + 1
+    # a misspelt name passed to a composite is an unknown name at the use site, not a
+    # word that fails inside blocks/moving_belt.yaml
+    message = first_error("speed: v_belt}", "speed: v_blet}")
+    assert message.startswith(f"{path}:{line_of('belt: {type: moving_belt')}: "
+                              "blocks.belt.speed: expression 'v_blet': unknown name"), message
+    # a value out of its domain, passed down two levels (diagram -> guidance -> startup
+    # ramp), is reported where the diagram passes it, naming the block that refused it
+    message = first_error("v_Pe: v_Pe}", "v_Pe: -1}")
+    assert message.startswith(f"{path}:{line_of('guidance: {type: guidance')}: "
+                              "blocks.guidance.v_Pe: block 'startup': parameter 'v_Pe' "
+                              "must be positive"), message
+    assert "blocks/guidance.yaml:" in message       # and where it was used
+    # a word given where a composite takes a number
+    message = first_error("seed: 1\n", "seed: x\n")
+    assert message.startswith(f"{path}:{line_of('seed: 1')}: parameters.seed: 'x' is a "
+                              "word, but parameter 'seed' of composite 'manipulator'"), message

@@ -76,6 +76,8 @@ def evaluate(text: str, names: dict | None = None):
     except SyntaxError as error:
         raise ExpressionError(f"expression {text!r}: syntax error "
                               f"({error.msg})") from None
+    except (ValueError, RecursionError, MemoryError) as error:   # a NUL, deep nesting
+        raise ExpressionError(f"expression {text!r}: cannot be parsed ({error})") from None
     scope = dict(CONSTANTS)
     scope.update(names or {})
     try:
@@ -85,6 +87,8 @@ def evaluate(text: str, names: dict | None = None):
         raise
     except (ArithmeticError, FloatingPointError, ValueError, TypeError, IndexError) as error:
         raise ExpressionError(f"expression {text!r}: cannot evaluate ({error})") from None
+    except RecursionError:
+        raise ExpressionError(f"expression {text!r}: nested too deeply") from None
     if isinstance(value, list):
         value = np.array(value, dtype=float)
     return value

@@ -45,12 +45,27 @@ class FlatModel:
         after the outputs it feeds through from.
     inputs : dict
         Diagram input sizes by name.
+    depends : dict
+        ``(leaf index, output port) -> {(leaf, port, via input), ...}``: the outputs it
+        feeds through from.
     """
 
     leaves: list
     sources: list
     order: list
     inputs: dict
+    depends: dict
+
+    def cone(self, targets) -> set:
+        """Every ``(leaf, output port)`` needed to compute the outputs `targets`."""
+        needed, stack = set(), list(targets)
+        while stack:
+            node = stack.pop()
+            if node in needed:
+                continue
+            needed.add(node)
+            stack.extend((j, q) for j, q, _ in self.depends[node])
+        return needed
 
     def index(self, path: str) -> int:
         """Index of the leaf at dotted `path`."""
@@ -132,8 +147,8 @@ def flatten(model: Model) -> FlatModel:
                 row.append(input_source(ctx, name, signal.name, k))
         sources.append(row)
     inputs = {name: exposed.port.size for name, exposed in model.inputs.items()}
-    order = _output_order(leaves, sources)
-    return FlatModel(leaves, sources, order, inputs)
+    order, depends = _output_order(leaves, sources)
+    return FlatModel(leaves, sources, order, inputs, depends)
 
 
 def _port_of(block: Block, k: int, outputs: bool) -> str:
@@ -191,7 +206,7 @@ def _output_order(leaves: list, sources: list) -> list:
     for key in depends:
         if key not in state:
             visit(key)
-    return _group(order, depends, len(leaves))
+    return _group(order, depends, len(leaves)), depends
 
 
 def _group(order: list, depends: dict, n_leaves: int) -> list:

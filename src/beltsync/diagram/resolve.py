@@ -319,8 +319,9 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
         if name not in spec.blocks:
             close = difflib.get_close_matches(name, list(spec.blocks), n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise DiagramError(f"--set {name}...: no block or parameter {name!r}{hint}",
-                               file=spec.file, field=name)
+            key = ".".join(path + (name,))
+            raise DiagramError(f"--set {key}...: no block or parameter {name!r}{hint}",
+                               file=spec.file, field=key)
     nodes = {}
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
@@ -437,9 +438,10 @@ def _evaluate_with_overrides(spec, params_spec, lines, given, given_lines, given
     unknown = [k for k in own if k not in params_spec]
     if unknown:
         known = ", ".join(params_spec) or "none"
-        raise DiagramError(f"--set {unknown[0]}: the {spec.kind} has no parameter "
+        key = ".".join(path + (unknown[0],))
+        raise DiagramError(f"--set {key}: the {spec.kind} has no parameter "
                            f"{unknown[0]!r} (parameters: {known}; a block parameter is "
-                           "set as block.param)", file=spec.file, field=unknown[0])
+                           "set as block.param)", file=spec.file, field=key)
     scope: dict = {}
     for name, raw in params_spec.items():
         if name in own:
@@ -482,13 +484,14 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
                                        text=domains.get(key) in ("choice", "text"))
         for key, raw in overrides.items():
             if "." in key:
-                raise DiagramError(f"--set {block_spec.name}.{key}: {block_spec.name!r} is "
+                full = ".".join(path + (block_spec.name, key))
+                raise DiagramError(f"--set {full}: {block_spec.name!r} is "
                                    f"a primitive ({block_spec.type}); set "
-                                   f"{block_spec.name}.PARAM", file="--set",
-                                   field=f"{block_spec.name}.{key}")
+                                   f"{block_spec.name}.PARAM", file="--set", field=full)
             text = raw.text if isinstance(raw, _Raw) else raw
             values[key] = evaluate_raw(text, scope, file="--set", line=None,
-                                       field=f"{block_spec.name}.{key}", words=False,
+                                       field=".".join(path + (block_spec.name, key)),
+                                       words=False,
                                        text=domains.get(key) in ("choice", "text"))
         try:
             block = make_block(kind, block_spec.name, values)
@@ -504,8 +507,8 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
             if origin is not None:
                 # the value was written outside this composite: point there
                 file, origin_line, origin_field = origin
-                raise DiagramError(f"{message} (passed in as {spec.kind} {spec.name!r}'s "
-                                   f"parameter {raw.strip()!r}, used at "
+                raise DiagramError(f"{message} (passed in as parameter {raw.strip()!r} "
+                                   f"of composite {spec.name!r}, used at "
                                    f"{spec.file}:{line})", file=file, line=origin_line,
                                    field=origin_field) from None
             raise DiagramError(message, file=spec.file, line=line,

@@ -52,6 +52,21 @@ class _Loader(yaml.SafeLoader):
 
     file: str = "<string>"
 
+    def construct_object(self, node, deep=False):
+        # An explicit standard tag can make PyYAML's constructors fail with plain Python
+        # errors (``!!float abc``, ``!!bool maybe``, ``!!seq {a: 1}``): report those as
+        # one line at the node.
+        try:
+            return super().construct_object(node, deep=deep)
+        except (DiagramError, yaml.YAMLError, RecursionError):
+            raise
+        except Exception as error:  # noqa: BLE001 - any constructor failure
+            what = f" {node.value!r}" if isinstance(node, yaml.ScalarNode) else ""
+            tag = node.tag.replace("tag:yaml.org,2002:", "!!")
+            detail = " ".join(str(error).split())
+            raise DiagramError(f"cannot read the value{what} as {tag} ({detail})",
+                               file=self.file, line=node.start_mark.line + 1) from None
+
     def construct_mapping(self, node, deep=False):
         if not isinstance(node, yaml.MappingNode):
             raise DiagramError("expected a mapping", file=self.file,
@@ -113,7 +128,12 @@ def load_yaml(path: str | Path | None = None, text: str | None = None):
             raise DiagramError("no such file", file=name) from None
         except (OSError, UnicodeDecodeError) as error:
             raise DiagramError(f"cannot read the file ({error})", file=name) from None
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)   # PyYAML's reader checks the characters here
+    except yaml.reader.ReaderError as error:
+        line = text.count("\n", 0, error.position) + 1 if isinstance(text, str) else None
+        raise DiagramError(f"YAML syntax error: {error.reason} (character "
+                           f"#x{error.character:04x})", file=name, line=line) from None
     loader.file = name
     try:
         data = loader.get_single_data()
@@ -124,8 +144,11 @@ def load_yaml(path: str | Path | None = None, text: str | None = None):
         line = mark.line + 1 if mark is not None else None
         problem = error.problem or error.context or "syntax error"
         raise DiagramError(f"YAML syntax error: {problem}", file=name, line=line) from None
+    except RecursionError:
+        raise DiagramError("YAML nested too deeply", file=name) from None
     except yaml.YAMLError as error:
-        raise DiagramError(f"YAML error: {error}", file=name) from None
+        detail = " ".join(str(error).split())   # one line
+        raise DiagramError(f"YAML error: {detail}", file=name) from None
     finally:
         loader.dispose()
     return data

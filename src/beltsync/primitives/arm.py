@@ -19,8 +19,13 @@ b1, b2 joint viscous friction                                   N*m*s/rad
 friction ``"paper"`` (Eqs. 11-13 as printed) or ``"physical"``  -
 ====== ======================================================= ==========
 
-The functions use ``math`` on scalars and build small numpy arrays, so they can later be
-compiled with numba.
+The functions use ``math`` on scalars and build small numpy arrays, so that numba can
+compile them. Compiled, every new array is a heap allocation that costs more than the
+arithmetic, so each function the block kernels need has an allocation-free twin of the
+same name with a leading underscore (``_mass_matrix``): same arguments (vectors may be
+arrays or tuples), but it returns tuples, vectors as ``(v1, v2)`` and 2x2 matrices as
+rows ``((a11, a12), (a21, a22))``. The public function wraps its twin's result in an
+array, so both give the same numbers.
 
 Friction (NOTES.md): the paper's h12 = b2 - m2 a1 d2 theta2_dot sin(theta2) puts joint 2's
 friction b2*theta2_dot into joint 1's equation (Eq. 12). With relative joint angles the
@@ -78,7 +83,19 @@ def mat_vec(A, v) -> np.ndarray:
     -------
     ndarray, shape (2,)
     """
-    return np.array([A[0, 0] * v[0] + A[0, 1] * v[1], A[1, 0] * v[0] + A[1, 1] * v[1]])
+    return np.array((A[0, 0] * v[0] + A[0, 1] * v[1], A[1, 0] * v[0] + A[1, 1] * v[1]))
+
+
+def _mat_vec(A, v):
+    """``A @ v`` for a 2x2 matrix `A` given as rows (tuples); a tuple (v1, v2)."""
+    return (A[0][0] * v[0] + A[0][1] * v[1], A[1][0] * v[0] + A[1][1] * v[1])
+
+
+def _solve(A, b):
+    """``A^-1 b`` for a 2x2 matrix `A` given as rows, by Cramer's rule; a tuple."""
+    det = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+    return ((A[1][1] * b[0] - A[0][1] * b[1]) / det,
+            (A[0][0] * b[1] - A[1][0] * b[0]) / det)
 
 
 # -- kinematics (Section 3) ---------------------------------------------------------
@@ -96,9 +113,14 @@ def forward_kinematics(theta, p) -> np.ndarray:
     p_P : ndarray, shape (2,)
         [x_P, y_P] (m) in F0.
     """
+    return np.array(_forward_kinematics(theta, p))
+
+
+def _forward_kinematics(theta, p):
+    """:func:`forward_kinematics` as a tuple (x_P, y_P)."""
     theta1, theta12 = theta[0], theta[0] + theta[1]
-    return np.array([p.a1 * math.cos(theta1) + p.a2 * math.cos(theta12),    # Eq. 2
-                     p.a1 * math.sin(theta1) + p.a2 * math.sin(theta12)])   # Eq. 3
+    return (p.a1 * math.cos(theta1) + p.a2 * math.cos(theta12),    # Eq. 2
+            p.a1 * math.sin(theta1) + p.a2 * math.sin(theta12))    # Eq. 3
 
 
 def tip_jacobian(theta, p) -> np.ndarray:
@@ -115,11 +137,16 @@ def tip_jacobian(theta, p) -> np.ndarray:
     J_P : ndarray, shape (2, 2)
         In m/rad; ``v_P = J_P @ theta_dot`` (Eq. 4).
     """
+    return np.array(_tip_jacobian(theta, p))
+
+
+def _tip_jacobian(theta, p):
+    """:func:`tip_jacobian` as rows (tuples)."""
     theta1, theta12 = theta[0], theta[0] + theta[1]
     s1, c1 = math.sin(theta1), math.cos(theta1)
     s12, c12 = math.sin(theta12), math.cos(theta12)
-    return np.array([[-p.a1 * s1 - p.a2 * s12, -p.a2 * s12],
-                     [p.a1 * c1 + p.a2 * c12, p.a2 * c12]])
+    return ((-p.a1 * s1 - p.a2 * s12, -p.a2 * s12),
+            (p.a1 * c1 + p.a2 * c12, p.a2 * c12))
 
 
 def tip_velocity(theta, theta_dot, p) -> np.ndarray:
@@ -138,7 +165,12 @@ def tip_velocity(theta, theta_dot, p) -> np.ndarray:
     v_P : ndarray, shape (2,)
         Tip velocity (m/s) in F0.
     """
-    return mat_vec(tip_jacobian(theta, p), theta_dot)
+    return np.array(_tip_velocity(theta, theta_dot, p))
+
+
+def _tip_velocity(theta, theta_dot, p):
+    """:func:`tip_velocity` as a tuple (v_x, v_y)."""
+    return _mat_vec(_tip_jacobian(theta, p), theta_dot)                 # Eq. 4
 
 
 def tip_jacobian_derivative(theta, theta_dot, p) -> np.ndarray:
@@ -161,9 +193,9 @@ def tip_jacobian_derivative(theta, theta_dot, p) -> np.ndarray:
     rate1, rate12 = theta_dot[0], theta_dot[0] + theta_dot[1]
     s1, c1 = math.sin(theta1), math.cos(theta1)
     s12, c12 = math.sin(theta12), math.cos(theta12)
-    return np.array([
-        [-p.a1 * rate1 * c1 - p.a2 * rate12 * c12, -p.a2 * rate12 * c12],
-        [-p.a1 * rate1 * s1 - p.a2 * rate12 * s12, -p.a2 * rate12 * s12]])
+    return np.array((
+        (-p.a1 * rate1 * c1 - p.a2 * rate12 * c12, -p.a2 * rate12 * c12),
+        (-p.a1 * rate1 * s1 - p.a2 * rate12 * s12, -p.a2 * rate12 * s12)))
 
 
 def inverse_kinematics(p_P, p, branch: str = "up") -> np.ndarray:
@@ -233,12 +265,17 @@ def mass_matrix(theta, p) -> np.ndarray:
     M : ndarray, shape (2, 2)
         Symmetric positive definite, kg*m^2.
     """
+    return np.array(_mass_matrix(theta, p))
+
+
+def _mass_matrix(theta, p):
+    """:func:`mass_matrix` as rows (tuples)."""
     c2 = math.cos(theta[1])
     m22 = p.m2 * p.d2 ** 2 + p.Ic2
     m12 = p.m2 * p.d2 * (p.d2 + p.a1 * c2) + p.Ic2
     m11 = (p.m1 * p.d1 ** 2 + p.m2 * (p.a1 ** 2 + p.d2 ** 2 + 2.0 * p.a1 * p.d2 * c2)
            + p.Ic1 + p.Ic2)
-    return np.array([[m11, m12], [m12, m22]])
+    return ((m11, m12), (m12, m22))                                      # Eq. 10
 
 
 def mass_matrix_derivative(theta, theta_dot, p) -> np.ndarray:
@@ -259,8 +296,13 @@ def mass_matrix_derivative(theta, theta_dot, p) -> np.ndarray:
     M_dot : ndarray, shape (2, 2)
         kg*m^2/s.
     """
+    return np.array(_mass_matrix_derivative(theta, theta_dot, p))
+
+
+def _mass_matrix_derivative(theta, theta_dot, p):
+    """:func:`mass_matrix_derivative` as rows (tuples)."""
     rate = -p.m2 * p.a1 * p.d2 * theta_dot[1] * math.sin(theta[1])
-    return np.array([[2.0 * rate, rate], [rate, 0.0]])
+    return ((2.0 * rate, rate), (rate, 0.0))
 
 
 def mass_matrix_determinant(theta, p) -> float:
@@ -304,8 +346,12 @@ def friction_matrix(p) -> np.ndarray:
     -------
     B : ndarray, shape (2, 2)
     """
-    coupling = p.b2 if p.friction == "paper" else 0.0
-    return np.array([[p.b1, coupling], [0.0, p.b2]])
+    return np.array(((p.b1, _friction_coupling(p)), (0.0, p.b2)))
+
+
+def _friction_coupling(p):
+    """Element (1, 2) of the friction matrix B: b2 for ``"paper"``, 0 for ``"physical"``."""
+    return p.b2 if p.friction == "paper" else 0.0
 
 
 def coriolis_friction_matrix(theta, theta_dot, p) -> np.ndarray:
@@ -328,10 +374,14 @@ def coriolis_friction_matrix(theta, theta_dot, p) -> np.ndarray:
     H : ndarray, shape (2, 2)
         N*m*s/rad; the joint torques it accounts for are ``H @ theta_dot``.
     """
+    return np.array(_coriolis_friction_matrix(theta, theta_dot, p))
+
+
+def _coriolis_friction_matrix(theta, theta_dot, p):
+    """:func:`coriolis_friction_matrix` as rows (tuples)."""
     k = p.m2 * p.a1 * p.d2 * math.sin(theta[1])
-    coupling = p.b2 if p.friction == "paper" else 0.0
-    return np.array([[p.b1 - 2.0 * k * theta_dot[1], coupling - k * theta_dot[1]],
-                     [k * theta_dot[0], p.b2]])
+    return ((p.b1 - 2.0 * k * theta_dot[1], _friction_coupling(p) - k * theta_dot[1]),  # Eq. 11
+            (k * theta_dot[0], p.b2))
 
 
 def inverse_dynamics(theta, theta_dot, theta_ddot, p) -> np.ndarray:
@@ -348,8 +398,14 @@ def inverse_dynamics(theta, theta_dot, theta_ddot, p) -> np.ndarray:
     T : ndarray, shape (2,)
         N*m.
     """
-    return (mat_vec(mass_matrix(theta, p), theta_ddot)
-            + mat_vec(coriolis_friction_matrix(theta, theta_dot, p), theta_dot))
+    return np.array(_inverse_dynamics(theta, theta_dot, theta_ddot, p))
+
+
+def _inverse_dynamics(theta, theta_dot, theta_ddot, p):
+    """:func:`inverse_dynamics` as a tuple (T1, T2)."""
+    inertial = _mat_vec(_mass_matrix(theta, p), theta_ddot)
+    damping = _mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
+    return (inertial[0] + damping[0], inertial[1] + damping[1])          # Eq. 9
 
 
 def forward_dynamics(theta, theta_dot, torque, p) -> np.ndarray:
@@ -368,12 +424,14 @@ def forward_dynamics(theta, theta_dot, torque, p) -> np.ndarray:
     theta_ddot : ndarray, shape (2,)
         rad/s^2. M is inverted in closed form (its determinant never vanishes, Eq. 17).
     """
-    M = mass_matrix(theta, p)
-    rhs = mat_vec(coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
-    rhs = np.array([torque[0] - rhs[0], torque[1] - rhs[1]])
-    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-    return np.array([(M[1, 1] * rhs[0] - M[0, 1] * rhs[1]) / det,
-                     (M[0, 0] * rhs[1] - M[1, 0] * rhs[0]) / det])
+    return np.array(_forward_dynamics(theta, theta_dot, torque, p))
+
+
+def _forward_dynamics(theta, theta_dot, torque, p):
+    """:func:`forward_dynamics` as a tuple (theta1_ddot, theta2_ddot)."""
+    damping = _mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
+    rhs = (torque[0] - damping[0], torque[1] - damping[1])
+    return _solve(_mass_matrix(theta, p), rhs)                           # Eq. 9 solved
 
 
 def kinetic_energy(theta, theta_dot, p) -> float:
@@ -390,7 +448,7 @@ def kinetic_energy(theta, theta_dot, p) -> float:
     float
         J.
     """
-    momentum = mat_vec(mass_matrix(theta, p), theta_dot)
+    momentum = _mat_vec(_mass_matrix(theta, p), theta_dot)
     return 0.5 * (theta_dot[0] * momentum[0] + theta_dot[1] * momentum[1])
 
 
@@ -461,14 +519,17 @@ class TwoLinkArm(Primitive):
     @staticmethod
     def update(t, x, u, p):
         theta, theta_dot = x[0:2], x[2:4]
-        theta_ddot = forward_dynamics(theta, theta_dot, u[0:2] + u[2:4], p)   # Eq. 9
-        return np.concatenate((theta_dot, theta_ddot))
+        torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
+        theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
+        return np.array((theta_dot[0], theta_dot[1], theta_ddot[0], theta_ddot[1]))
 
     @staticmethod
     def output(t, x, u, p):
         theta, theta_dot = x[0:2], x[2:4]
-        theta_ddot = forward_dynamics(theta, theta_dot, u[0:2] + u[2:4], p)
-        return np.concatenate((theta, theta_dot, theta_ddot))
+        torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
+        theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
+        return np.array((theta[0], theta[1], theta_dot[0], theta_dot[1],
+                         theta_ddot[0], theta_ddot[1]))
 
 
 @register
@@ -494,7 +555,7 @@ class TipKinematics(Primitive):
     @staticmethod
     def output(t, x, u, p):
         theta, theta_dot = u[0:2], u[2:4]
-        p_P = forward_kinematics(theta, p)
-        v_P = tip_velocity(theta, theta_dot, p)
+        p_P = _forward_kinematics(theta, p)                                   # Eqs. 2-3
+        v_P = _tip_velocity(theta, theta_dot, p)                              # Eq. 4
         speed_P = math.hypot(v_P[0], v_P[1])                                  # Eq. 23
-        return np.array([p_P[0], p_P[1], v_P[0], v_P[1], speed_P])
+        return np.array((p_P[0], p_P[1], v_P[0], v_P[1], speed_P))

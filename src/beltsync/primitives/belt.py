@@ -115,6 +115,13 @@ def slot_state(s, L, rho, d):
     heading : float
         Slot heading gamma_b = psi - pi/2 (Eq. 24, rad), wrapped to ``(-pi, pi]``.
     """
+    p_S, tangent, psi, heading = _slot_state(s, L, rho, d)
+    return np.array(p_S), np.array(tangent), psi, heading
+
+
+def _slot_state(s, L, rho, d):
+    """:func:`slot_state` with `p_S` and `tangent` as tuples (x, y): no arrays, so no
+    allocations when compiled with numba."""
     straight = L - 2.0 * rho
     arc = math.pi * rho
     y_low = rho - 0.5 * L    # y0 = y3
@@ -122,22 +129,22 @@ def slot_state(s, L, rho, d):
     s = s % loop_length(L, rho)
     if s < straight:                           # S0 -> S1, left straight
         psi = math.pi
-        p_S = np.array([d, y_low + s])
-        tangent = np.array([0.0, 1.0])
+        p_S = (d, y_low + s)
+        tangent = (0.0, 1.0)
     elif s < straight + arc:                   # S1 -> S2, upper arc
         psi = math.pi - (s - straight) / rho   # Eq. 22, second case
-        p_S = np.array([d + rho * (math.cos(psi) + 1.0),   # Eq. 21, x1 + rho[cos + 1]
-                        y_high + rho * math.sin(psi)])
-        tangent = np.array([math.sin(psi), -math.cos(psi)])
+        p_S = (d + rho * (math.cos(psi) + 1.0),            # Eq. 21, x1 + rho[cos + 1]
+               y_high + rho * math.sin(psi))
+        tangent = (math.sin(psi), -math.cos(psi))
     elif s < 2.0 * straight + arc:             # S2 -> S3, right straight
         psi = 0.0
-        p_S = np.array([d + 2.0 * rho, y_high - (s - straight - arc)])
-        tangent = np.array([0.0, -1.0])
+        p_S = (d + 2.0 * rho, y_high - (s - straight - arc))
+        tangent = (0.0, -1.0)
     else:                                      # S3 -> S0, lower arc
         psi = TWO_PI - (s - 2.0 * straight - arc) / rho    # Eq. 22 as corrected
-        p_S = np.array([d + 2.0 * rho + rho * (math.cos(psi) - 1.0),  # x3 + rho[cos - 1]
-                        y_low + rho * math.sin(psi)])
-        tangent = np.array([math.sin(psi), -math.cos(psi)])
+        p_S = (d + 2.0 * rho + rho * (math.cos(psi) - 1.0),  # x3 + rho[cos - 1]
+               y_low + rho * math.sin(psi))
+        tangent = (math.sin(psi), -math.cos(psi))
     heading = wrap_angle(psi - 0.5 * math.pi)  # Eq. 24 as corrected
     return p_S, tangent, psi, heading
 
@@ -182,6 +189,6 @@ class Belt(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """``[position (2), velocity (2), speed, heading, psi]`` at time `t` (s)."""
-        p_S, tangent, psi, heading = slot_state(p.start + p.speed * t, p.L, p.rho, p.d)
-        v_S = p.speed * tangent
-        return np.array([p_S[0], p_S[1], v_S[0], v_S[1], p.speed, heading, psi])
+        p_S, tangent, psi, heading = _slot_state(p.start + p.speed * t, p.L, p.rho, p.d)
+        v_S = (p.speed * tangent[0], p.speed * tangent[1])
+        return np.array((p_S[0], p_S[1], v_S[0], v_S[1], p.speed, heading, psi))

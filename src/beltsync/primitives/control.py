@@ -25,10 +25,10 @@ import numpy as np
 
 from beltsync.primitives.arm import (
     ARM_MODEL_PARAMS,
-    inverse_dynamics,
-    mass_matrix,
-    mass_matrix_derivative,
-    mat_vec,
+    _inverse_dynamics,
+    _mass_matrix,
+    _mass_matrix_derivative,
+    _mat_vec,
 )
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
@@ -54,8 +54,15 @@ def bandwidth_matrices(p):
     W : ndarray, shape (2, 2)
         ``diag(omega_c1^2, omega_c2^2)``, 1/s^2.
     """
-    D = np.array([[2.0 * p.zeta_c1 * p.omega_c1, 0.0], [0.0, 2.0 * p.zeta_c2 * p.omega_c2]])
-    W = np.array([[p.omega_c1 ** 2, 0.0], [0.0, p.omega_c2 ** 2]])
+    D, W = _bandwidth_matrices(p)
+    return np.array(D), np.array(W)
+
+
+def _bandwidth_matrices(p):
+    """:func:`bandwidth_matrices` as rows (tuples), allocation-free when compiled
+    (see :mod:`beltsync.primitives.arm`)."""
+    D = ((2.0 * p.zeta_c1 * p.omega_c1, 0.0), (0.0, 2.0 * p.zeta_c2 * p.omega_c2))
+    W = ((p.omega_c1 ** 2, 0.0), (0.0, p.omega_c2 ** 2))
     return D, W
 
 
@@ -77,14 +84,20 @@ def pi_gains(theta, theta_dot, p):
     K_i : ndarray, shape (2, 2)
         ``M W`` (Eq. 20), N*m/rad.
     """
-    D, W = bandwidth_matrices(p)
-    M = mass_matrix(theta, p)
-    M_dot = mass_matrix_derivative(theta, theta_dot, p)
+    K_p, K_i = _pi_gains(theta, theta_dot, p)
+    return np.array(K_p), np.array(K_i)
+
+
+def _pi_gains(theta, theta_dot, p):
+    """:func:`pi_gains` as rows (tuples), allocation-free when compiled."""
+    D, W = _bandwidth_matrices(p)
+    M = _mass_matrix(theta, p)
+    M_dot = _mass_matrix_derivative(theta, theta_dot, p)
     # D and W are diagonal: M D scales the columns of M
-    K_p = np.array([[M[0, 0] * D[0, 0] - M_dot[0, 0], M[0, 1] * D[1, 1] - M_dot[0, 1]],
-                    [M[1, 0] * D[0, 0] - M_dot[1, 0], M[1, 1] * D[1, 1] - M_dot[1, 1]]])
-    K_i = np.array([[M[0, 0] * W[0, 0], M[0, 1] * W[1, 1]],
-                    [M[1, 0] * W[0, 0], M[1, 1] * W[1, 1]]])
+    K_p = ((M[0][0] * D[0][0] - M_dot[0][0], M[0][1] * D[1][1] - M_dot[0][1]),   # Eq. 19
+           (M[1][0] * D[0][0] - M_dot[1][0], M[1][1] * D[1][1] - M_dot[1][1]))
+    K_i = ((M[0][0] * W[0][0], M[0][1] * W[1][1]),                               # Eq. 20
+           (M[1][0] * W[0][0], M[1][1] * W[1][1]))
     return K_p, K_i
 
 
@@ -174,33 +187,42 @@ class ComputedTorquePI(Primitive):
     def held_signals(cls, p):
         return cls.held_states if p.gain_update_period > 0 else ()
 
+    # The kernels work on tuples of the two joints' values (see the arm module: no
+    # temporary arrays when compiled); x = [error_integral, command_filter, held states].
     @staticmethod
     def update(t, x, u, p):
         theta_dot, theta_dot_cmd = u[2:4], u[4:6]
         command_filter = x[2:4]
-        error_rate = theta_dot_cmd - theta_dot                                   # Eq. 14
-        filter_rate = (theta_dot_cmd - command_filter) / p.derivative_time_constant
-        return np.concatenate((error_rate, filter_rate))
+        tau_f = p.derivative_time_constant
+        return np.array((theta_dot_cmd[0] - theta_dot[0],                        # Eq. 14
+                         theta_dot_cmd[1] - theta_dot[1],
+                         (theta_dot_cmd[0] - command_filter[0]) / tau_f,
+                         (theta_dot_cmd[1] - command_filter[1]) / tau_f))
 
     @staticmethod
     def output(t, x, u, p):
         theta, theta_dot, theta_dot_cmd = u[0:2], u[2:4], u[4:6]
         error_integral, command_filter = x[0:2], x[2:4]
-        error = theta_dot_cmd - theta_dot                                        # Eq. 14
+        error = (theta_dot_cmd[0] - theta_dot[0], theta_dot_cmd[1] - theta_dot[1])  # Eq. 14
         if p.feedforward:
-            theta_ddot_d = (theta_dot_cmd - command_filter) / p.derivative_time_constant
+            tau_f = p.derivative_time_constant
+            theta_ddot_d = ((theta_dot_cmd[0] - command_filter[0]) / tau_f,
+                            (theta_dot_cmd[1] - command_filter[1]) / tau_f)
         else:
-            theta_ddot_d = np.zeros(2)
+            theta_ddot_d = (0.0, 0.0)
         if p.gain_update_period > 0:
-            K_p, K_i = pi_gains(x[4:6], x[6:8], p)                               # Eqs. 19-20
+            K_p, K_i = _pi_gains(x[4:6], x[6:8], p)                              # Eqs. 19-20
         else:
-            K_p, K_i = pi_gains(theta, theta_dot, p)
-        tau = (inverse_dynamics(theta, theta_dot, theta_ddot_d, p)               # Eq. 15
-               + mat_vec(K_p, error) + mat_vec(K_i, error_integral))
-        return np.concatenate((tau, error))
+            K_p, K_i = _pi_gains(theta, theta_dot, p)
+        computed = _inverse_dynamics(theta, theta_dot, theta_ddot_d, p)          # Eq. 15
+        proportional = _mat_vec(K_p, error)
+        integral = _mat_vec(K_i, error_integral)
+        return np.array((computed[0] + proportional[0] + integral[0],
+                         computed[1] + proportional[1] + integral[1],
+                         error[0], error[1]))
 
     @staticmethod
     def hold(t, x, u, p):
         if p.gain_update_period > 0:
-            return np.concatenate((u[0:2], u[2:4]))
+            return u[0:4].copy()                      # [theta, theta_dot] now
         return np.zeros(0)

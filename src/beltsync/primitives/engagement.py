@@ -100,4 +100,4 @@ class EngagementGeometry(Primitive):
         """``[range, los_angle, range_rate, los_rate]``."""
         range_, los_angle, range_rate, los_rate = engagement(
             u[0:2], u[2:4], u[4:6], u[6:8], p.zero_range)
-        return np.array([range_, los_angle, range_rate, los_rate])
+        return np.array((range_, los_angle, range_rate, los_rate))

@@ -53,7 +53,7 @@ import math
 
 import numpy as np
 
-from beltsync.primitives.arm import ARM_MODEL_PARAMS, tip_jacobian
+from beltsync.primitives.arm import ARM_MODEL_PARAMS, _tip_jacobian
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.belt import wrap_angle
 
@@ -114,16 +114,22 @@ def damped_inverse_solve(theta, velocity, p, damping):
     ndarray, shape (2,)
         Joint speeds (rad/s); ``J^-1 v`` up to a relative ``mu^2 / sigma_min^2``.
     """
-    J = tip_jacobian(theta, p)                         # Eq. 5
+    return np.array(_damped_inverse_solve(theta, velocity, p, damping))
+
+
+def _damped_inverse_solve(theta, velocity, p, damping):
+    """:func:`damped_inverse_solve` as a tuple, allocation-free when compiled (see
+    :mod:`beltsync.primitives.arm`)."""
+    (j00, j01), (j10, j11) = _tip_jacobian(theta, p)   # Eq. 5
     det = p.a1 * p.a2 * math.sin(theta[1])             # det J_P, exact form
     mu2 = damping * damping
-    frobenius2 = J[0, 0] ** 2 + J[0, 1] ** 2 + J[1, 0] ** 2 + J[1, 1] ** 2
+    frobenius2 = j00 ** 2 + j01 ** 2 + j10 ** 2 + j11 ** 2
     v_x, v_y = velocity[0], velocity[1]
     # det * adj(J) v + mu^2 J^T v, adj(J) = [[J11, -J01], [-J10, J00]]
-    num_1 = det * (J[1, 1] * v_x - J[0, 1] * v_y) + mu2 * (J[0, 0] * v_x + J[1, 0] * v_y)
-    num_2 = det * (-J[1, 0] * v_x + J[0, 0] * v_y) + mu2 * (J[0, 1] * v_x + J[1, 1] * v_y)
+    num_1 = det * (j11 * v_x - j01 * v_y) + mu2 * (j00 * v_x + j10 * v_y)
+    num_2 = det * (-j10 * v_x + j00 * v_y) + mu2 * (j01 * v_x + j11 * v_y)
     denominator = det * det + mu2 * frobenius2 + mu2 * mu2
-    return np.array([num_1 / denominator, num_2 / denominator])
+    return (num_1 / denominator, num_2 / denominator)
 
 
 @register
@@ -166,12 +172,12 @@ class LhgGuidance(Primitive):
         tip_speed = u[3]
         heading_cmd, flag = lhg_heading(u[0], u[1], u[2], tip_speed, p.no_solution)
         speed = tip_speed if tip_speed > 0.0 else 0.0
-        velocity_cmd = np.array([speed * math.cos(heading_cmd),        # Eq. 27
-                                 speed * math.sin(heading_cmd)])
-        theta_dot_cmd = damped_inverse_solve(u[4:6], velocity_cmd, p,   # Eq. 28
-                                             p.singular_tolerance)
-        return np.array([heading_cmd, velocity_cmd[0], velocity_cmd[1],
-                         theta_dot_cmd[0], theta_dot_cmd[1], flag])
+        velocity_cmd = (speed * math.cos(heading_cmd),                  # Eq. 27
+                        speed * math.sin(heading_cmd))
+        theta_dot_cmd = _damped_inverse_solve(u[4:6], velocity_cmd, p,  # Eq. 28
+                                              p.singular_tolerance)
+        return np.array((heading_cmd, velocity_cmd[0], velocity_cmd[1],
+                         theta_dot_cmd[0], theta_dot_cmd[1], flag))
 
 
 @register
@@ -209,6 +215,6 @@ class StartupRamp(Primitive):
     def output(t, x, u, p):
         """``[law_speed, theta_dot_cmd (2)]`` at time `t` (s)."""
         if t >= p.ramp_time:
-            return np.array([u[0], u[1], u[2]])
+            return np.array((u[0], u[1], u[2]))
         fraction = t / p.ramp_time if t > 0.0 else 0.0
-        return np.array([p.v_Pe, fraction * u[1], fraction * u[2]])
+        return np.array((p.v_Pe, fraction * u[1], fraction * u[2]))

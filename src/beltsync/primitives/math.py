@@ -148,7 +148,8 @@ class Saturation(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """y = min(max(u, lower), upper), shape (n,)."""
-        return np.minimum(np.maximum(u, p.lower), p.upper)
+        y = np.maximum(u, p.lower)
+        return np.minimum(y, p.upper, y)      # in place: one new array
 
 
 # -- gain ----------------------------------------------------------------------------
@@ -261,10 +262,9 @@ class Sum(Primitive):
         n = p.size
         y = np.zeros(n)
         for j in range(len(p.signs)):
-            if p.signs[j] == "+":
-                y = y + u[j * n:(j + 1) * n]
-            else:
-                y = y - u[j * n:(j + 1) * n]
+            sign = 1.0 if p.signs[j] == "+" else -1.0
+            for i in range(n):            # in place: no temporary arrays when compiled
+                y[i] += sign * u[j * n + i]
         return y
 
 

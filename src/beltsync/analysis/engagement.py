@@ -1,0 +1,76 @@
+"""Engagement metrics: the columns of the paper's Table 3, from logged signals.
+
+A run is an *engagement* when it logs, under these labels, ``theta`` (rad, 2),
+``theta_dot`` (rad/s, 2), ``tip_speed`` (m/s) and ``range`` (m, the true tip-to-slot
+distance). All metrics are taken over the engagement only: from t = 0 to the catch (the
+stop time of a run that ended on its stop condition) or to the end of the run.
+
+Joint angles are reported two ways (NOTES.md, Table 3's configuration 5):
+*unwrapped* (continuous, as integrated) and *wrapped* to (-180, 180] degrees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beltsync.sim.results import SimulationResult
+
+__all__ = ["ENGAGEMENT_SIGNALS", "TABLE3_COLUMNS", "is_engagement", "engagement_metrics",
+           "wrap_degrees"]
+
+ENGAGEMENT_SIGNALS = ("theta", "theta_dot", "tip_speed", "range")
+
+#: Table 3's columns, as named in shared/paper/table3.csv.
+TABLE3_COLUMNS = ("engagement_time_s", "vP_max_m_s", "theta1_min_deg", "theta1_max_deg",
+                  "theta2_min_deg", "theta2_max_deg", "dtheta1_min_rad_s",
+                  "dtheta1_max_rad_s", "dtheta2_min_rad_s", "dtheta2_max_rad_s")
+
+
+def is_engagement(result: SimulationResult) -> bool:
+    """Whether `result` logs the signals engagement metrics need."""
+    return all(label in result.signals for label in ENGAGEMENT_SIGNALS)
+
+
+def wrap_degrees(angle_deg: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-180, 180] degrees."""
+    wrapped = np.mod(angle_deg + 180.0, 360.0) - 180.0
+    return np.where(wrapped == -180.0, 180.0, wrapped)
+
+
+def engagement_metrics(result: SimulationResult, wrapped: bool = False) -> dict:
+    """Table 3's columns and more, from one run.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run that logs :data:`ENGAGEMENT_SIGNALS`.
+    wrapped : bool
+        Report joint angles wrapped to (-180, 180] instead of unwrapped.
+
+    Returns
+    -------
+    dict
+        ``caught`` (bool), ``engagement_time_s`` (the catch time, or None), ``miss_distance_m``
+        (the smallest range reached), the ten Table 3 columns (angles in degrees, speeds
+        in rad/s; for a miss, over the whole run), and ``angle_convention``.
+    """
+    caught = result.stop_reason == "condition"
+    theta = np.degrees(np.asarray(result["theta"]))
+    if wrapped:
+        theta = wrap_degrees(theta)
+    speed = np.asarray(result["theta_dot"])
+    tip_speed = np.asarray(result["tip_speed"])
+    metrics = {
+        "caught": bool(caught),
+        "engagement_time_s": float(result.stop_time) if caught else None,
+        "miss_distance_m": float(np.min(result["range"])),
+        "vP_max_m_s": float(np.max(tip_speed)),
+        "theta1_min_deg": float(theta[:, 0].min()), "theta1_max_deg": float(theta[:, 0].max()),
+        "theta2_min_deg": float(theta[:, 1].min()), "theta2_max_deg": float(theta[:, 1].max()),
+        "dtheta1_min_rad_s": float(speed[:, 0].min()),
+        "dtheta1_max_rad_s": float(speed[:, 0].max()),
+        "dtheta2_min_rad_s": float(speed[:, 1].min()),
+        "dtheta2_max_rad_s": float(speed[:, 1].max()),
+        "angle_convention": "wrapped to (-180, 180] deg" if wrapped else "unwrapped",
+    }
+    return metrics

@@ -1,0 +1,60 @@
+"""What `beltsync simulate` prints: the run's facts and metrics, as text or JSON."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beltsync.analysis.engagement import engagement_metrics, is_engagement
+from beltsync.sim.results import SimulationResult
+
+__all__ = ["run_metrics", "summary_text"]
+
+
+def run_metrics(result: SimulationResult) -> dict:
+    """Engagement metrics (Table 3's columns, both angle conventions) for an engagement;
+    otherwise the final, minimum and maximum value of every logged signal element."""
+    if is_engagement(result):
+        metrics = engagement_metrics(result)
+        wrapped = engagement_metrics(result, wrapped=True)
+        metrics["wrapped"] = {k: wrapped[k] for k in
+                              ("theta1_min_deg", "theta1_max_deg", "theta2_min_deg",
+                               "theta2_max_deg")}
+        return metrics
+    out = {}
+    for label, values in result.signals.items():
+        columns = values[:, None] if values.ndim == 1 else values
+        for k in range(columns.shape[1]):
+            name = label if values.ndim == 1 else f"{label}[{k}]"
+            column = columns[:, k]
+            out[name] = {"final": float(column[-1]), "min": float(np.min(column)),
+                         "max": float(np.max(column))}
+    return out
+
+
+def summary_text(result: SimulationResult, name: str) -> str:
+    """A readable summary of one run."""
+    lines = [f"{name}: {result.message}",
+             f"  solver {result.solver}, step {result.step:g} s, {result.time.size} points, "
+             f"seed {result.seed}, {result.path} path"]
+    metrics = run_metrics(result)
+    if is_engagement(result):
+        if metrics["caught"]:
+            lines.append(f"  CATCH at t = {metrics['engagement_time_s']:.4f} s")
+        else:
+            lines.append(f"  MISS: closest approach {metrics['miss_distance_m']:.4g} m")
+        lines.append(f"  miss distance (smallest range): {metrics['miss_distance_m']:.4g} m")
+        lines.append(f"  maximum tip speed: {metrics['vP_max_m_s']:.3f} m/s")
+        w = metrics["wrapped"]
+        lines.append(f"  theta1: {metrics['theta1_min_deg']:.3f} .. {metrics['theta1_max_deg']:.3f} deg "
+                     f"(wrapped: {w['theta1_min_deg']:.3f} .. {w['theta1_max_deg']:.3f})")
+        lines.append(f"  theta2: {metrics['theta2_min_deg']:.3f} .. {metrics['theta2_max_deg']:.3f} deg "
+                     f"(wrapped: {w['theta2_min_deg']:.3f} .. {w['theta2_max_deg']:.3f})")
+        lines.append(f"  theta1_dot: {metrics['dtheta1_min_rad_s']:.3f} .. "
+                     f"{metrics['dtheta1_max_rad_s']:.3f} rad/s")
+        lines.append(f"  theta2_dot: {metrics['dtheta2_min_rad_s']:.3f} .. "
+                     f"{metrics['dtheta2_max_rad_s']:.3f} rad/s")
+    else:
+        for label, m in metrics.items():
+            lines.append(f"  {label}: final {m['final']:.6g}, min {m['min']:.6g}, "
+                         f"max {m['max']:.6g}")
+    return "\n".join(lines)

@@ -1,0 +1,133 @@
+"""`beltsync bench`: the reference and fast paths measured side by side, in one process.
+
+The case is the paper's configuration 1 (``diagrams/engagement.yaml``: ODE5 at 1e-4 s,
+torque disturbance and sensor noise on, stopping at the catch). Measured:
+
+- the reference path (python-control's interconnection stepped by the same solver), once;
+- the fast path's first run (including compilation, or loading it from numba's cache),
+  then ``warm`` runs, of which the median counts;
+- their ratio (reference over fast warm) and the largest difference between the two on
+  every logged signal at every step;
+- a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
+  time and runs per second.
+
+Speeds are what this machine measured in this process; nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["run_bench", "engagement_path", "monte_carlo"]
+
+
+def engagement_path() -> Path:
+    """``diagrams/engagement.yaml`` of this checkout."""
+    return Path(__file__).resolve().parents[2] / "diagrams" / "engagement.yaml"
+
+
+def _say(progress: bool, text: str) -> None:
+    if progress:
+        print(text, flush=True)
+
+
+def _mc_chunk(path: str, seeds: list) -> list:
+    """Run the engagement for each seed; returns (seed, stop_reason, stop_time)."""
+    import warnings
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.run import simulate
+    warnings.simplefilter("ignore")
+    out = []
+    for seed in seeds:
+        model = load_model(path, {"seed": str(seed)})
+        result = simulate(model)
+        out.append((seed, result.stop_reason, result.stop_time))
+    return out
+
+
+def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
+                first_seed: int = 1000) -> dict:
+    """`runs` engagements with seeds ``first_seed, first_seed + 1, ...`` on `jobs`
+    processes (0: every core); returns runs, seconds, runs_per_s, catches."""
+    jobs = jobs or os.cpu_count() or 1
+    seeds = list(range(first_seed, first_seed + runs))
+    chunk = max(1, min(25, runs // (4 * jobs) or 1))
+    chunks = [seeds[i:i + chunk] for i in range(0, runs, chunk)]
+    start = time.perf_counter()
+    results = []
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(_mc_chunk, str(path), c) for c in chunks]
+        for future in as_completed(futures):
+            results += future.result()
+            if progress:
+                done = len(results)
+                bar = "#" * int(30 * done / runs)
+                sys.stdout.write(f"\r  monte carlo [{bar:<30s}] {done}/{runs}")
+                sys.stdout.flush()
+    seconds = time.perf_counter() - start
+    if progress:
+        sys.stdout.write("\n")
+    catches = sum(1 for _, reason, _ in results if reason == "condition")
+    times = [t for _, reason, t in results if reason == "condition"]
+    return {"runs": runs, "jobs": jobs, "seconds": seconds, "runs_per_s": runs / seconds,
+            "catches": catches,
+            "engagement_time_mean_s": float(np.mean(times)) if times else None,
+            "engagement_time_std_s": float(np.std(times)) if times else None}
+
+
+def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0) -> dict:
+    """Measure everything in the module docstring; print as it goes if `progress`."""
+    import warnings
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.run import simulate
+    warnings.simplefilter("ignore")
+    path = engagement_path()
+    model = load_model(path)
+    _say(progress, f"beltsync bench: {path.name}, configuration 1, ODE5 at 1e-4 s, noise on")
+    start = time.perf_counter()
+    fast = simulate(model)
+    fast_first = time.perf_counter() - start
+    _say(progress, f"  fast path, first run (compile or cache load): {fast_first:.3f} s")
+    timings = []
+    for _ in range(max(warm, 1)):
+        start = time.perf_counter()
+        simulate(model)
+        timings.append(time.perf_counter() - start)
+    fast_warm = statistics.median(timings)
+    _say(progress, f"  fast path, warm (median of {len(timings)}): {fast_warm * 1e3:.2f} ms")
+    _say(progress, "  reference path (python-control), one run ...")
+    start = time.perf_counter()
+    reference = simulate(model, engine="reference")
+    reference_s = time.perf_counter() - start
+    _say(progress, f"  reference path: {reference_s:.2f} s")
+    diffs, rel = [], []
+    same_length = reference.time.size == fast.time.size
+    for label in fast.signals:
+        a, b = reference[label], fast[label]
+        n = min(len(a), len(b))
+        diffs.append(float(np.max(np.abs(a[:n] - b[:n]))))
+        rel.append(float(np.max(np.abs(a[:n] - b[:n]) / np.maximum(np.abs(a[:n]), 1e-300))))
+    max_abs = max(diffs) if diffs else 0.0
+    ratio = reference_s / fast_warm
+    _say(progress, f"  ratio reference / fast warm: {ratio:.0f}x; largest difference "
+                   f"{max_abs:.3g} (same steps: {same_length})")
+    report = {"case": "configuration 1", "solver": "ode5", "step": 1e-4,
+              "steps": int(fast.time.size), "stop_time": fast.stop_time,
+              "reference_s": reference_s, "fast_first_s": fast_first,
+              "fast_warm_s": fast_warm, "fast_warm_all_s": timings, "ratio": ratio,
+              "max_abs_diff": max_abs}
+    if runs > 0:
+        _say(progress, f"  monte carlo: {runs} engagements, different seeds")
+        report["monte_carlo"] = monte_carlo(path, runs, jobs=jobs, progress=progress)
+        mc = report["monte_carlo"]
+        _say(progress, f"  monte carlo: {mc['runs']} runs in {mc['seconds']:.2f} s on "
+                       f"{mc['jobs']} processes = {mc['runs_per_s']:.1f} runs/s; "
+                       f"{mc['catches']} catches")
+    return report
