@@ -144,6 +144,53 @@ def _belt_geometry(model) -> dict | None:
     return None
 
 
+def _out_dir(text: str) -> Path:
+    """`text` as a folder to write into: an existing folder or one that can be made."""
+    out = Path(text)
+    probe = out
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise BeltsyncError(f"--out {text}: {probe} is a file, not a folder")
+    return out
+
+
+def _cmd_step(args) -> int:
+    from beltsync.analysis.linear import json_summary, step_analysis, summary_text
+    from beltsync.diagram.resolve import load_model
+    out = _out_dir(args.out) if args.out else None
+    overrides = _overrides(args.set)
+    if args.feedforward is not None:
+        overrides["controller.feedforward"] = args.feedforward
+    model = load_model(args.file, overrides, args.library)
+    stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
+    small_step = _positive(args.small_step, "--small-step")
+    report = step_analysis(model, output=args.output, stop_time=stop_time,
+                           small_step=small_step, engine=args.engine,
+                           nonlinear=not args.no_overlay)
+    summary = json_summary(report)
+    files = []
+    if out is not None:
+        import numpy as np
+        from beltsync.analysis.step_figures import step_figures
+        from beltsync.sim.results import write_atomic
+        files += step_figures(report, out, prefix=f"{model.name}_")
+        files.append(write_atomic(out / f"{model.name}_step.json",
+                                  lambda handle: json.dump(summary, handle, indent=2),
+                                  text=True))
+        arrays = {k: np.asarray(v) for k, v in report["series"].items()}
+        files.append(write_atomic(out / f"{model.name}_step.npz",
+                                  lambda handle: np.savez(handle, **arrays)))
+    if args.json:
+        summary["files"] = [str(f) for f in files]
+        print(json.dumps(summary, indent=2))
+    else:
+        print(summary_text(report))
+        for f in files:
+            print(f"  wrote {f}")
+    return 0
+
+
 def _cmd_bench(args) -> int:
     from beltsync.bench import run_bench
     report = run_bench(runs=args.runs, warm=args.warm, progress=not args.json,
@@ -192,6 +239,25 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.set_defaults(run=_cmd_simulate)
 
+    step = sub.add_parser("step", help="linearize a loop at rest and show its unit "
+                          "step responses (Figures 7-8)")
+    model_args(step)
+    step.add_argument("--output", help="the output paired with the inputs (default: the "
+                      "first with as many elements)")
+    step.add_argument("--feedforward", action=argparse.BooleanOptionalAction, default=None,
+                      help="set controller.feedforward (default: as the diagram says)")
+    step.add_argument("--stop-time", help="length of the responses (s)")
+    step.add_argument("--small-step", default="0.01",
+                      help="step of the nonlinear overlay, input units (0.01)")
+    step.add_argument("--engine", choices=("compiled", "python", "reference"),
+                      default="python", help="engine of the nonlinear overlay (python: no "
+                      "compile time for a short run)")
+    step.add_argument("--no-overlay", action="store_true",
+                      help="skip the nonlinear simulation")
+    step.add_argument("--out", metavar="DIR", help="write figures, JSON and NPZ here")
+    step.add_argument("--json", action="store_true", help="print one JSON object")
+    step.set_defaults(run=_cmd_step)
+
     bench = sub.add_parser("bench", help="measure the reference and fast paths")
     bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")
     bench.add_argument("--warm", type=int, default=5, help="warm fast-path runs (5)")
@@ -215,6 +281,10 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1
     except BeltsyncError as error:
+        sys.stderr.write(f"beltsync: {error}\n")
+        return 2
+    except OSError as error:
+        # a file that cannot be written (--out into a file, a full disk): one line
         sys.stderr.write(f"beltsync: {error}\n")
         return 2
     except KeyboardInterrupt:

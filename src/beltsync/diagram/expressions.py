@@ -5,7 +5,8 @@ Parameter values in diagrams may be arithmetic: ``2*pi*10``, ``omega_c**2``,
 here; only these are allowed:
 
 - numbers, strings in quotes, lists and tuples of those (lists become arrays);
-- names: the diagram's (or composite's) parameters, and the constants ``pi``, ``e``, ``inf``;
+- names: the diagram's (or composite's) parameters, the constants ``pi``, ``e``, ``inf``,
+  and ``true``, ``false``;
 - operators ``+ - * / // % **`` and unary ``+ -``; indexing ``v[0]``;
 - calls of ``sqrt sin cos tan asin acos atan atan2 exp log log10 radians degrees abs
   min max hypot``.
@@ -32,6 +33,8 @@ class ExpressionError(DiagramError):
 
 
 CONSTANTS = {"pi": math.pi, "e": math.e, "inf": math.inf}
+#: YAML's spellings of the booleans, so that ``--set block.flag=false`` works.
+BOOLEANS = {"true": True, "false": False}
 
 FUNCTIONS = {
     "sqrt": np.sqrt, "sin": np.sin, "cos": np.cos, "tan": np.tan,
@@ -79,6 +82,7 @@ def evaluate(text: str, names: dict | None = None):
     except (ValueError, RecursionError, MemoryError) as error:   # a NUL, deep nesting
         raise ExpressionError(f"expression {text!r}: cannot be parsed ({error})") from None
     scope = dict(CONSTANTS)
+    scope.update(BOOLEANS)
     scope.update(names or {})
     try:
         with np.errstate(all="raise"):

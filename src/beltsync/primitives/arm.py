@@ -350,8 +350,13 @@ def friction_matrix(p) -> np.ndarray:
 
 
 def _friction_coupling(p):
-    """Element (1, 2) of the friction matrix B: b2 for ``"paper"``, 0 for ``"physical"``."""
-    return p.b2 if p.friction == "paper" else 0.0
+    """Element (1, 2) of the friction matrix B: b2 for ``"paper"``, 0 for ``"physical"``.
+
+    The two choices are told apart by their lengths (5 and 8 characters, checked where
+    ARM_MODEL_PARAMS is defined): compiled with numba, ``p.friction == "paper"`` costs
+    0.1-0.3 us per call, more than the rest of the arm's dynamics; ``len`` costs nothing.
+    """
+    return p.b2 if len(p.friction) == len("paper") else 0.0
 
 
 def coriolis_friction_matrix(theta, theta_dot, p) -> np.ndarray:
@@ -457,6 +462,11 @@ def kinetic_energy(theta, theta_dot, p) -> float:
 START_POSTURE = tuple(float(v) for v in inverse_kinematics(START_TIP_POSITION, TABLE_1))
 
 
+#: The friction forms; :func:`_friction_coupling` tells them apart by their lengths.
+_FRICTION_FORMS = ("paper", "physical")
+if len({len(form) for form in _FRICTION_FORMS}) != len(_FRICTION_FORMS):
+    raise AssertionError("_friction_coupling needs friction forms of different lengths")
+
 #: The model parameters, shared by name (and default) with the controller (read-only).
 ARM_MODEL_PARAMS = MappingProxyType({
     "a1": Parameter("a1", TABLE_1.a1, "m", "length of link 1, a1 (Table 1)", "positive"),
@@ -478,7 +488,7 @@ ARM_MODEL_PARAMS = MappingProxyType({
     "friction": Parameter("friction", "paper", "-",
                           "friction form: 'paper' (h12 = b2 - ..., Eqs. 11-13) or "
                           "'physical' (b2 acts on theta2 alone)", "choice",
-                          choices=("paper", "physical")),
+                          choices=_FRICTION_FORMS),
     "theta0": Parameter("theta0", START_POSTURE, "rad",
                         "initial joint angles (default: tip at (-0.5, -0.5) m, elbow up)",
                         "real", shape=(2,)),

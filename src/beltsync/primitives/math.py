@@ -148,8 +148,7 @@ class Saturation(Primitive):
     @staticmethod
     def output(t, x, u, p):
         """y = min(max(u, lower), upper), shape (n,)."""
-        y = np.maximum(u, p.lower)
-        return np.minimum(y, p.upper, y)      # in place: one new array
+        return np.minimum(np.maximum(u, p.lower), p.upper)
 
 
 # -- gain ----------------------------------------------------------------------------
@@ -261,10 +260,10 @@ class Sum(Primitive):
         """Signed sum of the inputs, shape (size,)."""
         n = p.size
         y = np.zeros(n)
-        for j in range(len(p.signs)):
-            sign = 1.0 if p.signs[j] == "+" else -1.0
+        for j, sign in enumerate(p.signs):
+            factor = 1.0 if sign == "+" else -1.0
             for i in range(n):            # in place: no temporary arrays when compiled
-                y[i] += sign * u[j * n + i]
+                y[i] += factor * u[j * n + i]
         return y
 
 

@@ -65,12 +65,31 @@ def _register_helpers(module) -> None:
             register_jitable(obj)
 
 
+def _importable_params(kind) -> None:
+    """Give the block type's parameter namedtuple class a name pickle can find
+    (``module.Kind.Params``).
+
+    numba's on-disk cache looks compiled code up by the pickled argument types; the
+    class that ``collections.namedtuple`` makes in ``base.py`` is not an attribute of
+    any module, so it is pickled by value, comes back as a new class, and every new
+    process missed the cache and compiled again.
+    """
+    params = getattr(kind, "Params", None)
+    if params is None or params.__dict__.get("_beltsync_named"):
+        return
+    if kind.__dict__.get("Params") is params:
+        params.__module__ = kind.__module__
+        params.__qualname__ = f"{kind.__qualname__}.Params"
+        params._beltsync_named = True
+
+
 def _prepare(kinds) -> None:
     """Register the helpers of each block type's module, and of the modules it takes
     functions from, before its kernels are compiled."""
     import beltsync.primitives.base as base
     _register_helpers(base)
     for kind in kinds:
+        _importable_params(kind)
         module = sys.modules[kind.__module__]
         _register_helpers(module)
         for obj in list(vars(module).values()):
@@ -134,6 +153,25 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
         n = flat.leaves[i].block.n_inputs
         return f"w[{w_offsets[i]}:{w_offsets[i] + n}]"
 
+    # A leaf's inputs are gathered when its outputs are computed; for a block without
+    # feedthrough that is before its inputs' sources are computed, so ``update`` and
+    # ``hold`` would see stale values. Such leaves (and leaves never gathered) gather
+    # their inputs again after the signals.
+    written = {index: -1 for index in range(int(layout.y_offsets[-1]), layout.n_signals)}
+    last_gather = {}
+    for position, (i, ports) in enumerate(flat.order):
+        last_gather[i] = position
+        for port in ports:
+            where = layout.output_slice(i, port)
+            for index in range(where.start, where.stop):
+                written[index] = position
+
+    def stale(i):
+        if i not in last_gather:
+            return bool(layout.gathers[i].size)
+        return any(written.get(index, len(flat.order)) > last_gather[i]
+                   for index in layout.gathers[i].tolist())
+
     lines += ["", "", "@njit(cache=True)", "def signals_into(t, x, u, P, y, w):",
               "    for j in range(u.size):",
               "        y[N_OUT + j] = u[j]"]
@@ -175,6 +213,9 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
     lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
               "    signals_into(t, x, u, P, y, w)"]
     for i, leaf in enumerate(flat.leaves):
+        if leaf.block.n_continuous and stale(i):
+            lines += gather(i)
+    for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
             xs, cs = layout.state_slice(i), layout.continuous_slice(i)
             lines.append(f"    dx[{cs.start}:{cs.stop}] = UPD_{i}(t, x[{xs.start}:{xs.stop}], "
@@ -193,6 +234,9 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
     if layout.held:
         if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
             lines.append("    signals_into(t, x, u, P, y, w)")
+            for held in layout.held:
+                if stale(held.leaf):
+                    lines += gather(held.leaf)
         lines.append("    hit = False")
         for held in layout.held:
             i = held.leaf
@@ -215,10 +259,11 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
 
 _RUN_LOOP = '''
 @njit(cache=True)
-def run(x0, u, n_last, h, stop_time, P, log_index, stop_index, stop_sign, threshold,
-        after, flag_index):
-    """The fixed-step loop. Status: 0 stop time, 1 condition at a step start,
-    2 condition inside the last step (the caller locates it), 3 non-finite, 4 flag."""
+def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign,
+        threshold, after, flag_index):
+    """The fixed-step loop; steps n < n_hold have sample hits. Status: 0 stop time,
+    1 condition at a step start, 2 condition inside the last step (the caller locates
+    it), 3 non-finite, 4 flag."""
     n_log = log_index.size
     times = np.empty(n_last + 1)
     table = np.empty((n_last + 1, n_log))
@@ -235,7 +280,7 @@ def run(x0, u, n_last, h, stop_time, P, log_index, stop_index, stop_sign, thresh
     hh = h
     for n in range(n_last + 1):
         t = min(n * h, stop_time)
-        if n < n_last:
+        if n < n_hold:
             if hold_into(n, t, x, u, P, y, w):
                 have_k0 = False
         signals_into(t, x, u, P, y, w)
@@ -258,7 +303,7 @@ def run(x0, u, n_last, h, stop_time, P, log_index, stop_index, stop_sign, thresh
             break
         if n == n_last:
             break
-        hh = h if n + 1 < n_last else stop_time - t
+        hh = h if n + 1 < n_last else min(h, stop_time - t)
         if not have_k0:
             derivatives_into(t, x, u, P, y, w, k[0])
         for s in range(1, N_STAGES):
@@ -346,14 +391,14 @@ class CompiledRunner:
             progress=None, params: tuple | None = None) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
         (same structure), e.g. another seed."""
-        import math
-        from beltsync.sim.run import StopRule, _result, _trouble, EVENT_XTOL
+        from beltsync.sim.run import StopRule, _result, _trouble, EVENT_XTOL, step_count
         from scipy.optimize import brentq
         model, layout = self.model, self.layout
         params = self.params if params is None else params
         _, tableau = get_solver(method)
         rule = StopRule(model, layout)
-        n_last = max(1, int(math.ceil(stop_time / step - 1e-9)))
+        n_last, final_hit = step_count(stop_time, step)
+        n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
         log_index = np.concatenate([index for index, _ in layout.log.values()]) \
             if layout.log else np.zeros(0, dtype=np.int64)
         flags = [(int(layout.signal_index(f)[0]), f.text) for f in model.fail_on]
@@ -364,7 +409,7 @@ class CompiledRunner:
         after = rule.after if rule.active else 0.0
         x0 = layout.initial_state()
         status, rows, times, table, x, x_new, k, t, hh = self.module.run(
-            x0, inputs, n_last, step, stop_time, params, log_index.astype(np.int64),
+            x0, inputs, n_last, n_hold, step, stop_time, params, log_index.astype(np.int64),
             stop_index, sign, threshold, after, flag_index)
         times, table = list(times[:rows]), list(table[:rows])
         engine = _SignalsEngine(self.module, params)

@@ -24,7 +24,18 @@ import numpy as np
 from beltsync.diagram.build import build_flat_system
 from beltsync.sim.layout import Layout
 
-__all__ = ["ReferenceEngine", "PythonEngine"]
+__all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS"]
+
+# What a block function raises under ``np.errstate(all="raise")`` or from ``math``.
+ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError)
+
+
+def _named(error: Exception, path: str, function: str) -> Exception:
+    """`error` again, its message naming the block it came from (once)."""
+    text = str(error)
+    if text.startswith("block "):
+        return error
+    return type(error)(f"block {path!r} ({function}): {text}")
 
 
 class PythonEngine:
@@ -40,18 +51,21 @@ class PythonEngine:
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
-                                layout.gathers[i], slices))
+                                layout.gathers[i], slices, leaves[i].path))
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
-                          layout.gathers[i])
+                          layout.gathers[i], leaves[i].path)
                          for i in range(len(leaves)) if leaves[i].block.n_continuous]
         self._n_out = int(layout.y_offsets[-1])
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
         y[self._n_out:] = u
-        for output, params, xs, gather, slices in self._steps:
-            out = output(t, x[xs], y[gather], params)
+        for output, params, xs, gather, slices, path in self._steps:
+            try:
+                out = output(t, x[xs], y[gather], params)
+            except ARITHMETIC_ERRORS as error:
+                raise _named(error, path, "output") from None
             for local, where in slices:
                 y[where] = out[local]
         return y
@@ -59,8 +73,11 @@ class PythonEngine:
     def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = self.signals(t, x, u)
         dx = np.zeros(x.size)
-        for update, params, xs, cs, gather in self._updates:
-            dx[cs] = update(t, x[xs], y[gather], params)
+        for update, params, xs, cs, gather, path in self._updates:
+            try:
+                dx[cs] = update(t, x[xs], y[gather], params)
+            except ARITHMETIC_ERRORS as error:
+                raise _named(error, path, "update") from None
         return dx
 
     def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
@@ -86,8 +103,16 @@ class ReferenceEngine(PythonEngine):
         self.system = build_flat_system(model, flat=layout.flat)
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
+        try:
+            out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
+        except ARITHMETIC_ERRORS:
+            super().signals(t, x, u)     # the same functions: raises naming the block
+            raise
         return np.concatenate([out, np.asarray(u, dtype=float).reshape(-1)])
 
     def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
+        try:
+            return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
+        except ARITHMETIC_ERRORS:
+            super().derivatives(t, x, u)
+            raise

@@ -34,6 +34,7 @@ from beltsync.sim.solvers import dense_output, get_solver, is_fixed_step, rk_ste
 __all__ = ["simulate", "run_engine", "StopRule"]
 
 EVENT_XTOL = 1e-14
+MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value and step)
 
 
 class StopRule:
@@ -86,6 +87,10 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
         raise SimulationError(f"the step must be positive, got {step!r}")
     if not stop_time > 0 or not math.isfinite(stop_time):
         raise SimulationError(f"the stop time must be positive, got {stop_time!r}")
+    if stop_time / step > MAX_STEPS:
+        raise SimulationError(f"a run of {stop_time:g} s in steps of {step:g} s would take "
+                              f"{stop_time / step:.3g} steps; at most {MAX_STEPS:.0e} are "
+                              "allowed (the log keeps every step)")
     layout = make_layout(model, step)
     if engine == "compiled":
         from beltsync.sim.compiled import compiled_engine
@@ -114,6 +119,15 @@ def _input_vector(inputs, layout: Layout) -> np.ndarray:
     return vector
 
 
+def step_count(stop_time: float, step: float) -> tuple[int, bool]:
+    """``(n_last, final_hit)``: the run's last step index ``n_last`` (its time is the
+    stop time), and whether the stop time is on the step grid, ``n_last * step`` (to
+    1e-9 of a step), so that it is a sample hit like any other step start."""
+    ratio = stop_time / step
+    n_last = max(1, int(math.ceil(ratio - 1e-9)))
+    return n_last, abs(ratio - n_last) <= 1e-9
+
+
 def run_engine(model: Model, layout: Layout, engine, method: str, step: float,
                stop_time: float, inputs=None) -> SimulationResult:
     """Run with an engine from :mod:`beltsync.sim.engines` (see the module docstring)."""
@@ -123,7 +137,8 @@ def run_engine(model: Model, layout: Layout, engine, method: str, step: float,
     _, tableau = get_solver(method)
     rule = StopRule(model, layout)
     flags = [(int(layout.signal_index(f)[0]), f.text) for f in model.fail_on]
-    n_last = max(1, int(math.ceil(stop_time / step - 1e-9)))
+    n_last, final_hit = step_count(stop_time, step)
+    n_hold = n_last + 1 if final_hit else n_last   # steps whose start is a sample hit
     x = layout.initial_state()
     times, rows = [], []
     k0 = None
@@ -133,7 +148,7 @@ def run_engine(model: Model, layout: Layout, engine, method: str, step: float,
         for n in range(n_last + 1):
             t = min(n * step, stop_time)
             try:
-                hits = [h.leaf for h in layout.hits(n)] if n < n_last else []
+                hits = [h.leaf for h in layout.hits(n)] if n < n_hold else []
                 if hits:
                     x = engine.hold(t, x, u_of(t), hits)
                     k0 = None
@@ -221,18 +236,44 @@ def _run_variable(model, layout, engine, method, step, stop_time, u_of):
     """Variable-step run: scipy between sample hits, logged every `step` seconds."""
     rule = StopRule(model, layout)
     periods = [h.period_steps for h in layout.held]
-    segment = min(periods) if periods else None
-    n_last = max(1, int(math.ceil(stop_time / step - 1e-9)))
+    segment = math.gcd(*periods) if periods else None   # every hit starts a segment
+    n_last, final_hit = step_count(stop_time, step)
     x = layout.initial_state()
     times, rows = [], []
     reason, message, t_end = "stop_time", f"reached the stop time t = {stop_time:.10g} s", stop_time
     settings = model.solver
+    flags = [(int(layout.signal_index(f)[0]), f.text) for f in model.fail_on]
+
+    def check(t, state, y):
+        """(reason, message) if the row at `t` ends the run (as in the fixed-step
+        loop: non-finite values, a raised flag), else None."""
+        trouble = _trouble(layout, state, y, t)
+        if trouble:
+            return "nonfinite", trouble
+        raised = [text for index, text in flags if y[index] > 0.5]
+        if raised:
+            return "flag", f"{raised[0]} was raised at t = {t:.10g} s"
+        return None
+
     n = 0
+    ended = False
     while n < n_last:
         t0 = n * step
         hits = [h.leaf for h in layout.hits(n)]
         if hits:
             x = engine.hold(t0, x, u_of(t0), hits)
+        y0 = engine.signals(t0, x, u_of(t0))
+        if times and times[-1] == t0:
+            rows[-1] = y0           # the segment's first row shows the new held values
+        else:
+            times.append(t0)
+            rows.append(y0)
+        verdict = check(t0, x, y0)
+        if verdict is None and rule.active and t0 >= rule.after and rule.value(y0) <= 0:
+            verdict = "condition", f"{rule.text} at t = {t0:.10g} s"
+        if verdict is not None:
+            (reason, message), t_end, ended = verdict, t0, True
+            break
         n_next = min(n_last, n + segment) if segment else n_last
         t1 = min(n_next * step, stop_time)
         grid = [min(k * step, stop_time) for k in range(n, n_next + 1)]
@@ -253,6 +294,13 @@ def _run_variable(model, layout, engine, method, step, stop_time, u_of):
                 continue
             times.append(float(t))
             rows.append(engine.signals(t, sol.y[:, k], u_of(t)))
+            verdict = check(float(t), sol.y[:, k], rows[-1])
+            if verdict is not None:
+                (reason, message), t_end, ended = verdict, float(t), True
+                x = sol.y[:, k]
+                break
+        if ended:
+            break
         if sol.status == -1:
             reason, message, t_end = "error", sol.message, float(sol.t[-1] if sol.t.size else t0)
             break
@@ -266,6 +314,18 @@ def _run_variable(model, layout, engine, method, step, stop_time, u_of):
             break
         x = sol.y[:, -1]
         n = n_next
+    else:
+        hits = [h.leaf for h in layout.hits(n_last)] if final_hit else []
+        if hits and rows:
+            # the stop time is a sample hit: its row shows the new held values
+            x = engine.hold(times[-1], x, u_of(times[-1]), hits)
+            rows[-1] = engine.signals(times[-1], x, u_of(times[-1]))
+            t = times[-1]
+            verdict = check(t, x, rows[-1])
+            if verdict is None and rule.active and t >= rule.after and rule.value(rows[-1]) <= 0:
+                verdict = "condition", f"{rule.text} at t = {t:.10g} s"
+            if verdict is not None:
+                (reason, message), t_end = verdict, t
     return _result(model, layout, times, rows, reason, t_end, message, method, step, x,
                    engine.name)
 

@@ -1,0 +1,149 @@
+"""Scenario files: a diagram and the configurations to run it in.
+
+A scenario file (``diagrams/scenarios.yaml`` holds the paper's reconstructed Table 2)::
+
+    scenarios: table2
+    description: ...
+    diagram: engagement.yaml        # relative to this file
+    seed: 1                         # the diagram's seed for every configuration
+    configurations:
+      - conf: 1
+        parameters: {x_P0: -0.5, y_P0: -0.5, v_belt: 0.5, v_Pe: 2.8}
+        evidence: Figure 9's caption names the start point and the belt speed.
+        figures: [9, 10, 11, 12, 13]
+
+Each configuration's ``parameters`` are ``--set`` overrides of the diagram (diagram
+parameters or ``block.param``); ``reconstructed`` lists the names whose values the paper
+does not give; ``evidence`` says where each value comes from; ``figures`` names the
+paper's figures the configuration is drawn in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
+from beltsync.errors import DiagramError
+
+__all__ = ["Configuration", "Scenarios", "load_scenarios", "default_scenarios"]
+
+_KEYS = ("scenarios", "description", "diagram", "seed", "configurations", "choices")
+_CONF_KEYS = ("conf", "parameters", "reconstructed", "evidence", "figures")
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """One configuration: its number, overrides, and where they come from."""
+
+    conf: int
+    parameters: dict
+    reconstructed: tuple = ()
+    evidence: str = ""
+    figures: tuple = ()
+    line: int | None = None
+
+    def overrides(self, seed=None) -> dict:
+        """``--set`` overrides (strings) for the diagram, with the seed if given."""
+        out = {name: str(value) for name, value in self.parameters.items()}
+        if seed is not None:
+            out["seed"] = str(int(seed))
+        return out
+
+
+@dataclass(frozen=True)
+class Scenarios:
+    """A scenario file: the diagram, the seed, the configurations, modelling choices."""
+
+    name: str
+    file: str
+    diagram: Path
+    seed: int
+    configurations: tuple
+    description: str = ""
+    choices: dict = field(default_factory=dict)
+
+    def get(self, conf: int) -> Configuration:
+        for c in self.configurations:
+            if c.conf == conf:
+                return c
+        raise KeyError(conf)
+
+
+def default_scenarios() -> Path:
+    """``diagrams/scenarios.yaml`` of this checkout."""
+    return Path(__file__).resolve().parents[3] / "diagrams" / "scenarios.yaml"
+
+
+def _fail(message, file, line, field_name):
+    raise DiagramError(message, file=file, line=line, field=field_name)
+
+
+def load_scenarios(path: str | Path | None = None) -> Scenarios:
+    """Read and check a scenario file.
+
+    Raises
+    ------
+    DiagramError
+        Naming the file, line and field of the first problem.
+    """
+    path = Path(path) if path is not None else default_scenarios()
+    file = str(path)
+    data = load_yaml(path)
+    if not isinstance(data, LineDict) or "scenarios" not in data:
+        _fail("a scenario file starts with 'scenarios: NAME'", file, 1, "scenarios")
+    for key in data:
+        if key not in _KEYS:
+            _fail(f"unknown key {key!r} (allowed: {', '.join(_KEYS)})", file,
+                  data.line_of(key), key)
+    for key in ("diagram", "configurations"):
+        if key not in data:
+            _fail(f"missing '{key}:'", file, data.line, key)
+    diagram = data["diagram"]
+    if not isinstance(diagram, str):
+        _fail("expected the diagram's file name", file, data.line_of("diagram"), "diagram")
+    diagram_path = (path.parent / diagram).resolve()
+    if not diagram_path.is_file():
+        _fail(f"no diagram {diagram!r} next to the scenario file", file,
+              data.line_of("diagram"), "diagram")
+    seed = data.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        _fail(f"expected a whole number >= 0, got {seed!r}", file, data.line_of("seed"), "seed")
+    confs = data["configurations"]
+    if not isinstance(confs, LineList) or not confs:
+        _fail("expected a list of configurations", file, data.line_of("configurations"),
+              "configurations")
+    out, seen = [], set()
+    for i, item in enumerate(confs):
+        line = confs.line_of(i)
+        where = f"configurations[{i}]"
+        if not isinstance(item, LineDict):
+            _fail("expected a mapping with 'conf:' and 'parameters:'", file, line, where)
+        for key in item:
+            if key not in _CONF_KEYS:
+                _fail(f"unknown key {key!r} (allowed: {', '.join(_CONF_KEYS)})", file,
+                      item.line_of(key), f"{where}.{key}")
+        conf = item.get("conf")
+        if isinstance(conf, bool) or not isinstance(conf, int) or conf in seen:
+            _fail(f"expected a new configuration number, got {conf!r}", file,
+                  item.line_of("conf", line), f"{where}.conf")
+        seen.add(conf)
+        parameters = item.get("parameters") or LineDict()
+        if not isinstance(parameters, dict):
+            _fail("expected a mapping of parameter overrides", file,
+                  item.line_of("parameters", line), f"{where}.parameters")
+        for name, value in parameters.items():
+            if isinstance(value, (dict, list)) or value is None:
+                _fail("expected a number or an expression", file,
+                      parameters.line_of(name) if isinstance(parameters, LineDict) else line,
+                      f"{where}.parameters.{name}")
+        reconstructed = tuple(item.get("reconstructed") or ())
+        figures = tuple(item.get("figures") or ())
+        out.append(Configuration(conf, dict(parameters), reconstructed,
+                                 str(item.get("evidence") or ""), figures, line))
+    choices = data.get("choices") or {}
+    if not isinstance(choices, dict):
+        _fail("expected a mapping of modelling choices", file, data.line_of("choices"),
+              "choices")
+    return Scenarios(str(data["scenarios"]), file, diagram_path, int(seed), tuple(out),
+                     str(data.get("description") or ""), dict(choices))

@@ -1,0 +1,125 @@
+"""The study that reconstructs the lost Table 2: a search over what the paper leaves open.
+
+For each configuration, the start point is fixed by the text (NOTES.md: configurations
+1-3 at (-0.5, -0.5) m, 4-5 at (-1.0, -0.5) m). The belt speed is fixed where a figure
+caption names it (configuration 1: 0.5 m/s) and searched elsewhere over the speeds the
+discussion allows (0.5 to 2.5 m/s); the initial engagement speed v_Pe is searched for
+every configuration. Every other modelling choice is the diagram's and the same for
+all five. Each candidate is one engagement (ODE5, 1e-4 s, noise on, the scenario seed),
+scored by the number of Table 3 cells within tolerance, ties broken by the summed
+deviation in units of the tolerance.
+
+Run it with ``python -m beltsync.paper.study [--json]``; docs/reproduction.md records
+the outcome and how Table 2 was chosen from it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from beltsync.paper.table3 import COLUMNS, paper_table3, tolerance
+
+__all__ = ["candidates", "evaluate", "search", "main"]
+
+START = {1: (-0.5, -0.5), 2: (-0.5, -0.5), 3: (-0.5, -0.5), 4: (-1.0, -0.5),
+         5: (-1.0, -0.5)}
+V_PE = tuple(np.round(np.arange(0.5, 5.01, 0.25), 2))
+BELT = {1: (0.5,), 2: (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5),
+        3: (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5), 4: (0.5, 1.0, 1.5, 2.0, 2.5),
+        5: (0.5, 1.0, 1.5, 2.0, 2.5)}
+
+
+def candidates(conf: int, belts: dict | None = None):
+    """``(conf, x_P0, y_P0, v_belt, v_Pe)`` for every candidate of `conf`."""
+    x, y = START[conf]
+    return [(conf, x, y, belt, v) for belt in (belts or BELT)[conf] for v in V_PE]
+
+
+def evaluate(candidate, seed: int = 1, diagram: str | None = None,
+             choices: dict | None = None) -> dict:
+    """Run one candidate (with the global `choices`, ``--set`` overrides applied to
+    every configuration); returns its metrics (wrapped angles) and score."""
+    from beltsync.analysis.engagement import engagement_metrics
+    from beltsync.bench import engagement_path
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.run import simulate
+    warnings.simplefilter("ignore")
+    conf, x, y, belt, v_pe = candidate
+    overrides = {"x_P0": str(x), "y_P0": str(y), "v_belt": str(belt), "v_Pe": str(v_pe),
+                 "seed": str(seed)}
+    overrides.update(choices or {})
+    model = load_model(diagram or engagement_path(), overrides)
+    result = simulate(model, stop_time=1.5)
+    metrics = engagement_metrics(result, wrapped=True)
+    paper = paper_table3()[conf]
+    within, cost = 0, 0.0
+    for column in COLUMNS:
+        value = metrics[column]
+        tol = tolerance(column, paper[column])
+        if value is None:
+            cost += 10.0
+            continue
+        within += abs(value - paper[column]) <= tol
+        cost += min(abs(value - paper[column]) / tol, 10.0)
+    return {"conf": conf, "x_P0": x, "y_P0": y, "v_belt": belt, "v_Pe": v_pe,
+            "within": int(within), "cost": float(cost), "caught": metrics["caught"],
+            "metrics": {c: metrics[c] for c in COLUMNS}}
+
+
+def search(confs=(1, 2, 3, 4, 5), seed: int = 1, jobs: int = 0, progress=True,
+           choices: dict | None = None, belts: dict | None = None) -> list:
+    """Evaluate every candidate of `confs` on `jobs` processes (0: all cores)."""
+    tasks = [c for conf in confs for c in candidates(conf, belts)]
+    out = []
+    n = len(tasks)
+    with ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1) as pool:
+        for i, row in enumerate(pool.map(evaluate, tasks, [seed] * n, [None] * n,
+                                         [choices] * n)):
+            out.append(row)
+            if progress:
+                sys.stderr.write(f"\r  study: {i + 1}/{len(tasks)}")
+    if progress:
+        sys.stderr.write("\n")
+    return out
+
+
+def best(rows: list, conf: int, belt: float | None = None) -> dict:
+    """The best candidate of `conf` (optionally at one belt speed)."""
+    pool = [r for r in rows if r["conf"] == conf and (belt is None or r["v_belt"] == belt)]
+    return max(pool, key=lambda r: (r["within"], -r["cost"]))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m beltsync.paper.study",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--conf", type=int, action="append", help="configurations (all)")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                        help="a modelling choice applied to every configuration")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    choices = dict(item.split("=", 1) for item in args.set)
+    rows = search(tuple(args.conf or (1, 2, 3, 4, 5)), seed=args.seed, choices=choices)
+    if args.json:
+        print(json.dumps(rows, indent=1))
+        return 0
+    for conf in sorted({r["conf"] for r in rows}):
+        print(f"configuration {conf}: best per belt speed (cells within tolerance, cost)")
+        for belt in sorted({r["v_belt"] for r in rows if r["conf"] == conf}):
+            b = best(rows, conf, belt)
+            print(f"  v_belt {belt:4.2f}: v_Pe {b['v_Pe']:4.2f}  {b['within']:2d}/10  "
+                  f"cost {b['cost']:6.2f}")
+        b = best(rows, conf)
+        print(f"  best: v_belt {b['v_belt']}, v_Pe {b['v_Pe']}: {b['within']}/10")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
