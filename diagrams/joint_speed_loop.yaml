@@ -27,4 +27,4 @@ wires:
 solver: {method: ode5, step: 1.0e-4, stop_time: 0.2}
 log:
   theta_dot: arm.theta_dot
-  theta_dot_cmd: controller.pi.error
+  speed_error: controller.error

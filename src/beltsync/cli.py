@@ -127,7 +127,8 @@ def _cmd_simulate(args) -> int:
         data["diagram"] = model.name
         data["metrics"] = run_metrics(result)
         data["files"] = [str(f) for f in files]
-        print(json.dumps(data, indent=2))
+        from beltsync.sim.results import json_ready   # NaN metrics of a failed run: null
+        print(json.dumps(json_ready(data), indent=2, allow_nan=False))
     else:
         print(summary_text(result, model.name))
         for f in files:
@@ -188,6 +189,27 @@ def _cmd_step(args) -> int:
         print(summary_text(report))
         for f in files:
             print(f"  wrote {f}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from beltsync.paper.reproduce import reproduce, table_text
+    from beltsync.paper.scenarios import load_scenarios
+    if args.seeds < 0:
+        raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
+    scenarios = load_scenarios(args.scenarios)
+    out = _out_dir(args.out) if args.out else None
+    report = reproduce(scenarios, seeds=args.seeds, out=out, progress=not args.json)
+    if out is not None:
+        from beltsync.sim.results import write_atomic
+        write_atomic(out / "reproduce.json",
+                     lambda handle: json.dump(report, handle, indent=2), text=True)
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(table_text(report))
+        for number, file in sorted(report["figures"].items()):
+            print(f"  Figure {number}: {file}")
     return 0
 
 
@@ -257,6 +279,14 @@ def _parser() -> argparse.ArgumentParser:
     step.add_argument("--out", metavar="DIR", help="write figures, JSON and NPZ here")
     step.add_argument("--json", action="store_true", help="print one JSON object")
     step.set_defaults(run=_cmd_step)
+
+    repro = sub.add_parser("reproduce", help="the paper's Table 3 and Figures 9-15")
+    repro.add_argument("--scenarios", help="scenario file (default diagrams/scenarios.yaml)")
+    repro.add_argument("--seeds", type=int, default=20,
+                       help="other noise realisations per configuration (20)")
+    repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
+    repro.add_argument("--json", action="store_true", help="print one JSON object")
+    repro.set_defaults(run=_cmd_reproduce)
 
     bench = sub.add_parser("bench", help="measure the reference and fast paths")
     bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")

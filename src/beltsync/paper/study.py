@@ -31,9 +31,8 @@ __all__ = ["candidates", "evaluate", "search", "main"]
 START = {1: (-0.5, -0.5), 2: (-0.5, -0.5), 3: (-0.5, -0.5), 4: (-1.0, -0.5),
          5: (-1.0, -0.5)}
 V_PE = tuple(np.round(np.arange(0.5, 5.01, 0.25), 2))
-BELT = {1: (0.5,), 2: (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5),
-        3: (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5), 4: (0.5, 1.0, 1.5, 2.0, 2.5),
-        5: (0.5, 1.0, 1.5, 2.0, 2.5)}
+_SPEEDS = (0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5)
+BELT = {1: (0.5,), 2: _SPEEDS, 3: _SPEEDS, 4: _SPEEDS, 5: _SPEEDS}
 
 
 def candidates(conf: int, belts: dict | None = None):
@@ -96,6 +95,23 @@ def best(rows: list, conf: int, belt: float | None = None) -> dict:
     return max(pool, key=lambda r: (r["within"], -r["cost"]))
 
 
+def choose(rows: list) -> dict:
+    """Table 2 from the study, by the rule of docs/reproduction.md: each configuration
+    takes its best candidate (most cells within tolerance, then the smallest summed
+    deviation in tolerances) among those the text allows: configuration 1 at 0.5 m/s
+    (Figure 9), configuration 5 at 2.5 m/s (Figure 15; the only start point and speed
+    left for it), and one of configurations 2 and 3 at 1.0 m/s (Figure 14)."""
+    picks = {conf: best(rows, conf) for conf in (1, 4)}
+    picks[5] = best(rows, 5, 2.5)
+    options = []
+    for fixed, free in ((2, 3), (3, 2)):
+        pair = {fixed: best(rows, fixed, 1.0), free: best(rows, free)}
+        key = (sum(p["within"] for p in pair.values()), -sum(p["cost"] for p in pair.values()))
+        options.append((key, pair))
+    picks.update(max(options, key=lambda item: item[0])[1])
+    return dict(sorted(picks.items()))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m beltsync.paper.study",
                                      description=__doc__.splitlines()[0])
@@ -118,6 +134,12 @@ def main(argv=None) -> int:
                   f"cost {b['cost']:6.2f}")
         b = best(rows, conf)
         print(f"  best: v_belt {b['v_belt']}, v_Pe {b['v_Pe']}: {b['within']}/10")
+    picks = choose(rows)
+    total = sum(p["within"] for p in picks.values())
+    print(f"Table 2 by the rule (docs/reproduction.md): {total}/{10 * len(picks)} cells")
+    for conf, p in picks.items():
+        print(f"  configuration {conf}: start ({p['x_P0']}, {p['y_P0']}) m, belt "
+              f"{p['v_belt']} m/s, v_Pe {p['v_Pe']} m/s: {p['within']}/10")
     return 0
 
 

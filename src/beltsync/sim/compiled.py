@@ -477,6 +477,8 @@ def compiled_engine(model: Model, layout: Layout, method: str = "ode5"
     if source in _FAILED:
         return None
     try:
+        from numba.core.errors import NumbaPerformanceWarning
+        warnings.simplefilter("ignore", NumbaPerformanceWarning)
         module = _load(source)
         runner = CompiledRunner(model, layout, module)
         # compile now (or load from the cache), so that failures show here

@@ -11,7 +11,24 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationResult", "write_atomic"]
+__all__ = ["SimulationResult", "write_atomic", "json_ready"]
+
+
+def json_ready(value):
+    """`value` (nested dicts, lists, arrays, numbers) with every NaN and infinity
+    replaced by None, so that ``json.dumps(..., allow_nan=False)`` gives standard JSON
+    (RFC 8259 has no NaN; ``jq`` and most parsers reject it)."""
+    if isinstance(value, dict):
+        return {key: json_ready(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(item) for item in value]
+    if isinstance(value, np.ndarray):
+        return json_ready(value.tolist())
+    if isinstance(value, (float, np.floating)):
+        return float(value) if np.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
 
 
 @dataclass
@@ -102,11 +119,14 @@ class SimulationResult:
         return write_atomic(path, lambda handle: np.savez(handle, **arrays))
 
     def to_json(self, path: str | Path) -> Path:
-        """Write the summary and every logged signal as JSON."""
+        """Write the summary and every logged signal as standard JSON (a NaN or
+        infinity, as in the last row of a run that ended on one, is written null)."""
         data = dict(self.summary())
         data["time"] = self.time.tolist()
         data["signals"] = {k: v.tolist() for k, v in self.signals.items()}
-        return write_atomic(path, lambda handle: json.dump(data, handle), text=True)
+        data = json_ready(data)
+        return write_atomic(path, lambda handle: json.dump(data, handle, allow_nan=False),
+                            text=True)
 
 
 def write_atomic(path: str | Path, write, text: bool = False) -> Path:
@@ -118,6 +138,9 @@ def write_atomic(path: str | Path, write, text: bool = False) -> Path:
     try:
         with os.fdopen(handle, "w" if text else "wb", **({"newline": ""} if text else {})) as f:
             write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)   # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
