@@ -128,11 +128,22 @@ def reproduce(scenarios: Scenarios | str | Path | None = None, seeds: int = 20,
             "noise": noise,
             "catches_over_seeds": sum(1 for n in noise_runs if n["wrapped"]["caught"]),
         })
+    # the agreement score of each other seed: how much of the score is luck of the noise
+    per_seed = []
+    for j in range(seeds):
+        runs = {c.conf: compare(_cells(rest[k * seeds + j]["wrapped"]), paper[c.conf])
+                for k, c in enumerate(confs)}
+        per_seed.append(score(runs)["within"])
     report = {"scenarios": scenarios.name, "diagram": str(scenarios.diagram),
               "seed": scenarios.seed, "seeds": noise_seeds,
               "angle_convention": "wrapped to (-180, 180] deg",
               "solver": "ode5", "step": 1e-4,
-              "configurations": rows, "score": score(comparisons), "figures": {}}
+              "configurations": rows, "score": score(comparisons),
+              "score_over_seeds": {"within": per_seed,
+                                   "mean": float(np.mean(per_seed)) if per_seed else None,
+                                   "min": min(per_seed) if per_seed else None,
+                                   "max": max(per_seed) if per_seed else None},
+              "figures": {}}
     if out is not None:
         report["figures"] = write_figures(confs, primary, Path(out))
     return report
@@ -195,6 +206,10 @@ def table_text(report: dict) -> str:
     lines.append(f"agreement: {s['within']}/{s['cells']} cells within tolerance "
                  f"({100 * s['share']:.0f} %); tolerances: time and speed 20 %, angles "
                  f"5 deg, joint speeds 2 rad/s")
+    over = report.get("score_over_seeds") or {}
+    if over.get("within"):
+        lines.append(f"over {len(over['within'])} other seeds: {over['mean']:.1f} cells "
+                     f"within tolerance on average (from {over['min']} to {over['max']})")
     units = ", ".join(f"{short[c]} in {UNITS[c]}" for c in COLUMNS)
     lines.append(f"units: {units}")
     return "\n".join(lines)

@@ -1,0 +1,140 @@
+"""The reproduction of the paper: scenarios, Table 3 metrics, the score, the command.
+
+The five engagements run once per test session (module fixture, 0 other seeds; the
+compiled fast path, about 1 s each once compiled).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from beltsync.analysis.engagement import engagement_metrics, wrap_degrees
+from beltsync.cli import main
+from beltsync.paper.reproduce import reproduce, table_text
+from beltsync.paper.scenarios import load_scenarios
+from beltsync.paper.table3 import COLUMNS, paper_table3, score, tolerance, within
+from beltsync.sim.results import SimulationResult
+
+
+@pytest.fixture(scope="module")
+def report():
+    return reproduce(seeds=2, progress=False)
+
+
+def test_every_configuration_catches(report):
+    assert [row["conf"] for row in report["configurations"]] == [1, 2, 3, 4, 5]
+    for row in report["configurations"]:
+        assert row["stop_reason"] == "condition", row["conf"]
+        assert row["caught"]
+        # the catch is the stop time, inside the engagement time column
+        assert row["ours"]["engagement_time_s"] == pytest.approx(row["stop_time"], abs=0)
+
+
+def test_configuration_5_swings_joint_1_clockwise(report):
+    row = report["configurations"][4]
+    # joint 1 only turns clockwise (the paper's theta1_dot maximum is 0.000): ours stays
+    # within the 2 rad/s tolerance of zero, and theta1 passes -180 deg (wrapped max 180)
+    assert row["ours"]["dtheta1_max_rad_s"] < 2.0
+    assert row["unwrapped"]["theta1_min_deg"] < -180.0
+    assert row["ours"]["theta1_max_deg"] > 170.0
+
+
+def test_score_counts_the_cells(report):
+    cells = [row["within"][c] for row in report["configurations"] for c in COLUMNS]
+    assert report["score"]["cells"] == 50
+    assert report["score"]["within"] == sum(cells)
+    # each flag agrees with the tolerance rule applied to our value and the paper's
+    paper = paper_table3()
+    for row in report["configurations"]:
+        for c in COLUMNS:
+            assert row["within"][c] == within(c, row["ours"][c], paper[row["conf"]][c])
+            assert row["deviation"][c] == pytest.approx(row["ours"][c] - paper[row["conf"]][c])
+
+
+def test_paper_cells_are_the_csv(report):
+    import csv
+    from pathlib import Path
+    shared = Path(__file__).resolve().parents[3] / "shared" / "paper" / "table3.csv"
+    if not shared.exists():
+        pytest.skip("shared/paper is not beside this checkout")
+    rows = {int(r["conf"]): r for r in csv.DictReader(shared.open())}
+    for row in report["configurations"]:
+        for c in COLUMNS:
+            assert row["paper"][c] == float(rows[row["conf"]][c])
+
+
+def test_printed_score_equals_json(report, capsys):
+    text = table_text(report)
+    s = report["score"]
+    assert f"agreement: {s['within']}/{s['cells']} cells within tolerance" in text
+
+
+def test_cli_json_and_text_agree(capsys, tmp_path):
+    assert main(["reproduce", "--seeds", "0", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    for row in data["configurations"]:
+        assert set(row["ours"]) == set(COLUMNS)
+        assert {"conf", "stop_reason", "parameters", "ours", "paper", "deviation"} <= set(row)
+    assert set(data["score"]) >= {"within", "cells"}
+    assert main(["reproduce", "--seeds", "0"]) == 0
+    out = capsys.readouterr().out
+    assert f"agreement: {data['score']['within']}/{data['score']['cells']}" in out
+
+
+def test_bad_scenarios_file(tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text("scenarios: x\ndiagram: nowhere.yaml\nconfigurations: []\n")
+    assert main(["reproduce", "--scenarios", str(path), "--seeds", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "s.yaml:2: diagram: no diagram 'nowhere.yaml'" in err
+
+
+def _result(theta_deg, caught=True, stop=0.3):
+    n = len(theta_deg)
+    t = np.linspace(0, stop, n)
+    theta = np.radians(np.column_stack([theta_deg, np.full(n, -120.0)]))
+    return SimulationResult(t, {"theta": theta, "theta_dot": np.ones((n, 2)),
+                                "tip_speed": np.linspace(0, 3, n),
+                                "range": np.linspace(2, 0.01, n)},
+                            "condition" if caught else "stop_time", stop, "", "ode5", 1e-4)
+
+
+def test_wrapped_and_unwrapped_conventions():
+    # joint 1 from -90 clockwise to -310 deg (unwrapped) = +50 deg wrapped
+    theta = np.linspace(-90.0, -310.0, 221)
+    result = _result(theta)
+    unwrapped = engagement_metrics(result)
+    wrapped = engagement_metrics(result, wrapped=True)
+    assert unwrapped["theta1_min_deg"] == pytest.approx(-310.0)
+    assert unwrapped["theta1_max_deg"] == pytest.approx(-90.0)
+    # wrapped, it reaches -180 (exclusive side) and jumps to +180: max 180, min -179
+    assert wrapped["theta1_max_deg"] == pytest.approx(180.0)
+    assert wrapped["theta1_min_deg"] == pytest.approx(-179.0)
+    assert wrap_degrees(np.array([-180.0, 180.0, 540.0, -540.0])).tolist() == [180.0] * 4
+
+
+def test_metrics_cover_the_logged_engagement_only():
+    # a miss reports no engagement time and the closest approach
+    result = _result(np.linspace(-60, 40, 50), caught=False)
+    metrics = engagement_metrics(result)
+    assert metrics["caught"] is False and metrics["engagement_time_s"] is None
+    assert metrics["miss_distance_m"] == pytest.approx(0.01)
+
+
+def test_scenarios_file_is_table_2():
+    s = load_scenarios()
+    assert [c.conf for c in s.configurations] == [1, 2, 3, 4, 5]
+    one = s.get(1).parameters
+    assert (one["x_P0"], one["y_P0"], one["v_belt"]) == (-0.5, -0.5, 0.5)   # Figure 9
+    assert s.get(5).parameters["v_belt"] == 2.5                            # Figure 15
+    assert any(s.get(c).parameters["v_belt"] == 1.0 for c in (2, 3))       # Figure 14
+    for c in s.configurations:
+        assert "v_Pe" in c.reconstructed and c.evidence
+
+
+def test_tolerances():
+    assert tolerance("engagement_time_s", 0.3) == pytest.approx(0.06)
+    assert tolerance("theta1_min_deg", -61.0) == 5.0
+    assert tolerance("dtheta2_min_rad_s", -6.6) == 2.0
+    assert score({1: {"a": {"within": True}, "b": {"within": False}}})["within"] == 1
