@@ -10,7 +10,7 @@ parameters:
   x_P0: -0.5                  # m
   y_P0: -0.5                  # m
   v_belt: 0.5                 # m/s
-  v_Pe: 1.0                   # m/s, initial engagement speed (reconstructed)
+  v_Pe: 4.25                  # m/s, initial engagement speed (reconstructed: docs/reproduction.md)
   catch_tolerance: 0.01       # m, range that counts as a catch (reconstructed)
   # Table 1
   a1: 1.25

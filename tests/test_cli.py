@@ -18,12 +18,14 @@ from pathlib import Path
 
 import pytest
 
+from beltsync.diagram.spec import file_kind
+
 from beltsync.cli import main
 from beltsync.primitives.base import block_types
 
 ROOT = Path(__file__).resolve().parents[1]
-DIAGRAMS = sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
-    (ROOT / "diagrams" / "examples").glob("*.yaml"))
+DIAGRAMS = [p for p in sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
+    (ROOT / "diagrams" / "examples").glob("*.yaml")) if file_kind(p) == "diagram"]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 

@@ -15,6 +15,8 @@ from pathlib import Path
 import control as ct
 import numpy as np
 import pytest
+
+from beltsync.diagram.spec import file_kind
 from scipy.integrate import solve_ivp
 
 from beltsync.diagram.build import build_flat_system, build_system, element_label
@@ -24,7 +26,8 @@ from beltsync.diagram.resolve import load_model
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "diagrams" / "examples"
 DIAGRAMS = ROOT / "diagrams"
-ALL_DIAGRAMS = sorted(DIAGRAMS.glob("*.yaml")) + sorted(EXAMPLES.glob("*.yaml"))
+ALL_DIAGRAMS = [p for p in sorted(DIAGRAMS.glob("*.yaml")) + sorted(EXAMPLES.glob("*.yaml"))
+                if file_kind(p) == "diagram"]
 
 # Tight integration: DOP853 (order 8) with rtol 1e-10, atol 1e-12. For these smooth,
 # stable, O(1) responses over a few seconds the global error is a few 1e-10 (local

@@ -18,13 +18,15 @@ from pathlib import Path
 
 import pytest
 
+from beltsync.diagram.spec import file_kind
+
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.resolve import default_library, load_model
 from beltsync.errors import BeltsyncError
 
 ROOT = Path(__file__).resolve().parents[2]
-DIAGRAMS = sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
-    (ROOT / "diagrams" / "examples").glob("*.yaml"))
+DIAGRAMS = [p for p in sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
+    (ROOT / "diagrams" / "examples").glob("*.yaml")) if file_kind(p) == "diagram"]
 COMPOSITES = sorted((ROOT / "blocks").glob("*.yaml"))
 # A diagram that uses every composite in blocks/, to load mutated composites through.
 USES_COMPOSITES = ROOT / "diagrams" / "engagement.yaml"

@@ -232,10 +232,12 @@ def test_variable_step_solvers_keep_the_sample_hits(bench, solver):
     # holds of periods 5 and 3 steps: every hit starts a segment (both periods)
     assert np.array_equal(result["zoh.y"], (PERIOD * (n // PERIOD)) * STEP)
     assert np.array_equal(result["zoh3.y"], (PERIOD_3 * (n // PERIOD_3)) * STEP)
-    # the integral of a constant over each segment: rtol 1e-8 of |acc| <= 0.2 plus
-    # atol 1e-12 per segment, 100 segments: < 1e-8.
+    # Within a segment acc' is a constant, which Runge-Kutta (weights summing to 1) and
+    # LSODA's Adams/BDF formulas integrate exactly: only round-off remains, ~eps |acc|
+    # (|acc| <= 0.2) per internal step, and far fewer than 5000 steps are taken: < 1e-12.
+    # A segment that saw the wrong held value would be off by ~h * 3 = 3e-3.
     expected = np.concatenate([[0.0], np.cumsum(result["noise.y"][:-1, 0]) * STEP])
-    assert np.max(np.abs(result["acc.y"] - expected)) <= 1e-8
+    assert np.max(np.abs(result["acc.y"] - expected)) <= 1e-12
 
 
 @pytest.mark.parametrize("sample_time", [2.5e-3, 5e-4])
@@ -480,6 +482,26 @@ def test_cli_options_are_honoured(bench, files):
     assert data["metrics"]["noise.y[0]"]["max"] == expected["noise.y"][:, 0].max()
     # seed 5 is not seed 1: the noise differs
     assert expected["noise.y"][0, 0] != noise_samples(1, 1)[0, 0]
+
+
+def strict_json(text: str):
+    """json.loads refusing NaN and Infinity, as standard JSON (RFC 8259) does."""
+    def refuse(constant):
+        raise ValueError(f"not JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_a_failed_run_still_gives_standard_json(bench, files, tmp_path):
+    status, out, err = run_cli("simulate", files["bench"], "--json", "--stop-time", "0.5",
+                               "--set", "blow0=10", "--set", "threshold=-1")
+    assert (status, err) == (0, "")
+    data = strict_json(out)
+    assert data["stop_reason"] == "nonfinite" and "'blow'" in data["message"]
+    result = simulate(bench(blow0=10, threshold=-1), stop_time=0.5)
+    assert not np.isfinite(result["blow.y"][-1])
+    saved = strict_json(result.to_json(tmp_path / "run.json").read_text())
+    assert saved["signals"]["blow.y"][-1] is None                  # NaN -> null
+    assert saved["signals"]["blow.y"][:-1] == result["blow.y"][:-1].tolist()
 
 
 def test_cli_out_writes_tables_and_figures(files, tmp_path):

@@ -391,3 +391,19 @@ def _fail_on(data, file) -> tuple:
     return tuple(parse_port_ref(item, file=file, line=flags.line_of(i),
                                 field_name=f"fail_on[{i}]", single_block=False)
                  for i, item in enumerate(flags))
+
+
+def file_kind(path: str | Path) -> str | None:
+    """What a YAML file of this project is, from its first key: ``"diagram"``,
+    ``"block"``, ``"scenarios"``, ``"study"``, or None for anything else."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            for line in handle:
+                stripped = line.strip()
+                if not stripped or stripped.startswith("#"):
+                    continue
+                key = stripped.split(":", 1)[0].strip()
+                return key if key in ("diagram", "block", "scenarios", "study") else None
+    except OSError:
+        return None
+    return None

@@ -12,8 +12,14 @@ One major step from ``t_n = n * step`` (``n`` an integer counter, never a summed
    ``t >= after``) the crossing is located inside the step on the solver's dense output
    (to 1e-14 s) and the run ends there, with the signals there logged last.
 
+The stop time ends the run with its signals logged; if it is a whole number of steps
+it is a step start like any other, so its sample hits are taken first (a shorter run is
+then exactly the beginning of a longer one).
+
 Variable-step solvers (``RK45``, ``DOP853``, ``LSODA``) integrate between sample hits
-with scipy and log on the same grid of ``step`` seconds.
+(segments of the greatest common divisor of the sample periods) with scipy and log on
+the same grid of ``step`` seconds; non-finite values, flags and the stop condition are
+checked on that grid as above, and the condition's crossing is located by scipy.
 """
 
 from __future__ import annotations

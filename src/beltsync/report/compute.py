@@ -1,0 +1,145 @@
+"""Running a study: every simulation, linear analysis and engagement a report shows.
+
+Everything is computed before the PDF is started, so that a run that fails leaves no
+partial report. Figures go into a scratch folder that the caller removes. Progress is
+written to stderr, one line per run (the paper's engagements count up in place).
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+import warnings
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+
+from beltsync.report.study import Study
+
+__all__ = ["RunOutcome", "StepOutcome", "Outcome", "compute", "versions"]
+
+#: Distributions whose versions the report lists (beltsync first).
+DISTRIBUTIONS = ("beltsync", "control", "numpy", "scipy", "matplotlib", "numba", "PyYAML",
+                 "reportlab")
+
+
+@dataclass
+class RunOutcome:
+    """One simulation of a study: its entry, result and metrics."""
+
+    entry: object
+    result: object
+    metrics: dict
+    seconds: float
+
+
+@dataclass
+class StepOutcome:
+    """One linear analysis: its entry, the analysis dict and the step figures."""
+
+    entry: object
+    analysis: dict
+    figures: list
+
+
+@dataclass
+class Outcome:
+    """All a report shows."""
+
+    study: Study
+    scratch: Path
+    started: datetime
+    runs: list = field(default_factory=list)
+    steps: list = field(default_factory=list)
+    paper: dict | None = None           # reproduce()'s report
+    paper_seeds: int | None = None
+    versions: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+
+def versions() -> dict:
+    """``{distribution: version}`` of beltsync and its dependencies, plus Python and
+    the platform."""
+    out = {}
+    for name in DISTRIBUTIONS:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            if name == "beltsync":
+                from beltsync import __version__
+                out[name] = __version__
+            else:
+                out[name] = "not installed"
+    out["Python"] = platform.python_version()
+    out["platform"] = f"{platform.system()} {platform.machine()}"
+    return out
+
+
+def _say(progress: bool, text: str) -> None:
+    if progress:
+        sys.stderr.write(f"  report: {text}\n")
+        sys.stderr.flush()
+
+
+def compute(study: Study, scratch: Path, seeds: int | None = None,
+            progress: bool = True, jobs: int = 0) -> Outcome:
+    """Run everything `study` includes.
+
+    Parameters
+    ----------
+    study : Study
+        From :func:`beltsync.report.study.load_study`.
+    scratch : Path
+        An existing folder for figures; the caller removes it.
+    seeds : int, optional
+        Noise realisations per paper configuration (default: the study's).
+    progress : bool
+        Write progress lines to stderr.
+    jobs : int
+        Processes for the paper's engagements (0: all cores).
+
+    Returns
+    -------
+    Outcome
+    """
+    from beltsync.analysis.summary import run_metrics
+    from beltsync.sim.run import simulate
+    start = time.perf_counter()
+    outcome = Outcome(study, Path(scratch), datetime.now(timezone.utc), versions=versions())
+    need_runs = any(study.includes(s) for s in ("parameters", "signals", "metrics"))
+    if need_runs:
+        for k, entry in enumerate(study.runs):
+            _say(progress, f"run {k + 1}/{len(study.runs)}: {entry.name} "
+                           f"({Path(entry.diagram).name}, {entry.engine} engine)")
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                result = simulate(entry.model, engine=entry.engine)
+            outcome.runs.append(RunOutcome(entry, result, run_metrics(result),
+                                           time.perf_counter() - t0))
+    if study.includes("step"):
+        from beltsync.analysis.linear import step_analysis
+        from beltsync.analysis.step_figures import step_figures
+        for k, entry in enumerate(study.steps):
+            _say(progress, f"linear analysis {k + 1}/{len(study.steps)}: {entry.name}")
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                analysis = step_analysis(entry.model, output=entry.output,
+                                         engine=entry.engine)
+            folder = outcome.scratch / f"step{k}"
+            outcome.steps.append(StepOutcome(entry, analysis, step_figures(analysis, folder)))
+    if study.paper is not None and any(study.includes(s) for s in
+                                       ("table3", "figures")):
+        from beltsync.paper.reproduce import reproduce
+        n = study.paper.seeds if seeds is None else seeds
+        confs = len(study.paper.scenarios.configurations)
+        _say(progress, f"the paper's engagements: {confs} configurations x "
+                       f"(1 + {n} noise seeds) = {confs * (1 + n)} runs")
+        outcome.paper = reproduce(study.paper.scenarios, seeds=n,
+                                  out=outcome.scratch / "paper", progress=progress,
+                                  jobs=jobs)
+        outcome.paper_seeds = n
+    outcome.seconds = time.perf_counter() - start
+    return outcome

@@ -1,0 +1,383 @@
+"""Study files: which diagrams a report runs, with which overrides, and what it shows.
+
+A study file (YAML; paths relative to the file)::
+
+    study: dc_motor_study                 # name (required)
+    title: DC motor speed loop            # the report's title (required)
+    description: >                        # optional: the report's opening paragraph
+      ...
+    runs:                                 # simulations (optional)
+      - name: nominal                     # unique, shown in tables and legends
+        diagram: ../diagrams/examples/dc_motor.yaml
+        set: {v_max: 24}                  # overrides, as `beltsync simulate --set`
+        description: ...                  # optional
+        engine: compiled                  # optional: compiled (default), python, reference
+    step:                                 # linear analyses, as `beltsync step` (optional)
+      - {name: ..., diagram: ..., set: {...}, output: theta_dot}
+    paper:                                # the paper's engagements (optional)
+      scenarios: ../diagrams/scenarios.yaml
+      seeds: 20                           # noise realisations per configuration
+    choices:                              # modelling choices (optional)
+      - choice: Catch tolerance
+        param: catch_tolerance            # read from the diagram; or `value: text`
+        why: ...
+    units: {speed: rad/s}                 # units of logged signals, for figures
+    include: [diagram, parameters, signals, metrics]
+
+Every problem is a :class:`~beltsync.errors.DiagramError` naming the study file, the
+line and the field. Each run's and analysis's diagram is loaded (with its overrides)
+when the study is read, so a bad override fails before anything runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
+from beltsync.errors import BeltsyncError, DiagramError
+
+__all__ = ["SECTIONS", "Entry", "Choice", "PaperSpec", "Study", "load_study",
+           "default_study", "parameter_value"]
+
+#: Every section a study may include, in the order the report shows them, with what
+#: each needs from the study file.
+SECTIONS = {
+    "diagram": "runs or paper",
+    "composites": "runs or paper",
+    "table1": "paper",
+    "table2": "paper",
+    "parameters": "runs",
+    "step": "step",
+    "signals": "runs",
+    "metrics": "runs",
+    "table3": "paper",
+    "figures": "paper",
+    "choices": "choices",
+}
+
+_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices", "units",
+         "include")
+_ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
+               "step": ("name", "diagram", "set", "description", "output")}
+_PAPER_KEYS = ("scenarios", "seeds")
+_CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A run or a linear analysis: a diagram with overrides."""
+
+    name: str
+    diagram: Path
+    overrides: dict
+    description: str = ""
+    output: str | None = None
+    engine: str = "compiled"
+    line: int | None = None
+    model: object = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A modelling choice: what was chosen (a diagram parameter or a text) and why."""
+
+    choice: str
+    why: str
+    param: str | None = None
+    value: str | None = None
+    unit: str = ""
+    diagram: Path | None = None
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class PaperSpec:
+    """The paper's engagements: a scenario file and the number of noise seeds."""
+
+    scenarios: object          # beltsync.paper.scenarios.Scenarios
+    seeds: int = 20
+
+
+@dataclass(frozen=True)
+class Study:
+    """A study file, checked."""
+
+    name: str
+    title: str
+    file: str
+    include: tuple
+    description: str = ""
+    runs: tuple = ()
+    steps: tuple = ()
+    paper: PaperSpec | None = None
+    choices: tuple = ()
+    units: dict = field(default_factory=dict)
+
+    def includes(self, section: str) -> bool:
+        return section in self.include
+
+
+def default_study() -> Path:
+    """``studies/paper.yaml`` of this checkout: the paper's study."""
+    return Path(__file__).resolve().parents[3] / "studies" / "paper.yaml"
+
+
+def _fail(message: str, file: str, line, field_name: str):
+    raise DiagramError(message, file=file, line=line, field=field_name)
+
+
+def _text(container, key, file, where, required=False) -> str:
+    value = container.get(key)
+    if value is None:
+        if required:
+            _fail(f"missing '{key}:'", file, container.line, f"{where}{key}")
+        return ""
+    if isinstance(value, (dict, list)):
+        _fail("expected a text", file, container.line_of(key), f"{where}{key}")
+    return str(value).strip()
+
+
+def _check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
+    for key in mapping:
+        if key not in allowed:
+            _fail(f"unknown key {key!r} (allowed: {', '.join(allowed)})", file,
+                  mapping.line_of(key), f"{where}{key}")
+
+
+def _diagram_path(base: Path, mapping: LineDict, key: str, file: str, where: str) -> Path:
+    raw = mapping.get(key)
+    if not isinstance(raw, str) or not raw.strip():
+        _fail("expected a diagram file name", file, mapping.line_of(key), f"{where}{key}")
+    path = (base / raw).resolve()
+    if not path.is_file():
+        _fail(f"no diagram {raw!r} (looked for {path})", file, mapping.line_of(key),
+              f"{where}{key}")
+    return path
+
+
+def _load_entry_model(path: Path, overrides: dict, set_lines: LineDict | None, file: str,
+                      line, where: str):
+    """The diagram with its overrides; an override the diagram refuses is reported at
+    its line in the study file."""
+    from beltsync.diagram.resolve import load_model
+    try:
+        return load_model(path, overrides)
+    except BeltsyncError as error:
+        if error.file == "--set" or error.message.startswith("--set"):
+            key = error.field if error.field in overrides else next(
+                (k for k in overrides if error.message.startswith(f"--set {k}")), None)
+            at = set_lines.line_of(key) if (set_lines is not None and key) else line
+            message = error.message.removeprefix(f"--set {key}: ") if key else error.message
+            raise DiagramError(message, file=file, line=at,
+                               field=f"{where}set" + (f".{key}" if key else "")) from None
+        raise
+
+
+def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
+    items = data.get(kind)
+    if items is None:
+        return ()
+    if not isinstance(items, LineList) or not items:
+        _fail("expected a list of {name: ..., diagram: ...}", file, data.line_of(kind), kind)
+    out, names = [], set()
+    for i, item in enumerate(items):
+        where = f"{kind}[{i}]."
+        line = items.line_of(i)
+        if not isinstance(item, LineDict):
+            _fail("expected a mapping with 'name:' and 'diagram:'", file, line, where[:-1])
+        _check_keys(item, _ENTRY_KEYS[kind], file, where)
+        name = _text(item, "name", file, where, required=True)
+        if name in names:
+            _fail(f"a second entry named {name!r}", file, item.line_of("name"),
+                  f"{where}name")
+        names.add(name)
+        if "diagram" not in item:
+            _fail("missing 'diagram:'", file, item.line, f"{where}diagram")
+        path = _diagram_path(base, item, "diagram", file, where)
+        overrides = item.get("set") or LineDict()
+        if not isinstance(overrides, dict):
+            _fail("expected a mapping of overrides (name or block.param: value)", file,
+                  item.line_of("set"), f"{where}set")
+        for key, value in overrides.items():
+            if value is None or isinstance(value, dict):
+                _fail("expected a number, a list or an expression", file,
+                      overrides.line_of(key) if isinstance(overrides, LineDict) else line,
+                      f"{where}set.{key}")
+        overrides_dict = dict(overrides)
+        output = item.get("output")
+        if output is not None and not isinstance(output, str):
+            _fail("expected an output port name", file, item.line_of("output"),
+                  f"{where}output")
+        engine = item.get("engine", "compiled" if kind == "runs" else "python")
+        if engine not in ("compiled", "python", "reference"):
+            _fail(f"expected compiled, python or reference, got {engine!r}", file,
+                  item.line_of("engine"), f"{where}engine")
+        model = _load_entry_model(path, overrides_dict,
+                                  overrides if isinstance(overrides, LineDict) else None,
+                                  file, item.line, where)
+        if output is not None and output not in model.outputs:
+            _fail(f"the diagram has no output {output!r} (outputs: "
+                  f"{', '.join(model.outputs) or 'none'})", file, item.line_of("output"),
+                  f"{where}output")
+        out.append(Entry(name, path, overrides_dict, _text(item, "description", file, where),
+                         output, engine, line, model))
+    return tuple(out)
+
+
+def _paper(data: LineDict, base: Path, file: str) -> PaperSpec | None:
+    from beltsync.paper.scenarios import load_scenarios
+    spec = data.get("paper")
+    if spec is None:
+        return None
+    if not isinstance(spec, LineDict):
+        _fail("expected a mapping with 'scenarios:' (and 'seeds:')", file,
+              data.line_of("paper"), "paper")
+    _check_keys(spec, _PAPER_KEYS, file, "paper.")
+    if "scenarios" not in spec:
+        _fail("missing 'scenarios:'", file, spec.line, "paper.scenarios")
+    raw = spec["scenarios"]
+    if not isinstance(raw, str):
+        _fail("expected the scenario file's name", file, spec.line_of("scenarios"),
+              "paper.scenarios")
+    path = (base / raw).resolve()
+    if not path.is_file():
+        _fail(f"no scenario file {raw!r} (looked for {path})", file,
+              spec.line_of("scenarios"), "paper.scenarios")
+    seeds = spec.get("seeds", 20)
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
+        _fail(f"expected a whole number >= 0, got {seeds!r}", file, spec.line_of("seeds"),
+              "paper.seeds")
+    return PaperSpec(load_scenarios(path), int(seeds))
+
+
+def parameter_value(model, dotted: str):
+    """The value of a parameter of `model` by its dotted path.
+
+    ``catch_tolerance`` is a diagram parameter, ``manipulator.disturbance_sample_time``
+    a composite's, ``controller.pi.derivative_time_constant`` a primitive's.
+
+    Returns
+    -------
+    value, unit : object, str
+        The parameter's value and unit (``""`` where none is declared: diagram and
+        composite parameters carry no unit).
+
+    Raises
+    ------
+    KeyError
+        Naming the part of the path that does not exist.
+    """
+    *blocks, name = dotted.split(".")
+    current = model
+    for i, part in enumerate(blocks):
+        if current is None or part not in current.nodes:
+            raise KeyError(f"no block {'.'.join(blocks[:i + 1])!r}")
+        node = current.nodes[part]
+        if not node.is_composite:
+            if i != len(blocks) - 1:
+                raise KeyError(f"{'.'.join(blocks[:i + 1])!r} is a primitive block")
+            if name not in node.block.params._fields:
+                raise KeyError(f"block {'.'.join(blocks)!r} has no parameter {name!r}")
+            unit = next((p.unit for p in node.block.type.params if p.name == name), "")
+            return getattr(node.block.params, name), unit
+        current = node.model
+    if name not in current.params:
+        where = ".".join(blocks) or "the diagram"
+        raise KeyError(f"{where} has no parameter {name!r}")
+    return current.params[name], ""
+
+
+def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
+    from beltsync.diagram.resolve import load_model
+    items = data.get("choices")
+    if items is None:
+        return ()
+    if not isinstance(items, LineList):
+        _fail("expected a list of {choice: ..., param: ... or value: ..., why: ...}", file,
+              data.line_of("choices"), "choices")
+    out = []
+    for i, item in enumerate(items):
+        where = f"choices[{i}]."
+        line = items.line_of(i)
+        if not isinstance(item, LineDict):
+            _fail("expected a mapping with 'choice:' and 'why:'", file, line, where[:-1])
+        _check_keys(item, _CHOICE_KEYS, file, where)
+        choice = _text(item, "choice", file, where, required=True)
+        why = _text(item, "why", file, where, required=True)
+        param = _text(item, "param", file, where) or None
+        value = _text(item, "value", file, where) or None
+        if (param is None) == (value is None):
+            _fail("give exactly one of 'param:' (read from the diagram) and 'value:'",
+                  file, item.line, where[:-1])
+        diagram = _diagram_path(base, item, "diagram", file, where) if "diagram" in item \
+            else None
+        if param is not None:
+            model = load_model(diagram) if diagram is not None else default_model
+            if model is None:
+                _fail("'param:' needs a diagram: give 'diagram:', 'paper:' or 'runs:'",
+                      file, item.line_of("param"), f"{where}param")
+            try:
+                parameter_value(model, param)
+            except KeyError as error:
+                _fail(f"{error.args[0]} in {model.file}", file, item.line_of("param"),
+                      f"{where}param")
+        out.append(Choice(choice, why, param, value, _text(item, "unit", file, where),
+                          diagram, line))
+    return tuple(out)
+
+
+def load_study(path: str | Path | None = None) -> Study:
+    """Read and check a study file (default: :func:`default_study`).
+
+    Raises
+    ------
+    DiagramError
+        Naming the file, line and field of the first problem (or the diagram's own
+        error, with its file and line, for a diagram that does not load).
+    """
+    path = Path(path) if path is not None else default_study()
+    file = str(path)
+    data = load_yaml(path)
+    if not isinstance(data, LineDict) or "study" not in data:
+        _fail("a study file starts with 'study: NAME'", file, 1, "study")
+    _check_keys(data, _KEYS, file, "")
+    name = _text(data, "study", file, "", required=True)
+    title = _text(data, "title", file, "", required=True)
+    base = path.resolve().parent
+    runs = _entries(data, "runs", base, file)
+    steps = _entries(data, "step", base, file)
+    paper = _paper(data, base, file)
+    default_model = None
+    if paper is not None:
+        from beltsync.diagram.resolve import load_model
+        default_model = load_model(paper.scenarios.diagram)
+    elif runs:
+        default_model = runs[0].model
+    choices = _choices(data, base, file, default_model)
+    units = data.get("units") or {}
+    if not isinstance(units, dict) or any(not isinstance(v, str) for v in units.values()):
+        _fail("expected a mapping of logged signal -> unit", file, data.line_of("units"),
+              "units")
+    if "include" not in data:
+        _fail("missing 'include:' (the sections to show: "
+              f"{', '.join(SECTIONS)})", file, data.line, "include")
+    include = data["include"]
+    if not isinstance(include, LineList) or not include:
+        _fail(f"expected a list of sections ({', '.join(SECTIONS)})", file,
+              data.line_of("include"), "include")
+    have = {"runs": bool(runs), "paper": paper is not None, "step": bool(steps),
+            "choices": bool(choices)}
+    for i, section in enumerate(include):
+        at = include.line_of(i)
+        if not isinstance(section, str) or section not in SECTIONS:
+            _fail(f"unknown section {section!r} (sections: {', '.join(SECTIONS)})", file,
+                  at, f"include[{i}]")
+        needs = SECTIONS[section].split(" or ")
+        if not any(have[n] for n in needs):
+            wanted = " or ".join(f"'{n}:'" for n in needs)
+            _fail(f"section {section!r} needs {wanted} in the study file", file, at,
+                  f"include[{i}]")
+    ordered = tuple(s for s in SECTIONS if s in include)
+    return Study(name, title, file, ordered, _text(data, "description", file, ""), runs,
+                 steps, paper, choices, dict(units))
