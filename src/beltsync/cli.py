@@ -213,6 +213,18 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    from beltsync.report.build import make_report
+    if args.seeds is not None and args.seeds < 0:
+        raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
+    if args.output is not None and Path(args.output).suffix.lower() != ".pdf":
+        raise BeltsyncError(f"-o {args.output}: expected a .pdf file")
+    path, pages = make_report(args.study, args.output, seeds=args.seeds,
+                              progress=not args.quiet)
+    print(f"wrote {path} ({pages} pages)")
+    return 0
+
+
 def _cmd_bench(args) -> int:
     from beltsync.bench import run_bench
     report = run_bench(runs=args.runs, warm=args.warm, progress=not args.json,
@@ -287,6 +299,17 @@ def _parser() -> argparse.ArgumentParser:
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
     repro.set_defaults(run=_cmd_reproduce)
+
+    report = sub.add_parser("report", help="run a study and write its PDF report "
+                            "(default: the paper's study)")
+    report.add_argument("study", nargs="?", help="a study file (default studies/paper.yaml)")
+    report.add_argument("-o", "--output", metavar="FILE.pdf",
+                        help="the PDF (default reports/beltsync-report.pdf for the paper's "
+                        "study, reports/STUDY.pdf otherwise)")
+    report.add_argument("--seeds", type=int, help="noise realisations per paper "
+                        "configuration (default: the study's)")
+    report.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    report.set_defaults(run=_cmd_report)
 
     bench = sub.add_parser("bench", help="measure the reference and fast paths")
     bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")

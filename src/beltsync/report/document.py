@@ -113,11 +113,15 @@ class Document:
         Shown on the first page, in the footer and in the PDF's metadata.
     subject : str
         The PDF's subject metadata.
+    prefix : str
+        Put before the automatic numbers of tables and figures ("R" gives "Table R1"),
+        so that they are told from labels given explicitly ("Table 3" of a paper).
     """
 
-    def __init__(self, title: str, subject: str = ""):
+    def __init__(self, title: str, subject: str = "", prefix: str = ""):
         self.title = title
         self.subject = subject
+        self.prefix = prefix
         self.fonts = _fonts()
         self.styles = _styles(self.fonts)
         self.story: list = []
@@ -126,8 +130,11 @@ class Document:
         self.orientation = "portrait"
 
     # -- text ------------------------------------------------------------------------
-    def heading(self, text: str, level: int = 1) -> None:
-        """A section (level 1) or subsection (level 2) heading; plain text."""
+    def heading(self, text: str, level: int = 1, page: str = "portrait") -> None:
+        """A section (level 1) or subsection (level 2) heading; plain text.
+
+        `page`: the orientation of the page it goes on (that of what follows it)."""
+        self._ensure(page)
         style = self.styles["h1" if level == 1 else "h2"]
         if level == 1:
             self.story.append(CondPageBreak(60 * mm))
@@ -135,10 +142,12 @@ class Document:
 
     def paragraph(self, text: str, style: str = "body", markup: bool = False) -> None:
         """A paragraph of plain text (`markup`: reportlab's mini-HTML, trusted)."""
+        self._ensure("portrait")
         self.story.append(Paragraph(text if markup else escape(text), self.styles[style]))
 
     def bullets(self, items: list, markup: bool = False) -> None:
         """A bulleted list of plain texts (or trusted markup)."""
+        self._ensure("portrait")
         flow = [ListItem(Paragraph(i if markup else escape(i), self.styles["body"]),
                          leftIndent=12) for i in items]
         self.story.append(ListFlowable(flow, bulletType="bullet", start="\u2022",
@@ -152,8 +161,9 @@ class Document:
     def table(self, rows: list, caption: str, header_rows: int = 1,
               col_widths: list | None = None, align: list | None = None,
               highlight: list = (), bold: list = (), spans: list = (),
-              font_size: float = 7.5, row_lines: list = ()) -> int:
-        """A numbered table with its caption above; returns its number.
+              font_size: float = 7.5, row_lines: list = (),
+              label: str | None = None) -> str:
+        """A numbered table with its caption above; returns its label.
 
         Parameters
         ----------
@@ -177,8 +187,13 @@ class Document:
             Merged cells.
         row_lines : list of int
             Rows above which a heavier rule is drawn (groups of rows).
+        label : str, optional
+            The table's label ("Table 3"); default the next automatic number.
         """
-        self.tables += 1
+        self._ensure("portrait")
+        if label is None:
+            self.tables += 1
+            label = f"Table {self.prefix}{self.tables}"
         n_cols = max(len(r) for r in rows)
         align = align or (["left"] + ["right"] * (n_cols - 1))
         width = self._text_width()
@@ -217,43 +232,44 @@ class Document:
         for r in row_lines:
             commands.append(("LINEABOVE", (0, r), (-1, r), 0.9, colors.HexColor("#555555")))
         table.setStyle(TableStyle(commands))
-        head = Paragraph(f"<b>Table {self.tables}.</b> {escape(caption)}",
+        head = Paragraph(f"<b>{escape(label)}.</b> {escape(caption)}",
                          self.styles["caption"])
         self.story.append(KeepTogether([head, table]) if len(rows) < 25 else head)
         if len(rows) >= 25:
             self.story.append(table)
         self.story.append(Spacer(1, 4 * mm))
-        return self.tables
+        return label
 
     # -- figures ---------------------------------------------------------------------
     def figure(self, path: str | Path, caption: str, page: str = "portrait",
-               max_height_fraction: float = 0.62) -> int:
-        """A numbered figure (PNG) with its caption below; returns its number.
+               max_height_fraction: float = 0.62, label: str | None = None) -> str:
+        """A numbered figure (PNG) with its caption below; returns its label
+        (`label`, or the next automatic number).
 
-        `page` ``"landscape"`` puts it on a landscape page (and the following content
-        too, until a portrait figure or :meth:`portrait`).
+        `page` ``"landscape"`` puts it on a landscape page; landscape figures in a row
+        share landscape pages, and any text after them starts a portrait page.
         """
-        if page != self.orientation:
-            self._turn(page)
-        self.figures += 1
+        self._ensure(page)
+        if label is None:
+            self.figures += 1
+            label = f"Figure {self.prefix}{self.figures}"
         width, height = self._text_width(), self._text_height()
         w, h = figure_size(path, width, height * max_height_fraction)
         image = Image(str(path), width=w, height=h)
         image.hAlign = "CENTER"
-        text = Paragraph(f"<b>Figure {self.figures}.</b> {escape(caption)}",
+        text = Paragraph(f"<b>{escape(label)}.</b> {escape(caption)}",
                          self.styles["caption"])
         self.story.append(KeepTogether([image, text]))
-        return self.figures
+        return label
 
-    def portrait(self) -> None:
-        """Continue on portrait pages (after landscape figures)."""
-        if self.orientation != "portrait":
-            self._turn("portrait")
-
-    def _turn(self, page: str) -> None:
-        self.story.append(NextPageTemplate(page))
-        self.story.append(PageBreak())
-        self.orientation = page
+    def _ensure(self, page: str) -> None:
+        """Continue on a page of orientation `page`, starting one if needed."""
+        if page not in ("portrait", "landscape"):
+            raise ValueError(f"page must be portrait or landscape, not {page!r}")
+        if page != self.orientation:
+            self.story.append(NextPageTemplate(page))
+            self.story.append(PageBreak())
+            self.orientation = page
 
     def _text_width(self) -> float:
         if self.orientation == "landscape":

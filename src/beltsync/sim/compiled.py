@@ -38,7 +38,7 @@ import numpy as np
 from beltsync.diagram.resolve import Model
 from beltsync.sim.layout import Layout
 from beltsync.sim.results import SimulationResult
-from beltsync.sim.solvers import dense_output, get_solver
+from beltsync.sim.solvers import get_solver
 
 __all__ = ["compiled_engine", "CompiledRunner", "cache_dir"]
 
@@ -407,6 +407,10 @@ class _SignalsEngine:
         return self.module.signals(float(t), np.ascontiguousarray(x, dtype=float), u,
                                    self.params)
 
+    def derivatives(self, t, x, u):
+        return self.module.derivatives(float(t), np.ascontiguousarray(x, dtype=float), u,
+                                       self.params)
+
 
 class CompiledRunner:
     """A model's compiled module, ready to run (see :func:`compiled_engine`)."""
@@ -419,8 +423,7 @@ class CompiledRunner:
             progress=None, params: tuple | None = None) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
         (same structure), e.g. another seed."""
-        from beltsync.sim.run import StopRule, _result, _trouble, EVENT_XTOL, step_count
-        from scipy.optimize import brentq
+        from beltsync.sim.run import StopRule, _locate, _result, _trouble, step_count
         model, layout = self.model, self.layout
         params = self.params if params is None else params
         _, tableau = get_solver(method)
@@ -441,25 +444,12 @@ class CompiledRunner:
             stop_index, sign, threshold, after, flag_index)
         times, table = list(times[:rows]), list(table[:rows])
         engine = _SignalsEngine(self.module, params)
-        u_of = lambda _t: inputs  # noqa: E731
         reason, t_end, message = "stop_time", stop_time, f"reached the stop time t = {stop_time:.10g} s"
         if status == 1:
             reason, t_end = "condition", t
             message = f"{rule.text} at t = {t:.10g} s"
         elif status == 2:
-            f_new = None if tableau.fsal else self.module.derivatives(
-                t + hh, x_new, inputs, params)
-            sol = dense_output(tableau, t, x, hh, k, x_new, f_new)
-            start = max(t, rule.after)
-
-            def g(time):
-                return rule.value(engine.signals(time, sol(time), inputs))
-            if start >= t + hh or g(start) <= 0:
-                t_end = start if start < t + hh else t + hh
-            else:
-                t_end = brentq(g, start, t + hh, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
-            x = x_new if t_end == t + hh else sol(t_end)
-            y = engine.signals(t_end, x, inputs)
+            t_end, x, y = _locate(rule, engine, tableau, t, x, hh, k, x_new, lambda _t: inputs)
             times.append(t_end)
             table.append(y[log_index])
             reason, message = "condition", f"{rule.text} at t = {t_end:.10g} s"

@@ -1,0 +1,87 @@
+"""``beltsync report``: read a study, run it, write its PDF.
+
+Everything is computed first (figures into a scratch folder that is removed at the
+end), then the PDF is built into a temporary file beside the target and moved into
+place only when complete: a run that fails, or a PDF that cannot be built, leaves any
+earlier report intact and no temporary file behind.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+from beltsync.report import paper_report, sections
+from beltsync.report.compute import compute
+from beltsync.report.document import Document
+from beltsync.report.study import Study, load_study
+
+__all__ = ["SECTION_WRITERS", "make_report", "render"]
+
+#: Section name -> the function that writes it (in the order of study.SECTIONS).
+SECTION_WRITERS = {
+    "diagram": sections.diagrams,
+    "composites": sections.composites,
+    "table1": paper_report.table1,
+    "table2": paper_report.table2,
+    "parameters": sections.parameters,
+    "step": sections.step,
+    "signals": sections.signals,
+    "metrics": sections.metrics,
+    "table3": paper_report.table3,
+    "figures": paper_report.figures,
+    "choices": paper_report.choices,
+}
+
+
+def render(outcome, output: Path, command: str) -> int:
+    """Write the PDF of a computed study to `output`; returns the number of pages."""
+    study = outcome.study
+    doc = Document(study.title, subject=f"beltsync study {study.name}")
+    sections.front(doc, outcome, command)
+    for name in study.include:
+        SECTION_WRITERS[name](doc, outcome)
+    return doc.write(output)
+
+
+def make_report(study: Study | str | Path | None = None, output: str | Path | None = None,
+                seeds: int | None = None, progress: bool = True,
+                jobs: int = 0) -> tuple[Path, int]:
+    """Run `study` (a study file, default ``studies/paper.yaml``) and write its PDF.
+
+    Parameters
+    ----------
+    study : Study or path, optional
+        The study, or its file.
+    output : path, optional
+        The PDF to write; default ``reports/beltsync-report.pdf`` for the paper's
+        study, else ``reports/<study name>.pdf``.
+    seeds : int, optional
+        Noise realisations per paper configuration (default: the study's).
+    progress : bool
+        Write progress to stderr.
+    jobs : int
+        Processes for the paper's engagements (0: all cores).
+
+    Returns
+    -------
+    (Path, int)
+        The PDF written and its number of pages.
+    """
+    if not isinstance(study, Study):
+        study = load_study(study)
+    if output is None:
+        output = Path("reports") / ("beltsync-report.pdf" if study.name == "paper"
+                                    else f"{study.name}.pdf")
+    output = Path(output)
+    command = f"beltsync report {sections.relative(study.file)}"
+    if study.paper is not None:
+        command += f" --seeds {study.paper.seeds if seeds is None else seeds}"
+    command += f" -o {output}"
+    with tempfile.TemporaryDirectory(prefix="beltsync-report-") as scratch:
+        outcome = compute(study, Path(scratch), seeds=seeds, progress=progress, jobs=jobs)
+        if progress:
+            sys.stderr.write(f"  report: writing {output}\n")
+        pages = render(outcome, output, command)
+    return output, pages
