@@ -12,7 +12,8 @@ __all__ = ["run_metrics", "summary_text"]
 
 def run_metrics(result: SimulationResult) -> dict:
     """Engagement metrics (Table 3's columns, both angle conventions) for an engagement;
-    otherwise the final, minimum and maximum value of every logged signal element."""
+    otherwise the final value of every logged signal element and the minimum and
+    maximum of its finite values (None if it has none)."""
     if is_engagement(result):
         metrics = engagement_metrics(result)
         wrapped = engagement_metrics(result, wrapped=True)
@@ -26,8 +27,10 @@ def run_metrics(result: SimulationResult) -> dict:
         for k in range(columns.shape[1]):
             name = label if values.ndim == 1 else f"{label}[{k}]"
             column = columns[:, k]
-            out[name] = {"final": float(column[-1]), "min": float(np.min(column)),
-                         "max": float(np.max(column))}
+            finite = column[np.isfinite(column)]
+            out[name] = {"final": float(column[-1]),
+                         "min": float(finite.min()) if finite.size else None,
+                         "max": float(finite.max()) if finite.size else None}
     return out
 
 
@@ -55,6 +58,7 @@ def summary_text(result: SimulationResult, name: str) -> str:
                      f"{metrics['dtheta2_max_rad_s']:.3f} rad/s")
     else:
         for label, m in metrics.items():
-            lines.append(f"  {label}: final {m['final']:.6g}, min {m['min']:.6g}, "
-                         f"max {m['max']:.6g}")
+            low = "-" if m["min"] is None else f"{m['min']:.6g}"
+            high = "-" if m["max"] is None else f"{m['max']:.6g}"
+            lines.append(f"  {label}: final {m['final']:.6g}, min {low}, max {high}")
     return "\n".join(lines)

@@ -14,8 +14,8 @@ from __future__ import annotations
 __all__ = ["EXPLANATIONS", "FALLBACK", "NOISE_FALLBACK", "explain"]
 
 _DTHETA2_MIN = (
-    "The joint-2 speed minimum is shallower in our model than in the paper "
-    "(ours {ours} rad/s, the paper's {paper} rad/s): the paper's elbow folds faster "
+    "The joint-2 speed minimum is shallower in our model than in the paper: the "
+    "paper's elbow folds faster "
     "during start-up than any candidate of the study that reconstructed Table 2 "
     "reproduces (python -m beltsync.paper.study: belt speeds 0.5 to 2.5 m/s, initial "
     "engagement speeds 0.5 to 5 m/s; docs/reproduction.md), so no choice of Table 2's "

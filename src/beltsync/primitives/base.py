@@ -257,6 +257,11 @@ class Primitive:
         if len(set(names)) != len(names):
             raise TypeError(f"{cls.__name__}: duplicate parameter names")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
+        # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
+        # code up by the pickled argument types, and a class pickled by value comes
+        # back as a new class, so every new process would compile again
+        cls.Params.__module__ = cls.__module__
+        cls.Params.__qualname__ = f"{cls.__qualname__}.Params"
 
     # -- signals, possibly sized by the parameters ---------------------------------
     @classmethod

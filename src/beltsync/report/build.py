@@ -38,7 +38,10 @@ SECTION_WRITERS = {
 def render(outcome, output: Path, command: str) -> int:
     """Write the PDF of a computed study to `output`; returns the number of pages."""
     study = outcome.study
-    doc = Document(study.title, subject=f"beltsync study {study.name}")
+    # In the paper's study the paper's own tables and figures keep their numbers
+    # (Table 3, Figure 9); the report's others are numbered R1, R2, ...
+    doc = Document(study.title, subject=f"beltsync study {study.name}",
+                   prefix="R" if study.paper is not None else "")
     sections.front(doc, outcome, command)
     for name in study.include:
         SECTION_WRITERS[name](doc, outcome)

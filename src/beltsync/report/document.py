@@ -77,10 +77,11 @@ def _styles(fonts: dict) -> dict:
         "subtitle": ParagraphStyle("subtitle", parent=body, fontSize=10, leading=13,
                                    textColor=colors.HexColor("#444444"), spaceAfter=10),
         "h1": ParagraphStyle("h1", parent=body, fontName=fonts["bold"], fontSize=13,
-                             leading=16, spaceBefore=10, spaceAfter=6),
+                             leading=16, spaceBefore=10, spaceAfter=6, keepWithNext=1),
         "h2": ParagraphStyle("h2", parent=body, fontName=fonts["bold"], fontSize=10.5,
-                             leading=13, spaceBefore=8, spaceAfter=4),
+                             leading=13, spaceBefore=8, spaceAfter=4, keepWithNext=1),
         "body": body,
+        "lead": ParagraphStyle("lead", parent=body, keepWithNext=1),
         "small": ParagraphStyle("small", parent=body, fontSize=8, leading=10, spaceAfter=3),
         "caption": ParagraphStyle("caption", parent=body, fontSize=8.5, leading=11,
                                   spaceBefore=3, spaceAfter=10,
@@ -141,7 +142,8 @@ class Document:
         self.story.append(Paragraph(escape(text), style))
 
     def paragraph(self, text: str, style: str = "body", markup: bool = False) -> None:
-        """A paragraph of plain text (`markup`: reportlab's mini-HTML, trusted)."""
+        """A paragraph of plain text (`markup`: reportlab's mini-HTML, trusted).
+        Style ``"lead"`` keeps it on the page of what follows (a table's intro)."""
         self._ensure("portrait")
         self.story.append(Paragraph(text if markup else escape(text), self.styles[style]))
 

@@ -45,6 +45,8 @@ COLUMN_TITLES = {
 }
 
 _WIDTHS = [0.045, 0.105] + [0.085] * 10
+_ALIGN = ["center", "left"] + ["right"] * 10
+_UNITS = {"x_P0": "m", "y_P0": "m", "v_belt": "m/s", "v_Pe": "m/s"}
 
 
 def table3_number(value) -> str:
@@ -72,7 +74,7 @@ def table1(doc, outcome) -> None:
                   f"{relative(model.file)} (configuration 1), not retyped. 'Also in' lists "
                   "the other blocks that hold a parameter of the same name (they must "
                   "agree: the controller and the guidance carry their own copies of the "
-                  "arm's values).")
+                  "arm's values).", "lead")
     rows = [["parameter", "symbol", "paper", "used", "unit", "block.parameter",
              "also in (same value)"]]
     highlight = []
@@ -95,9 +97,9 @@ def table1(doc, outcome) -> None:
                     "units (the unit column); a red cell differs from the paper by more "
                     "than 0.01 %. The loop bandwidths are used as 2π·10 rad/s exactly "
                     "(the paper prints 62.832).",
-              col_widths=[0.25, 0.07, 0.08, 0.09, 0.1, 0.19, 0.22],
+              col_widths=[0.23, 0.08, 0.08, 0.09, 0.1, 0.2, 0.22],
               align=["left", "left", "right", "right", "left", "left", "left"],
-              highlight=highlight)
+              highlight=highlight, label="Table 1")
 
 
 def _same_name(model, path: str) -> str:
@@ -121,12 +123,11 @@ def table2(doc, outcome) -> None:
     """The reconstructed Table 2, with the evidence for each value."""
     scenarios = outcome.study.paper.scenarios
     doc.heading("Table 2: the engagement configurations, reconstructed", 1)
-    doc.paragraph("The paper's Table 2 is lost. " + " ".join(scenarios.description.split()))
+    doc.paragraph(" ".join(scenarios.description.split()), "lead")
     names = []
     for c in scenarios.configurations:
         names += [n for n in c.parameters if n not in names]
-    units = {"x_P0": "m", "y_P0": "m", "v_belt": "m/s", "v_Pe": "m/s"}
-    header = ["conf"] + [f"{n} ({units[n]})" if n in units else n for n in names] + \
+    header = ["conf"] + [f"{n} ({_UNITS[n]})" if n in _UNITS else n for n in names] + \
         ["paper figures", "evidence"]
     rows = [header]
     bold = []
@@ -145,7 +146,8 @@ def table2(doc, outcome) -> None:
                     "v_Pe, the paper's figures each is drawn in, and where each value comes "
                     "from. Values in bold are reconstructed (not given by the paper).",
               col_widths=[0.05] + [0.075] * n + [0.08, 0.87 - 0.075 * n],
-              align=["center"] + ["right"] * n + ["center", "left"], bold=bold)
+              align=["center"] + ["right"] * n + ["center", "left"], bold=bold,
+              label="Table 2")
 
 
 # -- Table 3 --------------------------------------------------------------------------
@@ -165,7 +167,7 @@ def table3(doc, outcome) -> None:
         f"{tolerance('theta1_min_deg', 0.0):g} deg and joint speeds within "
         f"{tolerance('dtheta1_min_rad_s', 0.0):g} rad/s. "
         f"Agreement score: {score['within']} of {score['cells']} cells within tolerance "
-        f"({100 * score['share']:.0f} %).")
+        f"({100 * score['share']:.0f} %).", "lead")
     n_seeds = len(report["seeds"])
     rows = [["conf", ""] + [COLUMN_TITLES[c] for c in COLUMNS]]
     highlight, lines, bold = [], [], []
@@ -181,10 +183,12 @@ def table3(doc, outcome) -> None:
             if not row["within"][c]:
                 highlight += [(k, start), (k, start + 2)]
                 bold.append((k, start))
-    doc.table(rows, f"Table 3 reproduced: ours (seed {report['seed']}) beside the paper's, "
+    doc.table(rows, f"The paper's Table 3 reproduced: ours (seed {report['seed']}) beside "
+                    "the paper's, "
                     "and the deviation, in the units of each column (s, m/s, deg, rad/s). "
                     "Red cells are outside tolerance.", col_widths=_WIDTHS,
-              highlight=highlight, bold=bold, row_lines=lines[1:], font_size=6.6)
+              highlight=highlight, bold=bold, row_lines=lines[1:], font_size=6.6,
+              align=_ALIGN, label="Table 3")
     outside = [(row, c) for row in report["configurations"] for c in COLUMNS
                if not row["within"][c]]
     doc.heading("Cells outside tolerance", 2)
@@ -218,7 +222,7 @@ def _noise_table(doc, report, n_seeds: int) -> None:
     doc.paragraph(f"Every configuration is run again with {n_seeds} other noise "
                   f"realisations (seeds {seeds[0]} to {seeds[-1]}); the mean and standard "
                   "deviation of each cell over them tell the differences due to noise from "
-                  "the others.")
+                  "the others.", "lead")
     rows = [["conf", ""] + [COLUMN_TITLES[c] for c in COLUMNS]]
     lines = []
     for row in report["configurations"]:
@@ -231,7 +235,7 @@ def _noise_table(doc, report, n_seeds: int) -> None:
     doc.table(rows, f"Mean and standard deviation of each Table 3 cell over {n_seeds} "
                     "noise seeds, in the units of each column (s, m/s, deg, rad/s); 'runs' "
                     "counts the seeds that gave the cell (a miss has no engagement time).",
-              col_widths=_WIDTHS, row_lines=lines[1:], font_size=6.6)
+              col_widths=_WIDTHS, row_lines=lines[1:], font_size=6.6, align=_ALIGN)
 
 
 def _facts_table(doc, report, n_seeds: int) -> None:
@@ -268,7 +272,8 @@ def figures(doc, outcome) -> None:
             continue
         kind = FIGURES[int(n)][0]
         doc.figure(Path(report["figures"][n]), _caption(int(n), kind, row, report),
-                   max_height_fraction=0.5 if kind == "geometry" else 0.36)
+                   max_height_fraction=0.5 if kind == "geometry" else 0.36,
+                   label=f"Figure {int(n)}")
 
 
 def _caption(n: int, kind: str, row: dict, report: dict) -> str:
@@ -289,7 +294,7 @@ def _caption(n: int, kind: str, row: dict, report: dict) -> str:
         "accelerations": "Joint accelerations d²θ1/dt² and d²θ2/dt² in rad/s² against "
                          f"time in s, to {end}",
     }[kind]
-    return f"The paper's Figure {n}. {what}; {where}."
+    return f"{what}; {where}."
 
 
 # -- modelling choices ----------------------------------------------------------------
@@ -299,13 +304,15 @@ def choices(doc, outcome) -> None:
     study = outcome.study
     doc.heading("Modelling choices the paper leaves open", 1)
     doc.paragraph("What the paper does not fix, and what this reproduction chose. Values "
-                  "named by a block parameter are read from the diagram the report ran.")
+                  "named by a block parameter are read from the diagram the report ran.",
+                  "lead")
     rows = [["choice", "chosen", "why"]]
     if study.paper is not None:
         scenarios = study.paper.scenarios
         for c in scenarios.configurations:
             if c.reconstructed:
                 chosen = ", ".join(f"{n} = {value_text(c.parameters[n])}"
+                                   + (f" {_UNITS[n]}" if n in _UNITS else "")
                                    for n in c.reconstructed)
                 rows.append([f"Table 2, configuration {c.conf}", chosen,
                              " ".join(c.evidence.split())])
@@ -326,12 +333,12 @@ def choices(doc, outcome) -> None:
             if key not in models:
                 models[key] = load_model(key)
             value, unit = parameter_value(models[key], choice.param)
-            unit = choice.unit or unit
+            unit = choice.unit or ("" if unit == "-" else unit)
             chosen = f"{value_text(value)}{(' ' + unit) if unit else ''} ({choice.param})"
         else:
             chosen = choice.value
         rows.append([choice.choice, chosen, choice.why])
     doc.table(rows, "Modelling choices: what the paper leaves open, the value or form "
                     "chosen (with its unit and, where it is a parameter, the block parameter "
-                    "it was read from), and the reason.", col_widths=[0.22, 0.26, 0.52],
-              align=["left", "left", "left"])
+                    "it was read from), and the reason.", col_widths=[0.19, 0.34, 0.47],
+              align=["left", "left", "left"], font_size=7)

@@ -17,7 +17,8 @@ import numpy as np
 from beltsync.report.plots import diagram_figure, signal_figure, signal_unit
 
 __all__ = ["number", "value_text", "relative", "front", "diagrams", "composites",
-           "parameters", "signals", "metrics", "step", "diagram_models"]
+           "parameters", "signals", "metrics", "step", "diagram_models",
+           "output_step_info"]
 
 _LANDSCAPE_WIDTH_IN = 10.5
 _LANDSCAPE_HEIGHT_IN = 5.6
@@ -97,6 +98,9 @@ def front(doc, outcome, command: str) -> None:
                      f"solver {p['solver']}, step {number(p['step'])} s; seed {p['seed']} "
                      "for Table 3, noise seeds "
                      + (f"{seeds[0]}..{seeds[-1]} ({len(seeds)})" if seeds else "none")])
+        rows.append(["the same Table 3 from",
+                     f"beltsync reproduce --scenarios {relative(study.paper.scenarios.file)} "
+                     f"--seeds {len(seeds)} --json"])
     doc.table(rows, "What was run, with which software, and how to run it again.",
               col_widths=[0.22, 0.78], align=["left", "left"])
 
@@ -124,12 +128,6 @@ def diagram_models(outcome) -> list:
     return out
 
 
-def _first_sentence(text: str) -> str:
-    text = " ".join(text.split())
-    head, dot, _ = text.partition(". ")
-    return head + ("." if dot or not head.endswith(".") else "")
-
-
 def diagrams(doc, outcome) -> None:
     """Each diagram as a block diagram, on a landscape page."""
     models = diagram_models(outcome)
@@ -137,7 +135,7 @@ def diagrams(doc, outcome) -> None:
     for k, (model, is_paper) in enumerate(models):
         path = diagram_figure(model, outcome.scratch / f"diagram{k}.png",
                               _LANDSCAPE_WIDTH_IN, _LANDSCAPE_HEIGHT_IN)
-        what = "the paper's Figure 6, " if is_paper else ""
+        what = "the paper's block diagram, " if is_paper else ""
         inside = (" (their insides follow)" if outcome.study.includes("composites")
                   else "")
         parts = ("composite blocks are single boxes" + inside + "; "
@@ -147,7 +145,8 @@ def diagrams(doc, outcome) -> None:
                          "the left and output ports on the right; black arrows are forward "
                          f"wires, red arrows feedback wires; {parts}'output' boxes are the "
                          "diagram's outputs. "
-                         + _first_sentence(model.spec.description), page="landscape")
+                         + " ".join(model.spec.description.split()), page="landscape",
+                   label="Figure 6" if is_paper else None)
 
 
 def composites(doc, outcome) -> None:
@@ -169,7 +168,7 @@ def composites(doc, outcome) -> None:
                              f"({relative(node.model.file)}), used as '{name}' in "
                              f"'{model.name}': its primitive blocks and wires; 'input' and "
                              "'output' boxes are the composite's own ports. "
-                             + _first_sentence(node.model.spec.description),
+                             + " ".join(node.model.spec.description.split()),
                        page="landscape")
 
 
@@ -247,7 +246,8 @@ def metrics(doc, outcome) -> None:
     doc.table(rows, "How each run ended: the stop reason (stop_time, condition, flag, "
                     "nonfinite or error), when (s), the number of logged points, the seed, "
                     "the engine and the wall-clock time (s) it took.",
-              col_widths=[0.2, 0.16, 0.14, 0.1, 0.1, 0.14, 0.16])
+              col_widths=[0.2, 0.16, 0.14, 0.1, 0.1, 0.14, 0.16],
+              align=["left", "left", "right", "right", "right", "left", "right"])
     for run in outcome.runs:
         if run.result.stop_reason not in ("stop_time", "condition"):
             doc.paragraph(f"Run '{run.entry.name}': {run.result.message}")
@@ -271,7 +271,9 @@ def metrics(doc, outcome) -> None:
         doc.table(rows, "Final, minimum and maximum value of every logged signal element "
                         "in each run (units as in the signal column; none where the diagram "
                         "declares none), over the whole run.",
-                  col_widths=[0.3, 0.22, 0.16, 0.16, 0.16], row_lines=lines[1:])
+                  col_widths=[0.3, 0.22, 0.16, 0.16, 0.16], row_lines=lines[1:],
+                  align=["left", "left", "right", "right", "right"])
+        _step_info_table(doc, outcome, plain)
     if engagements:
         rows = [["run"] + [c for c in COLUMNS]]
         for run in engagements:
@@ -281,11 +283,42 @@ def metrics(doc, outcome) -> None:
                   + ".", font_size=6.2)
 
 
+def output_step_info(run) -> dict:
+    """``{label: control.step_info(...)}`` of every logged signal of `run` that is also
+    one of its diagram's outputs (one element), with the final logged value taken as
+    the steady state."""
+    import control as ct
+    out = {}
+    for label in run.result.signals:
+        values = np.asarray(run.result[label])
+        if label in run.entry.model.outputs and values.ndim == 1:
+            out[label] = ct.step_info(values, run.result.time)
+    return out
+
+
+def _step_info_table(doc, outcome, runs) -> None:
+    rows = [["output", "run", "rise 10-90 % (s)", "settling 2 % (s)", "overshoot (%)",
+             "peak", "peak at (s)", "final"]]
+    for run in runs:
+        for label, info in output_step_info(run).items():
+            unit = signal_unit(run.entry.model, label, outcome.study.units)
+            rows.append([label + (f" ({unit})" if unit else ""), run.entry.name,
+                         number(info["RiseTime"]), number(info["SettlingTime"]),
+                         number(info["Overshoot"]), number(info["Peak"]),
+                         number(info["PeakTime"]), number(info["SteadyStateValue"])])
+    if len(rows) > 1:
+        doc.table(rows, "Step metrics of the diagram outputs (control.step_info on the "
+                        "logged response, the final value taken as steady state): 10-90 % "
+                        "rise time and 2 % settling time in s, overshoot in % of the final "
+                        "value, the peak of |output| (output units) and when it occurs (s).",
+                  col_widths=[0.17, 0.17, 0.11, 0.11, 0.11, 0.11, 0.11, 0.11],
+                  align=["left", "left"] + ["right"] * 6)
+
+
 # -- linear analysis ------------------------------------------------------------------
 def step(doc, outcome) -> None:
     """Each linear analysis: operating point, poles, step metrics, bandwidth, coupling,
     the nonlinear check, and one step-response figure per input."""
-    from beltsync.analysis.step_figures import PAPER_FIGURES
     doc.heading("Linear analysis and unit step responses", 1)
     if outcome.study.paper is not None:
         doc.paragraph("The joint-speed loop (commanded to actual joint speeds) is "
@@ -308,7 +341,7 @@ def step(doc, outcome) -> None:
         for c in a.get("controllers", []):
             text += (f" {c['path']}: feedforward {'on' if c['feedforward'] else 'off'}, "
                      f"derivative filter {number(c['derivative_time_constant'] * 1e3)} ms.")
-        doc.paragraph(text)
+        doc.paragraph(text, "lead")
         rows = [["pole real (1/s)", "imaginary (rad/s)", "natural frequency (rad/s)",
                  "damping", "states"]]
         for p in a["poles"]:
@@ -350,9 +383,9 @@ def step(doc, outcome) -> None:
         doc.table(rows, f"Bandwidth (rad/s and Hz), coupling between channels and the "
                         f"nonlinear check of '{s.entry.name}'.", col_widths=[0.4, 0.6],
                   align=["left", "left"])
-        for label, path in zip(a["inputs"], s.figures):
-            paper = (f" (the paper's Figure {PAPER_FIGURES[label]})"
-                     if outcome.study.paper is not None and label in PAPER_FIGURES else "")
+        for k, (label, path) in enumerate(zip(a["inputs"], s.figures)):
+            number_in_paper = (s.entry.figures[k] if k < len(s.entry.figures) else None)
+            paper = (" (as the paper plots it)" if number_in_paper else "")
             overlay = (f"; markers: the nonlinear simulation of a "
                        f"{number(a['nonlinear']['step'])} {units['input']} step, scaled to "
                        "a unit step" if "nonlinear" in a else "")
@@ -361,7 +394,8 @@ def step(doc, outcome) -> None:
                              f"linearized loop) {', '.join(a['outputs'])} in {units['output']} "
                              f"against time in {units['time']}; top: the stepped channel, "
                              f"bottom: the others (cross-coupling){overlay}.",
-                       max_height_fraction=0.55)
+                       max_height_fraction=0.55,
+                       label=f"Figure {number_in_paper}" if number_in_paper else None)
 
 
 def _ms(seconds) -> str:

@@ -13,7 +13,8 @@ A study file (YAML; paths relative to the file)::
         description: ...                  # optional
         engine: compiled                  # optional: compiled (default), python, reference
     step:                                 # linear analyses, as `beltsync step` (optional)
-      - {name: ..., diagram: ..., set: {...}, output: theta_dot}
+      - {name: ..., diagram: ..., set: {...}, output: theta_dot,
+         figures: [7, 8]}                 # optional: a paper's figure number per input
     paper:                                # the paper's engagements (optional)
       scenarios: ../diagrams/scenarios.yaml
       seeds: 20                           # noise realisations per configuration
@@ -53,13 +54,14 @@ SECTIONS = {
     "metrics": "runs",
     "table3": "paper",
     "figures": "paper",
-    "choices": "choices",
+    "choices": "choices or paper",
 }
 
 _KEYS = ("study", "title", "description", "runs", "step", "paper", "choices", "units",
          "include")
 _ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
-               "step": ("name", "diagram", "set", "description", "output")}
+               "step": ("name", "diagram", "set", "description", "output", "engine",
+                        "figures")}
 _PAPER_KEYS = ("scenarios", "seeds")
 _CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
 
@@ -74,6 +76,7 @@ class Entry:
     description: str = ""
     output: str | None = None
     engine: str = "compiled"
+    figures: tuple = ()
     line: int | None = None
     model: object = field(default=None, compare=False, repr=False)
 
@@ -213,6 +216,11 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
         if engine not in ("compiled", "python", "reference"):
             _fail(f"expected compiled, python or reference, got {engine!r}", file,
                   item.line_of("engine"), f"{where}engine")
+        figures = item.get("figures", [])
+        if not isinstance(figures, list) or any(
+                isinstance(f, bool) or not isinstance(f, int) for f in figures):
+            _fail("expected a list of figure numbers, one per input", file,
+                  item.line_of("figures"), f"{where}figures")
         model = _load_entry_model(path, overrides_dict,
                                   overrides if isinstance(overrides, LineDict) else None,
                                   file, item.line, where)
@@ -221,7 +229,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
                   f"{', '.join(model.outputs) or 'none'})", file, item.line_of("output"),
                   f"{where}output")
         out.append(Entry(name, path, overrides_dict, _text(item, "description", file, where),
-                         output, engine, line, model))
+                         output, engine, tuple(figures), line, model))
     return tuple(out)
 
 

@@ -65,31 +65,12 @@ def _register_helpers(module) -> None:
             register_jitable(obj)
 
 
-def _importable_params(kind) -> None:
-    """Give the block type's parameter namedtuple class a name pickle can find
-    (``module.Kind.Params``).
-
-    numba's on-disk cache looks compiled code up by the pickled argument types; the
-    class that ``collections.namedtuple`` makes in ``base.py`` is not an attribute of
-    any module, so it is pickled by value, comes back as a new class, and every new
-    process missed the cache and compiled again.
-    """
-    params = getattr(kind, "Params", None)
-    if params is None or params.__dict__.get("_beltsync_named"):
-        return
-    if kind.__dict__.get("Params") is params:
-        params.__module__ = kind.__module__
-        params.__qualname__ = f"{kind.__qualname__}.Params"
-        params._beltsync_named = True
-
-
 def _prepare(kinds) -> None:
     """Register the helpers of each block type's module, and of the modules it takes
     functions from, before its kernels are compiled."""
     import beltsync.primitives.base as base
     _register_helpers(base)
     for kind in kinds:
-        _importable_params(kind)
         module = sys.modules[kind.__module__]
         _register_helpers(module)
         for obj in list(vars(module).values()):
