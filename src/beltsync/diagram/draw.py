@@ -47,10 +47,21 @@ class Box:
     x: float = 0.0
     y: float = 0.0
     column: int = 0
+    column_right: float = 0.0   # right edge of the box's column (wires turn beyond it)
 
     @property
     def height(self) -> float:
         return max(1.0, _PORT_PITCH * (max(len(self.inputs), len(self.outputs)) + 1))
+
+    @property
+    def width(self) -> float:
+        """Wide enough that the port names on both sides leave the middle to the
+        title (about 0.075 units per character of the 6-point port labels, 0.1 per
+        character of the 8.5-point title)."""
+        side = 0.075 * (max(map(len, self.inputs), default=0)
+                        + max(map(len, self.outputs), default=0))
+        middle = 0.1 * max(len(self.title), len(self.subtitle) * 0.75)
+        return max(_BOX_WIDTH, side + middle + 0.4)
 
     def port_y(self, port: str, side: str) -> float:
         ports = self.inputs if side == "in" else self.outputs
@@ -126,19 +137,38 @@ def layout(boxes: list, wires: list) -> None:
             columns[c].sort(key=key)
             for i, b in enumerate(columns[c]):
                 rank[b.key] = i + 0.001 * c
-    for c, items in columns.items():
-        y = 0.0
-        for b in items:
-            b.x = c * (_BOX_WIDTH + _COLUMN_GAP)
-            b.y = y - b.height / 2
-            y -= b.height + _ROW_GAP
+    widths = {c: max(b.width for b in items) for c, items in columns.items()}
+    starts, x = {}, 0.0
+    for c in sorted(columns):
+        starts[c] = x
+        x += widths[c] + _COLUMN_GAP
+    # Boxes of one composite share a horizontal band (their frame then holds nothing
+    # else); bands of nested composites are next to each other.
+    first = {}
+    for b in boxes:
+        first.setdefault(b.group[:1], len(first))
+    bands: dict = {}
+    for b in boxes:
+        bands.setdefault(b.group, []).append(b)
+    top = 0.0
+    for group in sorted(bands, key=lambda g: (first[g[:1]], g)):
+        bottom = top
+        for c in sorted(columns):
+            y = top
+            for b in (b for b in columns[c] if b.group == group):
+                b.x = starts[c] + (widths[c] - b.width) / 2
+                b.column_right = starts[c] + widths[c]
+                b.y = y - b.height / 2
+                y -= b.height + _ROW_GAP
+            bottom = min(bottom, y)
+        top = bottom - (0.6 if any(group for group in bands) else 0.0)
     del by_key
 
 
 def draw_boxes(boxes: list, wires: list, title: str, groups: dict | None = None):
     """Draw laid-out boxes and wires; returns the matplotlib figure."""
     by_key = {b.key: b for b in boxes}
-    xs = [b.x for b in boxes] + [b.x + _BOX_WIDTH for b in boxes]
+    xs = [b.x for b in boxes] + [b.x + b.width for b in boxes]
     tops = [b.y + b.height / 2 for b in boxes]
     bottoms = [b.y - b.height / 2 for b in boxes]
     n_feedback = sum(w.feedback for w in wires)
@@ -158,7 +188,7 @@ def draw_boxes(boxes: list, wires: list, title: str, groups: dict | None = None)
         depth = name.count(".")
         pad = 0.35 - 0.08 * min(depth, 3)
         x0 = min(b.x for b in members) - pad
-        x1 = max(b.x + _BOX_WIDTH for b in members) + pad
+        x1 = max(b.x + b.width for b in members) + pad
         y0 = min(b.y - b.height / 2 for b in members) - pad
         y1 = max(b.y + b.height / 2 for b in members) + pad + 0.25
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ls="--",
@@ -166,24 +196,24 @@ def draw_boxes(boxes: list, wires: list, title: str, groups: dict | None = None)
         ax.text(x0 + 0.05, y1 - 0.05, name, fontsize=7, va="top", ha="left", color="0.3",
                 style="italic")
     for b in boxes:
-        ax.add_patch(FancyBboxPatch((b.x, b.y - b.height / 2), _BOX_WIDTH, b.height,
+        ax.add_patch(FancyBboxPatch((b.x, b.y - b.height / 2), b.width, b.height,
                                     boxstyle="round,pad=0.02", fc="#eef3fb", ec="#1f3b73",
                                     lw=1.2))
-        ax.text(b.x + _BOX_WIDTH / 2, b.y + 0.12, b.title, ha="center", va="bottom",
+        ax.text(b.x + b.width / 2, b.y + 0.12, b.title, ha="center", va="bottom",
                 fontsize=8.5, weight="bold")
-        ax.text(b.x + _BOX_WIDTH / 2, b.y - 0.02, b.subtitle, ha="center", va="top",
+        ax.text(b.x + b.width / 2, b.y - 0.02, b.subtitle, ha="center", va="top",
                 fontsize=6.5, color="0.3")
         for port in b.inputs:
             ax.text(b.x + 0.06, b.port_y(port, "in"), port, fontsize=6, va="center",
                     ha="left", color="#1f3b73")
         for port in b.outputs:
-            ax.text(b.x + _BOX_WIDTH - 0.06, b.port_y(port, "out"), port, fontsize=6,
+            ax.text(b.x + b.width - 0.06, b.port_y(port, "out"), port, fontsize=6,
                     va="center", ha="right", color="#1f3b73")
     lane = 0
     gap_use: dict = {}
     for w in wires:
         s, t = by_key[w.source], by_key[w.target]
-        x0, y0 = s.x + _BOX_WIDTH, s.port_y(w.source_port, "out")
+        x0, y0 = s.x + s.width, s.port_y(w.source_port, "out")
         x1, y1 = t.x, t.port_y(w.target_port, "in")
         if w.feedback:
             lane += 1
@@ -196,7 +226,7 @@ def draw_boxes(boxes: list, wires: list, title: str, groups: dict | None = None)
         else:
             slot = gap_use.get(s.column, 0)
             gap_use[s.column] = slot + 1
-            x_mid = x0 + 0.3 + (slot % 6) * (_COLUMN_GAP - 0.6) / 6
+            x_mid = s.column_right + 0.3 + (slot % 6) * (_COLUMN_GAP - 0.6) / 6
             path = [(x0, y0), (x_mid, y0), (x_mid, y1), (x1, y1)]
             color = "#333333"
         xs_, ys_ = zip(*path)
@@ -272,8 +302,10 @@ def draw_model(model: Model, path: str | Path | None = None, expand: bool = Fals
     """
     boxes, wires, groups = _expanded(model) if expand else _collapsed(model)
     layout(boxes, wires)
-    title = f"{model.name}" + (f": {model.spec.description.strip().splitlines()[0]}"
-                               if model.spec.description.strip() else "")
+    first_sentence = model.spec.description.strip().split(". ")[0].split("\n")[0]
+    if len(first_sentence) > 90:
+        first_sentence = first_sentence[:87].rsplit(" ", 1)[0] + "..."
+    title = model.name + (f": {first_sentence}" if first_sentence else "")
     fig = draw_boxes(boxes, wires, title, groups)
     if path is not None:
         path = Path(path)

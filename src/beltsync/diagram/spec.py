@@ -151,8 +151,13 @@ def parse_port_ref(text: Any, *, file: str, line: int | None, field_name: str,
     return PortRef(path, match["port"], start, stop, text.strip(), line)
 
 
+_SPEC_CACHE: dict = {}
+
+
 def load_spec(path: str | Path, kind: str | None = None) -> ModelSpec:
-    """Read and structurally check a diagram or composite-block file.
+    """Read and structurally check a diagram or composite-block file (cached per
+    process by path, size and modification time: a batch of runs of one diagram reads
+    each file once).
 
     Parameters
     ----------
@@ -166,6 +171,20 @@ def load_spec(path: str | Path, kind: str | None = None) -> ModelSpec:
     DiagramError
         Naming the file, line and field of the first problem found.
     """
+    try:
+        stat = Path(path).stat()
+        key = (str(path), kind, stat.st_mtime_ns, stat.st_size)
+    except OSError:
+        key = None
+    if key is not None and key in _SPEC_CACHE:
+        return _SPEC_CACHE[key]
+    spec = _load_spec(path, kind)
+    if key is not None:
+        _SPEC_CACHE[key] = spec
+    return spec
+
+
+def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
     file = str(path)
     data = load_yaml(path)
     if not isinstance(data, LineDict):

@@ -96,9 +96,13 @@ def kernel(function):
     return _KERNELS[function]
 
 
+_FINGERPRINTS: dict = {}
+
+
 def _fingerprint(kinds) -> str:
     """SHA-1 of the source files the compiled code depends on: this module, the
-    primitive modules, and the module of every block type used."""
+    primitive modules, and the module of every block type used (computed once per
+    process and set of files)."""
     import beltsync.primitives as primitives
     files = {Path(__file__).resolve()}
     files |= {p.resolve() for p in Path(primitives.__file__).parent.glob("*.py")}
@@ -106,11 +110,15 @@ def _fingerprint(kinds) -> str:
         module = sys.modules.get(kind.__module__)
         if module is not None and getattr(module, "__file__", None):
             files.add(Path(module.__file__).resolve())
+    key = tuple(sorted(files))
+    if key in _FINGERPRINTS:
+        return _FINGERPRINTS[key]
     digest = hashlib.sha1()
     for path in sorted(files):
         digest.update(str(path).encode())
         digest.update(path.read_bytes())
-    return digest.hexdigest()
+    _FINGERPRINTS[key] = digest.hexdigest()
+    return _FINGERPRINTS[key]
 
 
 def _source(layout: Layout, tableau, stop_port=None) -> str:
