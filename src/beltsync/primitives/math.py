@@ -112,9 +112,46 @@ _SIZE = Parameter("size", 1, description="number of elements of each signal (or 
                   "the value parameters)", domain="positive_integer")
 
 
+class Elementwise(Primitive):
+    """Base of block types that act element by element on signals of one size.
+
+    The size is the broadcast of the ``size`` parameter and the lengths of the value
+    parameters named in ``_VALUES`` (:func:`broadcast_size`); every declared input,
+    output, state and held state gets that many elements. Subclasses with more rules
+    for their parameters extend :meth:`check` (calling this one first).
+    """
+
+    _VALUES: tuple = ()
+
+    @classmethod
+    def size(cls, p) -> int:
+        """Number of elements of every signal, for parameters `p`."""
+        return broadcast_size(p, cls._VALUES)
+
+    @classmethod
+    def check(cls, p) -> None:
+        cls.size(p)
+
+    @classmethod
+    def input_signals(cls, p):
+        return tuple(sized(s, cls.size(p)) for s in cls.inputs)
+
+    @classmethod
+    def output_signals(cls, p):
+        return tuple(sized(s, cls.size(p)) for s in cls.outputs)
+
+    @classmethod
+    def state_signals(cls, p):
+        return tuple(sized(s, cls.size(p)) for s in cls.states)
+
+    @classmethod
+    def held_signals(cls, p):
+        return tuple(sized(s, cls.size(p)) for s in cls.held_states)
+
+
 # -- saturation ----------------------------------------------------------------------
 @register
-class Saturation(Primitive):
+class Saturation(Elementwise):
     """Limit each element: y = min(max(u, lower), upper).
 
     ``lower`` and ``upper`` default to Simulink's -0.5 and 0.5 and are in the unit of
@@ -130,20 +167,14 @@ class Saturation(Primitive):
         _SIZE,
     )
 
+    _VALUES = ("lower", "upper")
+
     @classmethod
     def check(cls, p) -> None:
-        broadcast_size(p, ("lower", "upper"))
+        super().check(p)
         if np.any(p.lower > p.upper):
             raise ParameterError(f"parameter 'lower' = {p.lower.tolist()!r} exceeds "
                                  f"parameter 'upper' = {p.upper.tolist()!r}")
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], broadcast_size(p, ("lower", "upper"))),)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, ("lower", "upper"))),)
 
     @staticmethod
     def output(t, x, u, p):
@@ -312,7 +343,7 @@ class Product(Primitive):
 
 # -- filtered derivative -------------------------------------------------------------
 @register
-class Derivative(Primitive):
+class Derivative(Elementwise):
     """Filtered derivative of each element: Y(s) = s / (time_constant s + 1) U(s).
 
     State ``filter`` is the input through the low-pass 1/(tau s + 1):
@@ -342,22 +373,6 @@ class Derivative(Primitive):
     _VALUES = ("time_constant", "initial")
 
     @classmethod
-    def check(cls, p) -> None:
-        broadcast_size(p, cls._VALUES)
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], broadcast_size(p, cls._VALUES)),)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
-
-    @classmethod
-    def state_signals(cls, p):
-        return (sized(cls.states[0], broadcast_size(p, cls._VALUES)),)
-
-    @classmethod
     def linear_matrices(cls, p):
         n = broadcast_size(p, cls._VALUES)
         rate = np.diag(np.broadcast_to(1.0 / p.time_constant, (n,)))
@@ -376,7 +391,7 @@ class Derivative(Primitive):
 
 # -- integrator ----------------------------------------------------------------------
 @register
-class Integrator(Primitive):
+class Integrator(Elementwise):
     """Integrate each element: dx/dt = u, y = x, x(0) = initial."""
 
     type_name = "integrator"
@@ -389,25 +404,11 @@ class Integrator(Primitive):
         _SIZE,
     )
 
-    @classmethod
-    def check(cls, p) -> None:
-        broadcast_size(p, ("initial",))
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], broadcast_size(p, ("initial",))),)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, ("initial",))),)
-
-    @classmethod
-    def state_signals(cls, p):
-        return (sized(cls.states[0], broadcast_size(p, ("initial",))),)
+    _VALUES = ("initial",)
 
     @classmethod
     def linear_matrices(cls, p):
-        n = broadcast_size(p, ("initial",))
+        n = cls.size(p)
         return np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))
 
     @staticmethod

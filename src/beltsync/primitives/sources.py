@@ -17,7 +17,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register, sample_index
-from beltsync.primitives.math import BroadcastParameter, broadcast_size, sized
+from beltsync.primitives.math import BroadcastParameter, Elementwise, sized
 
 __all__ = [
     "mix64", "uniform_unit", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
@@ -57,7 +57,7 @@ class Constant(Primitive):
 
 
 @register
-class Step(Primitive):
+class Step(Elementwise):
     """Step: y = initial for t < step_time, y = final for t >= step_time (Simulink)."""
 
     type_name = "step"
@@ -70,14 +70,6 @@ class Step(Primitive):
     )
     _VALUES = ("initial", "final")
 
-    @classmethod
-    def check(cls, p) -> None:
-        broadcast_size(p, cls._VALUES)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
-
     @staticmethod
     def output(t, x, u, p):
         """The step's value at time `t` (s), shape (n,)."""
@@ -86,7 +78,7 @@ class Step(Primitive):
 
 
 @register
-class Ramp(Primitive):
+class Ramp(Elementwise):
     """Ramp: y = initial + slope * max(0, t - start_time)."""
 
     type_name = "ramp"
@@ -98,14 +90,6 @@ class Ramp(Primitive):
         _SIZE,
     )
     _VALUES = ("slope", "initial")
-
-    @classmethod
-    def check(cls, p) -> None:
-        broadcast_size(p, cls._VALUES)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
 
     @staticmethod
     def output(t, x, u, p):
@@ -184,7 +168,7 @@ def uniform_unit(seed: int, n: int, k: int) -> np.ndarray:
 
 
 @register
-class UniformNoise(Primitive):
+class UniformNoise(Elementwise):
     """Sample-and-hold uniform noise in [low, high), independent per element.
 
     At the sample hit ``t_k = k * sample_time`` the held state ``value`` becomes
@@ -213,20 +197,13 @@ class UniformNoise(Primitive):
 
     @classmethod
     def check(cls, p) -> None:
-        broadcast_size(p, cls._VALUES)
+        super().check(p)
         if np.any(p.low > p.high):
             raise ParameterError(f"parameter 'low' = {p.low.tolist()!r} exceeds "
                                  f"parameter 'high' = {p.high.tolist()!r}")
         if not 0 <= p.seed < SEED_LIMIT:
             raise ParameterError(f"parameter 'seed' = {p.seed!r} must be in [0, 2**53)")
 
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES)),)
-
-    @classmethod
-    def held_signals(cls, p):
-        return (sized(cls.held_states[0], broadcast_size(p, cls._VALUES)),)
 
     @classmethod
     def initial_held(cls, p) -> np.ndarray:
@@ -247,7 +224,7 @@ class UniformNoise(Primitive):
 
 
 @register
-class ZeroOrderHold(Primitive):
+class ZeroOrderHold(Elementwise):
     """Sample the input at the hits ``t_k = k * sample_time`` and hold it.
 
     The output is the held state alone (no direct feedthrough): ``y = initial`` until
@@ -268,21 +245,7 @@ class ZeroOrderHold(Primitive):
         _SIZE,
     )
 
-    @classmethod
-    def check(cls, p) -> None:
-        broadcast_size(p, ("initial",))
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], broadcast_size(p, ("initial",))),)
-
-    @classmethod
-    def output_signals(cls, p):
-        return (sized(cls.outputs[0], broadcast_size(p, ("initial",))),)
-
-    @classmethod
-    def held_signals(cls, p):
-        return (sized(cls.held_states[0], broadcast_size(p, ("initial",))),)
+    _VALUES = ("initial",)
 
     @staticmethod
     def hold(t, x, u, p):
