@@ -35,11 +35,11 @@ from beltsync.errors import SimulationError
 from beltsync.sim.engines import PythonEngine, ReferenceEngine
 from beltsync.sim.layout import Layout, make_layout
 from beltsync.sim.results import SimulationResult
-from beltsync.sim.solvers import dense_output, get_solver, is_fixed_step, rk_step
+from beltsync.sim.solvers import (EVENT_XTOL, dense_output, get_solver, is_fixed_step,
+                                  rk_step)
 
 __all__ = ["simulate", "run_engine", "StopRule"]
 
-EVENT_XTOL = 1e-14
 MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value and step)
 
 
