@@ -226,11 +226,37 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
               "    w = np.zeros(N_WORK)",
               "    signals_into(t, x, u, P, y, w)",
               "    return y"]
-    # derivatives: the signals, then each update; inputs are still in w
-    lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
-              "    signals_into(t, x, u, P, y, w)"]
+    # derivatives: only the outputs the updates read (through feedthrough), then each
+    # update, its inputs gathered afresh; signals that are only logged are left out of
+    # the solver's stages
+    feeding = set()
     for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous and stale(i):
+        if leaf.block.n_continuous:
+            for source in flat.sources[i]:
+                if source[0] == "out":
+                    feeding.add((source[1], _output_port(flat.leaves[source[1]].block,
+                                                         source[2])))
+    cone = flat.cone(feeding)
+    lines += ["", "", "@njit(cache=True)", "def stage_signals_into(t, x, u, P, y, w):",
+              "    for j in range(u.size):",
+              "        y[N_OUT + j] = u[j]"]
+    for i, ports in flat.order:
+        wanted = [port for port in ports if (i, port) in cone]
+        if not wanted:
+            continue
+        leaf = flat.leaves[i]
+        xs = layout.state_slice(i)
+        lines += gather(i)
+        lines.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
+        for port in wanted:
+            local = leaf.block.output_slice(port)
+            where = layout.output_slice(i, port)
+            lines.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
+    lines.append("    return 0")
+    lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
+              "    stage_signals_into(t, x, u, P, y, w)"]
+    for i, leaf in enumerate(flat.leaves):
+        if leaf.block.n_continuous:
             lines += gather(i)
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
@@ -351,6 +377,14 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
         x[:] = x_new
     return status, rows, times, table, x, x_new, k, t, hh
 '''
+
+
+def _output_port(block, k: int) -> str:
+    """Name of the output port holding element `k` of `block`'s output vector."""
+    for signal in block.outputs:
+        if block.output_slice(signal.name).start <= k < block.output_slice(signal.name).stop:
+            return signal.name
+    raise IndexError(k)
 
 
 def kernel_of(qualified: str, which: str):
