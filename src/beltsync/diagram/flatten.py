@@ -151,7 +151,8 @@ def flatten(model: Model) -> FlatModel:
     return FlatModel(leaves, sources, order, inputs, depends)
 
 
-def _port_of(block: Block, k: int, outputs: bool) -> str:
+def port_of(block: Block, k: int, outputs: bool) -> str:
+    """Name of the output (or input) port holding element `k` of `block`'s vector."""
     signals = block.outputs if outputs else block.inputs
     start = 0
     for s in signals:
@@ -170,9 +171,9 @@ def _output_order(leaves: list, sources: list) -> list:
         feeders: dict = {}
         for k, source in enumerate(sources[i]):
             if source[0] == "out":
-                port = _port_of(leaf.block, k, outputs=False)
+                port = port_of(leaf.block, k, outputs=False)
                 feeders.setdefault(port, set()).add(
-                    (source[1], _port_of(leaves[source[1]].block, source[2], outputs=True)))
+                    (source[1], port_of(leaves[source[1]].block, source[2], outputs=True)))
         for signal in leaf.block.outputs:
             deps = set()
             for inp in signal.feedthrough:

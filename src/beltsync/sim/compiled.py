@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.flatten import port_of
 from beltsync.diagram.resolve import Model
 from beltsync.sim.layout import Layout
 from beltsync.sim.results import SimulationResult
@@ -189,38 +190,31 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
         return any(written.get(index, len(flat.order)) > last_gather[i]
                    for index in layout.gathers[i].tolist())
 
-    lines += ["", "", "@njit(cache=True)", "def signals_into(t, x, u, P, y, w):",
-              "    for j in range(u.size):",
-              "        y[N_OUT + j] = u[j]"]
-    for i, ports in flat.order:
-        leaf = flat.leaves[i]
-        xs = layout.state_slice(i)
-        lines.append(f"    # {leaf.path}: {', '.join(ports)}")
-        lines += gather(i)
-        lines.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
-        for port in ports:
-            local = leaf.block.output_slice(port)
-            where = layout.output_slice(i, port)
-            lines.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
-    # the stop signal alone: only the blocks it depends on through feedthrough
-    lines += ["", "", "@njit(cache=True)", "def stop_signal_into(t, x, u, P, y, w):",
-              "    for j in range(u.size):",
-              "        y[N_OUT + j] = u[j]"]
-    if stop_port is not None:
-        cone = flat.cone([stop_port])
+    def evaluation(name, cone=None):
+        """A function computing the outputs in feedthrough order; with `cone`, only
+        those ``(leaf, port)`` in it."""
+        out = ["", "", "@njit(cache=True)", f"def {name}(t, x, u, P, y, w):",
+               "    for j in range(u.size):",
+               "        y[N_OUT + j] = u[j]"]
         for i, ports in flat.order:
-            wanted = [port for port in ports if (i, port) in cone]
+            wanted = [port for port in ports if cone is None or (i, port) in cone]
             if not wanted:
                 continue
             leaf = flat.leaves[i]
             xs = layout.state_slice(i)
-            lines += gather(i)
-            lines.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
+            out.append(f"    # {leaf.path}: {', '.join(wanted)}")
+            out += gather(i)
+            out.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
             for port in wanted:
                 local = leaf.block.output_slice(port)
                 where = layout.output_slice(i, port)
-                lines.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
-    lines.append("    return 0")
+                out.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
+        return out + ["    return 0"]
+
+    lines += evaluation("signals_into")
+    # the stop signal alone: only the blocks it depends on through feedthrough
+    lines += evaluation("stop_signal_into",
+                        flat.cone([stop_port]) if stop_port is not None else set())
     lines += ["", "", "@njit(cache=True)", "def signals(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
@@ -229,30 +223,10 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
     # derivatives: only the outputs the updates read (through feedthrough), then each
     # update, its inputs gathered afresh; signals that are only logged are left out of
     # the solver's stages
-    feeding = set()
-    for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous:
-            for source in flat.sources[i]:
-                if source[0] == "out":
-                    feeding.add((source[1], _output_port(flat.leaves[source[1]].block,
-                                                         source[2])))
-    cone = flat.cone(feeding)
-    lines += ["", "", "@njit(cache=True)", "def stage_signals_into(t, x, u, P, y, w):",
-              "    for j in range(u.size):",
-              "        y[N_OUT + j] = u[j]"]
-    for i, ports in flat.order:
-        wanted = [port for port in ports if (i, port) in cone]
-        if not wanted:
-            continue
-        leaf = flat.leaves[i]
-        xs = layout.state_slice(i)
-        lines += gather(i)
-        lines.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
-        for port in wanted:
-            local = leaf.block.output_slice(port)
-            where = layout.output_slice(i, port)
-            lines.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
-    lines.append("    return 0")
+    feeding = {(source[1], port_of(flat.leaves[source[1]].block, source[2], outputs=True))
+               for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous
+               for source in flat.sources[i] if source[0] == "out"}
+    lines += evaluation("stage_signals_into", flat.cone(feeding))
     lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
               "    stage_signals_into(t, x, u, P, y, w)"]
     for i, leaf in enumerate(flat.leaves):
@@ -377,14 +351,6 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
         x[:] = x_new
     return status, rows, times, table, x, x_new, k, t, hh
 '''
-
-
-def _output_port(block, k: int) -> str:
-    """Name of the output port holding element `k` of `block`'s output vector."""
-    for signal in block.outputs:
-        if block.output_slice(signal.name).start <= k < block.output_slice(signal.name).stop:
-            return signal.name
-    raise IndexError(k)
 
 
 def kernel_of(qualified: str, which: str):
