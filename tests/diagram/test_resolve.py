@@ -2,12 +2,11 @@
 
 import re
 
-import numpy as np
 import pytest
 
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.resolve import load_model
-from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.errors import BeltsyncError
 
 LOOP = """
 diagram: lag_loop

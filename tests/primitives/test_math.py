@@ -149,12 +149,15 @@ def test_product_ops():
 
 
 def test_product_division_by_zero_follows_numpy():
-    block = make_block("product", params={"ops": "*/", "size": 3})
+    block = make_block("product", params={"ops": "*/", "size": 4})
+    # values as numpy's x / 0 (signed zero included), and never an exception, even
+    # where numpy would raise: the compiled path cannot raise either
+    with np.errstate(all="raise"):
+        y = block.output(0.0, [], [1.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, -0.0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        y = block.output(0.0, [], [1.0, -1.0, 0.0, 0.0, 0.0, 0.0])
-    assert y[0] == np.inf and y[1] == -np.inf and np.isnan(y[2])
-    with pytest.warns(RuntimeWarning):
-        block.output(0.0, [], [1.0, 1.0, 1.0, 0.0, 1.0, 1.0])
+        expected = np.array([1.0, -1.0, 0.0, 1.0]) / np.array([0.0, 0.0, 0.0, -0.0])
+    assert y[0] == np.inf and y[1] == -np.inf and np.isnan(y[2]) and y[3] == -np.inf
+    np.testing.assert_array_equal(y, expected)
 
 
 def test_product_bad_ops():

@@ -63,7 +63,7 @@ def test_clock_is_time():
 def test_noise_python_control_match():
     block = make_block("uniform_noise", params={"sample_time": 0.1, "size": 2, "seed": 4})
     system = block.system()
-    x = block.type.hold(0.35, NO_STATE, NO_INPUT, block.params)
+    x = block.hold(0.35, np.zeros(2), NO_INPUT)     # hold reads no state
     assert np.array_equal(system.output(0.35, x, NO_INPUT), block.output(0.35, x, NO_INPUT))
     assert np.array_equal(system.dynamics(0.35, x, NO_INPUT), np.zeros(2))
 
@@ -119,6 +119,23 @@ def test_uniform_unit_compiles_with_numba():
     compiled = numba.njit(types.FunctionType(sources.uniform_unit.__code__, namespace))
     # Same integer operations and one exact int->float conversion: bit-identical.
     assert np.array_equal(compiled(12345, 5, 678), sources.uniform_unit(12345, 5, 678))
+
+
+def test_uniform_unit_into_compiled_implementation_is_bit_identical():
+    """numba runs its own implementation of uniform_unit_into (uint64 scalars, no
+    arrays); it must give exactly the numpy values, for extreme seeds and counters."""
+    numba = pytest.importorskip("numba")
+    from beltsync.sim.compiled import _register_helpers
+    _register_helpers(sources)
+
+    @numba.njit
+    def compiled(seed, k, out):
+        sources.uniform_unit_into(seed, k, out)
+    for seed in (0, 1, 12345, sources.SEED_LIMIT - 1):
+        for k in (0, 1, 678, 10**12):
+            out = np.zeros(6)
+            compiled(seed, k, out)
+            assert np.array_equal(out, sources.uniform_unit(seed, 6, k)), (seed, k)
 
 
 # -- uniform noise ----------------------------------------------------------------------

@@ -27,7 +27,6 @@ import json
 import math
 import os
 import stat
-import textwrap
 
 import control as ct
 import numpy as np

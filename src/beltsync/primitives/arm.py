@@ -527,19 +527,20 @@ class TwoLinkArm(Primitive):
         "theta0", "theta_dot0"))
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         theta, theta_dot = x[0:2], x[2:4]
         torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
         theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
-        return np.array((theta_dot[0], theta_dot[1], theta_ddot[0], theta_ddot[1]))
+        dx[0], dx[1] = theta_dot[0], theta_dot[1]
+        dx[2], dx[3] = theta_ddot[0], theta_ddot[1]
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         theta, theta_dot = x[0:2], x[2:4]
         torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
         theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
-        return np.array((theta[0], theta[1], theta_dot[0], theta_dot[1],
-                         theta_ddot[0], theta_ddot[1]))
+        y[0], y[1], y[2], y[3] = theta[0], theta[1], theta_dot[0], theta_dot[1]
+        y[4], y[5] = theta_ddot[0], theta_ddot[1]
 
 
 @register
@@ -563,9 +564,9 @@ class TipKinematics(Primitive):
     params = (ARM_MODEL_PARAMS["a1"], ARM_MODEL_PARAMS["a2"])
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         theta, theta_dot = u[0:2], u[2:4]
         p_P = _forward_kinematics(theta, p)                                   # Eqs. 2-3
         v_P = _tip_velocity(theta, theta_dot, p)                              # Eq. 4
-        speed_P = math.hypot(v_P[0], v_P[1])                                  # Eq. 23
-        return np.array((p_P[0], p_P[1], v_P[0], v_P[1], speed_P))
+        y[0], y[1], y[2], y[3] = p_P[0], p_P[1], v_P[0], v_P[1]
+        y[4] = math.hypot(v_P[0], v_P[1])                                     # Eq. 23

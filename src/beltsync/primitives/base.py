@@ -6,22 +6,29 @@ A *primitive* is a block type written in Python. It declares, in one place and b
 - its parameters (:class:`Parameter`, with units, defaults and domains),
 - for each output, the inputs it feeds through from (``Signal.feedthrough``),
 
-and it supplies pure functions of time ``t`` (s), state ``x``, input ``u`` and packed
-parameters ``p``:
+and it supplies three functions of time ``t`` (s), state ``x``, input ``u`` and packed
+parameters ``p`` that write their result into the array given last, as Simulink's
+S-functions do (``mdlDerivatives``, ``mdlOutputs``, ``mdlUpdate``):
 
-``update(t, x, u, p) -> dx``
-    Derivative of the continuous states, shape ``(n_continuous,)``.
-``output(t, x, u, p) -> y``
-    All outputs concatenated in declaration order, shape ``(n_outputs,)``.
-``hold(t, x, u, p) -> xh``
-    New values of the *held* states at a sample hit ``t = k * sample_time``, shape
-    ``(n_held,)``. Only blocks with held states define it.
+``update(t, x, u, p, dx)``
+    Write the derivative of the continuous states into ``dx``, shape ``(n_continuous,)``.
+``output(t, x, u, p, y)``
+    Write all outputs, concatenated in declaration order, into ``y``, shape
+    ``(n_outputs,)``.
+``hold(t, x, u, p, xh)``
+    Write the new values of the *held* states at a sample hit ``t = k * sample_time``
+    into ``xh``, shape ``(n_held,)``. Only blocks with held states define it.
 
 ``x`` is ``[continuous states, held states]`` and ``u`` is all inputs concatenated in
 declaration order. ``p`` is a named tuple of the block's parameters (``p.m1``), so the
-same functions can later be compiled. Nothing here keeps hidden state or draws random
-numbers when called: python-control calls output functions several times per step with
-trial inputs.
+same functions can be compiled. Each function writes every element of its result array
+and nothing else: it reads ``x`` and ``u`` without changing them (the result array never
+overlaps them), keeps no hidden state and draws no random numbers when called, since
+python-control calls output functions several times per step with trial inputs. Why
+write into an array instead of returning one: compiled, a new array per call is a heap
+allocation that costs more than a block's arithmetic, and the fast path calls every
+block several times per step; written into the simulator's own signal vector, a call
+allocates nothing. :class:`Block` wraps the three as functions that return new arrays.
 
 Held states are Simulink's discrete states: they change only at sample hits, where the
 simulator calls ``hold``; between hits their derivative is zero. A python-control
@@ -47,7 +54,7 @@ from beltsync.errors import ParameterError, SignalError
 
 __all__ = [
     "Signal", "Parameter", "Primitive", "Block", "register", "get_type",
-    "block_types", "make_block", "signal_labels",
+    "block_types", "make_block", "signal_labels", "call_into", "call_update",
 ]
 
 
@@ -223,7 +230,8 @@ class Primitive:
     """Base class of block types written in Python.
 
     Subclasses set the class attributes below (all immutable tuples) and the static
-    methods ``update``, ``output`` (and ``hold`` if they have held states). Blocks whose
+    methods ``update``, ``output`` (and ``hold`` if they have held states), each
+    writing into its last argument (module docstring). Blocks whose
     signal sizes depend on parameters override :meth:`input_signals` and friends.
     Linear block types return their matrices from :meth:`linear_matrices` and become
     python-control state-space systems.
@@ -239,6 +247,11 @@ class Primitive:
     sample_time : str or None
         Name of the parameter giving the period (s) of the sample hits at which held
         states are updated; ``None`` if the block has none.
+    derived : tuple of str
+        Names of values computed once from the parameters when a block is made
+        (:meth:`derive`), so that the functions called at every step need not
+        recompute them (a text of signs as numbers, a normalised transfer function).
+        They are fields of ``p`` after the parameters; users do not set them.
     """
 
     type_name: ClassVar[str] = ""
@@ -249,13 +262,14 @@ class Primitive:
     held_states: ClassVar[tuple[Signal, ...]] = ()
     params: ClassVar[tuple[Parameter, ...]] = ()
     sample_time: ClassVar[str | None] = None
+    derived: ClassVar[tuple[str, ...]] = ()
     Params: ClassVar[type]
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
-        names = [p.name for p in cls.params]
+        names = [p.name for p in cls.params] + list(cls.derived)
         if len(set(names)) != len(names):
-            raise TypeError(f"{cls.__name__}: duplicate parameter names")
+            raise TypeError(f"{cls.__name__}: duplicate parameter or derived names")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes
@@ -289,6 +303,20 @@ class Primitive:
         """Check relations between parameters; raise ParameterError. Default: none."""
 
     @classmethod
+    def derive(cls, p) -> dict:
+        """The ``derived`` values for checked parameters `p` (their fields are None
+        when this is called), by name. Default: none."""
+        return {}
+
+    @classmethod
+    def make_params(cls, values) -> Any:
+        """The ``Params`` tuple of coerced parameter `values` (declaration order):
+        checked (:meth:`check`), then completed with the derived values."""
+        p = cls.Params(*values, *([None] * len(cls.derived)))
+        cls.check(p)
+        return p._replace(**cls.derive(p)) if cls.derived else p
+
+    @classmethod
     def initial_held(cls, p) -> np.ndarray:
         """Values of the held states before the first sample hit (default: the
         ``initial`` parameters of the held signals, else zeros)."""
@@ -301,19 +329,18 @@ class Primitive:
 
     # -- the maths (pure) ---------------------------------------------------------
     @staticmethod
-    def update(t, x, u, p):
-        """Derivative of the continuous states; stateless blocks need not define it."""
-        return np.zeros(0)
+    def update(t, x, u, p, dx):
+        """Write the derivative of the continuous states into `dx`; blocks without
+        continuous states need not define it."""
 
     @staticmethod
-    def output(t, x, u, p):  # pragma: no cover - every block defines it
+    def output(t, x, u, p, y):  # pragma: no cover - every block defines it
         raise NotImplementedError
 
     @staticmethod
-    def hold(t, x, u, p):
-        """New held-state values at a sample hit; blocks without held states return
-        an empty array."""
-        return np.zeros(0)
+    def hold(t, x, u, p, xh):
+        """Write the new held-state values at a sample hit into `xh`; blocks without
+        held states need not define it."""
 
     # -- documentation ------------------------------------------------------------
     @classmethod
@@ -327,7 +354,8 @@ class Primitive:
         """Ports, states and parameters, JSON-ready, with the default parameters'
         signal sizes (``"*"`` marks a size that follows the parameters)."""
         try:
-            p = cls.Params(*[par.coerce(par.default, cls.type_name) for par in cls.params])
+            p = cls.make_params([par.coerce(par.default, cls.type_name)
+                                 for par in cls.params])
             sized = True
         except ParameterError:
             p, sized = None, False
@@ -490,20 +518,17 @@ class Block:
     def update(self, t: float, x, u) -> np.ndarray:
         """Derivative of all states (held ones: zero), shape ``(n_states,)``."""
         x, u = self._check(x, u)
-        dx = np.asarray(self.type.update(t, x, u, self.params), dtype=float).reshape(-1)
-        if self.n_held:
-            dx = np.concatenate([dx, np.zeros(self.n_held)])
-        return dx
+        return call_update(self.type, self.params, t, x, u, self.n_continuous, self.n_held)
 
     def output(self, t: float, x, u) -> np.ndarray:
         """All outputs, shape ``(n_outputs,)``."""
         x, u = self._check(x, u)
-        return np.asarray(self.type.output(t, x, u, self.params), dtype=float).reshape(-1)
+        return call_into(self.type.output, self.params, t, x, u, self.n_outputs)
 
     def hold(self, t: float, x, u) -> np.ndarray:
         """New held-state values at the sample hit at time `t`, shape ``(n_held,)``."""
         x, u = self._check(x, u)
-        return np.asarray(self.type.hold(t, x, u, self.params), dtype=float).reshape(-1)
+        return call_into(self.type.hold, self.params, t, x, u, self.n_held)
 
     def feedthrough_pairs(self) -> list[tuple[str, str]]:
         """``(output, input)`` pairs with a direct path from input to output."""
@@ -530,16 +555,41 @@ class Block:
             D = D.reshape(self.n_outputs, self.n_inputs)
             return ct.ss(A, B, C, D, **names)
         kind, params = self.type, self.params
-        n_held = self.n_held
+        n_continuous, n_held, n_outputs = self.n_continuous, self.n_held, self.n_outputs
 
         def updfcn(t, x, u, _params):
-            dx = np.asarray(kind.update(t, x, u, params), dtype=float).reshape(-1)
-            return np.concatenate([dx, np.zeros(n_held)]) if n_held else dx
+            return call_update(kind, params, t, _vector(x), _vector(u), n_continuous, n_held)
 
         def outfcn(t, x, u, _params):
-            return np.asarray(kind.output(t, x, u, params), dtype=float).reshape(-1)
+            return call_into(kind.output, params, t, _vector(x), _vector(u), n_outputs)
 
         return ct.nlsys(updfcn if self.n_states else None, outfcn, **names)
+
+
+def _vector(a) -> np.ndarray:
+    return np.asarray(a, dtype=float).reshape(-1)
+
+
+def call_into(function, p, t: float, x: np.ndarray, u: np.ndarray, n: int) -> np.ndarray:
+    """``function(t, x, u, p, out)`` on a new array `out` of `n` elements, returned.
+
+    `out` starts as NaN, so an element the function forgets to write shows as NaN (and
+    a simulation reports it as non-finite, naming the block).
+    """
+    out = np.full(n, np.nan)
+    function(t, x, u, p, out)
+    return out
+
+
+def call_update(kind, p, t: float, x: np.ndarray, u: np.ndarray, n_continuous: int,
+                n_held: int) -> np.ndarray:
+    """The derivative of all ``n_continuous + n_held`` states of a block of type
+    `kind`: ``kind.update`` for the continuous ones, zero for the held ones."""
+    dx = np.zeros(n_continuous + n_held)
+    if n_continuous:
+        dx[:n_continuous] = np.nan
+        kind.update(t, x, u, p, dx[:n_continuous])
+    return dx
 
 
 def _slices(signals) -> dict[str, slice]:
@@ -584,9 +634,8 @@ def make_block(type_name: str | type[Primitive], name: str | None = None,
             raise ParameterError(f"block {name!r} ({kind.type_name}): unknown parameter "
                                  f"{key!r}{hint} (known: {known})")
     values = [par.coerce(given.get(par.name, par.default), name) for par in kind.params]
-    p = kind.Params(*values)
     try:
-        kind.check(p)
+        p = kind.make_params(values)
     except ParameterError as error:
         if not error.message.startswith("block "):
             error.message = f"block {name!r} ({kind.type_name}): {error.message}"

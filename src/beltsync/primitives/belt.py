@@ -187,8 +187,9 @@ class Belt(Primitive):
                                  f"(straights of positive length), got {p.L!r}")
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """``[position (2), velocity (2), speed, heading, psi]`` at time `t` (s)."""
         p_S, tangent, psi, heading = _slot_state(p.start + p.speed * t, p.L, p.rho, p.d)
-        v_S = (p.speed * tangent[0], p.speed * tangent[1])
-        return np.array((p_S[0], p_S[1], v_S[0], v_S[1], p.speed, heading, psi))
+        y[0], y[1] = p_S[0], p_S[1]
+        y[2], y[3] = p.speed * tangent[0], p.speed * tangent[1]
+        y[4], y[5], y[6] = p.speed, heading, psi

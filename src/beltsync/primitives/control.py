@@ -190,17 +190,17 @@ class ComputedTorquePI(Primitive):
     # The kernels work on tuples of the two joints' values (see the arm module: no
     # temporary arrays when compiled); x = [error_integral, command_filter, held states].
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         theta_dot, theta_dot_cmd = u[2:4], u[4:6]
         command_filter = x[2:4]
         tau_f = p.derivative_time_constant
-        return np.array((theta_dot_cmd[0] - theta_dot[0],                        # Eq. 14
-                         theta_dot_cmd[1] - theta_dot[1],
-                         (theta_dot_cmd[0] - command_filter[0]) / tau_f,
-                         (theta_dot_cmd[1] - command_filter[1]) / tau_f))
+        dx[0] = theta_dot_cmd[0] - theta_dot[0]                                  # Eq. 14
+        dx[1] = theta_dot_cmd[1] - theta_dot[1]
+        dx[2] = (theta_dot_cmd[0] - command_filter[0]) / tau_f
+        dx[3] = (theta_dot_cmd[1] - command_filter[1]) / tau_f
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         theta, theta_dot, theta_dot_cmd = u[0:2], u[2:4], u[4:6]
         error_integral, command_filter = x[0:2], x[2:4]
         error = (theta_dot_cmd[0] - theta_dot[0], theta_dot_cmd[1] - theta_dot[1])  # Eq. 14
@@ -217,12 +217,11 @@ class ComputedTorquePI(Primitive):
         computed = _inverse_dynamics(theta, theta_dot, theta_ddot_d, p)          # Eq. 15
         proportional = _mat_vec(K_p, error)
         integral = _mat_vec(K_i, error_integral)
-        return np.array((computed[0] + proportional[0] + integral[0],
-                         computed[1] + proportional[1] + integral[1],
-                         error[0], error[1]))
+        y[0] = computed[0] + proportional[0] + integral[0]
+        y[1] = computed[1] + proportional[1] + integral[1]
+        y[2], y[3] = error[0], error[1]
 
     @staticmethod
-    def hold(t, x, u, p):
-        if p.gain_update_period > 0:
-            return u[0:4].copy()                      # [theta, theta_dot] now
-        return np.zeros(0)
+    def hold(t, x, u, p, xh):
+        for i in range(xh.size):                      # [theta, theta_dot] now (or none)
+            xh[i] = u[i]

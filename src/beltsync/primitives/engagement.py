@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
@@ -96,8 +95,6 @@ class EngagementGeometry(Primitive):
     )
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """``[range, los_angle, range_rate, los_rate]``."""
-        range_, los_angle, range_rate, los_rate = engagement(
-            u[0:2], u[2:4], u[4:6], u[6:8], p.zero_range)
-        return np.array((range_, los_angle, range_rate, los_rate))
+        y[0], y[1], y[2], y[3] = engagement(u[0:2], u[2:4], u[4:6], u[6:8], p.zero_range)

@@ -167,7 +167,7 @@ class LhgGuidance(Primitive):
     )
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """``[heading_cmd, velocity_cmd (2), theta_dot_cmd (2), no_solution]``."""
         tip_speed = u[3]
         heading_cmd, flag = lhg_heading(u[0], u[1], u[2], tip_speed, p.no_solution)
@@ -176,8 +176,8 @@ class LhgGuidance(Primitive):
                         speed * math.sin(heading_cmd))
         theta_dot_cmd = _damped_inverse_solve(u[4:6], velocity_cmd, p,  # Eq. 28
                                               p.singular_tolerance)
-        return np.array((heading_cmd, velocity_cmd[0], velocity_cmd[1],
-                         theta_dot_cmd[0], theta_dot_cmd[1], flag))
+        y[0], y[1], y[2] = heading_cmd, velocity_cmd[0], velocity_cmd[1]
+        y[3], y[4], y[5] = theta_dot_cmd[0], theta_dot_cmd[1], flag
 
 
 @register
@@ -212,9 +212,10 @@ class StartupRamp(Primitive):
     )
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """``[law_speed, theta_dot_cmd (2)]`` at time `t` (s)."""
         if t >= p.ramp_time:
-            return np.array((u[0], u[1], u[2]))
-        fraction = t / p.ramp_time if t > 0.0 else 0.0
-        return np.array((p.v_Pe, fraction * u[1], fraction * u[2]))
+            y[0], y[1], y[2] = u[0], u[1], u[2]
+        else:
+            fraction = t / p.ramp_time if t > 0.0 else 0.0
+            y[0], y[1], y[2] = p.v_Pe, fraction * u[1], fraction * u[2]

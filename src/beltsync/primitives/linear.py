@@ -1,8 +1,9 @@
 """Linear time-invariant blocks: transfer function, state space, parallel PID.
 
 Each gives its matrices through ``linear_matrices(p)`` (so ``Block.system()`` is a
-python-control ``StateSpace``) and pure ``update``/``output`` functions that compute
-the same ``dx = A x + B u``, ``y = C x + D u``. An output declares feedthrough from
+python-control ``StateSpace``) and ``update``/``output`` functions that compute the same
+``dx = A x + B u``, ``y = C x + D u`` element by element (loops that numba compiles to
+plain arithmetic; the matrices the loops read are derived once, when a block is made). An output declares feedthrough from
 ``u`` only when ``D`` has a non-zero element.
 """
 
@@ -12,7 +13,13 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.primitives.math import BroadcastParameter, broadcast_size, feedthrough_if, sized
+from beltsync.primitives.math import (
+    BroadcastParameter,
+    broadcast_size,
+    element,
+    feedthrough_if,
+    sized,
+)
 
 __all__ = ["controllable_canonical", "TransferFunction", "StateSpace", "PID"]
 
@@ -27,6 +34,22 @@ def _normalised(num, den):
     kept = min(num.size, n + 1)          # leading zeros beyond den's length drop out
     b[n + 1 - kept:] = num[num.size - kept:]
     return den[1:] / den[0], b / den[0]
+
+
+def _frozen(a) -> np.ndarray:
+    """`a` as a read-only float array (derived values are shared, never changed)."""
+    a = np.array(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
+
+
+def _mat_vec_into(out, A, v, accumulate: bool) -> None:
+    """``out (+)= A @ v`` by loops: `A` of shape (rows, columns), no temporaries."""
+    for row in range(out.size):
+        acc = out[row] if accumulate else 0.0
+        for column in range(v.size):
+            acc += A[row, column] * v[column]
+        out[row] = acc
 
 
 def controllable_canonical(num, den):
@@ -88,6 +111,7 @@ class TransferFunction(Primitive):
                   shape=("*",)),
         BroadcastParameter("initial", 0.0, description="x at t = 0", shape=("*",)),
     )
+    derived = ("a", "c", "d")    # den[1:] / den[0]; C and D of the realisation
 
     @classmethod
     def check(cls, p) -> None:
@@ -116,24 +140,34 @@ class TransferFunction(Primitive):
         return (sized(cls.outputs[0], 1, feedthrough=feedthrough_if(D, ("u",))),)
 
     @classmethod
+    def derive(cls, p) -> dict:
+        a, _ = _normalised(p.num, p.den)
+        _, _, C, D = controllable_canonical(p.num, p.den)
+        return {"a": _frozen(a), "c": _frozen(C.ravel()), "d": float(D[0, 0])}
+
+    @classmethod
     def linear_matrices(cls, p):
         return controllable_canonical(p.num, p.den)
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         """dx/dt in controllable canonical form, shape (n,)."""
-        a, b = _normalised(p.num, p.den)
-        dx = np.zeros(a.size)
-        if a.size:
-            dx[0] = u[0] - a @ x[:a.size]
-            dx[1:] = x[:a.size - 1]
-        return dx
+        n = p.a.size
+        if n:
+            acc = 0.0
+            for j in range(n):
+                acc += p.a[j] * x[j]
+            for j in range(n - 1, 0, -1):
+                dx[j] = x[j - 1]
+            dx[0] = u[0] - acc
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = (b[1:] - b[0] a) x + b[0] u, shape (1,)."""
-        a, b = _normalised(p.num, p.den)
-        return np.array([(b[1:] - b[0] * a) @ x[:a.size] + b[0] * u[0]])
+        acc = 0.0
+        for j in range(p.c.size):
+            acc += p.c[j] * x[j]
+        y[0] = acc + p.d * u[0]
 
 
 # -- state space ---------------------------------------------------------------------
@@ -159,6 +193,7 @@ class StateSpace(Primitive):
         BroadcastParameter("initial", 0.0, description="x at t = 0: n numbers or one",
                            shape=("*",)),
     )
+    derived = ("D_full",)        # D broadcast to (rows of C, columns of B)
 
     @classmethod
     def check(cls, p) -> None:
@@ -194,20 +229,25 @@ class StateSpace(Primitive):
         return (sized(cls.states[0], p.A.shape[0]),)
 
     @classmethod
+    def derive(cls, p) -> dict:
+        return {"D_full": _frozen(np.broadcast_to(p.D, (p.C.shape[0], p.B.shape[1])))}
+
+    @classmethod
     def linear_matrices(cls, p):
         D = np.broadcast_to(p.D, (p.C.shape[0], p.B.shape[1]))
         return np.array(p.A), np.array(p.B), np.array(p.C), np.array(D)
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         """dx/dt = A x + B u, shape (n,)."""
-        return p.A @ x[:p.A.shape[0]] + p.B @ u
+        _mat_vec_into(dx, p.A, x[:p.A.shape[0]], False)
+        _mat_vec_into(dx, p.B, u, True)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = C x + D u, shape (p,)."""
-        D = np.broadcast_to(p.D, (p.C.shape[0], p.B.shape[1]))
-        return p.C @ x[:p.A.shape[0]] + D @ u
+        _mat_vec_into(y, p.C, x[:p.A.shape[0]], False)
+        _mat_vec_into(y, p.D_full, u, True)
 
 
 # -- PID -----------------------------------------------------------------------------
@@ -278,13 +318,17 @@ class PID(Primitive):
         return A, B, C, D
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         """[d(integral)/dt, d(filter)/dt] = [u, (u - filter) / tf], shape (2 n,)."""
         n = u.size
-        return np.concatenate((u, (u - x[n:2 * n]) / p.tf))
+        for i in range(n):
+            dx[i] = u[i]
+            dx[n + i] = (u[i] - x[n + i]) / element(p.tf, i)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = kp u + ki integral + kd (u - filter) / tf, shape (n,)."""
         n = u.size
-        return p.kp * u + p.ki * x[:n] + p.kd * (u - x[n:2 * n]) / p.tf
+        for i in range(n):
+            y[i] = (element(p.kp, i) * u[i] + element(p.ki, i) * x[i]
+                    + element(p.kd, i) * (u[i] - x[n + i]) / element(p.tf, i))

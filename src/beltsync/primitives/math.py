@@ -9,9 +9,12 @@ numpy broadcast of ``size`` and their lengths (each must be 1 or ``n``). So
 ``initial: [0, 1, 2]`` alone makes a 3-element integrator, and ``size: 3`` with
 ``initial: 0`` makes the same block with zero initial values.
 
+A broadcast parameter is a 0-d array (one number) or an array of ``n``; the kernels
+read element ``i`` with :func:`element`, and write their results element by element in
+loops, which numba compiles to plain arithmetic (no temporary arrays).
+
 This module is ``beltsync.primitives.math``; imports are absolute, so ``import math``
-anywhere (also here) still gives the standard library. It does not need it: the kernels
-use numpy on small arrays.
+anywhere (also here) still gives the standard library.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
-    "BroadcastParameter", "broadcast_size", "sized", "feedthrough_if",
+    "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
     "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator",
 ]
 
@@ -91,6 +94,11 @@ def broadcast_size(p, names, size: str | None = "size") -> int:
                 f"parameter {name!r} = {value!r} gives {length} elements but parameter "
                 f"{widest!r} gives {n}; each must give 1 or the same number")
     return n
+
+
+def element(a, i: int) -> float:
+    """Element `i` of a broadcast parameter `a`: its one number, or ``a[i]``."""
+    return a.flat[0] if a.size == 1 else a.flat[i]     # .flat: no copy, also compiled
 
 
 def sized(signal: Signal, size: int, **changes) -> Signal:
@@ -177,9 +185,11 @@ class Saturation(Elementwise):
                                  f"parameter 'upper' = {p.upper.tolist()!r}")
 
     @staticmethod
-    def output(t, x, u, p):
-        """y = min(max(u, lower), upper), shape (n,)."""
-        return np.minimum(np.maximum(u, p.lower), p.upper)
+    def output(t, x, u, p, y):
+        """y = min(max(u, lower), upper), shape (n,); a NaN input gives NaN."""
+        for i in range(y.size):
+            lower, upper, value = element(p.lower, i), element(p.upper, i), u[i]
+            y[i] = lower if value < lower else (upper if value > upper else value)
 
 
 # -- gain ----------------------------------------------------------------------------
@@ -230,13 +240,20 @@ class Gain(Primitive):
         return (*_no_states(n_inputs, n_outputs), D)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = K u, shape (rows of K,) or (size,)."""
-        # one code path for a number and a matrix, so that numba can compile it
-        K = p.K.ravel()
-        if K.size == 1:
-            return K[0] * u
-        return np.dot(K.reshape((K.size // u.size, u.size)), u)
+        # one code path for a number and a matrix (row-major), so that numba compiles it
+        K = p.K.flat                  # a view: no copy, also compiled
+        if p.K.size == 1:
+            for i in range(y.size):
+                y[i] = K[0] * u[i]
+            return
+        columns = u.size
+        for row in range(y.size):
+            acc = 0.0
+            for column in range(columns):
+                acc += K[row * columns + column] * u[column]
+            y[row] = acc
 
 
 # -- sum and product -----------------------------------------------------------------
@@ -245,6 +262,13 @@ def _check_operators(p, name: str, allowed: str) -> None:
     if not text or any(c not in allowed for c in text):
         raise ParameterError(f"parameter {name!r} = {text!r}: expected one or more of "
                              f"{' '.join(repr(c) for c in allowed)}, one per input")
+
+
+def _factors(text: str, negative: str) -> np.ndarray:
+    """The operator text as numbers: -1.0 where a character is `negative`, else 1.0."""
+    factors = np.array([-1.0 if c == negative else 1.0 for c in text])
+    factors.setflags(write=False)
+    return factors
 
 
 def _numbered_inputs(text: str, size: int, description: str) -> tuple[Signal, ...]:
@@ -266,10 +290,15 @@ class Sum(Primitive):
         Parameter("signs", "++", description="one '+' or '-' per input", domain="text"),
         _SIZE,
     )
+    derived = ("factors",)       # the signs as +-1.0, one per input
 
     @classmethod
     def check(cls, p) -> None:
         _check_operators(p, "signs", "+-")
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        return {"factors": _factors(p.signs, "-")}
 
     @classmethod
     def input_signals(cls, p):
@@ -287,15 +316,14 @@ class Sum(Primitive):
         return (*_no_states(len(p.signs) * p.size, p.size), D)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """Signed sum of the inputs, shape (size,)."""
-        n = p.size
-        y = np.zeros(n)
-        for j, sign in enumerate(p.signs):
-            factor = 1.0 if sign == "+" else -1.0
-            for i in range(n):            # in place: no temporary arrays when compiled
-                y[i] += factor * u[j * n + i]
-        return y
+        n = y.size
+        for i in range(n):
+            acc = 0.0
+            for j in range(p.factors.size):
+                acc += p.factors[j] * u[j * n + i]
+            y[i] = acc
 
 
 @register
@@ -304,7 +332,7 @@ class Product(Primitive):
 
     ``ops`` is a text of ``*`` and ``/``, one per input ``u<j>`` (numbered from 1); a
     leading ``/`` gives the reciprocal of ``u1``. Division follows numpy: x/0 is +-inf,
-    0/0 is nan (with numpy's RuntimeWarning); the block never raises, as a kernel called
+    0/0 is nan (without a warning); the block never raises, as a kernel called
     with trial inputs must not.
     """
 
@@ -314,10 +342,15 @@ class Product(Primitive):
         Parameter("ops", "**", description="one '*' or '/' per input", domain="text"),
         _SIZE,
     )
+    derived = ("exponents",)     # the operators as powers: 1.0 for '*', -1.0 for '/'
 
     @classmethod
     def check(cls, p) -> None:
         _check_operators(p, "ops", "*/")
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        return {"exponents": _factors(p.ops, "/")}
 
     @classmethod
     def input_signals(cls, p):
@@ -329,16 +362,26 @@ class Product(Primitive):
         return (sized(cls.outputs[0], p.size, feedthrough=names),)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """Element-wise product / quotient of the inputs, shape (size,)."""
-        n = p.size
-        y = np.ones(n)
-        for j in range(len(p.ops)):
-            if p.ops[j] == "*":
-                y = y * u[j * n:(j + 1) * n]
-            else:
-                y = y / u[j * n:(j + 1) * n]
-        return y
+        n = y.size
+        for i in range(n):
+            acc = 1.0
+            for j in range(p.exponents.size):
+                if p.exponents[j] > 0.0:
+                    acc = acc * u[j * n + i]
+                else:
+                    acc = _divide(acc, u[j * n + i])
+            y[i] = acc
+
+
+def _divide(a: float, b: float) -> float:
+    """a / b with numpy's rules for b = 0: +-inf, or nan for 0 / 0 (no exception)."""
+    if b == 0.0:
+        if a == 0.0 or a != a:
+            return np.nan
+        return np.inf if (a > 0.0) == (np.copysign(1.0, b) > 0.0) else -np.inf
+    return a / b
 
 
 # -- filtered derivative -------------------------------------------------------------
@@ -379,14 +422,16 @@ class Derivative(Elementwise):
         return -rate, rate, -rate, rate
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         """d(filter)/dt = (u - filter) / tau, shape (n,)."""
-        return (u - x) / p.time_constant
+        for i in range(dx.size):
+            dx[i] = (u[i] - x[i]) / element(p.time_constant, i)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = (u - filter) / tau, shape (n,)."""
-        return (u - x) / p.time_constant
+        for i in range(y.size):
+            y[i] = (u[i] - x[i]) / element(p.time_constant, i)
 
 
 # -- integrator ----------------------------------------------------------------------
@@ -412,11 +457,13 @@ class Integrator(Elementwise):
         return np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))
 
     @staticmethod
-    def update(t, x, u, p):
+    def update(t, x, u, p, dx):
         """dx/dt = u, shape (n,)."""
-        return u.copy()
+        for i in range(dx.size):
+            dx[i] = u[i]
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = x, shape (n,)."""
-        return x.copy()
+        for i in range(y.size):
+            y[i] = x[i]

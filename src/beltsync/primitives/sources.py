@@ -17,10 +17,10 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register, sample_index
-from beltsync.primitives.math import BroadcastParameter, Elementwise, sized
+from beltsync.primitives.math import BroadcastParameter, Elementwise, element, sized
 
 __all__ = [
-    "mix64", "uniform_unit", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
+    "mix64", "uniform_unit", "uniform_unit_into", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
     "ZeroOrderHold",
 ]
 
@@ -30,11 +30,6 @@ _SIZE = Parameter("size", 1, description="number of output elements (or follow t
 
 def _value(name: str, default: float, description: str) -> BroadcastParameter:
     return BroadcastParameter(name, default, description=description, shape=("*",))
-
-
-def _elements(value, n: int) -> np.ndarray:
-    """`value` (a number or n numbers) as a new float array of shape (n,)."""
-    return np.zeros(n) + value
 
 
 # -- deterministic signals -----------------------------------------------------------
@@ -51,9 +46,10 @@ class Constant(Primitive):
         return (sized(cls.outputs[0], int(np.size(p.value))),)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = value, shape (n,)."""
-        return _elements(p.value, p.value.size)
+        for i in range(y.size):
+            y[i] = element(p.value, i)
 
 
 @register
@@ -71,10 +67,10 @@ class Step(Elementwise):
     _VALUES = ("initial", "final")
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """The step's value at time `t` (s), shape (n,)."""
-        n = max(p.size, p.initial.size, p.final.size)
-        return _elements(p.final if t >= p.step_time else p.initial, n)
+        for i in range(y.size):
+            y[i] = element(p.final, i) if t >= p.step_time else element(p.initial, i)
 
 
 @register
@@ -92,10 +88,11 @@ class Ramp(Elementwise):
     _VALUES = ("slope", "initial")
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """The ramp's value at time `t` (s), shape (n,)."""
-        n = max(p.size, p.slope.size, p.initial.size)
-        return _elements(p.initial + p.slope * max(0.0, t - p.start_time), n)
+        elapsed = t - p.start_time if t > p.start_time else 0.0
+        for i in range(y.size):
+            y[i] = element(p.initial, i) + element(p.slope, i) * elapsed
 
 
 @register
@@ -106,9 +103,9 @@ class Clock(Primitive):
     outputs = (Signal("y", unit="s", description="time t"),)
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = t (s), shape (1,)."""
-        return np.array([t], dtype=np.float64)
+        y[0] = t
 
 
 # -- counter-based uniform numbers ---------------------------------------------------
@@ -167,6 +164,41 @@ def uniform_unit(seed: int, n: int, k: int) -> np.ndarray:
     return (h >> _MANTISSA_SHIFT).astype(np.float64) * _UNIT
 
 
+def uniform_unit_into(seed: int, k: int, out: np.ndarray) -> None:
+    """Write sample `k` of elements ``0..n-1`` of stream `seed` into `out` (shape (n,)):
+    the values of :func:`uniform_unit`.
+
+    Compiled with numba this runs :func:`numba_overloads`' implementation instead, the
+    same rounds on uint64 scalars, which allocates nothing (numpy warns on scalar
+    uint64 overflow, so the Python form works on arrays).
+    """
+    out[:] = uniform_unit(seed, out.size, k)
+
+
+def numba_overloads() -> set:
+    """Register numba's implementation of :func:`uniform_unit_into`; returns the names
+    of the functions so implemented (``beltsync.sim.compiled`` calls this before
+    compiling, and compiles the other functions of the module as they are)."""
+    from numba.extending import overload, register_jitable
+
+    @register_jitable
+    def mix(z):
+        z = (z ^ (z >> _SHIFT_1)) * _MIX_1
+        z = (z ^ (z >> _SHIFT_2)) * _MIX_2
+        return z ^ (z >> _SHIFT_3)
+
+    @overload(uniform_unit_into)
+    def _uniform_unit_into(seed, k, out):
+        def implementation(seed, k, out):
+            first = mix(np.uint64(seed) + _GOLDEN)
+            step = np.uint64(k + 1) * _GOLDEN
+            for i in range(out.size):
+                h = mix(mix(first + np.uint64(i + 1) * _GOLDEN) + step)
+                out[i] = np.float64(h >> _MANTISSA_SHIFT) * _UNIT
+        return implementation
+    return {"uniform_unit_into"}
+
+
 @register
 class UniformNoise(Elementwise):
     """Sample-and-hold uniform noise in [low, high), independent per element.
@@ -208,19 +240,24 @@ class UniformNoise(Elementwise):
     @classmethod
     def initial_held(cls, p) -> np.ndarray:
         """Sample 0, shape (n,)."""
-        return cls.hold(0.0, np.zeros(0), np.zeros(0), p)
+        value = np.zeros(cls.size(p))
+        cls.hold(0.0, np.zeros(0), np.zeros(0), p, value)
+        return value
 
     @staticmethod
-    def hold(t, x, u, p):
+    def hold(t, x, u, p, xh):
         """The sample of the hit at or before time `t` (s), shape (n,)."""
-        n = max(p.size, p.low.size, p.high.size)
         k = max(sample_index(t, p.sample_time), 0)
-        return p.low + (p.high - p.low) * uniform_unit(p.seed, n, k)
+        uniform_unit_into(p.seed, k, xh)
+        for i in range(xh.size):
+            low = element(p.low, i)
+            xh[i] = low + (element(p.high, i) - low) * xh[i]
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = value, shape (n,)."""
-        return x.copy()
+        for i in range(y.size):
+            y[i] = x[i]
 
 
 @register
@@ -248,11 +285,13 @@ class ZeroOrderHold(Elementwise):
     _VALUES = ("initial",)
 
     @staticmethod
-    def hold(t, x, u, p):
+    def hold(t, x, u, p, xh):
         """New held value: the input now, shape (n,)."""
-        return u.copy()
+        for i in range(xh.size):
+            xh[i] = u[i]
 
     @staticmethod
-    def output(t, x, u, p):
+    def output(t, x, u, p, y):
         """y = held value, shape (n,)."""
-        return x.copy()
+        for i in range(y.size):
+            y[i] = x[i]

@@ -4,11 +4,17 @@ For a flat model (:mod:`beltsync.sim.layout`) this module writes the source of a
 Python module, specialised to the model, and compiles it with numba:
 
 - ``signals(t, x, u, P)``: every primitive's ``output`` called once per evaluation
-  group, in feedthrough order, gathering its inputs from the signal vector;
-- ``derivatives(t, x, u, P)``: the signals, then every ``update``;
-- ``hold(n, t, x, u, P)``: the sample-hit updates of step ``n``;
+  group, in feedthrough order, gathering its inputs from the signal vector and writing
+  its outputs straight into it;
+- ``derivatives(t, x, u, P)``: the signals the updates read, then every ``update``,
+  writing into the derivative vector;
+- ``hold_into(n, ...)``: the sample-hit updates of step ``n``;
 - ``run(...)``: the whole fixed-step loop of :mod:`beltsync.sim.run` (holds, logging,
   non-finite and flag checks, Runge-Kutta stages, the stop condition at each step's end).
+
+Nothing in the loop allocates: the block functions write into slices of the work
+vectors (the contract of :mod:`beltsync.primitives.base`), and numba compiles the calls
+to plain arithmetic.
 
 ``P`` is the tuple of the blocks' parameter named tuples, so one compiled module serves
 every parameter value of the same diagram structure. The block functions themselves are
@@ -56,13 +62,20 @@ def cache_dir() -> Path:
 
 
 def _register_helpers(module) -> None:
-    """Make the module-level functions of `module` callable from compiled kernels."""
+    """Make the module-level functions of `module` callable from compiled kernels.
+
+    A module may define ``numba_overloads()``, which registers numba's own
+    implementations of some of its functions and returns their names; the others are
+    compiled as they are (``register_jitable``).
+    """
     from numba.extending import register_jitable
     if module.__name__ in _REGISTERED:
         return
     _REGISTERED.add(module.__name__)
+    overloads = getattr(module, "numba_overloads", None)
+    skip = {"numba_overloads"} | (set(overloads()) if callable(overloads) else set())
     for name, obj in vars(module).items():
-        if inspect.isfunction(obj) and obj.__module__ == module.__name__:
+        if inspect.isfunction(obj) and obj.__module__ == module.__name__ and name not in skip:
             register_jitable(obj)
 
 
@@ -103,23 +116,23 @@ _FINGERPRINTS: dict = {}
 def _fingerprint(kinds) -> str:
     """SHA-1 of the source files the compiled code depends on: this module, the
     primitive modules, and the module of every block type used (computed once per
-    process and set of files)."""
+    process and set of block-type modules)."""
     import beltsync.primitives as primitives
+    names = frozenset(kind.__module__ for kind in kinds)
+    if names in _FINGERPRINTS:
+        return _FINGERPRINTS[names]
     files = {Path(__file__).resolve()}
     files |= {p.resolve() for p in Path(primitives.__file__).parent.glob("*.py")}
     for kind in kinds:
         module = sys.modules.get(kind.__module__)
         if module is not None and getattr(module, "__file__", None):
             files.add(Path(module.__file__).resolve())
-    key = tuple(sorted(files))
-    if key in _FINGERPRINTS:
-        return _FINGERPRINTS[key]
     digest = hashlib.sha1()
     for path in sorted(files):
         digest.update(str(path).encode())
         digest.update(path.read_bytes())
-    _FINGERPRINTS[key] = digest.hexdigest()
-    return _FINGERPRINTS[key]
+    _FINGERPRINTS[names] = digest.hexdigest()
+    return _FINGERPRINTS[names]
 
 
 def _source(layout: Layout, tableau, stop_port=None) -> str:
@@ -132,7 +145,7 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
         f"# sources: {_fingerprint(kinds)}",
         "import numpy as np",
         "from numba import njit",
-        "from beltsync.sim.compiled import kernel_of",
+        "from beltsync.sim.compiled import kernel_of, unowned",
         "",
         f"N_SIGNALS = {layout.n_signals}",
         f"N_OUT = {int(layout.y_offsets[-1])}",
@@ -153,7 +166,7 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
             lines.append(f"HOLD_{i} = kernel_of({qual!r}, 'hold')")
     # Work arrays: y (signals), w (every leaf's input vector, leaf after leaf), dx.
     # Inputs are gathered by straight-line element copies: no index arrays, no
-    # temporaries beyond what the block functions return.
+    # temporaries.
     w_offsets, total = [], 0
     for i, leaf in enumerate(flat.leaves):
         w_offsets.append(total)
@@ -201,14 +214,13 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
             if not wanted:
                 continue
             leaf = flat.leaves[i]
-            xs = layout.state_slice(i)
+            xs, ys = layout.state_slice(i), layout.output_slice(i)
+            # the block writes all its outputs; those of later groups (computed from
+            # inputs not yet current) are written again when their group comes
             out.append(f"    # {leaf.path}: {', '.join(wanted)}")
             out += gather(i)
-            out.append(f"    out = OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}])")
-            for port in wanted:
-                local = leaf.block.output_slice(port)
-                where = layout.output_slice(i, port)
-                out.append(f"    y[{where.start}:{where.stop}] = out[{local.start}:{local.stop}]")
+            out.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
+                       f"y[{ys.start}:{ys.stop}])")
         return out + ["    return 0"]
 
     lines += evaluation("signals_into")
@@ -227,27 +239,33 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
                for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous
                for source in flat.sources[i] if source[0] == "out"}
     lines += evaluation("stage_signals_into", flat.cone(feeding))
-    lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
-              "    stage_signals_into(t, x, u, P, y, w)"]
+    # updates_into: the updates alone, from signals already in y
+    lines += ["", "", "@njit(cache=True)", "def updates_into(t, x, u, P, y, w, dx):"]
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
             lines += gather(i)
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
             xs, cs = layout.state_slice(i), layout.continuous_slice(i)
-            lines.append(f"    dx[{cs.start}:{cs.stop}] = UPD_{i}(t, x[{xs.start}:{xs.stop}], "
-                         f"{inputs(i)}, P[{i}])")
+            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
+                         f"dx[{cs.start}:{cs.stop}])")
         if leaf.block.n_held:
             hs = layout.held_slice(i)
             lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
+    lines.append("    return 0")
+    lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
+              "    stage_signals_into(t, x, u, P, y, w)",
+              "    updates_into(t, x, u, P, y, w, dx)",
+              "    return 0"]
     lines += ["", "", "@njit(cache=True)", "def derivatives(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
               "    dx = np.zeros(N_STATES)",
               "    derivatives_into(t, x, u, P, y, w, dx)",
               "    return dx"]
-    # holds: all hits of step n use the signals at t_n before any of them
-    lines += ["", "", "@njit(cache=True)", "def hold_into(n, t, x, u, P, y, w):"]
+    # holds: all hits of step n use the signals at t_n before any of them; the new
+    # values go to xh (a state-sized buffer) first
+    lines += ["", "", "@njit(cache=True)", "def hold_into(n, t, x, u, P, y, w, xh):"]
     if layout.held:
         if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
             lines.append("    signals_into(t, x, u, P, y, w)")
@@ -259,14 +277,15 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
             i = held.leaf
             xs, hs = layout.state_slice(i), layout.held_slice(i)
             lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        new_{i} = HOLD_{i}(t, x[{xs.start}:{xs.stop}], "
-                         f"{inputs(i)}, P[{i}])")
+            lines.append(f"        HOLD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
+                         f"xh[{hs.start}:{hs.stop}])")
             lines.append("        hit = True")
         for held in layout.held:
             i = held.leaf
             hs = layout.held_slice(i)
             lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        x[{hs.start}:{hs.stop}] = new_{i}")
+            lines.append(f"        for m in range({hs.start}, {hs.stop}):")
+            lines.append("            x[m] = xh[m]")
         lines.append("    return hit")
     else:
         lines.append("    return False")
@@ -284,12 +303,13 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
     n_log = log_index.size
     times = np.empty(n_last + 1)
     table = np.empty((n_last + 1, n_log))
-    y = np.zeros(N_SIGNALS)
-    w = np.zeros(N_WORK)
-    x = x0.copy()
-    xs = x0.copy()
-    x_new = x0.copy()
-    k = np.zeros((N_STAGES, x0.size))
+    owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
+             x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
+    # the loop works on unowned views of these (see `unowned`); `owned` keeps the
+    # memory alive and is what is returned
+    y, w, x, xh, xs, x_new = (unowned(owned[0]), unowned(owned[1]), unowned(owned[2]),
+                              unowned(owned[3]), unowned(owned[4]), unowned(owned[5]))
+    k, u, P = unowned(owned[6]), unowned(owned[7]), unowned(P)
     have_k0 = False
     status = 0
     rows = 0
@@ -298,7 +318,7 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
     for n in range(n_last + 1):
         t = min(n * h, stop_time)
         if n < n_hold:
-            if hold_into(n, t, x, u, P, y, w):
+            if hold_into(n, t, x, u, P, y, w, xh):
                 have_k0 = False
         signals_into(t, x, u, P, y, w)
         times[rows] = t
@@ -322,7 +342,7 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
             break
         hh = h if n + 1 < n_last else min(h, stop_time - t)
         if not have_k0:
-            derivatives_into(t, x, u, P, y, w, k[0])
+            updates_into(t, x, u, P, y, w, k[0])     # y: the signals at (t, x), just done
         for s in range(1, N_STAGES):
             for m in range(x.size):
                 acc = 0.0
@@ -340,7 +360,7 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
                 x_new[m] = x[m] + hh * acc
         if stop_index >= 0 and t + hh >= after:
             stop_signal_into(t + hh, x_new, u, P, y, w)
-            if np.all(np.isfinite(y)) and stop_sign * (y[stop_index] - threshold) <= 0:
+            if np.isfinite(y[stop_index]) and stop_sign * (y[stop_index] - threshold) <= 0:
                 status = 2
                 break
         if FSAL:
@@ -349,8 +369,50 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
         else:
             have_k0 = False
         x[:] = x_new
-    return status, rows, times, table, x, x_new, k, t, hh
+    return status, rows, times, table, owned[2], owned[5], owned[6], t, hh
 '''
+
+
+def _make_unowned():
+    """The numba intrinsic ``unowned`` (see the comment below)."""
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    def counted(typ) -> bool:
+        if isinstance(typ, (types.Array, types.UnicodeType)):
+            return True
+        return isinstance(typ, types.BaseTuple) and any(counted(t) for t in typ)
+
+    def strip(context, builder, typ, value):
+        """`value` of type `typ` with every meminfo (and parent object) NULL."""
+        if isinstance(typ, (types.Array, types.UnicodeType)):
+            proxy = cgutils.create_struct_proxy(typ)(context, builder, value=value)
+            proxy.meminfo = cgutils.get_null_value(proxy.meminfo.type)
+            proxy.parent = cgutils.get_null_value(proxy.parent.type)
+            return proxy._getvalue()
+        if isinstance(typ, types.BaseTuple) and counted(typ):
+            for i, element in enumerate(typ):
+                part = strip(context, builder, element, builder.extract_value(value, i))
+                value = builder.insert_value(value, part, i)
+        return value
+
+    @intrinsic
+    def unowned(typingctx, value):
+        def codegen(context, builder, signature, args):
+            return strip(context, builder, signature.args[0], args[0])
+        return value(value), codegen
+    return unowned
+
+
+# unowned(value), in compiled code: `value` (an array, a string, or a tuple of them and
+# of numbers, such as the parameter tuples) as a view that numba does not
+# reference-count. Every slice of a numba array, and every array or string taken out
+# of a tuple and passed on, takes a reference to its memory: an atomic increment, then
+# a decrement. The generated functions do that for every block call, and the atomic
+# operations cost more than the blocks' arithmetic. A view without an owner
+# (``meminfo`` NULL, as ``numba.carray`` makes) skips them. The caller keeps `value`
+# itself alive while the view is used and never returns the view to Python.
+unowned = _make_unowned()
 
 
 def kernel_of(qualified: str, which: str):
@@ -384,21 +446,66 @@ def _load(source: str):
     return module
 
 
+def type_key(value):
+    """A cheap key for the numba type of `value` (named tuples of numbers, strings and
+    arrays): two values with the same key get the same compiled code."""
+    if isinstance(value, tuple):
+        return (type(value), tuple(type_key(v) for v in value))
+    if isinstance(value, np.ndarray):
+        return ("array", value.dtype.str, value.ndim, value.flags.writeable,
+                value.flags.c_contiguous)
+    return type(value)
+
+
+class FastCall:
+    """A numba dispatcher called without its per-call type dispatch.
+
+    numba works out the type of every argument on each call from Python, and for a
+    tuple of parameter tuples that costs about 0.6 ms, more than a whole simulation
+    step loop of a small model. The first call with a new :func:`type_key` of the
+    arguments goes through the dispatcher (compiling or loading from the cache); later
+    calls go straight to the compiled entry point of that signature.
+    """
+
+    def __init__(self, dispatcher):
+        self.dispatcher = dispatcher
+        self._entries: dict = {}
+
+    def __call__(self, key, *args):
+        entry = self._entries.get(key)
+        if entry is not None:
+            return entry(*args)
+        result = self.dispatcher(*args)
+        signature = tuple(self.dispatcher.typeof_pyval(a) for a in args)
+        compiled = self.dispatcher.overloads.get(signature)
+        if compiled is not None:
+            self._entries[key] = compiled.entry_point
+        return result
+
+
+def _fast(module, name: str) -> FastCall:
+    calls = module.__dict__.setdefault("_beltsync_fast", {})
+    if name not in calls:
+        calls[name] = FastCall(getattr(module, name))
+    return calls[name]
+
+
 class _SignalsEngine:
-    """Adapter: the compiled ``signals`` with the engines' call shape."""
+    """Adapter: the compiled ``signals``/``derivatives`` with the engines' call shape."""
 
     name = "compiled"
 
-    def __init__(self, module, params):
-        self.module, self.params = module, params
+    def __init__(self, module, params, key):
+        self.params, self.key = params, key
+        self._signals, self._derivatives = _fast(module, "signals"), _fast(module, "derivatives")
 
     def signals(self, t, x, u):
-        return self.module.signals(float(t), np.ascontiguousarray(x, dtype=float), u,
-                                   self.params)
+        x = np.ascontiguousarray(x, dtype=float)
+        return self._signals(self.key, float(t), x, u, self.params)
 
     def derivatives(self, t, x, u):
-        return self.module.derivatives(float(t), np.ascontiguousarray(x, dtype=float), u,
-                                       self.params)
+        x = np.ascontiguousarray(x, dtype=float)
+        return self._derivatives(self.key, float(t), x, u, self.params)
 
 
 class CompiledRunner:
@@ -407,6 +514,12 @@ class CompiledRunner:
     def __init__(self, model: Model, layout: Layout, module):
         self.model, self.layout, self.module = model, layout, module
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+        self._run = _fast(module, "run")
+
+    def engine(self, params: tuple | None = None) -> _SignalsEngine:
+        """The compiled signals and derivatives for `params` (default: the model's)."""
+        params = self.params if params is None else params
+        return _SignalsEngine(self.module, params, ("engine", type_key(params)))
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
             progress=None, params: tuple | None = None) -> SimulationResult:
@@ -428,11 +541,13 @@ class CompiledRunner:
         threshold = rule.threshold if rule.active else 0.0
         after = rule.after if rule.active else 0.0
         x0 = layout.initial_state()
-        status, rows, times, table, x, x_new, k, t, hh = self.module.run(
-            x0, inputs, n_last, n_hold, step, stop_time, params, log_index.astype(np.int64),
-            stop_index, sign, threshold, after, flag_index)
+        inputs = np.ascontiguousarray(inputs, dtype=float)
+        status, rows, times, table, x, x_new, k, t, hh = self._run(
+            ("run", type_key(params)), x0, inputs, int(n_last), int(n_hold), float(step),
+            float(stop_time), params, log_index.astype(np.int64), int(stop_index),
+            float(sign), float(threshold), float(after), flag_index)
         times, table = list(times[:rows]), list(table[:rows])
-        engine = _SignalsEngine(self.module, params)
+        engine = self.engine(params)
         reason, t_end, message = "stop_time", stop_time, f"reached the stop time t = {stop_time:.10g} s"
         if status == 1:
             reason, t_end = "condition", t
@@ -488,9 +603,9 @@ def compiled_engine(model: Model, layout: Layout, method: str = "ode5"
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         module = _load(source)
         runner = CompiledRunner(model, layout, module)
-        # compile now (or load from the cache), so that failures show here
-        module.signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs),
-                       runner.params)
+        # compile now (or load from the cache), so that failures show here; once per
+        # structure and parameter types, then a cheap call
+        runner.engine().signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs))
         return runner
     except Exception as error:  # numba's errors have no common base class
         if type(error).__module__.startswith("numba") or "numba" in type(error).__name__.lower():

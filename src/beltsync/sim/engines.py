@@ -51,7 +51,7 @@ class PythonEngine:
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
-                                layout.gathers[i], slices, leaves[i].path))
+                                layout.gathers[i], slices, leaves[i].path, block.n_outputs))
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
                           layout.gathers[i], leaves[i].path)
@@ -61,9 +61,10 @@ class PythonEngine:
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
         y[self._n_out:] = u
-        for output, params, xs, gather, slices, path in self._steps:
+        for output, params, xs, gather, slices, path, n_outputs in self._steps:
+            out = np.full(n_outputs, np.nan)
             try:
-                out = output(t, x[xs], y[gather], params)
+                output(t, x[xs], y[gather], params, out)
             except ARITHMETIC_ERRORS as error:
                 raise _named(error, path, "output") from None
             for local, where in slices:
@@ -75,7 +76,7 @@ class PythonEngine:
         dx = np.zeros(x.size)
         for update, params, xs, cs, gather, path in self._updates:
             try:
-                dx[cs] = update(t, x[xs], y[gather], params)
+                update(t, x[xs], y[gather], params, dx[cs])
             except ARITHMETIC_ERRORS as error:
                 raise _named(error, path, "update") from None
         return dx
@@ -87,8 +88,9 @@ class PythonEngine:
         for i in leaves:
             block = layout.flat.leaves[i].block
             xs = layout.state_slice(i)
-            x[layout.held_slice(i)] = block.type.hold(t, x[xs], y[layout.gathers[i]],
-                                                      block.params)
+            held = np.full(block.n_held, np.nan)
+            block.type.hold(t, x[xs], y[layout.gathers[i]], block.params, held)
+            x[layout.held_slice(i)] = held
         return x
 
 
