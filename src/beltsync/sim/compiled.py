@@ -516,10 +516,11 @@ class CompiledRunner:
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
         self._run = _fast(module, "run")
 
-    def engine(self, params: tuple | None = None) -> _SignalsEngine:
-        """The compiled signals and derivatives for `params` (default: the model's)."""
+    def engine(self, params: tuple | None = None, key=None) -> _SignalsEngine:
+        """The compiled signals and derivatives for `params` (default: the model's);
+        `key` is their :func:`type_key`, if known."""
         params = self.params if params is None else params
-        return _SignalsEngine(self.module, params, ("engine", type_key(params)))
+        return _SignalsEngine(self.module, params, ("engine", key or type_key(params)))
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
             progress=None, params: tuple | None = None) -> SimulationResult:
@@ -542,20 +543,21 @@ class CompiledRunner:
         after = rule.after if rule.active else 0.0
         x0 = layout.initial_state()
         inputs = np.ascontiguousarray(inputs, dtype=float)
+        key = type_key(params)
         status, rows, times, table, x, x_new, k, t, hh = self._run(
-            ("run", type_key(params)), x0, inputs, int(n_last), int(n_hold), float(step),
+            ("run", key), x0, inputs, int(n_last), int(n_hold), float(step),
             float(stop_time), params, log_index.astype(np.int64), int(stop_index),
             float(sign), float(threshold), float(after), flag_index)
-        times, table = list(times[:rows]), list(table[:rows])
-        engine = self.engine(params)
+        times, table = times[:rows], table[:rows]
+        engine = self.engine(params, key)
         reason, t_end, message = "stop_time", stop_time, f"reached the stop time t = {stop_time:.10g} s"
         if status == 1:
             reason, t_end = "condition", t
             message = f"{rule.text} at t = {t:.10g} s"
         elif status == 2:
             t_end, x, y = _locate(rule, engine, tableau, t, x, hh, k, x_new, lambda _t: inputs)
-            times.append(t_end)
-            table.append(y[log_index])
+            times = np.append(times, t_end)
+            table = np.vstack([table, y[log_index]])
             reason, message = "condition", f"{rule.text} at t = {t_end:.10g} s"
         elif status == 3:
             y = engine.signals(t, x, inputs)
@@ -565,22 +567,13 @@ class CompiledRunner:
             raised = [text for index, text in flags if y[index] > 0.5]
             reason, t_end = "flag", t
             message = f"{raised[0]} was raised at t = {t:.10g} s"
-        # rebuild full signal rows only for the logged columns
-        result = _logged_result(model, layout, times, table, reason, t_end, message, method,
-                                step, x, _result)
-        return result
-
-
-def _logged_result(model, layout, times, table, reason, t_end, message, method, step, x,
-                   make):
-    """A SimulationResult from logged columns only (the compiled loop logs those)."""
-    n_signals = layout.n_signals
-    full = np.zeros((len(table), n_signals))
-    if table:
-        log_index = np.concatenate([index for index, _ in layout.log.values()])
-        full[:, log_index] = np.array(table)
-    return make(model, layout, times, list(full), reason, t_end, message, method, step, x,
-                "compiled")
+        # the table's columns are the logged signals, one after the other
+        columns, start = {}, 0
+        for label, (_, size) in layout.log.items():
+            columns[label] = np.arange(start, start + size)
+            start += size
+        return _result(model, layout, times, table, reason, t_end, message, method, step, x,
+                       "compiled", columns)
 
 
 def compiled_engine(model: Model, layout: Layout, method: str = "ode5"

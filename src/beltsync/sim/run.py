@@ -337,11 +337,16 @@ def _run_variable(model, layout, engine, method, step, stop_time, u_of):
 
 
 def _result(model, layout, times, rows, reason, t_end, message, method, step, x,
-            path) -> SimulationResult:
-    table = np.array(rows) if rows else np.zeros((0, layout.n_signals))
+            path, columns=None) -> SimulationResult:
+    """The result of a run: `rows` are the signal vectors at `times` (a list, or an
+    array of shape (n_times, n_columns)); `columns` maps each logged label to its
+    columns in `rows` (default: the layout's indices into the full signal vector)."""
+    table = np.asarray(rows, dtype=float) if len(rows) else np.zeros((0, layout.n_signals))
+    if columns is None:
+        columns = {label: index for label, (index, _) in layout.log.items()}
     signals = {}
-    for label, (index, size) in layout.log.items():
-        values = table[:, index]
+    for label, (_, size) in layout.log.items():
+        values = table[:, columns[label]]
         signals[label] = values[:, 0] if size == 1 else values
     seed = model.params.get("seed")
     return SimulationResult(np.array(times, dtype=float), signals, reason, float(t_end),
