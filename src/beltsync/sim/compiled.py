@@ -295,6 +295,15 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
 
 _RUN_LOOP = '''
 @njit(cache=True)
+def all_finite(a):
+    """Whether every element of `a` is finite (a loop: np.isfinite(a) makes an array)."""
+    for i in range(a.size):
+        if not np.isfinite(a[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
 def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign,
         threshold, after, flag_index):
     """The fixed-step loop; steps n < n_hold have sample hits. Status: 0 stop time,
@@ -325,7 +334,7 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
         for j in range(n_log):
             table[rows, j] = y[log_index[j]]
         rows += 1
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        if not (all_finite(x) and all_finite(y)):
             status = 3
             break
         raised = False
