@@ -259,7 +259,7 @@ def test_mass_matrix_derivative_along_a_trajectory():
 # -- equations of motion ---------------------------------------------------------------
 def eqs_12_13(theta, theta_dot, theta_ddot, p, friction):
     """Eqs. 12-13 typed from the paper; "physical" moves b2*theta2_dot out of T1."""
-    (t1, t2), (w1, w2), (a1_, a2_) = theta, theta_dot, theta_ddot
+    (_, t2), (w1, w2), (a1_, a2_) = theta, theta_dot, theta_ddot
     k = p.m2 * p.a1 * p.d2
     c2, s2 = math.cos(t2), math.sin(t2)
     T1 = ((p.m1 * p.d1 ** 2 + p.m2 * (p.a1 ** 2 + p.d2 ** 2 + 2 * p.a1 * p.d2 * c2)

@@ -1,0 +1,79 @@
+"""The machinery of the compiled fast path (beltsync.sim.compiled) on its own.
+
+The path as a whole is checked against the python and reference engines on every
+diagram in test_paths.py; these tests pin the pieces whose failure would be silent
+there only by luck: the unowned views, the dispatch shortcut and its type key.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+import pytest
+
+numba = pytest.importorskip("numba")
+
+from beltsync.sim.compiled import FastCall, type_key, unowned  # noqa: E402
+
+Params = namedtuple("Params", "gain name offsets")
+
+
+@numba.njit
+def _write_through(values, p):
+    """Scale values[1:3] through an unowned view; read the string and array of `p`."""
+    view, q = unowned(values), unowned(p)
+    part = view[1:3]
+    for i in range(part.size):
+        part[i] = part[i] * q.gain + q.offsets[i]
+    return len(q.name) + view.size
+
+
+def test_unowned_views_share_the_memory_and_read_the_same_values():
+    values = np.arange(5.0)
+    p = Params(10.0, "paper", np.array([0.5, -0.5]))
+    assert _write_through(values, p) == 5 + 5
+    assert values.tolist() == [0.0, 10.5, 19.5, 3.0, 4.0]
+
+
+def test_unowned_leaves_the_owners_reference_counts_alone():
+    """If the view took or dropped references, the owner would be freed early or
+    leak; many calls must leave the arrays usable and unchanged in their counts."""
+    import sys
+    values = np.ones(4)
+    offsets = np.zeros(2)
+    p = Params(1.0, "x", offsets)
+    before = sys.getrefcount(values), sys.getrefcount(offsets)
+    for _ in range(1000):
+        _write_through(values, p)
+    assert (sys.getrefcount(values), sys.getrefcount(offsets)) == before
+    assert values.tolist() == [1.0, 1.0, 1.0, 1.0]
+
+
+@numba.njit
+def _total(x, p):
+    return x.sum() * p.gain + p.offsets.sum()
+
+
+def test_fast_call_goes_to_the_compiled_entry_point_of_each_signature():
+    call = FastCall(_total)
+    p = Params(2.0, "a", np.array([1.0, 2.0]))
+    x = np.arange(3.0)
+    key = type_key((x, p))
+    assert call(key, x, p) == 9.0                 # through the dispatcher, compiles
+    assert key in call._entries
+    assert call(key, x, p) == 9.0                 # straight to the entry point
+    # another type (a 2-d offsets array) gets its own entry and the right answer
+    q = Params(2.0, "a", np.array([[1.0], [2.0]]))
+    other = type_key((x, q))
+    assert other != key
+    assert call(other, x, q) == 9.0 and other in call._entries
+    assert call(other, x, q) == 9.0
+
+
+def test_type_key_tells_apart_what_numba_compiles_apart():
+    scalar, vector = np.array(1.0), np.array([1.0])
+    frozen = np.array([1.0])
+    frozen.setflags(write=False)
+    keys = {type_key(v) for v in (scalar, vector, frozen, np.array([1]), 1.0, 1, "s",
+                                  True, Params(1.0, "a", vector))}
+    assert len(keys) == 9
+    assert type_key(Params(1.0, "a", vector)) == type_key(Params(3.0, "bb", np.zeros(4)))
