@@ -77,3 +77,60 @@ def test_type_key_tells_apart_what_numba_compiles_apart():
                                   True, Params(1.0, "a", vector))}
     assert len(keys) == 9
     assert type_key(Params(1.0, "a", vector)) == type_key(Params(3.0, "bb", np.zeros(4)))
+
+
+# -- a block numba cannot compile ---------------------------------------------------------
+from fractions import Fraction  # noqa: E402
+
+from beltsync.diagram.resolve import load_model  # noqa: E402
+import beltsync.primitives.base as base  # noqa: E402
+from beltsync.primitives.base import Parameter, Primitive, Signal, register  # noqa: E402
+from beltsync.sim.run import simulate  # noqa: E402
+
+
+class _FractionGain(Primitive):
+    """y = k u with k taken through fractions.Fraction: Python only (numba has no
+    Fraction), as a user's block might be."""
+
+    type_name = "test_fraction_gain"
+    inputs = (Signal("u"),)
+    outputs = (Signal("y", feedthrough=("u",)),)
+    params = (Parameter("k", 2.0),)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        y[0] = float(Fraction(p.k)) * u[0]
+
+
+PYTHON_ONLY = """\
+diagram: python_only
+blocks:
+  one: {type: constant, value: 1.5}
+  gain: {type: test_fraction_gain, k: 2}
+  total: {type: integrator}
+wires:
+  - one.y -> gain.u
+  - gain.y -> total.u
+solver: {method: ode5, step: 1.0e-2, stop_time: 1.0}
+log:
+  total: total.y
+"""
+
+
+@pytest.fixture
+def fraction_gain():
+    """The block type registered for one test only (the registry is global)."""
+    register(_FractionGain)
+    yield _FractionGain
+    del base._REGISTRY[_FractionGain.type_name]
+
+
+def test_a_block_numba_cannot_compile_runs_uncompiled_with_a_warning(tmp_path, fraction_gain):
+    path = tmp_path / "python_only.yaml"
+    path.write_text(PYTHON_ONLY)
+    model = load_model(path)
+    with pytest.warns(RuntimeWarning, match="cannot compile"):
+        result = simulate(model)
+    assert result.path == "python"
+    # integral of 2 * 1.5 from 0: 3 t, which ODE5 integrates exactly (to round-off)
+    np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
