@@ -253,15 +253,14 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
             hs = layout.held_slice(i)
             lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
     lines.append("    return 0")
-    lines += ["", "", "@njit(cache=True)", "def derivatives_into(t, x, u, P, y, w, dx):",
-              "    stage_signals_into(t, x, u, P, y, w)",
-              "    updates_into(t, x, u, P, y, w, dx)",
-              "    return 0"]
+    # (a derivative is stage_signals_into then updates_into, called one after the
+    # other: a function of its own for the pair costs a second of compilation)
     lines += ["", "", "@njit(cache=True)", "def derivatives(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
               "    dx = np.zeros(N_STATES)",
-              "    derivatives_into(t, x, u, P, y, w, dx)",
+              "    stage_signals_into(t, x, u, P, y, w)",
+              "    updates_into(t, x, u, P, y, w, dx)",
               "    return dx"]
     # holds: all hits of step n use the signals at t_n before any of them; the new
     # values go to xh (a state-sized buffer) first
@@ -358,7 +357,8 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
                 for j in range(s):
                     acc += A[s, j] * k[j, m]
                 xs[m] = x[m] + hh * acc
-            derivatives_into(t + C[s] * hh, xs, u, P, y, w, k[s])
+            stage_signals_into(t + C[s] * hh, xs, u, P, y, w)
+            updates_into(t + C[s] * hh, xs, u, P, y, w, k[s])
         if FSAL:
             x_new[:] = xs
         else:
