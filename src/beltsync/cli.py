@@ -99,6 +99,11 @@ def _load_for_run(args):
     return load_model(args.file, overrides, args.library)
 
 
+def _tell(text: str) -> None:
+    """A progress line for the user, on stderr (stdout may be JSON)."""
+    print(f"beltsync: {text}", file=sys.stderr, flush=True)
+
+
 def _cmd_simulate(args) -> int:
     from beltsync.analysis.engagement import is_engagement
     from beltsync.analysis.summary import run_metrics, summary_text
@@ -110,7 +115,7 @@ def _cmd_simulate(args) -> int:
     step = _positive(args.step, "--step") if args.step else None
     stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
     result = simulate(model, engine=args.engine, solver=args.solver, step=step,
-                      stop_time=stop_time)
+                      stop_time=stop_time, progress=_tell)
     files = []
     if args.out:
         from beltsync.analysis.figures import engagement_figures, signal_figures

@@ -134,3 +134,38 @@ def test_a_block_numba_cannot_compile_runs_uncompiled_with_a_warning(tmp_path, f
     assert result.path == "python"
     # integral of 2 * 1.5 from 0: 3 t, which ODE5 integrates exactly (to round-off)
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
+
+
+CHAIN = """\
+diagram: chain_for_the_notice
+blocks:
+  source: {type: constant, value: 2.0}
+  first: {type: integrator}
+  second: {type: integrator}
+  third: {type: integrator}
+wires:
+  - source.y -> first.u
+  - first.y -> second.u
+  - second.y -> third.u
+solver: {method: ode4, step: 0.1, stop_time: 1.0}
+log:
+  third: third.y
+"""
+
+
+def test_compiling_a_new_structure_is_announced_once(tmp_path, monkeypatch):
+    """A structure no test compiles elsewhere (so nothing in this process or the disk
+    cache has it): the first run says it compiles, the second does not."""
+    monkeypatch.setenv("BELTSYNC_CACHE", str(tmp_path / "cache"))
+    path = tmp_path / "chain.yaml"
+    path.write_text(CHAIN)
+    model = load_model(path)
+    said = []
+    first = simulate(model, progress=said.append)
+    assert len(said) == 1 and "compiling the fast path" in said[0]
+    assert str(tmp_path / "cache") in said[0]
+    second = simulate(model, progress=said.append)
+    assert len(said) == 1
+    # 2 t^3 / 6 = t^3 / 3; RK4 integrates a cubic exactly
+    np.testing.assert_allclose(first["third"], first.time ** 3 / 3, rtol=0, atol=1e-12)
+    assert np.array_equal(first["third"], second["third"])

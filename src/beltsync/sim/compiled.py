@@ -499,6 +499,15 @@ def _fast(module, name: str) -> FastCall:
     return calls[name]
 
 
+def _in_numba_cache(module) -> bool:
+    """Whether numba's disk cache holds the generated module's run loop (compiled by
+    an earlier process or call), judged by its index file."""
+    if _fast(module, "run")._entries or module.run.signatures:
+        return True
+    path = Path(module.__file__)
+    return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
+
+
 class _SignalsEngine:
     """Adapter: the compiled ``signals``/``derivatives`` with the engines' call shape."""
 
@@ -532,7 +541,7 @@ class CompiledRunner:
         return _SignalsEngine(self.module, params, ("engine", key or type_key(params)))
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
-            progress=None, params: tuple | None = None) -> SimulationResult:
+            params: tuple | None = None) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
         (same structure), e.g. another seed."""
         from beltsync.sim.run import StopRule, _locate, _result, _trouble, step_count
@@ -585,10 +594,11 @@ class CompiledRunner:
                        "compiled", columns)
 
 
-def compiled_engine(model: Model, layout: Layout, method: str = "ode5"
+def compiled_engine(model: Model, layout: Layout, method: str = "ode5", notify=None
                     ) -> CompiledRunner | None:
     """The compiled runner of `model` for the fixed-step `method`, or None if numba is
-    missing or cannot compile a block (a warning then says why)."""
+    missing or cannot compile a block (a warning then says why). `notify`, if given, is
+    called with a line of text before a structure not in the cache is compiled."""
     try:
         import numba  # noqa: F401
     except ImportError:  # pragma: no cover - numba is a dependency
@@ -605,6 +615,9 @@ def compiled_engine(model: Model, layout: Layout, method: str = "ode5"
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         module = _load(source)
         runner = CompiledRunner(model, layout, module)
+        if notify is not None and not _in_numba_cache(module):
+            notify(f"compiling the fast path for this diagram structure (once; about "
+                   f"20-40 s; cached in {cache_dir()})")
         # compile now (or load from the cache), so that failures show here; once per
         # structure and parameter types, then a cheap call
         runner.engine().signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs))

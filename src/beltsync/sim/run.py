@@ -80,6 +80,10 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
         reference engines). Default zeros.
     solver, step, stop_time : optional
         Override the diagram's solver settings.
+    progress : callable, optional
+        Called with one line of text for the user when something slow starts: the
+        compiled engine compiling a diagram structure it has not seen (once; later
+        runs load it from the cache).
 
     Returns
     -------
@@ -100,10 +104,10 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
     layout = make_layout(model, step)
     if engine == "compiled":
         from beltsync.sim.compiled import compiled_engine
-        runner = compiled_engine(model, layout, method) if is_fixed_step(method) else None
-        if runner is not None and not callable(inputs):
-            return runner.run(method, step, stop_time, _input_vector(inputs, layout),
-                              progress=progress)
+        runner = (compiled_engine(model, layout, method, notify=progress)
+                  if is_fixed_step(method) and not callable(inputs) else None)
+        if runner is not None:
+            return runner.run(method, step, stop_time, _input_vector(inputs, layout))
         engine = "python"
     if engine == "python":
         chosen = PythonEngine(layout)
