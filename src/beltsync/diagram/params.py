@@ -92,8 +92,14 @@ def evaluate_parameters(parameters: dict, lines: dict, given: dict, *, file: str
     given : dict
         Values already evaluated by the user of the model (a composite's use site, or
         ``--set``); they replace the defaults.
+    file : str
+        The file the parameters are written in, for error messages.
     where : str
         Prefix for field names (``parameters`` or ``blocks.manipulator``).
+    given_lines : dict, optional
+        Line of each name in `given`, where it was set (for error messages).
+    given_file : str, optional
+        The file `given` comes from, if not `file` (a composite's use site).
 
     Raises
     ------

@@ -187,6 +187,8 @@ class Document:
             Cells in bold.
         spans : list of ((col0, row0), (col1, row1))
             Merged cells.
+        font_size : float
+            Size of the cells' text (pt).
         row_lines : list of int
             Rows above which a heavier rule is drawn (groups of rows).
         label : str, optional

@@ -77,6 +77,8 @@ def signal_figure(runs: list, label: str, unit: str, path: Path) -> Path:
         The logged signal.
     unit : str
         Its unit, for the axis label (``""``: none declared).
+    path : Path
+        Where the figure is written (PNG); returned.
     """
     fig, ax = plt.subplots(figsize=(6.6, 3.1))
     for name, result in runs:
