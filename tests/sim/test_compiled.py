@@ -169,3 +169,26 @@ def test_compiling_a_new_structure_is_announced_once(tmp_path, monkeypatch):
     # 2 t^3 / 6 = t^3 / 3; RK4 integrates a cubic exactly
     np.testing.assert_allclose(first["third"], first.time ** 3 / 3, rtol=0, atol=1e-12)
     assert np.array_equal(first["third"], second["third"])
+
+
+def test_a_block_type_defined_inside_a_function_runs_uncompiled(tmp_path):
+    """Generated code imports block types by name; one defined in a function cannot
+    be imported, so the run falls back to the python engine and says why."""
+
+    class LocalGain(_FractionGain):
+        type_name = "test_local_gain"
+
+        @staticmethod
+        def output(t, x, u, p, y):
+            y[0] = p.k * u[0]
+
+    register(LocalGain)
+    try:
+        path = tmp_path / "local.yaml"
+        path.write_text(PYTHON_ONLY.replace("test_fraction_gain", "test_local_gain"))
+        with pytest.warns(RuntimeWarning, match="cannot import by name"):
+            result = simulate(load_model(path))
+    finally:
+        del base._REGISTRY["test_local_gain"]
+    assert result.path == "python"
+    np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)

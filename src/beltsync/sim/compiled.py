@@ -499,6 +499,18 @@ def _fast(module, name: str) -> FastCall:
     return calls[name]
 
 
+def _importable(kind) -> bool:
+    """Whether ``module:qualname`` of block type `kind` leads back to it (what the
+    generated module's ``kernel_of`` does, in this process or a later one)."""
+    module = sys.modules.get(kind.__module__)
+    if module is None or "<locals>" in kind.__qualname__:
+        return False
+    found = module
+    for part in kind.__qualname__.split("."):
+        found = getattr(found, part, None)
+    return found is kind
+
+
 def _in_numba_cache(module) -> bool:
     """Whether numba's disk cache holds the generated module's run loop (compiled by
     an earlier process or call), judged by its index file."""
@@ -604,6 +616,14 @@ def compiled_engine(model: Model, layout: Layout, method: str = "ode5", notify=N
     except ImportError:  # pragma: no cover - numba is a dependency
         return None
     _, tableau = get_solver(method)
+    for kind in {leaf.block.type for leaf in layout.flat.leaves}:
+        if not _importable(kind):
+            warnings.warn(f"the fast path cannot compile this diagram (block type "
+                          f"{kind.type_name!r} is {kind.__module__}.{kind.__qualname__}, "
+                          "which generated code cannot import by name: define it at the top "
+                          "level of an importable module); running uncompiled",
+                          RuntimeWarning, stacklevel=2)
+            return None
     stop_port = None
     if model.stop is not None:
         stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)

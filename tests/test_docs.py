@@ -1,0 +1,62 @@
+"""The code in the docs runs: the block type example of docs/develop.md, uncompiled
+and on the compiled fast path, gives the numbers the docs say and the analytic answer."""
+
+import importlib
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import beltsync.primitives.base as base
+from beltsync.primitives.base import make_block
+
+DEVELOP = Path(__file__).resolve().parents[1] / "docs" / "develop.md"
+
+
+@pytest.fixture
+def example_block_type(tmp_path, monkeypatch):
+    """The example as a user has it: a module of their own, imported."""
+    code = re.findall(r"```python\n(.*?)```", DEVELOP.read_text(), re.DOTALL)
+    assert len(code) == 1, "docs/develop.md should hold one python example"
+    (tmp_path / "develop_example.py").write_text(code[0])
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("develop_example")
+    yield module.RateLimitedLag
+    del base._REGISTRY["rate_limited_lag"]
+    sys.modules.pop("develop_example", None)
+
+
+def test_the_block_type_example_works_as_documented(example_block_type, tmp_path):
+    block = make_block("rate_limited_lag", tau=0.2)
+    assert block.update(0.0, [0.0], [1.0]).tolist() == [1.0]      # as the docs say
+    assert block.update(0.0, [0.9], [1.0]).tolist() == pytest.approx([0.5])
+    assert block.output(0.0, [0.3], [1.0]).tolist() == [0.3]
+
+
+def test_the_block_type_example_runs_compiled(example_block_type, tmp_path):
+    """A rate-limited lag from 0 to a unit target with tau = 0.2 s and rate 1 m/s: the
+    rate limit holds until (1 - x) / tau = 1, at x = 0.8, t = 0.8 s; then
+    x = 1 - 0.2 exp(-(t - 0.8) / 0.2)."""
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.run import simulate
+    path = tmp_path / "lag.yaml"
+    path.write_text("""\
+diagram: lag
+blocks:
+  target: {type: constant, value: 1.0}
+  lag: {type: rate_limited_lag, tau: 0.2, rate: 1.0}
+wires:
+  - target.y -> lag.u
+solver: {method: ode5, step: 1.0e-3, stop_time: 1.5}
+log:
+  y: lag.y
+""")
+    result = simulate(load_model(path))
+    assert result.path == "compiled"
+    t = result.time
+    exact = np.where(t <= 0.8, t, 1.0 - 0.2 * np.exp(-(t - 0.8) / 0.2))
+    # the kink at t = 0.8 s falls inside a step (ODE5 is only first order across a
+    # kink in the derivative): 1e-6 m is a thousand times the step times its error
+    np.testing.assert_allclose(result["y"], exact, rtol=0, atol=1e-6)
