@@ -55,8 +55,8 @@ def test_every_element_is_written(block):
 @pytest.mark.parametrize("block", blocks(), ids=lambda b: b.type.type_name)
 def test_compiled_functions_write_the_same_numbers(block):
     pytest.importorskip("numba")
-    from beltsync.sim.compiled import _prepare, kernel
-    _prepare([block.type])
+    from beltsync.sim.numba_support import kernel, prepare
+    prepare([block.type])
     t, x, u = arguments(block)
     cases = [("output", block.n_outputs, block.output(t, x, u))]
     if block.n_continuous:

@@ -125,8 +125,8 @@ def test_uniform_unit_into_compiled_implementation_is_bit_identical():
     """numba runs its own implementation of uniform_unit_into (uint64 scalars, no
     arrays); it must give exactly the numpy values, for extreme seeds and counters."""
     numba = pytest.importorskip("numba")
-    from beltsync.sim.compiled import _register_helpers
-    _register_helpers(sources)
+    from beltsync.sim.numba_support import register_helpers
+    register_helpers(sources)
 
     @numba.njit
     def compiled(seed, k, out):

@@ -1,4 +1,5 @@
-"""The machinery of the compiled fast path (beltsync.sim.compiled) on its own.
+"""The machinery of the compiled fast path (beltsync.sim.compiled and
+beltsync.sim.numba_support) on its own.
 
 The path as a whole is checked against the python and reference engines on every
 diagram in test_paths.py; these tests pin the pieces whose failure would be silent
@@ -12,7 +13,7 @@ import pytest
 
 numba = pytest.importorskip("numba")
 
-from beltsync.sim.compiled import FastCall, type_key, unowned  # noqa: E402
+from beltsync.sim.numba_support import FastCall, type_key, unowned  # noqa: E402
 
 Params = namedtuple("Params", "gain name offsets")
 

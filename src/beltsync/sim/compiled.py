@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
-import inspect
 import os
 import sys
 import warnings
@@ -44,13 +43,12 @@ import numpy as np
 from beltsync.diagram.flatten import port_of
 from beltsync.diagram.resolve import Model
 from beltsync.sim.layout import Layout
+from beltsync.sim.numba_support import FastCall, kernel, prepare, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.solvers import get_solver
 
 __all__ = ["compiled_engine", "CompiledRunner", "cache_dir"]
 
-_REGISTERED: set = set()
-_KERNELS: dict = {}
 _MODULES: dict = {}
 _FAILED: set = set()
 
@@ -61,67 +59,19 @@ def cache_dir() -> Path:
     return Path(root) if root else Path.home() / ".cache" / "beltsync"
 
 
-def _register_helpers(module) -> None:
-    """Make the module-level functions of `module` callable from compiled kernels.
-
-    A module may define ``numba_overloads()``, which registers numba's own
-    implementations of some of its functions and returns their names; the others are
-    compiled as they are (``register_jitable``).
-    """
-    from numba.extending import register_jitable
-    if module.__name__ in _REGISTERED:
-        return
-    _REGISTERED.add(module.__name__)
-    overloads = getattr(module, "numba_overloads", None)
-    skip = {"numba_overloads"} | (set(overloads()) if callable(overloads) else set())
-    for name, obj in vars(module).items():
-        if inspect.isfunction(obj) and obj.__module__ == module.__name__ and name not in skip:
-            register_jitable(obj)
-
-
-def _prepare(kinds) -> None:
-    """Register the helpers of each block type's module, and of the modules it takes
-    functions from, before its kernels are compiled."""
-    import beltsync.primitives.base as base
-    _register_helpers(base)
-    for kind in kinds:
-        module = sys.modules[kind.__module__]
-        _register_helpers(module)
-        for obj in list(vars(module).values()):
-            owner = getattr(obj, "__module__", None)
-            if inspect.isfunction(obj) and owner in sys.modules and owner != "builtins":
-                _register_helpers(sys.modules[owner])
-
-
-def kernel(function):
-    """The numba dispatcher of a block function, compiled lazily.
-
-    Not cached on its own: numba checks only the timestamp of the file a function is in,
-    and a kernel has the helpers of other modules compiled into it. The generated module
-    that calls the kernels is cached instead, under a name that includes a fingerprint
-    of every source file involved (:func:`_fingerprint`), so an edited block recompiles.
-    ``error_model="numpy"``: a division by zero gives inf or nan (which the run loop
-    reports as non-finite) instead of raising, which keeps reference counting out of
-    the kernels' hot path.
-    """
-    import numba
-    if function not in _KERNELS:
-        _KERNELS[function] = numba.njit(error_model="numpy")(function)
-    return _KERNELS[function]
-
-
 _FINGERPRINTS: dict = {}
 
 
 def _fingerprint(kinds) -> str:
-    """SHA-1 of the source files the compiled code depends on: this module, the
-    primitive modules, and the module of every block type used (computed once per
-    process and set of block-type modules)."""
+    """SHA-1 of the source files the compiled code depends on: this module and
+    :mod:`beltsync.sim.numba_support`, the primitive modules, and the module of every
+    block type used (computed once per process and set of block-type modules)."""
     import beltsync.primitives as primitives
+    import beltsync.sim.numba_support as numba_support
     names = frozenset(kind.__module__ for kind in kinds)
     if names in _FINGERPRINTS:
         return _FINGERPRINTS[names]
-    files = {Path(__file__).resolve()}
+    files = {Path(__file__).resolve(), Path(numba_support.__file__).resolve()}
     files |= {p.resolve() for p in Path(primitives.__file__).parent.glob("*.py")}
     for kind in kinds:
         module = sys.modules.get(kind.__module__)
@@ -145,7 +95,8 @@ def _source(layout: Layout, tableau, stop_port=None) -> str:
         f"# sources: {_fingerprint(kinds)}",
         "import numpy as np",
         "from numba import njit",
-        "from beltsync.sim.compiled import kernel_of, unowned",
+        "from beltsync.sim.compiled import kernel_of",
+        "from beltsync.sim.numba_support import unowned",
         "",
         f"N_SIGNALS = {layout.n_signals}",
         f"N_OUT = {int(layout.y_offsets[-1])}",
@@ -382,48 +333,6 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
 '''
 
 
-def _make_unowned():
-    """The numba intrinsic ``unowned`` (see the comment below)."""
-    from numba.core import cgutils, types
-    from numba.extending import intrinsic
-
-    def counted(typ) -> bool:
-        if isinstance(typ, (types.Array, types.UnicodeType)):
-            return True
-        return isinstance(typ, types.BaseTuple) and any(counted(t) for t in typ)
-
-    def strip(context, builder, typ, value):
-        """`value` of type `typ` with every meminfo (and parent object) NULL."""
-        if isinstance(typ, (types.Array, types.UnicodeType)):
-            proxy = cgutils.create_struct_proxy(typ)(context, builder, value=value)
-            proxy.meminfo = cgutils.get_null_value(proxy.meminfo.type)
-            proxy.parent = cgutils.get_null_value(proxy.parent.type)
-            return proxy._getvalue()
-        if isinstance(typ, types.BaseTuple) and counted(typ):
-            for i, element in enumerate(typ):
-                part = strip(context, builder, element, builder.extract_value(value, i))
-                value = builder.insert_value(value, part, i)
-        return value
-
-    @intrinsic
-    def unowned(typingctx, value):
-        def codegen(context, builder, signature, args):
-            return strip(context, builder, signature.args[0], args[0])
-        return value(value), codegen
-    return unowned
-
-
-# unowned(value), in compiled code: `value` (an array, a string, or a tuple of them and
-# of numbers, such as the parameter tuples) as a view that numba does not
-# reference-count. Every slice of a numba array, and every array or string taken out
-# of a tuple and passed on, takes a reference to its memory: an atomic increment, then
-# a decrement. The generated functions do that for every block call, and the atomic
-# operations cost more than the blocks' arithmetic. A view without an owner
-# (``meminfo`` NULL, as ``numba.carray`` makes) skips them. The caller keeps `value`
-# itself alive while the view is used and never returns the view to Python.
-unowned = _make_unowned()
-
-
 def kernel_of(qualified: str, which: str):
     """The compiled ``which`` function (``output``, ``update``, ``hold``) of the block
     type ``module:Class``; used by generated modules."""
@@ -432,7 +341,7 @@ def kernel_of(qualified: str, which: str):
     kind = module
     for part in class_name.split("."):
         kind = getattr(kind, part)
-    _prepare([kind])
+    prepare([kind])
     return kernel(getattr(kind, which))
 
 
@@ -453,43 +362,6 @@ def _load(source: str):
     spec.loader.exec_module(module)
     _MODULES[digest] = module
     return module
-
-
-def type_key(value):
-    """A cheap key for the numba type of `value` (named tuples of numbers, strings and
-    arrays): two values with the same key get the same compiled code."""
-    if isinstance(value, tuple):
-        return (type(value), tuple(type_key(v) for v in value))
-    if isinstance(value, np.ndarray):
-        return ("array", value.dtype.str, value.ndim, value.flags.writeable,
-                value.flags.c_contiguous)
-    return type(value)
-
-
-class FastCall:
-    """A numba dispatcher called without its per-call type dispatch.
-
-    numba works out the type of every argument on each call from Python, and for a
-    tuple of parameter tuples that costs about 0.6 ms, more than a whole simulation
-    step loop of a small model. The first call with a new :func:`type_key` of the
-    arguments goes through the dispatcher (compiling or loading from the cache); later
-    calls go straight to the compiled entry point of that signature.
-    """
-
-    def __init__(self, dispatcher):
-        self.dispatcher = dispatcher
-        self._entries: dict = {}
-
-    def __call__(self, key, *args):
-        entry = self._entries.get(key)
-        if entry is not None:
-            return entry(*args)
-        result = self.dispatcher(*args)
-        signature = tuple(self.dispatcher.typeof_pyval(a) for a in args)
-        compiled = self.dispatcher.overloads.get(signature)
-        if compiled is not None:
-            self._entries[key] = compiled.entry_point
-        return result
 
 
 def _fast(module, name: str) -> FastCall:
