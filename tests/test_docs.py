@@ -1,5 +1,6 @@
-"""The code in the docs runs: the block type example of docs/develop.md, uncompiled
-and on the compiled fast path, gives the numbers the docs say and the analytic answer."""
+"""The examples in the docs run and are right: the block type of docs/develop.md
+(uncompiled and compiled), the worked diagram of docs/diagrams.md, each against its
+analytic answer, and the composite shown there is the file shipped in blocks/."""
 
 import importlib
 import re
@@ -60,3 +61,34 @@ log:
     # the kink at t = 0.8 s falls inside a step (ODE5 is only first order across a
     # kink in the derivative): 1e-6 m is a thousand times the step times its error
     np.testing.assert_allclose(result["y"], exact, rtol=0, atol=1e-6)
+
+
+DIAGRAMS = DEVELOP.parent / "diagrams.md"
+
+
+def yaml_blocks(path):
+    return re.findall(r"```yaml\n(.*?)```", path.read_text(), re.DOTALL)
+
+
+def test_the_worked_diagram_example_runs_and_is_right(tmp_path):
+    """docs/diagrams.md's lag loop: dx/dt = k (1 - x / tau) from 0, so
+    x = tau (1 - exp(-k t / tau)) and the error 1 - x / tau = exp(-k t / tau)."""
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.run import simulate
+    path = tmp_path / "lag_loop.yaml"
+    path.write_text(yaml_blocks(DIAGRAMS)[0])
+    result = simulate(load_model(path))
+    k, tau = 2.0, 0.5
+    x = tau * (1.0 - np.exp(-k * result.time / tau))
+    # ODE5 at 1e-3 s on a time constant of 0.25 s: relative error per step
+    # ~ (h / T)^6 / 6! ~ 1e-17, so round-off sets the bound
+    np.testing.assert_allclose(result["plant.y"], x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(result["err.y"], 1.0 - x / tau, rtol=0, atol=1e-12)
+
+
+def test_the_composite_example_is_the_shipped_file():
+    import yaml
+    shown = yaml.safe_load(yaml_blocks(DIAGRAMS)[1])
+    shipped = yaml.safe_load((DEVELOP.parents[1] / "blocks" / "moving_belt.yaml").read_text())
+    for key, value in shown.items():
+        assert shipped[key] == value, key
