@@ -145,8 +145,10 @@ class FastCall:
         if entry is not None:
             return entry(*args)
         result = self.dispatcher(*args)
-        signature = tuple(self.dispatcher.typeof_pyval(a) for a in args)
-        compiled = self.dispatcher.overloads.get(signature)
-        if compiled is not None:
-            self._entries[key] = compiled.entry_point
+        try:        # numba's internals: if they change, calls just keep dispatching
+            signature = tuple(self.dispatcher.typeof_pyval(a) for a in args)
+            entry = self.dispatcher.overloads[signature].entry_point
+        except (AttributeError, KeyError, TypeError):
+            entry = self.dispatcher
+        self._entries[key] = entry
         return result
