@@ -58,11 +58,13 @@ def prepare(kinds) -> None:
 def kernel(function):
     """The numba dispatcher of a block function, compiled lazily.
 
-    Not cached on its own: numba checks only the timestamp of the file a function is in,
-    and a kernel has the helpers of other modules compiled into it. The generated module
-    that calls the kernels is cached instead, under a name that includes a fingerprint
-    of every source file involved (``beltsync.sim.compiled._fingerprint``), so an edited
-    block recompiles.
+    Not cached on its own: numba caches machine code, which LLVM cannot inline into
+    the generated module that calls the kernel. Compiled in the same process, kernels
+    are inlined there; cached per block type (tried, in generated modules of their own)
+    a new diagram structure compiled about 10 s sooner but the engagement's step loop
+    ran about 30 % slower. The generated module is cached instead, under a name that
+    includes a fingerprint of every source file involved
+    (``beltsync.sim.compiled._fingerprint``), so an edited block recompiles.
     ``error_model="numpy"``: a division by zero gives inf or nan (which the run loop
     reports as non-finite) instead of raising, which keeps reference counting out of
     the kernels' hot path.
