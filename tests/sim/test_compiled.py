@@ -193,3 +193,25 @@ def test_a_block_type_defined_inside_a_function_runs_uncompiled(tmp_path):
         del base._REGISTRY["test_local_gain"]
     assert result.path == "python"
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
+
+
+def test_read_only_inputs_get_their_own_compiled_signature(tmp_path):
+    """numba compiles a read-only array as another type; FastCall's key must see it,
+    or the entry point of the writeable signature would be called with it."""
+    path = tmp_path / "chain.yaml"
+    path.write_text(CHAIN.replace("chain_for_the_notice", "chain_read_only"))
+    model = load_model(path)
+    writeable = simulate(model)
+    from beltsync.sim.compiled import compiled_engine
+    from beltsync.sim.run import make_layout
+    layout = make_layout(model, model.solver.step)
+    runner = compiled_engine(model, layout, "ode4")
+    frozen = np.zeros(layout.n_inputs)
+    frozen.setflags(write=False)
+    again = runner.run("ode4", model.solver.step, model.solver.stop_time, frozen)
+    assert np.array_equal(again["third"], writeable["third"])
+    engine = runner.engine()
+    state = layout.initial_state()
+    state.setflags(write=False)
+    assert np.array_equal(engine.signals(0.3, state, frozen),
+                          engine.signals(0.3, state.copy(), frozen.copy()))

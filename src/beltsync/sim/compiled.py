@@ -402,12 +402,19 @@ class _SignalsEngine:
         self._signals, self._derivatives = _fast(module, "signals"), _fast(module, "derivatives")
 
     def signals(self, t, x, u):
-        x = np.ascontiguousarray(x, dtype=float)
-        return self._signals(self.key, float(t), x, u, self.params)
+        x, u = _vector(x), _vector(u)
+        return self._signals((self.key, type_key(x), type_key(u)), float(t), x, u,
+                             self.params)
 
     def derivatives(self, t, x, u):
-        x = np.ascontiguousarray(x, dtype=float)
-        return self._derivatives(self.key, float(t), x, u, self.params)
+        x, u = _vector(x), _vector(u)
+        return self._derivatives((self.key, type_key(x), type_key(u)), float(t), x, u,
+                                 self.params)
+
+
+def _vector(a) -> np.ndarray:
+    """`a` as a C-contiguous float vector (the type every generated function takes)."""
+    return np.ascontiguousarray(a, dtype=float).reshape(-1)
 
 
 class CompiledRunner:
@@ -444,10 +451,10 @@ class CompiledRunner:
         threshold = rule.threshold if rule.active else 0.0
         after = rule.after if rule.active else 0.0
         x0 = layout.initial_state()
-        inputs = np.ascontiguousarray(inputs, dtype=float)
+        inputs = _vector(inputs)
         key = type_key(params)
         status, rows, times, table, x, x_new, k, t, hh = self._run(
-            ("run", key), x0, inputs, int(n_last), int(n_hold), float(step),
+            ("run", key, type_key(x0), type_key(inputs)), x0, inputs, int(n_last), int(n_hold), float(step),
             float(stop_time), params, log_index.astype(np.int64), int(stop_index),
             float(sign), float(threshold), float(after), flag_index)
         times, table = times[:rows], table[:rows]
