@@ -176,6 +176,10 @@ def test_parameter_value_reads_every_level():
         parameter_value(model, "nowhere.m1")
     with pytest.raises(KeyError, match="has no parameter 'mass'"):
         parameter_value(model, "manipulator.arm.mass")
+    # values derived from the parameters are not parameters a study can name
+    assert parameter_value(model, "manipulator.angle_sensor.signs") == ("++", "-")
+    with pytest.raises(KeyError, match="has no parameter 'factors'"):
+        parameter_value(model, "manipulator.angle_sensor.factors")
 
 
 def test_explanations_cover_the_known_cells_and_fall_back():

@@ -110,7 +110,7 @@ def _same_name(model, path: str) -> str:
     out = []
     for leaf, b in model.leaves():
         dotted = ".".join(leaf)
-        if dotted == ".".join(block) or name not in b.params._fields:
+        if dotted == ".".join(block) or name not in {p.name for p in b.type.params}:
             continue
         other = getattr(b.params, name)
         same = math.isclose(float(other), float(value), rel_tol=1e-12)

@@ -285,7 +285,7 @@ def parameter_value(model, dotted: str):
         if not node.is_composite:
             if i != len(blocks) - 1:
                 raise KeyError(f"{'.'.join(blocks[:i + 1])!r} is a primitive block")
-            if name not in node.block.params._fields:
+            if name not in {p.name for p in node.block.type.params}:   # not derived values
                 raise KeyError(f"block {'.'.join(blocks)!r} has no parameter {name!r}")
             unit = next((p.unit for p in node.block.type.params if p.name == name), "")
             return getattr(node.block.params, name), unit

@@ -345,7 +345,9 @@ def _result(model, layout, times, rows, reason, t_end, message, method, step, x,
     """The result of a run: `rows` are the signal vectors at `times` (a list, or an
     array of shape (n_times, n_columns)); `columns` maps each logged label to its
     columns in `rows` (default: the layout's indices into the full signal vector)."""
-    table = np.asarray(rows, dtype=float) if len(rows) else np.zeros((0, layout.n_signals))
+    table = np.asarray(rows, dtype=float)
+    if table.ndim != 2:                  # an empty list of rows
+        table = np.zeros((0, layout.n_signals))
     if columns is None:
         columns = {label: index for label, (index, _) in layout.log.items()}
     signals = {}
