@@ -5,7 +5,9 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
 
 - the reference path (python-control's interconnection stepped by the same solver), once;
 - the fast path's first run (including compilation, or loading it from numba's cache),
-  then ``warm`` runs, of which the median counts;
+  then ``warm`` runs, of which the median counts (wall time; the median CPU time of
+  this process is printed beside it: on a shared machine the two part when other work
+  takes the cores);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
 - a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
@@ -38,8 +40,9 @@ def _say(progress: bool, text: str) -> None:
         print(text, flush=True)
 
 
-def _mc_chunk(path: str, seeds: list) -> list:
-    """Run the engagement for each seed; returns (seed, stop_reason, stop_time)."""
+def _mc_chunk(path: str, seeds: list, stop_time: float | None = None) -> list:
+    """Run the engagement for each seed (to `stop_time` if given); returns
+    (seed, stop_reason, stop_time) per run."""
     import warnings
     from beltsync.diagram.resolve import load_model
     from beltsync.sim.run import simulate
@@ -47,15 +50,16 @@ def _mc_chunk(path: str, seeds: list) -> list:
     out = []
     for seed in seeds:
         model = load_model(path, {"seed": str(seed)})
-        result = simulate(model)
+        result = simulate(model, stop_time=stop_time)
         out.append((seed, result.stop_reason, result.stop_time))
     return out
 
 
 def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
-                first_seed: int = 1000) -> dict:
+                first_seed: int = 1000, stop_time: float | None = None) -> dict:
     """`runs` engagements with seeds ``first_seed, first_seed + 1, ...`` on `jobs`
-    processes (0: every core); returns runs, seconds, runs_per_s, catches."""
+    processes (0: every core), each to `stop_time` (s) if given; returns runs,
+    seconds, runs_per_s, catches."""
     jobs = jobs or os.cpu_count() or 1
     seeds = list(range(first_seed, first_seed + runs))
     chunk = max(1, min(25, runs // (4 * jobs) or 1))
@@ -63,7 +67,7 @@ def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
     start = time.perf_counter()
     results = []
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(_mc_chunk, str(path), c) for c in chunks]
+        futures = [pool.submit(_mc_chunk, str(path), c, stop_time) for c in chunks]
         for future in as_completed(futures):
             results += future.result()
             if progress:
@@ -82,29 +86,36 @@ def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
             "engagement_time_std_s": float(np.std(times)) if times else None}
 
 
-def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0) -> dict:
-    """Measure everything in the module docstring; print as it goes if `progress`."""
+def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0,
+              stop_time: float | None = None) -> dict:
+    """Measure everything in the module docstring; print as it goes if `progress`.
+    `stop_time` (s) ends every run there instead of at the catch: a quick check of
+    the command, not the case the targets are for."""
     import warnings
     from beltsync.diagram.resolve import load_model
     from beltsync.sim.run import simulate
     warnings.simplefilter("ignore")
     path = engagement_path()
     model = load_model(path)
-    _say(progress, f"beltsync bench: {path.name}, configuration 1, ODE5 at 1e-4 s, noise on")
+    case = "configuration 1" + (f" to t = {stop_time:g} s" if stop_time else "")
+    _say(progress, f"beltsync bench: {path.name}, {case}, ODE5 at 1e-4 s, noise on")
     start = time.perf_counter()
-    fast = simulate(model)
+    fast = simulate(model, stop_time=stop_time)
     fast_first = time.perf_counter() - start
     _say(progress, f"  fast path, first run (compile or cache load): {fast_first:.3f} s")
-    timings = []
+    timings, cpu = [], []
     for _ in range(max(warm, 1)):
-        start = time.perf_counter()
-        simulate(model)
+        start, start_cpu = time.perf_counter(), time.process_time()
+        simulate(model, stop_time=stop_time)
         timings.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
     fast_warm = statistics.median(timings)
-    _say(progress, f"  fast path, warm (median of {len(timings)}): {fast_warm * 1e3:.2f} ms")
+    fast_warm_cpu = statistics.median(cpu)
+    _say(progress, f"  fast path, warm (median of {len(timings)}): {fast_warm * 1e3:.2f} ms "
+                   f"(CPU time {fast_warm_cpu * 1e3:.2f} ms)")
     _say(progress, "  reference path (python-control), one run ...")
     start = time.perf_counter()
-    reference = simulate(model, engine="reference")
+    reference = simulate(model, engine="reference", stop_time=stop_time)
     reference_s = time.perf_counter() - start
     _say(progress, f"  reference path: {reference_s:.2f} s")
     diffs, rel = [], []
@@ -118,14 +129,16 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
     ratio = reference_s / fast_warm
     _say(progress, f"  ratio reference / fast warm: {ratio:.0f}x; largest difference "
                    f"{max_abs:.3g} (same steps: {same_length})")
-    report = {"case": "configuration 1", "solver": "ode5", "step": 1e-4,
+    report = {"case": case, "solver": "ode5", "step": 1e-4,
               "steps": int(fast.time.size), "stop_time": fast.stop_time,
               "reference_s": reference_s, "fast_first_s": fast_first,
-              "fast_warm_s": fast_warm, "fast_warm_all_s": timings, "ratio": ratio,
+              "fast_warm_s": fast_warm, "fast_warm_all_s": timings,
+              "fast_warm_cpu_s": fast_warm_cpu, "ratio": ratio,
               "max_abs_diff": max_abs}
     if runs > 0:
         _say(progress, f"  monte carlo: {runs} engagements, different seeds")
-        report["monte_carlo"] = monte_carlo(path, runs, jobs=jobs, progress=progress)
+        report["monte_carlo"] = monte_carlo(path, runs, jobs=jobs, progress=progress,
+                                            stop_time=stop_time)
         mc = report["monte_carlo"]
         _say(progress, f"  monte carlo: {mc['runs']} runs in {mc['seconds']:.2f} s on "
                        f"{mc['jobs']} processes = {mc['runs_per_s']:.1f} runs/s; "

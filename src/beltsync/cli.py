@@ -232,8 +232,13 @@ def _cmd_report(args) -> int:
 
 def _cmd_bench(args) -> int:
     from beltsync.bench import run_bench
+    for option, value, least in (("--runs", args.runs, 0), ("--warm", args.warm, 1),
+                                 ("--jobs", args.jobs, 0)):
+        if value < least:
+            raise BeltsyncError(f"{option} {value}: must be at least {least}")
+    stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
     report = run_bench(runs=args.runs, warm=args.warm, progress=not args.json,
-                       jobs=args.jobs)
+                       jobs=args.jobs, stop_time=stop_time)
     if args.json:
         print(json.dumps(report, indent=2))
     return 0
@@ -320,6 +325,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")
     bench.add_argument("--warm", type=int, default=5, help="warm fast-path runs (5)")
     bench.add_argument("--jobs", type=int, default=0, help="processes (0: all cores)")
+    bench.add_argument("--stop-time", help="end every run at this time (s) instead of at "
+                       "the catch: a quick check of the command, not the measured case")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.set_defaults(run=_cmd_bench)
     return parser

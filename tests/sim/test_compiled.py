@@ -215,3 +215,29 @@ def test_read_only_inputs_get_their_own_compiled_signature(tmp_path):
     state.setflags(write=False)
     assert np.array_equal(engine.signals(0.3, state, frozen),
                           engine.signals(0.3, state.copy(), frozen.copy()))
+
+
+def test_a_models_layout_and_runner_are_built_once_and_not_pickled(tmp_path):
+    import gc
+    import pickle
+    import weakref
+
+    from beltsync.diagram.resolve import SIMULATION_CACHE
+    path = tmp_path / "chain.yaml"
+    path.write_text(CHAIN.replace("chain_for_the_notice", "chain_cached"))
+    model = load_model(path)
+    first = simulate(model)
+    cache = model.__dict__[SIMULATION_CACHE]
+    runner = next(v for k, v in cache.items() if k[0] == "compiled")
+    second = simulate(model)
+    assert model.__dict__[SIMULATION_CACHE]["compiled", 0.1, "ode4"] is runner
+    assert np.array_equal(first["third"], second["third"])
+    # a pickled (or copied) model is plain data again, and simulates the same
+    clone = pickle.loads(pickle.dumps(model))
+    assert SIMULATION_CACHE not in clone.__dict__
+    assert np.array_equal(simulate(clone)["third"], first["third"])
+    # the cache goes with the model (it refers back to it: a cycle the collector frees)
+    alive = weakref.ref(model)
+    del model, cache, runner, clone
+    gc.collect()
+    assert alive() is None

@@ -158,9 +158,15 @@ class Stop:
     after: float
 
 
+#: Attribute under which :func:`beltsync.sim.run.simulate` keeps a model's flat layout
+#: and compiled runner (built once per model, step and solver).
+SIMULATION_CACHE = "_simulation_cache"
+
+
 @dataclass
 class Model:
-    """A resolved diagram or composite block."""
+    """A resolved diagram or composite block. Treat it as read-only: simulations keep
+    what they build from it (see :data:`SIMULATION_CACHE`)."""
 
     spec: ModelSpec
     params: dict
@@ -172,6 +178,12 @@ class Model:
     stop: Stop | None = None
     log: dict = field(default_factory=dict)       # label -> SignalPath
     fail_on: tuple = ()                           # SignalPaths of flags (> 0.5 ends a run)
+
+    def __getstate__(self):
+        """Pickle (and copy) the model's data, not what simulations cached on it."""
+        state = dict(self.__dict__)
+        state.pop(SIMULATION_CACHE, None)
+        return state
 
     def signal(self, path: tuple, port: str, start=None, stop=None, text="") -> SignalPath:
         """The primitive output behind ``path.port`` (through composites' outputs).

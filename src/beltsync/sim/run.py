@@ -30,7 +30,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.resolve import SIMULATION_CACHE, Model
 from beltsync.errors import SimulationError
 from beltsync.sim.engines import PythonEngine, ReferenceEngine
 from beltsync.sim.layout import Layout, make_layout
@@ -101,10 +101,11 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
         raise SimulationError(f"a run of {stop_time:g} s in steps of {step:g} s would take "
                               f"{stop_time / step:.3g} steps; at most {MAX_STEPS:.0e} are "
                               "allowed (the log keeps every step)")
-    layout = make_layout(model, step)
+    layout = _cached(model, ("layout", step), lambda: make_layout(model, step))
     if engine == "compiled":
         from beltsync.sim.compiled import compiled_engine
-        runner = (compiled_engine(model, layout, method, notify=progress)
+        runner = (_cached(model, ("compiled", step, method),
+                          lambda: compiled_engine(model, layout, method, notify=progress))
                   if is_fixed_step(method) and not callable(inputs) else None)
         if runner is not None:
             return runner.run(method, step, stop_time, _input_vector(inputs, layout))
@@ -117,6 +118,18 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
         raise SimulationError(f"unknown engine {engine!r}; expected compiled, python or "
                               "reference")
     return run_engine(model, layout, chosen, method, step, stop_time, inputs)
+
+
+def _cached(model: Model, key, make):
+    """``make()``, kept on `model` under `key`: the flat layout and the compiled runner
+    of a model are built once however often it is simulated (Monte Carlo, the bench).
+    A model is not changed after :func:`beltsync.diagram.resolve.load_model` (a copy
+    or ``dataclasses.replace`` is a new model, with a cache of its own; pickling
+    leaves the cache out)."""
+    cache = model.__dict__.setdefault(SIMULATION_CACHE, {})
+    if key not in cache:
+        cache[key] = make()
+    return cache[key]
 
 
 def _input_vector(inputs, layout: Layout) -> np.ndarray:
