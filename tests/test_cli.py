@@ -287,3 +287,37 @@ def test_usage_errors_exit_2_with_one_line():
         status, out, err = run(*argv)
         assert status == 2 and out == "", argv
         assert len(err.splitlines()) == 1 and err.startswith("beltsync: "), err
+
+
+# -- bench ----------------------------------------------------------------------------
+def test_bench_json_has_the_issues_keys_and_consistent_figures():
+    """A quick bench (every run ends at 5 ms of the engagement): the keys the issue
+    names, the ratio is what it says, the two paths agree, the Monte Carlo ran. No
+    speed is asserted: speeds are measured, not tested."""
+    status, out, _ = run("bench", "--json", "--runs", "4", "--warm", "2", "--jobs", "1",
+                         "--stop-time", "0.005")
+    assert status == 0
+    report = json.loads(out)
+    for key in ("reference_s", "fast_first_s", "fast_warm_s", "fast_warm_cpu_s", "ratio",
+                "max_abs_diff", "monte_carlo"):
+        assert key in report, key
+    assert report["case"] == "configuration 1 to t = 0.005 s" and report["steps"] == 51
+    assert len(report["fast_warm_all_s"]) == 2
+    assert report["ratio"] == pytest.approx(report["reference_s"] / report["fast_warm_s"])
+    # the two paths agree to round-off over 50 steps (1e-9 relative is the tested bound)
+    assert report["max_abs_diff"] < 1e-6
+    mc = report["monte_carlo"]
+    assert (mc["runs"], mc["jobs"], mc["catches"]) == (4, 1, 0)    # no catch by 5 ms
+    assert mc["runs_per_s"] == pytest.approx(mc["runs"] / mc["seconds"])
+
+
+@pytest.mark.parametrize("argv, message", [
+    (("--runs", "-1"), "--runs -1: must be at least 0"),
+    (("--warm", "0"), "--warm 0: must be at least 1"),
+    (("--jobs", "-2"), "--jobs -2: must be at least 0"),
+    (("--stop-time", "soon"), "--stop-time 'soon': expected a number"),
+    (("--stop-time", "-1"), "--stop-time '-1': must be a positive number"),
+])
+def test_bench_bad_options_exit_2(argv, message):
+    status, out, err = run("bench", *argv)
+    assert status == 2 and message in err and "Traceback" not in err and out == ""
