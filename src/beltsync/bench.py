@@ -6,8 +6,7 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
 - the reference path (python-control's interconnection stepped by the same solver), once;
 - the fast path's first run (including compilation, or loading it from numba's cache),
   then ``warm`` runs, of which the median counts (wall time; the median CPU time of
-  this process is printed beside it: on a shared machine the two part when other work
-  takes the cores);
+  this process is printed beside it, which is lower when the run waited for a core);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
 - a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
