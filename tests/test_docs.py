@@ -58,8 +58,10 @@ log:
     assert result.path == "compiled"
     t = result.time
     exact = np.where(t <= 0.8, t, 1.0 - 0.2 * np.exp(-(t - 0.8) / 0.2))
-    # the kink at t = 0.8 s falls inside a step (ODE5 is only first order across a
-    # kink in the derivative): 1e-6 m is a thousand times the step times its error
+    # the limit releases at t = 0.8 s, a step boundary at 1e-3 s, so what is left is
+    # round-off (about 1e-15 m measured); 1e-6 m also covers a release inside a step,
+    # where the jump of 5 m/s^2 in d2x/dt2 costs one local error of order
+    # 5 h^3 = 5e-9 m
     np.testing.assert_allclose(result["y"], exact, rtol=0, atol=1e-6)
 
 

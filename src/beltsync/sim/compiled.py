@@ -386,7 +386,7 @@ def _importable(kind) -> bool:
 def _in_numba_cache(module) -> bool:
     """Whether numba's disk cache holds the generated module's run loop (compiled by
     an earlier process or call), judged by its index file."""
-    if _fast(module, "run")._entries or module.run.signatures:
+    if module.run.signatures:            # compiled (or loaded) in this process
         return True
     path = Path(module.__file__)
     return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
