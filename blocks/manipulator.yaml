@@ -16,7 +16,7 @@ parameters:
   Ic2: 1.302        # kg*m^2
   b1: 0.001         # N*m*s/rad
   b2: 0.001         # N*m*s/rad
-  friction: paper   # 'paper' (Eqs. 11-13 as printed) or 'physical' (NOTES.md)
+  friction: paper   # 'paper' (Eqs. 11-13 as printed) or 'physical' (docs/paper.md, "Friction in Eqs. 11-13")
   theta0: [-1.0721547156089966, -2.5680795491666966]   # rad, tip at (-0.5, -0.5) m, elbow up
   theta_dot0: [0, 0]                                   # rad/s
   # Section 9

@@ -1,6 +1,7 @@
 block: moving_belt
 description: >
-  The moving belt of Section 6 (Eqs. 21, 22 and 24 with the corrections of NOTES.md):
+  The moving belt of Section 6 (Eqs. 21, 22 and 24 as corrected in docs/paper.md,
+  "The moving belt (Eqs. 21-24)"):
   the slot S runs round the loop at constant speed; its position, velocity, speed and
   heading are what the guidance measures.
 parameters:

@@ -12,7 +12,8 @@ configurations:
     reconstructed: [v_Pe]
     evidence: >
       Start point and belt speed: Figure 9's caption. theta1 minimum of Table 3 = the
-      elbow-up posture of (-0.5, -0.5) m (NOTES.md). v_Pe: the study's best.
+      elbow-up posture of (-0.5, -0.5) m (docs/paper.md, "Facts that follow from the
+      text"). v_Pe: the study's best.
     figures: [9, 10, 11, 12, 13]
   - conf: 2
     parameters: {x_P0: -0.5, y_P0: -0.5, v_belt: 1.0, v_Pe: 3.0}

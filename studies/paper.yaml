@@ -32,8 +32,9 @@ choices:
     param: controller.pi.derivative_time_constant
     why: >
       An exact derivative of commands computed from measured signals would close an
-      algebraic loop through the plant (NOTES.md); a first-order filtered derivative
-      s/(tau_f s + 1) with this time constant realises it.
+      algebraic loop through the plant (docs/paper.md, "Misprints and gaps", Eq. 15);
+      a first-order filtered derivative s/(tau_f s + 1) with this time constant
+      realises it.
   - choice: loop shown in Figures 7-8
     value: without the feedforward of Eq. 15
     why: >
