@@ -30,8 +30,9 @@ __all__ = ["run_bench", "engagement_path", "monte_carlo"]
 
 
 def engagement_path() -> Path:
-    """``diagrams/engagement.yaml`` of this checkout."""
-    return Path(__file__).resolve().parents[2] / "diagrams" / "engagement.yaml"
+    """``diagrams/engagement.yaml``: the paper's engagement."""
+    from beltsync.resources import data_folder
+    return data_folder("diagrams") / "engagement.yaml"
 
 
 def _say(progress: bool, text: str) -> None:

@@ -36,8 +36,8 @@ def _overrides(pairs: list[str]) -> dict:
 
 
 def _cmd_blocks(args) -> int:
-    from beltsync.primitives.base import block_types
-    described = [kind.describe() for kind in block_types().values()]
+    from beltsync.api import block_types
+    described = block_types()
     if args.json:
         print(json.dumps(described, indent=2))
         return 0
@@ -59,22 +59,22 @@ def _cmd_blocks(args) -> int:
     return 0
 
 
+def _load(args):
+    """The diagram named on the command line, with its --set and --library."""
+    from beltsync.api import load
+    return load(args.file, set=_overrides(args.set), library=args.library)
+
+
 def _cmd_check(args) -> int:
-    from beltsync.diagram.check import connection_table
-    from beltsync.diagram.resolve import load_model
-    model = load_model(args.file, _overrides(args.set), args.library)
-    print(connection_table(model))
+    print(_load(args).connections())
     return 0
 
 
 def _cmd_draw(args) -> int:
-    from beltsync.diagram.draw import draw_model
-    from beltsync.diagram.resolve import load_model
-    model = load_model(args.file, _overrides(args.set), args.library)
     out = Path(args.output)
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise BeltsyncError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-    draw_model(model, out, expand=args.expand)
+    _load(args).draw(out, expand=args.expand)
     print(f"wrote {out}")
     return 0
 
@@ -89,65 +89,29 @@ def _positive(text: str, option: str) -> float:
     return value
 
 
-def _load_for_run(args):
-    from beltsync.diagram.resolve import load_model
-    overrides = _overrides(args.set)
-    if args.seed is not None:
-        if args.seed < 0:
-            raise BeltsyncError(f"--seed {args.seed}: expected a whole number >= 0")
-        overrides["seed"] = str(args.seed)
-    return load_model(args.file, overrides, args.library)
-
-
 def _tell(text: str) -> None:
     """A progress line for the user, on stderr (stdout may be JSON)."""
     print(f"beltsync: {text}", file=sys.stderr, flush=True)
 
 
 def _cmd_simulate(args) -> int:
-    from beltsync.analysis.engagement import is_engagement
-    from beltsync.analysis.summary import run_metrics, summary_text
-    from beltsync.sim.run import simulate
-    from beltsync.sim.solvers import get_solver
-    model = _load_for_run(args)
-    if args.solver:
-        get_solver(args.solver)
+    if args.seed is not None and args.seed < 0:
+        raise BeltsyncError(f"--seed {args.seed}: expected a whole number >= 0")
+    model = _load(args)
     step = _positive(args.step, "--step") if args.step else None
     stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
-    result = simulate(model, engine=args.engine, solver=args.solver, step=step,
-                      stop_time=stop_time, progress=_tell)
-    files = []
-    if args.out:
-        from beltsync.analysis.figures import engagement_figures, signal_figures
-        out = Path(args.out)
-        files += [result.to_csv(out / f"{model.name}.csv"), result.to_npz(out / f"{model.name}.npz"),
-                  result.to_json(out / f"{model.name}.json")]
-        if is_engagement(result):
-            belt = _belt_geometry(model)
-            files += engagement_figures(result, out, prefix=f"{model.name}_", belt=belt)
-        else:
-            files += signal_figures(result, out)
+    result = model.simulate(engine=args.engine, solver=args.solver, step=step,
+                            stop_time=stop_time, seed=args.seed, progress=_tell)
+    files = result.save(args.out) if args.out else []
     if args.json:
-        data = dict(result.summary())
-        data["diagram"] = model.name
-        data["metrics"] = run_metrics(result)
+        data = result.summary()
         data["files"] = [str(f) for f in files]
-        from beltsync.sim.results import json_ready   # NaN metrics of a failed run: null
-        print(json.dumps(json_ready(data), indent=2, allow_nan=False))
+        print(json.dumps(data, indent=2, allow_nan=False))
     else:
-        print(summary_text(result, model.name))
+        print(result.summary_text())
         for f in files:
             print(f"  wrote {f}")
     return 0
-
-
-def _belt_geometry(model) -> dict | None:
-    """L, rho and d of the first belt block in the model, for drawing the belt."""
-    for path, block in model.leaves():
-        if block.type.type_name == "belt":
-            p = block.params
-            return {"L": p.L, "rho": p.rho, "d": p.d}
-    return None
 
 
 def _out_dir(text: str) -> Path:
@@ -162,53 +126,31 @@ def _out_dir(text: str) -> Path:
 
 
 def _cmd_step(args) -> int:
-    from beltsync.analysis.linear import json_summary, step_analysis, summary_text
-    from beltsync.diagram.resolve import load_model
     out = _out_dir(args.out) if args.out else None
-    overrides = _overrides(args.set)
-    if args.feedforward is not None:
-        overrides["controller.feedforward"] = args.feedforward
-    model = load_model(args.file, overrides, args.library)
+    model = _load(args)
     stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None
     small_step = _positive(args.small_step, "--small-step")
-    report = step_analysis(model, output=args.output, stop_time=stop_time,
-                           small_step=small_step, engine=args.engine,
-                           nonlinear=not args.no_overlay)
-    summary = json_summary(report)
-    files = []
-    if out is not None:
-        import numpy as np
-        from beltsync.analysis.step_figures import step_figures
-        from beltsync.sim.results import write_atomic
-        files += step_figures(report, out, prefix=f"{model.name}_")
-        files.append(write_atomic(out / f"{model.name}_step.json",
-                                  lambda handle: json.dump(summary, handle, indent=2),
-                                  text=True))
-        arrays = {k: np.asarray(v) for k, v in report["series"].items()}
-        files.append(write_atomic(out / f"{model.name}_step.npz",
-                                  lambda handle: np.savez(handle, **arrays)))
+    analysis = model.step(output=args.output, stop_time=stop_time, small_step=small_step,
+                          engine=args.engine, nonlinear=not args.no_overlay)
+    files = analysis.save(out) if out is not None else []
     if args.json:
+        summary = analysis.summary()
         summary["files"] = [str(f) for f in files]
         print(json.dumps(summary, indent=2))
     else:
-        print(summary_text(report))
+        print(analysis.summary_text())
         for f in files:
             print(f"  wrote {f}")
     return 0
 
 
 def _cmd_reproduce(args) -> int:
-    from beltsync.paper.reproduce import reproduce, table_text
-    from beltsync.paper.scenarios import load_scenarios
+    from beltsync.api import reproduce
+    from beltsync.paper.reproduce import table_text
     if args.seeds < 0:
         raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
-    scenarios = load_scenarios(args.scenarios)
     out = _out_dir(args.out) if args.out else None
-    report = reproduce(scenarios, seeds=args.seeds, out=out, progress=not args.json)
-    if out is not None:
-        from beltsync.sim.results import write_atomic
-        write_atomic(out / "reproduce.json",
-                     lambda handle: json.dump(report, handle, indent=2), text=True)
+    report = reproduce(args.scenarios, seeds=args.seeds, out=out, progress=not args.json)
     if args.json:
         print(json.dumps(report, indent=2))
     else:
@@ -219,14 +161,16 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from beltsync.report.build import make_report
-    if args.seeds is not None and args.seeds < 0:
-        raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
-    if args.output is not None and Path(args.output).suffix.lower() != ".pdf":
-        raise BeltsyncError(f"-o {args.output}: expected a .pdf file")
+    from beltsync.api import make_report
     path, pages = make_report(args.study, args.output, seeds=args.seeds,
                               progress=not args.quiet)
     print(f"wrote {path} ({pages} pages)")
+    return 0
+
+
+def _cmd_schema(args) -> int:
+    from beltsync.schemas import json_schema
+    print(json.dumps(json_schema(args.kind), indent=2))
     return 0
 
 
@@ -244,6 +188,13 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+#: Modules that add subcommands of their own: each has ``add_command(subparsers)``,
+#: which calls ``subparsers.add_parser(...)`` and sets ``run=`` (a function of the parsed
+#: arguments returning the exit status) with ``set_defaults``. Errors it raises as
+#: :class:`~beltsync.errors.BeltsyncError` end in one line and exit status 2.
+COMMAND_MODULES: tuple[str, ...] = ()
+
+
 def _parser() -> argparse.ArgumentParser:
     from beltsync import __version__
     parser = _Parser(prog="beltsync", description="Block-diagram control-systems toolbox.")
@@ -255,7 +206,8 @@ def _parser() -> argparse.ArgumentParser:
     blocks.set_defaults(run=_cmd_blocks)
 
     def model_args(p):
-        p.add_argument("file", help="a diagram YAML file")
+        p.add_argument("file", help="a diagram YAML file, or a packaged diagram's name "
+                       "(engagement, joint_speed_loop, dc_motor, ...)")
         p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                        help="override a parameter (repeatable)")
         p.add_argument("--library", action="append", default=[], metavar="DIR",
@@ -277,8 +229,9 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--step", help="fixed step (s)")
     simulate.add_argument("--stop-time", help="stop time (s)")
     simulate.add_argument("--seed", type=int, help="the diagram's seed parameter")
-    simulate.add_argument("--engine", choices=("compiled", "python", "reference"),
-                          default="compiled", help="compiled (default), python or reference")
+    simulate.add_argument("--engine", choices=("auto", "compiled", "python", "reference"),
+                          default="auto", help="auto (default: the compiled fast path), "
+                          "compiled, python or reference")
     simulate.add_argument("--out", metavar="DIR", help="write CSV, NPZ, JSON and figures here")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.set_defaults(run=_cmd_simulate)
@@ -288,8 +241,6 @@ def _parser() -> argparse.ArgumentParser:
     model_args(step)
     step.add_argument("--output", help="the output paired with the inputs (default: the "
                       "first with as many elements)")
-    step.add_argument("--feedforward", action=argparse.BooleanOptionalAction, default=None,
-                      help="set controller.feedforward (default: as the diagram says)")
     step.add_argument("--stop-time", help="length of the responses (s)")
     step.add_argument("--small-step", default="0.01",
                       help="step of the nonlinear overlay, input units (0.01)")
@@ -312,7 +263,8 @@ def _parser() -> argparse.ArgumentParser:
 
     report = sub.add_parser("report", help="run a study and write its PDF report "
                             "(default: the paper's study)")
-    report.add_argument("study", nargs="?", help="a study file (default studies/paper.yaml)")
+    report.add_argument("study", nargs="?", help="a study file or a packaged study's name "
+                        "(paper, dc_motor; default paper)")
     report.add_argument("-o", "--output", metavar="FILE.pdf",
                         help="the PDF (default reports/beltsync-report.pdf for the paper's "
                         "study, reports/STUDY.pdf otherwise)")
@@ -329,6 +281,15 @@ def _parser() -> argparse.ArgumentParser:
                        "the catch: a quick check of the command, not the measured case")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.set_defaults(run=_cmd_bench)
+
+    schema = sub.add_parser("schema", help="print the JSON Schema of a diagram, "
+                            "composite-block or study file")
+    schema.add_argument("kind", choices=("diagram", "block", "study"))
+    schema.set_defaults(run=_cmd_schema)
+
+    for name in COMMAND_MODULES:
+        import importlib
+        importlib.import_module(name).add_command(sub)
     return parser
 
 

@@ -53,7 +53,7 @@ class SignalError(BeltsyncError):
     """A signal has the wrong size or an unknown name."""
 
 
-class DiagramError(BeltsyncError):
+class DiagramError(BeltsyncError, ValueError):
     """A diagram or composite block is malformed."""
 
 

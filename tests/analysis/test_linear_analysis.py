@@ -290,7 +290,8 @@ def test_cli_json_and_figures(capsys, tmp_path):
 
 
 def test_cli_text_without_feedforward(capsys):
-    status, stdout, err = run(capsys, "step", LOOP, "--no-feedforward", "--no-overlay")
+    status, stdout, err = run(capsys, "step", LOOP, "--set", "controller.feedforward=false",
+                              "--no-overlay")
     assert status == 0, err
     assert "feedforward off" in stdout
     overshoot = closed_form_metrics(False)["overshoot"]

@@ -9,8 +9,8 @@ exist, sizes agree, each input element is driven exactly once. The result is a t
 python-control systems and :mod:`beltsync.diagram.flatten` into one flat graph.
 
 Library path for composite types, first match wins: the folder of the file that uses the
-type, the folders given with ``library=`` (``--library``), then the repository's
-``blocks/`` folder.
+type, the folders given with ``library=`` (``--library``), those of ``BELTSYNC_LIBRARY``,
+then beltsync's own ``blocks/`` folder (:func:`beltsync.resources.library_path`).
 """
 
 from __future__ import annotations
@@ -31,10 +31,9 @@ __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop"
 
 
 def default_library() -> list[Path]:
-    """The repository's ``blocks/`` folder, if this is a source checkout."""
-    root = Path(__file__).resolve().parents[3]
-    folder = root / "blocks"
-    return [folder] if folder.is_dir() else []
+    """The folders of ``BELTSYNC_LIBRARY``, then beltsync's own ``blocks/``."""
+    from beltsync.resources import library_path
+    return library_path()
 
 
 @dataclass(frozen=True)

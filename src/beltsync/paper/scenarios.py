@@ -71,8 +71,9 @@ class Scenarios:
 
 
 def default_scenarios() -> Path:
-    """``diagrams/scenarios.yaml`` of this checkout."""
-    return Path(__file__).resolve().parents[3] / "diagrams" / "scenarios.yaml"
+    """``diagrams/scenarios.yaml``: the paper's engagements."""
+    from beltsync.resources import data_folder
+    return data_folder("diagrams") / "scenarios.yaml"
 
 
 def _fail(message, file, line, field_name):

@@ -2,7 +2,8 @@
 
 A study file (YAML; paths relative to the file)::
 
-    study: dc_motor_study                 # name (required)
+    study: dc_motor_study                 # name (required): an identifier, used for
+                                          # the report's file, reports/NAME.pdf
     title: DC motor speed loop            # the report's title (required)
     description: >                        # optional: the report's opening paragraph
       ...
@@ -24,6 +25,11 @@ A study file (YAML; paths relative to the file)::
         why: ...
     units: {speed: rad/s}                 # units of logged signals, for figures
     include: [diagram, parameters, signals, metrics]
+    sweep: {...}                          # optional: read by the sweep command, passed
+                                          # through here unchecked (Study.sweep)
+
+A study is named on the command line by its file or, for the packaged ones, by the
+file's name without ``.yaml`` (``beltsync report paper``; :func:`load_study`).
 
 Every problem is a :class:`~beltsync.errors.DiagramError` naming the study file, the
 line and the field. Each run's and analysis's diagram is loaded (with its overrides)
@@ -32,13 +38,15 @@ when the study is read, so a bad override fails before anything runs.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["SECTIONS", "Entry", "Choice", "PaperSpec", "Study", "load_study",
+__all__ = ["SECTIONS", "STUDY_KEYS", "ENTRY_KEYS", "PAPER_KEYS", "CHOICE_KEYS",
+           "ENGINES", "Entry", "Choice", "PaperSpec", "Study", "load_study",
            "default_study", "parameter_value"]
 
 #: Every section a study may include, in the order the report shows them, with what
@@ -57,13 +65,19 @@ SECTIONS = {
     "choices": "choices or paper",
 }
 
-_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices", "units",
-         "include")
-_ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
-               "step": ("name", "diagram", "set", "description", "output", "engine",
-                        "figures")}
-_PAPER_KEYS = ("scenarios", "seeds")
-_CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
+#: The keys of a study file (``sweep`` is passed through for the sweep command).
+STUDY_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices",
+              "units", "include", "sweep")
+#: The keys of an entry of ``runs:`` and of ``step:``.
+ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
+              "step": ("name", "diagram", "set", "description", "output", "engine",
+                       "figures")}
+PAPER_KEYS = ("scenarios", "seeds")
+CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
+#: The engines an entry may name.
+ENGINES = ("compiled", "python", "reference")
+#: A study's name: an identifier (it names the report's file; never a path).
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
 
 
 @dataclass(frozen=True)
@@ -116,14 +130,16 @@ class Study:
     paper: PaperSpec | None = None
     choices: tuple = ()
     units: dict = field(default_factory=dict)
+    sweep: object = None          # the file's ``sweep:`` section, unchecked here
 
     def includes(self, section: str) -> bool:
         return section in self.include
 
 
 def default_study() -> Path:
-    """``studies/paper.yaml`` of this checkout: the paper's study."""
-    return Path(__file__).resolve().parents[3] / "studies" / "paper.yaml"
+    """``studies/paper.yaml``: the paper's study."""
+    from beltsync.resources import find_study
+    return find_study("paper")
 
 
 def _fail(message: str, file: str, line, field_name: str):
@@ -189,7 +205,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
         line = items.line_of(i)
         if not isinstance(item, LineDict):
             _fail("expected a mapping with 'name:' and 'diagram:'", file, line, where[:-1])
-        _check_keys(item, _ENTRY_KEYS[kind], file, where)
+        _check_keys(item, ENTRY_KEYS[kind], file, where)
         name = _text(item, "name", file, where, required=True)
         if name in names:
             _fail(f"a second entry named {name!r}", file, item.line_of("name"),
@@ -213,7 +229,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
             _fail("expected an output port name", file, item.line_of("output"),
                   f"{where}output")
         engine = item.get("engine", "compiled" if kind == "runs" else "python")
-        if engine not in ("compiled", "python", "reference"):
+        if engine not in ENGINES:
             _fail(f"expected compiled, python or reference, got {engine!r}", file,
                   item.line_of("engine"), f"{where}engine")
         figures = item.get("figures", [])
@@ -241,7 +257,7 @@ def _paper(data: LineDict, base: Path, file: str) -> PaperSpec | None:
     if not isinstance(spec, LineDict):
         _fail("expected a mapping with 'scenarios:' (and 'seeds:')", file,
               data.line_of("paper"), "paper")
-    _check_keys(spec, _PAPER_KEYS, file, "paper.")
+    _check_keys(spec, PAPER_KEYS, file, "paper.")
     if "scenarios" not in spec:
         _fail("missing 'scenarios:'", file, spec.line, "paper.scenarios")
     raw = spec["scenarios"]
@@ -310,7 +326,7 @@ def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
         line = items.line_of(i)
         if not isinstance(item, LineDict):
             _fail("expected a mapping with 'choice:' and 'why:'", file, line, where[:-1])
-        _check_keys(item, _CHOICE_KEYS, file, where)
+        _check_keys(item, CHOICE_KEYS, file, where)
         choice = _text(item, "choice", file, where, required=True)
         why = _text(item, "why", file, where, required=True)
         param = _text(item, "param", file, where) or None
@@ -338,19 +354,29 @@ def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
 def load_study(path: str | Path | None = None) -> Study:
     """Read and check a study file (default: :func:`default_study`).
 
+    Parameters
+    ----------
+    path : str or path, optional
+        The study file, or a packaged study's name (``"paper"``, ``"dc_motor"``).
+
     Raises
     ------
     DiagramError
         Naming the file, line and field of the first problem (or the diagram's own
         error, with its file and line, for a diagram that does not load).
     """
-    path = Path(path) if path is not None else default_study()
+    from beltsync.resources import find_study
+    path = find_study(path)
     file = str(path)
     data = load_yaml(path)
     if not isinstance(data, LineDict) or "study" not in data:
         _fail("a study file starts with 'study: NAME'", file, 1, "study")
-    _check_keys(data, _KEYS, file, "")
+    _check_keys(data, STUDY_KEYS, file, "")
     name = _text(data, "study", file, "", required=True)
+    if not re.match(NAME_PATTERN, name):
+        _fail(f"expected a name (letters, digits and _, not starting with a digit), got "
+              f"{name!r}: the name is the report's file name, never a path", file,
+              data.line_of("study"), "study")
     title = _text(data, "title", file, "", required=True)
     base = path.resolve().parent
     runs = _entries(data, "runs", base, file)
@@ -388,4 +414,4 @@ def load_study(path: str | Path | None = None) -> Study:
                   f"include[{i}]")
     ordered = tuple(s for s in SECTIONS if s in include)
     return Study(name, title, file, ordered, _text(data, "description", file, ""), runs,
-                 steps, paper, choices, dict(units))
+                 steps, paper, choices, dict(units), data.get("sweep"))

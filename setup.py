@@ -1,0 +1,21 @@
+"""Which packages the wheel holds; everything else is in pyproject.toml.
+
+The repository keeps the composite blocks, diagrams and studies at its top level
+(``blocks/``, ``diagrams/``, ``studies/``). The wheel ships them as the data packages
+``beltsync._data.blocks`` etc. by mapping those package names onto the top-level
+folders, so nothing is copied by hand; ``beltsync.resources`` finds them either way.
+"""
+
+from setuptools import find_namespace_packages, setup
+
+DATA = {"blocks": "blocks", "diagrams": "diagrams", "diagrams.examples": "diagrams/examples",
+        "studies": "studies"}
+
+setup(
+    packages=find_namespace_packages("src", include=["beltsync*"]) + [f"beltsync._data.{name}" for name in DATA],
+    package_dir={"": "src", **{f"beltsync._data.{name}": folder
+                               for name, folder in DATA.items()}},
+    package_data={"beltsync": ["py.typed", "paper/data/*.csv", "paper/data/*.md",
+                               "schemas/*.json"],
+                  **{f"beltsync._data.{name}": ["*.yaml"] for name in DATA}},
+)

@@ -1,0 +1,15 @@
+"""The public Python API of beltsync (re-exported by :mod:`beltsync`).
+
+The layers below it (diagram, sim, analysis, paper, report) are the implementation; this
+package is the surface a user imports and the command line calls.
+"""
+
+from beltsync.api.builder import Diagram
+from beltsync.api.catalog import block_types
+from beltsync.api.model import ENGINES, Model, load
+from beltsync.api.result import Result
+from beltsync.api.step import StepAnalysis
+from beltsync.api.studies import load_study, make_report, reproduce
+
+__all__ = ["load", "Model", "Result", "StepAnalysis", "Diagram", "block_types",
+           "load_study", "make_report", "reproduce", "ENGINES"]

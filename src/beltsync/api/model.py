@@ -1,0 +1,318 @@
+"""``beltsync.load`` and :class:`Model`: a diagram ready to simulate, linearize or draw.
+
+A :class:`Model` wraps the resolved tree of :func:`beltsync.diagram.resolve.load_model`
+and remembers how it was loaded, so that a run with another ``seed`` reloads it with that
+override (the seed is a diagram parameter that blocks' values may depend on).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from beltsync.api.errors import user_errors
+from beltsync.errors import DiagramError
+from beltsync.resources import find_diagram, user_library
+
+__all__ = ["load", "Model", "ENGINES"]
+
+#: Engines of :meth:`Model.simulate`. ``auto`` is the compiled fast path (which falls
+#: back to ``python`` for blocks numba cannot compile).
+ENGINES = ("auto", "compiled", "python", "reference")
+
+
+def _override_text(value) -> str:
+    """An override as the text ``--set`` would give: strings are expressions, numbers
+    and lists are written as YAML/Python literals."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value.tolist() if hasattr(value, "tolist") else value)
+
+
+@user_errors
+def load(source, set: dict | None = None, library=None) -> "Model":
+    """Read, resolve and check a diagram.
+
+    Parameters
+    ----------
+    source : str, path or dict
+        A diagram file; the name of a packaged diagram (``"engagement"``,
+        ``"joint_speed_loop"``, ``"dc_motor"``); YAML text (a string with a newline,
+        as :meth:`beltsync.Diagram.to_yaml` gives); or a dict with the structure of the
+        YAML file.
+    set : dict, optional
+        Overrides, as ``beltsync --set``: ``{"v_belt": 1.0, "controller.feedforward":
+        False}``. Strings are expressions evaluated in the diagram's parameter scope.
+    library : list of path, optional
+        More folders of composite blocks, searched after the diagram's own folder and
+        before ``BELTSYNC_LIBRARY`` and the packaged ``blocks/``.
+
+    Returns
+    -------
+    Model
+
+    Raises
+    ------
+    beltsync.DiagramError
+        With the one-line message ``FILE:LINE: FIELD: what is wrong``. A diagram given
+        as text or dict is named ``<string>`` or ``<dict>``.
+    """
+    overrides = {str(k): _override_text(v) for k, v in (set or {}).items()}
+    folders = [str(p) for p in user_library(library)]
+    if isinstance(source, dict):
+        return Model._from_text(yaml.safe_dump(source, sort_keys=False), "<dict>",
+                                overrides, folders)
+    if isinstance(source, str) and "\n" in source:
+        return Model._from_text(source, "<string>", overrides, folders)
+    if not isinstance(source, (str, os.PathLike)):
+        raise DiagramError(f"expected a file, a packaged diagram's name, YAML text or a "
+                           f"dict, got {type(source).__name__}")
+    path = find_diagram(source)
+    return Model._from_file(path, overrides, folders)
+
+
+class Model:
+    """A checked diagram: simulate it, linearize it, draw it.
+
+    Made by :func:`beltsync.load`. Attributes are read-only views of the diagram.
+
+    Attributes
+    ----------
+    name : str
+        The diagram's name.
+    file : str
+        The file it was read from (``<string>``/``<dict>`` for text or a dict).
+    parameters : dict
+        The diagram's own parameters, evaluated.
+    inputs, outputs : dict
+        Name -> size of the diagram's declared inputs and outputs.
+    log : list of str
+        The labels of the logged signals.
+    resolved : beltsync.diagram.resolve.Model
+        The resolved tree the lower layers work on.
+    """
+
+    def __init__(self, resolved, reload, shown_file: str | None = None):
+        self.resolved = resolved
+        self._reload = reload
+        self._shown_file = shown_file
+
+    # -- construction -----------------------------------------------------------------
+    @classmethod
+    def _from_file(cls, path, overrides: dict, library: list) -> "Model":
+        from beltsync.diagram.resolve import load_model
+
+        def reload(extra: dict):
+            return load_model(path, {**overrides, **extra}, library)
+        return cls(reload({}), reload)
+
+    @classmethod
+    def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
+        """Load YAML text through a file in a scratch folder (the loader reads files);
+        messages name `shown` instead of the scratch file, and composites are found
+        relative to the working folder."""
+        from beltsync.diagram.resolve import load_model
+        folders = [*library, os.getcwd()]
+
+        def reload(extra: dict):
+            with tempfile.TemporaryDirectory(prefix="beltsync-") as scratch:
+                path = Path(scratch) / "diagram.yaml"
+                path.write_text(text, encoding="utf-8")
+                try:
+                    return load_model(path, {**overrides, **extra}, folders)
+                except DiagramError as error:
+                    raise _renamed(error, str(path), shown) from None
+                except Exception as error:
+                    if getattr(error, "file", None) == str(path):
+                        error.file = shown
+                    raise
+        return cls(reload({}), reload, shown)
+
+    # -- what it is ---------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self.resolved.name
+
+    @property
+    def file(self) -> str:
+        return self._shown_file or self.resolved.file
+
+    @property
+    def parameters(self) -> dict:
+        return dict(self.resolved.params)
+
+    @property
+    def inputs(self) -> dict:
+        return {name: exposed.port.size for name, exposed in self.resolved.inputs.items()}
+
+    @property
+    def outputs(self) -> dict:
+        return {name: exposed.port.size for name, exposed in self.resolved.outputs.items()}
+
+    @property
+    def log(self) -> list[str]:
+        return list(self.resolved.log)
+
+    def __repr__(self) -> str:
+        return f"<beltsync.Model {self.name!r} from {self.file}>"
+
+    def connections(self) -> str:
+        """The connection table ``beltsync check`` prints, as text."""
+        from beltsync.diagram.check import connection_table
+        text = connection_table(self.resolved)
+        if self._shown_file:        # text or a dict: name it so, not the scratch file
+            text = text.replace(self.resolved.file, self._shown_file)
+        return text
+
+    # -- running ------------------------------------------------------------------------
+    @user_errors
+    def simulate(self, engine: str = "auto", solver: str | None = None,
+                 step: float | None = None, stop_time: float | None = None,
+                 seed: int | None = None, inputs=None, progress=None):
+        """Run the diagram.
+
+        Parameters
+        ----------
+        engine : {"auto", "compiled", "python", "reference"}
+            ``auto`` (default) and ``compiled``: the numba fast path; ``python``: the
+            blocks' functions uncompiled; ``reference``: python-control's
+            interconnection.
+        solver : str, optional
+            ``ode1`` .. ``ode5`` (fixed step), ``RK45``, ``DOP853``, ``LSODA``; default
+            the diagram's.
+        step, stop_time : float, optional
+            Fixed step and length of the run (s); default the diagram's.
+        seed : int, optional
+            The diagram's ``seed`` parameter (noise realisation); the diagram is
+            reloaded with it.
+        inputs : array_like or callable, optional
+            The diagram's inputs: a vector held for the run, or ``u(t)`` (python and
+            reference engines). Default zeros.
+        progress : callable, optional
+            Called with one line of text when something slow starts (a first
+            compile).
+
+        Returns
+        -------
+        Result
+        """
+        from beltsync.api.result import Result
+        from beltsync.sim.run import simulate
+        if engine not in ENGINES:
+            raise DiagramError(f"unknown engine {engine!r}; expected "
+                               f"{', '.join(ENGINES)}", field="engine")
+        if solver is not None:
+            from beltsync.sim.solvers import get_solver
+            get_solver(solver)
+        resolved = self.resolved
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
+                                   field="seed")
+            resolved = self._reload({"seed": str(seed)})
+        raw = simulate(resolved, engine="compiled" if engine == "auto" else engine,
+                       inputs=inputs, solver=solver, step=step, stop_time=stop_time,
+                       progress=progress)
+        return Result(raw, self if resolved is self.resolved else
+                      Model(resolved, self._reload, self._shown_file))
+
+    # -- linear analysis ----------------------------------------------------------------
+    @user_errors
+    def system(self):
+        """The diagram as nested python-control interconnections.
+
+        Returns
+        -------
+        control.InterconnectedSystem
+            One subsystem per block (composites nested), inputs and outputs named
+            from the diagram's ``inputs:`` and ``outputs:`` (``theta_dot_cmd[0]``).
+        """
+        from beltsync.diagram.build import build_system
+        return build_system(self.resolved)
+
+    @user_errors
+    def operating_point(self) -> dict:
+        """The equilibrium with zero inputs nearest the diagram's initial state.
+
+        Returns
+        -------
+        dict
+            ``states``, ``inputs``, ``outputs`` (lists), their ``*_labels``,
+            ``residual`` (max abs dx/dt there) and ``shift`` (max distance from the
+            initial state).
+        """
+        from beltsync.analysis.linear import operating_point
+        return operating_point(self.resolved)
+
+    @user_errors
+    def linearize(self, point: dict | None = None):
+        """The diagram linearized about `point` (default :meth:`operating_point`).
+
+        Returns
+        -------
+        control.StateSpace
+            With the diagram's input, output and state names.
+        """
+        from beltsync.analysis.linear import linearize_model
+        return linearize_model(self.resolved, point)
+
+    @user_errors
+    def step(self, output: str | None = None, stop_time: float | None = None,
+             small_step: float = 0.01, engine: str = "python", nonlinear: bool = True):
+        """The step analysis of ``beltsync step``: operating point, linearization, poles,
+        unit step metrics per channel, and a small nonlinear step for comparison.
+
+        Parameters
+        ----------
+        output : str, optional
+            The output paired with the inputs (default: the first with as many
+            elements as the inputs).
+        stop_time : float, optional
+            Length of the responses (s); default the diagram's stop time.
+        small_step : float
+            Size of the nonlinear overlay's step (input units).
+        engine : {"python", "compiled", "reference"}
+            Engine of the nonlinear overlay.
+        nonlinear : bool
+            Run the nonlinear overlay.
+
+        Returns
+        -------
+        StepAnalysis
+            Its :meth:`~StepAnalysis.summary` is what ``beltsync step --json`` prints.
+        """
+        from beltsync.analysis.linear import step_analysis
+        from beltsync.api.step import StepAnalysis
+        report = step_analysis(self.resolved, output=output, stop_time=stop_time,
+                               small_step=small_step, engine=engine, nonlinear=nonlinear)
+        return StepAnalysis(report, self.name)
+
+    @user_errors
+    def draw(self, path=None, expand: bool = False):
+        """Draw the block diagram (``beltsync draw``).
+
+        Parameters
+        ----------
+        path : path, optional
+            A ``.png``, ``.pdf`` or ``.svg`` file to write.
+        expand : bool
+            Draw the composites' insides.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or Path
+            What :func:`beltsync.diagram.draw.draw_model` returns.
+        """
+        from beltsync.diagram.draw import draw_model
+        return draw_model(self.resolved, None if path is None else Path(path), expand=expand)
+
+
+def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:
+    if error.file == scratch:
+        error.file = shown
+    return error

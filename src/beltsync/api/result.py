@@ -1,0 +1,203 @@
+""":class:`Result`: what a run computed, by signal label or path, as numpy arrays or a
+python-control ``TimeResponseData``, with the files ``beltsync simulate --out`` writes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from beltsync.api.errors import user_errors
+from beltsync.api.outputs import unique_names
+
+__all__ = ["Result"]
+
+
+class Result:
+    """The outcome of :meth:`beltsync.Model.simulate`.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        Times of the logged rows (s).
+    labels : list of str
+        The logged signals' labels, in the diagram's order.
+    stop_reason : str
+        ``stop_time``, ``condition`` (the diagram's stop condition held), ``flag`` (a
+        ``fail_on`` flag), ``nonfinite`` or ``error``.
+    stop_time : float
+        When the run ended (s).
+    message : str
+        One line: why and when the run ended.
+    solver, step, seed, engine :
+        Solver name, step (s), the diagram's seed and the engine that ran.
+    model : beltsync.Model
+        The model that ran (with the run's seed).
+    raw : beltsync.sim.results.SimulationResult
+        The simulator's own result.
+    """
+
+    def __init__(self, raw, model):
+        self.raw = raw
+        self.model = model
+
+    time = property(lambda self: self.raw.time)
+    stop_reason = property(lambda self: self.raw.stop_reason)
+    stop_time = property(lambda self: self.raw.stop_time)
+    message = property(lambda self: self.raw.message)
+    solver = property(lambda self: self.raw.solver)
+    step = property(lambda self: self.raw.step)
+    seed = property(lambda self: self.raw.seed)
+    engine = property(lambda self: self.raw.path)
+
+    @property
+    def labels(self) -> list[str]:
+        return list(self.raw.signals)
+
+    def __repr__(self) -> str:
+        return (f"<beltsync.Result {self.model.name!r}: {self.stop_reason} at "
+                f"{self.stop_time:g} s, {self.time.size} rows, signals "
+                f"{', '.join(self.labels)}>")
+
+    def _label(self, key: str) -> str:
+        if key in self.raw.signals:
+            return key
+        for label, path in self.model.resolved.log.items():
+            if key in (path.text, f"{path.leaf}.{path.port}") and label in self.raw.signals:
+                return label
+        raise KeyError(f"no logged signal {key!r} (logged: {', '.join(self.labels)})")
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        """A logged signal by label (``"theta"``) or block path (``"arm.theta"``).
+
+        Returns
+        -------
+        ndarray, shape (n, size)
+            One column per element, even for a one-element signal.
+
+        Raises
+        ------
+        KeyError
+            For a signal that was not logged.
+        """
+        values = self.raw.signals[self._label(key)]
+        return values[:, None] if values.ndim == 1 else values
+
+    def __contains__(self, key: str) -> bool:
+        try:
+            self._label(key)
+        except KeyError:
+            return False
+        return True
+
+    @property
+    def metrics(self) -> dict:
+        """Metrics of the run, as ``beltsync simulate --json`` prints them: Table 3's
+        columns for an engagement, else final value, minimum and maximum per element."""
+        from beltsync.analysis.summary import run_metrics
+        return run_metrics(self.raw)
+
+    def summary(self) -> dict:
+        """The facts of the run: stop reason and time, message, solver, step, seed,
+        engine (``path``), number of rows, the diagram's name and the metrics; what
+        ``beltsync simulate --json`` prints (less the files), NaN as None."""
+        from beltsync.sim.results import json_ready
+        data = dict(self.raw.summary())
+        data["diagram"] = self.model.name
+        data["metrics"] = self.metrics
+        return json_ready(data)
+
+    def summary_text(self) -> str:
+        """The readable summary ``beltsync simulate`` prints."""
+        from beltsync.analysis.summary import summary_text
+        return summary_text(self.raw, self.model.name)
+
+    def to_response(self):
+        """The logged signals as a python-control time response.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Outputs named ``label`` (one element) or ``label[k]``, in the order of
+            :attr:`labels`; ``outputs`` has shape (n_outputs, n).
+        """
+        response = self.raw.to_time_response()
+        response.title = f"{self.model.name}: {self.solver} run"
+        return response
+
+    def plot(self, signals=None, axes=None):
+        """Plot logged signals against time, one panel each.
+
+        Parameters
+        ----------
+        signals : list of str, optional
+            Labels or paths (default: every logged signal).
+        axes : sequence of matplotlib Axes, optional
+            One per signal; made in a new figure if not given.
+
+        Returns
+        -------
+        list of matplotlib.axes.Axes
+        """
+        import matplotlib.pyplot as plt
+        signals = self.labels if signals is None else list(signals)
+        if axes is None:
+            _, axes = plt.subplots(len(signals), 1, sharex=True, squeeze=False,
+                                   figsize=(6, 2.2 * len(signals) + 0.6))
+            axes = list(axes[:, 0])
+        for ax, key in zip(axes, signals):
+            values = self[key]
+            for k in range(values.shape[1]):
+                # labels drawn as text, not mathtext ($ and \ in a label are literal)
+                name = key if values.shape[1] == 1 else f"{key}[{k}]"
+                ax.plot(self.time, values[:, k], lw=1.2,
+                        label=name.replace("$", r"\$"))
+            ax.set_ylabel(key.replace("$", r"\$"))
+            ax.grid(alpha=0.3)
+            if values.shape[1] > 1:
+                ax.legend(fontsize=8)
+        axes[-1].set_xlabel("t (s)")
+        return list(axes)
+
+    @user_errors
+    def save(self, folder, figures: bool = True) -> list[Path]:
+        """Write the run as ``beltsync simulate --out`` does.
+
+        Files: ``NAME.csv`` (time and every element), ``NAME.npz``, ``NAME.json``
+        (summary and signals); with `figures`, Figures 9-13 for an engagement
+        (``NAME_geometry.png`` ...), else one ``LABEL.png`` per logged signal.
+
+        Parameters
+        ----------
+        folder : path
+            Made if missing.
+        figures : bool
+            Also write the figures.
+
+        Returns
+        -------
+        list of Path
+
+        Raises
+        ------
+        beltsync.DiagramError
+            If two log labels would be written to the same figure file (``a.b`` and
+            ``a_b``); nothing is written then.
+        """
+        from beltsync.analysis.engagement import is_engagement
+        out = Path(folder)
+        name = self.model.name
+        engagement = is_engagement(self.raw)
+        if figures and not engagement:
+            unique_names(self.labels, file=self.model.file)   # before writing anything
+        files = [self.raw.to_csv(out / f"{name}.csv"), self.raw.to_npz(out / f"{name}.npz"),
+                 self.raw.to_json(out / f"{name}.json")]
+        if figures:
+            if engagement:
+                from beltsync.paper.belt import engagement_files
+                files += engagement_files(self.raw, self.model.resolved, out,
+                                          prefix=f"{name}_")
+            else:
+                from beltsync.analysis.figures import signal_figures
+                files += signal_figures(self.raw, out)
+        return files

@@ -1,0 +1,104 @@
+"""Studies and the paper from Python: ``load_study``, ``make_report``, ``reproduce``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from beltsync.api.errors import user_errors
+
+__all__ = ["load_study", "make_report", "reproduce"]
+
+
+@user_errors
+def load_study(source=None):
+    """Read and check a study.
+
+    Parameters
+    ----------
+    source : str or path, optional
+        A study file or a packaged study's name (``"paper"``, ``"dc_motor"``); default
+        the paper's study.
+
+    Returns
+    -------
+    beltsync.report.study.Study
+    """
+    from beltsync.report.study import load_study as load
+    from beltsync.resources import find_study
+    return load(find_study(source))
+
+
+@user_errors
+def make_report(study=None, output=None, seeds: int | None = None,
+                progress: bool = False, jobs: int = 0) -> tuple[Path, int]:
+    """Run a study and write its PDF report (``beltsync report``).
+
+    Parameters
+    ----------
+    study : str, path or Study, optional
+        A study file, a packaged study's name, or :func:`load_study`'s result; default
+        the paper's study.
+    output : path, optional
+        The PDF; default ``reports/beltsync-report.pdf`` for the paper's study, else
+        ``reports/<study name>.pdf`` (relative to the working folder).
+    seeds : int, optional
+        Noise realisations per paper configuration (default: the study's).
+    progress : bool
+        Progress lines on stderr.
+    jobs : int
+        Processes for the paper's engagements (0: all cores).
+
+    Returns
+    -------
+    (Path, int)
+        The PDF and its number of pages.
+    """
+    from beltsync.report.build import make_report as build
+    from beltsync.report.study import Study
+    if seeds is not None and (isinstance(seeds, bool) or not isinstance(seeds, int)
+                              or seeds < 0):
+        from beltsync.errors import DiagramError
+        raise DiagramError(f"--seeds {seeds}: expected a whole number >= 0")
+    if output is not None and Path(output).suffix.lower() != ".pdf":
+        from beltsync.errors import DiagramError
+        raise DiagramError(f"-o {output}: expected a .pdf file")
+    if not isinstance(study, Study):
+        study = load_study(study)
+    return build(study, output, seeds=seeds, progress=progress, jobs=jobs)
+
+
+@user_errors
+def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False) -> dict:
+    """The paper's Table 3 (configurations 1-5, seed 1 and `seeds` more realisations)
+    beside the paper's, and Figures 9-15 if `out` is given (``beltsync reproduce``).
+
+    Parameters
+    ----------
+    scenarios : path, optional
+        A scenario file (default the packaged ``diagrams/scenarios.yaml``).
+    seeds : int
+        Other noise realisations per configuration.
+    out : path, optional
+        Folder for the figures and ``reproduce.json``.
+    progress : bool
+        Progress lines on stdout.
+
+    Returns
+    -------
+    dict
+        What ``beltsync reproduce --json`` prints.
+    """
+    import json
+
+    from beltsync.errors import DiagramError
+    from beltsync.paper.reproduce import reproduce as run
+    from beltsync.paper.scenarios import load_scenarios
+    from beltsync.sim.results import write_atomic
+    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
+        raise DiagramError(f"--seeds {seeds}: expected a whole number >= 0")
+    report = run(load_scenarios(scenarios), seeds=seeds,
+                 out=None if out is None else Path(out), progress=progress)
+    if out is not None:
+        write_atomic(Path(out) / "reproduce.json",
+                     lambda handle: json.dump(report, handle, indent=2), text=True)
+    return report
