@@ -15,8 +15,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
+# wheel's commands (tests/test_wheel.py, offline from this environment) run under it
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf
@@ -25,4 +27,4 @@ bench: $(STAMP)
 	$(BIN)/beltsync bench
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache
+	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache
