@@ -65,8 +65,12 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     overrides = {str(k): _override_text(v) for k, v in (set or {}).items()}
     folders = [str(p) for p in user_library(library)]
     if isinstance(source, dict):
-        return Model._from_text(yaml.safe_dump(source, sort_keys=False), "<dict>",
-                                overrides, folders)
+        try:
+            text = yaml.safe_dump(source, sort_keys=False)
+        except yaml.YAMLError as error:
+            raise DiagramError(f"the dict cannot be written as YAML ({error})",
+                               file="<dict>") from None
+        return Model._from_text(text, "<dict>", overrides, folders)
     if isinstance(source, str) and "\n" in source:
         return Model._from_text(source, "<string>", overrides, folders)
     if not isinstance(source, (str, os.PathLike)):
