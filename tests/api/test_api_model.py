@@ -10,7 +10,7 @@ import pytest
 import beltsync
 from beltsync.resources import data_folder
 
-from conftest import ROOT, cli
+from api_helpers import ROOT, cli
 
 LAG_YAML = """\
 diagram: lag_loop

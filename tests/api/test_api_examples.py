@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from api_helpers import ROOT
 
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 WRITES = {"engagement_figures.py": [f"figure{n}.png" for n in range(9, 14)],

@@ -9,7 +9,7 @@ import yaml
 import beltsync
 from beltsync.resources import data_folder
 
-from conftest import ROOT, cli
+from api_helpers import ROOT, cli
 
 STUDY = """\
 study: {name}
