@@ -321,3 +321,11 @@ def test_bench_json_has_the_issues_keys_and_consistent_figures():
 def test_bench_bad_options_exit_2(argv, message):
     status, out, err = run("bench", *argv)
     assert status == 2 and message in err and "Traceback" not in err and out == ""
+
+
+def test_generic_options_name_no_paper_block(tmp_path):
+    """--feedforward is gone from the generic CLI (it assumed a block named
+    'controller'); --set controller.feedforward=false does it on diagrams that have one."""
+    status, out, err = run("step", "joint_speed_loop", "--no-feedforward")
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "unrecognized arguments: --no-feedforward" in err

@@ -84,7 +84,8 @@ def _short_scenarios(bin_dir: Path, work: Path) -> Path:
 def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     bin_dir, work = installed
     code = ("import beltsync, beltsync.resources as r; print(beltsync.__file__); "
-            "print(r.data_folder('blocks')); print(r.packaged_names('studies'))")
+            "print(r.data_folder('blocks')); print(r.packaged_names('studies')); "
+            "import beltsync.schemas as s; print(s.schema_file('study').is_file())")
     out = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=work, env=_env(),
                          check=True, capture_output=True, text=True).stdout.splitlines()
     venv_root = bin_dir.parent
@@ -92,6 +93,7 @@ def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     assert Path(out[1]).is_relative_to(venv_root) and Path(out[1]).parts[-2:] == (
         "_data", "blocks")
     assert out[2] == "['dc_motor', 'paper']"
+    assert out[3] == "True"                                      # the study schema ships
 
 
 def test_every_command_runs_from_another_folder(installed):
