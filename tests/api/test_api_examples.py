@@ -5,7 +5,6 @@ linear step)."""
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 

@@ -21,7 +21,7 @@ include: [metrics]
 """
 
 
-def _study(tmp_path, name="small", extra="") -> "Path":
+def _study(tmp_path, name="small", extra=""):
     path = tmp_path / "s.yaml"
     diagram = data_folder("diagrams") / "examples" / "dc_motor.yaml"
     path.write_text(STUDY.format(name=name, diagram=diagram) + extra)

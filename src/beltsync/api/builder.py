@@ -24,6 +24,12 @@ def _plain(value):
     return value
 
 
+def _flow(mapping: dict) -> str:
+    """`mapping` as one line of flow-style YAML, keys in their order."""
+    return yaml.safe_dump(mapping, default_flow_style=True, sort_keys=False,
+                          width=10**6).strip()
+
+
 class Diagram:
     """A diagram under construction.
 
@@ -149,9 +155,8 @@ class Diagram:
         tail = {k: data.pop(k) for k in list(data) if k not in
                 ("diagram", "description", "parameters", "seed", "inputs", "outputs")}
         text = yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
-        text += "blocks:\n" + "".join(
-            f"  {name}: {yaml.safe_dump(spec, default_flow_style=True, sort_keys=False, width=10**6).strip()}\n"
-            for name, spec in blocks.items())
+        text += "blocks:\n" + "".join(f"  {name}: {_flow(spec)}\n"
+                                      for name, spec in blocks.items())
         if tail:
             text += yaml.safe_dump(tail, sort_keys=False, default_flow_style=None)
         return text

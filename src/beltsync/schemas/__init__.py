@@ -9,7 +9,6 @@ builds (regenerate with ``python -m beltsync.schemas``).
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 __all__ = ["KINDS", "json_schema", "schema_file"]
