@@ -68,14 +68,14 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_draw(args) -> int:
-    from beltsync.diagram.draw import draw_model
+    from beltsync.diagram.draw import run_draw
     from beltsync.diagram.resolve import load_model
     model = load_model(args.file, _overrides(args.set), args.library)
-    out = Path(args.output)
-    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise BeltsyncError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-    draw_model(model, out, expand=args.expand)
-    print(f"wrote {out}")
+    try:
+        text = run_draw(model, args)
+    except ValueError as exc:
+        raise BeltsyncError(str(exc)) from None
+    print(text)
     return 0
 
 
@@ -267,8 +267,8 @@ def _parser() -> argparse.ArgumentParser:
 
     draw = sub.add_parser("draw", help="draw a diagram")
     model_args(draw)
-    draw.add_argument("-o", "--output", required=True, help="FILE.png, .pdf or .svg")
-    draw.add_argument("--expand", action="store_true", help="draw composites' insides")
+    from beltsync.diagram.draw import add_draw_arguments
+    add_draw_arguments(draw)
     draw.set_defaults(run=_cmd_draw)
 
     simulate = sub.add_parser("simulate", help="run a diagram")

@@ -1,0 +1,603 @@
+"""A layered (Sugiyama) layout of one level of a block diagram, with orthogonal wires.
+
+The steps (Sugiyama, Tagawa and Toda 1981; the usual textbook refinements):
+
+1. **Feedback**: a depth-first search from the sources, in file order, marks the wires
+   that close a loop; they are laid out as if reversed, so the rest is acyclic.
+2. **Layers** by signal flow: longest path from the sources; a source (a block fed by
+   nothing) then moves right to just before the first block it feeds. The level's own
+   inputs are alone in the first layer, its outputs alone in the last.
+3. **Dummies**: a wire spanning several layers passes a dummy point in each layer it
+   crosses; a feedback wire gets one in every layer from its target's to its source's,
+   so it leaves its source to the right, runs back left between the blocks and enters
+   its target from the left (tight loops, no long bands under the drawing).
+4. **Crossing reduction**: barycentre sweeps, down and up, with each neighbour placed at
+   its *port* (not its centre), keeping the order with the fewest crossings.
+5. **Coordinates**: columns as wide as their widest block; in each column the blocks
+   keep their order and spacing and are moved as close as they can get to the ports
+   they are wired to (least squares under the order constraints: pool-adjacent-
+   violators), so that most wires run straight.
+6. **Orthogonal routing**: between two columns every wire that changes height gets a
+   vertical track of its own (tracks ordered to avoid crossings; a fan-out shares one);
+   horizontal runs happen only at port heights and dummy heights, which lie between
+   the blocks, so no wire passes through a block.
+
+Coordinates here are points, x to the right and y *down* from the level's top left.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+__all__ = ["Item", "Edge", "LevelLayout", "layout_level", "TRACK_PITCH"]
+
+#: Distance between two vertical tracks of a channel (pt).
+TRACK_PITCH = 6.0
+_CHANNEL_MARGIN = 12.0      # from a column's edge to the first/last track (pt)
+_BOX_GAP = 16.0             # vertical gap between two blocks of a column (pt)
+_DUMMY_GAP = 11.0           # vertical gap next to a wire passing a column (pt)
+_EPS = 1e-6
+
+
+@dataclass
+class Item:
+    """A thing placed in a layer: a block, a composite's frame, the level's inputs or
+    outputs (``kind`` ``"in"``/``"out"``), or a dummy point of a wire.
+
+    Ports are ``(name, dy)`` with `dy` the distance (pt) below the item's top; an
+    input port sits at x offset `in_x` from the item's left, an output at `out_x`."""
+
+    key: str
+    width: float
+    height: float
+    inputs: list = field(default_factory=list)
+    outputs: list = field(default_factory=list)
+    kind: str = "box"
+    in_x: float = 0.0
+    out_x: float | None = None
+    order: int = 0                  # file order, for stable decisions
+    layer: int = 0
+    x: float = 0.0
+    y: float = 0.0                  # top
+
+    def port(self, name: str, side: str) -> tuple:
+        """(x, y) of port `name` on `side` (``"in"`` or ``"out"``)."""
+        if self.kind == "dummy":
+            return (self.x, self.y)
+        ports = self.inputs if side == "in" else self.outputs
+        for port, dy in ports:
+            if port == name:
+                dx = self.in_x if side == "in" else (
+                    self.width if self.out_x is None else self.out_x)
+                return (self.x + dx, self.y + dy)
+        raise KeyError(f"{self.key} has no {side}put port {name!r}")
+
+    def port_fraction(self, name: str | None, side: str) -> float:
+        """Where port `name` lies down the item, 0 (top) to 1 (bottom)."""
+        if self.kind == "dummy" or name is None or self.height <= 0:
+            return 0.5
+        ports = self.inputs if side == "in" else self.outputs
+        for port, dy in ports:
+            if port == name:
+                return dy / self.height
+        return 0.5
+
+
+@dataclass
+class Edge:
+    """A wire from `source`'s output `source_port` to `target`'s input `target_port`."""
+
+    source: str
+    source_port: str
+    target: str
+    target_port: str
+    ident: int = 0
+    feedback: bool = False
+    points: list = field(default_factory=list)      # the routed polyline
+
+
+@dataclass
+class LevelLayout:
+    """The result: items placed, edges routed, the level's size (pt)."""
+
+    items: dict
+    edges: list
+    width: float
+    height: float
+    layers: list
+
+
+# -- 1. feedback ------------------------------------------------------------------------
+def _mark_feedback(items: dict, edges: list) -> None:
+    """Mark as feedback a small set of wires whose removal leaves no loop: the greedy
+    order of Eades, Lin and Smyth (1993), wires counted with their multiplicity, ties
+    broken by file order; a wire that runs against that order is feedback."""
+    weight: dict = {}
+    for e in edges:
+        if e.source != e.target:
+            weight[(e.source, e.target)] = weight.get((e.source, e.target), 0) + 1
+    alive = set(items)
+    left, right = [], []
+
+    def degree(k, inward):
+        return sum(w for (s, t), w in weight.items()
+                   if (t if inward else s) == k and (s if inward else t) in alive
+                   and s != t)
+
+    def by_order(keys):
+        return sorted(keys, key=lambda k: (items[k].kind != "in", items[k].kind == "out",
+                                           items[k].order))
+    while alive:
+        changed = True
+        while changed:
+            changed = False
+            for k in by_order(alive):
+                if items[k].kind != "in" and degree(k, False) == 0:
+                    right.insert(0, k)
+                    alive.discard(k)
+                    changed = True
+            for k in by_order(alive):
+                if degree(k, True) == 0:
+                    left.append(k)
+                    alive.discard(k)
+                    changed = True
+        if alive:
+            k = max(by_order(alive), key=lambda k: (items[k].kind == "in",
+                                                    degree(k, False) - degree(k, True)))
+            left.append(k)
+            alive.discard(k)
+    rank = {k: i for i, k in enumerate(left + right)}
+    for e in edges:
+        e.feedback = rank[e.source] >= rank[e.target]
+
+
+# -- 2. layers --------------------------------------------------------------------------
+def _assign_layers(items: dict, edges: list) -> None:
+    dag = {(e.target, e.source) if e.feedback else (e.source, e.target)
+           for e in edges if e.source != e.target}
+    preds = {k: set() for k in items}
+    succs = {k: set() for k in items}
+    for s, t in dag:
+        preds[t].add(s)
+        succs[s].add(t)
+    has_in = any(i.kind == "in" for i in items.values())
+    outs = [k for k, i in items.items() if i.kind == "out"]
+    base = 1 if has_in else 0
+    # topological order (Kahn), ties by file order
+    indeg = {k: len(preds[k]) for k in items}
+    ready = sorted((k for k in items if indeg[k] == 0), key=lambda k: items[k].order)
+    topo = []
+    while ready:
+        k = ready.pop(0)
+        topo.append(k)
+        for t in sorted(succs[k], key=lambda k: items[k].order):
+            indeg[t] -= 1
+            if indeg[t] == 0:
+                ready.append(t)
+    layer = {}
+    for k in topo:
+        if items[k].kind == "in":
+            layer[k] = 0
+        else:
+            layer[k] = max([layer[p] + 1 for p in preds[k]] + [base])
+    # sources move right, next to what they feed
+    for k in reversed(topo):
+        if not preds[k] and succs[k] and items[k].kind not in ("in", "out"):
+            layer[k] = max(base, min(layer[t] for t in succs[k]) - 1)
+    inner = [layer[k] for k in items if items[k].kind not in ("in", "out")]
+    last = max(inner, default=base - 1) + 1
+    for k in outs:
+        layer[k] = last
+    for k, item in items.items():
+        item.layer = layer[k]
+
+
+# -- 3. dummies ---------------------------------------------------------------------------
+def _chains(items: dict, edges: list) -> dict:
+    """Each edge's chain of (item key, port, side) stations, left to right for forward
+    wires; dummies are added to `items`."""
+    chains = {}
+    for e in edges:
+        s, t = items[e.source], items[e.target]
+        if e.feedback:
+            span = range(s.layer, t.layer - 1, -1)          # s.layer down to t.layer
+        else:
+            span = range(s.layer + 1, t.layer)
+        stations = [(e.source, e.source_port, "out")]
+        for layer in span:
+            key = f"~{e.ident}:{layer}"
+            items[key] = Item(key, 0.0, 0.0, kind="dummy", layer=layer, order=s.order)
+            stations.append((key, None, "mid"))
+        stations.append((e.target, e.target_port, "in"))
+        chains[e.ident] = stations
+    return chains
+
+
+def _links(items: dict, chains: dict) -> list:
+    """(a, port_a, side_a, b, port_b, side_b) of consecutive stations."""
+    out = []
+    for stations in chains.values():
+        for (a, pa, sa), (b, pb, sb) in zip(stations, stations[1:]):
+            out.append((a, pa, sa, b, pb, sb))
+    return out
+
+
+# -- 4. crossing reduction ----------------------------------------------------------------
+def _positions(layers: list, items: dict) -> dict:
+    return {k: i for layer in layers for i, k in enumerate(layer)}
+
+
+def _point(items, pos, key, port, side) -> float:
+    return pos[key] + items[key].port_fraction(port, side if side != "mid" else "in")
+
+
+def _crossings(layers, items, links) -> int:
+    pos = _positions(layers, items)
+    by_gap: dict = {}
+    for a, pa, sa, b, pb, sb in links:
+        la, lb = items[a].layer, items[b].layer
+        if la == lb:
+            continue
+        if la > lb:
+            a, pa, sa, b, pb, sb = b, pb, sb, a, pa, sa
+        by_gap.setdefault(min(la, lb), []).append(
+            (_point(items, pos, a, pa, sa), _point(items, pos, b, pb, sb)))
+    total = 0
+    for segs in by_gap.values():
+        for i in range(len(segs)):
+            for j in range(i + 1, len(segs)):
+                if (segs[i][0] - segs[j][0]) * (segs[i][1] - segs[j][1]) < 0:
+                    total += 1
+    return total
+
+
+def _order(items: dict, links: list) -> list:
+    n_layers = max(i.layer for i in items.values()) + 1
+    layers = [[] for _ in range(n_layers)]
+    for k in sorted(items, key=lambda k: (items[k].order, k)):
+        layers[items[k].layer].append(k)
+    neighbours = {k: [] for k in items}
+    for a, pa, sa, b, pb, sb in links:
+        neighbours[a].append((b, pb, sb, pa, sa))
+        neighbours[b].append((a, pa, sa, pb, sb))
+    best, best_count = [list(layer) for layer in layers], _crossings(layers, items, links)
+    for sweep in range(12):
+        down = sweep % 2 == 0
+        indices = range(1, n_layers) if down else range(n_layers - 2, -1, -1)
+        for li in indices:
+            ref = li - 1 if down else li + 1
+            pos = _positions(layers, items)
+            def bary(k):
+                vals = [_point(items, pos, n, pn, sn) - items[k].port_fraction(
+                        po, so if so != "mid" else "in")
+                        for n, pn, sn, po, so in neighbours[k]
+                        if items[n].layer in (ref, li) and n != k]
+                return sum(vals) / len(vals) if vals else pos[k]
+            values = {k: bary(k) for k in layers[li]}
+            layers[li].sort(key=lambda k: (values[k], pos[k]))
+        count = _crossings(layers, items, links)
+        if count < best_count:
+            best, best_count = [list(layer) for layer in layers], count
+    return best
+
+
+# -- 5. coordinates -----------------------------------------------------------------------
+def _gap(a: Item, b: Item) -> float:
+    if a.kind == "dummy" and b.kind == "dummy":
+        return TRACK_PITCH + 3.0
+    if a.kind == "dummy" or b.kind == "dummy":
+        return _DUMMY_GAP
+    return _BOX_GAP
+
+
+def _isotonic(targets: list, weights: list) -> list:
+    """Non-decreasing least-squares fit (pool adjacent violators)."""
+    blocks = []         # [value, weight, count]
+    for t, w in zip(targets, weights):
+        blocks.append([t, w, 1])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            v2, w2, c2 = blocks.pop()
+            v1, w1, c1 = blocks.pop()
+            blocks.append([(v1 * w1 + v2 * w2) / (w1 + w2), w1 + w2, c1 + c2])
+    out = []
+    for v, _, c in blocks:
+        out.extend([v] * c)
+    return out
+
+
+def _place_layer(layer: list, items: dict, desired: dict) -> None:
+    """Tops of the items of `layer`, in order and spaced, as close to `desired` as the
+    constraints allow."""
+    offsets, acc = [], 0.0
+    for i, k in enumerate(layer):
+        if i:
+            prev = items[layer[i - 1]]
+            acc += prev.height + _gap(prev, items[k])
+        offsets.append(acc)
+    targets = [desired.get(k, items[k].y) - off for k, off in zip(layer, offsets)]
+    weights = [1.0 if k in desired else 1e-3 for k in layer]
+    fitted = _isotonic(targets, weights)
+    for k, base, off in zip(layer, fitted, offsets):
+        items[k].y = base + off
+
+
+def _coordinates(layers, items, links) -> None:
+    for layer in layers:
+        _place_layer(layer, items, {})
+    neighbours = {k: [] for k in items}
+    for a, pa, sa, b, pb, sb in links:
+        neighbours[a].append((b, pb, sb, pa, sa))
+        neighbours[b].append((a, pa, sa, pb, sb))
+
+    def dy(key, port, side):
+        item = items[key]
+        if item.kind == "dummy" or port is None:
+            return 0.0
+        return item.port(port, side)[1] - item.y
+
+    for sweep in range(16):
+        direction = (-1, 1, 0)[sweep % 3] if sweep < 15 else 0
+        order = range(len(layers)) if direction != 1 else range(len(layers) - 1, -1, -1)
+        for li in order:
+            desired = {}
+            for k in layers[li]:
+                wanted = []
+                for n, pn, sn, po, so in neighbours[k]:
+                    ln = items[n].layer
+                    if n == k or (direction and ln != li + direction and ln != li):
+                        continue
+                    wanted.append(items[n].y + dy(n, pn, sn) - dy(k, po, so))
+                if wanted:
+                    wanted.sort()
+                    m = len(wanted)
+                    desired[k] = (wanted[(m - 1) // 2] + wanted[m // 2]) / 2
+            _place_layer(layers[li], items, desired)
+    top = min(i.y for i in items.values())
+    for item in items.values():
+        item.y -= top
+
+
+def _straighten(layers: list, items: dict, chains: dict) -> None:
+    """Put the dummies of each wire at one height where the blocks around them allow,
+    so that a long wire runs straight (the height that moves them least)."""
+    where = {k: (li, i) for li, layer in enumerate(layers) for i, k in enumerate(layer)}
+
+    def fits(key, y):
+        li, i = where[key]
+        layer, item = layers[li], items[key]
+        if i > 0:
+            above = items[layer[i - 1]]
+            if above.y + above.height + _gap(above, item) > y + _EPS:
+                return False
+        if i + 1 < len(layer):
+            below = items[layer[i + 1]]
+            if y + _gap(item, below) > below.y + _EPS:
+                return False
+        return True
+
+    for stations in chains.values():
+        dummies = [k for k, _, side in stations if side == "mid"]
+        if len(dummies) < 2:
+            continue
+        candidates = sorted({items[k].y for k in dummies})
+        best = None
+        for y in candidates:
+            if all(fits(k, y) for k in dummies):
+                cost = sum(abs(items[k].y - y) for k in dummies)
+                if best is None or cost < best[0]:
+                    best = (cost, y)
+        if best is not None:
+            for k in dummies:
+                items[k].y = best[1]
+
+
+# -- 6. routing ----------------------------------------------------------------------------
+@dataclass
+class _Segment:
+    """The part of a wire inside one channel (between column c and c + 1)."""
+
+    edge: int
+    kind: str          # "through", "uleft" (both ends on the left), "uright"
+    y_left: list       # heights of its horizontal runs from the left edge
+    y_right: list      # heights of its horizontal runs from the right edge
+    net: tuple
+    track: int = -1
+
+    @property
+    def span(self) -> tuple:
+        ys = self.y_left + self.y_right
+        return (min(ys), max(ys))
+
+    @property
+    def straight(self) -> bool:
+        return (self.kind == "through" and abs(self.y_left[0] - self.y_right[0]) < _EPS)
+
+
+def _tracks(segments: list) -> int:
+    """Give each bending segment of one channel a track; returns the number used."""
+    bending = [s for s in segments if not s.straight]
+    # a fan-out (same net, same left height) shares one track
+    groups: dict = {}
+    for s in bending:
+        groups.setdefault(s.net, []).append(s)
+
+    def sort_key(group):
+        s = group[0]
+        lo = min(g.span[0] for g in group)
+        hi = max(g.span[1] for g in group)
+        if s.kind == "uleft":
+            return (0, hi - lo, lo)
+        if s.kind == "uright":
+            return (3, -(hi - lo), lo)
+        down = s.y_right[0] > s.y_left[0]      # y grows downwards
+        return (1, s.y_left[0]) if not down else (2, -s.y_left[0])
+
+    ordered = sorted(groups.values(), key=sort_key)
+    spans = {id(g): (min(s.span[0] for s in g), max(s.span[1] for s in g)) for g in ordered}
+    lefts = {id(g): [y for s in g for y in s.y_left] for g in ordered}
+    rights = {id(g): [y for s in g for y in s.y_right] for g in ordered}
+    used: list = []          # per track: list of spans
+    track_of = {}
+    for g in ordered:
+        lo, hi = spans[id(g)]
+        minimum = 0
+        # a run from the left at height y must end left of any other group's run
+        # from the right at the same height (else the two would overlap)
+        for other, t in track_of.items():
+            if any(abs(a - b) < 0.5 for a in rights[id(g)] for b in lefts[other]):
+                minimum = max(minimum, t + 1)
+        t = minimum
+        while True:
+            if t >= len(used):
+                used.append([])
+            if all(hi < a - 2.0 or lo > b + 2.0 for a, b in used[t]):
+                break
+            t += 1
+        used[t].append((lo, hi))
+        track_of[id(g)] = t
+        for s in g:
+            s.track = t
+    return len(used)
+
+
+def _route(layers, items, edges, chains) -> tuple:
+    """Channel widths, column positions and every edge's polyline."""
+    n = len(layers)
+    col_width = [max((items[k].width for k in layer), default=0.0) for layer in layers]
+    segments: dict = {c: [] for c in range(-1, n)}
+    seg_of: dict = {e.ident: [] for e in edges}          # in the order of the chain
+    for e in edges:
+        st = chains[e.ident]
+        for (a, pa, sa), (b, pb, sb) in zip(st, st[1:]):
+            ia, ib = items[a], items[b]
+            ya = ia.port(pa, "out" if sa != "in" else "in")[1] if pa else ia.y
+            yb = ib.port(pb, "in" if sb != "out" else "out")[1] if pb else ib.y
+            if ia.layer < ib.layer:
+                seg = _Segment(e.ident, "through", [ya], [yb],
+                               (e.source, e.source_port, ya) if sa == "out" else (e.ident, a))
+                segments[ia.layer].append(seg)
+                seg_of[e.ident].append((ia.layer, seg))
+            elif ia.layer > ib.layer:            # feedback, running left
+                seg = _Segment(e.ident, "through", [yb], [ya], (e.ident, a))
+                segments[ib.layer].append(seg)
+                seg_of[e.ident].append((ib.layer, seg))
+            elif sa == "out":                    # leaving its source: turn on the right
+                seg = _Segment(e.ident, "uleft", [ya, yb], [], (e.ident, a))
+                segments[ia.layer].append(seg)
+                seg_of[e.ident].append((ia.layer, seg))
+            else:                                # entering its target from the left
+                seg = _Segment(e.ident, "uright", [], [ya, yb], (e.ident, a))
+                segments[ia.layer - 1].append(seg)
+                seg_of[e.ident].append((ia.layer - 1, seg))
+    n_tracks = {c: _tracks(segs) for c, segs in segments.items()}
+    chan_width = {c: (2 * _CHANNEL_MARGIN + (n_tracks[c] - 1) * TRACK_PITCH
+                      if n_tracks[c] else (2 * _CHANNEL_MARGIN if segments[c] and c not in
+                                           (-1, n - 1) else 0.0))
+                  for c in segments}
+    for c in range(0, n - 1):
+        chan_width[c] = max(chan_width[c], 2 * _CHANNEL_MARGIN)
+    x = chan_width[-1]
+    col_x = []
+    for c in range(n):
+        col_x.append(x)
+        x += col_width[c] + chan_width[c]
+    width = x
+    for c, layer in enumerate(layers):
+        for k in layer:
+            item = items[k]
+            if item.kind == "in":
+                item.x = col_x[c]
+            elif item.kind == "out":
+                item.x = col_x[c] + col_width[c] - item.width
+            else:
+                item.x = col_x[c] + (col_width[c] - item.width) / 2
+    for k, item in items.items():
+        if item.kind == "dummy":
+            item.x = col_x[item.layer]
+
+    def track_x(c, t):
+        return col_x[c] + col_width[c] + _CHANNEL_MARGIN + t * TRACK_PITCH if c >= 0 \
+            else _CHANNEL_MARGIN + t * TRACK_PITCH
+
+    for e in edges:
+        st = chains[e.ident]
+        pts = []
+        own = list(seg_of.get(e.ident, []))
+        for (a, pa, sa), (b, pb, sb) in zip(st, st[1:]):
+            ia, ib = items[a], items[b]
+            pa_xy = ia.port(pa, "out" if sa != "in" else "in") if pa else None
+            pb_xy = ib.port(pb, "in" if sb != "out" else "out") if pb else None
+            c, seg = own.pop(0)
+            if not pts:
+                pts.append(pa_xy)
+            ya, yb = (pa_xy[1] if pa_xy else ia.y), (pb_xy[1] if pb_xy else ib.y)
+            if seg.kind == "through" and ia.layer < ib.layer:
+                left_x, right_x = col_x[c] + col_width[c] if c >= 0 else 0.0, col_x[c + 1]
+                if pa_xy is None:                     # leaving a dummy: cross its column
+                    pts.append((left_x, ya))
+                if seg.straight:
+                    pts.append((right_x, yb))
+                else:
+                    tx = track_x(c, seg.track)
+                    pts += [(tx, ya), (tx, yb), (right_x, yb)]
+                if pb_xy is not None:
+                    pts.append(pb_xy)
+            elif seg.kind == "through":                # feedback, right to left
+                right_x, left_x = col_x[c + 1], col_x[c] + col_width[c]
+                if seg.straight:
+                    pts += [(right_x, ya), (left_x, yb)]
+                else:
+                    tx = track_x(c, seg.track)
+                    pts += [(right_x, ya), (tx, ya), (tx, yb), (left_x, yb)]
+            elif seg.kind == "uleft":
+                tx = track_x(c, seg.track)
+                pts += [(tx, ya), (tx, yb), (col_x[c] + col_width[c], yb)]
+            else:                                      # uright, into the target
+                tx = track_x(c, seg.track)
+                pts += [(col_x[c + 1], ya), (tx, ya), (tx, yb), pb_xy]
+        e.points = _simplify(pts)
+    return width, col_x, col_width
+
+
+def _simplify(points: list) -> list:
+    """Drop repeated points and the middle one of three collinear points."""
+    out = []
+    for p in points:
+        if out and abs(out[-1][0] - p[0]) < _EPS and abs(out[-1][1] - p[1]) < _EPS:
+            continue
+        out.append(p)
+    changed = True
+    while changed and len(out) > 2:
+        changed = False
+        for i in range(1, len(out) - 1):
+            (x0, y0), (x1, y1), (x2, y2) = out[i - 1], out[i], out[i + 1]
+            if ((abs(x0 - x1) < _EPS and abs(x1 - x2) < _EPS and (y1 - y0) * (y2 - y1) >= 0)
+                    or (abs(y0 - y1) < _EPS and abs(y1 - y2) < _EPS
+                        and (x1 - x0) * (x2 - x1) >= 0)):
+                del out[i]
+                changed = True
+                break
+    return out
+
+
+def layout_level(items: list, edges: list) -> LevelLayout:
+    """Lay out `items` and route `edges` (both changed in place; see the module
+    docstring). Returns the placed level; coordinates in pt, y down."""
+    by_key = {}
+    for i, item in enumerate(items):
+        item.order = i
+        by_key[item.key] = item
+    for i, e in enumerate(edges):
+        e.ident = i
+    if not by_key:
+        return LevelLayout({}, edges, 0.0, 0.0, [])
+    _mark_feedback(by_key, edges)
+    _assign_layers(by_key, edges)
+    chains = _chains(by_key, edges)
+    links = _links(by_key, chains)
+    layers = _order(by_key, links)
+    _coordinates(layers, by_key, links)
+    _straighten(layers, by_key, chains)
+    width, _, _ = _route(layers, by_key, edges, chains)
+    height = max(i.y + i.height for i in by_key.values())
+    return LevelLayout(by_key, edges, width, height, layers)
