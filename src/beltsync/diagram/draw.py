@@ -52,7 +52,7 @@ def draw_model(model: Model, path: str | Path | None = None, expand: bool = Fals
         import matplotlib.pyplot as plt
         path = Path(path)
         if path.suffix.lower() not in FORMATS:
-            raise ValueError(f"{path}: expected a .png, .svg or .pdf file")
+            raise ValueError(f"{path}: expected a .png, .pdf or .svg file")
         path.parent.mkdir(parents=True, exist_ok=True)
         handle, tmp = tempfile.mkstemp(suffix=path.suffix, dir=path.parent)
         os.close(handle)
@@ -96,7 +96,7 @@ def run_draw(model: Model, args) -> str:
     if args.output:
         out = Path(args.output)
         if out.suffix.lower() not in FORMATS:
-            raise ValueError(f"-o {args.output}: expected a .png, .svg or .pdf file")
+            raise ValueError(f"-o {args.output}: expected a .png, .pdf or .svg file")
         draw_model(model, out, expand=args.expand)
         if not args.layout_json:
             lines.append(f"wrote {out}")

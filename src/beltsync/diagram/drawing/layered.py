@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 __all__ = ["Item", "Edge", "LevelLayout", "layout_level", "TRACK_PITCH"]
 
 #: Distance between two vertical tracks of a channel (pt).
-TRACK_PITCH = 6.0
-_CHANNEL_MARGIN = 12.0      # from a column's edge to the first/last track (pt)
+TRACK_PITCH = 5.0
+_CHANNEL_MARGIN = 7.0       # from a column's edge to the first/last track (pt)
 _BOX_GAP = 16.0             # vertical gap between two blocks of a column (pt)
 _DUMMY_GAP = 11.0           # vertical gap next to a wire passing a column (pt)
 _EPS = 1e-6
@@ -432,21 +432,28 @@ def _tracks(segments: list) -> int:
         down = s.y_right[0] > s.y_left[0]      # y grows downwards
         return (1, s.y_left[0]) if not down else (2, -s.y_left[0])
 
-    ordered = sorted(groups.values(), key=sort_key)
-    spans = {id(g): (min(s.span[0] for s in g), max(s.span[1] for s in g)) for g in ordered}
-    lefts = {id(g): [y for s in g for y in s.y_left] for g in ordered}
-    rights = {id(g): [y for s in g for y in s.y_right] for g in ordered}
+    keys = {id(g): sort_key(g) for g in groups.values()}
+    spans = {id(g): (min(s.span[0] for s in g), max(s.span[1] for s in g))
+             for g in groups.values()}
+    lefts = {id(g): [y for s in g for y in s.y_left] for g in groups.values()}
+    rights = {id(g): [y for s in g for y in s.y_right] for g in groups.values()}
+    # a run from the left at height y must end left of another group's run from the
+    # right at (about) the same height, else the two would look like one wire
+    before = {id(g): set() for g in groups.values()}
+    for g in groups.values():
+        for o in groups.values():
+            if o is not g and any(abs(a - b) < 4.0 for a in lefts[id(o)]
+                                  for b in rights[id(g)]):
+                before[id(g)].add(id(o))
+    pending = dict((id(g), g) for g in groups.values())
     used: list = []          # per track: list of spans
     track_of = {}
-    for g in ordered:
+    while pending:
+        free = [g for i, g in pending.items() if not (before[i] & set(pending))]
+        g = min(free or pending.values(), key=lambda g: keys[id(g)])
+        del pending[id(g)]
         lo, hi = spans[id(g)]
-        minimum = 0
-        # a run from the left at height y must end left of any other group's run
-        # from the right at the same height (else the two would overlap)
-        for other, t in track_of.items():
-            if any(abs(a - b) < 0.5 for a in rights[id(g)] for b in lefts[other]):
-                minimum = max(minimum, t + 1)
-        t = minimum
+        t = max((track_of[o] + 1 for o in before[id(g)] if o in track_of), default=0)
         while True:
             if t >= len(used):
                 used.append([])

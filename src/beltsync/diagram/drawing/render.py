@@ -48,8 +48,8 @@ def render(drawing: dict):
                                      mutation_scale=7, color=color, lw=0.8, shrinkA=0,
                                      shrinkB=0, zorder=31))
     for t in drawing["texts"]:
-        size, weight = FONTS[t["role"]]
+        size, weight, style = FONTS[t["role"]]
         ax.text(t["x0"], t["y0"], t["text"], ha="left", va="bottom", fontsize=size,
-                fontweight=weight, color=COLORS[t["role"]], parse_math=False, zorder=40,
-                fontstyle="italic" if t["role"] == "frame_type" else "normal")
+                fontweight=weight, fontstyle=style, color=COLORS[t["role"]],
+                parse_math=False, zorder=40)
     return fig

@@ -20,14 +20,14 @@ from beltsync.figtext import shorten
 
 __all__ = ["scene", "text_size", "FONTS"]
 
-#: Font sizes (pt) and weights of each kind of text.
+#: Font size (pt), weight and style of each kind of text.
 FONTS = {
-    "title": (8.0, "bold"),        # a block's name
-    "type": (7.0, "normal"),       # its type
-    "port": (7.0, "normal"),       # a port's name
-    "frame": (8.5, "bold"),        # a composite's (or the diagram's) name
-    "frame_type": (7.0, "normal"),
-    "wire": (6.5, "normal"),       # a wire's signal name and size
+    "title": (8.0, "bold", "normal"),        # a block's name
+    "type": (7.0, "normal", "normal"),       # its type
+    "port": (7.0, "normal", "normal"),       # a port's name
+    "frame": (8.5, "bold", "normal"),        # a composite's (or the diagram's) name
+    "frame_type": (7.0, "normal", "italic"),  # its type (the diagram's description)
+    "wire": (6.5, "normal", "normal"),       # a wire's signal name and size
 }
 COLORS = {"title": "black", "type": "0.35", "port": "#1f3b73", "frame": "0.15",
           "frame_type": "0.35", "wire": "0.30"}
@@ -38,27 +38,34 @@ _FRAME_PORT_PITCH = 15.0
 _FRAME_PAD = 10.0       # inside a frame, around its blocks (pt)
 _NAME_LIMIT = 40        # characters of a name shown in a box
 _MARGIN = 6.0           # around the whole figure (pt)
+_MEASURE_DPI = 200      # = beltsync.diagram.draw.PNG_DPI
 
 
 @lru_cache(maxsize=4096)
 def text_size(text: str, role: str) -> tuple:
-    """(width, height) in pt of `text` drawn in the font of `role`, as matplotlib
-    lays it out (a line is at least as tall as "lp")."""
-    from matplotlib.backends.backend_agg import RendererAgg
+    """(width, height) in pt of `text` drawn in the font of `role`: the extent
+    matplotlib gives the text artist at the resolution of the PNG files (glyph hinting
+    makes it depend on that a little: about 1 % of a long line)."""
     from matplotlib.font_manager import FontProperties
-    size, weight = FONTS[role]
-    prop = FontProperties(size=size, weight=weight)
-    renderer = _renderer()
-    w, h, d = renderer.get_text_width_height_descent(text, prop, ismath=False)
-    _, lh, ld = renderer.get_text_width_height_descent("lp", prop, ismath=False)
-    del RendererAgg
-    return (w, max(h - d, lh - ld) + max(d, ld))
+    from matplotlib.text import Text
+    size, weight, style = FONTS[role]
+    fig, renderer = _canvas()
+    artist = Text(0, 0, text, fontproperties=FontProperties(size=size, weight=weight,
+                                                              style=style),
+                  parse_math=False)
+    artist.set_figure(fig)
+    box = artist.get_window_extent(renderer)
+    k = 72.0 / _MEASURE_DPI
+    return (box.width * k, box.height * k)
 
 
 @lru_cache(maxsize=1)
-def _renderer():
-    from matplotlib.backends.backend_agg import RendererAgg
-    return RendererAgg(10, 10, 72)
+def _canvas():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(dpi=_MEASURE_DPI)
+    canvas = FigureCanvasAgg(fig)
+    return fig, canvas.get_renderer()
 
 
 def _fit(text: str, role: str, width: float) -> str:
@@ -101,7 +108,7 @@ def _block(key: str, name: str, type_text: str, inputs: list, outputs: list) -> 
     header = _PAD + th + 1.0 + kh + _PAD
     rows = max(len(ins), len(outs))
     area = rows * _PORT_PITCH
-    gap = 10.0 if ins and outs else 0.0
+    gap = 8.0 if ins and outs else 0.0
     width = max(tw, kw, in_w + gap + out_w) + 2 * _PAD + 2
     height = header + area + (_PAD if rows else 0.0)
     texts = [(title, "title", (width - tw) / 2, _PAD, tw, th),
@@ -276,10 +283,15 @@ def _place_labels(out: dict) -> None:
     rects = [(t["x0"], t["y0"], t["x1"], t["y1"]) for t in out["texts"]]
     segments = [(i, p, q) for i, w in enumerate(out["wires"])
                 for p, q in zip(w["points"], w["points"][1:])]
+    labelled = set()          # a fan-out is labelled once
     for i, wire in enumerate(out["wires"]):
         wire["label_box"] = None
         text = wire["label"]
-        if not text:
+        if tuple(wire["source"]) in labelled:
+            continue
+        # a wire from or to a frame's port is named by the port's label already
+        if not text or wire["source"][0] == wire["level"] or \
+                wire["target"][0] == wire["level"]:
             continue
         w, h = text_size(text, "wire")
         allowed = _ancestors(boxes, wire["level"])
@@ -300,6 +312,7 @@ def _place_labels(out: dict) -> None:
                        if not (j == i and (a, b) == (p, q))):
                     continue
                 wire["label_box"] = r
+                labelled.add(tuple(wire["source"]))
                 rects.append(r)
                 out["texts"].append({"text": text, "role": "wire", "owner": f"wire{i}",
                                      "x0": r[0], "y0": r[1], "x1": r[2], "y1": r[3]})
