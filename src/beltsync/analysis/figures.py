@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from beltsync.figtext import literal  # noqa: E402
 from beltsync.sim.results import SimulationResult, write_atomic  # noqa: E402
 
 __all__ = ["belt_outline", "engagement_figures", "signal_figures", "save"]
@@ -47,7 +48,7 @@ def engagement_figures(result: SimulationResult, folder: Path, prefix: str = "",
     folder = Path(folder)
     t = result.time
     files = []
-    suffix = f" ({title})" if title else ""
+    suffix = f" ({literal(title)})" if title else ""
     fig, ax = plt.subplots(figsize=(6, 5))
     outline = belt_outline(**(belt or {}))
     ax.plot(outline[0], outline[1], color="0.6", lw=6, alpha=0.35, label="belt")
@@ -95,15 +96,16 @@ def signal_figures(result: SimulationResult, folder: Path) -> list[Path]:
     """One figure per logged signal (all its elements against time)."""
     files = []
     for label, values in result.signals.items():
+        shown = literal(label)             # user text: drawn as written, shortened
         fig, ax = plt.subplots(figsize=(6, 3.4))
         if values.ndim == 1:
-            ax.plot(result.time, values, lw=1.2, label=label)
+            ax.plot(result.time, values, lw=1.2, label=shown)
         else:
             for k in range(values.shape[1]):
-                ax.plot(result.time, values[:, k], lw=1.2, label=f"{label}[{k}]")
+                ax.plot(result.time, values[:, k], lw=1.2, label=f"{shown}[{k}]")
         ax.set_xlabel("t (s)")
-        ax.set_ylabel(label)
-        ax.set_title(label)
+        ax.set_ylabel(shown)
+        ax.set_title(shown)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         safe = "".join(c if c.isalnum() or c in "_-" else "_" for c in label)

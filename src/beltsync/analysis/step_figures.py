@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from beltsync.analysis.figures import save  # noqa: E402
+from beltsync.figtext import literal  # noqa: E402
 
 __all__ = ["step_figures", "figure_name", "PAPER_FIGURES"]
 
@@ -37,7 +38,7 @@ def figure_name(input_label: str) -> str:
 
 def _joint_name(label: str) -> str:
     match = re.search(r"\[(\d+)\]$", label)
-    return f"joint {int(match.group(1)) + 1}" if match else label
+    return f"joint {int(match.group(1)) + 1}" if match else literal(label)
 
 
 def step_figures(report: dict, out_dir: str | Path, prefix: str = "") -> list[Path]:
@@ -61,7 +62,7 @@ def step_figures(report: dict, out_dir: str | Path, prefix: str = "") -> list[Pa
     series = report["series"]
     time, linear = series["time"], series["linear"]
     nonlinear = series.get("nonlinear")
-    units = report["units"]
+    units = {k: literal(v, 24) for k, v in report["units"].items()}   # user text
     inputs, outputs = report["inputs"], report["outputs"]
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     files = []
@@ -123,4 +124,4 @@ def _title(report: dict, label: str, j: int) -> str:
                    f"{c['derivative_time_constant'] * 1e3:g} ms" if c["feedforward"]
                    else "\nno feedforward (PI on the speed error only)")
     return (f"{head}unit step in {_joint_name(label)}'s commanded speed "
-            f"{label}{tail}{variant}")
+            f"{literal(label)}{tail}{variant}")

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from beltsync.analysis.figures import save  # noqa: E402
+from beltsync.figtext import literal  # noqa: E402
 
 __all__ = ["diagram_figure", "signal_figure", "signal_unit", "DIAGRAM_DPI"]
 
@@ -83,13 +84,15 @@ def signal_figure(runs: list, label: str, unit: str, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6.6, 3.1))
     for name, result in runs:
         values = np.asarray(result[label])
+        name = literal(name, 40)            # user text: drawn as written, shortened
         if values.ndim == 1:
             ax.plot(result.time, values, lw=1.3, label=name)
         else:
             for k in range(values.shape[1]):
                 ax.plot(result.time, values[:, k], lw=1.3, label=f"{name} [{k}]")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{label} ({unit})" if unit else f"{label} (no unit declared)")
+    shown, unit = literal(label), literal(unit, 24)
+    ax.set_ylabel(f"{shown} ({unit})" if unit else f"{shown} (no unit declared)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()

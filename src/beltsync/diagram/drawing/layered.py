@@ -391,6 +391,19 @@ def _straighten(layers: list, items: dict, chains: dict) -> None:
                 items[k].y = best[1]
 
 
+def _close_gaps(items: dict) -> None:
+    """Remove empty horizontal bands (no item of any layer in them) taller than a
+    block gap: isolated parts of a diagram then sit close together."""
+    spans = sorted((i.y, i.y + i.height) for i in items.values())
+    shifts, reach = [], None
+    for top, bottom in spans:
+        if reach is not None and top - reach > 2 * _BOX_GAP:
+            shifts.append((top, top - reach - _BOX_GAP))
+        reach = bottom if reach is None else max(reach, bottom)
+    for item in items.values():
+        item.y -= sum(amount for at, amount in shifts if item.y >= at - _EPS)
+
+
 # -- 6. routing ----------------------------------------------------------------------------
 @dataclass
 class _Segment:
@@ -605,6 +618,7 @@ def layout_level(items: list, edges: list) -> LevelLayout:
     layers = _order(by_key, links)
     _coordinates(layers, by_key, links)
     _straighten(layers, by_key, chains)
+    _close_gaps(by_key)
     width, _, _ = _route(layers, by_key, edges, chains)
     height = max(i.y + i.height for i in by_key.values())
     return LevelLayout(by_key, edges, width, height, layers)
