@@ -1,10 +1,10 @@
-"""Figures made for the report: block diagrams at page scale, and logged signals of
-several runs overlaid.
+"""Figures made for the report: block diagrams, and logged signals of several runs
+overlaid.
 
-`beltsync draw` makes diagrams for the screen (1.6 inch per layout unit, ~40 inch
-wide). On paper the layout is scaled to fit the page, the fonts keep a fixed size in
-points (readable at print size), the title is left to the caption, and the PNG is
-rendered at 300 dpi, so it prints at 200 dpi or finer.
+Block diagrams are drawn by :func:`beltsync.diagram.draw.draw_model` at their natural
+size (text in points, readable when the figure is printed at that size or larger) and
+rendered at 300 dpi, so the report can place them up to 1.5 times larger and still
+print at 200 dpi or finer.
 """
 
 from __future__ import annotations
@@ -22,33 +22,16 @@ from beltsync.figtext import literal  # noqa: E402
 
 __all__ = ["diagram_figure", "signal_figure", "signal_unit", "DIAGRAM_DPI"]
 
-#: Resolution of rendered block diagrams (px per inch of the placed figure).
+#: Resolution of rendered block diagrams (px per inch of the figure's natural size).
 DIAGRAM_DPI = 300
-# Inches per layout unit at most (a small diagram is not blown up beyond this), and
-# the factor applied to draw.py's font sizes (6 to 8.5 pt -> 4.8 to 6.8 pt).
-_MAX_SCALE = 0.42
-_FONT_SCALE = 0.8
 
 
-def diagram_figure(model, path: Path, width_in: float, height_in: float) -> Path:
-    """Draw `model` (collapsed: composites as single boxes) to fit `width_in` x
-    `height_in` inches; writes a PNG at :data:`DIAGRAM_DPI` and returns its path."""
+def diagram_figure(model, path: Path) -> Path:
+    """Draw `model` (collapsed: composites as single boxes; its own inputs and outputs
+    as ports on the frame) to the PNG file `path` at :data:`DIAGRAM_DPI`; returns it."""
     from beltsync.diagram.draw import draw_model
-    fig = draw_model(model)
-    ax = fig.axes[0]
-    ax.set_title("")
-    x0, x1 = ax.get_xlim()
-    y0, y1 = ax.get_ylim()
-    scale = min(_MAX_SCALE, width_in / (x1 - x0), height_in / (y1 - y0))
-    fig.set_size_inches((x1 - x0) * scale, (y1 - y0) * scale)
-    ax.set_position([0, 0, 1, 1])
-    for text in ax.texts:
-        text.set_fontsize(text.get_fontsize() * _FONT_SCALE)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DIAGRAM_DPI)
-    plt.close(fig)
-    return path
+    draw_model(model, Path(path), dpi=DIAGRAM_DPI)
+    return Path(path)
 
 
 def signal_unit(model, label: str, units: dict | None = None) -> str:

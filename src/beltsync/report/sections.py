@@ -20,8 +20,6 @@ __all__ = ["number", "value_text", "relative", "front", "diagrams", "composites"
            "parameters", "signals", "metrics", "step", "diagram_models",
            "output_step_info"]
 
-_LANDSCAPE_WIDTH_IN = 10.5
-_LANDSCAPE_HEIGHT_IN = 5.6
 
 
 def number(value, digits: int = 6) -> str:
@@ -133,8 +131,7 @@ def diagrams(doc, outcome) -> None:
     models = diagram_models(outcome)
     doc.heading("Block diagram" + ("s" if len(models) > 1 else ""), 1, page="landscape")
     for k, (model, is_paper) in enumerate(models):
-        path = diagram_figure(model, outcome.scratch / f"diagram{k}.png",
-                              _LANDSCAPE_WIDTH_IN, _LANDSCAPE_HEIGHT_IN)
+        path = diagram_figure(model, outcome.scratch / f"diagram{k}.png")
         what = "the paper's block diagram, " if is_paper else ""
         inside = (" (their insides follow)" if outcome.study.includes("composites")
                   else "")
@@ -143,10 +140,11 @@ def diagrams(doc, outcome) -> None:
         doc.figure(path, f"Block diagram of '{model.name}' ({what}drawn from "
                          f"{relative(model.file)}): each box is a block, its input ports on "
                          "the left and output ports on the right; black arrows are forward "
-                         f"wires, red arrows feedback wires; {parts}'output' boxes are the "
-                         "diagram's outputs. "
+                         f"wires, red arrows feedback wires; {parts}the diagram's inputs and "
+                         "outputs are ports on its frame. "
                          + " ".join(model.spec.description.split()), page="landscape",
-                   label="Figure 6" if is_paper else None)
+                   label="Figure 6" if is_paper else None,
+                   max_height_fraction=0.85)              # a page of its own
 
 
 def composites(doc, outcome) -> None:
@@ -162,14 +160,13 @@ def composites(doc, outcome) -> None:
                 continue
             seen.add(node.type_name)
             k += 1
-            path = diagram_figure(node.model, outcome.scratch / f"composite{k}.png",
-                                  _LANDSCAPE_WIDTH_IN, _LANDSCAPE_HEIGHT_IN)
+            path = diagram_figure(node.model, outcome.scratch / f"composite{k}.png")
             doc.figure(path, f"Inside the composite block '{node.type_name}' "
                              f"({relative(node.model.file)}), used as '{name}' in "
-                             f"'{model.name}': its primitive blocks and wires; 'input' and "
-                             "'output' boxes are the composite's own ports. "
+                             f"'{model.name}': its primitive blocks and wires; the composite's "
+                             "own inputs and outputs are ports on the frame. "
                              + " ".join(node.model.spec.description.split()),
-                       page="landscape")
+                       page="landscape", max_height_fraction=0.36)   # two to a page
 
 
 def _composite_nodes(model, prefix=()):
