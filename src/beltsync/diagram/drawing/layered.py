@@ -160,9 +160,8 @@ def _assign_layers(items: dict, edges: list) -> None:
     for s, t in dag:
         preds[t].add(s)
         succs[s].add(t)
-    has_in = any(i.kind == "in" for i in items.values())
     outs = [k for k, i in items.items() if i.kind == "out"]
-    base = 1 if has_in else 0
+    base = 0      # sources share the first layer with the level's inputs (below them)
     # topological order (Kahn), ties by file order
     indeg = {k: len(preds[k]) for k in items}
     ready = sorted((k for k in items if indeg[k] == 0), key=lambda k: items[k].order)
@@ -184,8 +183,11 @@ def _assign_layers(items: dict, edges: list) -> None:
     for k in reversed(topo):
         if not preds[k] and succs[k] and items[k].kind not in ("in", "out"):
             layer[k] = max(base, min(layer[t] for t in succs[k]) - 1)
-    inner = [layer[k] for k in items if items[k].kind not in ("in", "out")]
-    last = max(inner, default=base - 1) + 1
+    # the level's outputs: right of what feeds them, and in the last layer (blocks
+    # that feed nothing may share it)
+    feeding = [layer[p] + 1 for k in outs for p in preds[k]]
+    others = [layer[k] for k in items if items[k].kind != "out"]
+    last = max(feeding + others + [0])
     for k in outs:
         layer[k] = last
     for k, item in items.items():
