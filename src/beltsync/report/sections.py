@@ -153,7 +153,7 @@ def composites(doc, outcome) -> None:
     k = 0
     models = diagram_models(outcome)
     if any(True for m, _ in models for _ in _composite_nodes(m)):
-        doc.heading("Composite blocks", 1, page="landscape")
+        doc.heading("Composite blocks", 1)      # portrait: two wide figures a page
     for model, _ in models:
         for name, node in _composite_nodes(model):
             if node.type_name in seen:
@@ -166,7 +166,7 @@ def composites(doc, outcome) -> None:
                              f"'{model.name}': its primitive blocks and wires; the composite's "
                              "own inputs and outputs are ports on the frame. "
                              + " ".join(node.model.spec.description.split()),
-                       page="landscape", max_height_fraction=0.36)   # two to a page
+                       max_height_fraction=0.40)                     # two to a page
 
 
 def _composite_nodes(model, prefix=()):
