@@ -393,6 +393,57 @@ def _straighten(layers: list, items: dict, chains: dict) -> None:
                 items[k].y = best[1]
 
 
+def _unjog(layers: list, items: dict, links: list) -> None:
+    """Move single items up or down, within the room their column leaves them, where
+    that makes more of their wires run straight (no small jogs between two blocks)."""
+    where = {k: (li, i) for li, layer in enumerate(layers) for i, k in enumerate(layer)}
+    mine = {k: [] for k in items}
+    for a, pa, sa, b, pb, sb in links:
+        if items[a].layer != items[b].layer:
+            mine[a].append((pa, sa, b, pb, sb))
+            mine[b].append((pb, sb, a, pa, sa))
+
+    def height(key, port, side):
+        item = items[key]
+        if item.kind == "dummy" or port is None:
+            return item.y
+        return item.port(port, "in" if side == "in" else "out")[1]
+
+    def straight(key):
+        return sum(abs(height(key, po, so) - height(n, pn, sn)) < _EPS
+                   for po, so, n, pn, sn in mine[key])
+
+    def room(key):
+        li, i = where[key]
+        layer, item = layers[li], items[key]
+        lo, hi = -float("inf"), float("inf")
+        if i > 0:
+            above = items[layer[i - 1]]
+            lo = above.y + above.height + _gap(above, item)
+        if i + 1 < len(layer):
+            below = items[layer[i + 1]]
+            hi = below.y - _gap(item, below) - item.height
+        return lo, hi
+
+    for _ in range(2):
+        for layer in layers:
+            for key in layer:
+                item = items[key]
+                if item.kind == "dummy" or not mine[key]:
+                    continue
+                lo, hi = room(key)
+                best, best_count, y0 = item.y, straight(key), item.y
+                for po, so, n, pn, sn in mine[key]:
+                    y = y0 + height(n, pn, sn) - height(key, po, so)
+                    if lo - _EPS <= y <= hi + _EPS:
+                        item.y = y
+                        count = straight(key)
+                        if count > best_count:
+                            best, best_count = y, count
+                        item.y = y0
+                item.y = best
+
+
 def _close_gaps(items: dict) -> None:
     """Remove empty horizontal bands (no item of any layer in them) taller than a
     block gap: isolated parts of a diagram then sit close together."""
@@ -620,6 +671,10 @@ def layout_level(items: list, edges: list) -> LevelLayout:
     layers = _order(by_key, links)
     _coordinates(layers, by_key, links)
     _straighten(layers, by_key, chains)
+    _unjog(layers, by_key, links)
+    top = min(i.y for i in by_key.values())
+    for item in by_key.values():
+        item.y -= top
     _close_gaps(by_key)
     width, _, _ = _route(layers, by_key, edges, chains)
     height = max(i.y + i.height for i in by_key.values())
