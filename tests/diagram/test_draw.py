@@ -252,3 +252,35 @@ def test_draw_needs_an_output_or_the_json():
     status, out, err = run("draw", ROOT / "diagrams" / "examples" / "dc_motor.yaml")
     assert (status, out) == (2, "")
     assert err.count("\n") == 1 and "give -o" in err
+
+
+def test_hostile_text_is_drawn_literally_and_shortened(write, tmp_path):
+    """A description with mathtext and 20000 words, and port names with a dollar: the
+    drawing is written, every text is drawn as written (no math), and the figure stays
+    the size of its blocks (the description is cut to the frame's width)."""
+    text = r"$\undefinedmacro$ costs $5 " + " ".join(["word"] * 20000)
+    path = write("hostile.yaml", f"""
+        diagram: hostile
+        description: '{text}'
+        blocks:
+          source: {{type: constant, value: 1}}
+          k: {{type: gain, K: 2}}
+        wires:
+          - source.y -> k.u
+        outputs:
+          y: k.y
+        """)
+    model = load_model(path)
+    data = layout_data(model)
+    assert data["width"] < 400 and data["height"] < 200          # two small blocks (pt)
+    header = [t["text"] for t in data["texts"] if t["role"] == "frame_type"]
+    assert len(header) == 1 and header[0].startswith(r"$\undefinedmacro$ costs $5")
+    assert header[0].endswith("\u2026")
+    fig = render(data)
+    fig.canvas.draw()                          # mathtext would raise on \undefinedmacro
+    assert [t.get_text() for t in fig.axes[0].texts] == [t["text"] for t in data["texts"]]
+    assert all(not t._preprocess_math(t.get_text())[1] for t in fig.axes[0].texts)
+    draw_model(model, tmp_path / "hostile.png")
+    from PIL import Image
+    with Image.open(tmp_path / "hostile.png") as im:
+        assert im.size[0] < 400 * 200 / 72 + 2 and im.size[1] < 200 * 200 / 72 + 2

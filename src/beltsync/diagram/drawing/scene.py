@@ -190,7 +190,7 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool) -> _Node:
                      _edge_label(exposed.node_port, exposed.start, exposed.stop, size)))
     level = layout_level(items, edges)
     # the frame: a header, then the level; ports of the level's <in>/<out> on the edges
-    title_text = shorten(title, _NAME_LIMIT if key else 200)
+    title_text = shorten(title, _NAME_LIMIT)
     type_line = shorten(type_text, 200)
     tw, th = text_size(title_text, "frame")
     kh = text_size("Ag", "frame_type")[1]
