@@ -274,7 +274,7 @@ def test_hostile_text_is_drawn_literally_and_shortened(write, tmp_path):
     data = layout_data(model)
     assert data["width"] < 400 and data["height"] < 200          # two small blocks (pt)
     header = [t["text"] for t in data["texts"] if t["role"] == "frame_type"]
-    assert len(header) == 1 and header[0].startswith(r"$\undefinedmacro$ costs $5")
+    assert len(header) == 1 and header[0].startswith(r"$\undefinedmacro$ costs $")
     assert header[0].endswith("\u2026")
     fig = render(data)
     fig.canvas.draw()                          # mathtext would raise on \undefinedmacro

@@ -58,6 +58,9 @@ def draw_model(model: Model, path: str | Path | None = None, expand: bool = Fals
         os.close(handle)
         try:
             fig.savefig(tmp, dpi=dpi, metadata=_metadata(path.suffix.lower()))
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(tmp, 0o666 & ~mask)      # as an ordinary new file (mkstemp: 0600)
             os.replace(tmp, path)
         finally:
             if os.path.exists(tmp):

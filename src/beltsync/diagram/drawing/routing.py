@@ -18,7 +18,7 @@ __all__ = ["route", "TRACK_PITCH"]
 
 #: Distance between two vertical tracks of a channel (pt).
 TRACK_PITCH = 5.0
-_CHANNEL_MARGIN = 7.0       # from a column's edge to the first/last track (pt)
+_CHANNEL_MARGIN = 6.0       # from a column's edge to the first/last track (pt)
 _EPS = 1e-6
 
 

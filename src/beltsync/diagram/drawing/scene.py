@@ -277,26 +277,16 @@ def _ancestors(boxes: dict, key) -> set:
 
 
 def _place_labels(out: dict) -> None:
-    """Put each wire's label above one of its horizontal runs, where it meets no text,
-    no other block and no wire; a label that fits nowhere is left out."""
+    """Put each wire's label (``theta[2]``) above one of its horizontal runs, where it
+    meets no text, no other block and no wire; where it fits nowhere, its size alone
+    (``[2]``: the name is at the source port); else it is left out."""
     boxes = {b["key"]: b for b in out["boxes"]}
     rects = [(t["x0"], t["y0"], t["x1"], t["y1"]) for t in out["texts"]]
     segments = [(i, p, q) for i, w in enumerate(out["wires"])
                 for p, q in zip(w["points"], w["points"][1:])]
-    labelled = set()          # a fan-out is labelled once
-    for i, wire in enumerate(out["wires"]):
-        wire["label_box"] = None
-        text = wire["label"]
-        if tuple(wire["source"]) in labelled:
-            continue
-        # a wire from or to a frame's port is named by the port's label already
-        if not text or wire["source"][0] == wire["level"] or \
-                wire["target"][0] == wire["level"]:
-            continue
+
+    def spot(i, wire, text, others):
         w, h = text_size(text, "wire")
-        allowed = _ancestors(boxes, wire["level"])
-        others = [(b["x0"], b["y0"], b["x1"], b["y1"]) for k, b in boxes.items()
-                  if k not in allowed]
         runs = [(p, q) for p, q in zip(wire["points"], wire["points"][1:])
                 if abs(p[1] - q[1]) < 1e-6 and abs(p[0] - q[0]) >= w + 6.0]
         runs.sort(key=lambda r: -abs(r[0][0] - r[1][0]))
@@ -311,13 +301,29 @@ def _place_labels(out: dict) -> None:
                 if any(_hits_rect(a, b, r, 1.0) for j, a, b in segments
                        if not (j == i and (a, b) == (p, q))):
                     continue
-                wire["label_box"] = r
+                return r
+        return None
+
+    labelled = set()          # a fan-out is labelled once
+    for i, wire in enumerate(out["wires"]):
+        wire["label_shown"] = None
+        text = wire["label"]
+        # a wire from or to a frame's port is named by the port's label already
+        if not text or tuple(wire["source"]) in labelled or \
+                wire["source"][0] == wire["level"] or wire["target"][0] == wire["level"]:
+            continue
+        allowed = _ancestors(boxes, wire["level"])
+        others = [(b["x0"], b["y0"], b["x1"], b["y1"]) for k, b in boxes.items()
+                  if k not in allowed]
+        candidates = [text] + ([text[text.index("["):]] if "[" in text else [])
+        for shown in candidates:
+            r = spot(i, wire, shown, others)
+            if r is not None:
+                wire["label_shown"] = shown
                 labelled.add(tuple(wire["source"]))
                 rects.append(r)
-                out["texts"].append({"text": text, "role": "wire", "owner": f"wire{i}",
+                out["texts"].append({"text": shown, "role": "wire", "owner": f"wire{i}",
                                      "x0": r[0], "y0": r[1], "x1": r[2], "y1": r[3]})
-                break
-            if wire["label_box"] is not None:
                 break
 
 
@@ -351,7 +357,6 @@ def scene(model, expand: bool = False) -> dict:
         t["y0"], t["y1"] = flip(t["y1"]), flip(t["y0"])
     for w in out["wires"]:
         w["points"] = [(x, flip(y)) for x, y in w["points"]]
-        w["label_drawn"] = w.pop("label_box", None) is not None
         w["source"] = list(w["source"])
         w["target"] = list(w["target"])
     return {"unit": "pt", "width": width, "height": height, "expand": expand,
