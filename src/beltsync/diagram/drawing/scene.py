@@ -13,6 +13,7 @@ renderer draws exactly this dict, so tests of the dict are tests of the picture.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 
 from beltsync.diagram.drawing.layered import Edge, Item, layout_level
@@ -339,7 +340,9 @@ def scene(model, expand: bool = False) -> dict:
         [box, port], label, feedback, level frame, points). The diagram's own frame
         has key ``""``.
     """
-    first = model.spec.description.strip().split(". ")[0].split("\n")[0].strip()
+    # the description's first sentence ("Eqs. 2-3" does not end one)
+    first = re.split(r"(?<=[\w)\]])\.\s+(?=[A-Z])", " ".join(
+        model.spec.description[:2000].split()))[0].strip()
     root = _frame(model, "", model.name, first, expand)
     out = {"boxes": [], "ports": [], "texts": [], "wires": []}
     _collect(root, _MARGIN, _MARGIN, None, out)
