@@ -71,11 +71,15 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_draw(args) -> int:
-    out = Path(args.output)
-    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise BeltsyncError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-    _load(args).draw(out, expand=args.expand)
-    print(f"wrote {out}")
+    from beltsync.diagram.draw import run_draw
+    model = _load(args)
+    try:
+        text = run_draw(model.resolved, args)
+    except BeltsyncError:
+        raise
+    except ValueError as exc:   # the drawing's own refusals (an unknown suffix, ...)
+        raise BeltsyncError(str(exc)) from None
+    print(text)
     return 0
 
 
@@ -219,8 +223,8 @@ def _parser() -> argparse.ArgumentParser:
 
     draw = sub.add_parser("draw", help="draw a diagram")
     model_args(draw)
-    draw.add_argument("-o", "--output", required=True, help="FILE.png, .pdf or .svg")
-    draw.add_argument("--expand", action="store_true", help="draw composites' insides")
+    from beltsync.diagram.draw import add_draw_arguments
+    add_draw_arguments(draw)
     draw.set_defaults(run=_cmd_draw)
 
     simulate = sub.add_parser("simulate", help="run a diagram")
