@@ -275,7 +275,7 @@ def test_a_stop_time_off_the_grid_ends_with_a_short_step(files):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_a_blow_up_ends_cleanly_naming_the_block(bench, engine):
     result = simulate(bench(blow0=10, threshold=-1), engine=engine, stop_time=0.5)
-    assert result.stop_reason in ("nonfinite", "error")
+    assert result.stop_reason == "nonfinite"      # the same reason on every engine
     assert "'blow'" in result.message or "'square'" in result.message
     # y = 10/(1 - 10 t) is finite (and computed accurately) for t < 0.1 and infinite
     # at 0.1; past it the discrete solution grows by squaring, overflowing in a few

@@ -1,36 +1,26 @@
-"""The fast path: a diagram flattened into one compiled right-hand side and stepping loop.
+"""The fast path: a diagram's generated module (:mod:`beltsync.sim.codegen`) compiled
+with numba, cached on disk, and run.
 
-For a flat model (:mod:`beltsync.sim.layout`) this module writes the source of a small
-Python module, specialised to the model, and compiles it with numba:
-
-- ``signals(t, x, u, P)``: every primitive's ``output`` called once per evaluation
-  group, in feedthrough order, gathering its inputs from the signal vector and writing
-  its outputs straight into it;
-- ``derivatives(t, x, u, P)``: the signals the updates read, then every ``update``,
-  writing into the derivative vector;
-- ``hold_into(n, ...)``: the sample-hit updates of step ``n``;
-- ``run(...)``: the whole fixed-step loop of :mod:`beltsync.sim.run` (holds, logging,
-  non-finite and flag checks, Runge-Kutta stages, the stop condition at each step's end).
-
-Nothing in the loop allocates: the block functions write into slices of the work
-vectors (the contract of :mod:`beltsync.primitives.base`), and numba compiles the calls
-to plain arithmetic.
-
-``P`` is the tuple of the blocks' parameter named tuples, so one compiled module serves
-every parameter value of the same diagram structure. The block functions themselves are
-compiled from the very functions the other engines call: the plain module-level helpers
-of the primitive modules are registered with ``numba.extending.register_jitable``, so they
-stay ordinary Python functions and are compiled where kernels call them.
+Nothing in the compiled step loop allocates: the block functions write into slices of
+the work vectors (the contract of :mod:`beltsync.primitives.base`), and numba compiles
+the calls to plain arithmetic. The block functions are compiled from the very functions
+the other engines call: the plain module-level helpers of the primitive modules are
+registered with ``numba.extending.register_jitable``, so they stay ordinary Python
+functions and are compiled where kernels call them. The loop is the one of
+:mod:`beltsync.sim.steploop`; what surrounds it (the stop reason, the crossing inside
+a step) is :func:`beltsync.sim.semantics.finish`, as on every engine.
 
 Compiled code is cached on disk (``BELTSYNC_CACHE``, default ``~/.cache/beltsync``): the
-generated module is named by the hash of its source and numba's ``cache=True`` keeps the
-machine code, so a second process does not compile again. A block that numba cannot
-compile (a user's block in arbitrary Python) makes :func:`compiled_engine` return None,
-and the simulation runs on the uncompiled Python engine instead.
+generated module is named by the hash of its text (which includes the fingerprint of
+every source compiled into it) and numba's ``cache=True`` keeps the machine code, so a
+second process does not compile again. A block that numba cannot compile (a user's
+block in arbitrary Python) makes :func:`compiled_engine` return None, and the
+simulation runs on the uncompiled Python engine instead.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -40,12 +30,12 @@ from pathlib import Path
 
 import numpy as np
 
-from beltsync.diagram.flatten import port_of
-from beltsync.diagram.resolve import Model
+from beltsync.numerics import get_solver
+from beltsync.sim.codegen import module_source
 from beltsync.sim.layout import Layout
-from beltsync.sim.numba_support import FastCall, kernel, prepare, type_key
+from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
-from beltsync.sim.solvers import get_solver
+from beltsync.sim.semantics import Rules, finish, step_count
 
 __all__ = ["compiled_engine", "CompiledRunner", "cache_dir"]
 
@@ -59,293 +49,17 @@ def cache_dir() -> Path:
     return Path(root) if root else Path.home() / ".cache" / "beltsync"
 
 
-_FINGERPRINTS: dict = {}
-
-
-def _fingerprint(kinds) -> str:
-    """SHA-1 of the source files the compiled code depends on: this module and
-    :mod:`beltsync.sim.numba_support`, the primitive modules, and the module of every
-    block type used (computed once per process and set of block-type modules)."""
-    import beltsync.primitives as primitives
-    import beltsync.sim.numba_support as numba_support
-    names = frozenset(kind.__module__ for kind in kinds)
-    if names in _FINGERPRINTS:
-        return _FINGERPRINTS[names]
-    files = {Path(__file__).resolve(), Path(numba_support.__file__).resolve()}
-    files |= {p.resolve() for p in Path(primitives.__file__).parent.glob("*.py")}
-    for kind in kinds:
-        module = sys.modules.get(kind.__module__)
-        if module is not None and getattr(module, "__file__", None):
-            files.add(Path(module.__file__).resolve())
-    digest = hashlib.sha1()
-    for path in sorted(files):
-        digest.update(str(path).encode())
-        digest.update(path.read_bytes())
-    _FINGERPRINTS[names] = digest.hexdigest()
-    return _FINGERPRINTS[names]
-
-
-def _source(layout: Layout, tableau, stop_port=None) -> str:
-    """The generated module's text (see the module docstring); `stop_port` is the
-    ``(leaf, port)`` of the stop signal, if any."""
-    flat = layout.flat
-    kinds = {leaf.block.type for leaf in flat.leaves}
-    lines = [
-        '"""Generated by beltsync.sim.compiled: do not edit."""',
-        f"# sources: {_fingerprint(kinds)}",
-        "import numpy as np",
-        "from numba import njit",
-        "from beltsync.sim.compiled import kernel_of",
-        "from beltsync.sim.numba_support import unowned",
-        "",
-        f"N_SIGNALS = {layout.n_signals}",
-        f"N_OUT = {int(layout.y_offsets[-1])}",
-        f"N_STATES = {layout.n_states}",
-        f"N_STAGES = {tableau.n_stages}",
-        f"FSAL = {bool(tableau.fsal)}",
-        "A = np.array(" + repr(np.asarray(tableau.A).tolist()) + ")",
-        "B = np.array(" + repr(np.asarray(tableau.B).tolist()) + ")",
-        "C = np.array(" + repr(np.asarray(tableau.C).tolist()) + ")",
-    ]
-    for i, leaf in enumerate(flat.leaves):
-        kind = leaf.block.type
-        qual = f"{kind.__module__}:{kind.__qualname__}"
-        lines.append(f"OUT_{i} = kernel_of({qual!r}, 'output')   # {leaf.path}")
-        if leaf.block.n_continuous:
-            lines.append(f"UPD_{i} = kernel_of({qual!r}, 'update')")
-        if leaf.block.n_held:
-            lines.append(f"HOLD_{i} = kernel_of({qual!r}, 'hold')")
-    # Work arrays: y (signals), w (every leaf's input vector, leaf after leaf), dx.
-    # Inputs are gathered by straight-line element copies: no index arrays, no
-    # temporaries.
-    w_offsets, total = [], 0
-    for i, leaf in enumerate(flat.leaves):
-        w_offsets.append(total)
-        total += leaf.block.n_inputs
-    lines.append(f"N_WORK = {max(total, 1)}")
-
-    def gather(i):
-        out = []
-        base = w_offsets[i]
-        for k, index in enumerate(layout.gathers[i].tolist()):
-            out.append(f"    w[{base + k}] = y[{index}]")
-        return out
-
-    def inputs(i):
-        n = flat.leaves[i].block.n_inputs
-        return f"w[{w_offsets[i]}:{w_offsets[i] + n}]"
-
-    # A leaf's inputs are gathered when its outputs are computed; for a block without
-    # feedthrough that is before its inputs' sources are computed, so ``update`` and
-    # ``hold`` would see stale values. Such leaves (and leaves never gathered) gather
-    # their inputs again after the signals.
-    written = {index: -1 for index in range(int(layout.y_offsets[-1]), layout.n_signals)}
-    last_gather = {}
-    for position, (i, ports) in enumerate(flat.order):
-        last_gather[i] = position
-        for port in ports:
-            where = layout.output_slice(i, port)
-            for index in range(where.start, where.stop):
-                written[index] = position
-
-    def stale(i):
-        if i not in last_gather:
-            return bool(layout.gathers[i].size)
-        return any(written.get(index, len(flat.order)) > last_gather[i]
-                   for index in layout.gathers[i].tolist())
-
-    def evaluation(name, cone=None):
-        """A function computing the outputs in feedthrough order; with `cone`, only
-        those ``(leaf, port)`` in it."""
-        out = ["", "", "@njit(cache=True)", f"def {name}(t, x, u, P, y, w):",
-               "    for j in range(u.size):",
-               "        y[N_OUT + j] = u[j]"]
-        for i, ports in flat.order:
-            wanted = [port for port in ports if cone is None or (i, port) in cone]
-            if not wanted:
-                continue
-            leaf = flat.leaves[i]
-            xs, ys = layout.state_slice(i), layout.output_slice(i)
-            # the block writes all its outputs; those of later groups (computed from
-            # inputs not yet current) are written again when their group comes
-            out.append(f"    # {leaf.path}: {', '.join(wanted)}")
-            out += gather(i)
-            out.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                       f"y[{ys.start}:{ys.stop}])")
-        return out + ["    return 0"]
-
-    lines += evaluation("signals_into")
-    # the stop signal alone: only the blocks it depends on through feedthrough
-    lines += evaluation("stop_signal_into",
-                        flat.cone([stop_port]) if stop_port is not None else set())
-    lines += ["", "", "@njit(cache=True)", "def signals(t, x, u, P):",
-              "    y = np.zeros(N_SIGNALS)",
-              "    w = np.zeros(N_WORK)",
-              "    signals_into(t, x, u, P, y, w)",
-              "    return y"]
-    # derivatives: only the outputs the updates read (through feedthrough), then each
-    # update, its inputs gathered afresh; signals that are only logged are left out of
-    # the solver's stages
-    feeding = {(source[1], port_of(flat.leaves[source[1]].block, source[2], outputs=True))
-               for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous
-               for source in flat.sources[i] if source[0] == "out"}
-    lines += evaluation("stage_signals_into", flat.cone(feeding))
-    # updates_into: the updates alone, from signals already in y
-    lines += ["", "", "@njit(cache=True)", "def updates_into(t, x, u, P, y, w, dx):"]
-    for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous:
-            lines += gather(i)
-    for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous:
-            xs, cs = layout.state_slice(i), layout.continuous_slice(i)
-            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                         f"dx[{cs.start}:{cs.stop}])")
-        if leaf.block.n_held:
-            hs = layout.held_slice(i)
-            lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
-    lines.append("    return 0")
-    # (a derivative is stage_signals_into then updates_into, called one after the
-    # other: a function of its own for the pair costs a second of compilation)
-    lines += ["", "", "@njit(cache=True)", "def derivatives(t, x, u, P):",
-              "    y = np.zeros(N_SIGNALS)",
-              "    w = np.zeros(N_WORK)",
-              "    dx = np.zeros(N_STATES)",
-              "    stage_signals_into(t, x, u, P, y, w)",
-              "    updates_into(t, x, u, P, y, w, dx)",
-              "    return dx"]
-    # holds: all hits of step n use the signals at t_n before any of them; the new
-    # values go to xh (a state-sized buffer) first
-    lines += ["", "", "@njit(cache=True)", "def hold_into(n, t, x, u, P, y, w, xh):"]
-    if layout.held:
-        if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
-            lines.append("    signals_into(t, x, u, P, y, w)")
-            for held in layout.held:
-                if stale(held.leaf):
-                    lines += gather(held.leaf)
-        lines.append("    hit = False")
-        for held in layout.held:
-            i = held.leaf
-            xs, hs = layout.state_slice(i), layout.held_slice(i)
-            lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        HOLD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                         f"xh[{hs.start}:{hs.stop}])")
-            lines.append("        hit = True")
-        for held in layout.held:
-            i = held.leaf
-            hs = layout.held_slice(i)
-            lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        for m in range({hs.start}, {hs.stop}):")
-            lines.append("            x[m] = xh[m]")
-        lines.append("    return hit")
-    else:
-        lines.append("    return False")
-    lines += ["", "", _RUN_LOOP]
-    return "\n".join(lines) + "\n"
-
-
-_RUN_LOOP = '''
-@njit(cache=True)
-def all_finite(a):
-    """Whether every element of `a` is finite (a loop: np.isfinite(a) makes an array)."""
-    for i in range(a.size):
-        if not np.isfinite(a[i]):
-            return False
-    return True
-
-
-@njit(cache=True)
-def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign,
-        threshold, after, flag_index):
-    """The fixed-step loop; steps n < n_hold have sample hits. Status: 0 stop time,
-    1 condition at a step start, 2 condition inside the last step (the caller locates
-    it), 3 non-finite, 4 flag."""
-    n_log = log_index.size
-    times = np.empty(n_last + 1)
-    table = np.empty((n_last + 1, n_log))
-    owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
-             x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
-    # the loop works on unowned views of these (see `unowned`); `owned` keeps the
-    # memory alive and is what is returned
-    y, w, x, xh, xs, x_new = (unowned(owned[0]), unowned(owned[1]), unowned(owned[2]),
-                              unowned(owned[3]), unowned(owned[4]), unowned(owned[5]))
-    k, u, P = unowned(owned[6]), unowned(owned[7]), unowned(P)
-    have_k0 = False
-    status = 0
-    rows = 0
-    t = 0.0
-    hh = h
-    for n in range(n_last + 1):
-        t = min(n * h, stop_time)
-        if n < n_hold:
-            if hold_into(n, t, x, u, P, y, w, xh):
-                have_k0 = False
-        signals_into(t, x, u, P, y, w)
-        times[rows] = t
-        for j in range(n_log):
-            table[rows, j] = y[log_index[j]]
-        rows += 1
-        if not (all_finite(x) and all_finite(y)):
-            status = 3
-            break
-        raised = False
-        for j in range(flag_index.size):
-            if y[flag_index[j]] > 0.5:
-                raised = True
-        if raised:
-            status = 4
-            break
-        if stop_index >= 0 and t >= after and stop_sign * (y[stop_index] - threshold) <= 0:
-            status = 1
-            break
-        if n == n_last:
-            break
-        hh = h if n + 1 < n_last else min(h, stop_time - t)
-        if not have_k0:
-            updates_into(t, x, u, P, y, w, k[0])     # y: the signals at (t, x), just done
-        for s in range(1, N_STAGES):
-            for m in range(x.size):
-                acc = 0.0
-                for j in range(s):
-                    acc += A[s, j] * k[j, m]
-                xs[m] = x[m] + hh * acc
-            stage_signals_into(t + C[s] * hh, xs, u, P, y, w)
-            updates_into(t + C[s] * hh, xs, u, P, y, w, k[s])
-        if FSAL:
-            x_new[:] = xs
-        else:
-            for m in range(x.size):
-                acc = 0.0
-                for s in range(N_STAGES):
-                    acc += B[s] * k[s, m]
-                x_new[m] = x[m] + hh * acc
-        if stop_index >= 0 and t + hh >= after:
-            stop_signal_into(t + hh, x_new, u, P, y, w)
-            if np.isfinite(y[stop_index]) and stop_sign * (y[stop_index] - threshold) <= 0:
-                status = 2
-                break
-        if FSAL:
-            k[0] = k[N_STAGES - 1]
-            have_k0 = True
-        else:
-            have_k0 = False
-        x[:] = x_new
-    return status, rows, times, table, owned[2], owned[5], owned[6], t, hh
-'''
-
-
-def kernel_of(qualified: str, which: str):
-    """The compiled ``which`` function (``output``, ``update``, ``hold``) of the block
-    type ``module:Class``; used by generated modules."""
-    module_name, _, class_name = qualified.partition(":")
-    module = importlib.import_module(module_name)
-    kind = module
-    for part in class_name.split("."):
-        kind = getattr(kind, part)
-    prepare([kind])
-    return kernel(getattr(kind, which))
+@contextlib.contextmanager
+def _numba_hints_off():
+    """numba's performance hints filtered out, inside the block only (a compile)."""
+    from numba.core.errors import NumbaPerformanceWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaPerformanceWarning)
+        yield
 
 
 def _load(source: str):
+    """The generated module of `source`, written to the cache folder and imported."""
     digest = hashlib.sha1(source.encode()).hexdigest()[:16]
     if digest in _MODULES:
         return _MODULES[digest]
@@ -418,12 +132,16 @@ def _vector(a) -> np.ndarray:
 
 
 class CompiledRunner:
-    """A model's compiled module, ready to run (see :func:`compiled_engine`)."""
+    """A model's compiled module, ready to run (see :func:`compiled_engine`).
 
-    def __init__(self, model: Model, layout: Layout, module):
-        self.model, self.layout, self.module = model, layout, module
+    Holds the model's layout and :class:`~beltsync.sim.semantics.Rules`, not the model
+    (a cache keyed by the model holds the runner)."""
+
+    def __init__(self, rules: Rules, layout: Layout, module):
+        self.rules, self.layout, self.module = rules, layout, module
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
         self._run = _fast(module, "run")
+        self._compiled_keys: set = set()
 
     def engine(self, params: tuple | None = None, key=None) -> _SignalsEngine:
         """The compiled signals and derivatives for `params` (default: the model's);
@@ -435,57 +153,28 @@ class CompiledRunner:
             params: tuple | None = None) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
         (same structure), e.g. another seed."""
-        from beltsync.sim.run import StopRule, _locate, _result, _trouble, step_count
-        model, layout = self.model, self.layout
+        rules, layout = self.rules, self.layout
         params = self.params if params is None else params
         _, tableau = get_solver(method)
-        rule = StopRule(model, layout)
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
-        log_index = np.concatenate([index for index, _ in layout.log.values()]) \
-            if layout.log else np.zeros(0, dtype=np.int64)
-        flags = [(int(layout.signal_index(f)[0]), f.text) for f in model.fail_on]
-        flag_index = np.array([i for i, _ in flags], dtype=np.int64)
-        stop_index = rule.index if rule.active else -1
-        sign = rule.sign if rule.active else 1.0
-        threshold = rule.threshold if rule.active else 0.0
-        after = rule.after if rule.active else 0.0
         x0 = layout.initial_state()
         inputs = _vector(inputs)
         key = type_key(params)
-        status, rows, times, table, x, x_new, k, t, hh = self._run(
-            ("run", key, type_key(x0), type_key(inputs)), x0, inputs, int(n_last), int(n_hold), float(step),
-            float(stop_time), params, log_index.astype(np.int64), int(stop_index),
-            float(sign), float(threshold), float(after), flag_index)
-        times, table = times[:rows], table[:rows]
-        engine = self.engine(params, key)
-        reason, t_end, message = "stop_time", stop_time, f"reached the stop time t = {stop_time:.10g} s"
-        if status == 1:
-            reason, t_end = "condition", t
-            message = f"{rule.text} at t = {t:.10g} s"
-        elif status == 2:
-            t_end, x, y = _locate(rule, engine, tableau, t, x, hh, k, x_new, lambda _t: inputs)
-            times = np.append(times, t_end)
-            table = np.vstack([table, y[log_index]])
-            reason, message = "condition", f"{rule.text} at t = {t_end:.10g} s"
-        elif status == 3:
-            y = engine.signals(t, x, inputs)
-            reason, t_end, message = "nonfinite", t, _trouble(layout, x, y, t)
-        elif status == 4:
-            y = engine.signals(t, x, inputs)
-            raised = [text for index, text in flags if y[index] > 0.5]
-            reason, t_end = "flag", t
-            message = f"{raised[0]} was raised at t = {t:.10g} s"
-        # the table's columns are the logged signals, one after the other
-        columns, start = {}, 0
-        for label, (_, size) in layout.log.items():
-            columns[label] = np.arange(start, start + size)
-            start += size
-        return _result(model, layout, times, table, reason, t_end, message, method, step, x,
-                       "compiled", columns)
+        call_key = ("run", key, type_key(x0), type_key(inputs))
+        arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
+                     params, *rules.loop_arguments())
+        if call_key in self._compiled_keys:
+            outcome = self._run(call_key, *arguments)
+        else:                            # may compile: numba's hints stay local
+            with _numba_hints_off():
+                outcome = self._run(call_key, *arguments)
+            self._compiled_keys.add(call_key)
+        return finish(rules, layout, self.engine(params, key), tableau, outcome,
+                      lambda _t: inputs, method=method, step=step, stop_time=stop_time)
 
 
-def compiled_engine(model: Model, layout: Layout, method: str = "ode5", notify=None
+def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                     ) -> CompiledRunner | None:
     """The compiled runner of `model` for the fixed-step `method`, or None if numba is
     missing or cannot compile a block (a warning then says why). `notify`, if given, is
@@ -506,20 +195,19 @@ def compiled_engine(model: Model, layout: Layout, method: str = "ode5", notify=N
     stop_port = None
     if model.stop is not None:
         stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
-    source = _source(layout, tableau, stop_port)
+    source = module_source(layout, tableau, stop_port)
     if source in _FAILED:
         return None
     try:
-        from numba.core.errors import NumbaPerformanceWarning
-        warnings.simplefilter("ignore", NumbaPerformanceWarning)
-        module = _load(source)
-        runner = CompiledRunner(model, layout, module)
-        if notify is not None and not _in_numba_cache(module):
-            notify(f"compiling the fast path for this diagram structure (once; about "
-                   f"20-40 s; cached in {cache_dir()})")
-        # compile now (or load from the cache), so that failures show here; once per
-        # structure and parameter types, then a cheap call
-        runner.engine().signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs))
+        with _numba_hints_off():
+            module = _load(source)
+            runner = CompiledRunner(Rules(model, layout), layout, module)
+            if notify is not None and not _in_numba_cache(module):
+                notify(f"compiling the fast path for this diagram structure (once; about "
+                       f"20-40 s; cached in {cache_dir()})")
+            # compile now (or load from the cache), so that failures show here; once
+            # per structure and parameter types, then a cheap call
+            runner.engine().signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs))
         return runner
     except Exception as error:  # numba's errors have no common base class
         if type(error).__module__.startswith("numba") or "numba" in type(error).__name__.lower():

@@ -1,6 +1,6 @@
-"""Ways of evaluating a flat model: signals, derivatives and sample-hit updates.
+"""Ways of evaluating a flat model uncompiled: signals, derivatives and sample hits.
 
-Every engine answers the same three questions about the flat model of
+Every engine answers the same questions about the flat model of
 :mod:`beltsync.sim.layout`:
 
 ``signals(t, x, u) -> y``
@@ -8,7 +8,17 @@ Every engine answers the same three questions about the flat model of
 ``derivatives(t, x, u) -> dx``
     shape ``(n_states,)``; held states have zero derivative;
 ``hold(t, x, u, leaves) -> x``
-    the state with the held states of `leaves` replaced at a sample hit.
+    the state with the held states of `leaves` replaced at a sample hit;
+
+and :meth:`PythonEngine.loop_functions` gives the in-place functions the step loop
+(:mod:`beltsync.sim.steploop`) calls.
+
+A block function that fails on arithmetic (``ZeroDivisionError``, ``OverflowError``,
+``FloatingPointError``, a math domain error) leaves NaN in what it was computing, as
+compiled code (numba's numpy error model) gives NaN or Inf: the step loop then ends the
+run as ``nonfinite`` naming the block, the same on every engine. Numpy's own warnings
+are silenced where the engines call blocks (:func:`quiet`): the run's stop reason says
+what went wrong.
 
 :class:`ReferenceEngine` asks python-control (the flat interconnection of
 :func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
@@ -24,97 +34,214 @@ import numpy as np
 from beltsync.diagram.build import build_flat_system
 from beltsync.sim.layout import Layout
 
-__all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS"]
+__all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
-# What a block function raises under ``np.errstate(all="raise")`` or from ``math``.
-ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError)
+# What a block function raises on arithmetic (numpy under errstate "raise", math, or
+# Python floats); ValueError only as "math domain error" (see _arithmetic).
+ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError, ValueError)
 
 
-def _named(error: Exception, path: str, function: str) -> Exception:
-    """`error` again, its message naming the block it came from (once)."""
-    text = str(error)
-    if text.startswith("block "):
-        return error
-    return type(error)(f"block {path!r} ({function}): {text}")
+def _arithmetic(error: Exception) -> bool:
+    """Whether `error` is a failure of arithmetic (rather than a bug)."""
+    return not isinstance(error, ValueError) or "math domain error" in str(error)
+
+
+# python-control's interconnection repeats its output evaluation until the values stop
+# changing; a NaN never equals itself, so a NaN ends that as "algebraic loop detected".
+_NAN_IN_LOOP = (*ARITHMETIC_ERRORS, RuntimeError)
+
+
+def _reference_failure(error: Exception) -> bool:
+    """Whether python-control's `error` may come from a non-finite value."""
+    if isinstance(error, RuntimeError):
+        return "algebraic loop" in str(error)
+    return _arithmetic(error)
+
+
+def quiet():
+    """The numpy error state of block evaluation: overflow, division by zero and
+    invalid operations give Inf or NaN without a warning (as compiled code does)."""
+    return np.errstate(all="ignore")
 
 
 class PythonEngine:
-    """The flat model evaluated block by block with the blocks' pure functions."""
+    """The flat model evaluated block by block with the blocks' pure functions.
+
+    Parameters
+    ----------
+    layout : Layout
+        The flat model's layout.
+    inputs : callable, optional
+        ``u(t)``, the diagram inputs over time; if given, it replaces the ``u`` the
+        loop functions are called with.
+    """
 
     name = "python"
 
-    def __init__(self, layout: Layout):
+    def __init__(self, layout: Layout, inputs=None):
         self.layout = layout
+        self.inputs = inputs
         leaves = layout.flat.leaves
         self._steps = []
         for i, ports in layout.flat.order:
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
-                                layout.gathers[i], slices, leaves[i].path, block.n_outputs))
+                                layout.gathers[i], slices, block.n_outputs))
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
-                          layout.gathers[i], leaves[i].path)
+                          layout.gathers[i])
                          for i in range(len(leaves)) if leaves[i].block.n_continuous]
         self._n_out = int(layout.y_offsets[-1])
 
+    # -- arrays in, arrays out ---------------------------------------------------------
+
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
+        with quiet():
+            self._signals_into(t, np.asarray(x, dtype=float), u, y)
+        return y
+
+    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        dx = np.zeros(x.size)
+        with quiet():
+            y = self.signals(t, x, u)
+            self._updates_into(t, x, y, dx)
+        return dx
+
+    def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
+        x = np.array(x, dtype=float)
+        with quiet():
+            y = self.signals(t, x, u)
+            self._hold_leaves(t, x, y, leaves)
+        return x
+
+    # -- in place: what the step loop calls -------------------------------------------
+
+    def _signals_into(self, t, x, u, y) -> None:
         y[self._n_out:] = u
-        for output, params, xs, gather, slices, path, n_outputs in self._steps:
+        for output, params, xs, gather, slices, n_outputs in self._steps:
             out = np.full(n_outputs, np.nan)
             try:
                 output(t, x[xs], y[gather], params, out)
             except ARITHMETIC_ERRORS as error:
-                raise _named(error, path, "output") from None
+                if not _arithmetic(error):
+                    raise
+                out[:] = np.nan
             for local, where in slices:
                 y[where] = out[local]
-        return y
 
-    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        y = self.signals(t, x, u)
-        dx = np.zeros(x.size)
-        for update, params, xs, cs, gather, path in self._updates:
+    def _updates_into(self, t, x, y, dx) -> None:
+        dx[:] = 0.0
+        for update, params, xs, cs, gather in self._updates:
             try:
                 update(t, x[xs], y[gather], params, dx[cs])
             except ARITHMETIC_ERRORS as error:
-                raise _named(error, path, "update") from None
-        return dx
+                if not _arithmetic(error):
+                    raise
+                dx[cs] = np.nan
 
-    def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
-        y = self.signals(t, x, u)
-        x = x.copy()
+    def _hold_leaves(self, t, x, y, leaves) -> None:
+        """Replace the held states of `leaves` in `x`, all from the signals `y`."""
         layout = self.layout
+        new = []
         for i in leaves:
             block = layout.flat.leaves[i].block
-            xs = layout.state_slice(i)
             held = np.full(block.n_held, np.nan)
-            block.type.hold(t, x[xs], y[layout.gathers[i]], block.params, held)
-            x[layout.held_slice(i)] = held
-        return x
+            try:
+                block.type.hold(t, x[layout.state_slice(i)], y[layout.gathers[i]],
+                                block.params, held)
+            except ARITHMETIC_ERRORS as error:
+                if not _arithmetic(error):
+                    raise
+                held[:] = np.nan
+            new.append((layout.held_slice(i), held))
+        for where, held in new:
+            x[where] = held
+
+    def _u(self, t, u):
+        return u if self.inputs is None else self.inputs(t)
+
+    def loop_functions(self) -> dict:
+        """The model's functions of :mod:`beltsync.sim.steploop`, for ``bind``."""
+        layout = self.layout
+
+        def hold_into(n, t, x, u, P, y, w, xh):
+            hits = [h.leaf for h in layout.hits(n)]
+            if not hits:
+                return False
+            self.signals_into(t, x, u, P, y, w)
+            self._hold_leaves(t, x, y, hits)
+            return True
+
+        def updates_into(t, x, u, P, y, w, dx):
+            self._updates_into(t, x, y, dx)
+
+        return {"hold_into": hold_into, "signals_into": self.signals_into,
+                "stage_signals_into": self.signals_into, "updates_into": updates_into,
+                "stop_signal_into": self.signals_into}
+
+    def signals_into(self, t, x, u, P, y, w) -> None:
+        """Every signal at ``(t, x)`` into `y` (the step loop's call shape)."""
+        self._signals_into(t, x, self._u(t, u), y)
 
 
 class ReferenceEngine(PythonEngine):
     """The flat python-control interconnection: python-control computes every output
-    and derivative; only the sample-hit updates use the blocks' ``hold`` functions."""
+    and derivative; only the sample-hit updates use the blocks' ``hold`` functions.
+    Where python-control's evaluation fails on arithmetic, the blocks' own functions
+    give the values (NaN where a block failed), as on the python engine."""
 
     name = "reference"
 
-    def __init__(self, layout: Layout, model):
-        super().__init__(layout)
+    def __init__(self, layout: Layout, model, inputs=None):
+        super().__init__(layout, inputs)
         self.system = build_flat_system(model, flat=layout.flat)
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        try:
-            out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
-        except ARITHMETIC_ERRORS:
-            super().signals(t, x, u)     # the same functions: raises naming the block
-            raise
-        return np.concatenate([out, np.asarray(u, dtype=float).reshape(-1)])
+        y = np.zeros(self.layout.n_signals)
+        with quiet():
+            self._reference_signals_into(t, np.asarray(x, dtype=float), u, y)
+        return y
 
     def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        with quiet():
+            try:
+                return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
+            except _NAN_IN_LOOP as error:
+                if not _reference_failure(error):
+                    raise
+                dx = super().derivatives(t, x, u)
+                if isinstance(error, RuntimeError) and np.isfinite(dx).all():
+                    raise            # a genuine failure, not a NaN
+                return dx
+
+    def _reference_signals_into(self, t, x, u, y) -> None:
         try:
-            return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
-        except ARITHMETIC_ERRORS:
-            super().derivatives(t, x, u)
-            raise
+            out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
+        except _NAN_IN_LOOP as error:
+            if not _reference_failure(error):
+                raise
+            self._signals_into(t, x, u, y)
+            if isinstance(error, RuntimeError) and np.isfinite(y).all():
+                raise                # a genuine failure, not a NaN
+            return
+        y[:out.size] = out
+        y[out.size:] = np.asarray(u, dtype=float).reshape(-1)
+
+    def signals_into(self, t, x, u, P, y, w) -> None:
+        self._reference_signals_into(t, x, self._u(t, u), y)
+
+    def loop_functions(self) -> dict:
+        functions = super().loop_functions()
+
+        def updates_into(t, x, u, P, y, w, dx):
+            dx[:] = self.derivatives(t, x, self._u(t, u))
+
+        def nothing(t, x, u, P, y, w):
+            """The derivative asks python-control for the signals it needs itself."""
+
+        functions.update(updates_into=updates_into, stage_signals_into=nothing)
+        return functions

@@ -12,12 +12,12 @@ numba is imported when this module is: only the compiled path imports it.
 
 from __future__ import annotations
 
+import importlib
 import inspect
-import sys
 
 import numpy as np
 
-__all__ = ["kernel", "prepare", "register_helpers", "unowned", "FastCall", "type_key"]
+__all__ = ["kernel", "kernel_of", "prepare", "register_helpers", "unowned", "FastCall", "type_key"]
 
 _REGISTERED: set = set()
 _KERNELS: dict = {}
@@ -43,16 +43,22 @@ def register_helpers(module) -> None:
 
 def prepare(kinds) -> None:
     """Register the helpers of each block type's module, and of the modules it takes
-    functions from, before its kernels are compiled."""
-    import beltsync.primitives.base as base
-    register_helpers(base)
-    for kind in kinds:
-        module = sys.modules[kind.__module__]
-        register_helpers(module)
-        for obj in list(vars(module).values()):
-            owner = getattr(obj, "__module__", None)
-            if inspect.isfunction(obj) and owner in sys.modules and owner != "builtins":
-                register_helpers(sys.modules[owner])
+    functions from (:func:`beltsync.sim.codegen.kernel_modules`, the same modules the
+    compiled cache's fingerprint covers), before its kernels are compiled."""
+    from beltsync.sim.codegen import kernel_modules
+    for name in sorted(kernel_modules(kinds)):
+        register_helpers(importlib.import_module(name))
+
+
+def kernel_of(qualified: str, which: str):
+    """The compiled ``which`` function (``output``, ``update``, ``hold``) of the block
+    type ``module:Class``; what generated modules call."""
+    module_name, _, class_name = qualified.partition(":")
+    kind = importlib.import_module(module_name)
+    for part in class_name.split("."):
+        kind = getattr(kind, part)
+    prepare([kind])
+    return kernel(getattr(kind, which))
 
 
 def kernel(function):
@@ -64,7 +70,7 @@ def kernel(function):
     a new diagram structure compiled about 10 s sooner but the engagement's step loop
     ran about 30 % slower. The generated module is cached instead, under a name that
     includes a fingerprint of every source file involved
-    (``beltsync.sim.compiled._fingerprint``), so an edited block recompiles.
+    (:func:`beltsync.sim.codegen.fingerprint`), so an edited block recompiles.
     ``error_model="numpy"``: a division by zero gives inf or nan (which the run loop
     reports as non-finite) instead of raising, which keeps reference counting out of
     the kernels' hot path.

@@ -46,7 +46,8 @@ class SimulationResult:
     stop_reason : str
         ``"stop_time"``, ``"condition"`` (the diagram's stop condition held),
         ``"flag"`` (a ``fail_on`` flag was raised), ``"nonfinite"`` (a NaN or Inf in the
-        state or a signal) or ``"error"`` (a block raised an arithmetic error).
+        state or a signal) or ``"failed"`` (a variable-step solver gave up); see
+        :data:`beltsync.sim.semantics.STOP_REASONS`.
     stop_time : float
         When the run ended (s).
     message : str
@@ -68,7 +69,6 @@ class SimulationResult:
     seed: int | None = None
     path: str = ""
     final_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    labels: dict = field(default_factory=dict)
 
     def __getitem__(self, label: str) -> np.ndarray:
         return self.signals[label]

@@ -2,7 +2,7 @@
 
 Each tableau is a class whose attributes are the method's coefficients, as scipy's
 ``integrate/_ivp/rk.py`` keeps them; one shared step function
-(:func:`beltsync.sim.solvers.rk_step`) uses them all. The solvers are named as Simulink
+(:func:`beltsync.numerics.rk.rk_step`) uses them all. The solvers are named as Simulink
 names its fixed-step solvers:
 
 ======  ===================  =====  ========  =========================================

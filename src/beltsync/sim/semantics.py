@@ -1,0 +1,255 @@
+"""What a simulation step means, on every engine: Simulink's fixed-step semantics.
+
+One major step from ``t_n = n * step`` (``n`` an integer counter, never a summed time):
+
+1. at a sample hit of a block with held states (``n`` a multiple of its period in
+   steps), its ``hold`` function gives the new held values, from the signals at
+   ``t_n``; held values then stay fixed for the whole step;
+2. the signals at ``t_n`` are logged; then, in this order, a NaN or Inf in the state
+   or any signal, a raised ``fail_on`` flag (value > 0.5), or the stop condition (if
+   ``t_n >= after``) ends the run at ``t_n``;
+3. the solver takes the step (all stages see the same held values; a block function
+   that fails on arithmetic gives NaN or Inf, as compiled code does, and the next
+   step start reports it);
+4. the stop condition's signal is evaluated at the step's end; if the condition holds
+   there (and ``t + h >= after``) its crossing is located inside the step on the
+   solver's dense output (to :data:`EVENT_XTOL`) by :func:`locate_crossing`, and the
+   run ends there, with the signals there logged last.
+
+The stop time ends the run with its signals logged; if it is a whole number of steps
+it is a step start like any other, so its sample hits are taken first (a shorter run is
+then exactly the beginning of a longer one).
+
+The loop itself is :func:`beltsync.sim.steploop.run`, one text that the compiled
+engine compiles and the python and reference engines run as Python; this module holds
+what surrounds it: the run's settings as the loop takes them (:class:`Rules`), and the
+end of a run (:func:`finish`: the stop reason, its one-line message, the crossing).
+Variable-step solvers (:mod:`beltsync.sim.variable`) keep the same rules on the same
+grid of steps and use :meth:`Rules.verdict` for the checks of 2.
+
+Stop reasons (:attr:`SimulationResult.stop_reason`), one vocabulary for every engine
+and solver:
+
+``stop_time``
+    the stop time was reached;
+``condition``
+    the diagram's stop condition held;
+``flag``
+    a ``fail_on`` flag was raised;
+``nonfinite``
+    a NaN or Inf in the state or a signal (overflow, division by zero, a math
+    function out of its domain), named by block;
+``failed``
+    a variable-step solver gave up (its step size underflowed, or the run exceeded
+    :data:`MAX_SOLVER_STEPS` internal steps or :data:`MAX_SECONDS` seconds).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from beltsync.numerics import dense_output
+from beltsync.sim import steploop
+from beltsync.sim.layout import Layout
+from beltsync.sim.results import SimulationResult
+
+__all__ = ["STOP_REASONS", "EVENT_XTOL", "MAX_SOLVER_STEPS", "MAX_SECONDS", "Rules",
+           "step_count", "trouble_message", "locate_crossing", "finish", "make_result"]
+
+#: Every stop reason, with what it means (see the module docstring).
+STOP_REASONS = {
+    "stop_time": "the stop time was reached",
+    "condition": "the diagram's stop condition held",
+    "flag": "a fail_on flag was raised",
+    "nonfinite": "a NaN or Inf in the state or a signal",
+    "failed": "a variable-step solver gave up",
+}
+
+#: Absolute tolerance (s) to which a crossing is located inside its step.
+EVENT_XTOL = 1e-14
+
+#: Variable-step solvers: internal steps allowed per run before it ends as ``failed``.
+MAX_SOLVER_STEPS = 10 ** 6
+
+#: Variable-step solvers: wall-clock seconds allowed per run before it ends as ``failed``.
+MAX_SECONDS = 600.0
+
+
+def step_count(stop_time: float, step: float) -> tuple[int, bool]:
+    """``(n_last, final_hit)``: the run's last step index ``n_last`` (its time is the
+    stop time), and whether the stop time is on the step grid, ``n_last * step`` (to
+    1e-9 of a step), so that it is a sample hit like any other step start."""
+    ratio = stop_time / step
+    n_last = max(1, int(math.ceil(ratio - 1e-9)))
+    return n_last, abs(ratio - n_last) <= 1e-9
+
+
+class Rules:
+    """A model's stop condition, flags, logged signals and seed, as the loop takes
+    them (no reference to the model itself: caches keyed by the model hold this).
+
+    Attributes
+    ----------
+    stop_index : int
+        Index into the signal vector of the stop signal, -1 without a condition.
+    sign, threshold, after : float
+        The condition holds when ``sign * (y[stop_index] - threshold) <= 0`` and
+        ``t >= after`` (s).
+    text : str
+        The condition as text (``decay.y < 0.5``).
+    flags : list of (int, str)
+        Signal index and text of each ``fail_on`` flag.
+    log_index : ndarray of int64
+        The logged signals' indices, label after label.
+    columns : dict
+        Label -> its columns in the logged table.
+    seed : int or None
+        The diagram's seed.
+    """
+
+    def __init__(self, model, layout: Layout):
+        stop = model.stop
+        self.stop_index, self.sign, self.threshold, self.after = -1, 1.0, 0.0, 0.0
+        self.text = ""
+        if stop is not None:
+            self.stop_index = int(layout.signal_index(stop.signal)[0])
+            self.sign = 1.0 if stop.direction == "below" else -1.0
+            self.threshold, self.after = float(stop.threshold), float(stop.after)
+            self.text = (f"{stop.signal.text} {'<' if stop.direction == 'below' else '>'}"
+                         f" {stop.threshold:g}")
+        self.flags = [(int(layout.signal_index(f)[0]), f.text) for f in model.fail_on]
+        self.flag_index = np.array([i for i, _ in self.flags], dtype=np.int64)
+        self.log_index = (np.concatenate([index for index, _ in layout.log.values()])
+                          .astype(np.int64) if layout.log else np.zeros(0, dtype=np.int64))
+        self.columns, start = {}, 0
+        for label, (_, size) in layout.log.items():
+            self.columns[label] = (np.arange(start, start + size), size)
+            start += size
+        seed = model.params.get("seed")
+        self.seed = int(seed) if isinstance(seed, float) else seed
+
+    @property
+    def active(self) -> bool:
+        """Whether the model has a stop condition."""
+        return self.stop_index >= 0
+
+    def value(self, y: np.ndarray) -> float:
+        """Negative or zero when the condition holds (for the signals `y`)."""
+        return self.sign * (y[self.stop_index] - self.threshold)
+
+    def loop_arguments(self) -> tuple:
+        """``(log_index, stop_index, stop_sign, threshold, after, flag_index)`` of
+        :func:`beltsync.sim.steploop.run`."""
+        return (self.log_index, self.stop_index, self.sign, self.threshold, self.after,
+                self.flag_index)
+
+    def verdict(self, layout: Layout, t: float, x: np.ndarray, y: np.ndarray):
+        """``(reason, message)`` if the row ``(t, x, y)`` at a step start ends the run
+        (step 2 of the module docstring), else None."""
+        if not (np.isfinite(x).all() and np.isfinite(y).all()):
+            return "nonfinite", trouble_message(layout, x, y, t)
+        raised = [text for index, text in self.flags if y[index] > 0.5]
+        if raised:
+            return "flag", f"{raised[0]} was raised at t = {t:.10g} s"
+        if self.active and t >= self.after and self.value(y) <= 0:
+            return "condition", f"{self.text} at t = {t:.10g} s"
+        return None
+
+
+def trouble_message(layout: Layout, x: np.ndarray, y: np.ndarray, t: float) -> str:
+    """One line naming the block and values if `x` or `y` is not finite, else ''.
+
+    A non-finite state is named first (its block's outputs follow from it); else the
+    first block, in evaluation order, whose output is non-finite though its inputs
+    are finite (where the trouble starts), else the first with a non-finite output.
+    """
+    if np.isfinite(x).all() and np.isfinite(y).all():
+        return ""
+    leaves = layout.flat.leaves
+    for i, leaf in enumerate(leaves):
+        xs = x[layout.state_slice(i)]
+        if not np.isfinite(xs).all():
+            return (f"non-finite state in block {leaf.path!r} at t = {t:.10g} s: "
+                    f"{np.array2string(xs, precision=6)}")
+    order = list(dict.fromkeys(i for i, _ in layout.flat.order))
+    order += [i for i in range(len(leaves)) if i not in order]
+    bad = [i for i in order if not np.isfinite(y[layout.output_slice(i)]).all()]
+    if not bad:
+        return f"non-finite diagram input at t = {t:.10g} s"
+    first = next((i for i in bad if np.isfinite(y[layout.gathers[i]]).all()), bad[0])
+    ys, inputs = y[layout.output_slice(first)], y[layout.gathers[first]]
+    return (f"non-finite output of block {leaves[first].path!r} at t = {t:.10g} s: "
+            f"{np.array2string(ys, precision=6)} (inputs "
+            f"{np.array2string(inputs, precision=6)})")
+
+
+def locate_crossing(rules: Rules, engine, tableau, t: float, x: np.ndarray, h: float,
+                    stages: np.ndarray, x_new: np.ndarray, u_of):
+    """Where the stop condition first holds inside the step ``[t, t + h]``.
+
+    It does not hold at ``t`` (or is not armed) and holds at ``t + h``; the crossing
+    is the root of the condition's value on the step's dense output, found by
+    :func:`scipy.optimize.brentq` to :data:`EVENT_XTOL`, no earlier than ``after``.
+
+    Returns
+    -------
+    time : float
+        The crossing (s).
+    state, signals : ndarray
+        The state and the signals there.
+    """
+    f_new = None if tableau.fsal else engine.derivatives(t + h, x_new, u_of(t + h))
+    sol = dense_output(tableau, t, x, h, stages, x_new, f_new)
+    start = max(t, rules.after)
+
+    def g(time):
+        return rules.value(engine.signals(time, sol(time), u_of(time)))
+
+    if start >= t + h or g(start) <= 0:
+        time = start if start < t + h else t + h
+    else:
+        time = brentq(g, start, t + h, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
+    state = x_new if time == t + h else sol(time)
+    return time, state, engine.signals(time, state, u_of(time))
+
+
+def finish(rules: Rules, layout: Layout, engine, tableau, outcome, u_of, *, method: str,
+           step: float, stop_time: float) -> SimulationResult:
+    """The result of :func:`beltsync.sim.steploop.run`'s `outcome`: the stop reason,
+    its message, and for a crossing inside the last step its located row.
+
+    `engine` gives ``signals(t, x, u)`` and ``derivatives(t, x, u)`` (arrays) for the
+    crossing and the messages; `u_of(t)` the inputs."""
+    status, rows, times, table, x, x_new, k, t, hh = outcome
+    times, table = times[:rows], table[:rows]
+    reason, t_end, message = ("stop_time", stop_time,
+                              f"reached the stop time t = {stop_time:.10g} s")
+    if status == steploop.CONDITION_AT_START:
+        reason, t_end, message = "condition", t, f"{rules.text} at t = {t:.10g} s"
+    elif status == steploop.CONDITION_IN_STEP:
+        t_end, x, y = locate_crossing(rules, engine, tableau, t, x, hh, k, x_new, u_of)
+        times = np.append(times, t_end)
+        table = np.vstack([table, y[rules.log_index][None, :]])
+        reason, message = "condition", f"{rules.text} at t = {t_end:.10g} s"
+    elif status in (steploop.NONFINITE, steploop.FLAG):
+        reason, message = rules.verdict(layout, t, x, engine.signals(t, x, u_of(t)))
+        t_end = t
+    return make_result(rules, times, table, reason, t_end, message, method, step, x,
+                       engine.name)
+
+
+def make_result(rules: Rules, times, table, reason: str, t_end: float, message: str,
+                method: str, step: float, x, path: str) -> SimulationResult:
+    """A :class:`SimulationResult` from the logged `table` (shape ``(n_times,
+    n_logged_columns)``, the columns of ``rules.columns``) at `times`."""
+    table = np.asarray(table, dtype=float).reshape(len(times), rules.log_index.size)
+    signals = {}
+    for label, (columns, size) in rules.columns.items():
+        values = table[:, columns]
+        signals[label] = values[:, 0] if size == 1 else values
+    return SimulationResult(np.asarray(times, dtype=float), signals, reason, float(t_end),
+                            message, method, step, rules.seed, path,
+                            np.asarray(x, dtype=float))

@@ -1,0 +1,195 @@
+"""The fixed-step loop: the rules of a major step, written once for every engine.
+
+``run`` below is the loop of :mod:`beltsync.sim.semantics` (read its docstring for the
+rules). It calls five functions of the model at hand, named as globals:
+
+``hold_into(n, t, x, u, P, y, w, xh) -> bool``
+    the sample-hit updates of step ``n`` (held states of ``x`` replaced in place, from
+    the signals at ``(t, x)``); True if any block had a hit;
+``signals_into(t, x, u, P, y, w)``
+    every signal at ``(t, x)`` into ``y``;
+``stage_signals_into(t, x, u, P, y, w)``
+    at least the signals the state updates read;
+``updates_into(t, x, u, P, y, w, dx)``
+    the derivative into ``dx``, from the signals ``y`` just computed at ``(t, x)``;
+``stop_signal_into(t, x, u, P, y, w)``
+    at least the stop condition's signal;
+
+and the tableau as constants ``N_STAGES``, ``FSAL``, ``A``, ``B``, ``C`` with the sizes
+``N_SIGNALS`` and ``N_WORK``. Two ways bind them:
+
+- the compiled engine (:mod:`beltsync.sim.compiled`) writes the model's functions into
+  a generated module and appends this module's text from the line after
+  ``COMPILED_FROM_HERE``; numba compiles it there (``njit`` and ``unowned`` are then
+  numba's);
+- the python and reference engines call :func:`bind` to get ``run`` with their own
+  functions as its globals, and run it as Python.
+
+The definitions above the marker are the stand-ins that make this a plain module.
+"""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+
+__all__ = ["bind", "run", "all_finite", "STOP_TIME", "CONDITION_AT_START",
+           "CONDITION_IN_STEP", "NONFINITE", "FLAG", "COMPILED_FROM_HERE"]
+
+
+def njit(*args, **kwargs):
+    """Stand-in for ``numba.njit(...)`` as a decorator factory: the function itself."""
+    return lambda function: function
+
+
+def unowned(value):
+    """Stand-in for :data:`beltsync.sim.numba_support.unowned`: the value itself."""
+    return value
+
+
+def _unbound(*args):
+    raise RuntimeError("beltsync.sim.steploop.run is bound per model: call bind()")
+
+
+hold_into = signals_into = stage_signals_into = updates_into = stop_signal_into = _unbound
+N_SIGNALS = N_WORK = N_STAGES = 1
+FSAL = False
+A = B = C = np.zeros(1)
+
+
+def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
+    """``run`` with the model's functions (the five names of the module docstring, as
+    Python callables) and `tableau` as its globals: the loop of every uncompiled engine.
+
+    Parameters
+    ----------
+    functions : dict
+        ``name -> callable`` for ``hold_into``, ``signals_into``, ``stage_signals_into``,
+        ``updates_into`` and ``stop_signal_into``; may also replace ``all_finite``.
+    tableau : type[ButcherTableau]
+        The fixed-step method.
+    n_signals, n_work : int
+        Sizes of the signal and work vectors.
+    """
+    names = dict(globals())
+    names["all_finite"] = _all_finite
+    names.update(functions)
+    names.update(N_SIGNALS=n_signals, N_WORK=n_work, N_STAGES=tableau.n_stages,
+                 FSAL=bool(tableau.fsal), A=np.asarray(tableau.A), B=np.asarray(tableau.B),
+                 C=np.asarray(tableau.C))
+    return types.FunctionType(run.__code__, names, "run", run.__defaults__)
+
+
+def _all_finite(a) -> bool:
+    """:func:`all_finite` for Python callers (the same rule, in one numpy call)."""
+    return bool(np.isfinite(a).all())
+
+
+#: The line after which this module's text is compiled into each generated module.
+COMPILED_FROM_HERE = "# ---- compiled from here: everything below is copied into generated modules"
+# ---- compiled from here: everything below is copied into generated modules
+
+# What run() returns as its status (beltsync.sim.semantics turns it into a stop reason)
+STOP_TIME = 0            # the stop time was reached
+CONDITION_AT_START = 1   # the stop condition holds at a step start (times[rows - 1])
+CONDITION_IN_STEP = 2    # it holds at the end of the step from t: locate the crossing
+NONFINITE = 3            # a NaN or Inf in the state or the signals at a step start
+FLAG = 4                 # a fail_on flag is raised at a step start
+
+
+@njit(cache=True)
+def all_finite(a):
+    """Whether every element of `a` is finite (a loop: np.isfinite(a) makes an array)."""
+    for i in range(a.size):
+        if not np.isfinite(a[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign,
+        threshold, after, flag_index):
+    """The fixed-step loop over steps ``n = 0 .. n_last``.
+
+    Steps ``n < n_hold`` have sample hits. Returns ``(status, rows, times, table, x,
+    x_new, k, t, hh)``: the status (the constants above), the number of logged rows
+    of ``times`` (s) and ``table`` (the signals ``y[log_index]``), the state at the
+    last step start ``t``, the state ``x_new`` at its end ``t + hh`` and the step's
+    stages ``k`` (what locating a crossing inside the step needs).
+    """
+    n_log = log_index.size
+    times = np.empty(n_last + 1)
+    table = np.empty((n_last + 1, n_log))
+    owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
+             x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
+    # compiled, the loop works on unowned views of these (see `unowned`); `owned`
+    # keeps the memory alive and is what is returned
+    y, w, x, xh, xs, x_new = (unowned(owned[0]), unowned(owned[1]), unowned(owned[2]),
+                              unowned(owned[3]), unowned(owned[4]), unowned(owned[5]))
+    k, u, P = unowned(owned[6]), unowned(owned[7]), unowned(P)
+    have_k0 = False
+    status = STOP_TIME
+    rows = 0
+    t = 0.0
+    hh = h
+    for n in range(n_last + 1):
+        # 1. sample hits at the step start, from the signals at t_n
+        t = min(n * h, stop_time)
+        if n < n_hold:
+            if hold_into(n, t, x, u, P, y, w, xh):
+                have_k0 = False
+        # 2. the signals at t_n, logged, then checked
+        signals_into(t, x, u, P, y, w)
+        times[rows] = t
+        for j in range(n_log):
+            table[rows, j] = y[log_index[j]]
+        rows += 1
+        if not (all_finite(x) and all_finite(y)):
+            status = NONFINITE
+            break
+        raised = False
+        for j in range(flag_index.size):
+            if y[flag_index[j]] > 0.5:
+                raised = True
+        if raised:
+            status = FLAG
+            break
+        if stop_index >= 0 and t >= after and stop_sign * (y[stop_index] - threshold) <= 0:
+            status = CONDITION_AT_START
+            break
+        if n == n_last:
+            break
+        # 3. the step, every stage with the same held values
+        hh = h if n + 1 < n_last else min(h, stop_time - t)
+        if not have_k0:
+            updates_into(t, x, u, P, y, w, k[0])     # y: the signals at (t, x), just done
+        for s in range(1, N_STAGES):
+            for m in range(x.size):
+                acc = 0.0
+                for j in range(s):
+                    acc += A[s, j] * k[j, m]
+                xs[m] = x[m] + hh * acc
+            stage_signals_into(t + C[s] * hh, xs, u, P, y, w)
+            updates_into(t + C[s] * hh, xs, u, P, y, w, k[s])
+        if FSAL:
+            x_new[:] = xs
+        else:
+            for m in range(x.size):
+                acc = 0.0
+                for s in range(N_STAGES):
+                    acc += B[s] * k[s, m]
+                x_new[m] = x[m] + hh * acc
+        # 4. the stop condition at the step's end
+        if stop_index >= 0 and t + hh >= after:
+            stop_signal_into(t + hh, x_new, u, P, y, w)
+            if np.isfinite(y[stop_index]) and stop_sign * (y[stop_index] - threshold) <= 0:
+                status = CONDITION_IN_STEP
+                break
+        if FSAL:
+            k[0] = k[N_STAGES - 1]
+            have_k0 = True
+        else:
+            have_k0 = False
+        x[:] = x_new
+    return status, rows, times, table, owned[2], owned[5], owned[6], t, hh

@@ -1,0 +1,147 @@
+"""Variable-step runs (``RK45``, ``DOP853``, ``LSODA``) with the fixed-step rules.
+
+scipy integrates between sample hits (segments of the greatest common divisor of the
+sample periods, so that every hit starts a segment) and the run is logged on the same
+grid of ``step`` seconds as a fixed-step run. At every logged time the checks of a
+step start (:meth:`beltsync.sim.semantics.Rules.verdict`: non-finite values, flags,
+the stop condition) end the run as they do on the fixed-step loop; the condition's
+crossing between logged times is located by scipy's event location.
+
+A solver that gives up ends the run as ``failed`` with one line naming the time (and
+the block, if a value went non-finite): scipy's own failure (its step size fell below
+the spacing of floating-point numbers), more than
+:data:`~beltsync.sim.semantics.MAX_SOLVER_STEPS` evaluations of the derivative, or more
+than :data:`~beltsync.sim.semantics.MAX_SECONDS` seconds of wall-clock time (LSODA on a
+diverging loop can otherwise take ever smaller steps for ever).
+"""
+
+from __future__ import annotations
+
+import math
+import time as clock
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from beltsync.sim import semantics
+from beltsync.sim.engines import quiet
+from beltsync.sim.semantics import Rules, make_result, step_count, trouble_message
+
+__all__ = ["run_variable"]
+
+
+class _GiveUp(Exception):
+    """Raised inside the derivative when a run exceeds its budget of steps or time."""
+
+    def __init__(self, t: float, why: str):
+        super().__init__(why)
+        self.t, self.why = t, why
+
+
+def run_variable(rules: Rules, layout, engine, method: str, step: float,
+                 stop_time: float, u_of, rtol: float, atol: float):
+    """Run `engine` with scipy's `method` (see the module docstring).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    periods = [h.period_steps for h in layout.held]
+    segment = math.gcd(*periods) if periods else None   # every hit starts a segment
+    n_last, final_hit = step_count(stop_time, step)
+    x = layout.initial_state()
+    times, rows = [], []
+    reason, message, t_end = ("stop_time", f"reached the stop time t = {stop_time:.10g} s",
+                              stop_time)
+    started = clock.monotonic()
+    calls = [0]
+
+    def fun(t, state):
+        calls[0] += 1
+        if calls[0] > semantics.MAX_SOLVER_STEPS:
+            raise _GiveUp(t, f"more than {semantics.MAX_SOLVER_STEPS} evaluations of the "
+                             "derivative")
+        if calls[0] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
+            raise _GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
+        return engine.derivatives(t, state, u_of(t))
+
+    def log(t, state):
+        y = engine.signals(t, state, u_of(t))
+        times.append(float(t))
+        rows.append(y[rules.log_index])
+        return rules.verdict(layout, float(t), state, y)
+
+    events = None
+    if rules.active:
+        def event(t, state):
+            if t < rules.after:
+                return 1.0
+            return rules.value(engine.signals(t, state, u_of(t)))
+        event.terminal = True
+        event.direction = -1
+        events = event
+
+    n = 0
+    with quiet():
+        while True:
+            t0 = min(n * step, stop_time)
+            hits = [h.leaf for h in layout.hits(n)] if n < n_last or final_hit else []
+            if hits:
+                x = engine.hold(t0, x, u_of(t0), hits)
+            if times and times[-1] == t0:    # the segment's first row: new held values
+                times.pop()
+                rows.pop()
+            verdict = log(t0, x)
+            if verdict is not None:
+                (reason, message), t_end = verdict, t0
+                break
+            if n >= n_last:
+                break
+            n_next = min(n_last, n + segment) if segment else n_last
+            t1 = min(n_next * step, stop_time)
+            grid = [min(k * step, stop_time) for k in range(n, n_next + 1)]
+            try:
+                sol = solve_ivp(fun, (t0, t1), x, method=method, t_eval=grid, rtol=rtol,
+                                atol=atol, events=events, dense_output=True)
+            except _GiveUp as stop:
+                reason, t_end = "failed", float(stop.t)
+                message = (f"{method} gave up at t = {stop.t:.10g} s after {stop.why}"
+                           f"{_why_at(layout, engine, u_of, stop.t, None)}")
+                break
+            ended = False
+            for k, t in enumerate(sol.t):
+                if t <= times[-1]:
+                    continue
+                x = sol.y[:, k]
+                verdict = log(t, x)
+                if verdict is not None:
+                    (reason, message), t_end, ended = verdict, float(t), True
+                    break
+            if ended:
+                break
+            if sol.status == -1:
+                t_fail = float(sol.t[-1]) if sol.t.size else t0
+                reason, t_end = "failed", t_fail
+                message = (f"{method} gave up after t = {t_fail:.10g} s: "
+                           f"{sol.message.rstrip('.')}"
+                           f"{_why_at(layout, engine, u_of, t_fail, x)}")
+                break
+            if sol.status == 1 and sol.t_events[0].size:
+                t_hit = float(sol.t_events[0][0])
+                x = sol.sol(t_hit)
+                log(t_hit, x)
+                reason, t_end = "condition", t_hit
+                message = f"{rules.text} at t = {t_hit:.10g} s"
+                break
+            x = sol.y[:, -1]
+            n = n_next
+    return make_result(rules, times, rows, reason, t_end, message, method, step, x,
+                       engine.name)
+
+
+def _why_at(layout, engine, u_of, t: float, x) -> str:
+    """``"; " + trouble`` if the state `x` at `t` (or its signals) is not finite."""
+    if x is None:
+        return ""
+    trouble = trouble_message(layout, x, engine.signals(t, x, u_of(t)), t)
+    return f"; {trouble}" if trouble else ""
