@@ -217,27 +217,29 @@ def test_read_only_inputs_get_their_own_compiled_signature(tmp_path):
                           engine.signals(0.3, state.copy(), frozen.copy()))
 
 
-def test_a_models_layout_and_runner_are_built_once_and_not_pickled(tmp_path):
+def test_a_models_layout_and_runner_are_built_once_and_leave_the_model_alone(tmp_path):
     import gc
     import pickle
     import weakref
 
-    from beltsync.diagram.resolve import SIMULATION_CACHE
+    from beltsync.sim import run
     path = tmp_path / "chain.yaml"
     path.write_text(CHAIN.replace("chain_for_the_notice", "chain_cached"))
     model = load_model(path)
+    attributes = set(vars(model))
     first = simulate(model)
-    cache = model.__dict__[SIMULATION_CACHE]
-    runner = next(v for k, v in cache.items() if k[0] == "compiled")
+    assert set(vars(model)) == attributes           # nothing stored on the model
+    runner = run._cache_of(model)["compiled", 0.1, "ode4"]
     second = simulate(model)
-    assert model.__dict__[SIMULATION_CACHE]["compiled", 0.1, "ode4"] is runner
+    assert run._cache_of(model)["compiled", 0.1, "ode4"] is runner    # built once
     assert np.array_equal(first["third"], second["third"])
-    # a pickled (or copied) model is plain data again, and simulates the same
+    # a pickled (or copied) model is another model, with a cache of its own
     clone = pickle.loads(pickle.dumps(model))
-    assert SIMULATION_CACHE not in clone.__dict__
+    assert run._cache_of(clone) == {}
     assert np.array_equal(simulate(clone)["third"], first["third"])
-    # the cache goes with the model (it refers back to it: a cycle the collector frees)
-    alive = weakref.ref(model)
-    del model, cache, runner, clone
+    # the cache goes with the model: nothing in it refers back to the model
+    alive, key = weakref.ref(model), id(model)
+    del model, runner, clone
     gc.collect()
     assert alive() is None
+    assert key not in run._CACHES                   # released with it
