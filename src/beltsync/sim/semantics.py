@@ -40,8 +40,9 @@ and solver:
     a NaN or Inf in the state or a signal (overflow, division by zero, a math
     function out of its domain), named by block;
 ``failed``
-    a variable-step solver gave up (its step size underflowed, or the run exceeded
-    :data:`MAX_SOLVER_STEPS` internal steps or :data:`MAX_SECONDS` seconds).
+    a variable-step solver gave up (its step size underflowed, it needed more than
+    :data:`MAX_EVALUATIONS_PER_STEP` evaluations of the derivative to advance by one
+    step, or the run took more than :data:`MAX_SECONDS` seconds).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ from beltsync.sim import steploop
 from beltsync.sim.layout import Layout
 from beltsync.sim.results import SimulationResult
 
-__all__ = ["STOP_REASONS", "EVENT_XTOL", "MAX_SOLVER_STEPS", "MAX_SECONDS", "Rules",
+__all__ = ["STOP_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP", "MAX_SECONDS", "Rules",
            "step_count", "trouble_message", "locate_crossing", "finish", "make_result"]
 
 #: Every stop reason, with what it means (see the module docstring).
@@ -71,11 +72,13 @@ STOP_REASONS = {
 #: Absolute tolerance (s) to which a crossing is located inside its step.
 EVENT_XTOL = 1e-14
 
-#: Variable-step solvers: internal steps allowed per run before it ends as ``failed``.
-MAX_SOLVER_STEPS = 10 ** 6
+#: Variable-step solvers: evaluations of the derivative allowed while the solver
+#: advances by one logged step; more end the run as ``failed`` (a smooth problem
+#: needs a handful; LSODA approaching a blow-up takes ever smaller steps).
+MAX_EVALUATIONS_PER_STEP = 20_000
 
 #: Variable-step solvers: wall-clock seconds allowed per run before it ends as ``failed``.
-MAX_SECONDS = 600.0
+MAX_SECONDS = 300.0
 
 
 def step_count(stop_time: float, step: float) -> tuple[int, bool]:

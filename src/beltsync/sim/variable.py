@@ -8,11 +8,12 @@ the stop condition) end the run as they do on the fixed-step loop; the condition
 crossing between logged times is located by scipy's event location.
 
 A solver that gives up ends the run as ``failed`` with one line naming the time (and
-the block, if a value went non-finite): scipy's own failure (its step size fell below
-the spacing of floating-point numbers), more than
-:data:`~beltsync.sim.semantics.MAX_SOLVER_STEPS` evaluations of the derivative, or more
-than :data:`~beltsync.sim.semantics.MAX_SECONDS` seconds of wall-clock time (LSODA on a
-diverging loop can otherwise take ever smaller steps for ever).
+the block with the largest state): scipy's own failure (its step size fell below the
+spacing of floating-point numbers), more than
+:data:`~beltsync.sim.semantics.MAX_EVALUATIONS_PER_STEP` evaluations of the derivative
+while the solver advances by one logged step, or more than
+:data:`~beltsync.sim.semantics.MAX_SECONDS` seconds of wall-clock time in all (LSODA on
+a diverging loop otherwise takes ever smaller steps for minutes).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from scipy.integrate import solve_ivp
 
 from beltsync.sim import semantics
 from beltsync.sim.engines import quiet
-from beltsync.sim.semantics import Rules, make_result, step_count, trouble_message
+from beltsync.sim.semantics import Rules, make_result, step_count
 
 __all__ = ["run_variable"]
 
@@ -54,14 +55,19 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     reason, message, t_end = ("stop_time", f"reached the stop time t = {stop_time:.10g} s",
                               stop_time)
     started = clock.monotonic()
-    calls = [0]
+    # budget: evaluations since the solver last advanced by a whole step, and in all
+    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0, "state": x}
 
     def fun(t, state):
-        calls[0] += 1
-        if calls[0] > semantics.MAX_SOLVER_STEPS:
-            raise _GiveUp(t, f"more than {semantics.MAX_SOLVER_STEPS} evaluations of the "
-                             "derivative")
-        if calls[0] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
+        if t >= budget["anchor"] + step:
+            budget["anchor"], budget["count"] = t, 0
+        budget["count"] += 1
+        budget["total"] += 1
+        budget["t"], budget["state"] = t, state
+        if budget["count"] > semantics.MAX_EVALUATIONS_PER_STEP:
+            raise _GiveUp(t, f"more than {semantics.MAX_EVALUATIONS_PER_STEP} evaluations "
+                             f"of the derivative within one step of {step:g} s")
+        if budget["total"] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
             raise _GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
         return engine.derivatives(t, state, u_of(t))
 
@@ -106,7 +112,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
             except _GiveUp as stop:
                 reason, t_end = "failed", float(stop.t)
                 message = (f"{method} gave up at t = {stop.t:.10g} s after {stop.why}"
-                           f"{_why_at(layout, engine, u_of, stop.t, None)}")
+                           f"{_largest(layout, budget['state'])}")
                 break
             ended = False
             for k, t in enumerate(sol.t):
@@ -120,11 +126,10 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
             if ended:
                 break
             if sol.status == -1:
-                t_fail = float(sol.t[-1]) if sol.t.size else t0
+                t_fail = float(budget["t"])
                 reason, t_end = "failed", t_fail
-                message = (f"{method} gave up after t = {t_fail:.10g} s: "
-                           f"{sol.message.rstrip('.')}"
-                           f"{_why_at(layout, engine, u_of, t_fail, x)}")
+                message = (f"{method} gave up at t = {t_fail:.10g} s: "
+                           f"{sol.message.rstrip('.')}{_largest(layout, budget['state'])}")
                 break
             if sol.status == 1 and sol.t_events[0].size:
                 t_hit = float(sol.t_events[0][0])
@@ -139,9 +144,13 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
                        engine.name)
 
 
-def _why_at(layout, engine, u_of, t: float, x) -> str:
-    """``"; " + trouble`` if the state `x` at `t` (or its signals) is not finite."""
-    if x is None:
+def _largest(layout, state) -> str:
+    """``"; largest state ... in block ..."``: where a diverging run was heading."""
+    state = np.asarray(state, dtype=float)
+    if state.size == 0:
         return ""
-    trouble = trouble_message(layout, x, engine.signals(t, x, u_of(t)), t)
-    return f"; {trouble}" if trouble else ""
+    magnitude = np.where(np.isfinite(state), np.abs(state), np.inf)
+    where = int(np.argmax(magnitude))
+    leaf = int(np.searchsorted(layout.x_offsets, where, side="right")) - 1
+    return (f"; largest state {state[where]:.6g} in block "
+            f"{layout.flat.leaves[leaf].path!r}")
