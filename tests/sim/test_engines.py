@@ -70,7 +70,6 @@ def test_inputs_over_time_replace_the_loops_vector(model):
 
 # -- a block whose arithmetic fails -----------------------------------------------------
 
-@register
 class ExpOfInput(Primitive):
     """y = exp(u) with math.exp: raises OverflowError in Python for u > 709.78, gives
     inf compiled (numba's math.exp)."""
@@ -99,7 +98,16 @@ log: [exp.y, total.y]
 """
 
 
-def test_an_overflow_ends_every_engine_the_same_way(tmp_path):
+@pytest.fixture
+def exp_block():
+    """The block type registered for one test only (the registry is global)."""
+    import beltsync.primitives.base as base
+    register(ExpOfInput)
+    yield ExpOfInput
+    del base._REGISTRY[ExpOfInput.type_name]
+
+
+def test_an_overflow_ends_every_engine_the_same_way(tmp_path, exp_block):
     """exp(1e4 t) overflows once 1e4 t > ln(1.8e308) = 709.78, at t = 0.070978 s:
     inside the step from 0.070 s, whose stages see inf; the state goes non-finite and
     the next step start, t = 0.071 s, ends the run as nonfinite on every engine."""

@@ -11,7 +11,6 @@ elements summed with the integrator. Flat order is file order (depth first), so 
   then the input y[9:11].
 """
 
-import numpy as np
 import pytest
 
 from beltsync.diagram.resolve import load_model
