@@ -1,7 +1,8 @@
 """Variable-step runs (``RK45``, ``DOP853``, ``LSODA``) with the fixed-step rules.
 
 scipy integrates between sample hits (segments of the greatest common divisor of the
-sample periods, so that every hit starts a segment) and the run is logged on the same
+sample periods, so that every hit starts a segment; :data:`SEGMENT_STEPS` steps
+without held states) and the run is logged on the same
 grid of ``step`` seconds as a fixed-step run. At every logged time the checks of a
 step start (:meth:`beltsync.sim.semantics.Rules.verdict`: non-finite values, flags,
 the stop condition) end the run as they do on the fixed-step loop; the condition's
@@ -28,7 +29,11 @@ from beltsync.sim import semantics
 from beltsync.sim.engines import quiet
 from beltsync.sim.semantics import Rules, make_result, step_count
 
-__all__ = ["run_variable"]
+__all__ = ["run_variable", "SEGMENT_STEPS"]
+
+#: Steps per scipy call when no block has held states (a solver that gives up ends
+#: its segment: the rows logged so far in that segment are lost with it).
+SEGMENT_STEPS = 100
 
 
 class _GiveUp(Exception):
@@ -48,15 +53,20 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     SimulationResult
     """
     periods = [h.period_steps for h in layout.held]
-    segment = math.gcd(*periods) if periods else None   # every hit starts a segment
+    # every hit starts a segment; without hits, segments of SEGMENT_STEPS, so that a
+    # solver giving up loses at most one segment's rows
+    segment = math.gcd(*periods) if periods else SEGMENT_STEPS
     n_last, final_hit = step_count(stop_time, step)
     x = layout.initial_state()
     times, rows = [], []
     reason, message, t_end = ("stop_time", f"reached the stop time t = {stop_time:.10g} s",
                               stop_time)
     started = clock.monotonic()
-    # budget: evaluations since the solver last advanced by a whole step, and in all
-    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0, "state": x}
+    # the budget: evaluations since the solver last advanced by a whole step, and the
+    # wall clock (LSODA spends its evaluations inside single steps, so the check is
+    # in the derivative itself)
+    budget = {"anchor": 0.0, "count": 0, "total": 0, "state": x}
+    limit = semantics.MAX_EVALUATIONS_PER_STEP
 
     def fun(t, state):
         if t >= budget["anchor"] + step:
@@ -64,9 +74,9 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
         budget["count"] += 1
         budget["total"] += 1
         budget["t"], budget["state"] = t, state
-        if budget["count"] > semantics.MAX_EVALUATIONS_PER_STEP:
-            raise _GiveUp(t, f"more than {semantics.MAX_EVALUATIONS_PER_STEP} evaluations "
-                             f"of the derivative within one step of {step:g} s")
+        if budget["count"] > limit:
+            raise _GiveUp(t, f"more than {limit} evaluations of the derivative within "
+                             f"one step of {step:g} s")
         if budget["total"] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
             raise _GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
         return engine.derivatives(t, state, u_of(t))
@@ -103,7 +113,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
                 break
             if n >= n_last:
                 break
-            n_next = min(n_last, n + segment) if segment else n_last
+            n_next = min(n_last, n + segment)
             t1 = min(n_next * step, stop_time)
             grid = [min(k * step, stop_time) for k in range(n, n_next + 1)]
             try:
