@@ -192,3 +192,11 @@ def test_the_evaluation_budget_applies_per_step(blow, monkeypatch):
     result = simulate(blow, engine="python", solver="RK45")
     assert result.stop_reason == "failed" and "more than 5 evaluations" in result.message
     assert result.stop_time < 0.05
+
+
+def test_the_wall_clock_guard_ends_a_run(blow, monkeypatch):
+    """With no seconds allowed the first check (after 1000 evaluations) ends the run."""
+    monkeypatch.setattr(semantics, "MAX_SECONDS", 0.0)
+    result = simulate(blow, engine="python", solver="LSODA")
+    assert result.stop_reason == "failed" and "s of computing" in result.message
+    assert f"t = {result.stop_time:.10g} s" in result.message

@@ -65,7 +65,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     # the budget: evaluations since the solver last advanced by a whole step, and the
     # wall clock (LSODA spends its evaluations inside single steps, so the check is
     # in the derivative itself)
-    budget = {"anchor": 0.0, "count": 0, "total": 0, "state": x}
+    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0, "state": x}
     limit = semantics.MAX_EVALUATIONS_PER_STEP
 
     def fun(t, state):
