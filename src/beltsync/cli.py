@@ -203,6 +203,10 @@ def _cmd_reproduce(args) -> int:
     if args.seeds < 0:
         raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
     scenarios = load_scenarios(args.scenarios)
+    if args.study:
+        from beltsync.paper.studies import run_study
+        return run_study(args.study, scenarios, seeds=args.seeds, as_json=args.json,
+                         out=_out_dir(args.out) if args.out else None)
     out = _out_dir(args.out) if args.out else None
     report = reproduce(scenarios, seeds=args.seeds, out=out, progress=not args.json)
     if out is not None:
@@ -308,6 +312,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="other noise realisations per configuration (20)")
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
+    repro.add_argument("--study", choices=("select", "sensitivity"),
+                       help="run the study that chose Table 2 on the seed mean, or the "
+                       "sensitivity study of the modelling choices (minutes)")
     repro.set_defaults(run=_cmd_reproduce)
 
     report = sub.add_parser("report", help="run a study and write its PDF report "

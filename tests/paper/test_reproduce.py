@@ -52,16 +52,15 @@ def test_score_counts_the_cells(report):
             assert row["deviation"][c] == pytest.approx(row["ours"][c] - paper[row["conf"]][c])
 
 
-def test_paper_cells_are_the_csv(report):
-    import csv
-    from pathlib import Path
-    shared = Path(__file__).resolve().parents[3] / "shared" / "paper" / "table3.csv"
-    if not shared.exists():
-        pytest.skip("shared/paper is not beside this checkout")
-    rows = {int(r["conf"]): r for r in csv.DictReader(shared.open())}
+def test_paper_cells_are_the_papers_table3(report):
+    # rows 1 and 5 of the paper's Table 3, typed in from the paper (tests/data/README.md)
+    typed = {1: (0.299, 31.339, -61.769, 44.093, -159.876, -104.421, -6.127, 20.161,
+                 -6.651, 20.085),
+             5: (0.745, 25.000, -90.000, 180.000, -164.369, -46.956, -20.146, 0.000,
+                 -9.915, 20.091)}
     for row in report["configurations"]:
-        for c in COLUMNS:
-            assert row["paper"][c] == float(rows[row["conf"]][c])
+        if row["conf"] in typed:
+            assert tuple(row["paper"][c] for c in COLUMNS) == typed[row["conf"]]
 
 
 def test_printed_score_equals_json(report, capsys):

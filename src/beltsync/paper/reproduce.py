@@ -77,7 +77,10 @@ def reproduce(scenarios: Scenarios | str | Path | None = None, seeds: int = 20,
     dict
         ``configurations`` (one per configuration: ``conf``, ``stop_reason``,
         ``parameters``, ``ours``, ``paper``, ``deviation``, ``within``, ``unwrapped``,
-        ``noise``), ``score`` (``within``, ``cells``, ``share``), ``seed``, ``seeds``,
+        ``noise``, ``per_seed``: the cells of each of the other seeds, in the order of
+        ``seeds``, keyed like ``ours``), ``score`` (``within``, ``cells``, ``share``;
+        the scenario's seed), ``score_over_seeds`` (``within``: the score of each other
+        seed, and its ``mean``, ``std``, ``min``, ``max``), ``seed``, ``seeds``,
         ``angle_convention``, ``figures``.
     """
     if not isinstance(scenarios, Scenarios):
@@ -126,6 +129,8 @@ def reproduce(scenarios: Scenarios | str | Path | None = None, seeds: int = 20,
             "unwrapped": _cells(r["unwrapped"]),
             "miss_distance_m": r["wrapped"]["miss_distance_m"],
             "noise": noise,
+            # the cells of every other seed (report["seeds"][j]), keyed like "ours"
+            "per_seed": [_cells(n["wrapped"]) for n in noise_runs],
             "catches_over_seeds": sum(1 for n in noise_runs if n["wrapped"]["caught"]),
         })
     # the agreement score of each other seed: how much of the score is luck of the noise
@@ -141,6 +146,8 @@ def reproduce(scenarios: Scenarios | str | Path | None = None, seeds: int = 20,
               "configurations": rows, "score": score(comparisons),
               "score_over_seeds": {"within": per_seed,
                                    "mean": float(np.mean(per_seed)) if per_seed else None,
+                                   "std": (float(np.std(per_seed, ddof=1))
+                                           if len(per_seed) > 1 else None),
                                    "min": min(per_seed) if per_seed else None,
                                    "max": max(per_seed) if per_seed else None},
               "figures": {}}
@@ -208,8 +215,13 @@ def table_text(report: dict) -> str:
                  f"5 deg, joint speeds 2 rad/s")
     over = report.get("score_over_seeds") or {}
     if over.get("within"):
-        lines.append(f"over {len(over['within'])} other seeds: {over['mean']:.1f} cells "
-                     f"within tolerance on average (from {over['min']} to {over['max']})")
+        seeds = report.get("seeds") or []
+        span = f" ({seeds[0]}-{seeds[-1]})" if seeds else ""
+        spread = f", sd {over['std']:.2f}" if over.get("std") is not None else ""
+        lines.append(f"over {len(over['within'])} other seeds{span}: {over['mean']:.2f} "
+                     f"cells within tolerance on average{spread} (from {over['min']} to "
+                     f"{over['max']}); per seed: "
+                     + " ".join(str(n) for n in over["within"]))
     units = ", ".join(f"{short[c]} in {UNITS[c]}" for c in COLUMNS)
     lines.append(f"units: {units}")
     return "\n".join(lines)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from beltsync.paper.explanations import explain
 from beltsync.paper.table3 import COLUMNS, UNITS, tolerance
+from beltsync.report.paper_sensitivity import seed_score, sensitivity_table, study_marks
 from beltsync.report.sections import number, relative, value_text
 from beltsync.report.study import parameter_value
 
@@ -168,6 +169,7 @@ def table3(doc, outcome) -> None:
         f"{tolerance('dtheta1_min_rad_s', 0.0):g} rad/s. "
         f"Agreement score: {score['within']} of {score['cells']} cells within tolerance "
         f"({100 * score['share']:.0f} %).", "lead")
+    seed_score(doc, report)
     n_seeds = len(report["seeds"])
     rows = [["conf", ""] + [COLUMN_TITLES[c] for c in COLUMNS]]
     highlight, lines, bold = [], [], []
@@ -206,6 +208,7 @@ def table3(doc, outcome) -> None:
         doc.bullets(items, markup=True)
     _noise_table(doc, report, n_seeds)
     _facts_table(doc, report, n_seeds)
+    sensitivity_table(doc)
 
 
 def _escape(text: str) -> str:
@@ -337,7 +340,8 @@ def choices(doc, outcome) -> None:
             chosen = f"{value_text(value)}{(' ' + unit) if unit else ''} ({choice.param})"
         else:
             chosen = choice.value
-        rows.append([choice.choice, chosen, choice.why])
+        rows.append([choice.choice, chosen,
+                     choice.why + study_marks(choice.param or choice.choice)])
     doc.table(rows, "Modelling choices: what the paper leaves open, the value or form "
                     "chosen (with its unit and, where it is a parameter, the block parameter "
                     "it was read from), and the reason.", col_widths=[0.19, 0.34, 0.47],

@@ -1,0 +1,77 @@
+diagram: engagement
+description: >
+  The engagement of diagrams/engagement.yaml with noise on the measured joint speeds as
+  well as on the angles (a variant of the sensitivity study, docs/reproduction.md):
+  uniform in +-speed_noise rad/s, a new sample every speed_noise_sample_time s.
+parameters:
+  # configuration 1 (Figure 9): initial tip position and belt speed
+  x_P0: -0.5                  # m
+  y_P0: -0.5                  # m
+  v_belt: 0.5                 # m/s
+  v_Pe: 4.25                  # m/s, initial engagement speed (reconstructed: docs/reproduction.md)
+  catch_tolerance: 0.01       # m, range that counts as a catch (reconstructed)
+  speed_noise: 1.0e-3         # rad/s, half-width of the joint-speed sensor noise (variant)
+  speed_noise_sample_time: 1.0e-4   # s
+  # Table 1
+  a1: 1.25
+  a2: 1.25
+  # elbow-up start posture from the tip position (inverse kinematics, theta2 < 0)
+  theta2_0: -acos((x_P0**2 + y_P0**2 - a1**2 - a2**2) / (2*a1*a2))
+  theta1_0: atan2(y_P0, x_P0) - atan2(a2*sin(theta2_0), a1 + a2*cos(theta2_0))
+seed: 1
+blocks:
+  manipulator:
+    type: manipulator
+    a1: a1
+    a2: a2
+    theta0: [theta1_0, theta2_0]
+    seed: seed
+  belt: {type: moving_belt, speed: v_belt}
+  guidance: {type: guidance, a1: a1, a2: a2, v_Pe: v_Pe}
+  controller: {type: controller, a1: a1, theta0: [theta1_0, theta2_0]}
+  tip: {type: tip_kinematics, a1: a1, a2: a2}     # true tip state, for the figures
+  catch: {type: engagement_geometry}               # true tip-to-slot geometry: the catch
+  speed_noise_source:
+    type: uniform_noise
+    low: -speed_noise
+    high: speed_noise
+    size: 2
+    seed: 2*seed + 1000003      # a stream apart from the manipulator's 2 seed, 2 seed + 1
+    sample_time: speed_noise_sample_time
+  speed_sensor: {type: sum, signs: "++", size: 2}
+wires:
+  - manipulator.theta_measured -> guidance.theta
+  - manipulator.theta_dot_measured -> speed_sensor.u1
+  - speed_noise_source.y -> speed_sensor.u2
+  - speed_sensor.y -> guidance.theta_dot
+  - belt.position -> guidance.slot_position
+  - belt.velocity -> guidance.slot_velocity
+  - belt.speed -> guidance.slot_speed
+  - belt.heading -> guidance.slot_heading
+  - manipulator.theta_measured -> controller.theta
+  - speed_sensor.y -> controller.theta_dot
+  - guidance.theta_dot_cmd -> controller.theta_dot_cmd
+  - controller.tau -> manipulator.tau
+  - manipulator.theta -> tip.theta
+  - manipulator.theta_dot -> tip.theta_dot
+  - tip.position -> catch.tip_position
+  - tip.velocity -> catch.tip_velocity
+  - belt.position -> catch.slot_position
+  - belt.velocity -> catch.slot_velocity
+solver: {method: ode5, step: 1.0e-4, stop_time: 2.0}
+stop:
+  signal: catch.range         # the true range: the guidance only sees the measured one
+  below: catch_tolerance
+  after: 0.1                  # s, armed after the start-up ramp
+log:
+  theta: manipulator.theta
+  theta_dot: manipulator.theta_dot
+  theta_ddot: manipulator.theta_ddot
+  tip_position: tip.position
+  tip_speed: tip.speed
+  slot_position: belt.position
+  range: catch.range
+  measured_range: guidance.range
+  theta_dot_cmd: guidance.theta_dot_cmd
+  tau: controller.tau
+  no_solution: guidance.no_solution

@@ -1,0 +1,47 @@
+"""``beltsync reproduce --study NAME``: the studies behind the reconstructed Table 2.
+
+- ``select``: :func:`beltsync.paper.seeds.selection_study`, every candidate of the grid
+  scored on the seeds ``beltsync reproduce`` reports, checked on as many other seeds;
+- ``sensitivity``: :func:`beltsync.paper.sensitivity.sensitivity_study`, every open
+  modelling choice on every Table 3 cell.
+
+Both print their tables (or one JSON object with ``--json``); docs/reproduction.md
+records what they printed.
+"""
+
+from __future__ import annotations
+
+import json
+
+from beltsync.paper.scenarios import Scenarios
+
+__all__ = ["run_study"]
+
+
+def run_study(name: str, scenarios: Scenarios, seeds: int = 20, as_json: bool = False,
+              out=None) -> int:
+    """Run study `name` on `scenarios` with `seeds` noise seeds; print; return 0.
+    With `out` (a folder), the sensitivity study also writes its CSV tables there."""
+    from beltsync.sim.results import json_ready
+    if name == "select":
+        from beltsync.paper.seeds import noise_seeds, selection_study, selection_text
+        chosen_on = noise_seeds(scenarios.seed, seeds)
+        check = noise_seeds(chosen_on[-1] if chosen_on else scenarios.seed, seeds)
+        current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
+        study = selection_study(str(scenarios.diagram), chosen_on, check_seeds=check,
+                                current=current, progress=not as_json)
+        text = selection_text(study)
+    elif name == "sensitivity":
+        from beltsync.paper.sensitivity import sensitivity_study, sensitivity_text
+        study = sensitivity_study(scenarios, seeds=seeds, progress=not as_json)
+        text = sensitivity_text(study)
+        if out is not None:
+            from beltsync.paper.sensitivity import write_tables
+            write_tables(study, out)
+    else:
+        raise ValueError(f"unknown study {name!r} (select, sensitivity)")
+    if as_json:
+        print(json.dumps(json_ready(study), indent=1))
+    else:
+        print(text)
+    return 0
