@@ -312,9 +312,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="other noise realisations per configuration (20)")
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
-    repro.add_argument("--study", choices=("select", "sensitivity"),
-                       help="run the study that chose Table 2 on the seed mean, or the "
-                       "sensitivity study of the modelling choices (minutes)")
+    repro.add_argument("--study", choices=("select", "sensitivity", "elbow"),
+                       help="run a study behind Table 2 (docs/reproduction.md; minutes)")
     repro.set_defaults(run=_cmd_reproduce)
 
     report = sub.add_parser("report", help="run a study and write its PDF report "

@@ -15,17 +15,19 @@ __all__ = ["EXPLANATIONS", "FALLBACK", "NOISE_FALLBACK", "explain"]
 
 _DTHETA2_MIN = (
     "The joint-2 speed minimum is shallower in our model than in the paper: the "
-    "paper's elbow folds faster "
-    "during start-up than any candidate of the study that reconstructed Table 2 "
-    "reproduces (python -m beltsync.paper.study: belt speeds 0.5 to 2.5 m/s, initial "
-    "engagement speeds 0.5 to 5 m/s; docs/reproduction.md), so no choice of Table 2's "
-    "values closes the gap. It is systematic, not noise (spread over seeds: {noise_std} "
+    "paper's elbow folds faster, to the same angle. No Table 2 of the "
+    "seed-mean study moves it (belt speeds 0.5 to 2.5 m/s, initial engagement speeds "
+    "0.5 to 5 m/s, 20 seeds each), nor the start-up form, the speed limit, the noise, "
+    "the sample times, the gain period, the friction or the catch rule. Only a slower "
+    "feedforward derivative (tau_f of 10-30 ms, or none) deepens it, at the cost of "
+    "more cells elsewhere, even with v_Pe refitted (beltsync reproduce --study elbow; "
+    "docs/reproduction.md). It is systematic, not noise (spread over seeds: {noise_std} "
     "rad/s).")
 
 _THETA1_MIN_CONF5 = (
     "Table 3 gives configuration 5 a joint-1 angle minimum of -90 deg and maximum of "
     "180 deg, while its joint-1 speed maximum of 0 says the joint only turns clockwise "
-    "from its start of -90 deg. The cell fits neither angle convention (NOTES.md): "
+    "from its start of -90 deg. The cell fits no angle convention (docs/reproduction.md): "
     "unwrapped, a joint that only turns clockwise from -90 deg has its minimum far below "
     "-90 deg (ours {unwrapped} deg) and its maximum at -90 deg; wrapped to (-180, 180] "
     "deg, the angle passes -180 deg and jumps to +180 deg, so the minimum is near -180 "

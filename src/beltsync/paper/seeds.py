@@ -278,3 +278,61 @@ def selection_text(study: dict) -> str:
                 lines.append(f"  {name}: {_stats(check[name + '_totals'])}; per seed "
                              f"{check[name + '_totals']}")
     return "\n".join(lines)
+
+
+#: The modelling choices of the elbow question (docs/reproduction.md): the feedforward
+#: realisations that gave the paper's fast elbow in the sensitivity study.
+ELBOW_CHOICES = {
+    "tau_f_10ms": {"controller.derivative_time_constant": "1e-2"},
+    "tau_f_30ms": {"controller.derivative_time_constant": "3e-2"},
+    "no_feedforward": {"controller.feedforward": "false"},
+}
+#: v_Pe grid of the refit (m/s): every second value of GRID_V_PE, to halve the runs.
+REFIT_V_PE = GRID_V_PE[::2]
+
+
+def refit_study(diagram: str, current: dict, seeds: list, choices: dict = ELBOW_CHOICES,
+                jobs: int = 0, progress: bool = True) -> dict:
+    """Refit v_Pe of every configuration (belt speeds kept) under each set of `choices`.
+
+    A modelling choice that moves some cells can be compensated by another Table 2; this
+    gives each choice its own best v_Pe per configuration (on the seed mean) before
+    comparing it with the baseline.
+
+    Returns
+    -------
+    dict
+        ``{name: {"chosen": {conf: row}, "totals": [per seed]}}`` (rows as
+        :func:`score_candidates`, with ``per_seed``).
+    """
+    out = {}
+    for name, extra in choices.items():
+        candidates = []
+        for conf, parameters in sorted(current.items()):
+            for v in REFIT_V_PE:
+                candidates.append((conf, dict(parameters, v_Pe=v)))
+        rows = score_candidates(candidates, seeds, diagram, choices=extra, jobs=jobs,
+                                progress=progress)
+        chosen = {conf: _best(rows, conf) for conf in sorted(current)}
+        out[name] = {"choices": dict(extra), "chosen": chosen, "totals": _totals(chosen)}
+    return out
+
+
+def refit_text(study: dict) -> str:
+    """The refit as printed by ``beltsync reproduce --study elbow``."""
+    paper = paper_table3()
+    lines = []
+    for name, r in study.items():
+        totals = r["totals"]
+        lines.append(f"{name} ({', '.join(f'{k}={v}' for k, v in r['choices'].items())}), "
+                     f"v_Pe refitted per configuration: {_stats(totals)}")
+        for conf, row in r["chosen"].items():
+            cells = row["per_seed"]
+            lost = [c for c in COLUMNS
+                    if np.mean([within(c, s[c], paper[conf][c]) for s in cells]) < 0.5]
+            w2 = np.mean([s["dtheta2_min_rad_s"] for s in cells])
+            lines.append(f"  conf {conf}: v_Pe {row['parameters']['v_Pe']}: {row['mean']:.2f} "
+                         f"(sd {row['std']:.2f}); w2min {w2:.2f} (paper "
+                         f"{paper[conf]['dtheta2_min_rad_s']:.2f}); outside on most seeds: "
+                         + (", ".join(lost) or "none"))
+    return "\n".join(lines)

@@ -3,7 +3,9 @@
 - ``select``: :func:`beltsync.paper.seeds.selection_study`, every candidate of the grid
   scored on the seeds ``beltsync reproduce`` reports, checked on as many other seeds;
 - ``sensitivity``: :func:`beltsync.paper.sensitivity.sensitivity_study`, every open
-  modelling choice on every Table 3 cell.
+  modelling choice on every Table 3 cell;
+- ``elbow``: :func:`beltsync.paper.seeds.refit_study`, the feedforward choices that
+  speed up the elbow, each with v_Pe refitted on the seed mean.
 
 Both print their tables (or one JSON object with ``--json``); docs/reproduction.md
 records what they printed.
@@ -31,6 +33,12 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, as_json: bool = 
         study = selection_study(str(scenarios.diagram), chosen_on, check_seeds=check,
                                 current=current, progress=not as_json)
         text = selection_text(study)
+    elif name == "elbow":
+        from beltsync.paper.seeds import noise_seeds, refit_study, refit_text
+        current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
+        study = refit_study(str(scenarios.diagram), current,
+                            noise_seeds(scenarios.seed, seeds), progress=not as_json)
+        text = refit_text(study)
     elif name == "sensitivity":
         from beltsync.paper.sensitivity import sensitivity_study, sensitivity_text
         study = sensitivity_study(scenarios, seeds=seeds, progress=not as_json)
@@ -39,7 +47,7 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, as_json: bool = 
             from beltsync.paper.sensitivity import write_tables
             write_tables(study, out)
     else:
-        raise ValueError(f"unknown study {name!r} (select, sensitivity)")
+        raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow)")
     if as_json:
         print(json.dumps(json_ready(study), indent=1))
     else:

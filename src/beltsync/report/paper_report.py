@@ -326,8 +326,8 @@ def choices(doc, outcome) -> None:
                          "over seeds shows what the choice changes."])
             rows.append(["joint angle convention of Table 3",
                          outcome.paper["angle_convention"],
-                         "Matches configuration 5's theta1 maximum of 180 deg (NOTES.md); "
-                         "the unwrapped values are reported too."])
+                         "Matches configuration 5's theta1 maximum of 180 deg "
+                         "(docs/reproduction.md); the unwrapped values are reported too."])
     models = {}
     for choice in study.choices:
         if choice.param is not None:
