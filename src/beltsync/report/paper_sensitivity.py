@@ -68,8 +68,9 @@ def sensitivity_table(doc) -> None:
     column, confs = _ELBOW
     doc.paragraph(
         f"Each variant changes one choice of the engagement and runs Table 2 with {seeds} "
-        "noise seeds (recorded output of beltsync reproduce --study sensitivity; "
-        "docs/reproduction.md has every cell). Score: cells within tolerance, mean "
+        "noise seeds (recorded output of beltsync reproduce --study sensitivity, with the "
+        "Table 2 in use when it was recorded; docs/reproduction.md says which and has "
+        "every cell). Score: cells within tolerance, mean "
         "(standard deviation) and range over the seeds. Then the seed means of the "
         "joint-2 speed minima of configurations 1-4 (the paper's "
         + ", ".join(f"{paper[c][column]:.2f}" for c in confs)
