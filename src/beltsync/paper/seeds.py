@@ -204,6 +204,12 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
         whether the choice holds beyond the seeds it was made on.
     current : dict, optional
         ``{conf: parameters}`` of the Table 2 in use, scored alongside.
+    jobs : int
+        Worker processes (0: all cores).
+    progress : bool
+        Report progress on stderr.
+    confs : tuple of int
+        The configurations of the grid.
 
     Returns
     -------

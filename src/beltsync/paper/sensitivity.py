@@ -33,8 +33,6 @@ __all__ = ["VARIANTS", "FINAL_APPROACH", "variant_tasks", "summarise", "extreme_
 #: last 1.2-1.5 m of the range.
 FINAL_APPROACH = 0.05
 
-_FLAT = "variants/startup_law_speed.yaml"   # any inlined diagram: its guidance is flat
-
 #: ``(key, group, what it changes, diagram relative to the scenario's, overrides)``.
 #: Overrides apply to the baseline's names; inlined diagrams name the limit
 #: ``max_joint_speed`` at the top level.
@@ -108,6 +106,8 @@ def summarise(per_seed: dict, paper: dict | None = None) -> dict:
     ----------
     per_seed : dict
         ``{conf: [cells of each seed]}``, the same seeds for every configuration.
+    paper : dict, optional
+        ``{conf: row}``; default the paper's Table 3.
 
     Returns
     -------
