@@ -153,6 +153,11 @@ def _cmd_reproduce(args) -> int:
     from beltsync.paper.reproduce import table_text
     if args.seeds < 0:
         raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
+    if args.study:
+        from beltsync.paper.scenarios import load_scenarios
+        from beltsync.paper.studies import run_study
+        return run_study(args.study, load_scenarios(args.scenarios), seeds=args.seeds,
+                         as_json=args.json, out=_out_dir(args.out) if args.out else None)
     out = _out_dir(args.out) if args.out else None
     report = reproduce(args.scenarios, seeds=args.seeds, out=out, progress=not args.json)
     if args.json:
@@ -263,6 +268,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="other noise realisations per configuration (20)")
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
+    repro.add_argument("--study", choices=("select", "sensitivity", "elbow"),
+                       help="run a study behind Table 2 (docs/reproduction.md; minutes)")
     repro.set_defaults(run=_cmd_reproduce)
 
     report = sub.add_parser("report", help="run a study and write its PDF report "
