@@ -7,6 +7,9 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
 - the fast path's first run (including compilation, or loading it from numba's cache),
   then ``warm`` runs, of which the median counts (wall time; the median CPU time of
   this process is printed beside it, which is lower when the run waited for a core);
+- the same engagement on the hand-fused kernel (:mod:`beltsync.bench.fused_engagement`:
+  the same equations, noise and catch, no log), first run and ``warm`` runs, and the
+  ratio of the medians, generic fast warm over fused warm (``generic_over_fused``);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
 - a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
@@ -31,7 +34,7 @@ __all__ = ["run_bench", "engagement_path", "monte_carlo"]
 
 def engagement_path() -> Path:
     """``diagrams/engagement.yaml`` of this checkout."""
-    return Path(__file__).resolve().parents[2] / "diagrams" / "engagement.yaml"
+    return Path(__file__).resolve().parents[3] / "diagrams" / "engagement.yaml"
 
 
 def _say(progress: bool, text: str) -> None:
@@ -85,6 +88,21 @@ def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
             "engagement_time_std_s": float(np.std(times)) if times else None}
 
 
+def _fused_timings(model, warm: int, stop_time: float | None) -> dict:
+    """First and warm wall times (s) of the hand-fused kernel on `model`'s parameters."""
+    from beltsync.bench.fused_engagement import parameters_from_model, run_fused
+    params = parameters_from_model(model, stop_time=stop_time)
+    start = time.perf_counter()
+    run_fused(params)
+    first = time.perf_counter() - start
+    timings = []
+    for _ in range(max(warm, 1)):
+        start = time.perf_counter()
+        run_fused(params)
+        timings.append(time.perf_counter() - start)
+    return {"first_s": first, "warm_s": statistics.median(timings), "all_s": timings}
+
+
 def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0,
               stop_time: float | None = None) -> dict:
     """Measure everything in the module docstring; print as it goes if `progress`.
@@ -112,6 +130,13 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
     fast_warm_cpu = statistics.median(cpu)
     _say(progress, f"  fast path, warm (median of {len(timings)}): {fast_warm * 1e3:.2f} ms "
                    f"(CPU time {fast_warm_cpu * 1e3:.2f} ms)")
+    fused = _fused_timings(model, warm, stop_time)
+    report_fused = {"fused_first_s": fused["first_s"], "fused_warm_s": fused["warm_s"],
+                    "fused_warm_all_s": fused["all_s"],
+                    "generic_over_fused": fast_warm / fused["warm_s"]}
+    _say(progress, f"  hand-fused kernel, warm (median of {len(fused['all_s'])}): "
+                   f"{fused['warm_s'] * 1e3:.2f} ms (first run {fused['first_s']:.3f} s); "
+                   f"generic / fused: {report_fused['generic_over_fused']:.2f}")
     _say(progress, "  reference path (python-control), one run ...")
     start = time.perf_counter()
     reference = simulate(model, engine="reference", stop_time=stop_time)
@@ -133,7 +158,7 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
               "reference_s": reference_s, "fast_first_s": fast_first,
               "fast_warm_s": fast_warm, "fast_warm_all_s": timings,
               "fast_warm_cpu_s": fast_warm_cpu, "ratio": ratio,
-              "max_abs_diff": max_abs}
+              "max_abs_diff": max_abs, **report_fused}
     if runs > 0:
         _say(progress, f"  monte carlo: {runs} engagements, different seeds")
         report["monte_carlo"] = monte_carlo(path, runs, jobs=jobs, progress=progress,
