@@ -329,6 +329,9 @@ def _parser() -> argparse.ArgumentParser:
                        "the catch: a quick check of the command, not the measured case")
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.set_defaults(run=_cmd_bench)
+
+    from beltsync.sweep.cli import add_parser as add_sweep_parser
+    add_sweep_parser(sub)
     return parser
 
 

@@ -1,0 +1,103 @@
+"""Sweeps as studies: many runs of one diagram, on this machine or a Dask cluster.
+
+- :mod:`beltsync.sweep.spec`: the ``sweep:`` section of a study file, read and checked;
+- :mod:`beltsync.sweep.cases`: run ``i`` of a sweep (grid x random x seeds) by index;
+- :mod:`beltsync.sweep.runner`: :func:`run_chunk`, one row per run;
+- :mod:`beltsync.sweep.schedulers`: local processes or Dask distributed;
+- :mod:`beltsync.sweep.writer`: the table, streamed to Parquet and CSV;
+- :mod:`beltsync.sweep.cli`: ``beltsync sweep``.
+
+The optional dependencies (the ``sweep`` extra: pyarrow, tqdm, dask[distributed]) are
+imported only when a sweep runs.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import Counter
+from pathlib import Path
+
+from beltsync.sweep.runner import run_chunk
+from beltsync.sweep.spec import SweepSpec, load_sweep
+
+__all__ = ["run_sweep", "run_chunk", "load_sweep", "SweepSpec", "missing_extra"]
+
+_EXTRA = {"pyarrow": "pyarrow", "tqdm": "tqdm", "distributed": "dask[distributed]"}
+
+
+def missing_extra(scheduler: str = "local") -> list:
+    """The packages of the ``sweep`` extra that `scheduler` needs and cannot import."""
+    import importlib
+    names = ["pyarrow", "tqdm"] + (["distributed"] if scheduler == "dask" else [])
+    missing = []
+    for name in names:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            missing.append(_EXTRA[name])
+    return missing
+
+
+def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | None = None,
+              jobs: int = 0, progress: bool = True) -> dict:
+    """Run every case of `spec`; write ``runs.parquet``, ``runs.csv`` and
+    ``summary.json`` into the folder `out`.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        From :func:`load_sweep`.
+    out : str or Path
+        Output folder (created).
+    scheduler : {"local", "dask"}
+        Processes of this machine, or Dask distributed.
+    address : str, optional
+        A running Dask scheduler (``tcp://host:8786``); without it ``dask`` starts a
+        ``LocalCluster``.
+    jobs : int
+        Worker processes (local, or the LocalCluster's); 0: one per core.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    dict
+        The summary: runs, seconds, runs_per_s, workers, scheduler, stop_reasons
+        (counts), files.
+    """
+    from tqdm import tqdm
+
+    from beltsync.sweep.runner import metric_columns
+    from beltsync.sweep.schedulers import DaskScheduler, LocalScheduler, drive
+    from beltsync.sweep.writer import TableWriter, schema
+    out = Path(out)
+    table_schema = schema(spec, metric_columns(spec))
+    chosen = (DaskScheduler(address, jobs) if scheduler == "dask" else LocalScheduler(jobs))
+    reasons = Counter()
+    start = time.perf_counter()
+    with chosen as running:
+        writer = TableWriter(out, table_schema)
+        bar = tqdm(total=spec.size, unit="run", disable=not progress, dynamic_ncols=True,
+                   desc=f"sweep {spec.name} ({running.name}, {running.workers} workers)")
+
+        def write(rows):
+            writer.write(rows)
+            reasons.update(row["stop_reason"] for row in rows)
+
+        try:
+            drive(spec, running, write, bar.update)
+        except BaseException:
+            writer.abort()
+            raise
+        finally:
+            bar.close()
+        files = writer.close()
+    seconds = time.perf_counter() - start
+    summary = {"study": spec.name, "runs": spec.size, "seconds": seconds,
+               "runs_per_s": spec.size / seconds if seconds > 0 else None,
+               "scheduler": scheduler, "workers": running.workers,
+               "stop_reasons": dict(sorted(reasons.items())),
+               "files": {kind: str(path) for kind, path in files.items()}}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary

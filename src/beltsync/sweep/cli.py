@@ -1,0 +1,59 @@
+"""``beltsync sweep STUDY.yaml``: run a study's sweep and write its table."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from beltsync.errors import BeltsyncError
+
+__all__ = ["add_parser", "main"]
+
+
+def add_parser(subparsers) -> None:
+    """Register ``sweep`` on the ``beltsync`` command's `subparsers`."""
+    sweep = subparsers.add_parser(
+        "sweep", help="run a study's sweep (grid, random points, seeds) and write one row "
+        "per run to Parquet and CSV")
+    sweep.add_argument("study", help="a study file with a 'sweep:' section")
+    sweep.add_argument("--out", metavar="DIR", help="output folder (default "
+                       "sweeps/STUDY in the current folder)")
+    sweep.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                       help="local processes (default) or Dask distributed")
+    sweep.add_argument("--address", metavar="ADDR", help="a running Dask scheduler, "
+                       "e.g. tcp://10.0.0.5:8786 (default: start a LocalCluster)")
+    sweep.add_argument("--jobs", type=int, default=0, help="worker processes on this "
+                       "machine (0: one per core)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sweep.set_defaults(run=main)
+
+
+def main(args) -> int:
+    """Run ``beltsync sweep`` with the parsed `args`; returns the exit status. Problems
+    the user can fix raise :class:`~beltsync.errors.BeltsyncError` (one line, status 2)."""
+    from beltsync.sweep import load_sweep, missing_extra, run_sweep
+    if args.jobs < 0:
+        raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
+    if args.address and args.scheduler != "dask":
+        raise BeltsyncError("--address needs --scheduler dask")
+    missing = missing_extra(args.scheduler)
+    if missing:
+        raise BeltsyncError(f"sweep needs the 'sweep' extra (missing: {', '.join(missing)});"
+                            " install it with: pip install 'beltsync[sweep]'")
+    spec = load_sweep(args.study)
+    out = Path(args.out) if args.out else Path("sweeps") / spec.name
+    if out.exists() and not out.is_dir():
+        raise BeltsyncError(f"--out {out}: exists and is not a folder")
+    summary = run_sweep(spec, out, scheduler=args.scheduler, address=args.address,
+                        jobs=args.jobs, progress=not (args.quiet or args.json))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        reasons = ", ".join(f"{n} {r}" for r, n in summary["stop_reasons"].items())
+        print(f"sweep {spec.name}: {summary['runs']} runs in {summary['seconds']:.2f} s "
+              f"({summary['runs_per_s']:.1f} runs/s, {summary['workers']} workers, "
+              f"{summary['scheduler']}): {reasons}")
+        print(f"wrote {summary['files']['parquet']}, {summary['files']['csv']}, "
+              f"{out / 'summary.json'}")
+    return 0
