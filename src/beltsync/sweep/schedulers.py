@@ -9,6 +9,7 @@ grow with the sweep. A chunk whose worker dies becomes rows with stop reason
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
@@ -65,7 +66,8 @@ class DaskScheduler:
         else:
             self._cluster = LocalCluster(n_workers=self.jobs or os.cpu_count() or 1,
                                          threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+                                         dashboard_address=None,
+                                         silence_logs=logging.ERROR)
             self._client = Client(self._cluster)
         threads = sum(self._client.nthreads().values())
         self.workers = max(threads, 1)
