@@ -21,7 +21,6 @@ with stop reason ``error`` and the message; its metrics are empty.
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
@@ -94,7 +93,7 @@ def run_case(spec: SweepSpec, case: Case) -> dict:
         row.update(_metrics(result))
     except Exception as error:  # noqa: BLE001 - a failed run is a row, never lost
         text = " ".join(str(error).split()) or type(error).__name__
-        row.update(stop_reason="error", stop_time=math.nan,
+        row.update(stop_reason="error", stop_time=None,
                    message=f"{type(error).__name__}: {text}")
     return row
 

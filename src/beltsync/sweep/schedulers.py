@@ -10,7 +10,6 @@ grow with the sweep. A chunk whose worker dies becomes rows with stop reason
 from __future__ import annotations
 
 import logging
-import math
 import os
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
 from concurrent.futures import wait as wait_futures
@@ -89,7 +88,7 @@ class DaskScheduler:
 def _failed_rows(batch, error) -> list:
     text = " ".join(str(error).split()) or type(error).__name__
     return [{"index": case.index, **case.values, "seed": case.seed, "stop_reason": "error",
-             "stop_time": math.nan,
+             "stop_time": None,
              "message": f"the worker running this chunk failed: {type(error).__name__}: {text}"}
             for case in batch]
 

@@ -1,0 +1,160 @@
+"""Running sweeps: rows against independent single runs, failures as rows, the same
+table on both schedulers, and a bounded, ordered stream."""
+
+import math
+import textwrap
+from pathlib import Path
+
+import pytest
+
+pa = pytest.importorskip("pyarrow")
+pytest.importorskip("tqdm")
+
+import pyarrow.csv as pcsv  # noqa: E402
+import pyarrow.parquet as pq  # noqa: E402
+
+from beltsync.bench.fused_engagement import parameters_from_model, run_fused  # noqa: E402
+from beltsync.diagram.resolve import load_model  # noqa: E402
+from beltsync.sweep import load_sweep, run_sweep  # noqa: E402
+from beltsync.sweep.cases import cases  # noqa: E402
+from beltsync.sweep.schedulers import drive  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+ENGAGEMENT = ROOT / "diagrams" / "engagement.yaml"
+
+# 8 runs: two start points (the second out of the arm's reach, so its runs fail), two
+# belt speeds, two seeds; 0.3 s is past configuration 1's catch (0.24 s); chunks of 3 so
+# that chunks can finish out of order.
+STUDY = """\
+study: small
+sweep:
+  diagram: {diagram}
+  grid:
+    x_P0: [-0.5, -3.0]
+    v_belt: [0.5, 2.5]
+  seeds: [1, 2]
+  stop_time: 0.3
+  chunk: 3
+"""
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    path = tmp_path_factory.mktemp("study") / "small.yaml"
+    path.write_text(textwrap.dedent(STUDY).format(diagram=ENGAGEMENT.as_posix()))
+    return load_sweep(path)
+
+
+@pytest.fixture(scope="module")
+def local(study, tmp_path_factory):
+    out = tmp_path_factory.mktemp("local")
+    summary = run_sweep(study, out, scheduler="local", jobs=2, progress=False)
+    return summary, out
+
+
+def _rows(folder):
+    return pq.read_table(folder / "runs.parquet").to_pylist()
+
+
+def test_one_row_per_run_in_order_and_csv_equals_parquet(local):
+    summary, out = local
+    rows = _rows(out)
+    assert [r["index"] for r in rows] == list(range(8)) and summary["runs"] == 8
+    csv = pcsv.read_csv(out / "runs.csv").to_pylist()
+    assert len(csv) == 8
+    for a, b in zip(rows, csv):
+        for key in a:
+            assert a[key] == b[key], (key, a[key], b[key])
+    assert summary["stop_reasons"] == {r: sum(row["stop_reason"] == r for row in rows)
+                                       for r in {row["stop_reason"] for row in rows}}
+    assert not list(out.glob("*.partial"))
+
+
+def test_the_failed_runs_are_rows_with_their_reason(local):
+    rows = _rows(local[1])
+    failed = [r for r in rows if r["x_P0"] == -3.0]
+    assert len(failed) == 4
+    for row in failed:
+        assert row["stop_reason"] == "error" and row["stop_time"] is None
+        assert "theta2_0" in row["message"] and "arccos" in row["message"]
+        assert row["caught"] is None and row["seed"] in (1, 2)
+
+
+def test_the_rows_are_the_runs_made_alone(local):
+    """Each reachable run against the hand-fused kernel (independent code) with the
+    row's own parameters: the sweep applied the grid and seeds to the right runs. The
+    tolerances are those of tests/bench/test_fused_engagement.py (round-off only)."""
+    for row in _rows(local[1]):
+        if row["x_P0"] != -0.5:
+            continue
+        model = load_model(ENGAGEMENT, {"x_P0": row["x_P0"], "v_belt": row["v_belt"],
+                                        "seed": float(row["seed"])})
+        fused = run_fused(parameters_from_model(model, stop_time=0.3))
+        assert row["stop_reason"] == fused["stop_reason"]
+        assert row["stop_time"] == pytest.approx(fused["stop_time"], rel=1e-9)
+        for name in ("theta1_max_deg", "dtheta2_max_rad_s", "vP_max_m_s"):
+            assert row[name] == pytest.approx(fused[name], rel=1e-11), name
+
+
+def test_dask_gives_the_same_table(study, local, tmp_path):
+    pytest.importorskip("distributed")
+    summary = run_sweep(study, tmp_path, scheduler="dask", jobs=2, progress=False)
+    assert summary["workers"] == 2 and summary["scheduler"] == "dask"
+    assert pq.read_table(tmp_path / "runs.parquet").equals(
+        pq.read_table(local[1] / "runs.parquet"))
+    assert (tmp_path / "runs.csv").read_bytes() == (local[1] / "runs.csv").read_bytes()
+
+
+class _Reversed:
+    """A scheduler that always finishes the chunk submitted last (the reverse of the
+    sweep's order), and counts the chunks submitted."""
+
+    name, workers = "fake", 2
+
+    def __init__(self):
+        self.submitted = 0
+
+    def submit(self, spec, batch):
+        import concurrent.futures
+        future = concurrent.futures.Future()
+        future.set_result([{"index": c.index, "stop_reason": "fake"} for c in batch])
+        future.order = batch[0].index
+        self.submitted += 1
+        return future
+
+    def wait(self, futures):
+        return {max(futures, key=lambda f: f.order)}
+
+
+def test_writes_are_in_order_and_memory_is_a_window_of_chunks(study):
+    import dataclasses
+    spec = dataclasses.replace(study, chunk=1)          # 8 chunks of one run
+    scheduler = _Reversed()
+    written, held = [], []
+
+    def write(rows):
+        written.append([r["index"] for r in rows])
+        held.append(scheduler.submitted - (len(written) - 1))   # held before this write
+
+    drive(spec, scheduler, write)
+    assert [i for chunk in written for i in chunk] == list(range(spec.size))
+    assert max(held) == 2 * scheduler.workers          # the window, never more
+
+
+def test_a_chunk_whose_worker_dies_is_rows_with_an_error(study):
+    class Dying(_Reversed):
+        def submit(self, spec, batch):
+            import concurrent.futures
+            future = concurrent.futures.Future()
+            future.set_exception(RuntimeError("worker killed"))
+            future.order = batch[0].index
+            return future
+
+        def wait(self, futures):
+            return set(futures)
+
+    rows = []
+    drive(study, Dying(), rows.extend)
+    assert [r["index"] for r in rows] == list(range(study.size))
+    assert all(r["stop_reason"] == "error" and "worker killed" in r["message"]
+               for r in rows)
