@@ -299,11 +299,13 @@ def test_bench_json_has_the_issues_keys_and_consistent_figures():
     assert status == 0
     report = json.loads(out)
     for key in ("reference_s", "fast_first_s", "fast_warm_s", "fast_warm_cpu_s", "ratio",
-                "max_abs_diff", "monte_carlo"):
+                "max_abs_diff", "monte_carlo", "fused_warm_s", "generic_over_fused"):
         assert key in report, key
     assert report["case"] == "configuration 1 to t = 0.005 s" and report["steps"] == 51
     assert len(report["fast_warm_all_s"]) == 2
     assert report["ratio"] == pytest.approx(report["reference_s"] / report["fast_warm_s"])
+    assert report["generic_over_fused"] == pytest.approx(report["fast_warm_s"]
+                                                         / report["fused_warm_s"])
     # the two paths agree to round-off over 50 steps (1e-9 relative is the tested bound)
     assert report["max_abs_diff"] < 1e-6
     mc = report["monte_carlo"]

@@ -9,7 +9,9 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
   this process is printed beside it, which is lower when the run waited for a core);
 - the same engagement on the hand-fused kernel (:mod:`beltsync.bench.fused_engagement`:
   the same equations, noise and catch, no log), first run and ``warm`` runs, and the
-  ratio of the medians, generic fast warm over fused warm (``generic_over_fused``);
+  ratio of the medians, generic fast warm over fused warm (``generic_over_fused``;
+  ``generic_over_fused_cpu`` is the same with the CPU times, steadier when the machine
+  is shared);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
 - a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
@@ -95,12 +97,14 @@ def _fused_timings(model, warm: int, stop_time: float | None) -> dict:
     start = time.perf_counter()
     run_fused(params)
     first = time.perf_counter() - start
-    timings = []
+    timings, cpu = [], []
     for _ in range(max(warm, 1)):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         run_fused(params)
         timings.append(time.perf_counter() - start)
-    return {"first_s": first, "warm_s": statistics.median(timings), "all_s": timings}
+        cpu.append(time.process_time() - start_cpu)
+    return {"first_s": first, "warm_s": statistics.median(timings), "all_s": timings,
+            "cpu_s": statistics.median(cpu)}
 
 
 def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0,
@@ -132,11 +136,14 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
                    f"(CPU time {fast_warm_cpu * 1e3:.2f} ms)")
     fused = _fused_timings(model, warm, stop_time)
     report_fused = {"fused_first_s": fused["first_s"], "fused_warm_s": fused["warm_s"],
-                    "fused_warm_all_s": fused["all_s"],
-                    "generic_over_fused": fast_warm / fused["warm_s"]}
+                    "fused_warm_all_s": fused["all_s"], "fused_warm_cpu_s": fused["cpu_s"],
+                    "generic_over_fused": fast_warm / fused["warm_s"],
+                    "generic_over_fused_cpu": fast_warm_cpu / fused["cpu_s"]
+                    if fused["cpu_s"] > 0 else None}
     _say(progress, f"  hand-fused kernel, warm (median of {len(fused['all_s'])}): "
                    f"{fused['warm_s'] * 1e3:.2f} ms (first run {fused['first_s']:.3f} s); "
-                   f"generic / fused: {report_fused['generic_over_fused']:.2f}")
+                   f"generic / fused: {report_fused['generic_over_fused']:.2f} (CPU time "
+                   f"{fused['cpu_s'] * 1e3:.2f} ms)")
     _say(progress, "  reference path (python-control), one run ...")
     start = time.perf_counter()
     reference = simulate(model, engine="reference", stop_time=stop_time)
