@@ -1,11 +1,11 @@
-"""The sweep's table on disk: Parquet and CSV, written chunk by chunk.
+"""The sweep's table on disk: Parquet and CSV, streamed.
 
 Both files have the same columns, in this order: ``index``, the swept parameters (float,
 or text for expressions), ``seed``, ``stop_reason``, ``stop_time`` (s), ``message`` and
-the metrics (:func:`beltsync.sweep.runner.metric_columns`). Chunks are appended as they
-come, so memory holds one chunk however long the sweep; the files are written under
-``.partial`` names and renamed when the table is complete, so a file with the final
-name is always a whole table.
+the metrics (:func:`beltsync.sweep.runner.metric_columns`). Rows are appended as they
+come, in groups of at most ``group_rows`` (one Parquet row group each), so memory is
+bounded however long the sweep. The files are written under ``.partial`` names and
+renamed when the table is complete, so a file with the final name is a whole table.
 """
 
 from __future__ import annotations
@@ -43,9 +43,12 @@ class TableWriter:
         From :func:`schema`.
     name : str
         File stem.
+    group_rows : int
+        Rows kept before they are written as one Parquet row group (and CSV block):
+        large groups keep the file compact; memory holds at most this many rows.
     """
 
-    def __init__(self, folder, schema, name: str = "runs"):
+    def __init__(self, folder, schema, name: str = "runs", group_rows: int = 8192):
         import pyarrow.csv as pcsv
         import pyarrow.parquet as pq
         self.folder = Path(folder)
@@ -57,20 +60,29 @@ class TableWriter:
         self._parquet = pq.ParquetWriter(self._partial["parquet"], schema)
         self._csv = pcsv.CSVWriter(str(self._partial["csv"]), schema)
         self.rows = 0
+        self.group_rows = group_rows
+        self._buffer = []
 
     def write(self, rows: list) -> None:
         """Append `rows` (dicts; a missing column is empty)."""
+        self._buffer += rows
+        self.rows += len(rows)
+        if len(self._buffer) >= self.group_rows:
+            self._flush()
+
+    def _flush(self) -> None:
         import pyarrow as pa
-        if not rows:
+        if not self._buffer:
             return
+        rows, self._buffer = self._buffer, []
         columns = {field.name: [row.get(field.name) for row in rows] for field in self.schema}
         table = pa.Table.from_pydict(columns, schema=self.schema)
         self._parquet.write_table(table)
         self._csv.write_table(table)
-        self.rows += len(rows)
 
     def close(self) -> dict:
         """Finish both files and give them their names; returns the paths."""
+        self._flush()
         self._parquet.close()
         self._csv.close()
         for kind, path in self.paths.items():
