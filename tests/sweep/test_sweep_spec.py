@@ -146,3 +146,9 @@ def test_a_missing_extra_is_one_line(tmp_path, monkeypatch):
     assert status == 2 and out == "" and err.count("\n") == 1
     assert "needs the 'sweep' extra (missing: pyarrow)" in err
     assert "pip install 'beltsync[sweep]'" in err
+
+
+def test_the_shipped_example_sweep_loads():
+    spec = load_sweep(ROOT / "studies" / "belt_speed_sweep.yaml")
+    assert spec.size == 5 * 5 and spec.parameters == ("v_belt",)
+    assert spec.seeds == (1, 2, 3, 4, 5) and Path(spec.diagram) == ROOT / "diagrams" / "engagement.yaml"
