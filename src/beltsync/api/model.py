@@ -211,7 +211,7 @@ class Model:
             raise DiagramError(f"unknown engine {engine!r}; expected "
                                f"{', '.join(ENGINES)}", field="engine")
         if solver is not None:
-            from beltsync.sim.solvers import get_solver
+            from beltsync.numerics import get_solver
             get_solver(solver)
         resolved = self.resolved
         if seed is not None:

@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 
 from beltsync.bench.fused_model import FusedParameters, parameters_from_model
-from beltsync.sim.tableaus import DormandPrince
+from beltsync.numerics.tableaus import DormandPrince
 
 __all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused",
            "STATUS"]
