@@ -129,7 +129,7 @@ def reports():
 def test_operating_point_is_configuration_1_at_rest(reports):
     point = reports[True]["operating_point"]
     states = dict(zip(point["state_labels"], point["states"]))
-    # NOTES.md: tip at (-0.5, -0.5) m gives theta1 = -61.430 deg, theta2 = -147.140 deg,
+    # docs/paper.md: tip at (-0.5, -0.5) m gives theta1 = -61.430 deg, theta2 = -147.140 deg,
     # printed to 1e-3 deg: the rounding is at most 5e-4 deg.
     assert math.degrees(states["arm_theta[0]"]) == pytest.approx(-61.430, abs=5e-4)
     assert math.degrees(states["arm_theta[1]"]) == pytest.approx(-147.140, abs=5e-4)

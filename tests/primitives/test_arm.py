@@ -3,7 +3,7 @@
 Independent references: the complex-number form of Eq. 1, central finite differences,
 the kinetic energy of the two rigid links written from first principles, Eqs. 12-13 typed
 from the paper, energy balance along tight solve_ivp (DOP853) solutions, and the joint
-angles printed in NOTES.md / Table 3.
+angles printed in docs/paper.md / Table 3.
 """
 
 import math
@@ -33,7 +33,9 @@ from beltsync.primitives.arm import (
     tip_velocity,
 )
 
-Arm = namedtuple("Arm", "a1 a2 d1 d2 m1 m2 Ic1 Ic2 b1 b2 friction")
+Arm = namedtuple("Arm", "a1 a2 d1 d2 m1 m2 Ic1 Ic2 b1 b2 friction friction_coupling")
+# the share of b2 in h12 (Eq. 11) for each friction form, written out by hand
+COUPLING = {"paper": 1.0, "physical": 0.0}
 
 
 def random_arm(rng, friction="paper", b=None):
@@ -43,7 +45,8 @@ def random_arm(rng, friction="paper", b=None):
                m1=rng.uniform(0.5, 20.0), m2=rng.uniform(0.5, 20.0),
                Ic1=rng.uniform(0.01, 3.0), Ic2=rng.uniform(0.01, 3.0),
                b1=rng.uniform(0.0, 1.0) if b is None else b,
-               b2=rng.uniform(0.0, 1.0) if b is None else b, friction=friction)
+               b2=rng.uniform(0.0, 1.0) if b is None else b, friction=friction,
+               friction_coupling=COUPLING[friction])
 
 
 def trajectory(t):
@@ -67,7 +70,7 @@ def test_defaults_are_table_1():
         assert getattr(p, name) == value, name
     assert p.friction == "paper"
     np.testing.assert_array_equal(p.theta_dot0, [0.0, 0.0])
-    # default start posture: configuration 1 (NOTES.md), printed to 3 decimals (half a
+    # default start posture: configuration 1 (docs/paper.md), printed to 3 decimals (half a
     # unit of the last printed digit is the rounding the print allows)
     assert np.all(np.abs(np.degrees(p.theta0) - [-61.430, -147.140]) <= 0.0005)
 
@@ -127,7 +130,7 @@ def test_jacobian_derivative_equals_derivative_along_a_trajectory():
 @pytest.mark.parametrize("branch", ["up", "down"])
 @pytest.mark.parametrize("lengths", [(1.25, 1.25), (1.25, 0.8), (0.6, 1.4)])
 def test_forward_of_inverse_kinematics_is_identity_on_the_annulus(branch, lengths):
-    p = Arm(*lengths, 0.5, 0.5, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper")
+    p = Arm(*lengths, 0.5, 0.5, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper", 1.0)
     inner, outer = abs(p.a1 - p.a2), p.a1 + p.a2
     for r in np.linspace(inner, outer, 13):
         for angle in np.linspace(-math.pi, math.pi, 25):
@@ -145,8 +148,8 @@ def test_forward_of_inverse_kinematics_is_identity_on_the_annulus(branch, length
 
 
 @pytest.mark.parametrize("p_P, printed_degrees", [
-    ((-0.5, -0.5), (-61.430, -147.140)),   # NOTES.md / Table 3, configurations 1-3
-    ((-1.0, -0.5), (-90.000, -126.870)),   # NOTES.md / Table 3, configurations 4-5
+    ((-0.5, -0.5), (-61.430, -147.140)),   # docs/paper.md / Table 3, configurations 1-3
+    ((-1.0, -0.5), (-90.000, -126.870)),   # docs/paper.md / Table 3, configurations 4-5
 ])
 def test_start_postures_of_table_3(p_P, printed_degrees):
     theta = inverse_kinematics(p_P, TABLE_1, branch="up")
@@ -164,9 +167,9 @@ def test_down_branch_mirrors_the_elbow():
 
 @pytest.mark.parametrize("p_P", [(3.0, 0.0), (0.0, -2.5000001), (0.1, 0.2)])
 def test_unreachable_point_raises_naming_it_and_the_annulus(p_P):
-    p = Arm(1.25, 0.8, 0.5, 0.4, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper")
+    p = Arm(1.25, 0.8, 0.5, 0.4, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper", 1.0)
     if math.hypot(*p_P) > 2.05:
-        p = Arm(1.25, 1.25, 0.5, 0.4, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper")
+        p = Arm(1.25, 1.25, 0.5, 0.4, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, "paper", 1.0)
     with pytest.raises(UnreachablePointError) as info:
         inverse_kinematics(p_P, p)
     message = str(info.value)
@@ -303,7 +306,7 @@ def energy_rate_numeric(theta, theta_dot, theta_ddot, p, h=1e-6):
 
 
 def friction_by_hand(p):
-    """The friction matrix the paper's H implies (NOTES.md), or the physical diag(b1, b2)."""
+    """The friction matrix the paper's H implies (docs/paper.md), or the physical diag(b1, b2)."""
     if p.friction == "paper":
         return np.array([[p.b1, p.b2], [0.0, p.b2]])
     return np.diag([p.b1, p.b2])
@@ -329,7 +332,7 @@ def test_paper_friction_differs_from_physical():
     rates = np.array([1.0, 2.0])
     theta = np.array([0.2, -1.0])
     paper = forward_dynamics(theta, rates, np.zeros(2), p)
-    physical = forward_dynamics(theta, rates, np.zeros(2), p._replace(friction="physical"))
+    physical = forward_dynamics(theta, rates, np.zeros(2), p._replace(friction="physical", friction_coupling=0.0))
     # the b2*theta2_dot = 1 N*m term in T1 changes the accelerations by O(0.1) rad/s^2
     assert np.max(np.abs(paper - physical)) > 1e-2
 

@@ -1,4 +1,4 @@
-"""Tests of the belt block (Eqs. 21, 22, 24 with NOTES.md's corrections).
+"""Tests of the belt block (Eqs. 21, 22, 24 with docs/paper.md's corrections).
 
 References: the paper's corner points S0..S3 and angles psi_i (Section 6), Eqs. 21-22 by
 time with the paper's t_i (re-implemented here case by case), finite differences of
@@ -37,7 +37,7 @@ def paper_times(v_S):
 
 
 def paper_slot(t, v_S):
-    """Eqs. 21, 22 and 24 case by case, in time, with NOTES.md's corrections.
+    """Eqs. 21, 22 and 24 case by case, in time, with docs/paper.md's corrections.
 
     Returns position (2,), psi and gamma_b (unwrapped) for 0 <= t < one lap.
     """

@@ -17,7 +17,7 @@ from beltsync.primitives import make_block
 from beltsync.primitives.guidance import damped_inverse_solve, lhg_heading
 
 A1 = A2 = 1.25                                   # Table 1
-START_THETA = (math.radians(-61.430), math.radians(-147.140))   # NOTES.md, tip (-0.5, -0.5)
+START_THETA = (math.radians(-61.430), math.radians(-147.140))   # docs/paper.md, tip (-0.5, -0.5)
 
 
 def tip_position(theta, a1=A1, a2=A2):

@@ -5,7 +5,7 @@ A run is an *engagement* when it logs, under these labels, ``theta`` (rad, 2),
 distance). All metrics are taken over the engagement only: from t = 0 to the catch (the
 stop time of a run that ended on its stop condition) or to the end of the run.
 
-Joint angles are reported two ways (NOTES.md, Table 3's configuration 5):
+Joint angles are reported two ways (docs/paper.md, Table 3's configuration 5):
 *unwrapped* (continuous, as integrated) and *wrapped* to (-180, 180] degrees.
 """
 
@@ -15,15 +15,9 @@ import numpy as np
 
 from beltsync.sim.results import SimulationResult
 
-__all__ = ["ENGAGEMENT_SIGNALS", "TABLE3_COLUMNS", "is_engagement", "engagement_metrics",
-           "wrap_degrees"]
+__all__ = ["ENGAGEMENT_SIGNALS", "is_engagement", "engagement_metrics", "wrap_degrees"]
 
 ENGAGEMENT_SIGNALS = ("theta", "theta_dot", "tip_speed", "range")
-
-#: Table 3's columns, as named in shared/paper/table3.csv.
-TABLE3_COLUMNS = ("engagement_time_s", "vP_max_m_s", "theta1_min_deg", "theta1_max_deg",
-                  "theta2_min_deg", "theta2_max_deg", "dtheta1_min_rad_s",
-                  "dtheta1_max_rad_s", "dtheta2_min_rad_s", "dtheta2_max_rad_s")
 
 
 def is_engagement(result: SimulationResult) -> bool:

@@ -1,6 +1,6 @@
 """The study that reconstructs the lost Table 2: a search over what the paper leaves open.
 
-For each configuration, the start point is fixed by the text (NOTES.md: configurations
+For each configuration, the start point is fixed by the text (docs/paper.md: configurations
 1-3 at (-0.5, -0.5) m, 4-5 at (-1.0, -0.5) m). The belt speed is fixed where a figure
 caption names it (configuration 1: 0.5 m/s) and searched elsewhere over the speeds the
 discussion allows (0.5 to 2.5 m/s); the initial engagement speed v_Pe is searched for
@@ -9,16 +9,13 @@ all five. Each candidate is one engagement (ODE5, 1e-4 s, noise on, the scenario
 scored by the number of Table 3 cells within tolerance, ties broken by the summed
 deviation in units of the tolerance.
 
-Run it with ``python -m beltsync.paper.study [--json]``; docs/reproduction.md records
-the outcome and how Table 2 was chosen from it.
+Run it from Python: ``choose(search())`` is Table 2 by the rule (about 10 minutes on
+all cores); docs/reproduction.md records the outcome and how Table 2 was chosen from it.
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
-import sys
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 
@@ -26,7 +23,7 @@ import numpy as np
 
 from beltsync.paper.table3 import COLUMNS, paper_table3, tolerance
 
-__all__ = ["candidates", "evaluate", "search", "main"]
+__all__ = ["candidates", "evaluate", "search", "best", "choose"]
 
 START = {1: (-0.5, -0.5), 2: (-0.5, -0.5), 3: (-0.5, -0.5), 4: (-1.0, -0.5),
          5: (-1.0, -0.5)}
@@ -46,16 +43,17 @@ def evaluate(candidate, seed: int = 1, diagram: str | None = None,
     """Run one candidate (with the global `choices`, ``--set`` overrides applied to
     every configuration); returns its metrics (wrapped angles) and score."""
     from beltsync.analysis.engagement import engagement_metrics
-    from beltsync.bench import engagement_path
     from beltsync.diagram.resolve import load_model
+    from beltsync.paper.scenarios import load_scenarios
     from beltsync.sim.run import simulate
-    warnings.simplefilter("ignore")
     conf, x, y, belt, v_pe = candidate
     overrides = {"x_P0": str(x), "y_P0": str(y), "v_belt": str(belt), "v_Pe": str(v_pe),
                  "seed": str(seed)}
     overrides.update(choices or {})
-    model = load_model(diagram or engagement_path(), overrides)
-    result = simulate(model, stop_time=1.5)
+    model = load_model(diagram or load_scenarios().diagram, overrides)
+    with warnings.catch_warnings():       # a candidate that fails is scored, not shown
+        warnings.simplefilter("ignore")
+        result = simulate(model, stop_time=1.5)
     metrics = engagement_metrics(result, wrapped=True)
     paper = paper_table3()[conf]
     within, cost = 0, 0.0
@@ -72,9 +70,12 @@ def evaluate(candidate, seed: int = 1, diagram: str | None = None,
             "metrics": {c: metrics[c] for c in COLUMNS}}
 
 
-def search(confs=(1, 2, 3, 4, 5), seed: int = 1, jobs: int = 0, progress=True,
+def search(confs=(1, 2, 3, 4, 5), seed: int = 1, jobs: int = 0, progress=None,
            choices: dict | None = None, belts: dict | None = None) -> list:
-    """Evaluate every candidate of `confs` on `jobs` processes (0: all cores)."""
+    """Evaluate every candidate of `confs` on `jobs` processes (0: all cores).
+
+    `progress`, if given, is called as ``progress(done, total)`` after each candidate.
+    """
     tasks = [c for conf in confs for c in candidates(conf, belts)]
     out = []
     n = len(tasks)
@@ -82,10 +83,8 @@ def search(confs=(1, 2, 3, 4, 5), seed: int = 1, jobs: int = 0, progress=True,
         for i, row in enumerate(pool.map(evaluate, tasks, [seed] * n, [None] * n,
                                          [choices] * n)):
             out.append(row)
-            if progress:
-                sys.stderr.write(f"\r  study: {i + 1}/{len(tasks)}")
-    if progress:
-        sys.stderr.write("\n")
+            if progress is not None:
+                progress(i + 1, n)
     return out
 
 
@@ -110,38 +109,3 @@ def choose(rows: list) -> dict:
         options.append((key, pair))
     picks.update(max(options, key=lambda item: item[0])[1])
     return dict(sorted(picks.items()))
-
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m beltsync.paper.study",
-                                     description=__doc__.splitlines()[0])
-    parser.add_argument("--conf", type=int, action="append", help="configurations (all)")
-    parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                        help="a modelling choice applied to every configuration")
-    parser.add_argument("--json", action="store_true")
-    args = parser.parse_args(argv)
-    choices = dict(item.split("=", 1) for item in args.set)
-    rows = search(tuple(args.conf or (1, 2, 3, 4, 5)), seed=args.seed, choices=choices)
-    if args.json:
-        print(json.dumps(rows, indent=1))
-        return 0
-    for conf in sorted({r["conf"] for r in rows}):
-        print(f"configuration {conf}: best per belt speed (cells within tolerance, cost)")
-        for belt in sorted({r["v_belt"] for r in rows if r["conf"] == conf}):
-            b = best(rows, conf, belt)
-            print(f"  v_belt {belt:4.2f}: v_Pe {b['v_Pe']:4.2f}  {b['within']:2d}/10  "
-                  f"cost {b['cost']:6.2f}")
-        b = best(rows, conf)
-        print(f"  best: v_belt {b['v_belt']}, v_Pe {b['v_Pe']}: {b['within']}/10")
-    picks = choose(rows)
-    total = sum(p["within"] for p in picks.values())
-    print(f"Table 2 by the rule (docs/reproduction.md): {total}/{10 * len(picks)} cells")
-    for conf, p in picks.items():
-        print(f"  configuration {conf}: start ({p['x_P0']}, {p['y_P0']}) m, belt "
-              f"{p['v_belt']} m/s, v_Pe {p['v_Pe']} m/s: {p['within']}/10")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

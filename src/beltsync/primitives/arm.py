@@ -9,15 +9,19 @@ Every physics function takes its arguments explicitly and the model parameters l
 ``p``, any object with the fields it reads (``p.a1``): the ``two_link_arm`` block's
 parameters, the controller's (same names) or :data:`TABLE_1`. The fields are
 
-====== ======================================================= ==========
-a1, a2 link lengths                                             m
-d1, d2 joint O to C1, joint A to C2 (centres of mass)           m
-m1, m2 link masses                                              kg
-Ic1,   link inertias about their centres of mass                kg*m^2
-Ic2
-b1, b2 joint viscous friction                                   N*m*s/rad
-friction ``"paper"`` (Eqs. 11-13 as printed) or ``"physical"``  -
-====== ======================================================= ==========
+================= ============================================== ==========
+a1, a2            link lengths                                   m
+d1, d2            joint O to C1, joint A to C2 (centres of mass) m
+m1, m2            link masses                                    kg
+Ic1, Ic2          link inertias about their centres of mass      kg*m^2
+b1, b2            joint viscous friction                         N*m*s/rad
+friction          ``"paper"`` (Eqs. 11-13 as printed) or         -
+                  ``"physical"``
+friction_coupling the share of b2 in h12 (Eq. 11): 1.0 for       -
+                  ``"paper"``, 0.0 for ``"physical"``
+                  (:func:`friction_coupling`; the blocks derive
+                  it from ``friction``)
+================= ============================================== ==========
 
 The functions use ``math`` on scalars and build small numpy arrays, so that numba can
 compile them. Compiled, every new array is a heap allocation that costs more than the
@@ -27,7 +31,7 @@ arrays or tuples), but it returns tuples, vectors as ``(v1, v2)`` and 2x2 matric
 rows ``((a11, a12), (a21, a22))``. The public function wraps its twin's result in an
 array, so both give the same numbers.
 
-Friction (NOTES.md): the paper's h12 = b2 - m2 a1 d2 theta2_dot sin(theta2) puts joint 2's
+Friction (docs/paper.md): the paper's h12 = b2 - m2 a1 d2 theta2_dot sin(theta2) puts joint 2's
 friction b2*theta2_dot into joint 1's equation (Eq. 12). With relative joint angles the
 friction torque of joint 2 acts on theta2 alone; ``friction="physical"`` gives that
 (h12 = -m2 a1 d2 theta2_dot sin(theta2)). Either way ``H theta_dot = B theta_dot +
@@ -52,38 +56,53 @@ __all__ = [
     "forward_kinematics", "tip_jacobian", "tip_velocity", "tip_jacobian_derivative",
     "inverse_kinematics", "mass_matrix", "mass_matrix_derivative",
     "mass_matrix_determinant", "friction_matrix", "coriolis_friction_matrix",
-    "inverse_dynamics", "forward_dynamics", "kinetic_energy", "mat_vec",
+    "inverse_dynamics", "forward_dynamics", "kinetic_energy", "FRICTION_FORMS",
+    "friction_coupling",
     "TwoLinkArm", "TipKinematics",
 ]
 
-ArmParameters = namedtuple("ArmParameters", "a1 a2 d1 d2 m1 m2 Ic1 Ic2 b1 b2 friction")
+ArmParameters = namedtuple("ArmParameters",
+                           "a1 a2 d1 d2 m1 m2 Ic1 Ic2 b1 b2 friction friction_coupling")
 ArmParameters.__doc__ = "Arm model parameters (SI units), fields as in the module docstring."
+
+#: The friction forms of the ``friction`` parameter (module docstring).
+FRICTION_FORMS = ("paper", "physical")
+
+
+def friction_coupling(friction: str) -> float:
+    """The share of joint 2's friction b2 in h12 (Eq. 11) for a friction form.
+
+    Parameters
+    ----------
+    friction : {"paper", "physical"}
+
+    Returns
+    -------
+    float
+        1.0 for ``"paper"`` (h12 = b2 - ..., as printed), 0.0 for ``"physical"``.
+
+    Raises
+    ------
+    ValueError
+        For any other text.
+    """
+    if friction not in FRICTION_FORMS:
+        raise ValueError(f"friction form must be one of {', '.join(FRICTION_FORMS)}, "
+                         f"got {friction!r}")
+    return 1.0 if friction == "paper" else 0.0
+
 
 #: The paper's Table 1 (arm rows), with the paper's friction form.
 TABLE_1 = ArmParameters(a1=1.25, a2=1.25, d1=0.625, d2=0.625, m1=10.0, m2=10.0,
-                        Ic1=1.302, Ic2=1.302, b1=0.001, b2=0.001, friction="paper")
+                        Ic1=1.302, Ic2=1.302, b1=0.001, b2=0.001, friction="paper",
+                        friction_coupling=friction_coupling("paper"))
 
-#: Tip start point of configurations 1-3 (m), NOTES.md "Facts that follow from the text".
+#: Tip start point of configurations 1-3 (m), docs/paper.md "Facts that follow from the text".
 START_TIP_POSITION = (-0.5, -0.5)
 
 
 class UnreachablePointError(ParameterError, ValueError):
     """A tip point outside the arm's reachable annulus |a1 - a2| <= r <= a1 + a2."""
-
-
-def mat_vec(A, v) -> np.ndarray:
-    """``A @ v`` written out, for kernels that numba can compile.
-
-    Parameters
-    ----------
-    A : ndarray, shape (2, 2)
-    v : array_like, shape (2,)
-
-    Returns
-    -------
-    ndarray, shape (2,)
-    """
-    return np.array((A[0, 0] * v[0] + A[0, 1] * v[1], A[1, 0] * v[0] + A[1, 1] * v[1]))
 
 
 def _mat_vec(A, v):
@@ -207,7 +226,7 @@ def inverse_kinematics(p_P, p, branch: str = "up") -> np.ndarray:
         Tip position [x_P, y_P] (m).
     p : parameters with fields a1, a2 (m)
     branch : {"up", "down"}
-        ``"up"`` is the paper's "elbow-up" posture, theta2 in [-pi, 0] (NOTES.md: the
+        ``"up"`` is the paper's "elbow-up" posture, theta2 in [-pi, 0] (docs/paper.md: the
         angles of Table 3 are negative for link 2); ``"down"`` is the mirror posture,
         theta2 in [0, pi].
 
@@ -335,12 +354,12 @@ def mass_matrix_determinant(theta, p) -> float:
 def friction_matrix(p) -> np.ndarray:
     """Viscous friction part B of H (``H = B + Coriolis part``), N*m*s/rad.
 
-    ``[[b1, b2], [0, b2]]`` for the paper's Eq. 11 (``p.friction == "paper"``),
-    ``diag(b1, b2)`` for ``"physical"``.
+    ``[[b1, b2], [0, b2]]`` for the paper's Eq. 11 (``p.friction_coupling == 1``,
+    friction ``"paper"``), ``diag(b1, b2)`` for ``"physical"`` (coupling 0).
 
     Parameters
     ----------
-    p : parameters with fields b1, b2 (N*m*s/rad), friction
+    p : parameters with fields b1, b2 (N*m*s/rad), friction_coupling (-)
 
     Returns
     -------
@@ -350,13 +369,14 @@ def friction_matrix(p) -> np.ndarray:
 
 
 def _friction_coupling(p):
-    """Element (1, 2) of the friction matrix B: b2 for ``"paper"``, 0 for ``"physical"``.
+    """Element (1, 2) of the friction matrix B: ``friction_coupling * b2`` (b2 for
+    ``"paper"``, 0 for ``"physical"``).
 
-    The two choices are told apart by their lengths (5 and 8 characters, checked where
-    ARM_MODEL_PARAMS is defined): compiled with numba, ``p.friction == "paper"`` costs
-    0.1-0.3 us per call, more than the rest of the arm's dynamics; ``len`` costs nothing.
+    A number derived once from the text (:func:`friction_coupling`), not the text
+    compared at every call: compiled with numba, ``p.friction == "paper"`` costs
+    0.1-0.3 us per call, more than the rest of the arm's dynamics.
     """
-    return p.b2 if len(p.friction) == len("paper") else 0.0
+    return p.friction_coupling * p.b2
 
 
 def coriolis_friction_matrix(theta, theta_dot, p) -> np.ndarray:
@@ -372,7 +392,7 @@ def coriolis_friction_matrix(theta, theta_dot, p) -> np.ndarray:
         Joint angles (rad).
     theta_dot : array_like, shape (2,)
         Joint speeds (rad/s).
-    p : parameters with fields a1, d2, m2, b1, b2, friction
+    p : parameters with fields a1, d2, m2, b1, b2, friction_coupling
 
     Returns
     -------
@@ -458,14 +478,9 @@ def kinetic_energy(theta, theta_dot, p) -> float:
 
 
 #: Joint angles of the configuration-1 start posture (rad): inverse kinematics of
-#: START_TIP_POSITION, elbow up (-61.430 deg, -147.140 deg; NOTES.md).
+#: START_TIP_POSITION, elbow up (-61.430 deg, -147.140 deg; docs/paper.md).
 START_POSTURE = tuple(float(v) for v in inverse_kinematics(START_TIP_POSITION, TABLE_1))
 
-
-#: The friction forms; :func:`_friction_coupling` tells them apart by their lengths.
-_FRICTION_FORMS = ("paper", "physical")
-if len({len(form) for form in _FRICTION_FORMS}) != len(_FRICTION_FORMS):
-    raise AssertionError("_friction_coupling needs friction forms of different lengths")
 
 #: The model parameters, shared by name (and default) with the controller (read-only).
 ARM_MODEL_PARAMS = MappingProxyType({
@@ -488,7 +503,7 @@ ARM_MODEL_PARAMS = MappingProxyType({
     "friction": Parameter("friction", "paper", "-",
                           "friction form: 'paper' (h12 = b2 - ..., Eqs. 11-13) or "
                           "'physical' (b2 acts on theta2 alone)", "choice",
-                          choices=_FRICTION_FORMS),
+                          choices=FRICTION_FORMS),
     "theta0": Parameter("theta0", START_POSTURE, "rad",
                         "initial joint angles (default: tip at (-0.5, -0.5) m, elbow up)",
                         "real", shape=(2,)),
@@ -525,6 +540,11 @@ class TwoLinkArm(Primitive):
     params = tuple(ARM_MODEL_PARAMS[name] for name in (
         "a1", "a2", "d1", "d2", "m1", "m2", "Ic1", "Ic2", "b1", "b2", "friction",
         "theta0", "theta_dot0"))
+    derived = ("friction_coupling",)     # the friction form as a number (Eq. 11's h12)
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        return {"friction_coupling": friction_coupling(p.friction)}
 
     @staticmethod
     def update(t, x, u, p, dx):

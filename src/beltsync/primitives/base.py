@@ -44,7 +44,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections import namedtuple
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import control as ct
@@ -412,8 +412,12 @@ def register(cls: type[Primitive]) -> type[Primitive]:
 
 
 def block_types() -> dict[str, type[Primitive]]:
-    """All registered block types by name, sorted."""
-    import beltsync.primitives  # noqa: F401  (registers the built-in types)
+    """All registered block types by name, sorted.
+
+    The built-in types are always among them: importing this module (or any module of
+    :mod:`beltsync.primitives`) first runs the package's ``__init__``, which imports
+    every built-in module, and each registers its types.
+    """
     return dict(sorted(_REGISTRY.items()))
 
 
@@ -449,7 +453,6 @@ class Block:
     outputs: tuple[Signal, ...]
     states: tuple[Signal, ...]
     held_states: tuple[Signal, ...]
-    _offsets: dict = field(default_factory=dict, repr=False, compare=False)
 
     # sizes
     @property

@@ -9,11 +9,11 @@ length ``L`` and turn radius ``rho``; its left straight is the line ``x = d``:
 - ``S3`` back to ``S0``: lower arc, centre ``(d + rho, rho - L/2)``.
 
 The loop is ``2 (L - 2 rho) + 2 pi rho`` long (``L`` is the end-to-end length, not the
-loop length; NOTES.md). The slot position is periodic in the arc length ``s`` with that
+loop length; docs/paper.md). The slot position is periodic in the arc length ``s`` with that
 period, so the slot keeps going round for as long as a run lasts.
 
 The paper parametrises the arcs by the belt rotation angle ``psi`` (Eq. 22, with the
-lower-arc case corrected as in NOTES.md):
+lower-arc case corrected as in docs/paper.md):
 
 - left straight ``psi = pi``; upper arc ``psi = pi - v_S (t - t1) / rho`` (pi -> 0);
 - right straight ``psi = 0``; lower arc ``psi = 2 pi - v_S (t - t3) / rho`` (2 pi -> pi).

@@ -29,6 +29,7 @@ from beltsync.primitives.arm import (
     _mass_matrix,
     _mass_matrix_derivative,
     _mat_vec,
+    friction_coupling,
 )
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
@@ -137,7 +138,7 @@ class ComputedTorquePI(Primitive):
 
     Outputs ``tau = M theta_ddot_d + H theta_dot + K_p e + K_i int(e)`` and the error ``e``.
 
-    Feedforward (NOTES.md on Eq. 15). theta_ddot_d is the filtered derivative
+    Feedforward (docs/paper.md on Eq. 15). theta_ddot_d is the filtered derivative
     ``s / (tau_f s + 1)`` of ``theta_dot_cmd``: the state ``command_filter`` z follows
     ``z_dot = (theta_dot_cmd - z) / tau_f`` and ``theta_ddot_d = (theta_dot_cmd - z) /
     tau_f``. The default ``tau_f = 1e-3 s`` puts the filter pole at 1000 rad/s: 16 times
@@ -182,6 +183,11 @@ class ComputedTorquePI(Primitive):
                initial="theta_dot0"),
     )
     params = _controller_params()
+    derived = ("friction_coupling",)     # the friction form as a number (Eq. 11's h12)
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        return {"friction_coupling": friction_coupling(p.friction)}
 
     @classmethod
     def held_signals(cls, p):

@@ -5,7 +5,7 @@ With the relative position ``r = p_S - p_P`` (m) and relative velocity
 
 - range ``R = |r|`` (m);
 - line-of-sight angle ``lambda = atan2(r_y, r_x)`` (rad, in ``(-pi, pi]``): Eq. 25 with
-  the four-quadrant arctangent (NOTES.md);
+  the four-quadrant arctangent (docs/paper.md);
 - range rate ``R_dot = (r . w) / R`` (m/s);
 - line-of-sight rate ``lambda_dot = (r_x w_y - r_y w_x) / R^2`` (rad/s).
 

@@ -40,7 +40,7 @@ paper's arm ``sigma_min >= |det J| / |J|_F >= 0.55 |sin theta2|`` m; with the de
 than 12 deg from 0 or pi), i.e. Eq. 28 up to round-off. At the singularity itself the
 unrealisable component of v is dropped.
 
-``startup_ramp`` is the start-up of Section 9 (NOTES.md): while ``t < ramp_time`` the
+``startup_ramp`` is the start-up of Section 9 (docs/paper.md): while ``t < ramp_time`` the
 guidance law is fed the initial engagement speed ``v_Pe`` instead of the measured tip
 speed (Eq. 27 would otherwise command zero speed from rest: the algebraic loop the paper
 mentions) and its joint speed commands are ramped by ``t / ramp_time``; afterwards the
