@@ -217,17 +217,31 @@ def test_other_geometry_parameters_move_the_corners():
 
 
 # -- python-control ---------------------------------------------------------------------
-def test_control_system_matches_the_plain_function():
+def test_control_system_gives_hand_computed_slot_states():
+    # defaults L = 2, rho = 0.5, d = 1.5: straights of L - 2 rho = 1 m; the slot starts
+    # 0.4 m up the left straight and moves at 1.3 m/s (clockwise: up the left side)
     belt = make_block("belt", "conveyor", speed=1.3, start=0.4)
     system = belt.system()
     assert system.ninputs == 0 and system.nstates == 0
     assert system.output_labels == ["position[0]", "position[1]", "velocity[0]",
                                     "velocity[1]", "speed", "heading", "psi"]
-    for t in [0.0, 0.7, 2.2, 3.9, 11.0]:
-        expected = belt.output(t, [], [])
-        np.testing.assert_array_equal(system._out(t, np.zeros(0), np.zeros(0)), expected)
-        np.testing.assert_array_equal(system.output(t, np.zeros(0), np.zeros(0)), expected)
-        assert system._rhs(t, np.zeros(0), np.zeros(0)).size == 0
+    quarter = math.pi * 0.5 / 2               # a quarter of the upper turn's arc, m
+    cases = {
+        # s = 0.4 m: left straight x = d, y = rho - L/2 + s, moving up (psi = pi)
+        0.0: (1.5, -0.1, 0.0, 1.3, 1.3, math.pi / 2, math.pi),
+        # s = 0.79 m, still on the left straight
+        0.3: (1.5, 0.29, 0.0, 1.3, 1.3, math.pi / 2, math.pi),
+        # s = 1 + quarter: top of the upper turn, centre (d + rho, L/2 - rho), moving +x
+        (1.0 + quarter - 0.4) / 1.3: (2.0, 1.0, 1.3, 0.0, 1.3, 0.0, math.pi / 2),
+        # s = 1 + 2 quarter + 0.25: right straight x = d + 2 rho, moving down (psi = 0)
+        (1.0 + 2 * quarter + 0.25 - 0.4) / 1.3: (2.5, 0.25, 0.0, -1.3, 1.3,
+                                                 -math.pi / 2, 0.0),
+    }
+    for t, expected in cases.items():
+        # sums of pi*rho terms and divisions by the speed: round-off of ~1e-15 m
+        np.testing.assert_allclose(system.output(t, np.zeros(0), np.zeros(0)), expected,
+                                   atol=1e-12)
+        assert system.dynamics(t, np.zeros(0), np.zeros(0)).size == 0
 
 
 # -- parameters -------------------------------------------------------------------------

@@ -133,17 +133,28 @@ def test_outputs_do_not_depend_on_inputs_outside_their_feedthrough():
             np.testing.assert_array_equal(block.output(0.0, [], changed)[out], y[out])
 
 
-def test_control_system_matches_the_plain_function():
+@pytest.mark.parametrize("u, expected", [
+    # slot at (3, 4) moving (-4, 3) across the line of sight, tip at rest at O:
+    # range 5, lambda = atan2(4, 3), r . v / |r| = 0, (r x v) / |r|^2 = 25 / 25
+    ((0.0, 0.0, 0.0, 0.0, 3.0, 4.0, -4.0, 3.0), (5.0, math.atan2(4.0, 3.0), 0.0, 1.0)),
+    # tip at (1, 2) moving away (+x) from a slot at rest at (0, 2): range 1, lambda =
+    # pi, the range opens at 1 m/s, the line of sight does not turn
+    ((1.0, 2.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0), (1.0, math.pi, 1.0, 0.0)),
+    # tip moving (1, 1) towards a slot at rest at (2, 2) from O: closing at sqrt(2) m/s
+    ((0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 0.0, 0.0),
+     (math.sqrt(8.0), math.pi / 4, -math.sqrt(2.0), 0.0)),
+])
+def test_control_system_gives_hand_computed_geometry(u, expected):
     block = make_block("engagement_geometry", "geometry")
     system = block.system()
-    assert system.input_labels == block.labels("inputs")
+    assert system.input_labels == ["tip_position[0]", "tip_position[1]", "tip_velocity[0]",
+                                   "tip_velocity[1]", "slot_position[0]",
+                                   "slot_position[1]", "slot_velocity[0]",
+                                   "slot_velocity[1]"]
     assert system.output_labels == ["range", "los_angle", "range_rate", "los_rate"]
-    for case in STRAIGHT_LINES:
-        u = inputs(*case)
-        np.testing.assert_array_equal(system._out(0.0, np.zeros(0), u),
-                                      block.output(0.0, [], u))
-        np.testing.assert_array_equal(system.output(0.0, np.zeros(0), u),
-                                      block.output(0.0, [], u))
+    # a hypot, an atan2 and a few products of O(1) numbers: a few ulps
+    np.testing.assert_allclose(system.output(0.0, np.zeros(0), np.array(u)), expected,
+                               rtol=1e-14, atol=1e-14)
 
 
 def test_negative_zero_range_is_rejected():

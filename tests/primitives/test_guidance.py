@@ -285,19 +285,40 @@ def test_outputs_do_not_depend_on_inputs_outside_their_feedthrough(block, u):
                     np.testing.assert_array_equal(block.output(t, [], changed)[out], y[out])
 
 
-@pytest.mark.parametrize("block, u", [
-    (make_block("lhg_guidance", "lhg"), guidance_inputs(0.3, 1.4, 0.8, 1.7)),
-    (make_block("lhg_guidance", "lhg"), guidance_inputs(0.0, math.pi / 2, 3.0, 1.0)),
-    (make_block("startup_ramp", "ramp"), np.array([0.9, 2.0, -1.0])),
-])
-def test_control_system_matches_the_plain_function(block, u):
+def lhg_by_hand(los, gamma_b, v_S, v_P, theta):
+    """Eqs. 26-28 written out: the arcsine heading, the velocity along it, and the joint
+    speeds that the finite-difference Jacobian maps onto that velocity."""
+    heading = los + math.asin(v_S / v_P * math.sin(gamma_b - los))           # Eq. 26
+    velocity = np.array([v_P * math.cos(heading), v_P * math.sin(heading)])  # Eq. 27
+    speeds = np.linalg.solve(jacobian_by_differences(theta), velocity)       # Eq. 28
+    return np.concatenate(([heading], velocity, speeds, [0.0]))
+
+
+@pytest.mark.parametrize("case", [(0.3, 1.4, 0.8, 1.7), (0.0, math.pi / 2, 3.0, 1.0 + 3.0),
+                                  (-1.0, 0.2, 0.5, 1.2)])
+def test_guidance_system_gives_eqs_26_to_28(case):
+    block = make_block("lhg_guidance", "lhg")
     system = block.system()
     assert system.input_labels == block.labels("inputs")
-    assert system.output_labels == block.labels("outputs")
-    for t in [0.0, 0.04, 0.1, 0.3]:
-        np.testing.assert_array_equal(system._out(t, np.zeros(0), u), block.output(t, [], u))
-        np.testing.assert_array_equal(system.output(t, np.zeros(0), u),
-                                      block.output(t, [], u))
+    assert system.output_labels == ["heading_cmd", "velocity_cmd[0]", "velocity_cmd[1]",
+                                    "theta_dot_cmd[0]", "theta_dot_cmd[1]", "no_solution"]
+    y = system.output(0.0, np.zeros(0), guidance_inputs(*case))
+    # the heading and velocity: a few ulps of O(1) numbers; the joint speeds: the
+    # finite-difference Jacobian's error of ~1e-9 (h = 1e-6) times cond(J) ~ 10
+    np.testing.assert_allclose(y[:3], lhg_by_hand(*case, START_THETA)[:3], atol=1e-14)
+    np.testing.assert_allclose(y[3:], lhg_by_hand(*case, START_THETA)[3:], atol=1e-7)
+
+
+def test_ramp_system_gives_the_ramped_commands():
+    # ramp_time 0.1 s, v_Pe 1.0 m/s (defaults); inputs tip speed 0.9, command (2, -1)
+    system = make_block("startup_ramp", "ramp").system()
+    u = np.array([0.9, 2.0, -1.0])
+    expected = {0.0: (1.0, 0.0, 0.0), 0.04: (1.0, 0.8, -0.4), 0.1: (0.9, 2.0, -1.0),
+                0.3: (0.9, 2.0, -1.0)}
+    for t, values in expected.items():
+        # t / ramp_time times the command: one rounding
+        np.testing.assert_allclose(system.output(t, np.zeros(0), u), values, rtol=1e-15,
+                                   atol=1e-15)
 
 
 @pytest.mark.parametrize("type_name, params, name, value", [
