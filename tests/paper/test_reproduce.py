@@ -40,28 +40,57 @@ def test_configuration_5_swings_joint_1_clockwise(report):
     assert row["ours"]["theta1_max_deg"] > 170.0
 
 
+# the tolerance rule written out by hand: 20 % of the paper's value for the engagement
+# time and the tip speed, 5 deg for angles, 2 rad/s for joint speeds
+HAND_TOLERANCE = {"engagement_time_s": lambda v: 0.2 * abs(v), "vP_max_m_s":
+                  lambda v: 0.2 * abs(v), "theta1_min_deg": lambda v: 5.0,
+                  "theta1_max_deg": lambda v: 5.0, "theta2_min_deg": lambda v: 5.0,
+                  "theta2_max_deg": lambda v: 5.0, "dtheta1_min_rad_s": lambda v: 2.0,
+                  "dtheta1_max_rad_s": lambda v: 2.0, "dtheta2_min_rad_s": lambda v: 2.0,
+                  "dtheta2_max_rad_s": lambda v: 2.0}
+
+
 def test_score_counts_the_cells(report):
-    cells = [row["within"][c] for row in report["configurations"] for c in COLUMNS]
     assert report["score"]["cells"] == 50
-    assert report["score"]["within"] == sum(cells)
-    # each flag agrees with the tolerance rule applied to our value and the paper's
+    flags = 0
     paper = paper_table3()
     for row in report["configurations"]:
         for c in COLUMNS:
-            assert row["within"][c] == within(c, row["ours"][c], paper[row["conf"]][c])
-            assert row["deviation"][c] == pytest.approx(row["ours"][c] - paper[row["conf"]][c])
+            ours, theirs = row["ours"][c], paper[row["conf"]][c]
+            expected = ours is not None and abs(ours - theirs) <= HAND_TOLERANCE[c](theirs)
+            assert row["within"][c] == expected, (row["conf"], c)
+            flags += expected
+            if ours is not None:
+                # one subtraction of numbers below 200: a few ulps
+                assert row["deviation"][c] == pytest.approx(ours - theirs, rel=1e-12,
+                                                            abs=1e-12)
+    assert report["score"]["within"] == flags
 
 
-def test_paper_cells_are_the_csv(report):
-    import csv
-    from pathlib import Path
-    shared = Path(__file__).resolve().parents[3] / "shared" / "paper" / "table3.csv"
-    if not shared.exists():
-        pytest.skip("shared/paper is not beside this checkout")
-    rows = {int(r["conf"]): r for r in csv.DictReader(shared.open())}
-    for row in report["configurations"]:
-        for c in COLUMNS:
-            assert row["paper"][c] == float(rows[row["conf"]][c])
+@pytest.mark.parametrize("column, ours, paper_value, expected", [
+    ("engagement_time_s", 0.30, 0.25, True),       # tolerance 0.05 s: on the edge
+    ("engagement_time_s", 0.31, 0.25, False),
+    ("engagement_time_s", None, 0.25, False),      # no catch: never within
+    ("vP_max_m_s", 25.2, 31.339, True),            # 0.2 * 31.339 = 6.27 m/s
+    ("vP_max_m_s", 25.0, 31.339, False),
+    ("theta1_min_deg", -66.7, -61.769, True),      # 5 deg
+    ("theta1_min_deg", -66.8, -61.769, False),
+    ("dtheta2_max_rad_s", 22.0, 20.085, True),     # 2 rad/s
+    ("dtheta2_max_rad_s", 22.1, 20.085, False),
+])
+def test_within_follows_the_tolerance_rule(column, ours, paper_value, expected):
+    assert within(column, ours, paper_value) is expected
+    # 0.2 * v: one rounding
+    assert tolerance(column, paper_value) == pytest.approx(HAND_TOLERANCE[column](paper_value),
+                                                           rel=1e-15)
+
+
+def test_paper_cells_are_the_papers_table_3():
+    # configuration 1's row as printed in the paper's Table 3, typed in by hand
+    printed = (0.299, 31.339, -61.769, 44.093, -159.876, -104.421, -6.127, 20.161,
+               -6.651, 20.085)
+    assert tuple(paper_table3()[1][c] for c in COLUMNS) == printed
+    assert sorted(paper_table3()) == [1, 2, 3, 4, 5]
 
 
 def test_printed_score_equals_json(report, capsys):
