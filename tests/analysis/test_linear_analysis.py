@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
-from beltsync.analysis.linear import (
-    drop_unread_states, initial_state, json_summary, step_analysis, tracking_output)
+from beltsync.analysis.linear import json_summary, step_analysis
+from beltsync.analysis.linearize import drop_unread_states, initial_state, tracking_output
 from beltsync.cli import main
 from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError
@@ -170,7 +170,7 @@ def test_linearization_gives_the_hand_derived_transfer_function():
     # The linearized channels' frequency response against T(j w), and zero coupling.
     # Finite-difference linearization errors are ~1e-7 relative here (see above);
     # 1e-5 leaves room and is still far below any modelling difference (tau_f, M_dot).
-    from beltsync.analysis.linear import channel_system, linearize_model
+    from beltsync.analysis.linearize import channel_system, linearize_model
     omegas = np.array([1.0, 10.0, W, 300.0, 1000.0, 1e4])
     for feedforward in (True, False):
         model = load_model(LOOP, {"controller.feedforward": feedforward})
@@ -278,7 +278,7 @@ def test_cli_json_and_figures(capsys, tmp_path):
                               "--stop-time", "0.05")
     assert status == 0, err
     data = json.loads(stdout)
-    assert data["diagram"] == "joint_speed_loop" and data["controllers"][0]["feedforward"]
+    assert data["diagram"] == "joint_speed_loop" and data["settings"][0]["feedforward"]
     assert data["stop_time"] == 0.05
     names = sorted(Path(f).name for f in data["files"])
     assert names == ["joint_speed_loop_figure7_step.png", "joint_speed_loop_figure8_step.png",

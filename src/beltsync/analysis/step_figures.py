@@ -116,7 +116,7 @@ def _title(report: dict, label: str, j: int) -> str:
     if rise is not None and over is not None:
         tail = f" (rise {rise * 1e3:.3g} ms, overshoot {over:.3g} %)"
     variant = ""
-    controllers = report.get("controllers", [])
+    controllers = [s for s in report.get("settings", []) if "feedforward" in s]
     if len(controllers) == 1:
         c = controllers[0]
         variant = ("\nfeedforward M s/(tau_f s + 1) on, tau_f = "

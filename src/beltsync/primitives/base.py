@@ -252,6 +252,10 @@ class Primitive:
         (:meth:`derive`), so that the functions called at every step need not
         recompute them (a text of signs as numbers, a normalised transfer function).
         They are fields of ``p`` after the parameters; users do not set them.
+    analysis_params : tuple of str
+        Parameters that choose which linear system an analysis of a diagram with this
+        block sees (a term switched on or off, a filter pole); a linear analysis
+        reports their values with its results.
     """
 
     type_name: ClassVar[str] = ""
@@ -263,6 +267,7 @@ class Primitive:
     params: ClassVar[tuple[Parameter, ...]] = ()
     sample_time: ClassVar[str | None] = None
     derived: ClassVar[tuple[str, ...]] = ()
+    analysis_params: ClassVar[tuple[str, ...]] = ()
     Params: ClassVar[type]
 
     def __init_subclass__(cls, **kwargs):
@@ -270,6 +275,10 @@ class Primitive:
         names = [p.name for p in cls.params] + list(cls.derived)
         if len(set(names)) != len(names):
             raise TypeError(f"{cls.__name__}: duplicate parameter or derived names")
+        unknown = set(cls.analysis_params) - {p.name for p in cls.params}
+        if unknown or set(cls.analysis_params) & {"path", "type", "units"}:
+            raise TypeError(f"{cls.__name__}: analysis_params must name parameters other "
+                            "than path, type and units")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes

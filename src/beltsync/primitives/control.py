@@ -184,6 +184,8 @@ class ComputedTorquePI(Primitive):
     )
     params = _controller_params()
     derived = ("friction_coupling",)     # the friction form as a number (Eq. 11's h12)
+    # the two closed loops of the paper's Figures 7-8 and of the engagement
+    analysis_params = ("feedforward", "derivative_time_constant")
 
     @classmethod
     def derive(cls, p) -> dict:

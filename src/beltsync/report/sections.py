@@ -338,7 +338,7 @@ def step(doc, outcome) -> None:
                 f"{', '.join(a['outputs'])} ({units['output']}). Operating point: the "
                 f"equilibrium with zero inputs (largest |dx/dt| there {number(point['residual'], 3)}"
                 f", {number(point['shift'], 3)} from the initial state).")
-        for c in a.get("controllers", []):
+        for c in (e for e in a.get("settings", []) if "feedforward" in e):
             text += (f" {c['path']}: feedforward {'on' if c['feedforward'] else 'off'}, "
                      f"derivative filter {number(c['derivative_time_constant'] * 1e3)} ms.")
         doc.paragraph(text, "lead")

@@ -1,0 +1,230 @@
+"""Operating point and linearization of a diagram, with the diagram's signal names.
+
+The reference path (:func:`beltsync.diagram.build.build_system`, the nested
+python-control interconnect) is linearized about an operating point found with
+``control.find_operating_point`` from the diagram's initial state with zero inputs.
+Which signals are the inputs and outputs is the diagram's declaration (``inputs:``,
+``outputs:``); nothing here knows a block type.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control as ct
+import numpy as np
+
+from beltsync.diagram.build import build_system, signal_spec
+from beltsync.diagram.resolve import Model
+from beltsync.errors import BeltsyncError
+
+__all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
+           "operating_point", "linearize_model", "drop_unread_states", "channel_system"]
+
+# Relative size (of the largest entry of A and C) below which an entry counts as zero
+# when deciding that nothing reads a state. The joint angles at rest give exact zeros;
+# a term that is really there, even one seen only through forward differences
+# (eps = 1e-6), is many orders larger than 1e-9.
+_UNREAD_RTOL = 1e-9
+
+
+class AnalysisError(BeltsyncError):
+    """The diagram cannot be analysed as asked (no inputs, no equilibrium, ...)."""
+
+
+# -- operating point and linearization ------------------------------------------------
+def initial_state(model: Model) -> np.ndarray:
+    """The diagram's initial state in the state order of :func:`build_system`.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram.
+
+    Returns
+    -------
+    ndarray, shape (n_states,)
+        Each block's ``[continuous, held]`` initial values, blocks in file order,
+        composites expanded in place (as ``control.interconnect`` orders them).
+    """
+    parts = []
+    for node in model.nodes.values():
+        if node.is_composite:
+            parts.append(initial_state(node.model))
+        else:
+            parts.append(node.block.initial_state())
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def input_labels(model: Model) -> list[str]:
+    """Labels of the diagram's input elements (``theta_dot_cmd[0]``, ...), in order."""
+    return [signal_spec(name, p.port.size, k, k + 1)
+            for name, p in model.inputs.items() for k in range(p.port.size)]
+
+
+def tracking_output(model: Model, output: str | None = None) -> str:
+    """The diagram output whose elements answer the inputs one to one.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram with ``inputs:`` and ``outputs:``.
+    output : str, optional
+        An output port name; default: the first output with as many elements as the
+        diagram has input elements (``theta_dot`` for the joint-speed loop).
+
+    Raises
+    ------
+    AnalysisError
+        If the diagram has no inputs or outputs, `output` is not one of them, or its
+        size differs from the number of input elements.
+    """
+    where = model.file
+    n_inputs = len(input_labels(model))
+    if n_inputs == 0 or not model.outputs:
+        raise AnalysisError("a step analysis needs the diagram's inputs: and outputs: "
+                            f"(this one has {n_inputs} input elements and "
+                            f"{len(model.outputs)} outputs)", file=where, field="inputs")
+    if output is None:
+        for name, exposed in model.outputs.items():
+            if exposed.port.size == n_inputs:
+                return name
+        raise AnalysisError(f"no output has {n_inputs} elements to pair with the inputs "
+                            f"(outputs: {', '.join(model.outputs)})", file=where,
+                            field="outputs")
+    if output not in model.outputs:
+        raise AnalysisError(f"--output {output!r}: no such output (outputs: "
+                            f"{', '.join(model.outputs)})", file=where, field="outputs")
+    size = model.outputs[output].port.size
+    if size != n_inputs:
+        raise AnalysisError(f"--output {output!r} has {size} elements, the inputs "
+                            f"{n_inputs}", file=where, field="outputs")
+    return output
+
+
+def operating_point(model: Model, system=None) -> dict:
+    """The equilibrium with zero inputs nearest the diagram's initial state.
+
+    ``control.find_operating_point`` solves ``f(x, 0) = 0`` starting from the initial
+    state (inputs held at zero). For the joint-speed loop it confirms the start posture
+    at rest: angles ``theta0``, zero speeds, zero error integrals and filter states.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram.
+    system : control.InterconnectedSystem, optional
+        ``build_system(model)``, if already built.
+
+    Returns
+    -------
+    dict
+        ``states``, ``inputs``, ``outputs`` (lists of float), ``state_labels``,
+        ``input_labels``, ``output_labels``, ``residual`` (max |dx/dt| there, in the
+        states' units per second) and ``shift`` (max |x_eq - x_initial|).
+
+    Raises
+    ------
+    AnalysisError
+        If no equilibrium is found.
+    """
+    system = build_system(model) if system is None else system
+    x0 = initial_state(model)
+    u0 = np.zeros(system.ninputs)
+    if system.nstates == 0:
+        x_eq, u_eq = x0, u0                     # nothing to solve for
+    else:
+        with warnings.catch_warnings():         # scipy's root finder's progress notes
+            warnings.simplefilter("ignore")
+            point = ct.find_operating_point(system, x0, u0, return_result=True)
+        if point.states is None or not point.result.success:
+            raise AnalysisError(f"no equilibrium with zero inputs near the initial state: "
+                                f"{point.result.message}", file=model.file)
+        x_eq = np.asarray(point.states, dtype=float)
+        u_eq = np.asarray(point.inputs, dtype=float)
+    residual = np.asarray(system._rhs(0.0, x_eq, u_eq), dtype=float)
+    outputs = np.asarray(system._out(0.0, x_eq, u_eq), dtype=float)
+    return {"states": x_eq.tolist(), "inputs": u_eq.tolist(), "outputs": outputs.tolist(),
+            "state_labels": list(system.state_labels),
+            "input_labels": list(system.input_labels),
+            "output_labels": list(system.output_labels),
+            "residual": float(np.max(np.abs(residual))) if residual.size else 0.0,
+            "shift": float(np.max(np.abs(x_eq - x0))) if x0.size else 0.0}
+
+
+def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.StateSpace:
+    """The diagram linearized about `point`, with the diagram's signal names.
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram.
+    point : dict, optional
+        From :func:`operating_point` (found if not given).
+    system : optional
+        ``build_system(model)``, if already built.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs, outputs and states named as in the interconnect (``theta_dot_cmd[0]``,
+        ``theta_dot[0]``, ``arm_theta[0]``).
+    """
+    system = build_system(model) if system is None else system
+    point = operating_point(model, system) if point is None else point
+    return ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
+                        copy_names=True, name=f"{model.name}_linear")
+
+
+def drop_unread_states(sys: ct.StateSpace) -> tuple[ct.StateSpace, list[str]]:
+    """Remove the states that neither another state nor an output reads.
+
+    Such a state (a joint angle of the arm at rest: only its own derivative, the
+    joint speed, involves it) contributes a pole of its own that no input-output map
+    sees; removing it is exact. Without it the DC gain and step metrics are defined
+    (a pole at zero would make ``-C A^-1 B`` singular). Repeated until none is left.
+
+    Returns
+    -------
+    reduced : control.StateSpace
+    dropped : list of str
+        Labels of the removed states.
+    """
+    A, B, C, D = (np.array(m, dtype=float) for m in (sys.A, sys.B, sys.C, sys.D))
+    labels = list(sys.state_labels)
+    dropped = []
+    while A.shape[0]:
+        scale = max(np.max(np.abs(A)), np.max(np.abs(C)) if C.size else 0.0, 1.0)
+        off = np.abs(A - np.diag(np.diag(A)))
+        read = (np.max(off, axis=0) > _UNREAD_RTOL * scale)
+        if C.size:
+            read |= np.max(np.abs(C), axis=0) > _UNREAD_RTOL * scale
+        if read.all():
+            break
+        keep = np.flatnonzero(read)
+        dropped += [labels[i] for i in np.flatnonzero(~read)]
+        A, B, C = A[np.ix_(keep, keep)], B[keep, :], C[:, keep]
+        labels = [labels[i] for i in keep]
+    reduced = ct.ss(A, B, C, D, inputs=list(sys.input_labels),
+                    outputs=list(sys.output_labels), states=labels or None,
+                    name=f"{sys.name}_reduced")
+    return reduced, dropped
+
+
+def channel_system(linear: ct.StateSpace, output: str, size: int
+                   ) -> tuple[ct.StateSpace, list[str]]:
+    """All inputs to the `size` elements of `output`, states nothing reads removed.
+
+    Returns
+    -------
+    channels : control.StateSpace
+        Square (size x size) when the inputs pair with the output's elements.
+    dropped : list of str
+        States removed by :func:`drop_unread_states`.
+    """
+    names = [signal_spec(output, size, k, k + 1) for k in range(size)]
+    picked = linear[names, :]
+    # indexing renames the states x[i]; keep the interconnect's names
+    picked = ct.ss(picked.A, picked.B, picked.C, picked.D, inputs=linear.input_labels,
+                   outputs=names, states=linear.state_labels, name=linear.name)
+    return drop_unread_states(picked)
