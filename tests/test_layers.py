@@ -1,0 +1,218 @@
+"""The import graph of beltsync: layers that only import downward, and no cycles.
+
+Every module under src/beltsync is parsed (``ast``; imports at module level and inside
+functions alike, since both are dependencies at run time). The layers, lowest first
+(docs/develop.md, "Layer map"):
+
+====== ====================================================== =================
+rank   layer                                                  modules
+====== ====================================================== =================
+0      errors and numerics: what everything may use           ``beltsync.errors``,
+                                                              ``beltsync.numerics*``
+1      primitives: block types                                ``beltsync.primitives*``
+2      diagram: YAML files to models                          ``beltsync.diagram*``
+3      sim: running models                                    ``beltsync.sim*``
+4      analysis: metrics, linear analysis, figures            ``beltsync.analysis*``
+5      paper: the reproduction                                ``beltsync.paper*``
+6      sweep: bench and parameter sweeps                      ``beltsync.bench*``,
+                                                              ``beltsync.sweep*``
+7      report: the PDF of a study                             ``beltsync.report*``
+8      api: the package's front door                          ``beltsync`` (its
+                                                              ``__init__``),
+                                                              ``beltsync.api*``
+9      cli: the command                                       ``beltsync.cli``
+====== ====================================================== =================
+
+A module may import modules of its own layer or of lower ranks, never higher ones; and
+no set of modules may import each other in a cycle (a package's ``__init__`` importing
+its own modules is fine, as long as they do not import it back).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+PACKAGE = SRC / "beltsync"
+
+# (rank, layer, test of a module name); the first match wins
+LAYERS = (
+    (0, "errors", lambda m: m == "beltsync.errors"),
+    (0, "numerics", lambda m: _under(m, "beltsync.numerics")),
+    (1, "primitives", lambda m: _under(m, "beltsync.primitives")),
+    (2, "diagram", lambda m: _under(m, "beltsync.diagram")),
+    (3, "sim", lambda m: _under(m, "beltsync.sim")),
+    (4, "analysis", lambda m: _under(m, "beltsync.analysis")),
+    (5, "paper", lambda m: _under(m, "beltsync.paper")),
+    (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")),
+    (7, "report", lambda m: _under(m, "beltsync.report")),
+    (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")),
+    (9, "cli", lambda m: m == "beltsync.cli"),
+)
+
+
+def _under(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + ".")
+
+
+def layer_of(module: str) -> tuple[int, str] | None:
+    for rank, name, matches in LAYERS:
+        if matches(module):
+            return rank, name
+    return None
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(SRC).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def all_modules() -> dict[str, Path]:
+    return {module_name(path): path for path in sorted(PACKAGE.rglob("*.py"))}
+
+
+def _resolve(name: str, modules: dict) -> str:
+    """The module `name` refers to: itself, or the nearest enclosing module that exists
+    (``from beltsync.primitives.base import Block`` names beltsync.primitives.base)."""
+    while name and name not in modules:
+        name = name.rpartition(".")[0]
+    return name
+
+
+def imports_of(module: str, path: Path, modules: dict) -> list[tuple[int, str]]:
+    """``(line, imported beltsync module)`` for every import in the file."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    is_package = path.name == "__init__.py"
+    out = []
+    for node in ast.walk(tree):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = module.split(".")
+                anchor = anchor if is_package else anchor[:-1]
+                anchor = anchor[:len(anchor) - (node.level - 1)]
+                base = ".".join(anchor + ([base] if base else []))
+            # `from package import module` names the module; `from module import name`
+            # the module
+            names = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
+                     for alias in node.names]
+        for name in names:
+            if name == "beltsync" or name.startswith("beltsync."):
+                target = _resolve(name, modules)
+                if target and target != module and (node.lineno, target) not in out:
+                    out.append((node.lineno, target))
+    return sorted(out)
+
+
+def import_graph() -> tuple[dict, dict]:
+    modules = all_modules()
+    edges = {m: imports_of(m, path, modules) for m, path in modules.items()}
+    return modules, edges
+
+
+def test_every_module_has_a_layer():
+    modules = all_modules()
+    missing = [m for m in modules if layer_of(m) is None]
+    assert not missing, ("modules outside every layer (add them to LAYERS here and to "
+                         "docs/develop.md's Layer map): " + ", ".join(missing))
+
+
+def test_layers_only_import_downward():
+    modules, edges = import_graph()
+    offending = []
+    for module, targets in edges.items():
+        source = layer_of(module)
+        for line, target in targets:
+            destination = layer_of(target)
+            if source is None or destination is None:
+                continue                      # reported by test_every_module_has_a_layer
+            if destination[0] > source[0]:
+                where = modules[module].relative_to(SRC.parent)
+                offending.append(f"{where}:{line}: {module} ({source[1]}) imports "
+                                 f"{target} ({destination[1]}), a higher layer")
+    assert not offending, ("upward imports:\n  " + "\n  ".join(sorted(offending)))
+
+
+def _cycles(edges: dict) -> list[list[str]]:
+    """Strongly connected components of more than one module (Tarjan's algorithm)."""
+    index, low, stack, on_stack, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def visit(node):
+        index[node] = low[node] = counter[0]
+        counter[0] += 1
+        stack.append(node)
+        on_stack.add(node)
+        for _, target in edges.get(node, ()):
+            if target not in index:
+                visit(target)
+                low[node] = min(low[node], low[target])
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for node in sorted(edges):
+        if node not in index:
+            visit(node)
+    return out
+
+
+def test_no_import_cycles():
+    modules, edges = import_graph()
+    messages = []
+    for component in _cycles(edges):
+        members = set(component)
+        lines = [f"{modules[m].relative_to(SRC.parent)}:{line}: {m} imports {target}"
+                 for m in component for line, target in edges[m] if target in members]
+        messages.append("cycle between " + ", ".join(component) + ":\n    "
+                        + "\n    ".join(lines))
+    assert not messages, "import cycles:\n  " + "\n  ".join(messages)
+
+
+# -- the checker itself, on made-up graphs -------------------------------------------
+def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
+    chain = {"a": [(1, "b")], "b": [(1, "c")], "c": []}
+    assert _cycles(chain) == []
+    looped = {"a": [(1, "b")], "b": [(1, "c")], "c": [(1, "a")], "d": [(1, "a")]}
+    assert _cycles(looped) == [["a", "b", "c"]]
+
+
+@pytest.mark.parametrize("module, layer", [
+    ("beltsync.errors", "errors"), ("beltsync.numerics.roots", "numerics"),
+    ("beltsync.primitives.base", "primitives"), ("beltsync.sim", "sim"),
+    ("beltsync.bench", "sweep"), ("beltsync", "api"), ("beltsync.api", "api"),
+    ("beltsync.cli", "cli"), ("beltsync.simulation", None),
+])
+def test_layer_names(module, layer):
+    found = layer_of(module)
+    assert (found[1] if found else None) == layer
+
+
+def test_imports_are_resolved_to_modules(tmp_path):
+    modules = {"beltsync.sim": None, "beltsync.sim.run": None, "beltsync.errors": None,
+               "beltsync.analysis": None, "beltsync.analysis.linear": None}
+    source = tmp_path / "linear.py"
+    source.write_text("from beltsync.sim.run import simulate\n"
+                      "from beltsync import errors\n"
+                      "def f():\n    import beltsync.sim\n    from . import linear\n"
+                      "import numpy\n")
+    found = imports_of("beltsync.analysis.linear", source, modules)
+    # the relative import names this module itself: not an edge
+    assert found == [(1, "beltsync.sim.run"), (2, "beltsync.errors"), (4, "beltsync.sim")]
