@@ -76,6 +76,16 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
 
     Parameters
     ----------
+    model : Model
+        A resolved diagram with inputs.
+    output : str
+        The diagram output to watch.
+    step_size : float
+        Size of each input step (input units).
+    stop_time : float
+        Length of each run (s).
+    engine : str
+        The simulation engine.
     baseline : array_like, shape (n_outputs,), optional
         `output` with zero inputs (at the operating point); default: its value at
         t = 0 of each run, which is the same unless `output` feeds through from the

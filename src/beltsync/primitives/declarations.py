@@ -1,0 +1,184 @@
+"""What a block type declares: its signals (:class:`Signal`) and parameters
+(:class:`Parameter`), with sizes, units, defaults and domains.
+
+:mod:`beltsync.primitives.base` builds the block contract on these.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from beltsync.errors import ParameterError
+
+__all__ = ["Signal", "Parameter", "signal_labels"]
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A named vector signal of a block: an input, an output or a state.
+
+    Parameters
+    ----------
+    name : str
+        Port name, unique among the block's inputs (or outputs, or states).
+    size : int
+        Number of elements; a signal of size 1 is a scalar.
+    unit : str
+        Physical unit of every element (``"rad/s"``, ``"N*m"``, ``"-"``).
+    description : str
+        One line for people: what the signal is, with the paper's symbol.
+    feedthrough : tuple of str
+        Outputs only: the inputs whose current value this output depends on directly
+        (not through a state). Used to find algebraic loops port by port.
+    initial : str, optional
+        States only: the parameter holding the initial value (same size).
+    """
+
+    name: str
+    size: int = 1
+    unit: str = "-"
+    description: str = ""
+    feedthrough: tuple[str, ...] = ()
+    initial: str | None = None
+
+    def labels(self) -> list[str]:
+        """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""
+        return signal_labels(self.name, self.size)
+
+
+def signal_labels(name: str, size: int) -> list[str]:
+    """Labels of a signal of `size` elements, as python-control names them."""
+    if size == 1:
+        return [name]
+    return [f"{name}[{i}]" for i in range(size)]
+
+
+_DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
+            "bool", "choice", "text")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A named parameter of a block type.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name (python identifier).
+    default : object
+        Default value; ``None`` makes the parameter required.
+    unit : str
+        Physical unit (``"kg"``, ``"m"``, ``"-"``).
+    description : str
+        One line: what it is, with the paper's symbol and equation.
+    domain : str
+        One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
+        ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``.
+        Applies to every element of an array parameter.
+    shape : tuple
+        ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
+        vector of any length, ``("*", "*")`` for a matrix of any shape.
+    choices : tuple of str
+        Allowed values when ``domain == "choice"``.
+    """
+
+    name: str
+    default: Any
+    unit: str = "-"
+    description: str = ""
+    domain: str = "real"
+    shape: tuple = ()
+    choices: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.domain not in _DOMAINS:
+            raise ValueError(f"parameter {self.name}: unknown domain {self.domain!r}")
+
+    def coerce(self, value: Any, block: str) -> Any:
+        """Check `value` against the declaration and return it in canonical form.
+
+        Scalars become ``float`` (``int`` for integer domains, ``bool`` for ``bool``,
+        ``str`` for ``choice`` and ``text``); arrays become read-only float arrays.
+
+        Raises
+        ------
+        ParameterError
+            Naming the block, the parameter and the value, and what was expected.
+        """
+        where = f"block {block!r}: parameter {self.name!r}"
+        if value is None:
+            raise ParameterError(f"{where} is required ({self.description or self.unit})")
+        if self.domain in ("choice", "text"):
+            if not isinstance(value, str):
+                raise ParameterError(f"{where}: expected a string, got {value!r}")
+            if self.domain == "choice" and value not in self.choices:
+                raise ParameterError(
+                    f"{where}: {value!r} is not one of {', '.join(self.choices)}")
+            return value
+        if self.domain == "bool":
+            if isinstance(value, (bool, np.bool_)):
+                return bool(value)
+            if isinstance(value, (int, float)) and value in (0, 1):
+                return bool(value)
+            raise ParameterError(f"{where}: expected true or false, got {value!r}")
+        if isinstance(value, bool) or isinstance(value, str):
+            raise ParameterError(f"{where}: expected a number, got {value!r}")
+        try:
+            array = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{where}: expected a number or a list of numbers, "
+                                 f"got {value!r}") from None
+        self._check_shape(array, where)
+        if not np.all(np.isfinite(array)):
+            raise ParameterError(f"{where}: expected finite numbers, got {value!r}")
+        self._check_domain(array, where, value)
+        if self.shape == ():
+            scalar = float(array)
+            return int(scalar) if self.domain in ("integer", "positive_integer") else scalar
+        array.setflags(write=False)
+        return array
+
+    def _check_shape(self, array: np.ndarray, where: str) -> None:
+        if len(self.shape) != array.ndim:
+            kind = {0: "a number", 1: "a list of numbers", 2: "a list of rows"}
+            raise ParameterError(f"{where}: expected {kind.get(len(self.shape), 'an array')}"
+                                 f"{self._shape_text()}, got shape {array.shape}")
+        for want, got in zip(self.shape, array.shape):
+            if want != "*" and want != got:
+                raise ParameterError(f"{where}: expected{self._shape_text()}, "
+                                     f"got shape {array.shape}")
+
+    def _shape_text(self) -> str:
+        if self.shape == ():
+            return ""
+        return " of shape (" + ", ".join(map(str, self.shape)) + ("," if len(self.shape) == 1 else "") + ")"
+
+    def _check_domain(self, array: np.ndarray, where: str, value: Any) -> None:
+        if self.domain == "positive" and not np.all(array > 0):
+            raise ParameterError(f"{where} must be positive, got {value!r}")
+        if self.domain == "nonnegative" and not np.all(array >= 0):
+            raise ParameterError(f"{where} must be non-negative, got {value!r}")
+        if self.domain in ("integer", "positive_integer"):
+            if not np.all(array == np.round(array)):
+                raise ParameterError(f"{where} must be a whole number, got {value!r}")
+            if self.domain == "positive_integer" and not np.all(array > 0):
+                raise ParameterError(f"{where} must be a positive whole number, "
+                                     f"got {value!r}")
+
+    def describe(self) -> dict:
+        """JSON-ready description."""
+        default = self.default
+        if isinstance(default, np.ndarray):
+            default = default.tolist()
+        elif isinstance(default, tuple):
+            default = list(default)
+        out = {"name": self.name, "default": default, "unit": self.unit,
+               "description": self.description, "domain": self.domain}
+        if self.shape != ():
+            out["shape"] = list(self.shape)
+        if self.choices:
+            out["choices"] = list(self.choices)
+        return out
