@@ -97,3 +97,13 @@ def test_summary_text_says_why(tmp_path):
     path = one_block(tmp_path, "unstable", "type: transfer_function, num: [1], den: [1, -3]")
     text = summary_text(step_analysis(load_model(path), nonlinear=False))
     assert "rise_time, settling_time, overshoot undefined: the loop is unstable" in text
+
+
+def test_an_integrator_has_no_finite_dc_gain(tmp_path, capsys):
+    path = one_block(tmp_path, "integ", "type: integrator")
+    data = step_json(capsys, path, "--no-overlay")
+    m = data["step"][0][0]
+    assert data["dc_gain"] == [[None]] and m["steady_state"] is None
+    assert all("not finite" in m["undefined"][name] for name in METRICS)
+    # the ramp y = t reaches 0.2 at the stop time: exact to round-off of the samples
+    assert m["peak"] == pytest.approx(0.2, rel=1e-9)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 
 import control as ct
 import numpy as np
@@ -180,7 +181,9 @@ def step_analysis(model: Model, *, output: str | None = None,
     timepts = metrics_timepts(channels, stop_time)
     response = ct.step_response(channels, timepts)
     y = response.outputs.reshape(channels.noutputs, channels.ninputs, -1)
-    dc = np.atleast_2d(np.asarray(ct.dcgain(channels), dtype=float))
+    with warnings.catch_warnings():     # a pole at zero: an infinite gain, given as None
+        warnings.simplefilter("ignore")
+        dc = np.atleast_2d(np.asarray(ct.dcgain(channels), dtype=float))
     off = ~np.eye(size, dtype=bool)
     coupling = {
         "step_peak": float(np.max(np.abs(y[off]))) if size > 1 else 0.0,
@@ -202,7 +205,7 @@ def step_analysis(model: Model, *, output: str | None = None,
         "operating_point": point,
         "poles": pole_table(linear),
         "dropped_states": dropped,
-        "dc_gain": dc.tolist(),
+        "dc_gain": [[float(v) if math.isfinite(v) else None for v in row] for row in dc],
         "step": step_metrics(channels, timepts, y),
         "bandwidth": channel_bandwidths(channels),
         "coupling": coupling,
