@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from beltsync.primitives.arm import (
-    ARM_MODEL_PARAMS,
+from beltsync.primitives.arm import ARM_MODEL_PARAMS
+from beltsync.primitives.arm_model import (
     _inverse_dynamics,
     _mass_matrix,
     _mass_matrix_derivative,

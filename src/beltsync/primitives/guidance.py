@@ -53,7 +53,8 @@ import math
 
 import numpy as np
 
-from beltsync.primitives.arm import ARM_MODEL_PARAMS, _tip_jacobian
+from beltsync.primitives.arm import ARM_MODEL_PARAMS
+from beltsync.primitives.arm_model import _tip_jacobian
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.belt import wrap_angle
 
