@@ -121,8 +121,9 @@ def import_graph() -> tuple[dict, dict]:
 def test_every_module_has_a_layer():
     modules = all_modules()
     missing = [m for m in modules if layer_of(m) is None]
-    assert not missing, ("modules outside every layer (add them to LAYERS here and to "
-                         "docs/develop.md's Layer map): " + ", ".join(missing))
+    if missing:
+        pytest.fail("modules outside every layer (add them to LAYERS here and to "
+                    "docs/develop.md's Layer map): " + ", ".join(missing), pytrace=False)
 
 
 def test_layers_only_import_downward():
@@ -138,7 +139,8 @@ def test_layers_only_import_downward():
                 where = modules[module].relative_to(SRC.parent)
                 offending.append(f"{where}:{line}: {module} ({source[1]}) imports "
                                  f"{target} ({destination[1]}), a higher layer")
-    assert not offending, ("upward imports:\n  " + "\n  ".join(sorted(offending)))
+    if offending:
+        pytest.fail("upward imports:\n  " + "\n  ".join(sorted(offending)), pytrace=False)
 
 
 def _cycles(edges: dict) -> list[list[str]]:
@@ -183,7 +185,8 @@ def test_no_import_cycles():
                  for m in component for line, target in edges[m] if target in members]
         messages.append("cycle between " + ", ".join(component) + ":\n    "
                         + "\n    ".join(lines))
-    assert not messages, "import cycles:\n  " + "\n  ".join(messages)
+    if messages:
+        pytest.fail("import cycles:\n  " + "\n  ".join(messages), pytrace=False)
 
 
 # -- the checker itself, on made-up graphs -------------------------------------------

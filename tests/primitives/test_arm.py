@@ -473,3 +473,29 @@ def test_bad_friction_choice_and_posture_shape_raise():
         make_block("two_link_arm", "arm", friction="coulomb")
     with pytest.raises(ParameterError, match="'theta0'"):
         make_block("two_link_arm", "arm", theta0=[0.1, 0.2, 0.3])
+
+
+@pytest.mark.parametrize("friction, coupling", [("paper", 1.0), ("physical", 0.0)])
+def test_friction_form_is_a_derived_coefficient_on_every_engine(friction, coupling):
+    pytest.importorskip("numba")
+    from beltsync.sim.numba_support import kernel, prepare
+    # at theta2 = 0 (sin theta2 = 0) the Coriolis terms vanish and M is constant, so
+    # joint 1's torque balance is M11 a1 + M12 a2 = T1 - b1 w1 - coupling * b2 w2 (Eq. 12)
+    block = make_block("two_link_arm", b1=0.5, b2=0.25, friction=friction)
+    assert block.params.friction_coupling == coupling
+    x = np.array([0.3, 0.0, 0.7, -2.0])                       # theta, theta_dot
+    u = np.array([1.5, -0.5, 0.0, 0.0])                       # tau, no disturbance
+    p = block.params
+    m11 = p.m1 * p.d1 ** 2 + p.m2 * (p.a1 + p.d2) ** 2 + p.Ic1 + p.Ic2
+    m12 = p.m2 * p.d2 * (p.d2 + p.a1) + p.Ic2
+    m22 = p.m2 * p.d2 ** 2 + p.Ic2
+    rhs = np.array([1.5 - 0.5 * 0.7 - coupling * 0.25 * -2.0, -0.5 - 0.25 * -2.0])
+    expected = np.linalg.solve([[m11, m12], [m12, m22]], rhs)
+    python = block.update(0.0, x, u)[2:]
+    prepare([block.type])
+    compiled = np.full(4, np.nan)
+    kernel(block.type.update)(0.0, x, u, block.params, compiled)
+    # a 2x2 solve of O(10) entries: a few ulps; the compiled kernel runs the same
+    # operations (an ulp of libm against numba's math at most)
+    np.testing.assert_allclose(python, expected, rtol=1e-12)
+    np.testing.assert_allclose(compiled[2:], python, rtol=1e-14)
