@@ -7,8 +7,10 @@ functions alike, since both are dependencies at run time). The layers, lowest fi
 ====== ====================================================== =================
 rank   layer                                                  modules
 ====== ====================================================== =================
-0      errors and numerics: what everything may use           ``beltsync.errors``,
-                                                              ``beltsync.numerics*``
+0      errors, numerics, where the data is, figure text:      ``beltsync.errors``,
+       what everything may use                                ``beltsync.numerics*``,
+                                                              ``beltsync.resources``,
+                                                              ``beltsync.figtext``
 1      primitives: block types                                ``beltsync.primitives*``
 2      diagram: YAML files to models                          ``beltsync.diagram*``
 3      sim: running models                                    ``beltsync.sim*``
@@ -19,7 +21,8 @@ rank   layer                                                  modules
 7      report: the PDF of a study                             ``beltsync.report*``
 8      api: the package's front door                          ``beltsync`` (its
                                                               ``__init__``),
-                                                              ``beltsync.api*``
+                                                              ``beltsync.api*``,
+                                                              ``beltsync.schemas*``
 9      cli: the command                                       ``beltsync.cli``
 ====== ====================================================== =================
 
@@ -42,6 +45,8 @@ PACKAGE = SRC / "beltsync"
 LAYERS = (
     (0, "errors", lambda m: m == "beltsync.errors"),
     (0, "numerics", lambda m: _under(m, "beltsync.numerics")),
+    (0, "resources", lambda m: m in ("beltsync.resources", "beltsync.figtext",
+                                     "beltsync.version")),
     (1, "primitives", lambda m: _under(m, "beltsync.primitives")),
     (2, "diagram", lambda m: _under(m, "beltsync.diagram")),
     (3, "sim", lambda m: _under(m, "beltsync.sim")),
@@ -49,7 +54,8 @@ LAYERS = (
     (5, "paper", lambda m: _under(m, "beltsync.paper")),
     (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")),
     (7, "report", lambda m: _under(m, "beltsync.report")),
-    (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")),
+    (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
+        or _under(m, "beltsync.schemas")),
     (9, "cli", lambda m: m == "beltsync.cli"),
 )
 

@@ -17,7 +17,7 @@ Every bad input raises :class:`DiagramError` (a ``ValueError``) with the one-lin
 message the command line prints.
 """
 
-__version__ = "0.1.0"
+from beltsync.version import __version__
 
 # The names below load their modules on first use, so that ``import beltsync`` (and the
 # command line's start) does not import python-control, numba or matplotlib.

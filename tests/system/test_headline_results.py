@@ -42,9 +42,10 @@ def table3():
     return reproduce(seeds=0, progress=False)
 
 
-def test_table_3_score_for_seed_1_is_45_of_50(table3):
-    # docs/reproduction.md: "seed 1 scores 45 of 50"; a whole number, no tolerance
-    assert (table3["score"]["within"], table3["score"]["cells"]) == (45, 50)
+def test_table_3_score_for_seed_1_is_44_of_50(table3):
+    # docs/reproduction.md, "Score per seed": with Table 2 chosen on the seed mean,
+    # seed 1 scores 44 of 50 (45 with the earlier seed-1 choice); a whole number
+    assert (table3["score"]["within"], table3["score"]["cells"]) == (44, 50)
     assert all(row["caught"] for row in table3["configurations"])
 
 

@@ -68,7 +68,7 @@ def versions() -> dict:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             if name == "beltsync":
-                from beltsync import __version__
+                from beltsync.version import __version__
                 out[name] = __version__
             else:
                 out[name] = "not installed"
