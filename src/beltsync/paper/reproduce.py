@@ -44,10 +44,11 @@ def run_configuration(args) -> dict:
     from beltsync.analysis.engagement import engagement_metrics
     from beltsync.diagram.resolve import load_model
     from beltsync.sim.run import simulate
-    warnings.simplefilter("ignore")
     diagram, overrides, keep = args
-    model = load_model(diagram, overrides)
-    result = simulate(model)
+    with warnings.catch_warnings():   # here only: numba's and python-control's notes
+        warnings.simplefilter("ignore")
+        model = load_model(diagram, overrides)
+        result = simulate(model)
     wrapped = engagement_metrics(result, wrapped=True)
     unwrapped = engagement_metrics(result)
     out = {"stop_reason": result.stop_reason, "stop_time": result.stop_time,
