@@ -26,6 +26,18 @@ NEEDED = {
     "product": {"ops": "*/*", "size": 2},
     "pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1},
     "saturation": {"lower": [-1.0, 0.0, 0.2], "upper": 0.5},
+    # discrete (t = 0.25 is a hit of each)
+    "unit_delay": {"sample_time": 0.05, "size": 2},
+    "discrete_transfer_function": {"num": [1.0, 0.5], "den": [2.0, -0.5, 0.1],
+                                   "sample_time": 0.05},
+    "discrete_state_space": {"A": [[0.5, 0.1], [0.0, 0.3]], "B": [[1.0], [0.5]],
+                             "C": [[1.0, 0.0], [2.0, 1.0]], "D": [[0.0], [1.0]],
+                             "sample_time": 0.25},
+    "discrete_integrator": {"method": "trapezoidal", "sample_time": 0.125,
+                            "size": 2},
+    "discrete_pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1, "limit_output": True,
+                     "lower": -0.1, "upper": 0.4, "anti_windup": "back_calculation",
+                     "method": "trapezoidal", "sample_time": 0.05, "offset": 0.025},
 }
 
 

@@ -8,6 +8,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     arm,
     belt,
     control,
+    discrete,
     engagement,
     guidance,
     linear,
