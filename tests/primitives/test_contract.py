@@ -38,6 +38,15 @@ NEEDED = {
     "discrete_pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1, "limit_output": True,
                      "lower": -0.1, "upper": 0.4, "anti_windup": "back_calculation",
                      "method": "trapezoidal", "sample_time": 0.05, "offset": 0.025},
+    # nonlinear, functions, routing
+    "rate_limiter": {"sample_time": 0.1, "rising": [0.5, 2.0]},
+    "backlash": {"sample_time": 0.1, "width": [0.1, 0.3]},
+    "relay": {"sample_time": 0.1, "on_point": 0.4, "off_point": 0.3, "size": 2},
+    "math_function": {"function": "pow", "size": 2},
+    "min_max": {"function": "max", "inputs": 3, "size": 2},
+    "switch": {"elementwise": True, "size": 2, "threshold": 0.4},
+    "mux": {"sizes": [2, 1, 3]},
+    "demux": {"sizes": [1, 3]},
 }
 
 

@@ -10,9 +10,12 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     control,
     discrete,
     engagement,
+    functions,
     guidance,
     linear,
     math,
+    nonlinear,
+    routing,
     sources,
 )
 from beltsync.primitives.base import (  # noqa: F401

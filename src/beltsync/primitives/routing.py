@@ -1,0 +1,153 @@
+"""Signal routing: switch, mux, demux.
+
+Element selection on wires (``arm.theta[0]``, ``arm.theta[0:2]``) already picks and
+feeds elements; ``mux`` and ``demux`` are for when a vector must be built from, or split
+into, ports of given sizes as a block of its own (a vector input of a block fed from
+several sources in one wire, a logged vector, a named split). The switch chooses at
+every solver stage, without zero-crossing detection (see
+:mod:`beltsync.primitives.nonlinear`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beltsync.errors import ParameterError
+from beltsync.primitives.base import Parameter, Primitive, Signal, register
+
+__all__ = ["CRITERIA", "Switch", "Mux", "Demux"]
+
+#: The switch's criteria, in the order of their derived codes.
+CRITERIA = ("greater_equal", "greater", "nonzero")
+
+
+@register
+class Switch(Primitive):
+    """Switch: y = u1 if the control u2 passes the criterion, else u3.
+
+    Criteria (Simulink's): ``greater_equal`` u2 >= threshold, ``greater`` u2 >
+    threshold, ``nonzero`` u2 != 0. ``u2`` has one element (one choice for all) or,
+    with ``elementwise``, as many as u1 and u3 (one choice per element).
+    """
+
+    type_name = "switch"
+    outputs = (Signal("y", description="u1 or u3", feedthrough=("u1", "u2", "u3")),)
+    params = (
+        Parameter("criterion", "greater_equal", description="how u2 chooses u1",
+                  domain="choice", choices=CRITERIA),
+        Parameter("threshold", 0.0, description="threshold of u2 (unit of u2)"),
+        Parameter("elementwise", False, description="u2 has one element per element "
+                  "of u1", domain="bool"),
+        Parameter("size", 1, description="number of elements of u1, u3 and y",
+                  domain="positive_integer"),
+    )
+    derived = ("code",)
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        return {"code": CRITERIA.index(p.criterion)}
+
+    @classmethod
+    def input_signals(cls, p):
+        return (Signal("u1", p.size, description="passed when u2 passes"),
+                Signal("u2", p.size if p.elementwise else 1, description="control"),
+                Signal("u3", p.size, description="passed otherwise"))
+
+    @classmethod
+    def output_signals(cls, p):
+        return (Signal("y", p.size, description="u1 or u3",
+                       feedthrough=("u1", "u2", "u3")),)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        """u1 or u3 element by element, shape (size,)."""
+        n = y.size
+        controls = u.size - 2 * n
+        for i in range(n):
+            c = u[n + (i if controls > 1 else 0)]
+            if p.code == 0:
+                passed = c >= p.threshold
+            elif p.code == 1:
+                passed = c > p.threshold
+            else:
+                passed = c != 0.0
+            y[i] = u[i] if passed else u[n + controls + i]
+
+
+def _sizes(p) -> list[int]:
+    sizes = [int(s) for s in np.atleast_1d(p.sizes)]
+    if not sizes:
+        raise ParameterError("parameter 'sizes' is empty: give one size per port")
+    return sizes
+
+
+_SIZES = Parameter("sizes", (1, 1), description="number of elements of each port, in "
+                   "order", domain="positive_integer", shape=("*",))
+
+
+@register
+class Mux(Primitive):
+    """Concatenate inputs u1, u2, ... (of ``sizes`` elements) into y."""
+
+    type_name = "mux"
+    outputs = (Signal("y", description="u1, u2, ... one after the other"),)
+    params = (_SIZES,)
+
+    @classmethod
+    def check(cls, p) -> None:
+        _sizes(p)
+
+    @classmethod
+    def input_signals(cls, p):
+        return tuple(Signal(f"u{j + 1}", size, description=f"part {j + 1}")
+                     for j, size in enumerate(_sizes(p)))
+
+    @classmethod
+    def output_signals(cls, p):
+        sizes = _sizes(p)
+        return (Signal("y", sum(sizes), description="u1, u2, ... one after the other",
+                       feedthrough=tuple(f"u{j + 1}" for j in range(len(sizes)))),)
+
+    @classmethod
+    def linear_matrices(cls, p):
+        n = sum(_sizes(p))
+        return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)), np.eye(n)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        """y = [u1, u2, ...], shape (sum of sizes,)."""
+        for i in range(y.size):
+            y[i] = u[i]
+
+
+@register
+class Demux(Primitive):
+    """Split u into outputs y1, y2, ... of ``sizes`` elements."""
+
+    type_name = "demux"
+    inputs = (Signal("u", description="vector to split"),)
+    params = (_SIZES,)
+
+    @classmethod
+    def check(cls, p) -> None:
+        _sizes(p)
+
+    @classmethod
+    def input_signals(cls, p):
+        return (Signal("u", sum(_sizes(p)), description="vector to split"),)
+
+    @classmethod
+    def output_signals(cls, p):
+        return tuple(Signal(f"y{j + 1}", size, description=f"part {j + 1} of u",
+                            feedthrough=("u",)) for j, size in enumerate(_sizes(p)))
+
+    @classmethod
+    def linear_matrices(cls, p):
+        n = sum(_sizes(p))
+        return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)), np.eye(n)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        """[y1, y2, ...] = u, shape (sum of sizes,)."""
+        for i in range(y.size):
+            y[i] = u[i]
