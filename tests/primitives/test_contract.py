@@ -47,6 +47,12 @@ NEEDED = {
     "switch": {"elementwise": True, "size": 2, "threshold": 0.4},
     "mux": {"sizes": [2, 1, 3]},
     "demux": {"sizes": [1, 3]},
+    # tables and data
+    "lookup_1d": {"breakpoints": [0.0, 0.3, 1.0], "table": [1.0, -1.0, 2.0], "size": 2},
+    "lookup_2d": {"row_breakpoints": [0.0, 0.5], "column_breakpoints": [0.0, 0.3, 1.0],
+                  "table": [[1.0, 2.0, 3.0], [0.0, -1.0, 4.0]], "size": 2},
+    "from_data": {"timepts": [0.0, 0.2, 0.4], "values": [[1.0, 0.0], [2.0, 1.0],
+                                                         [0.0, 3.0]]},
 }
 
 

@@ -8,6 +8,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     arm,
     belt,
     control,
+    data,
     discrete,
     engagement,
     functions,
@@ -17,6 +18,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     nonlinear,
     routing,
     sources,
+    tables,
 )
 from beltsync.primitives.base import (  # noqa: F401
     Block,
