@@ -302,6 +302,9 @@ def _parser() -> argparse.ArgumentParser:
     step.add_argument("--json", action="store_true", help="print one JSON object")
     step.set_defaults(run=_cmd_step)
 
+    from beltsync.analysis import bode_cli
+    bode_cli.add_parser(sub)
+
     repro = sub.add_parser("reproduce", help="the paper's Table 3 and Figures 9-15")
     repro.add_argument("--scenarios", help="scenario file (default diagrams/scenarios.yaml)")
     repro.add_argument("--seeds", type=int, default=20,
