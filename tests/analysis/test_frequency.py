@@ -170,3 +170,13 @@ def test_joint_speed_loop_margins_are_those_of_eq_18():
         assert m["phase_margin"] == pytest.approx(
             math.degrees(math.atan(2 * zeta * w_c / w)), rel=1e-5)
         assert m["gain_margin"] is None and m["closed_loop_stable"]
+
+
+def test_no_equilibrium_is_one_line(capsys):
+    """The DC motor's amplifier saturates at the initial state, where the equilibrium
+    search stalls; scipy's message (two lines) is reported on one."""
+    from pathlib import Path
+    path = Path(__file__).parents[2] / "diagrams" / "examples" / "dc_motor.yaml"
+    assert main(["bode", str(path), "--break", "pi.y"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no equilibrium" in err

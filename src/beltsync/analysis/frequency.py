@@ -24,7 +24,9 @@ blocks (``sampled_blocks``) and their results do not describe a digital loop.
 Results are JSON-ready dicts (inf and NaN as None); the arrays for figures are under
 ``series`` (numpy arrays, left out by :func:`json_summary`). The paper report's Bode
 section should call :func:`loop_analysis` on ``diagrams/joint_speed_loop.yaml`` broken
-at a joint's torque or speed command, and :func:`bode_figure` for its figure.
+at a joint's measured speed (``arm.theta_dot[0]``, ``arm.theta_dot[1]``; at rest
+``L = (2 zeta w s + w^2) / s^2`` per joint, phase margin 65.5 deg at 97.6 rad/s for
+Table 1's 10 Hz and 0.707), and :func:`bode_figure` for its figure.
 """
 
 from __future__ import annotations
@@ -268,8 +270,9 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
         warnings.simplefilter("ignore")
         point = ct.find_operating_point(closed, x0, u0, return_result=True)
     if point.states is None or not point.result.success:
+        reason = " ".join(str(point.result.message).split())      # scipy's: 2 lines
         raise AnalysisError(f"no equilibrium with zero inputs near the initial state: "
-                            f"{point.result.message}", file=model.file)
+                            f"{reason}", file=model.file)
     x_eq = np.asarray(point.states, dtype=float)
     value = float(np.asarray(closed._out(0.0, x_eq, u0)).reshape(-1)[signal.start])
     broken, cut = _broken(model, flat, leaf, element)
