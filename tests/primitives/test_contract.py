@@ -37,7 +37,7 @@ NEEDED = {
                             "size": 2},
     "discrete_pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1, "limit_output": True,
                      "lower": -0.1, "upper": 0.4, "anti_windup": "back_calculation",
-                     "method": "trapezoidal", "sample_time": 0.05, "offset": 0.025},
+                     "method": "trapezoidal", "sample_time": 0.1, "offset": 0.05},
     # nonlinear, functions, routing
     "rate_limiter": {"sample_time": 0.1, "rising": [0.5, 2.0]},
     "backlash": {"sample_time": 0.1, "width": [0.1, 0.3]},
