@@ -10,6 +10,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     control,
     data,
     discrete,
+    discrete_pid,
     engagement,
     functions,
     guidance,
