@@ -215,14 +215,15 @@ log: [delay.y, integral.y, filter.y, ss.y, pid.y]
 """
 
 
-def on_grid(times, block, sample_time, offset=0.0):
-    """The block's output at `times` for the input u = t, from :func:`drive` at its
-    hits, held in between (and its initial output before the first hit)."""
-    hits = offset + sample_time * np.arange(int(times[-1] / sample_time) + 2)
-    values = drive(block, hits, sample_time, offset)[:, 0]
-    before = block.output(0.0, block.initial_state(), np.zeros(block.n_inputs))[0]
+def on_grid(times, samples, sample_time, offset=0.0, before=0.0):
+    """A sequence `samples` (y_k at the hits ``offset + k sample_time``) at `times`:
+    held from each hit to the next, `before` before the first."""
     index = np.floor((times - offset) / sample_time + 1e-9).astype(int)
-    return np.where(index >= 0, values[np.maximum(index, 0)], before)
+    return np.where(index >= 0, np.asarray(samples)[np.maximum(index, 0)], before)
+
+
+def hit_times(sample_time, offset, stop):
+    return offset + sample_time * np.arange(int(stop / sample_time) + 2)
 
 
 @pytest.fixture(scope="module")
@@ -236,20 +237,34 @@ def test_multi_rate_diagram_engines_agree(multi_rate):
 
 
 def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
-    model, results = multi_rate
+    _, results = multi_rate
     result = results["compiled"]
     t = result.time
     # unit delay, every 2 steps: y = u(t_(k-1)) = 2 h (k - 1) on [2 h k, 2 h (k + 1))
     k = np.floor(t / (2 * STEP) + 1e-9)
     np.testing.assert_allclose(result["delay.y"], np.where(k >= 1, 2 * STEP * (k - 1), -1.0),
                                rtol=0, atol=1e-15)
-    blocks = {leaf: node.block for leaf, node in model.nodes.items()}
-    for label, name, ts, offset in [("integral.y", "integral", 5 * STEP, 2 * STEP),
-                                    ("filter.y", "filter", 3 * STEP, 0.0),
-                                    ("ss.y", "ss", 4 * STEP, STEP),
-                                    ("pid.y", "pid", 2 * STEP, 0.0)]:
-        # the inputs at the hits are the ramp's t_k, exact up to the rounding of n h
-        np.testing.assert_allclose(result[label], on_grid(t, blocks[name], ts, offset),
+    # the others from python-control and scipy on the ramp's samples u_k = t_k (each
+    # block's parameters as written in MULTI_RATE); the simulator's t = n h rounds
+    # differently from offset + k Ts by ~1e-16, carried through ~50 recursions
+    stop = t[-1]
+    tk = hit_times(5 * STEP, 2 * STEP, stop)                       # integral
+    integral = control_response(ct.c2d(ct.tf([1.0], [1.0, 0.0]), 5 * STEP,
+                                       method="backward_diff"), tk)[:, 0]
+    tk = hit_times(3 * STEP, 0.0, stop)                            # filter
+    filtered = signal.lfilter([0.5, 0.2], [1.0, -0.9, 0.2], tk)
+    tk = hit_times(4 * STEP, STEP, stop)                           # ss
+    ss = ct.ss([[0.9, 0.1], [-0.2, 0.7]], [[1.0], [0.5]], [[1.0, -1.0]], 0.5, 4 * STEP)
+    state_space = control_response(ss, tk)[:, 0]
+    tk = hit_times(2 * STEP, 0.0, stop)                            # pid
+    s = ct.tf("s")
+    pid = control_response(ct.c2d(2 + 5 / s + 0.3 * s / (0.02 * s + 1), 2 * STEP,
+                                  method="tustin"), tk)[:, 0]
+    for label, samples, ts, offset in [("integral.y", integral, 5 * STEP, 2 * STEP),
+                                       ("filter.y", filtered, 3 * STEP, 0.0),
+                                       ("ss.y", state_space, 4 * STEP, STEP),
+                                       ("pid.y", pid, 2 * STEP, 0.0)]:
+        np.testing.assert_allclose(result[label], on_grid(t, samples, ts, offset),
                                    rtol=0, atol=1e-12, err_msg=label)
 
 
