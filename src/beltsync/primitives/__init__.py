@@ -8,11 +8,18 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     arm,
     belt,
     control,
+    data,
+    discrete,
+    discrete_pid,
     engagement,
+    functions,
     guidance,
     linear,
     math,
+    nonlinear,
+    routing,
     sources,
+    tables,
 )
 from beltsync.primitives.base import (  # noqa: F401
     Block,
