@@ -19,7 +19,7 @@ import pytest
 from beltsync.diagram.spec import file_kind
 from scipy.integrate import solve_ivp
 
-from beltsync.diagram.build import build_flat_system, build_system, element_label
+from beltsync.diagram.build import build_flat_system, build_system
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.resolve import load_model
 
@@ -247,7 +247,7 @@ def _flat_output_labels(model, flat_system):
         size = leaf.outputs[signal.port].size
         for k in range(signal.start, signal.stop):
             labels.append(signal.leaf.replace(".", "/") + "/"
-                          + element_label(signal.port, size, k))
+                          + (signal.port if size == 1 else f"{signal.port}[{k}]"))
     assert all(label in flat_system.output_labels for label in labels)
     return labels
 

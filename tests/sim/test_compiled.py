@@ -222,7 +222,7 @@ def test_a_models_layout_and_runner_are_built_once_and_not_pickled(tmp_path):
     import pickle
     import weakref
 
-    from beltsync.diagram.resolve import SIMULATION_CACHE
+    from beltsync.sim.run import SIMULATION_CACHE
     path = tmp_path / "chain.yaml"
     path.write_text(CHAIN.replace("chain_for_the_notice", "chain_cached"))
     model = load_model(path)
@@ -234,7 +234,7 @@ def test_a_models_layout_and_runner_are_built_once_and_not_pickled(tmp_path):
     assert np.array_equal(first["third"], second["third"])
     # a pickled (or copied) model is plain data again, and simulates the same
     clone = pickle.loads(pickle.dumps(model))
-    assert SIMULATION_CACHE not in clone.__dict__
+    assert not clone.__dict__.get(SIMULATION_CACHE)
     assert np.array_equal(simulate(clone)["third"], first["third"])
     # the cache goes with the model (it refers back to it: a cycle the collector frees)
     alive = weakref.ref(model)

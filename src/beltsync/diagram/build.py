@@ -21,24 +21,10 @@ import warnings
 import control as ct
 
 from beltsync.diagram.flatten import FlatModel, flatten
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.model import Model, signal_spec
 from beltsync.primitives.base import signal_labels
 
-__all__ = ["build_system", "build_flat_system", "element_label", "signal_spec"]
-
-
-def element_label(port: str, size: int, k: int) -> str:
-    """Label of element `k` of a port of `size` elements."""
-    return port if size == 1 else f"{port}[{k}]"
-
-
-def signal_spec(port: str, size: int, start: int, stop: int) -> str:
-    """python-control's spelling of elements ``[start, stop)`` of a port."""
-    if size == 1:
-        return port
-    if stop - start == 1:
-        return f"{port}[{start}]"
-    return f"{port}[{start}:{stop}]"
+__all__ = ["build_system", "build_flat_system", "signal_spec"]
 
 
 def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSystem:
@@ -138,7 +124,7 @@ def build_flat_system(model: Model, outputs: dict | None = None,
         for m in range(size):
             targets = inputs_fed.get((input_name, m), [])
             inplist.append(targets if len(targets) != 1 else targets[0])
-            input_labels.append(element_label(input_name, size, m))
+            input_labels.append(signal_spec(input_name, size, m, m + 1))
     if outputs is None:
         outputs = {f"{leaf.path}/{s.name}".replace(".", "/"): (leaf.path, s.name)
                    for leaf in flat.leaves for s in leaf.block.outputs}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from beltsync.diagram.flatten import flatten
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.model import Model
 
 __all__ = ["connection_table"]
 

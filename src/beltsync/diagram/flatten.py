@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.model import Model
 from beltsync.errors import DiagramError
 from beltsync.primitives.base import Block
 

@@ -16,9 +16,10 @@ import numpy as np
 from beltsync.diagram.expressions import CONSTANTS, ExpressionError, evaluate
 from beltsync.errors import DiagramError
 
-__all__ = ["evaluate_raw", "evaluate_parameters"]
+__all__ = ["evaluate_raw", "WORD"]
 
-_WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+#: A bare word: a name, or a choice such as ``physical``.
+WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
 def evaluate_raw(raw, scope: dict, *, file: str, line: int | None, field: str,
@@ -62,7 +63,7 @@ def _evaluate(raw, scope, words):
         return float(raw)
     if isinstance(raw, str):
         text = raw.strip()
-        if words and _WORD.match(text) and text not in scope and text not in CONSTANTS:
+        if words and WORD.match(text) and text not in scope and text not in CONSTANTS:
             return text
         return evaluate(text, scope)
     if isinstance(raw, list):
@@ -76,51 +77,3 @@ def _evaluate(raw, scope, words):
     if isinstance(raw, dict):
         raise ExpressionError("expected a value, got a mapping")
     raise ExpressionError(f"cannot use {raw!r} as a value")
-
-
-def evaluate_parameters(parameters: dict, lines: dict, given: dict, *, file: str,
-                        where: str, given_lines: dict | None = None,
-                        given_file: str | None = None) -> dict:
-    """Evaluate a model's ``parameters:`` in order, each seeing the ones before it.
-
-    Parameters
-    ----------
-    parameters : dict
-        Raw values by name, in file order.
-    lines : dict
-        Line of each name.
-    given : dict
-        Values already evaluated by the user of the model (a composite's use site, or
-        ``--set``); they replace the defaults.
-    file : str
-        The file the parameters are written in, for error messages.
-    where : str
-        Prefix for field names (``parameters`` or ``blocks.manipulator``).
-    given_lines : dict, optional
-        Line of each name in `given`, where it was set (for error messages).
-    given_file : str, optional
-        The file `given` comes from, if not `file` (a composite's use site).
-
-    Raises
-    ------
-    DiagramError
-        For a value that fails to evaluate, or a given name the model does not have.
-    """
-    for name in given:
-        if name not in parameters:
-            import difflib
-            close = difflib.get_close_matches(name, list(parameters), n=1, cutoff=0.6)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            known = ", ".join(parameters) or "none"
-            raise DiagramError(f"unknown parameter {name!r}{hint} (known: {known})",
-                               file=given_file or file,
-                               line=(given_lines or {}).get(name),
-                               field=f"{where}.{name}")
-    scope: dict = {}
-    for name, raw in parameters.items():
-        if name in given:
-            scope[name] = given[name]
-        else:
-            scope[name] = evaluate_raw(raw, scope, file=file, line=lines.get(name),
-                                       field=f"parameters.{name}")
-    return scope

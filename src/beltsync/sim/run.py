@@ -30,7 +30,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from beltsync.diagram.resolve import SIMULATION_CACHE, Model
+from beltsync.diagram.model import Model
 from beltsync.errors import SimulationError
 from beltsync.sim.engines import PythonEngine, ReferenceEngine
 from beltsync.sim.layout import Layout, make_layout
@@ -120,13 +120,25 @@ def simulate(model: Model, *, engine: str = "compiled", inputs=None,
     return run_engine(model, layout, chosen, method, step, stop_time, inputs)
 
 
+#: Attribute of a model's ``__dict__`` under which :func:`_cached` keeps what simulations
+#: build from it (interim: the simulator's own caches replace it).
+SIMULATION_CACHE = "_simulation_cache"
+
+
+class _Cache(dict):
+    """A model's simulation cache; a pickled or copied model gets an empty one."""
+
+    def __reduce__(self):
+        return (_Cache, ())
+
+
 def _cached(model: Model, key, make):
     """``make()``, kept on `model` under `key`: the flat layout and the compiled runner
     of a model are built once however often it is simulated (Monte Carlo, the bench).
     A model is not changed after :func:`beltsync.diagram.resolve.load_model` (a copy
     or ``dataclasses.replace`` is a new model, with a cache of its own; pickling
     leaves the cache out)."""
-    cache = model.__dict__.setdefault(SIMULATION_CACHE, {})
+    cache = model.__dict__.setdefault(SIMULATION_CACHE, _Cache())
     if key not in cache:
         cache[key] = make()
     return cache[key]

@@ -1,0 +1,86 @@
+"""The solver registry, below the diagram layer: names, lookup and kind of every solver.
+
+A diagram names its solver (``solver.method``); the loader checks the name here, so
+that :mod:`beltsync.diagram` needs nothing from :mod:`beltsync.sim` (layers import only
+downward). This package imports neither.
+
+Solvers: the fixed-step explicit Runge-Kutta methods ``ode1`` ... ``ode5`` (Butcher
+tableaus in :mod:`beltsync.numerics.tableaus`) and scipy's variable-step ``RK45``,
+``DOP853`` and ``LSODA``.
+"""
+
+from __future__ import annotations
+
+import difflib
+from types import MappingProxyType
+
+import scipy.integrate
+
+from beltsync.errors import SimulationError
+from beltsync.numerics.tableaus import TABLEAUS
+
+__all__ = ["SOLVERS", "VARIABLE_STEP_METHODS", "get_solver", "is_fixed_step"]
+
+#: scipy's variable-step solvers offered by name (read-only).
+VARIABLE_STEP_METHODS = MappingProxyType({
+    "RK45": scipy.integrate.RK45,
+    "DOP853": scipy.integrate.DOP853,
+    "LSODA": scipy.integrate.LSODA,
+})
+
+#: Every solver by name: a tableau class (fixed step) or a scipy ``OdeSolver`` class.
+SOLVERS = MappingProxyType({**TABLEAUS, **VARIABLE_STEP_METHODS})
+
+# Names users coming from MATLAB type, and the solver here that does the same job.
+_MATLAB_HINTS = {"ode45": "RK45"}
+
+
+def get_solver(name: str) -> tuple[str, type]:
+    """Look a solver up by name, ignoring case.
+
+    Parameters
+    ----------
+    name : str
+        ``"ode1"`` ... ``"ode5"``, ``"RK45"``, ``"DOP853"`` or ``"LSODA"``.
+
+    Returns
+    -------
+    name : str
+        The canonical spelling of the name.
+    solver : type
+        A :class:`~beltsync.numerics.tableaus.ButcherTableau` subclass (fixed step) or
+        a :class:`scipy.integrate.OdeSolver` subclass (variable step).
+
+    Raises
+    ------
+    SimulationError
+        If the name is unknown; the message suggests the closest known name.
+    """
+    if isinstance(name, str):
+        for known in SOLVERS:
+            if known.lower() == name.strip().lower():
+                return known, SOLVERS[known]
+    expected = ", ".join(SOLVERS)
+    raise SimulationError(f"unknown solver {name!r}; expected one of {expected}"
+                          f"{_suggestion(name)}")
+
+
+def _suggestion(name) -> str:
+    """``" (did you mean 'x'?)"`` for the known name closest to `name`, or ``""``."""
+    text = str(name).strip().lower()
+    if text in _MATLAB_HINTS:
+        return f" (did you mean {_MATLAB_HINTS[text]!r}?)"
+    by_lower = {known.lower(): known for known in SOLVERS}
+    close = difflib.get_close_matches(text, list(by_lower), n=1, cutoff=0.5)
+    return f" (did you mean {by_lower[close[0]]!r}?)" if close else ""
+
+
+def is_fixed_step(name: str) -> bool:
+    """Whether solver `name` takes fixed steps (``ode1`` ... ``ode5``).
+
+    Raises
+    ------
+    SimulationError
+        If the name is unknown.
+    """
+    return get_solver(name)[0] in TABLEAUS
