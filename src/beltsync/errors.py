@@ -10,6 +10,9 @@ parts that are unknown left out.
 
 from __future__ import annotations
 
+__all__ = ["BeltsyncError", "ParameterError", "SignalError", "DiagramError",
+           "SimulationError", "brief"]
+
 
 class BeltsyncError(Exception):
     """Base class of every error caused by the user's input.
@@ -59,3 +62,12 @@ class DiagramError(BeltsyncError):
 
 class SimulationError(BeltsyncError):
     """A simulation could not be set up (bad solver, step or stop time)."""
+
+
+def brief(value, width: int = 60) -> str:
+    """``repr(value)`` on one line, cut to about `width` characters (``...`` marks the
+    cut), for quoting a user's value in a message without echoing a megabyte of it."""
+    if hasattr(value, "tolist"):           # numpy arrays and scalars: as lists, numbers
+        value = value.tolist()
+    text = " ".join(repr(value).split())
+    return text if len(text) <= width else text[:width - 3] + "..."

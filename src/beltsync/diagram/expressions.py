@@ -23,6 +23,7 @@ import operator
 
 import numpy as np
 
+from beltsync.diagram.limits import MAX_TEXT_LENGTH
 from beltsync.errors import DiagramError
 
 __all__ = ["evaluate", "CONSTANTS", "FUNCTIONS", "ExpressionError"]
@@ -48,7 +49,7 @@ _BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
            ast.Div: operator.truediv, ast.FloorDiv: operator.floordiv,
            ast.Mod: operator.mod, ast.Pow: operator.pow}
 _UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
-_MAX_LENGTH = 2000
+_MAX_LENGTH = MAX_TEXT_LENGTH
 _MAX_POWER = 1e4   # bounds x ** y so that a typo cannot hang the loader on huge ints
 
 
@@ -95,6 +96,9 @@ def evaluate(text: str, names: dict | None = None):
         raise ExpressionError(f"expression {text!r}: nested too deeply") from None
     if isinstance(value, list):
         value = np.array(value, dtype=float)
+    if isinstance(value, (float, np.floating, np.ndarray)) and np.any(np.isnan(value)):
+        # Python's float arithmetic gives inf - inf = nan without an exception
+        raise ExpressionError(f"expression {text!r}: the result is not a number (NaN)")
     return value
 
 
@@ -138,7 +142,14 @@ class _Walker:
         if op is operator.pow and np.any(np.abs(np.asarray(right, float)) > _MAX_POWER):
             raise ExpressionError(f"expression {self.text!r}: exponent too large")
         left, right = _as_numeric(left), _as_numeric(right)
-        return op(left, right)
+        return self.real(op(left, right))
+
+    def real(self, value):
+        """`value`, refused if complex (``(-1)**0.5`` is complex in Python)."""
+        if isinstance(value, complex) or np.iscomplexobj(value):
+            raise ExpressionError(f"expression {self.text!r}: the result is a complex "
+                                  "number; expected a real one")
+        return value
 
     def visit_UnaryOp(self, node):
         op = _UNARY.get(type(node.op))

@@ -19,7 +19,7 @@ from beltsync.errors import DiagramError
 __all__ = ["evaluate_raw", "WORD"]
 
 #: A bare word: a name, or a choice such as ``physical``.
-WORD = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def evaluate_raw(raw, scope: dict, *, file: str, line: int | None, field: str,
@@ -68,7 +68,7 @@ def _evaluate(raw, scope, words):
         return evaluate(text, scope)
     if isinstance(raw, list):
         items = [_evaluate(item, scope, False) for item in raw]
-        if any(isinstance(item, str) for item in items):
+        if any(isinstance(item, (str, bool, np.bool_)) for item in items):
             raise ExpressionError("a list must hold numbers")
         try:
             return np.array(items, dtype=float)

@@ -31,7 +31,8 @@ from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import (Raw, evaluate_with_overrides, is_word_default,
                                      origins_of, outside_origin, raw_overrides,
                                      split_overrides)
-from beltsync.diagram.settings import resolve_run_settings
+from beltsync.diagram.settings import check_seed, resolve_run_settings
+from beltsync.diagram.sizes import Tally, check_block, check_values
 from beltsync.diagram.spec import BlockSpec, ModelSpec, load_spec
 from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_outputs,
                                      resolve_wires)
@@ -69,6 +70,10 @@ def load_model(path: str | Path, overrides: dict | None = None,
     DiagramError, ParameterError
         With the file, line and field of the first problem.
     """
+    for folder in library or []:
+        if not Path(folder).is_dir():
+            what = "is a file, not a folder" if Path(folder).exists() else "no such folder"
+            raise DiagramError(f"{folder}: {what}", file="--library")
     spec = load_spec(path, kind="diagram")
     model = resolve_spec(spec, raw_overrides(overrides or {}), library or [])
     flatten(model)  # the algebraic-loop check, port by port
@@ -78,9 +83,11 @@ def load_model(path: str | Path, overrides: dict | None = None,
 def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                  given: dict | None = None, given_lines: dict | None = None,
                  given_file: str | None = None, stack: tuple = (),
-                 given_origins: dict | None = None, path: tuple = ()) -> Model:
+                 given_origins: dict | None = None, path: tuple = (),
+                 tally: Tally | None = None) -> Model:
     """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
-    values from its use site, `stack` the composite files being resolved.
+    values from its use site, `stack` the composite files being resolved, `tally` the
+    running totals of the whole model (checked against the limits as blocks are made).
 
     `given_origins` gives, for each name in `given`, ``(file, line, field)`` of the place
     its value was written (the use site, or further out when the use site only passes a
@@ -101,6 +108,12 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                                      given_file, own, path)
     origins = origins_of(spec, params_spec, lines, given, given_lines, given_file,
                        given_origins or {}, own, path)
+    if spec.kind == "diagram" and "seed" in scope:
+        where = (("--set", None, "seed") if "seed" in own else
+                 (spec.file, lines.get("seed"),
+                  "parameters.seed" if "seed" in spec.parameters else "seed"))
+        check_seed(scope["seed"], file=where[0], line=where[1], field=where[2])
+    tally = tally if tally is not None else Tally()
     for name in per_block:
         if name not in spec.blocks:
             close = difflib.get_close_matches(name, list(spec.blocks), n=1, cutoff=0.6)
@@ -111,7 +124,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     nodes = {}
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
-                                    library, stack, origins, path)
+                                    library, stack, origins, path, tally)
     model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
     resolve_wires(model)
     resolve_inputs(model)
@@ -124,7 +137,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
 
 def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides: dict,
                   library: list, stack: tuple, origins: dict | None = None,
-                  path: tuple = ()) -> Node:
+                  path: tuple = (), tally: Tally | None = None) -> Node:
     field_prefix = f"blocks.{block_spec.name}"
     types = block_types()
     if block_spec.type in types:
@@ -148,7 +161,9 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
                                        words=False,
                                        text=domains.get(key) in ("choice", "text"))
         try:
+            check_values(kind, values)
             block = make_block(kind, block_spec.name, values)
+            check_block(block)
         except BeltsyncError as error:
             key = _param_in_message(error.message, values)
             line = block_spec.param_lines.get(key, block_spec.line)
@@ -168,6 +183,8 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
             raise DiagramError(message, file=spec.file, line=line,
                                field=f"{field_prefix}.{key}" if key else field_prefix) \
                 from None
+        if tally is not None:
+            tally.add(block, file=spec.file, line=block_spec.line, field=field_prefix)
         inputs = {s.name: Port(s.name, s.size, s.unit, s.description) for s in block.inputs}
         outputs = {s.name: Port(s.name, s.size, s.unit, s.description,
                                 frozenset(s.feedthrough)) for s in block.outputs}
@@ -209,7 +226,7 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
     inner = resolve_spec(inner_spec, overrides, library, given=given,
                          given_lines=block_spec.param_lines, given_file=spec.file,
                          stack=stack + (key,), given_origins=given_origins,
-                         path=path + (block_spec.name,))
+                         path=path + (block_spec.name,), tally=tally)
     inputs = {name: e.port for name, e in inner.inputs.items()}
     outputs = {name: e.port for name, e in inner.outputs.items()}
     return Node(block_spec.name, block_spec, spec.file, inputs, outputs, model=inner)

@@ -4,31 +4,63 @@ evaluated and checked at load so that ``beltsync check`` refuses what a run woul
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
+
+from beltsync.diagram.limits import MAX_STEPS, SEED_LIMIT, over
 from beltsync.diagram.model import Model, SignalPath, Solver, Stop
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.spec import PortRef
-from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.errors import BeltsyncError, DiagramError, brief
 from beltsync.numerics import get_solver
 
-__all__ = ["resolve_run_settings"]
+__all__ = ["resolve_run_settings", "check_seed", "steps_of", "STEP_TOLERANCE"]
+
+#: A sample time is a whole number of steps if it is within this fraction of one
+#: (relative): the rule of the simulator's layout, so that check and simulate agree.
+STEP_TOLERANCE = 1e-9
 
 
 def _number(raw, scope, file, line, field_name, *, positive=False, nonnegative=False):
+    """`raw` evaluated as one real, finite number (not a boolean), checked."""
     value = evaluate_raw(raw, scope, file=file, line=line, field=field_name, words=False)
-    if isinstance(value, str) or getattr(value, "ndim", 0) != 0:
-        raise DiagramError(f"expected a number, got {raw!r}", file=file, line=line,
+    if (isinstance(value, (str, bool, np.bool_, complex)) or getattr(value, "ndim", 0) != 0
+            or np.iscomplexobj(value)):
+        raise DiagramError(f"expected a number, got {brief(raw)}", file=file, line=line,
                            field=field_name)
     value = float(value)
-    if not value == value or value in (float("inf"), float("-inf")):
-        raise DiagramError(f"expected a finite number, got {raw!r}", file=file, line=line,
-                           field=field_name)
+    if not math.isfinite(value):
+        raise DiagramError(f"expected a finite number, got {brief(raw)}", file=file,
+                           line=line, field=field_name)
     if positive and value <= 0:
-        raise DiagramError(f"must be positive, got {raw!r}", file=file, line=line,
+        raise DiagramError(f"must be positive, got {brief(raw)}", file=file, line=line,
                            field=field_name)
     if nonnegative and value < 0:
-        raise DiagramError(f"must be non-negative, got {raw!r}", file=file, line=line,
+        raise DiagramError(f"must be non-negative, got {brief(raw)}", file=file, line=line,
                            field=field_name)
     return value
+
+
+def check_seed(value, *, file: str, line: int | None, field: str):
+    """`value` (an evaluated seed) as a float holding a whole number in
+    ``[0, SEED_LIMIT)``; DiagramError otherwise."""
+    if (isinstance(value, (str, bool, np.bool_, complex)) or getattr(value, "ndim", 0) != 0
+            or np.iscomplexobj(value)):
+        raise DiagramError(f"expected a whole number 0 <= seed < 2**53, got "
+                           f"{brief(value)}", file=file, line=line, field=field)
+    number = float(value)
+    if not math.isfinite(number) or number != math.floor(number) or number < 0:
+        raise DiagramError(f"expected a whole number 0 <= seed < 2**53, got {number:g}",
+                           file=file, line=line, field=field)
+    if number >= SEED_LIMIT:
+        raise over("seed", number, SEED_LIMIT, file=file, line=line, field=field)
+    return number
+
+
+def steps_of(stop_time: float, step: float) -> float:
+    """The number of steps of a run, ``stop_time / step`` (a float: may be huge)."""
+    return stop_time / step
 
 
 def _signal_path(model: Model, ref: PortRef, field_name: str) -> SignalPath:
@@ -57,7 +89,13 @@ def resolve_run_settings(model: Model) -> None:
                    positive=True)
     atol = _number(solver_spec.atol, scope, file, lines.get("atol"), "solver.atol",
                    positive=True)
+    if steps_of(stop_time, step) > MAX_STEPS:
+        raise DiagramError(f"a run of {stop_time:g} s in steps of {step:g} s takes "
+                           f"{steps_of(stop_time, step):.3g} steps, over the limit of "
+                           f"{MAX_STEPS:.0e}", file=file, line=lines.get("stop_time")
+                           or lines.get("step"), field="solver.stop_time")
     model.solver = Solver(method, step, stop_time, rtol, atol)
+    _check_sample_times(model, step, lines.get("step"))
     if spec.stop is not None:
         stop = spec.stop
         signal = _signal_path(model, stop.signal, "stop.signal")
@@ -73,5 +111,30 @@ def resolve_run_settings(model: Model) -> None:
         model.stop = Stop(signal, threshold, stop.direction, after)
     for label, ref in spec.log.items():
         model.log[label] = _signal_path(model, ref, f"log.{label}")
-    model.fail_on = tuple(_signal_path(model, ref, f"fail_on[{i}]")
-                          for i, ref in enumerate(spec.fail_on))
+    flags = []
+    for i, ref in enumerate(spec.fail_on):
+        signal = _signal_path(model, ref, f"fail_on[{i}]")
+        if signal.size != 1:
+            raise DiagramError(f"{ref}: a flag is one element; this signal has "
+                               f"{signal.size} (list each element, as {ref}[0])",
+                               file=file, line=ref.line, field=f"fail_on[{i}]")
+        flags.append(signal)
+    model.fail_on = tuple(flags)
+
+
+def _check_sample_times(model: Model, step: float, step_line: int | None) -> None:
+    """Every block with held states samples at a whole number (>= 1) of steps."""
+    for path, block in model.leaves():
+        period = block.sample_period
+        if block.n_held == 0 or period == 0.0:
+            continue
+        steps = period / step
+        whole = round(steps)
+        if whole < 1 or not math.isclose(steps, whole, rel_tol=STEP_TOLERANCE, abs_tol=0.0):
+            node = model.find(path)
+            key = block.type.sample_time
+            raise DiagramError(f"{period:g} s is not a whole number of solver steps of "
+                               f"{step:g} s (solver.step, line {step_line}); a sample "
+                               "time must be a multiple of the step", file=node.file,
+                               line=node.spec.param_lines.get(key, node.spec.line),
+                               field=f"blocks.{'.'.join(path)}.{key}")

@@ -14,17 +14,27 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
+                                     MAX_TEXT_LENGTH, over)
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import DiagramError
 
 __all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "ModelSpec",
            "load_spec", "parse_port_ref"]
 
-_NAME = r"[A-Za-z_][A-Za-z0-9_]*"
-_NAME_RE = re.compile(rf"^{_NAME}$")
-_REF_RE = re.compile(rf"^\s*(?P<path>{_NAME}(?:\.{_NAME})*)\.(?P<port>{_NAME})"
-                     r"(?:\[\s*(?P<start>\d+)\s*(?::\s*(?P<stop>\d+)\s*)?\])?\s*$")
-_RESERVED = {"t", "time"}
+#: A name: ASCII letters, digits and _, not starting with a digit. The patterns are
+#: matched whole (``fullmatch``: a trailing newline is not part of a name) and shared
+#: with the JSON Schema (:mod:`beltsync.diagram.schema`).
+NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_]*"
+#: A signal reference: ``block.port``, ``path.to.block.port[i]`` or ``...[i:j]``.
+REFERENCE_PATTERN = (rf"[ \t]*(?P<path>{NAME_PATTERN}(?:\.{NAME_PATTERN})*)\."
+                     rf"(?P<port>{NAME_PATTERN})"
+                     r"(?:\[[ ]*(?P<start>[0-9]+)[ ]*(?::[ ]*(?P<stop>[0-9]+)[ ]*)?\])?[ \t]*")
+_NAME_RE = re.compile(NAME_PATTERN)
+_REF_RE = re.compile(REFERENCE_PATTERN)
+#: Names a parameter or a block may not take (the time of expressions).
+RESERVED = ("t", "time")
+_RESERVED = set(RESERVED)
 DIAGRAM_KEYS = ("diagram", "description", "parameters", "blocks", "wires", "inputs",
                 "outputs", "solver", "stop", "fail_on", "log", "seed")
 BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs")
@@ -134,7 +144,10 @@ def parse_port_ref(text: Any, *, file: str, line: int | None, field_name: str,
     if not isinstance(text, str):
         raise DiagramError(f"expected a port like 'block.port', got {text!r}",
                            file=file, line=line, field=field_name)
-    match = _REF_RE.match(text)
+    if len(text) > MAX_REFERENCE_LENGTH:
+        raise over("length", len(text), MAX_REFERENCE_LENGTH, file=file, line=line,
+                   field=field_name)
+    match = _REF_RE.fullmatch(text)
     if not match:
         raise DiagramError(f"expected a port like 'block.port' or 'block.port[0:2]', "
                            f"got {text!r}", file=file, line=line, field=field_name)
@@ -230,18 +243,29 @@ def _check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
 
 
 def _name(value, file, line, field_name) -> str:
-    if not isinstance(value, str) or not _NAME_RE.match(value):
+    if isinstance(value, bool):
+        raise DiagramError(f"expected a name, got the boolean {str(value).lower()} (YAML "
+                           "reads unquoted yes, no, on, off, true and false as booleans; "
+                           "quote the name)", file=file, line=line, field=field_name)
+    if isinstance(value, str) and len(value) > MAX_NAME_LENGTH:
+        raise over("length", len(value), MAX_NAME_LENGTH, file=file, line=line,
+                   field=field_name)
+    if not isinstance(value, str) or not _NAME_RE.fullmatch(value):
         raise DiagramError(f"expected a name (letters, digits, _), got {value!r}",
                            file=file, line=line, field=field_name)
     return value
 
 
-def _text(data, key, file) -> str:
+def _text(data, key, file, field_name: str | None = None) -> str:
     value = data.get(key, "")
     if value is None:
         return ""
     if not isinstance(value, str):
-        raise DiagramError("expected text", file=file, line=data.line_of(key), field=key)
+        raise DiagramError("expected text", file=file, line=data.line_of(key),
+                           field=field_name or key)
+    if len(value) > MAX_TEXT_LENGTH:
+        raise over("length", len(value), MAX_TEXT_LENGTH, file=file,
+                   line=data.line_of(key), field=field_name or key)
     return value
 
 
@@ -289,8 +313,11 @@ def _blocks(data, file) -> dict:
         type_name = _name(body["type"], file, body.line_of("type"), f"blocks.{name}.type")
         params = {k: v for k, v in body.items() if k not in ("type", "description")}
         lines = {k: body.line_of(k) for k in params}
+        for key in params:
+            _name(key, file, lines[key], f"blocks.{name}.{key}")
         out[name] = BlockSpec(name, type_name, params, line, lines,
-                              description=_text(body, "description", file))
+                              description=_text(body, "description", file,
+                                                f"blocks.{name}.description"))
     return out
 
 

@@ -1,9 +1,20 @@
 """YAML reading that remembers where every value came from.
 
 Diagrams are written by hand, so every error must name the file and line. PyYAML's
-safe loader is used (it builds only plain data: no object-building tags), with two
-changes: every mapping and sequence remembers the line of each of its entries, and a key
-given twice in one mapping is an error instead of a silent overwrite.
+safe loader is used (it builds only plain data: no object-building tags), with these
+changes:
+
+- every mapping and sequence remembers the line of each of its entries;
+- a key given twice in one mapping is an error instead of a silent overwrite;
+- merge keys (``<<: *defaults``) are supported as YAML defines them: the keys written
+  in the mapping itself win over merged ones, and of several merged mappings the first
+  listed wins; a merged key is not a duplicate;
+- a key that YAML 1.1 reads as a boolean (unquoted ``on``, ``off``, ``yes``, ``no``,
+  ``true``, ``false``) is refused with a message naming it: quote it to use the word;
+- a file is read up to :data:`~beltsync.diagram.limits.MAX_FILE_BYTES` bytes, and its
+  nodes are counted with every alias expanded before any value is built
+  (:data:`~beltsync.diagram.limits.MAX_YAML_NODES`), so that neither a device such as
+  ``/dev/zero`` nor an alias "bomb" can exhaust the memory.
 """
 
 from __future__ import annotations
@@ -12,6 +23,7 @@ from pathlib import Path
 
 import yaml
 
+from beltsync.diagram.limits import MAX_FILE_BYTES, MAX_YAML_NODES, over
 from beltsync.errors import DiagramError
 
 __all__ = ["LineDict", "LineList", "load_yaml", "line_of"]
@@ -71,22 +83,40 @@ class _Loader(yaml.SafeLoader):
         if not isinstance(node, yaml.MappingNode):
             raise DiagramError("expected a mapping", file=self.file,
                                line=node.start_mark.line + 1)
-        self.flatten_mapping(node)
+        own = sum(1 for key_node, _ in node.value if key_node.tag != "tag:yaml.org,2002:merge")
+        self.flatten_mapping(node)   # merged pairs first, then the mapping's own
+        n_merged = len(node.value) - own
         out = LineDict()
         out.line = node.start_mark.line + 1
         out.lines = {}
-        for key_node, value_node in node.value:
+        merged: dict = {}
+        for index, (key_node, value_node) in enumerate(node.value):
             key = self.construct_object(key_node, deep=True)
             line = key_node.start_mark.line + 1
-            if not isinstance(key, (str, int, float, bool)) or key is None:
+            if isinstance(key, bool):
+                raise DiagramError(f"the key {key_node.value!r} is read by YAML as the "
+                                   f"boolean {str(key).lower()}; quote it "
+                                   f"('{key_node.value}') to use it as a name",
+                                   file=self.file, line=line, field=key_node.value)
+            if not isinstance(key, (str, int, float)) or key is None:
                 raise DiagramError(f"a key must be a plain name, got {key!r}",
                                    file=self.file, line=line)
             key = str(key) if not isinstance(key, str) else key
+            value = self.construct_object(value_node, deep=True)
+            if index < n_merged:
+                # flatten_mapping lists later merged mappings first: the last write of
+                # a merged key is the first mapping listed, which wins
+                merged[key] = (value, line)
+                continue
             if key in out:
                 raise DiagramError(f"{key!r} is given twice (first on line "
                                    f"{out.lines[key]})", file=self.file, line=line)
-            out[key] = self.construct_object(value_node, deep=True)
+            out[key] = value
             out.lines[key] = line
+        for key, (value, line) in merged.items():
+            if key not in out:
+                out[key] = value
+                out.lines[key] = line
         return out
 
     def construct_sequence(self, node, deep=False):
@@ -122,12 +152,9 @@ def load_yaml(path: str | Path | None = None, text: str | None = None):
     """
     name = str(path) if path is not None else "<string>"
     if text is None:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise DiagramError("no such file", file=name) from None
-        except (OSError, UnicodeDecodeError) as error:
-            raise DiagramError(f"cannot read the file ({error})", file=name) from None
+        text = _read_bounded(path, name)
+    elif len(text) > MAX_FILE_BYTES:
+        raise over("document size in characters", len(text), MAX_FILE_BYTES, file=name)
     try:
         loader = _Loader(text)   # PyYAML's reader checks the characters here
     except yaml.reader.ReaderError as error:
@@ -136,7 +163,11 @@ def load_yaml(path: str | Path | None = None, text: str | None = None):
                            f"#x{error.character:04x})", file=name, line=line) from None
     loader.file = name
     try:
-        data = loader.get_single_data()
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_expanded_size(node, name)
+        data = loader.construct_document(node)
     except DiagramError:
         raise
     except yaml.MarkedYAMLError as error:
@@ -152,3 +183,62 @@ def load_yaml(path: str | Path | None = None, text: str | None = None):
     finally:
         loader.dispose()
     return data
+
+
+def _read_bounded(path, name: str) -> str:
+    """The text of `path`, reading at most MAX_FILE_BYTES + 1 bytes."""
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
+    except FileNotFoundError:
+        raise DiagramError("no such file", file=name) from None
+    except IsADirectoryError:
+        raise DiagramError("is a folder, not a file", file=name) from None
+    except OSError as error:
+        raise DiagramError(f"cannot read the file ({error.strerror or error})",
+                           file=name) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise DiagramError(f"the file is larger than the limit of {MAX_FILE_BYTES:,} "
+                           "bytes", file=name)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = raw.count(b"\n", 0, error.start) + 1
+        raise DiagramError(f"cannot read the file (not UTF-8 text: byte "
+                           f"0x{raw[error.start]:02x})", file=name, line=line) from None
+
+
+def _check_expanded_size(root, name: str) -> None:
+    """Refuse a document whose nodes, every alias expanded, exceed MAX_YAML_NODES, or
+    that refers to itself (an alias inside its own anchor)."""
+    sizes: dict = {}
+    on_path: set = set()
+
+    def size(node) -> int:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in on_path:
+            raise DiagramError("a YAML alias refers to a node that contains it",
+                               file=name, line=node.start_mark.line + 1)
+        on_path.add(key)
+        total = 1
+        if isinstance(node, yaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, yaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        else:
+            children = ()
+        for child in children:
+            total += size(child)
+            if total > MAX_YAML_NODES:
+                raise DiagramError(f"the document has more than {MAX_YAML_NODES:,} "
+                                   "values with its aliases expanded (the limit)",
+                                   file=name, line=child.start_mark.line + 1)
+        on_path.discard(key)
+        sizes[key] = total
+        return total
+    try:
+        size(root)
+    except RecursionError:
+        raise DiagramError("YAML nested too deeply", file=name) from None
