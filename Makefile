@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test report bench venv clean
+.PHONY: test fuzz report bench venv clean
 
 venv: $(STAMP)
 
@@ -17,6 +17,12 @@ $(STAMP): pyproject.toml
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# The property-based tests of the loader with at least 10,000 generated cases (the
+# "fuzz" Hypothesis profile) instead of the few hundred of `make test`.
+fuzz: $(STAMP)
+	BELTSYNC_HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/diagram/test_properties.py \
+		-q -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf

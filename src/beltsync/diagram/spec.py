@@ -26,10 +26,13 @@ __all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "ModelS
 #: matched whole (``fullmatch``: a trailing newline is not part of a name) and shared
 #: with the JSON Schema (:mod:`beltsync.diagram.schema`).
 NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_]*"
-#: A signal reference: ``block.port``, ``path.to.block.port[i]`` or ``...[i:j]``.
+_INDEX = r"(?:\[[ ]*(?P<start>[0-9]+)[ ]*(?::[ ]*(?P<stop>[0-9]+)[ ]*)?\])?"
+#: A signal path: ``block.port``, ``path.to.block.port[i]`` or ``...[i:j]``.
 REFERENCE_PATTERN = (rf"[ \t]*(?P<path>{NAME_PATTERN}(?:\.{NAME_PATTERN})*)\."
-                     rf"(?P<port>{NAME_PATTERN})"
-                     r"(?:\[[ ]*(?P<start>[0-9]+)[ ]*(?::[ ]*(?P<stop>[0-9]+)[ ]*)?\])?[ \t]*")
+                     rf"(?P<port>{NAME_PATTERN}){_INDEX}[ \t]*")
+#: A port of a block at the same level (wires, inputs, outputs): ``block.port[i:j]``.
+LOCAL_REFERENCE_PATTERN = (rf"[ \t]*(?P<path>{NAME_PATTERN})\.(?P<port>{NAME_PATTERN})"
+                           rf"{_INDEX}[ \t]*")
 _NAME_RE = re.compile(NAME_PATTERN)
 _REF_RE = re.compile(REFERENCE_PATTERN)
 #: Names a parameter or a block may not take (the time of expressions).

@@ -1,0 +1,144 @@
+"""JSON Schema of diagram and composite-block files, for editors and other tools.
+
+Built from the definitions the loader checks files with: the keys of each section
+(:data:`~beltsync.diagram.spec.DIAGRAM_KEYS` and friends), the patterns of names and
+signal references (:data:`~beltsync.diagram.spec.NAME_PATTERN`,
+:data:`~beltsync.diagram.spec.REFERENCE_PATTERN`), the reserved names and the limits of
+:mod:`beltsync.diagram.limits`. It describes the *shape* of a file; what needs the block
+types (does the port exist, does the size fit) is checked by the loader only.
+
+An editor with the YAML language server validates a file that starts with::
+
+    # yaml-language-server: $schema=diagram.schema.json
+"""
+
+from __future__ import annotations
+
+import re
+
+from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
+                                     MAX_TEXT_LENGTH, SEED_LIMIT)
+from beltsync.diagram.spec import (BLOCK_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PATTERN,
+                                   NAME_PATTERN, REFERENCE_PATTERN, RESERVED, SOLVER_KEYS,
+                                   STOP_KEYS)
+
+__all__ = ["json_schema", "KINDS"]
+
+KINDS = ("diagram", "block")
+
+# "(?![\s\S])" is the end of the text in both Python's and ECMAScript's regular
+# expressions (Python's "$" would also match before a final newline).
+_END = r"(?![\s\S])"
+
+
+def _anchored(pattern: str) -> str:
+    # named groups are Python's spelling only; the schema needs none
+    return "^(?:" + re.sub(r"\(\?P<\w+>", "(?:", pattern) + ")" + _END
+
+
+_NAME = {"type": "string", "pattern": _anchored(NAME_PATTERN), "maxLength": MAX_NAME_LENGTH}
+_REFERENCE = {"type": "string", "pattern": _anchored(REFERENCE_PATTERN),
+              "maxLength": MAX_REFERENCE_LENGTH}
+_TEXT = {"type": ["string", "null"], "maxLength": MAX_TEXT_LENGTH}
+# A parameter value: a number, true/false, an expression or word, or a (nested) list.
+_VALUE = {"$ref": "#/$defs/value"}
+_VALUE_DEF = {"anyOf": [{"type": ["number", "boolean"]},
+                        {"type": "string", "maxLength": MAX_TEXT_LENGTH},
+                        {"type": "array", "items": {"$ref": "#/$defs/value"}}]}
+_PORT = {"type": "string", "pattern": _anchored(LOCAL_REFERENCE_PATTERN),
+         "maxLength": MAX_REFERENCE_LENGTH}
+_WIRE_TEXT = {"type": "string",
+              "pattern": _anchored(f"{LOCAL_REFERENCE_PATTERN}->{LOCAL_REFERENCE_PATTERN}")}
+
+
+def _mapping(values: dict, names: dict | None = None, **extra) -> dict:
+    out = {"type": "object", "additionalProperties": values,
+           "propertyNames": names or {"$ref": "#/$defs/name"}}
+    out.update(extra)
+    return out
+
+
+def _definitions() -> dict:
+    non_reserved = {"allOf": [{"$ref": "#/$defs/name"}, {"not": {"enum": list(RESERVED)}}]}
+    block_body = {
+        "type": "object",
+        "required": ["type"],
+        "properties": {"type": {"$ref": "#/$defs/name"},
+                       "description": {"$ref": "#/$defs/text"}},
+        "additionalProperties": _VALUE,
+        "propertyNames": {"$ref": "#/$defs/name"},
+    }
+    wire = {"oneOf": [
+        {"$ref": "#/$defs/wire_text"},
+        {"type": "object", "required": ["from", "to"], "additionalProperties": False,
+         "properties": {"from": {"$ref": "#/$defs/port"},
+                        "to": {"oneOf": [{"$ref": "#/$defs/port"},
+                                         {"type": "array",
+                                          "items": {"$ref": "#/$defs/port"}}]}}},
+    ]}
+    ports = {"oneOf": [{"$ref": "#/$defs/port"},
+                       {"type": "array", "minItems": 1, "items": {"$ref": "#/$defs/port"}}]}
+    number = {"anyOf": [{"type": "number"},
+                        {"type": "string", "maxLength": MAX_TEXT_LENGTH}]}
+    solver = {"type": ["object", "null"], "additionalProperties": False,
+              "properties": {key: ({"type": "string"} if key == "method" else number)
+                             for key in SOLVER_KEYS}}
+    stop_properties = {key: number for key in STOP_KEYS}
+    stop_properties["signal"] = {"$ref": "#/$defs/reference"}
+    stop = {"oneOf": [{"type": "null"},
+                      {"type": "object", "additionalProperties": False,
+                       "required": ["signal"], "properties": stop_properties,
+                       "oneOf": [{"required": ["below"], "not": {"required": ["above"]}},
+                                 {"required": ["above"], "not": {"required": ["below"]}}]}]}
+    return {
+        "name": _NAME, "reference": _REFERENCE, "port": _PORT, "text": _TEXT, "value": _VALUE_DEF,
+        "wire_text": _WIRE_TEXT,
+        "parameters": {"oneOf": [{"type": "null"},
+                                 _mapping(_VALUE, non_reserved)]},
+        "blocks": _mapping(block_body, non_reserved, minProperties=1),
+        "wires": {"type": ["array", "null"], "items": wire},
+        "inputs": {"oneOf": [{"type": "null"}, _mapping(ports)]},
+        "outputs": {"oneOf": [{"type": "null"}, _mapping({"$ref": "#/$defs/port"})]},
+        "solver": solver,
+        "stop": stop,
+        "fail_on": {"type": ["array", "null"], "items": {"$ref": "#/$defs/reference"}},
+        "log": {"oneOf": [{"type": "null"},
+                          {"type": "array", "items": {"$ref": "#/$defs/reference"}},
+                          _mapping({"$ref": "#/$defs/reference"})]},
+        "seed": {"anyOf": [{"type": "integer", "minimum": 0, "maximum": SEED_LIMIT - 1},
+                           {"type": "string", "maxLength": MAX_TEXT_LENGTH}]},
+    }
+
+
+def json_schema(kind: str) -> dict:
+    """The JSON Schema (draft 2020-12) of a diagram file (``kind="diagram"``) or of a
+    composite-block file (``kind="block"``), as a JSON-ready dict.
+
+    Raises
+    ------
+    ValueError
+        For any other `kind`.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+    keys = DIAGRAM_KEYS if kind == "diagram" else BLOCK_KEYS
+    properties = {}
+    for key in keys:
+        if key == kind:
+            properties[key] = {"$ref": "#/$defs/name"}
+        elif key == "description":
+            properties[key] = {"$ref": "#/$defs/text"}
+        else:
+            properties[key] = {"$ref": f"#/$defs/{key}"}
+    return {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "$id": f"https://beltsync.invalid/schema/{kind}.schema.json",
+        "title": f"beltsync {'diagram' if kind == 'diagram' else 'composite block'}",
+        "description": ("A beltsync block diagram (docs/diagrams.md)" if kind == "diagram"
+                        else "A beltsync composite block (docs/diagrams.md)"),
+        "type": "object",
+        "required": [kind, "blocks"],
+        "additionalProperties": False,
+        "properties": properties,
+        "$defs": _definitions(),
+    }
