@@ -10,8 +10,10 @@ parts that are unknown left out.
 
 from __future__ import annotations
 
+import re
+
 __all__ = ["BeltsyncError", "ParameterError", "SignalError", "DiagramError",
-           "SimulationError", "brief"]
+           "SimulationError", "brief", "one_line"]
 
 
 class BeltsyncError(Exception):
@@ -45,7 +47,7 @@ class BeltsyncError(Exception):
                 where += f":{self.line}"
             where += ": "
         field = f"{self.field}: " if self.field else ""
-        return f"{where}{field}{self.message}"
+        return one_line(f"{where}{field}{self.message}")
 
 
 class ParameterError(BeltsyncError):
@@ -62,6 +64,16 @@ class DiagramError(BeltsyncError):
 
 class SimulationError(BeltsyncError):
     """A simulation could not be set up (bad solver, step or stop time)."""
+
+
+# Characters that end a line for str.splitlines (or a terminal), and other controls.
+_BREAKS = re.compile("[\x00-\x1f\x7f\x85\u2028\u2029]")
+
+
+def one_line(text: str) -> str:
+    """`text` with line breaks and control characters written as escapes (``\\n``),
+    so that a name or a file name a user wrote cannot split the one line of an error."""
+    return _BREAKS.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
 
 
 def brief(value, width: int = 60) -> str:

@@ -220,7 +220,12 @@ def test_values_passed_into_composites_are_blamed_where_written(tmp_path):
                               "blocks.guidance.v_Pe: block 'startup': parameter 'v_Pe' "
                               "must be positive"), message
     assert "blocks/guidance.yaml:" in message       # and where it was used
-    # a word given where a composite takes a number
+    # a word given as the seed: refused at the diagram's seed key, before any composite
     message = first_error("seed: 1\n", "seed: x\n")
-    assert message.startswith(f"{path}:{line_of('seed: 1')}: parameters.seed: 'x' is a "
-                              "word, but parameter 'seed' of composite 'manipulator'"), message
+    assert message.startswith(f"{path}:{line_of('seed: 1')}: seed: expected a whole "
+                              "number 0 <= seed < 2**53, got 'x'"), message
+    # a word given where a composite takes a number: blamed where the word was written
+    message = first_error("v_belt: 0.5", "v_belt: x")
+    assert message.startswith(f"{path}:{line_of('v_belt: 0.5')}: parameters.v_belt: 'x' is "
+                              "a word, but parameter 'speed' of composite 'moving_belt'"), \
+        message

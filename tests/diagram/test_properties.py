@@ -64,7 +64,7 @@ def keeps_the_promise(path, folder, overrides=None):
             outcome = "loaded"
         except BeltsyncError as error:
             text = str(error)
-            assert text and "\n" not in text and "\r" not in text, repr(text)
+            assert text and len(text.splitlines()) == 1, repr(text)
             places = [str(p) for p in Path(folder).glob("*.yaml")]
             places += [str(p) for p in LIBRARY.glob("*.yaml")] + [str(path)]
             assert (text.startswith(("--set", "--library"))
