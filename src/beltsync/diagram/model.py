@@ -79,11 +79,13 @@ class Connection:
     def text(self) -> str:
         """``source.port[a:b] -> target.port[c:d]``, ranges shown only where they are
         not the whole port."""
-        def side(port, start, stop, size):
+        def side(block, port, start, stop, size):
             whole = start == 0 and stop == size
-            return port if whole else signal_spec(port, size, start, stop)
-        return (f"{self.source}.{side(self.source_port, self.source_start, self.source_stop, self.source_size)}"
-                f" -> {self.target}.{side(self.target_port, self.target_start, self.target_stop, self.target_size)}")
+            return f"{block}.{port if whole else signal_spec(port, size, start, stop)}"
+        return (side(self.source, self.source_port, self.source_start, self.source_stop,
+                     self.source_size) + " -> "
+                + side(self.target, self.target_port, self.target_start, self.target_stop,
+                       self.target_size))
 
 
 @dataclass

@@ -91,7 +91,8 @@ def _definitions() -> dict:
                        "oneOf": [{"required": ["below"], "not": {"required": ["above"]}},
                                  {"required": ["above"], "not": {"required": ["below"]}}]}]}
     return {
-        "name": _NAME, "reference": _REFERENCE, "port": _PORT, "text": _TEXT, "value": _VALUE_DEF,
+        "name": _NAME, "reference": _REFERENCE, "port": _PORT, "text": _TEXT,
+        "value": _VALUE_DEF,
         "wire_text": _WIRE_TEXT,
         "parameters": {"oneOf": [{"type": "null"},
                                  _mapping(_VALUE, non_reserved)]},
@@ -132,7 +133,6 @@ def json_schema(kind: str) -> dict:
             properties[key] = {"$ref": f"#/$defs/{key}"}
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "$id": f"https://beltsync.invalid/schema/{kind}.schema.json",
         "title": f"beltsync {'diagram' if kind == 'diagram' else 'composite block'}",
         "description": ("A beltsync block diagram (docs/diagrams.md)" if kind == "diagram"
                         else "A beltsync composite block (docs/diagrams.md)"),

@@ -68,7 +68,9 @@ def _check_transfer_function(values: dict) -> None:
     num = values.get("num")
     if lead > 0:
         with np.errstate(all="ignore"):
-            scaled = [den / den[0]] + ([num / den[0]] if isinstance(num, np.ndarray) else [])
+            scaled = [den / den[0]]
+            if isinstance(num, np.ndarray):
+                scaled.append(num / den[0])
         if not all(np.all(np.isfinite(s)) for s in scaled):
             raise ParameterError(f"parameter 'den' = [{den[0]:g}, ...]: dividing the "
                                  "coefficients by the leading one overflows; scale them")

@@ -83,7 +83,8 @@ class _Loader(yaml.SafeLoader):
         if not isinstance(node, yaml.MappingNode):
             raise DiagramError("expected a mapping", file=self.file,
                                line=node.start_mark.line + 1)
-        own = sum(1 for key_node, _ in node.value if key_node.tag != "tag:yaml.org,2002:merge")
+        own = sum(1 for key_node, _ in node.value
+                  if key_node.tag != "tag:yaml.org,2002:merge")
         self.flatten_mapping(node)   # merged pairs first, then the mapping's own
         n_merged = len(node.value) - own
         out = LineDict()
