@@ -3,6 +3,7 @@ loader: each must now end in one line ``FILE:LINE: FIELD: message`` from the loa
 (and exit status 2 from ``beltsync check``), before anything large is allocated."""
 
 import os
+import resource
 import subprocess
 import sys
 import time
@@ -23,6 +24,25 @@ blocks:
 wires: [src.y -> g.u, g.y -> i.u]
 """
 COMPLEX = '"(-1)**0.5"'
+#: Growth of the process's peak memory (MiB) a refused case may cause: the cases below
+#: took gigabytes before the limits; parsing a 1 MB file costs a few tens of MiB.
+MEMORY_MARGIN_MIB = 200
+
+
+def peak_mib() -> float:
+    """The process's peak resident memory so far (MiB; Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def refused_cheaply(path, pattern):
+    """Load `path`, expecting a DiagramError matching `pattern`, within 5 s (a loaded
+    2-core machine; the refusal itself takes milliseconds) and without raising the
+    peak memory by more than MEMORY_MARGIN_MIB."""
+    before, started = peak_mib(), time.perf_counter()
+    with pytest.raises(DiagramError, match=pattern):
+        load_model(path)
+    assert time.perf_counter() - started < 5
+    assert peak_mib() - before < MEMORY_MARGIN_MIB
 
 # (extra lines after HEAD, line, field, a piece of the message)
 BAD_RUN_SETTINGS = [
@@ -125,11 +145,8 @@ def test_transfer_functions_that_cannot_be_normalised(write, den, message):
 @pytest.mark.parametrize("size", [MAX_SIGNAL_SIZE + 1, 100000, 1000000000, "1e300"])
 def test_sizes_over_the_limit_are_refused_before_allocating(write, size):
     path = write("s.yaml", HEAD.replace("K: 2}", f"K: 2, size: {size}}}"))
-    started = time.perf_counter()
-    with pytest.raises(DiagramError, match=r"s.yaml:4: blocks.g.size: .*over the limit of "
-                                           f"{MAX_SIGNAL_SIZE:,}"):
-        load_model(path)
-    assert time.perf_counter() - started < 5   # nothing large built (a slow machine: 5 s)
+    refused_cheaply(path, r"s.yaml:4: blocks.g.size: .*over the limit of "
+                          f"{MAX_SIGNAL_SIZE:,}")
 
 
 def test_composites_cannot_multiply_primitives_past_the_limit(write):
@@ -189,11 +206,8 @@ def test_an_alias_bomb_ends_at_once(write):
         f"  a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 9)}]" for k in range(1, 9)]
     path = write("bomb.yaml", "diagram: bomb\nparameters:\n" + "\n".join(levels)
                  + "\nblocks:\n  c: {type: constant}\n")
-    started = time.perf_counter()
-    with pytest.raises(DiagramError, match=f"more than {MAX_YAML_NODES:,} values with its "
-                                           "aliases expanded"):
-        load_model(path)
-    assert time.perf_counter() - started < 5   # 9**9 values were never built
+    # 9**9 values, never built
+    refused_cheaply(path, f"more than {MAX_YAML_NODES:,} values with its aliases expanded")
 
 
 def test_a_block_parameter_alias_bomb_ends_at_once(write):
@@ -201,16 +215,12 @@ def test_a_block_parameter_alias_bomb_ends_at_once(write):
         f"x{k}: &x{k} [{', '.join([f'*x{k - 1}'] * 10)}]" for k in range(1, 8)]
     path = write("bomb.yaml", "\n".join(levels) + "\ndiagram: bomb\nblocks:\n"
                  "  c: {type: constant, value: *x7}\n")
-    with pytest.raises(DiagramError, match="aliases expanded"):
-        load_model(path)
+    refused_cheaply(path, "aliases expanded")
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
 def test_an_endless_file_ends_at_once():
-    started = time.perf_counter()
-    with pytest.raises(DiagramError, match=f"larger than the limit of {MAX_FILE_BYTES:,}"):
-        load_model("/dev/zero")
-    assert time.perf_counter() - started < 5
+    refused_cheaply("/dev/zero", f"larger than the limit of {MAX_FILE_BYTES:,}")
 
 
 def test_the_library_must_be_folders(write, tmp_path):
