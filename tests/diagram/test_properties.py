@@ -3,12 +3,13 @@
 :class:`~beltsync.errors.BeltsyncError` of one line that names a file of the model,
 ``--set`` or ``--library``; never another exception, a raw warning, or a long wait.
 
-Three generators: whole diagrams built from hostile parts (names, types, values, wires,
+Four generators: whole diagrams built from hostile parts (names, types, values, wires,
 run settings), mutations of the shipped YAML files (characters, tokens, YAML syntax such
 as anchors, aliases, merge keys, tags, booleans), and ``--set`` overrides of the shipped
-diagrams. ``make test`` runs the default profile (about 120 cases each); ``make fuzz``
-selects the profile ``fuzz`` with ``BELTSYNC_HYPOTHESIS_PROFILE=fuzz`` (3,500 each,
-10,500 in all). Every case counts in :data:`TALLY`, printed at the end of the run with
+diagrams; and near-valid diagrams (a chain of blocks with plausible values, one of them
+now and then hostile) that reach the checks of meaning. ``make test`` runs the default
+profile (100 cases each); ``make fuzz`` selects the profile ``fuzz`` with
+``BELTSYNC_HYPOTHESIS_PROFILE=fuzz`` (3,000 each, 12,000 in all). Every case counts in :data:`TALLY`, printed at the end of the run with
 ``-s`` or in the fuzz target's summary.
 """
 
@@ -38,10 +39,11 @@ DIAGRAMS = [p for p in sorted((ROOT / "diagrams").rglob("*.yaml"))
 COMPOSITES = sorted(LIBRARY.glob("*.yaml"))
 USES_COMPOSITES = ROOT / "diagrams" / "engagement.yaml"
 
-settings.register_profile("default", max_examples=120, deadline=None, derandomize=True,
+settings.register_profile("default", max_examples=100, deadline=None, derandomize=True,
+                          database=None,
                           suppress_health_check=[HealthCheck.too_slow,
                                                  HealthCheck.data_too_large])
-settings.register_profile("fuzz", max_examples=3500, deadline=None,
+settings.register_profile("fuzz", max_examples=3000, deadline=None, database=None,
                           suppress_health_check=[HealthCheck.too_slow,
                                                  HealthCheck.data_too_large])
 settings.load_profile(os.environ.get("BELTSYNC_HYPOTHESIS_PROFILE", "default"))
@@ -149,6 +151,60 @@ def test_generated_diagrams_keep_the_promise(data):
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "d.yaml"
         path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+        keeps_the_promise(path, folder)
+
+
+# -- near-valid diagrams: a chain of single-input blocks, with now and then one hostile value
+SOURCES = {"constant": {"value": NUMBERS}, "step": {"step_time": NUMBERS, "final": NUMBERS},
+           "ramp": {"slope": NUMBERS}, "clock": {},
+           "uniform_noise": {"sample_time": st.sampled_from([1e-3, 2e-3, 1.5e-3]),
+                             "seed": st.integers(0, 5)}}
+CHAIN = {"gain": {"K": NUMBERS}, "integrator": {"initial": NUMBERS},
+         "saturation": {"lower": st.just(-1.0), "upper": NUMBERS},
+         "zero_order_hold": {"sample_time": st.sampled_from([1e-3, 5e-3, 1.5e-3, 1e-300])},
+         "derivative": {"time_constant": st.sampled_from([0.01, 0.1, 0.0])},
+         "transfer_function": {"num": st.sampled_from([[1], [1, 0], [2, 1], [1, 2, 3]]),
+                               "den": st.sampled_from([[1, 1], [1, 2, 1], [1e-320, 1],
+                                                       [0, 1], [1, 0, 0, 0]])},
+         "pid": {"kp": NUMBERS, "ki": NUMBERS, "kd": NUMBERS}}
+
+
+@st.composite
+def near_valid(draw):
+    source = draw(st.sampled_from(sorted(SOURCES)))
+    blocks = {"s0": {"type": source, **{k: draw(v) for k, v in SOURCES[source].items()}}}
+    names = ["s0"]
+    for k in range(draw(st.integers(1, 5))):
+        kind = draw(st.sampled_from(sorted(CHAIN)))
+        name = f"b{k}"
+        blocks[name] = {"type": kind, **{p: draw(v) for p, v in CHAIN[kind].items()}}
+        names.append(name)
+    wires = [f"{a}.y -> {b}.u" for a, b in zip(names, names[1:])]
+    data = {"diagram": "chain", "blocks": blocks, "wires": wires,
+            "solver": {"method": draw(st.sampled_from(["ode5", "ode4", "ode1", "RK45"])),
+                       "step": draw(st.sampled_from([1e-3, 5e-4, 1e-4])),
+                       "stop_time": draw(st.sampled_from([0.01, 1, 1e5]))},
+            "log": [f"{n}.y" for n in names]}
+    if draw(st.booleans()):
+        data["stop"] = {"signal": f"{names[-1]}.y", "above": draw(NUMBERS),
+                        "after": draw(st.sampled_from([0, 0.5]))}
+    if draw(st.booleans()):
+        data["fail_on"] = [f"{draw(st.sampled_from(names))}.y"]
+    if draw(st.booleans()):
+        data["seed"] = draw(st.integers(0, 2 ** 53 + 1))
+    if draw(st.integers(0, 2)) == 0:         # one hostile value somewhere
+        name = draw(st.sampled_from(names))
+        key = draw(st.sampled_from(sorted(blocks[name]) + ["size"]))
+        if key != "type":
+            blocks[name][key] = draw(HOSTILE)
+    return data
+
+
+@given(near_valid())
+def test_near_valid_diagrams_keep_the_promise(data):
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "chain.yaml"
+        path.write_text(yaml.safe_dump(data, sort_keys=False))
         keeps_the_promise(path, folder)
 
 
