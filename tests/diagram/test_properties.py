@@ -55,14 +55,16 @@ TIME_LIMIT = 10.0
 TALLY: Counter = Counter()
 
 
-def keeps_the_promise(path, folder, overrides=None):
-    """Load and tabulate `path`; fail on anything but success or one clear line."""
+def keeps_the_promise(path, folder, overrides=None, then=None):
+    """Load and tabulate `path`; fail on anything but success or one clear line.
+    `then(model)` checks more of a loaded model."""
     spec_module._SPEC_CACHE.clear()   # a mutated file may reuse a size and a time stamp
     started = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)   # no raw numpy warnings
         try:
-            connection_table(load_model(path, overrides))
+            model = load_model(path, overrides)
+            connection_table(model)
             outcome = "loaded"
         except BeltsyncError as error:
             text = str(error)
@@ -72,6 +74,8 @@ def keeps_the_promise(path, folder, overrides=None):
             assert (text.startswith(("--set", "--library"))
                     or any(text.startswith(p + ":") for p in places)), text
             outcome = "refused"
+    if outcome == "loaded" and then is not None:
+        then(model)            # outside the try: any error here fails the test
     elapsed = time.perf_counter() - started
     assert elapsed < TIME_LIMIT, f"{elapsed:.1f} s"
     TALLY[outcome] += 1
@@ -200,12 +204,24 @@ def near_valid(draw):
     return data
 
 
+def a_run_would_start(model):
+    """What a run checks before its first step passes for a loaded model: the solver,
+    the number of steps and the sample times on the step grid (the simulator's own
+    checks, :func:`beltsync.sim.run.simulate` and :func:`beltsync.sim.layout.make_layout`)."""
+    from beltsync.sim.layout import make_layout
+    from beltsync.sim.run import MAX_STEPS
+    from beltsync.sim.solvers import get_solver
+    get_solver(model.solver.method)
+    assert model.solver.stop_time / model.solver.step <= MAX_STEPS
+    make_layout(model, model.solver.step)
+
+
 @given(near_valid())
 def test_near_valid_diagrams_keep_the_promise(data):
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "chain.yaml"
         path.write_text(yaml.safe_dump(data, sort_keys=False))
-        keeps_the_promise(path, folder)
+        keeps_the_promise(path, folder, then=a_run_would_start)
 
 
 # -- mutations of the shipped files ----------------------------------------------------
