@@ -34,7 +34,7 @@ import pytest
 
 from beltsync.cli import main
 from beltsync.diagram.resolve import load_model
-from beltsync.errors import SimulationError
+from beltsync.errors import DiagramError, SimulationError
 from beltsync.primitives.sources import uniform_unit
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.run import simulate
@@ -241,10 +241,15 @@ def test_variable_step_solvers_keep_the_sample_hits(bench, solver):
 
 @pytest.mark.parametrize("sample_time", [2.5e-3, 5e-4])
 def test_a_sample_time_that_is_not_whole_steps_is_refused(bench, sample_time):
-    model = bench(Ts=sample_time)
+    # at load, as check refuses what a run would (the diagram's own step)
+    with pytest.raises(DiagramError, match=r"blocks.noise.sample_time: .*not a whole "
+                                           "number of solver steps"):
+        bench(Ts=sample_time)
+    # and by a run whose step puts a good sample time (5e-3 s) off the grid
+    model = bench()
     for engine in ("compiled", "python"):
         with pytest.raises(SimulationError, match="'noise'.*not a whole number of steps"):
-            simulate(model, engine=engine)
+            simulate(model, engine=engine, step=2e-3)
 
 
 # ---------------------------------------------------------------------------------------
