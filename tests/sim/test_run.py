@@ -536,7 +536,7 @@ def test_cli_bad_values_exit_2_with_one_line(files, option, value):
 
 def test_cli_bad_sample_time_and_output_folder_exit_2(files, tmp_path):
     status, _, err = run_cli("simulate", files["bench"], "--set", "Ts=2.5e-3")
-    assert status == 2 and err.count("\n") == 1 and "'noise'" in err
+    assert status == 2 and err.count("\n") == 1 and "blocks.noise.sample_time: Ts = " in err
     blocker = tmp_path / "file"
     blocker.write_text("")
     status, _, err = run_cli("simulate", files["decay"], "--stop-time", "0.01",

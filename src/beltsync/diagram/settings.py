@@ -133,8 +133,11 @@ def _check_sample_times(model: Model, step: float, step_line: int | None) -> Non
         if whole < 1 or not math.isclose(steps, whole, rel_tol=STEP_TOLERANCE, abs_tol=0.0):
             node = model.find(path)
             key = block.type.sample_time
-            raise DiagramError(f"{period:g} s is not a whole number of solver steps of "
-                               f"{step:g} s (solver.step, line {step_line}); a sample "
-                               "time must be a multiple of the step", file=node.file,
+            raw = node.spec.params.get(key)
+            written = f"{raw.strip()} = " if isinstance(raw, str) else ""
+            where = f"solver.step, line {step_line}" if step_line else "solver.step"
+            raise DiagramError(f"{written}{period:g} s is not a whole number of solver "
+                               f"steps of {step:g} s ({where}); a sample time must be a "
+                               "multiple of the step", file=node.file,
                                line=node.spec.param_lines.get(key, node.spec.line),
                                field=f"blocks.{'.'.join(path)}.{key}")
