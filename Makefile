@@ -22,7 +22,7 @@ test: $(STAMP)
 # "fuzz" Hypothesis profile) instead of the few hundred of `make test`.
 fuzz: $(STAMP)
 	BELTSYNC_HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/diagram/test_properties.py \
-		-q -p no:cacheprovider --hypothesis-show-statistics
+		-q -s -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf
