@@ -126,7 +126,7 @@ def test_every_command_runs_from_another_folder(installed):
     assert simulated["diagram"] == "engagement" and simulated["stop_reason"] == "stop_time"
     assert (work / "sim" / "engagement.csv").is_file()
     step = json.loads(done["step"].stdout)
-    assert step["controllers"][0]["feedforward"] is False
+    assert step["settings"][0]["feedforward"] is False
     (conf1,) = json.loads(done["reproduce"].stdout)["configurations"]
     # configuration 1's catch at 0.2425 s (README, 4 digits: half a unit of the last)
     assert conf1["caught"] and abs(conf1["stop_time"] - 0.2425) < 5e-5

@@ -223,7 +223,7 @@ def test_step_is_the_step_command(tmp_path):
     printed = json.loads(out)
     assert printed.pop("files") == []
     assert printed == json.loads(json.dumps(analysis.summary()))
-    assert printed["controllers"][0]["feedforward"] is False      # the --set took
+    assert printed["settings"][0]["feedforward"] is False      # the --set took
     assert analysis.inputs == ["theta_dot_cmd[0]", "theta_dot_cmd[1]"]
     files = analysis.save(tmp_path)
     assert {f.name for f in files} >= {"joint_speed_loop_figure7_step.png",

@@ -255,10 +255,14 @@ def test_draw_needs_an_output_or_the_json():
 
 
 def test_hostile_text_is_drawn_literally_and_shortened(write, tmp_path):
-    """A description with mathtext and 20000 words, and port names with a dollar: the
-    drawing is written, every text is drawn as written (no math), and the figure stays
-    the size of its blocks (the description is cut to the frame's width)."""
-    text = r"$\undefinedmacro$ costs $5 " + " ".join(["word"] * 20000)
+    """A description with mathtext, as long as the loader allows (MAX_TEXT_LENGTH), and
+    port names with a dollar: the drawing is written, every text is drawn as written
+    (no math), and the figure stays the size of its blocks (the description is cut to
+    the frame's width)."""
+    from beltsync.diagram.limits import MAX_TEXT_LENGTH
+    head = r"$\undefinedmacro$ costs $5 "
+    text = head + " ".join(["word"] * ((MAX_TEXT_LENGTH - len(head)) // 5))
+    assert len(text) <= MAX_TEXT_LENGTH
     path = write("hostile.yaml", f"""
         diagram: hostile
         description: '{text}'

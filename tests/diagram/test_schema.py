@@ -35,8 +35,13 @@ def test_an_unknown_kind_is_refused():
 
 
 def test_every_shipped_file_is_found():
-    # 4 composites in blocks/, 2 diagrams in diagrams/, 3 in diagrams/examples/
-    assert len(SHIPPED) == 9
+    # the four composites of Figure 6, the two paper diagrams and the first examples
+    # (written out here, so a change to how SHIPPED is collected cannot drop them)
+    names = {p.relative_to(p.parents[1]).as_posix() for p in SHIPPED}
+    assert {"blocks/controller.yaml", "blocks/guidance.yaml", "blocks/manipulator.yaml",
+            "blocks/moving_belt.yaml", "diagrams/engagement.yaml",
+            "diagrams/joint_speed_loop.yaml", "examples/dc_motor.yaml",
+            "examples/mass_spring_damper.yaml"} <= names
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)

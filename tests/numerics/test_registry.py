@@ -49,6 +49,6 @@ def test_numerics_imports_nothing_of_the_layers_above():
                           timeout=60)
     assert done.returncode == 0, done.stderr
     loaded = set(ast.literal_eval(done.stdout))
-    assert loaded <= {"beltsync", "beltsync.errors", "beltsync.numerics",
+    assert loaded <= {"beltsync", "beltsync.version", "beltsync.errors", "beltsync.numerics",
                       "beltsync.numerics.registry", "beltsync.numerics.rk",
                       "beltsync.numerics.tableaus"}, loaded

@@ -110,6 +110,7 @@ def test_a_good_study_replaces_the_report(folder):
     (STUDY.replace("metrics]", "metrics, colours]"), 8),                 # unknown section
     (STUDY.replace("set: {k: 2}", "set: {gain: 2}"), 7),                 # unknown override
     (STUDY.replace("title: A first-order loop\n", ""), 1),               # no title
+    (STUDY.split("include:")[0] + "sweep: {grid: {k: [1, 2]}}\n", 1),  # a sweep only
 ])
 def test_bad_study_files_give_one_line_with_file_and_line(folder, text, line):
     study = write_study(folder, text)

@@ -393,6 +393,10 @@ def load_study(path: str | Path | None = None) -> Study:
     if not isinstance(units, dict) or any(not isinstance(v, str) for v in units.values()):
         _fail("expected a mapping of logged signal -> unit", file, data.line_of("units"),
               "units")
+    if "include" not in data and "sweep" in data:
+        _fail("missing 'include:': this study has a sweep only; run it with "
+              "`beltsync sweep FILE`, or name the report's sections (include: "
+              f"{', '.join(SECTIONS)})", file, data.line, "include")
     if "include" not in data:
         _fail("missing 'include:' (the sections to show: "
               f"{', '.join(SECTIONS)})", file, data.line, "include")

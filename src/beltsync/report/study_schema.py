@@ -65,7 +65,10 @@ def study_schema() -> dict:
         "$id": "https://beltsync.invalid/schemas/study.schema.json",
         "title": "beltsync study file",
         "type": "object",
-        "required": ["study", "title", "include"],
+        "required": ["study", "title"],
+        # a report study names its sections; a study with a sweep only is run by
+        # `beltsync sweep` (the report refuses it, saying so)
+        "anyOf": [{"required": ["include"]}, {"required": ["sweep"]}],
         "properties": {k: properties[k] for k in study.STUDY_KEYS},
         "additionalProperties": False,
     }
