@@ -92,7 +92,9 @@ def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     assert Path(out[0]).is_relative_to(venv_root), out[0]       # not the checkout's
     assert Path(out[1]).is_relative_to(venv_root) and Path(out[1]).parts[-2:] == (
         "_data", "blocks")
-    assert out[2] == "['dc_motor', 'paper']"
+    # every study of the checkout ships, by name
+    assert out[2] == str(sorted(p.stem for p in (ROOT / "studies").glob("*.yaml")))
+    assert "paper" in out[2]
     assert out[3] == "True"                                      # the study schema ships
 
 
