@@ -17,7 +17,7 @@ import re
 from importlib import resources
 from pathlib import Path
 
-from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.errors import DiagramError
 
 __all__ = ["KINDS", "data_folder", "library_path", "packaged_names", "find_diagram",
            "find_study", "is_name", "user_library", "LIBRARY_VARIABLE"]
@@ -149,9 +149,9 @@ def library_path(file: str | os.PathLike | None = None, library=None) -> list[Pa
 
     Raises
     ------
-    BeltsyncError
+    DiagramError
         For a `library` entry (or ``BELTSYNC_LIBRARY`` entry) that is a file or does not
-        exist.
+        exist (:func:`user_library`).
     """
     folders = [Path(file).resolve().parent] if file is not None else []
     folders += user_library(library)
@@ -165,18 +165,21 @@ def library_path(file: str | os.PathLike | None = None, library=None) -> list[Pa
 def user_library(library) -> list[Path]:
     """The folders of `library` (``--library``), each checked to be an existing folder.
 
+    The one check of a library folder: :func:`library_path`, :func:`beltsync.load`
+    and :func:`beltsync.diagram.resolve.load_model` all call it.
+
     Raises
     ------
-    BeltsyncError
-        ``--library DIR: no such folder`` or ``... a file, not a folder ...``.
+    DiagramError
+        ``--library: DIR: no such folder`` or ``--library: DIR: is a file, not a
+        folder``.
     """
     return [_library_folder(entry, "--library") for entry in library or []]
 
 
 def _library_folder(entry, where: str) -> Path:
     path = Path(entry)
-    if not path.exists():
-        raise BeltsyncError(f"{where} {entry}: no such folder")
     if not path.is_dir():
-        raise BeltsyncError(f"{where} {entry}: a file, not a folder of composite blocks")
+        what = "is a file, not a folder" if path.exists() else "no such folder"
+        raise DiagramError(f"{entry}: {what}", file=where)
     return path

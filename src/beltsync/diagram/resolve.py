@@ -38,6 +38,7 @@ from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_out
                                      resolve_wires)
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import block_types, make_block
+from beltsync.resources import library_path, user_library
 
 __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
            "load_model", "resolve_spec", "default_library", "split_overrides"]
@@ -45,7 +46,6 @@ __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop"
 
 def default_library() -> list[Path]:
     """The folders of ``BELTSYNC_LIBRARY``, then beltsync's own ``blocks/``."""
-    from beltsync.resources import library_path
     return library_path()
 
 
@@ -69,10 +69,7 @@ def load_model(path: str | Path, overrides: dict | None = None,
     DiagramError, ParameterError
         With the file, line and field of the first problem.
     """
-    for folder in library or []:
-        if not Path(folder).is_dir():
-            what = "is a file, not a folder" if Path(folder).exists() else "no such folder"
-            raise DiagramError(f"{folder}: {what}", file="--library")
+    user_library(library)  # each an existing folder, or --library: DIR: ...
     spec = load_spec(path, kind="diagram")
     model = resolve_spec(spec, raw_overrides(overrides or {}), library or [])
     flatten(model)  # the algebraic-loop check, port by port
