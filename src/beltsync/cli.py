@@ -25,16 +25,6 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def _overrides(pairs: list[str]) -> dict:
-    out = {}
-    for pair in pairs or []:
-        key, sep, value = pair.partition("=")
-        if not sep or not key.strip() or not value.strip():
-            raise BeltsyncError(f"--set {pair!r}: expected block.param=value")
-        out[key.strip()] = value.strip()
-    return out
-
-
 def _cmd_blocks(args) -> int:
     from beltsync.api import block_types
     described = block_types()
@@ -62,7 +52,8 @@ def _cmd_blocks(args) -> int:
 def _load(args):
     """The diagram named on the command line, with its --set and --library."""
     from beltsync.api import load
-    return load(args.file, set=_overrides(args.set), library=args.library)
+    from beltsync.diagram.scopes import parse_set_options
+    return load(args.file, set=parse_set_options(args.set), library=args.library)
 
 
 def _cmd_check(args) -> int:

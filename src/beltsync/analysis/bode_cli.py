@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.scopes import parse_set_options as _overrides
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_parser", "main"]
@@ -37,16 +38,6 @@ def add_parser(subparsers):
     bode.add_argument("--json", action="store_true", help="print one JSON object")
     bode.set_defaults(run=main)
     return bode
-
-
-def _overrides(pairs) -> dict:
-    out = {}
-    for pair in pairs or []:
-        key, sep, value = pair.partition("=")
-        if not sep or not key.strip() or not value.strip():
-            raise BeltsyncError(f"--set {pair!r}: expected block.param=value")
-        out[key.strip()] = value.strip()
-    return out
 
 
 def _omega(args):

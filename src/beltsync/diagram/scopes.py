@@ -13,10 +13,28 @@ from dataclasses import dataclass
 
 from beltsync.diagram.expressions import CONSTANTS
 from beltsync.diagram.params import WORD, evaluate_raw
-from beltsync.errors import DiagramError
+from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["Raw", "raw_overrides", "split_overrides", "evaluate_with_overrides",
+__all__ = ["parse_set_options", "Raw", "raw_overrides", "split_overrides", "evaluate_with_overrides",
            "origins_of", "is_word_default", "outside_origin"]
+
+
+def parse_set_options(pairs) -> dict:
+    """``--set`` options (``["block.param=value", ...]``) as ``{"block.param": "value"}``.
+
+    Raises
+    ------
+    BeltsyncError
+        ``--set 'PAIR': expected block.param=value`` for a pair without ``=``, key or
+        value.
+    """
+    out = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise BeltsyncError(f"--set {pair!r}: expected block.param=value")
+        out[key.strip()] = value.strip()
+    return out
 
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:
