@@ -7,8 +7,6 @@ cases and the per-diagram checks call :func:`beltsync.cli.main` in this process 
 stdout and stderr captured - the same code path minus the interpreter start.
 """
 
-import contextlib
-import io
 import json
 import re
 import subprocess
@@ -20,8 +18,8 @@ import pytest
 
 from beltsync.diagram.spec import file_kind
 
-from beltsync.cli import main
 from beltsync.primitives.base import block_types
+from cli_run import run_cli as run
 
 ROOT = Path(__file__).resolve().parents[1]
 DIAGRAMS = [p for p in sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
@@ -33,17 +31,6 @@ def command() -> list[str]:
     """The installed console script, or ``python -m beltsync.cli`` without one."""
     script = Path(sys.executable).with_name("beltsync")
     return [str(script)] if script.exists() else [sys.executable, "-m", "beltsync.cli"]
-
-
-def run(*argv) -> tuple[int, str, str]:
-    """``beltsync ARGV`` in this process: (exit status, stdout, stderr)."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exit_:            # argparse's usage errors
-            status = exit_.code
-    return status, out.getvalue(), err.getvalue()
 
 
 LOOP = """\

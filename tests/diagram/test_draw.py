@@ -5,8 +5,6 @@ ending on their ports, every block and wire drawn once), and the data is the pic
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import random
 from collections import Counter
@@ -17,10 +15,10 @@ import pytest
 
 matplotlib.use("Agg")
 
-from beltsync.cli import main  # noqa: E402
 from beltsync.diagram.draw import draw_model, layout_data  # noqa: E402
 from beltsync.diagram.drawing.render import render  # noqa: E402
 from beltsync.diagram.resolve import load_model  # noqa: E402
+from cli_run import run_cli as run  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted(p for p in [*ROOT.glob("diagrams/*.yaml"), *ROOT.glob("diagrams/examples/*.yaml")]
@@ -213,14 +211,6 @@ def test_feedback_wires_are_few_and_loops_stay_tight():
 
 
 # -- the command ----------------------------------------------------------------------------
-def run(*argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exc:
-            status = exc.code
-    return status, out.getvalue(), err.getvalue()
 
 
 def test_layout_json_is_printed_and_is_the_layout():

@@ -5,18 +5,16 @@ All in this process through :func:`beltsync.cli.main`; the runs use the python e
 on a 0.2 s first-order loop, so nothing here compiles or takes long.
 """
 
-import contextlib
-import io
 import re
 import textwrap
 from pathlib import Path
 
 import pytest
 
-from beltsync.cli import main
 from beltsync.paper.explanations import EXPLANATIONS, FALLBACK, NOISE_FALLBACK, explain
 from beltsync.report.study import load_study, parameter_value
 from beltsync.diagram.resolve import load_model
+from cli_run import run_cli as run
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -53,16 +51,6 @@ include: [parameters, metrics]
 """
 
 OLD = b"%PDF-1.4 an earlier report\n"
-
-
-def run(*argv) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exit_:
-            status = exit_.code
-    return status, out.getvalue(), err.getvalue()
 
 
 @pytest.fixture

@@ -20,9 +20,7 @@ so the compiled engine builds it once (numba: ~10-60 s the first time, then cach
 disk). ``decay`` (y' = -y alone) serves the solver-order and integer-time tests.
 """
 
-import contextlib
 import csv
-import io
 import json
 import math
 import os
@@ -32,12 +30,12 @@ import control as ct
 import numpy as np
 import pytest
 
-from beltsync.cli import main
 from beltsync.diagram.resolve import load_model
 from beltsync.errors import DiagramError, SimulationError
 from beltsync.primitives.sources import uniform_unit
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.run import simulate
+from cli_run import run_cli
 
 ENGINES = ["compiled", "python", "reference"]
 EPS = np.finfo(float).eps
@@ -445,15 +443,6 @@ def test_summary_is_json_ready(result):
 
 # ---------------------------------------------------------------------------------------
 # The command line, in this process (see tests/test_cli.py)
-
-def run_cli(*argv) -> tuple[int, str, str]:
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            status = main([str(a) for a in argv])
-        except SystemExit as exit_:
-            status = exit_.code
-    return status, out.getvalue(), err.getvalue()
 
 
 def test_cli_json_prints_one_object(files):

@@ -1,7 +1,5 @@
 """The sweep section of a study file: cases by index, and bad definitions as one line."""
 
-import contextlib
-import io
 import itertools
 import textwrap
 from pathlib import Path
@@ -9,19 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from beltsync.cli import main
 from beltsync.sweep.cases import case, cases, chunks
 from beltsync.sweep.spec import load_sweep
+from cli_run import run_cli as run
 
 ROOT = Path(__file__).resolve().parents[2]
 ENGAGEMENT = (ROOT / "diagrams" / "engagement.yaml").as_posix()
-
-
-def run(*argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        status = main(list(argv))
-    return status, out.getvalue(), err.getvalue()
 
 
 def write(tmp_path, body: str, name="study.yaml") -> Path:
