@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.paper.scenarios import Scenarios, load_scenarios
-from beltsync.paper.table3 import COLUMNS, UNITS, compare, paper_table3, score
+from beltsync.paper.table3 import (COLUMNS, SHORT_NAMES, UNITS, compare, paper_table3,
+                                   score)
 
 __all__ = ["run_configuration", "reproduce", "table_text", "FIGURES"]
 
@@ -191,11 +192,7 @@ def _format(value, column) -> str:
 def table_text(report: dict) -> str:
     """Table 3, ours beside the paper's, with deviations; '*' marks a cell outside
     tolerance."""
-    short = {"engagement_time_s": "T (s)", "vP_max_m_s": "vPmax", "theta1_min_deg": "th1min",
-             "theta1_max_deg": "th1max", "theta2_min_deg": "th2min",
-             "theta2_max_deg": "th2max", "dtheta1_min_rad_s": "w1min",
-             "dtheta1_max_rad_s": "w1max", "dtheta2_min_rad_s": "w2min",
-             "dtheta2_max_rad_s": "w2max"}
+    short = {**SHORT_NAMES, "engagement_time_s": "T (s)"}
     head = f"{'conf':>4s} {'':6s}" + "".join(f"{short[c]:>9s}" for c in COLUMNS)
     lines = ["Table 3: ours (seed %d, angles %s) beside the paper's; * = outside tolerance"
              % (report["seed"], report["angle_convention"]), head]

@@ -24,7 +24,7 @@ import numpy as np
 
 from beltsync.paper.scenarios import Scenarios
 from beltsync.paper.seeds import cells_within, noise_seeds, run_many
-from beltsync.paper.table3 import COLUMNS, paper_table3, within
+from beltsync.paper.table3 import COLUMNS, SHORT_NAMES, paper_table3, within
 
 __all__ = ["VARIANTS", "FINAL_APPROACH", "variant_tasks", "summarise", "extreme_phases",
            "sensitivity_study", "sensitivity_text"]
@@ -203,13 +203,6 @@ def sensitivity_study(scenarios: Scenarios, seeds: int = 20, variants=VARIANTS,
     return {"seeds": chosen, "variants": out, "phases": _phases_of(scenarios)}
 
 
-_SHORT = {"engagement_time_s": "T", "vP_max_m_s": "vPmax", "theta1_min_deg": "th1min",
-          "theta1_max_deg": "th1max", "theta2_min_deg": "th2min",
-          "theta2_max_deg": "th2max", "dtheta1_min_rad_s": "w1min",
-          "dtheta1_max_rad_s": "w1max", "dtheta2_min_rad_s": "w2min",
-          "dtheta2_max_rad_s": "w2max"}
-
-
 def sensitivity_text(study: dict) -> str:
     """The study as printed: per variant the score over the seeds, the joint-2 speed
     minima of configurations 1-4 and configuration 5's theta1 minimum (seed means), and
@@ -235,7 +228,7 @@ def sensitivity_text(study: dict) -> str:
                 delta = cell["within"] - base["cells"][conf][column]["within"]
                 if abs(delta) >= 0.5:
                     mean = cell["mean"]
-                    moved.append(f"{conf}:{_SHORT[column]} "
+                    moved.append(f"{conf}:{SHORT_NAMES[column]} "
                                  f"{'+' if delta > 0 else '-'}"
                                  f"({'-' if mean is None else format(mean, '.3g')})")
         if moved and key != "baseline":
@@ -243,7 +236,7 @@ def sensitivity_text(study: dict) -> str:
     lines.append(f"When each extreme occurs (baseline, seed of the scenarios; start-up "
                  f"t < 0.1 s, final approach: the last {FINAL_APPROACH} s):")
     for conf, phases in study["phases"].items():
-        parts = [f"{_SHORT[c]} {p['t']:.3f} {p['phase']}" for c, p in phases.items()
+        parts = [f"{SHORT_NAMES[c]} {p['t']:.3f} {p['phase']}" for c, p in phases.items()
                  if c != "end"]
         lines.append(f"  conf {conf} (catch {phases['end']:.3f} s): " + "; ".join(parts))
     return "\n".join(lines)

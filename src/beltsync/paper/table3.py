@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 from importlib import resources
 
-__all__ = ["COLUMNS", "paper_table3", "tolerance", "within", "compare", "score"]
+__all__ = ["COLUMNS", "UNITS", "SHORT_NAMES", "paper_table3", "tolerance", "within", "compare", "score"]
 
 COLUMNS = ("engagement_time_s", "vP_max_m_s", "theta1_min_deg", "theta1_max_deg",
            "theta2_min_deg", "theta2_max_deg", "dtheta1_min_rad_s", "dtheta1_max_rad_s",
@@ -20,6 +20,13 @@ UNITS = {"engagement_time_s": "s", "vP_max_m_s": "m/s", "theta1_min_deg": "deg",
          "theta1_max_deg": "deg", "theta2_min_deg": "deg", "theta2_max_deg": "deg",
          "dtheta1_min_rad_s": "rad/s", "dtheta1_max_rad_s": "rad/s",
          "dtheta2_min_rad_s": "rad/s", "dtheta2_max_rad_s": "rad/s"}
+
+#: Short column names of the text tables (T = engagement time, w = joint speed).
+SHORT_NAMES = {"engagement_time_s": "T", "vP_max_m_s": "vPmax", "theta1_min_deg": "th1min",
+               "theta1_max_deg": "th1max", "theta2_min_deg": "th2min",
+               "theta2_max_deg": "th2max", "dtheta1_min_rad_s": "w1min",
+               "dtheta1_max_rad_s": "w1max", "dtheta2_min_rad_s": "w2min",
+               "dtheta2_max_rad_s": "w2max"}
 
 
 def paper_table3() -> dict:
