@@ -147,8 +147,11 @@ def _cmd_reproduce(args) -> int:
     if args.study:
         from beltsync.paper.scenarios import load_scenarios
         from beltsync.paper.studies import run_study
-        return run_study(args.study, load_scenarios(args.scenarios), seeds=args.seeds,
-                         as_json=args.json, out=_out_dir(args.out) if args.out else None)
+        data, text = run_study(args.study, load_scenarios(args.scenarios), seeds=args.seeds,
+                               progress=not args.json,
+                               out=_out_dir(args.out) if args.out else None)
+        print(json.dumps(data, indent=1) if args.json else text)
+        return 0
     out = _out_dir(args.out) if args.out else None
     report = reproduce(args.scenarios, seeds=args.seeds, out=out, progress=not args.json)
     if args.json:

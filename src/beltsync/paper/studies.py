@@ -7,23 +7,37 @@
 - ``elbow``: :func:`beltsync.paper.seeds.refit_study`, the feedforward choices that
   speed up the elbow, each with v_Pe refitted on the seed mean.
 
-Both print their tables (or one JSON object with ``--json``); docs/reproduction.md
-records what they printed.
+:func:`run_study` returns a study's data and its text table; the command prints one of
+them (the JSON object with ``--json``); docs/reproduction.md records what they printed.
 """
 
 from __future__ import annotations
-
-import json
 
 from beltsync.paper.scenarios import Scenarios
 
 __all__ = ["run_study"]
 
 
-def run_study(name: str, scenarios: Scenarios, seeds: int = 20, as_json: bool = False,
-              out=None) -> int:
-    """Run study `name` on `scenarios` with `seeds` noise seeds; print; return 0.
-    With `out` (a folder), the sensitivity study also writes its CSV tables there."""
+def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool = True,
+              out=None) -> tuple[dict, str]:
+    """Run study `name` on `scenarios` with `seeds` noise seeds.
+
+    Parameters
+    ----------
+    name : {"select", "sensitivity", "elbow"}
+    scenarios : Scenarios
+    seeds : int
+        Noise seeds per configuration.
+    progress : bool
+        Progress lines on stderr.
+    out : path, optional
+        A folder: the sensitivity study also writes its CSV tables there.
+
+    Returns
+    -------
+    (dict, str)
+        The study's results, JSON-ready, and its text tables.
+    """
     from beltsync.sim.results import json_ready
     if name == "select":
         from beltsync.paper.seeds import noise_seeds, selection_study, selection_text
@@ -31,25 +45,21 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, as_json: bool = 
         check = noise_seeds(chosen_on[-1] if chosen_on else scenarios.seed, seeds)
         current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
         study = selection_study(str(scenarios.diagram), chosen_on, check_seeds=check,
-                                current=current, progress=not as_json)
+                                current=current, progress=progress)
         text = selection_text(study)
     elif name == "elbow":
         from beltsync.paper.seeds import noise_seeds, refit_study, refit_text
         current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
         study = refit_study(str(scenarios.diagram), current,
-                            noise_seeds(scenarios.seed, seeds), progress=not as_json)
+                            noise_seeds(scenarios.seed, seeds), progress=progress)
         text = refit_text(study)
     elif name == "sensitivity":
         from beltsync.paper.sensitivity import sensitivity_study, sensitivity_text
-        study = sensitivity_study(scenarios, seeds=seeds, progress=not as_json)
+        study = sensitivity_study(scenarios, seeds=seeds, progress=progress)
         text = sensitivity_text(study)
         if out is not None:
             from beltsync.paper.sensitivity import write_tables
             write_tables(study, out)
     else:
         raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow)")
-    if as_json:
-        print(json.dumps(json_ready(study), indent=1))
-    else:
-        print(text)
-    return 0
+    return json_ready(study), text
