@@ -180,3 +180,13 @@ def test_no_equilibrium_is_one_line(capsys):
     assert main(["bode", str(path), "--break", "pi.y"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no equilibrium" in err
+
+
+def test_bode_takes_a_packaged_diagrams_name(capsys):
+    """``beltsync bode joint_speed_loop`` finds the packaged diagram like every other
+    command; its phase margin is Eq. 18's, atan(2 zeta w_c / w) = 65.52 deg for
+    zeta = 0.707 (worked out in the test above)."""
+    assert main(["bode", "joint_speed_loop", "--break", "arm.theta_dot[0]"]) == 0
+    assert "phase margin 65.52 deg" in capsys.readouterr().out
+    assert main(["bode", "no_such_diagram"]) == 2
+    assert "no packaged diagram" in capsys.readouterr().err

@@ -23,7 +23,7 @@ def add_parser(subparsers):
     """Add the ``bode`` subcommand to an argparse `subparsers`; returns its parser."""
     bode = subparsers.add_parser("bode", help="frequency response of the linearized "
                                  "diagram, and margins of a loop")
-    bode.add_argument("file", help="a diagram YAML file")
+    bode.add_argument("file", help="a diagram YAML file or a packaged diagram's name")
     bode.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                       help="override a parameter (repeatable)")
     bode.add_argument("--library", action="append", default=[], metavar="DIR",
@@ -69,7 +69,8 @@ def main(args) -> int:
     from beltsync.diagram.resolve import load_model
     from beltsync.sim.results import write_atomic
     omega = _omega(args)
-    model = load_model(args.file, _overrides(args.set), args.library)
+    from beltsync.resources import find_diagram
+    model = load_model(find_diagram(args.file), _overrides(args.set), args.library)
     response = (frequency.frequency_analysis(model, omega)
                 if model.inputs and model.outputs else None)
     loop = frequency.loop_analysis(model, args.break_at, omega) if args.break_at else None
