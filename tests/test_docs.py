@@ -94,3 +94,96 @@ def test_the_composite_example_is_the_shipped_file():
     shipped = yaml.safe_load((DEVELOP.parents[1] / "blocks" / "moving_belt.yaml").read_text())
     for key, value in shown.items():
         assert shipped[key] == value, key
+
+
+# -- docs/api.md: every name it documents exists --------------------------------------
+API = Path(__file__).resolve().parents[1] / "docs" / "api.md"
+
+LAG = """\
+diagram: lag
+blocks:
+  plant: {type: integrator}
+  fb: {type: gain, K: 2}
+  err: {type: sum, signs: "+-"}
+inputs:
+  u: [err.u1]
+outputs:
+  y: plant.y
+wires:
+  - err.y -> plant.u
+  - plant.y -> fb.u
+  - fb.y -> err.u2
+solver: {method: ode5, step: 1.0e-3, stop_time: 0.05}
+log:
+  y: plant.y
+"""
+
+
+def _section(title: str) -> str:
+    text = API.read_text()
+    start = text.index(f"## {title}\n")
+    end = text.find("\n## ", start + 1)
+    return text[start:end if end > 0 else None]
+
+
+def _members(text: str) -> list[tuple[str, list[str]]]:
+    """``(name, [argument names])`` of each backticked ``name`` or ``name(args)``."""
+    out = []
+    for code in re.findall(r"`([^`]+)`", text):
+        found = re.fullmatch(r"([A-Za-z_]\w*)(?:\((.*)\))?(?:\[\w*\])*", code.strip())
+        if not found:
+            continue
+        args = []
+        for arg in (found.group(2) or "").split(","):
+            name = arg.strip().lstrip("*").split("=")[0].strip()
+            if name:
+                args.append(name)
+        out.append((found.group(1), args))
+    return out
+
+
+def _check(obj, members, where):
+    import inspect
+    for name, args in members:
+        assert hasattr(obj, name), f"docs/api.md, {where}: no {name!r}"
+        member = getattr(obj, name)
+        if args and callable(member):
+            params = inspect.signature(member).parameters
+            missing = [a for a in args if a not in params]
+            assert not missing, f"docs/api.md, {where}: {name}() has no {missing}"
+
+
+def _table_names(section: str) -> list[tuple[str, list[str]]]:
+    """The members named in the first column of a section's table."""
+    rows = [line.split("|")[1] for line in _section(section).splitlines()
+            if line.startswith("| `")]
+    return [m for row in rows for m in _members(row)]
+
+
+def test_every_beltsync_name_in_docs_api_exists():
+    import beltsync
+    names = set(re.findall(r"\bbeltsync\.([A-Za-z_]\w*)", API.read_text()))
+    assert {"load", "Diagram", "DiagramError", "block_types", "reproduce"} <= names
+    for name in sorted(names):
+        if not hasattr(beltsync, name):
+            importlib.import_module(f"beltsync.{name}")   # a documented module
+
+
+def test_every_member_in_docs_api_exists():
+    """The Model, Result, StepAnalysis and Diagram members the docs name, with the
+    keyword arguments they show, on real objects (a first-order loop)."""
+    import beltsync
+    import beltsync.schemas
+    model = beltsync.load(LAG)
+    _check(model, _table_names("Model"), "Model")
+    _check(model.simulate(engine="python"), [m for m in _table_names("Result")
+                                             if m[0] != "result"], "Result")
+    # the StepAnalysis paragraph: every backticked word but the command and the
+    # indices of step_metrics[i][j]
+    words = [m for m in _members(_section("StepAnalysis"))
+             if m[0] not in ("i", "j", "None", "files", "series")]
+    _check(model.step(stop_time=0.05), words, "StepAnalysis")
+    methods = _section("Building a diagram in Python").split("Methods:")[1]
+    _check(beltsync.Diagram("d"), _members(methods.split("Nothing is checked")[0]),
+           "Diagram")
+    assert beltsync.schemas.schema_file("study").exists()
