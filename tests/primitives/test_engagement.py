@@ -111,12 +111,25 @@ def test_tiny_ranges_above_zero_range_stay_finite():
     assert y[2] == 0.0
 
 
-def test_plain_function_matches_the_block():
-    block = make_block("engagement_geometry")
-    for p_P0, v_P, p_S0, v_S in STRAIGHT_LINES:
-        expected = engagement(p_P0, v_P, p_S0, v_S, 1e-12)
-        np.testing.assert_array_equal(block.output(0.0, [], inputs(p_P0, v_P, p_S0, v_S)),
-                                      expected)
+HAND_CASES = [
+    # slot at (3, 4) moving (-4, 3) across the line of sight, tip at rest at O:
+    # range 5, lambda = atan2(4, 3), r . v / |r| = 0, (r x v) / |r|^2 = 25 / 25
+    ((0.0, 0.0, 0.0, 0.0, 3.0, 4.0, -4.0, 3.0), (5.0, math.atan2(4.0, 3.0), 0.0, 1.0)),
+    # tip at (1, 2) moving away (+x) from a slot at rest at (0, 2): range 1, lambda =
+    # pi, the range opens at 1 m/s, the line of sight does not turn
+    ((1.0, 2.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0), (1.0, math.pi, 1.0, 0.0)),
+    # tip moving (1, 1) towards a slot at rest at (2, 2) from O: closing at sqrt(2) m/s
+    ((0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 0.0, 0.0),
+     (math.sqrt(8.0), math.pi / 4, -math.sqrt(2.0), 0.0)),
+]
+
+
+@pytest.mark.parametrize("u, expected", HAND_CASES)
+def test_plain_function_gives_hand_computed_geometry(u, expected):
+    """The plain function (which the block's output calls) on the hand-worked cases."""
+    got = engagement(u[0:2], u[2:4], u[4:6], u[6:8], 1e-12)
+    # a hypot, an atan2 and a few products of O(1) numbers: a few ulps
+    np.testing.assert_allclose(got, expected, rtol=1e-14, atol=1e-14)
 
 
 def test_outputs_do_not_depend_on_inputs_outside_their_feedthrough():
@@ -133,17 +146,7 @@ def test_outputs_do_not_depend_on_inputs_outside_their_feedthrough():
             np.testing.assert_array_equal(block.output(0.0, [], changed)[out], y[out])
 
 
-@pytest.mark.parametrize("u, expected", [
-    # slot at (3, 4) moving (-4, 3) across the line of sight, tip at rest at O:
-    # range 5, lambda = atan2(4, 3), r . v / |r| = 0, (r x v) / |r|^2 = 25 / 25
-    ((0.0, 0.0, 0.0, 0.0, 3.0, 4.0, -4.0, 3.0), (5.0, math.atan2(4.0, 3.0), 0.0, 1.0)),
-    # tip at (1, 2) moving away (+x) from a slot at rest at (0, 2): range 1, lambda =
-    # pi, the range opens at 1 m/s, the line of sight does not turn
-    ((1.0, 2.0, 1.0, 0.0, 0.0, 2.0, 0.0, 0.0), (1.0, math.pi, 1.0, 0.0)),
-    # tip moving (1, 1) towards a slot at rest at (2, 2) from O: closing at sqrt(2) m/s
-    ((0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 0.0, 0.0),
-     (math.sqrt(8.0), math.pi / 4, -math.sqrt(2.0), 0.0)),
-])
+@pytest.mark.parametrize("u, expected", HAND_CASES)
 def test_control_system_gives_hand_computed_geometry(u, expected):
     block = make_block("engagement_geometry", "geometry")
     system = block.system()
