@@ -290,6 +290,7 @@ def test_bench_json_has_the_issues_keys_and_consistent_figures():
         assert key in report, key
     assert report["case"] == "configuration 1 to t = 0.005 s" and report["steps"] == 51
     assert len(report["fast_warm_all_s"]) == 2
+    # ratios of the reported times, divided again here: round-off only
     assert report["ratio"] == pytest.approx(report["reference_s"] / report["fast_warm_s"])
     assert report["generic_over_fused"] == pytest.approx(report["fast_warm_s"]
                                                          / report["fused_warm_s"])

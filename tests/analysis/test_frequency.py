@@ -114,6 +114,8 @@ def test_closed_loop_frequency_response(second_order):
     # T = K / (s^2 + a s + K)
     T = K / ((1j * omega) ** 2 + A * 1j * omega + K)
     series = report["series"]
+    # the linearization of a linear loop is exact; evaluating the same rational function
+    # at each omega in another order of operations leaves round-off only
     np.testing.assert_allclose(series["magnitude"][0, 0], np.abs(T), rtol=1e-12)
     np.testing.assert_allclose(series["phase_deg"][0, 0], np.degrees(np.angle(T)),
                                rtol=1e-12)
@@ -138,6 +140,9 @@ def test_bode_command(second_order, tmp_path, capsys):
     assert main(["bode", str(second_order), "--break", "ctrl.y", "--json", "--out",
                  str(out)]) == 0
     summary = json.loads(capsys.readouterr().out)
+    # the command prints loop_analysis's number through JSON (which keeps a float);
+    # pytest's default 1e-6 only forgives a rerun's round-off (the margin itself is
+    # checked against closed forms above)
     assert summary["loop"]["margins"]["phase_margin"] == pytest.approx(
         loop_analysis(load_model(second_order), "ctrl.y")["margins"]["phase_margin"])
     names = sorted(p.name for p in out.iterdir())

@@ -208,7 +208,7 @@ def test_linearize_names_and_poles():
     assert isinstance(linear, ct.StateSpace)
     assert linear.input_labels == ["u"] and linear.output_labels == ["y"]
     np.testing.assert_allclose(linear.poles(), [-2.0], atol=1e-9)   # exact: 1/0.5
-    assert ct.dcgain(linear) == pytest.approx(1.0, abs=1e-9)
+    assert ct.dcgain(linear) == pytest.approx(1.0, abs=1e-9)      # as the pole: 1e-9
     point = model.operating_point()
     assert point["states"] == [0.0] and point["residual"] == 0.0
 

@@ -154,6 +154,7 @@ def thermal_reference(times: np.ndarray) -> np.ndarray:
         def rhs(t, y):
             return [(power - G([[y[0], fan]])[0] * (y[0] - T_AMB)) / C_HEAT]
         inside = (times >= start) & (times <= stop)
+        # solved far tighter (1e-10 K) than the 1e-6 K the comparison allows
         sol = solve_ivp(rhs, (start, stop), [T], method="DOP853", rtol=1e-12, atol=1e-10,
                         t_eval=times[inside], dense_output=True)
         out[inside] = sol.y[0]

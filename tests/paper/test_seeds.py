@@ -47,6 +47,7 @@ def test_per_seed_cells_are_keyed_like_ours(report):
     row = report["configurations"][0]
     for c in COLUMNS:
         values = [cells[c] for cells in row["per_seed"]]
+        # the same numbers summed in another order: round-off only
         assert row["noise"][c]["mean"] == pytest.approx(np.mean(values), rel=1e-12)
 
 
@@ -61,7 +62,7 @@ def test_score_over_seeds_recomputed_by_hand(report):
         by_hand.append(count)
     over = report["score_over_seeds"]
     assert over["within"] == by_hand
-    assert over["mean"] == pytest.approx(np.mean(by_hand))
+    assert over["mean"] == pytest.approx(np.mean(by_hand))   # a mean of integers: round-off
     assert (over["min"], over["max"]) == (min(by_hand), max(by_hand))
     text = table_text(report)
     assert "per seed: " + " ".join(str(n) for n in by_hand) in text
@@ -131,6 +132,7 @@ def test_summarise_counts_shares_and_totals():
     off = dict(exact, dtheta2_min_rad_s=exact["dtheta2_min_rad_s"] + 3.0)
     s = summarise({1: [exact, off, off]})
     assert s["totals"] == [10, 9, 9]
+    # 1 of 3 seeds within, and the mean (x + 2 (x + 3)) / 3: exact but for round-off
     assert s["cells"][1]["dtheta2_min_rad_s"]["within"] == pytest.approx(1 / 3)
     assert s["cells"][1]["dtheta2_min_rad_s"]["mean"] == pytest.approx(
         exact["dtheta2_min_rad_s"] + 2.0)
@@ -149,6 +151,7 @@ def test_extreme_phases_of_a_made_up_run():
                               stop_reason="condition", stop_time=0.3, message="",
                               solver="ode5", step=1e-3)
     phases = extreme_phases(result)
+    # the times are np.arange's multiples of 1e-3: round-off only
     assert phases["theta2_min_deg"] == {"t": pytest.approx(0.02), "phase": "start-up"}
     assert phases["dtheta2_min_rad_s"]["phase"] == "final approach"
     assert phases["theta1_max_deg"] == {"t": pytest.approx(0.3), "phase": "final approach"}

@@ -65,12 +65,16 @@ def test_law_speed_start_up_commands_a_tip_speed_ramp():
     t, cmd, theta = r.time, r["theta_dot_cmd"], r["theta"]
     k = np.nonzero((t > 0.005) & (t < RAMP))[0]
     v = np.array([_jacobian(theta[i]) @ cmd[i] for i in k])
-    # Eq. 27 with v_P = v_Pe t/T: the commanded tip speed is the ramp itself
+    # Eq. 27 with v_P = v_Pe t/T: the commanded tip speed is the ramp itself. The law
+    # inverts the Jacobian at the measured angles (sensor noise +-1e-3 rad), this test at
+    # the true ones: up to 8e-4 relative (1e-12 with the noise off, measured); 5e-3 leaves
+    # room
     np.testing.assert_allclose(np.hypot(v[:, 0], v[:, 1]), V_PE * t[k] / RAMP, rtol=5e-3)
 
 
 def test_tip_speed_limit_caps_the_law_speed():
-    # with the limit below v_Pe the start-up commands only max_tip_speed * t/T
+    # with the limit below v_Pe the start-up commands only max_tip_speed * t/T (the
+    # tolerance as in the test above: the Jacobian at measured against true angles)
     r = _run("tip_speed_limit.yaml", max_tip_speed=1.0)
     t, cmd, theta = r.time, r["theta_dot_cmd"], r["theta"]
     k = np.nonzero((t > 0.005) & (t < RAMP))[0]
@@ -83,6 +87,7 @@ def test_speed_noise_reaches_the_controller(amplitude):
     r = _run("speed_noise.yaml", speed_noise=amplitude)
     base = simulate(load_model(DIAGRAMS / "engagement.yaml"), engine="python",
                     stop_time=0.03)
+    # 1e-12 rad/s: the same run to round-off, far below what 0.5 rad/s of noise moves
     same = np.allclose(r["theta_dot"], base["theta_dot"], rtol=0, atol=1e-12)
     # zero noise: the baseline exactly; 0.5 rad/s of noise moves the arm
     assert same == (amplitude == 0.0)

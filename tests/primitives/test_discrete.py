@@ -53,7 +53,7 @@ def test_unit_delay_by_hand():
 
 def test_unit_delay_keeps_its_values_between_hits():
     block = make_block("unit_delay", sample_time=0.2, offset=0.1)
-    assert block.params.hit_period == pytest.approx(0.1)
+    assert block.params.hit_period == pytest.approx(0.1)     # 0.2 - 0.1 in floating point
     x = np.array([3.0, 4.0])
     # t = 0.2 is a call of hold (a multiple of 0.1) but no hit (0.1 + k 0.2)
     assert block.hold(0.2, x, [9.0]).tolist() == [3.0, 4.0]

@@ -46,6 +46,7 @@ def test_binary_functions_are_numpys(function):
     assert [s.name for s in block.inputs] == ["u1", "u2"]
     with np.errstate(all="ignore"):
         expected = NUMPY[function](a, b)
+    # libm against numpy's own loops: an ulp or two
     np.testing.assert_allclose(out(block, a, b), expected, rtol=4e-16, atol=0)
 
 

@@ -143,5 +143,6 @@ def test_dead_zone_and_quantizer_in_the_loop(runs):
 
 def test_sine_source_is_the_clock_through_sin(runs):
     t = runs["compiled"].time
+    # the same sin of the same t, scaled by 2 in another order: a few ulps of 2
     np.testing.assert_allclose(runs["compiled"]["amplitude.y"],
                                2 * np.sin(2 * math.pi * t), rtol=0, atol=1e-15 * 8)

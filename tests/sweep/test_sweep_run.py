@@ -91,6 +91,9 @@ def test_the_rows_are_the_runs_made_alone(local):
                                         "seed": float(row["seed"])})
         fused = run_fused(parameters_from_model(model, stop_time=0.3))
         assert row["stop_reason"] == fused["stop_reason"]
+        # the generic compiled path against the hand-fused kernel, with the bounds of
+        # tests/bench/test_fused_engagement.py (CATCH_RTOL, EXTREME_RTOL: round-off of
+        # the same arithmetic in another order)
         assert row["stop_time"] == pytest.approx(fused["stop_time"], rel=1e-9)
         for name in ("theta1_max_deg", "dtheta2_max_rad_s", "vP_max_m_s"):
             assert row[name] == pytest.approx(fused[name], rel=1e-11), name
