@@ -212,7 +212,7 @@ def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
     if kind not in data:
         raise DiagramError(f"a {kind} file starts with '{kind}: NAME'", file=file,
                            line=data.line, field=kind)
-    _check_keys(data, keys, file, "")
+    check_keys(data, keys, file, "")
     name = _name(data[kind], file, data.line_of(kind), kind)
     if kind == "block" and Path(file).stem != name:
         raise DiagramError(f"the block is called {name!r} but its file is "
@@ -234,7 +234,15 @@ def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
     return ModelSpec(**spec)
 
 
-def _check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
+def check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
+    """Refuse a key of `mapping` not in `allowed`, naming the closest allowed one: the
+    one check of unknown keys for every file kind (diagrams, studies, sweeps, scenarios).
+
+    Raises
+    ------
+    DiagramError
+        ``FILE:LINE: WHEREKEY: unknown key 'KEY'; did you mean ...? (allowed: ...)``.
+    """
     import difflib
     for key in mapping:
         if key not in allowed:
@@ -382,7 +390,7 @@ def _refs_mapping(data, key, file, single_block) -> dict:
 
 def _solver(data, file) -> SolverSpec:
     solver = _mapping(data, "solver", file)
-    _check_keys(solver, SOLVER_KEYS, file, "solver.")
+    check_keys(solver, SOLVER_KEYS, file, "solver.")
     values = {k: solver[k] for k in SOLVER_KEYS if k in solver}
     if "method" in values and not isinstance(values["method"], str):
         raise DiagramError("expected a solver name such as ode5", file=file,
@@ -394,7 +402,7 @@ def _stop(data, file) -> StopSpec | None:
     if data.get("stop") is None:
         return None
     stop = _mapping(data, "stop", file)
-    _check_keys(stop, STOP_KEYS, file, "stop.")
+    check_keys(stop, STOP_KEYS, file, "stop.")
     line = data.line_of("stop")
     if "signal" not in stop:
         raise DiagramError("missing 'signal:' (the signal the condition watches)",

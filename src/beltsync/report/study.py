@@ -42,6 +42,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
@@ -157,13 +158,6 @@ def _text(container, key, file, where, required=False) -> str:
     return str(value).strip()
 
 
-def _check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
-    for key in mapping:
-        if key not in allowed:
-            _fail(f"unknown key {key!r} (allowed: {', '.join(allowed)})", file,
-                  mapping.line_of(key), f"{where}{key}")
-
-
 def _diagram_path(base: Path, mapping: LineDict, key: str, file: str, where: str) -> Path:
     raw = mapping.get(key)
     if not isinstance(raw, str) or not raw.strip():
@@ -205,7 +199,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
         line = items.line_of(i)
         if not isinstance(item, LineDict):
             _fail("expected a mapping with 'name:' and 'diagram:'", file, line, where[:-1])
-        _check_keys(item, ENTRY_KEYS[kind], file, where)
+        check_keys(item, ENTRY_KEYS[kind], file, where)
         name = _text(item, "name", file, where, required=True)
         if name in names:
             _fail(f"a second entry named {name!r}", file, item.line_of("name"),
@@ -257,7 +251,7 @@ def _paper(data: LineDict, base: Path, file: str) -> PaperSpec | None:
     if not isinstance(spec, LineDict):
         _fail("expected a mapping with 'scenarios:' (and 'seeds:')", file,
               data.line_of("paper"), "paper")
-    _check_keys(spec, PAPER_KEYS, file, "paper.")
+    check_keys(spec, PAPER_KEYS, file, "paper.")
     if "scenarios" not in spec:
         _fail("missing 'scenarios:'", file, spec.line, "paper.scenarios")
     raw = spec["scenarios"]
@@ -326,7 +320,7 @@ def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
         line = items.line_of(i)
         if not isinstance(item, LineDict):
             _fail("expected a mapping with 'choice:' and 'why:'", file, line, where[:-1])
-        _check_keys(item, CHOICE_KEYS, file, where)
+        check_keys(item, CHOICE_KEYS, file, where)
         choice = _text(item, "choice", file, where, required=True)
         why = _text(item, "why", file, where, required=True)
         param = _text(item, "param", file, where) or None
@@ -371,7 +365,7 @@ def load_study(path: str | Path | None = None) -> Study:
     data = load_yaml(path)
     if not isinstance(data, LineDict) or "study" not in data:
         _fail("a study file starts with 'study: NAME'", file, 1, "study")
-    _check_keys(data, STUDY_KEYS, file, "")
+    check_keys(data, STUDY_KEYS, file, "")
     name = _text(data, "study", file, "", required=True)
     if not re.match(NAME_PATTERN, name):
         _fail(f"expected a name (letters, digits and _, not starting with a digit), got "

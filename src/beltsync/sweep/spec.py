@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
@@ -159,10 +160,7 @@ def _random(section: LineDict, file: str) -> tuple[int, int, tuple]:
     spec = _mapping(section, "random", file, "sweep.random")
     if spec is None:
         return 0, 0, ()
-    for key in spec:
-        if key not in _RANDOM_KEYS:
-            _fail(f"unknown key {key!r} (allowed: {', '.join(_RANDOM_KEYS)})", file,
-                  spec.line_of(key), f"sweep.random.{key}")
+    check_keys(spec, _RANDOM_KEYS, file, "sweep.random.")
     count = spec.get("count")
     if not _is_integer(count) or count < 1:
         _fail(f"count {count!r}: expected a whole number of points >= 1", file,
@@ -196,10 +194,7 @@ def _seeds(section: LineDict, file: str) -> tuple:
         return ()
     seeds, line = section["seeds"], section.line_of("seeds")
     if isinstance(seeds, LineDict):
-        for key in seeds:
-            if key not in ("first", "count"):
-                _fail(f"unknown key {key!r} (allowed: first, count)", file,
-                      seeds.line_of(key), f"sweep.seeds.{key}")
+        check_keys(seeds, ("first", "count"), file, "sweep.seeds.")
         first, count = seeds.get("first", 0), seeds.get("count")
         if not _is_integer(count) or count < 1:
             _fail(f"count {count!r}: expected a whole number >= 1", file,
@@ -270,10 +265,7 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     section = _mapping(data, "sweep", file, "sweep")
     if section is None:
         _fail("this study declares no sweep (a 'sweep:' section)", file, data.line, "sweep")
-    for key in section:
-        if key not in _KEYS:
-            _fail(f"unknown key {key!r} (allowed: {', '.join(_KEYS)})", file,
-                  section.line_of(key), f"sweep.{key}")
+    check_keys(section, _KEYS, file, "sweep.")
     raw = section.get("diagram")
     if not isinstance(raw, str) or not raw.strip():
         _fail("expected a diagram file name", file, section.line_of("diagram"),
