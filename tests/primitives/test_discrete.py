@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from beltsync.errors import ParameterError, SimulationError
+from beltsync.errors import DiagramError, ParameterError
 from beltsync.primitives import make_block
-from beltsync.sim.run import simulate
 
 from block_runs import assert_engines_agree, load_text, run_engines
 
@@ -53,7 +52,7 @@ def test_unit_delay_by_hand():
 
 def test_unit_delay_keeps_its_values_between_hits():
     block = make_block("unit_delay", sample_time=0.2, offset=0.1)
-    assert block.params.hit_period == pytest.approx(0.1)
+    assert block.params.hit_period == pytest.approx(0.1)     # 0.2 - 0.1 in floating point
     x = np.array([3.0, 4.0])
     # t = 0.2 is a call of hold (a multiple of 0.1) but no hit (0.1 + k 0.2)
     assert block.hold(0.2, x, [9.0]).tolist() == [3.0, 4.0]
@@ -269,8 +268,8 @@ def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
 
 
 def test_a_hit_period_that_is_not_whole_steps_is_refused(tmp_path):
-    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step
+    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step; the loader refuses
+    # it (diagram/settings.py), naming the block, before any run
     text = MULTI_RATE.replace(f"offset: {STEP}", f"offset: {STEP / 2}")
-    model = load_text(tmp_path, text)
-    with pytest.raises(SimulationError, match="ss"):
-        simulate(model, engine="python")
+    with pytest.raises(DiagramError, match=r"blocks\.ss\.hit_period: .* not a whole number"):
+        load_text(tmp_path, text)
