@@ -10,6 +10,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     control,
     engagement,
     guidance,
+    guidance_laws,
     linear,
     math,
     sources,
