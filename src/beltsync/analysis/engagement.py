@@ -5,6 +5,11 @@ A run is an *engagement* when it logs, under these labels, ``theta`` (rad, 2),
 distance). All metrics are taken over the engagement only: from t = 0 to the catch (the
 stop time of a run that ended on its stop condition) or to the end of the run.
 
+A run that also logs :data:`beltsync.analysis.engagement_metrics.DESIGN_SIGNALS` (as
+``diagrams/engagement.yaml`` does) gets the designer's metrics of that module too: impact
+speed, peak torques and joint speeds, actuator energy, tip path length, the joint speed
+limit, and why a miss missed.
+
 Joint angles are reported two ways (NOTES.md, Table 3's configuration 5):
 *unwrapped* (continuous, as integrated) and *wrapped* to (-180, 180] degrees.
 """
@@ -13,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from beltsync.analysis.engagement_metrics import DESIGN_SIGNALS, design_metrics
 from beltsync.sim.results import SimulationResult
 
 __all__ = ["ENGAGEMENT_SIGNALS", "TABLE3_COLUMNS", "is_engagement", "engagement_metrics",
@@ -52,7 +58,10 @@ def engagement_metrics(result: SimulationResult, wrapped: bool = False) -> dict:
     dict
         ``caught`` (bool), ``engagement_time_s`` (the catch time, or None), ``miss_distance_m``
         (the smallest range reached), the ten Table 3 columns (angles in degrees, speeds
-        in rad/s; for a miss, over the whole run), and ``angle_convention``.
+        in rad/s; for a miss, over the whole run), ``angle_convention``, and where the
+        run logs them the metrics of
+        :func:`beltsync.analysis.engagement_metrics.design_metrics` (joint speed limit
+        20 rad/s).
     """
     caught = result.stop_reason == "condition"
     theta = np.degrees(np.asarray(result["theta"]))
@@ -73,4 +82,6 @@ def engagement_metrics(result: SimulationResult, wrapped: bool = False) -> dict:
         "dtheta2_max_rad_s": float(speed[:, 1].max()),
         "angle_convention": "wrapped to (-180, 180] deg" if wrapped else "unwrapped",
     }
+    if all(label in result.signals for label in DESIGN_SIGNALS):
+        metrics.update(design_metrics(result))
     return metrics

@@ -34,6 +34,21 @@ def run_metrics(result: SimulationResult) -> dict:
     return out
 
 
+def _design_lines(metrics: dict) -> list:
+    """The designer's metrics of an engagement, as lines of text."""
+    impact = metrics["impact_speed_m_s"]
+    torque = metrics["peak_torque_N_m"]
+    return [
+        f"  outcome: {metrics['outcome']}; impact speed |v_P - v_S|: "
+        + ("-" if impact is None else f"{impact:.4g} m/s"),
+        f"  peak torque: {torque[0]:.4g}, {torque[1]:.4g} N*m; actuator energy "
+        f"{metrics['energy_J']:.4g} J; tip path {metrics['path_length_m']:.4g} m",
+        f"  peak joint speed {metrics['max_joint_speed_rad_s']:.3f} rad/s "
+        f"({'within' if metrics['within_joint_speed_limit'] else 'above'} the limit); "
+        f"command at the limit {metrics['joint_limit_time_s']:.4g} s",
+    ]
+
+
 def summary_text(result: SimulationResult, name: str) -> str:
     """A readable summary of one run."""
     lines = [f"{name}: {result.message}",
@@ -56,6 +71,8 @@ def summary_text(result: SimulationResult, name: str) -> str:
                      f"{metrics['dtheta1_max_rad_s']:.3f} rad/s")
         lines.append(f"  theta2_dot: {metrics['dtheta2_min_rad_s']:.3f} .. "
                      f"{metrics['dtheta2_max_rad_s']:.3f} rad/s")
+        if "energy_J" in metrics:
+            lines.extend(_design_lines(metrics))
     else:
         for label, m in metrics.items():
             low = "-" if m["min"] is None else f"{m['min']:.6g}"
