@@ -8,15 +8,19 @@
 
 from __future__ import annotations
 
+import atexit
 import copy
+import shutil
+import tempfile
 from functools import lru_cache
+from pathlib import Path
 
 import yaml
 
 from beltsync.errors import DiagramError
 from beltsync.resources import find_diagram
 
-__all__ = ["LAWS", "LAW_TITLES", "engagement_spec", "engagement_model"]
+__all__ = ["LAWS", "LAW_TITLES", "engagement_spec", "engagement_file", "engagement_model"]
 
 #: law name -> guidance composite type
 LAWS = {"lhg": "guidance", "pursuit": "guidance_pursuit", "pn": "guidance_pn",
@@ -51,7 +55,22 @@ def engagement_spec(law: str = "lhg") -> dict:
     return spec
 
 
+@lru_cache(maxsize=None)
+def engagement_file(law: str = "lhg") -> Path:
+    """A diagram file of the engagement under `law`: ``diagrams/engagement.yaml`` for
+    LHG, else a copy with the law's guidance written once per process into a scratch
+    folder (loading a file is ten times faster than loading a dict, whose YAML is
+    written and read again at every load)."""
+    if law == "lhg":
+        return Path(find_diagram("engagement"))
+    folder = Path(tempfile.mkdtemp(prefix="beltsync-laws-"))
+    atexit.register(shutil.rmtree, folder, True)
+    path = folder / f"engagement_{law}.yaml"
+    path.write_text(yaml.safe_dump(engagement_spec(law), sort_keys=False), encoding="utf-8")
+    return path
+
+
 def engagement_model(law: str = "lhg", set: dict | None = None):
     """The engagement under `law` with overrides `set` (as :func:`beltsync.load`)."""
     import beltsync       # the public API, imported late: it imports this package
-    return beltsync.load(engagement_spec(law), set=set)
+    return beltsync.load(engagement_file(law), set=set)
