@@ -12,7 +12,7 @@ parameters:
   v_belt: 0.5                 # m/s
   v_Pe: 4.25                  # m/s, initial engagement speed (reconstructed: docs/reproduction.md)
   catch_tolerance: 0.01       # m, range that counts as a catch (reconstructed)
-  torque_limit: 1.0e6         # N*m, actuator limit per joint, a number or [joint 1, joint 2] (the paper has none: 1e6 never acts)
+  torque_limit: 1.0e12        # N*m, actuator limit per joint, a number or [joint 1, joint 2] (the paper has none: 1e12 is never reached)
   # Table 1
   a1: 1.25
   a2: 1.25

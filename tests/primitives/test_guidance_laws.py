@@ -233,18 +233,20 @@ def test_soft_catch_far_phase_is_lhg_at_the_cruise_speed():
     assert y_soft[5] == y_lhg[3 + 2] == 0.0
 
 
-def test_soft_catch_flags_no_collision_triangle_and_keeps_closing():
+def test_soft_catch_flags_no_collision_triangle_and_flies_faster():
     soft = make_block("soft_catch_guidance", params={**SOFT, "cruise_speed": 0.5})
-    # slot crossing the LOS at 2 m/s, faster than the 0.5 m/s cruise: Eq. 26 fails
+    # slot 1 m ahead crossing the LOS at 2 m/s, faster than the 0.5 m/s cruise: Eq. 26
+    # fails at the cruise speed
     u = law_inputs(soft, np.zeros(2), np.zeros(2), np.array([1.0, 0.0]),
                    np.array([0.0, 2.0]), 0.0)
     y = soft.output(0.0, [], u)
     assert y[5] == 1.0
     closing, flag = lhg_closing_speed(0.0, math.pi / 2, 2.0, 0.5)
     assert flag == 1.0 and closing == pytest.approx(0.0, abs=1e-15)
-    # the command still matches the slot across the LOS and closes at c_min = 1 m/s
-    np.testing.assert_allclose(y[1:3], [1.0, 2.0], atol=1e-12)
-    assert y[6] == 1.0
+    # instead LHG's triangle at |q| + c_min = 3 m/s: closing sqrt(3^2 - 2^2) (the
+    # braking profile allows 4.4 m/s at 1 m), the slot's 2 m/s across the LOS matched
+    np.testing.assert_allclose(y[1:3], [math.sqrt(5.0), 2.0], atol=1e-12)
+    assert y[6] == pytest.approx(math.sqrt(5.0), abs=1e-12)
 
 
 def test_soft_catch_refuses_a_profile_without_a_linear_part():

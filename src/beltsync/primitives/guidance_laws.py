@@ -24,9 +24,10 @@ speed and heading.
 Pure pursuit and PN always have a heading, but not always one that closes on the slot:
 their ``no_solution`` is 1.0 when the commanded velocity does not shorten the range,
 ``R_dot = v_S cos(gamma_b - lambda) - v_P cos(gamma - lambda) >= 0`` (the slot runs
-away from the tip faster than the tip follows), or when ``v_P <= 0``. The soft catch has LHG's no-solution set: there it
-keeps closing at ``min_closing_speed`` with the slot's speed across the line of sight
-matched, and raises the flag.
+away from the tip faster than the tip follows), or when ``v_P <= 0``. The soft catch
+raises the flag where LHG at its cruise speed has no solution; it then flies LHG's
+collision course at the slot's cross speed plus ``min_closing_speed`` (which always
+exists).
 """
 
 from __future__ import annotations
@@ -217,7 +218,9 @@ class SoftCatchGuidance(Primitive):
 
     ``v_cmd = v_S + c r_hat`` (m/s), ``r_hat = [cos lambda, sin lambda]``, with the
     closing speed c of :func:`soft_catch_closing_speed` and ``c_far`` LHG's closing
-    speed at ``cruise_speed`` (:func:`lhg_closing_speed`). The speeds across the line of
+    speed at ``max(cruise_speed, |q| + c_min)`` (:func:`lhg_closing_speed`), q the
+    slot's speed across the line of sight: a speed at which Eq. 26 always has a
+    solution. The flag is 1.0 where it has none at ``cruise_speed`` itself. The speeds across the line of
     sight always match, so the line of sight does not turn (parallel navigation, as
     LHG), and the relative velocity at range R is ``-c r_hat``: ``|v_P - v_S| = u_f`` at
     ``R = catch_range``.
@@ -267,7 +270,13 @@ class SoftCatchGuidance(Primitive):
         """``[heading_cmd, velocity_cmd (2), theta_dot_cmd (2), no_solution,
         closing_speed]``."""
         los, slot_heading, slot_speed, range_ = u[0], u[1], u[2], u[3]
-        far, flag = lhg_closing_speed(los, slot_heading, slot_speed, p.cruise_speed)
+        # the flag: LHG at the cruise speed has no collision triangle. The far phase
+        # flies LHG's triangle at max(cruise_speed, |q| + c_min), q the slot's speed
+        # across the line of sight: it always exists, and is continuous in the state
+        _, flag = lhg_closing_speed(los, slot_heading, slot_speed, p.cruise_speed)
+        cross = abs(slot_speed * math.sin(slot_heading - los))
+        cruise = max(p.cruise_speed, cross + p.min_closing_speed)
+        far, _ = lhg_closing_speed(los, slot_heading, slot_speed, cruise)
         closing = soft_catch_closing_speed(far, range_, p)
         velocity_cmd = (slot_speed * math.cos(slot_heading) + closing * math.cos(los),
                         slot_speed * math.sin(slot_heading) + closing * math.sin(los))

@@ -12,6 +12,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from beltsync.capture import report as guidance_report
 from beltsync.report import paper_report, sections
 from beltsync.report.compute import compute
 from beltsync.report.document import Document
@@ -31,6 +32,7 @@ SECTION_WRITERS = {
     "metrics": sections.metrics,
     "table3": paper_report.table3,
     "figures": paper_report.figures,
+    **guidance_report.SECTION_WRITERS,
     "choices": paper_report.choices,
 }
 

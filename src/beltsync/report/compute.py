@@ -57,6 +57,7 @@ class Outcome:
     paper_seeds: int | None = None
     versions: dict = field(default_factory=dict)
     seconds: float = 0.0
+    guidance: dict | None = None        # beltsync.capture.report.compute_guidance()
 
 
 def versions() -> dict:
@@ -141,5 +142,10 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
                                   out=outcome.scratch / "paper", progress=progress,
                                   jobs=jobs)
         outcome.paper_seeds = n
+    if study.guidance is not None and any(study.includes(s) for s in
+                                          ("laws", "capture", "claim")):
+        from beltsync.capture.report import compute_guidance
+        outcome.guidance = compute_guidance(study.guidance, outcome.scratch / "guidance",
+                                            progress=progress, jobs=jobs)
     outcome.seconds = time.perf_counter() - start
     return outcome

@@ -27,6 +27,9 @@ A study file (YAML; paths relative to the file)::
     include: [diagram, parameters, signals, metrics]
     sweep: {...}                          # optional: read by the sweep command, passed
                                           # through here unchecked (Study.sweep)
+    guidance: {laws: [...], configurations: FILE, capture: FILE}
+                                          # optional: the guidance laws compared
+                                          # (beltsync.capture.report)
 
 A study is named on the command line by its file or, for the packaged ones, by the
 file's name without ``.yaml`` (``beltsync report paper``; :func:`load_study`).
@@ -62,12 +65,15 @@ SECTIONS = {
     "metrics": "runs",
     "table3": "paper",
     "figures": "paper",
+    "laws": "guidance",
+    "capture": "guidance",
+    "claim": "guidance",
     "choices": "choices or paper",
 }
 
 #: The keys of a study file (``sweep`` is passed through for the sweep command).
 STUDY_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices",
-              "units", "include", "sweep")
+              "units", "include", "sweep", "guidance")
 #: The keys of an entry of ``runs:`` and of ``step:``.
 ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
               "step": ("name", "diagram", "set", "description", "output", "engine",
@@ -131,6 +137,7 @@ class Study:
     choices: tuple = ()
     units: dict = field(default_factory=dict)
     sweep: object = None          # the file's ``sweep:`` section, unchecked here
+    guidance: object = None       # beltsync.capture.report.GuidanceSpec
 
     def includes(self, section: str) -> bool:
         return section in self.include
@@ -400,8 +407,12 @@ def load_study(path: str | Path | None = None) -> Study:
     if not isinstance(include, LineList) or not include:
         _fail(f"expected a list of sections ({', '.join(SECTIONS)})", file,
               data.line_of("include"), "include")
+    guidance = None
+    if "guidance" in data:
+        from beltsync.capture.report import parse_guidance
+        guidance = parse_guidance(data["guidance"], base, file)
     have = {"runs": bool(runs), "paper": paper is not None, "step": bool(steps),
-            "choices": bool(choices)}
+            "choices": bool(choices), "guidance": guidance is not None}
     for i, section in enumerate(include):
         at = include.line_of(i)
         if not isinstance(section, str) or section not in SECTIONS:
@@ -414,4 +425,4 @@ def load_study(path: str | Path | None = None) -> Study:
                   f"include[{i}]")
     ordered = tuple(s for s in SECTIONS if s in include)
     return Study(name, title, file, ordered, _text(data, "description", file, ""), runs,
-                 steps, paper, choices, dict(units), data.get("sweep"))
+                 steps, paper, choices, dict(units), data.get("sweep"), guidance)

@@ -38,6 +38,7 @@ def study_schema() -> dict:
     """The JSON Schema (draft 2020-12) of a study file."""
     choice_properties = {"choice": _TEXT, "why": _TEXT, "param": _TEXT, "value": _TEXT,
                          "unit": _TEXT, "diagram": {"type": "string", "minLength": 1}}
+    from beltsync.capture.laws import LAWS
     properties = {
         "study": {"type": "string", "pattern": study.NAME_PATTERN,
                   "description": "the study's name (the report's file name)"},
@@ -59,6 +60,13 @@ def study_schema() -> dict:
         "include": {"type": "array", "minItems": 1,
                     "items": {"enum": list(study.SECTIONS)}},
         "sweep": {"description": "read by the sweep command"},
+        "guidance": {"type": "object", "required": ["laws", "configurations", "capture"],
+                     "description": "the guidance laws compared (docs/guidance.md)",
+                     "properties": {"laws": {"type": "array", "minItems": 1,
+                                             "items": {"enum": list(LAWS)}},
+                                    "configurations": {"type": "string"},
+                                    "capture": {"type": "string"}},
+                     "additionalProperties": False},
     }
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
