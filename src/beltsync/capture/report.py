@@ -5,7 +5,9 @@ A study file's ``guidance:`` section::
     guidance:
       laws: [lhg, pursuit, pn, soft]           # the laws compared
       configurations: ../diagrams/scenarios.yaml  # the paper's five engagements
-      capture: capture.yaml                    # a capture study (beltsync.capture.study)
+      capture: capture.yaml                    # a capture study: a study file holding
+                                               # one, or the mapping itself
+                                               # (beltsync.capture.study)
 
 and its sections ``laws`` (the five configurations under each law), ``capture`` (the
 maps and the table of capture fractions and medians) and ``claim`` (up to which belt
@@ -42,9 +44,9 @@ class GuidanceSpec:
     capture: object            # beltsync.capture.study.CaptureStudy
 
 
-def parse_guidance(spec, base: Path, file: str) -> GuidanceSpec:
-    """Check a ``guidance:`` section (format in the module docstring); paths relative
-    to `base`, errors naming `file`."""
+def parse_guidance(spec, base: Path, file: str, study_name: str = "") -> GuidanceSpec:
+    """Check a ``guidance:`` section (format in the module docstring) of the study
+    `study_name`; paths relative to `base`, errors naming `file`."""
     from beltsync.capture.study import load_capture
     from beltsync.paper.scenarios import load_scenarios
     if not isinstance(spec, LineDict):
@@ -62,15 +64,19 @@ def parse_guidance(spec, base: Path, file: str) -> GuidanceSpec:
     if not isinstance(laws, list) or not laws or any(law not in LAWS for law in laws):
         raise DiagramError(f"expected a list of laws ({', '.join(LAWS)})", file=file,
                            line=spec.line_of("laws"), field="guidance.laws")
+    from beltsync.capture.study import capture_from_mapping
     paths = {}
     for key in ("configurations", "capture"):
+        if key == "capture" and isinstance(spec[key], dict):
+            continue
         path = (base / str(spec[key])).resolve()
         if not path.is_file():
             raise DiagramError(f"no file {spec[key]!r} (looked for {path})", file=file,
                                line=spec.line_of(key), field=f"guidance.{key}")
         paths[key] = path
-    return GuidanceSpec(tuple(laws), load_scenarios(paths["configurations"]),
-                        load_capture(paths["capture"]))
+    capture = (load_capture(paths["capture"]) if "capture" in paths else
+               capture_from_mapping(spec["capture"], study_name, file, base))
+    return GuidanceSpec(tuple(laws), load_scenarios(paths["configurations"]), capture)
 
 
 def _stored(capture) -> dict | None:

@@ -1,19 +1,26 @@
 """Capture-region maps: where each guidance law catches the slot (``studies/capture.yaml``).
 
-A capture study file::
+A capture study is the ``capture:`` mapping of a study file's ``guidance:`` section
+(``beltsync.capture.report``; the study file is also a report: ``beltsync report
+studies/capture.yaml``)::
 
-    capture: capture_maps              # name
-    description: ...
-    grid: {x: [-2.5, 2.5], y: [-2.5, 2.5], points: 40}   # cell centres, points x points
-    maps:                              # each: every law x belt speed x v_Pe, on the grid
-      - {laws: [lhg, pursuit, pn, soft], v_belt: [0.5, 1.5, 2.5], v_Pe: [3.0]}
-    limits:                            # the belt speed up to which a law catches from
-      law: lhg                         # given start points (a fine ladder of speeds)
-      points: [[-0.5, -0.5], [-1.0, -0.5]]
-      v_Pe: [1.0, 3.0, 3.75, 4.25]
-      v_belt: {from: 0.25, to: 4.0, step: 0.25}
-    seed: 1                            # noise realisation of every run
-    out: ../reports/capture            # where the tables and figures go
+    study: capture_maps
+    ...
+    guidance:
+      ...
+      capture:
+        grid: {x: [-2.5, 2.5], y: [-2.5, 2.5], points: 40}  # cell centres, points^2
+        maps:                          # each: every law x belt speed x v_Pe, on the grid
+          - {laws: [lhg, pursuit, pn, soft], v_belt: [0.5, 1.5, 2.5], v_Pe: [3.0]}
+        limits:                        # the belt speed up to which a law catches from
+          law: lhg                     # given start points (a ladder of speeds)
+          points: [[-0.5, -0.5], [-1.0, -0.5]]
+          v_Pe: [1.0, 3.0, 3.75, 4.25]
+          v_belt: {from: 0.25, to: 4.0, step: 0.25}
+        seed: 1                        # noise realisation of every run
+        out: ../reports/capture        # where the tables and figures go
+
+``capture:`` may instead name another study file whose section it is.
 
 ``python -m beltsync.capture studies/capture.yaml`` runs it (:func:`run_capture`) and
 writes ``capture.csv`` (one row per run, unreachable start points included, a failed
@@ -41,7 +48,7 @@ from beltsync.errors import DiagramError
 __all__ = ["CaptureStudy", "load_capture", "grid_points", "map_tasks", "limit_tasks",
            "run_capture", "summarise", "belt_limits", "read_rows", "write_rows"]
 
-_KEYS = ("capture", "description", "grid", "maps", "limits", "seed", "out")
+_KEYS = ("grid", "maps", "limits", "seed", "out")
 
 
 @dataclass(frozen=True)
@@ -50,7 +57,6 @@ class CaptureStudy:
 
     name: str
     file: str
-    description: str
     grid: tuple            # (x_min, x_max, y_min, y_max, points)
     maps: tuple            # of (laws, v_belt values, v_Pe values)
     limits: dict | None    # law, points, v_Pe, v_belt (list)
@@ -77,7 +83,8 @@ def _numbers(value, file, line, field, positive=False) -> list:
 
 
 def load_capture(path) -> CaptureStudy:
-    """Read and check a capture study file (format in the module docstring).
+    """Read and check a capture study: the ``guidance: capture:`` section of a study
+    file (format in the module docstring), or of the study file it names.
 
     Raises
     ------
@@ -86,32 +93,47 @@ def load_capture(path) -> CaptureStudy:
     """
     path = Path(path)
     file = str(path)
-    data = load_yaml(path)
-    if not isinstance(data, LineDict) or "capture" not in data:
-        _fail("a capture study starts with 'capture: NAME'", file, 1, "capture")
+    top = load_yaml(path)
+    if not isinstance(top, LineDict) or "study" not in top:
+        _fail("a study file starts with 'study: NAME'", file, 1, "study")
+    guidance = top.get("guidance")
+    if not isinstance(guidance, LineDict) or "capture" not in guidance:
+        _fail("expected a 'guidance:' section with 'capture:'", file, top.line, "guidance")
+    data = guidance["capture"]
+    if isinstance(data, str):
+        return load_capture((path.resolve().parent / data).resolve())
+    return capture_from_mapping(data, str(top["study"]), file, path.resolve().parent)
+
+
+def capture_from_mapping(data, name: str, file: str, base: Path) -> CaptureStudy:
+    """Check a ``capture:`` mapping of `file` (paths relative to `base`)."""
+    if not isinstance(data, LineDict):
+        _fail("expected {grid, maps, limits, seed, out}", file, None, "guidance.capture")
     for key in data:
         if key not in _KEYS:
             _fail(f"unknown key {key!r} (allowed: {', '.join(_KEYS)})", file,
-                  data.line_of(key), key)
+                  data.line_of(key), f"guidance.capture.{key}")
     grid = data.get("grid")
     if not isinstance(grid, LineDict) or set(grid) != {"x", "y", "points"}:
         _fail("expected {x: [min, max], y: [min, max], points: N}", file,
-              data.line_of("grid") if "grid" in data else data.line, "grid")
-    x = _numbers(grid["x"], file, grid.line_of("x"), "grid.x")
-    y = _numbers(grid["y"], file, grid.line_of("y"), "grid.y")
+              data.line_of("grid") if "grid" in data else data.line,
+              "guidance.capture.grid")
+    x = _numbers(grid["x"], file, grid.line_of("x"), "guidance.capture.grid.x")
+    y = _numbers(grid["y"], file, grid.line_of("y"), "guidance.capture.grid.y")
     points = grid["points"]
     if len(x) != 2 or len(y) != 2 or x[0] >= x[1] or y[0] >= y[1]:
-        _fail("expected [min, max] with min < max", file, grid.line, "grid")
+        _fail("expected [min, max] with min < max", file, grid.line, "guidance.capture.grid")
     if isinstance(points, bool) or not isinstance(points, int) or points < 2:
         _fail(f"expected a whole number >= 2, got {points!r}", file,
-              grid.line_of("points"), "grid.points")
+              grid.line_of("points"), "guidance.capture.grid.points")
     maps = []
     items = data.get("maps")
     if not isinstance(items, LineList) or not items:
         _fail("expected a list of {laws: [...], v_belt: [...], v_Pe: [...]}", file,
-              data.line_of("maps") if "maps" in data else data.line, "maps")
+              data.line_of("maps") if "maps" in data else data.line,
+              "guidance.capture.maps")
     for i, item in enumerate(items):
-        where = f"maps[{i}]"
+        where = f"guidance.capture.maps[{i}]"
         if not isinstance(item, LineDict) or set(item) != {"laws", "v_belt", "v_Pe"}:
             _fail("expected {laws: [...], v_belt: [...], v_Pe: [...]}", file,
                   items.line_of(i), where)
@@ -130,37 +152,36 @@ def load_capture(path) -> CaptureStudy:
         if not isinstance(spec, LineDict) or set(spec) != {"law", "points", "v_Pe",
                                                            "v_belt"}:
             _fail("expected {law, points, v_Pe, v_belt: {from, to, step}}", file,
-                  data.line_of("limits"), "limits")
+                  data.line_of("limits"), "guidance.capture.limits")
         if spec["law"] not in LAWS:
             _fail(f"expected one of {', '.join(LAWS)}", file, spec.line_of("law"),
-                  "limits.law")
+                  "guidance.capture.limits.law")
         pts = spec["points"]
         if not isinstance(pts, list) or not pts or any(
                 not isinstance(p, list) or len(p) != 2 for p in pts):
             _fail("expected a list of [x, y] points (m)", file, spec.line_of("points"),
-                  "limits.points")
+                  "guidance.capture.limits.points")
         ladder = spec["v_belt"]
         if not isinstance(ladder, dict) or set(ladder) != {"from", "to", "step"} or any(
                 isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0
                 for v in ladder.values()) or ladder["from"] > ladder["to"]:
             _fail("expected {from: v, to: v, step: dv}, positive, from <= to", file,
-                  spec.line_of("v_belt"), "limits.v_belt")
+                  spec.line_of("v_belt"), "guidance.capture.limits.v_belt")
         n = int(math.floor((ladder["to"] - ladder["from"]) / ladder["step"] + 1e-9)) + 1
         limits = {"law": spec["law"],
                   "points": [tuple(_numbers(p, file, spec.line_of("points"),
-                                            "limits.points")) for p in pts],
+                                            "guidance.capture.limits.points")) for p in pts],
                   "v_Pe": _numbers(spec["v_Pe"], file, spec.line_of("v_Pe"),
-                                   "limits.v_Pe", positive=True),
+                                   "guidance.capture.limits.v_Pe", positive=True),
                   "v_belt": [round(ladder["from"] + k * ladder["step"], 10)
                              for k in range(n)]}
     seed = data.get("seed", 1)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         _fail(f"expected a whole number >= 0, got {seed!r}", file, data.line_of("seed"),
-              "seed")
-    out = (path.resolve().parent / str(data.get("out", f"../reports/{data['capture']}")))
-    return CaptureStudy(str(data["capture"]), file, str(data.get("description", "")).strip(),
-                        (x[0], x[1], y[0], y[1], int(points)), tuple(maps), limits,
-                        int(seed), out.resolve())
+              "guidance.capture.seed")
+    out = base / str(data.get("out", f"../reports/{name}"))
+    return CaptureStudy(name, file, (x[0], x[1], y[0], y[1], int(points)), tuple(maps),
+                        limits, int(seed), out.resolve())
 
 
 def grid_points(grid) -> tuple:

@@ -410,7 +410,7 @@ def load_study(path: str | Path | None = None) -> Study:
     guidance = None
     if "guidance" in data:
         from beltsync.capture.report import parse_guidance
-        guidance = parse_guidance(data["guidance"], base, file)
+        guidance = parse_guidance(data["guidance"], base, file, name)
     have = {"runs": bool(runs), "paper": paper is not None, "step": bool(steps),
             "choices": bool(choices), "guidance": guidance is not None}
     for i, section in enumerate(include):

@@ -65,7 +65,7 @@ def study_schema() -> dict:
                      "properties": {"laws": {"type": "array", "minItems": 1,
                                              "items": {"enum": list(LAWS)}},
                                     "configurations": {"type": "string"},
-                                    "capture": {"type": "string"}},
+                                    "capture": {"type": ["string", "object"]}},
                      "additionalProperties": False},
     }
     return {

@@ -1,0 +1,127 @@
+"""Capture studies on a tiny grid: every grid point is a row, a failed run is a row,
+the summary and the limits follow from the rows, the report shows the runs' numbers,
+and each law's engagement agrees between the compiled and the python engines."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import beltsync
+from beltsync.capture.laws import LAWS, engagement_model
+from beltsync.capture.runs import ROW_FIELDS, reachable, run_row
+from beltsync.capture.study import (belt_limits, grid_points, load_capture, map_tasks,
+                                    read_rows, run_capture, summarise, write_rows)
+from beltsync.errors import DiagramError
+
+HERE = Path(__file__).parent
+TINY = HERE / "tiny_capture.yaml"
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    import dataclasses
+    study = load_capture(TINY)
+    out = tmp_path_factory.mktemp("capture")
+    return run_capture(dataclasses.replace(study, out=out), jobs=1), study, out
+
+
+def test_every_grid_point_is_a_row(tiny):
+    outcome, study, out = tiny
+    xs, ys = grid_points(study.grid)
+    # cell centres of a 4 x 4 grid over [-2.5, 2.5]^2: +-0.625 and +-1.875 m
+    np.testing.assert_allclose(xs, [-1.875, -0.625, 0.625, 1.875])
+    rows = outcome["rows"]
+    assert len(rows) == 2 * 16        # two laws, one belt speed, one v_Pe
+    unreachable = [r for r in rows if r["outcome"] == "unreachable"]
+    # the four corners (|r| = 2.65 m > 2.5 m) per law
+    assert len(unreachable) == 2 * 4
+    assert all(abs(r["x_P0"]) == abs(r["y_P0"]) == 1.875 for r in unreachable)
+    assert read_rows(out / "capture.csv") == rows     # numbers exactly, through repr
+    assert (out / "map_1_v1.png").is_file()
+
+
+def test_summary_and_limits_follow_from_the_rows(tiny):
+    outcome, _, _ = tiny
+    for entry in outcome["summary"]:
+        group = [r for r in outcome["rows"] if r["law"] == entry["law"]
+                 and r["outcome"] != "unreachable"]
+        catches = [r for r in group if r["outcome"] == "catch"]
+        assert entry["points"] == 12
+        assert entry["capture_fraction"] == len(catches) / 12
+        assert entry["median_time_s"] == pytest.approx(
+            np.median([r["engagement_time_s"] for r in catches]))
+    soft = next(e for e in outcome["summary"] if e["law"] == "soft")
+    # the soft catch's design point: 0.02 m/s at the catch, within 0.05 m/s
+    assert soft["median_impact_speed_m_s"] < 0.05
+    assert len(outcome["limits"]) == 1 and outcome["limits"][0]["ladder"] == [0.5, 1.0]
+
+
+def test_belt_limits_of_a_made_up_ladder():
+    rows = [{"law": "lhg", "x_P0": 0.0, "y_P0": -1.0, "v_Pe": 2.0, "v_belt": v,
+             "outcome": o} for v, o in ((0.5, "catch"), (1.0, "catch"),
+                                        (1.5, "no_solution"), (2.0, "catch"))]
+    (limit,) = belt_limits(rows[::-1])
+    assert limit["catches_up_to_m_s"] == 1.0
+    assert limit["first_miss_m_s"] == 1.5 and limit["first_miss_outcome"] == "no_solution"
+    assert limit["also_catches_at"] == [2.0]
+
+
+def test_a_failed_run_is_a_row():
+    row = run_row({"law": "lhg", "x_P0": -0.5, "y_P0": -0.5, "v_belt": 1.0,
+                   "v_Pe": -1.0})                 # the start-up ramp refuses v_Pe <= 0
+    assert row["outcome"] == "error" and "v_Pe" in row["message"]
+    assert set(row) == set(ROW_FIELDS)
+    assert not reachable(2.0, 1.6) and reachable(-0.5, -0.5)
+
+
+def test_rows_survive_csv(tmp_path):
+    row = run_row({"law": "pursuit", "x_P0": 3.0, "y_P0": 0.0, "v_belt": 1.0, "v_Pe": 1.0})
+    write_rows([row], tmp_path / "r.csv", parquet=False)
+    assert read_rows(tmp_path / "r.csv")[0]["outcome"] == "unreachable"
+
+
+def test_a_bad_capture_section_names_its_line(tmp_path):
+    text = TINY.read_text().replace("points: 4}", "points: 1}")
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(DiagramError, match=r"bad.yaml:7: guidance.capture.grid.points"):
+        load_capture(path)
+
+
+def test_map_tasks_cover_every_law_and_speed():
+    study = load_capture(HERE.parent.parent / "studies" / "capture.yaml")
+    tasks = map_tasks(study)
+    assert study.grid[4] >= 40      # the issue asks for at least 40 x 40
+    assert {t["law"] for t in tasks} == set(LAWS)
+    # lattice count in units of 1/16 m: centres (2i - 39, 2j - 39) within radius 40
+    inside = sum((2 * i - 39) ** 2 + (2 * j - 39) ** 2 <= 1600
+                 for i in range(40) for j in range(40))
+    assert sum(reachable(t["x_P0"], t["y_P0"]) for t in tasks
+               if t["law"] == "pursuit" and t["v_belt"] == 0.5) == inside == 1264
+
+
+@pytest.mark.parametrize("law", list(LAWS))
+def test_compiled_and_python_engines_agree_on_each_law(law):
+    # the start-up and the first 0.05 s of guidance: the compiled module of each law's
+    # structure against its blocks' Python functions
+    model = engagement_model(law, set={"v_belt": 1.0, "v_Pe": 3.0})
+    fast = model.simulate(engine="compiled", stop_time=0.15)
+    slow = model.simulate(engine="python", stop_time=0.15)
+    # same arithmetic in another order (numba's fused operations): round-off, grown
+    # over 1500 steps of a loop with 1e4 1/s derivative gains
+    np.testing.assert_allclose(fast["tip_position"], slow["tip_position"], atol=1e-9)
+    np.testing.assert_allclose(fast["theta_dot_cmd"], slow["theta_dot_cmd"], atol=1e-6)
+
+
+def test_the_report_shows_the_runs_numbers(tmp_path):
+    pypdf = pytest.importorskip("pypdf")
+    path, pages = beltsync.make_report(TINY, tmp_path / "tiny.pdf", progress=False)
+    text = " ".join(page.extract_text() for page in pypdf.PdfReader(path).pages)
+    assert pages == 3
+    lhg_1 = run_row({"law": "lhg", "x_P0": -0.5, "y_P0": -0.5, "v_belt": 0.5,
+                     "v_Pe": 4.25, "seed": 1})
+    # configuration 1 under LHG: its engagement time, as the report prints it (4 digits)
+    assert f"{lhg_1['engagement_time_s']:.4g}" in text
+    assert "Does the paper's claim hold?" in text
+    assert not (HERE / "tiny_out").exists()     # the report writes only its PDF
