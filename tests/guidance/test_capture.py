@@ -11,7 +11,7 @@ import beltsync
 from beltsync.capture.laws import LAWS, engagement_model
 from beltsync.capture.runs import ROW_FIELDS, reachable, run_row
 from beltsync.capture.study import (belt_limits, grid_points, load_capture, map_tasks,
-                                    read_rows, run_capture, summarise, write_rows)
+                                    read_rows, run_capture, write_rows)
 from beltsync.errors import DiagramError
 
 HERE = Path(__file__).parent

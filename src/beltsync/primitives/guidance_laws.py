@@ -220,10 +220,10 @@ class SoftCatchGuidance(Primitive):
     closing speed c of :func:`soft_catch_closing_speed` and ``c_far`` LHG's closing
     speed at ``max(cruise_speed, |q| + c_min)`` (:func:`lhg_closing_speed`), q the
     slot's speed across the line of sight: a speed at which Eq. 26 always has a
-    solution. The flag is 1.0 where it has none at ``cruise_speed`` itself. The speeds across the line of
-    sight always match, so the line of sight does not turn (parallel navigation, as
-    LHG), and the relative velocity at range R is ``-c r_hat``: ``|v_P - v_S| = u_f`` at
-    ``R = catch_range``.
+    solution. The flag is 1.0 where it has none at ``cruise_speed`` itself. The speeds
+    across the line of sight always match, so the line of sight does not turn (parallel
+    navigation, as LHG), and the relative velocity at range R is ``-c r_hat``:
+    ``|v_P - v_S| = u_f`` at ``R = catch_range``.
     """
 
     type_name = "soft_catch_guidance"
