@@ -28,7 +28,8 @@ ROOT = Path(__file__).resolve().parents[2]
 DIAGRAMS = [p for p in sorted((ROOT / "diagrams").glob("*.yaml")) + sorted(
     (ROOT / "diagrams" / "examples").glob("*.yaml")) if file_kind(p) == "diagram"]
 COMPOSITES = sorted((ROOT / "blocks").glob("*.yaml"))
-# A diagram that uses every composite in blocks/, to load mutated composites through.
+# A diagram that uses every composite in blocks/ (the guidance_* variants in place of
+# its guidance), to load mutated composites through.
 USES_COMPOSITES = ROOT / "diagrams" / "engagement.yaml"
 
 TOKENS = ["x", "-1", "0", "1e999", "-1e999", "[1,2]", "[[1, 2], [3]]", "[]", "{}", "pi/0",
@@ -115,7 +116,10 @@ def test_mutated_files_load_or_fail_cleanly(source, tmp_path):
         # the using file comes first on the library path
         target = tmp_path / source.name
         diagram = tmp_path / USES_COMPOSITES.name
-        diagram.write_text(USES_COMPOSITES.read_text())
+        text = USES_COMPOSITES.read_text()
+        if source.stem.startswith("guidance_"):   # a guidance law's variant, same ports
+            text = text.replace("type: guidance,", f"type: {source.stem},")
+        diagram.write_text(text)
     else:
         target = diagram = tmp_path / source.name
     target.write_text(original)

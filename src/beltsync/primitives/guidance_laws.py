@@ -48,7 +48,7 @@ _SINGULAR = Parameter("singular_tolerance", 1e-6, "m", "damping mu of the damped
 
 
 def _command_outputs(heading_cmd, speed):
-    """The two common ``Signal`` declarations' values: velocity along a heading."""
+    """The velocity (m/s, a 2-tuple) of `speed` (m/s) along `heading_cmd` (rad)."""
     return speed * math.cos(heading_cmd), speed * math.sin(heading_cmd)
 
 
