@@ -1,5 +1,6 @@
-"""``python -m beltsync.capture STUDY.yaml [--jobs N] [--out DIR] [--no-figures]``: run a
-capture study and print its summary (docs/guidance.md)."""
+"""``python -m beltsync.capture STUDY.yaml [--jobs N] [--out DIR] [--no-figures]
+[--reuse maps] [--reuse limits]``: run a capture study and print its summary
+(docs/guidance.md)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=0, help="worker processes (0: up to 2)")
     parser.add_argument("--out", help="output folder (default: the study's out:)")
     parser.add_argument("--no-figures", action="store_true")
+    parser.add_argument("--reuse", action="append", choices=("maps", "limits"), default=[],
+                        help="take this part's rows from the output folder where they "
+                             "belong to the study (repeatable)")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     from beltsync.capture.study import load_capture, run_capture
@@ -36,7 +40,7 @@ def main(argv=None) -> int:
             if done == total:
                 sys.stderr.write("\n")
     outcome = run_capture(study, jobs=args.jobs, progress=progress,
-                          figures=not args.no_figures)
+                          figures=not args.no_figures, reuse=tuple(args.reuse))
     print(outcome["text"])
     print(f"written to {study.out}")
     return 0

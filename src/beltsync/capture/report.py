@@ -13,8 +13,8 @@ and its sections ``laws`` (the five configurations under each law), ``capture`` 
 maps and the table of capture fractions and medians) and ``claim`` (up to which belt
 speed LHG catches from the paper's start points). :func:`compute_guidance` runs the
 configurations; the capture study's rows are read from its output folder when they were
-written by the same study (same grid, maps and seed: ``fingerprint.json``), and run
-otherwise (``python -m beltsync.capture`` writes them; minutes, see docs/guidance.md) into the
+written by the same study (``fingerprint.json``: the grid, maps and seed for the maps,
+the ladder and seed for the limits), and run otherwise (``python -m beltsync.capture`` writes them; minutes, see docs/guidance.md) into the
 report's scratch folder.
 """
 
@@ -79,24 +79,10 @@ def parse_guidance(spec, base: Path, file: str, study_name: str = "") -> Guidanc
     return GuidanceSpec(tuple(laws), load_scenarios(paths["configurations"]), capture)
 
 
-def _stored(capture) -> dict | None:
-    """The capture study's stored rows, if its output folder holds this study's."""
-    from beltsync.capture.study import read_rows
-    out = capture.out
-    try:
-        if (out / "fingerprint.json").read_text(encoding="utf-8") != capture.fingerprint():
-            return None
-        return {"rows": read_rows(out / "capture.csv"),
-                "limit_rows": read_rows(out / "limits.csv"),
-                "text": (out / "summary.txt").read_text(encoding="utf-8")}
-    except OSError:
-        return None
-
-
 def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
-                     jobs: int = 0) -> dict:
-    """Run the five configurations under every law, and get the capture study's rows
-    (stored or run); draw the maps into `scratch`.
+                     jobs: int = 0, configurations: bool = True) -> dict:
+    """Run the five configurations under every law (unless `configurations` is false),
+    and get the capture study's rows (stored or run); draw the maps into `scratch`.
 
     Returns
     -------
@@ -107,37 +93,56 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
     """
     from beltsync.capture.figures import capture_maps
     from beltsync.capture.runs import run_rows
-    from beltsync.capture.study import belt_limits, run_capture, summarise
+    from beltsync.capture.study import belt_limits, stored_rows, summarise
     tasks = []
-    for conf in spec.configurations.configurations:
+    for conf in (spec.configurations.configurations if configurations else ()):
         for law in spec.laws:
             p = conf.parameters
             tasks.append({"law": law, "x_P0": float(p["x_P0"]), "y_P0": float(p["y_P0"]),
                           "v_belt": float(p["v_belt"]), "v_Pe": float(p["v_Pe"]),
                           "seed": spec.configurations.seed, "conf": conf.conf})
-    if progress:
+    if progress and tasks:
         sys.stderr.write(f"  report: the five configurations under {len(spec.laws)} "
                          f"laws ({len(tasks)} runs)\n")
     rows = run_rows(tasks, jobs=jobs)
     for task, row in zip(tasks, rows):
         row["conf"] = task["conf"]
-    stored = _stored(spec.capture)
-    if stored is None:
+    stored = stored_rows(spec.capture)
+    missing = [part for part in ("maps", "limits") if part not in stored]
+    if missing:
         if progress:
-            sys.stderr.write(f"  report: running the capture study {spec.capture.file} "
-                             f"(no stored rows of it in {spec.capture.out})\n")
+            sys.stderr.write(f"  report: running the {' and '.join(missing)} of "
+                             f"{spec.capture.file} (no stored rows of them in "
+                             f"{spec.capture.out})\n")
         # into the scratch folder: a report writes nothing but its PDF
-        ran = run_capture(dataclasses.replace(spec.capture, out=Path(scratch) / "capture"),
-                          jobs=jobs, figures=False)
-        stored = {"rows": ran["rows"], "limit_rows": ran["limit_rows"], "text": ran["text"]}
-        source = "run for this report"
-    else:
-        source = f"read from {spec.capture.out} (written by python -m beltsync.capture)"
+        scratch_study = dataclasses.replace(spec.capture, out=Path(scratch) / "capture")
+        ran = _run_missing(scratch_study, stored, jobs)
+        stored = {"maps": ran["rows"], "limits": ran["limit_rows"]}
+    source = {part: ("run for this report" if part in missing
+                     else f"read from {spec.capture.out} (written by python -m "
+                          "beltsync.capture)") for part in ("maps", "limits")}
+    stored = {"rows": stored["maps"], "limit_rows": stored["limits"]}
     maps = capture_maps(stored["rows"], spec.capture, Path(scratch))
     return {"configurations": rows, "rows": stored["rows"],
             "limit_rows": stored["limit_rows"], "summary": summarise(stored["rows"]),
             "limits": belt_limits(stored["limit_rows"]), "maps": maps,
-            "capture_source": source, "laws": spec.laws, "capture": spec.capture}
+            "capture_source": source["maps"], "limits_source": source["limits"],
+            "laws": spec.laws, "capture": spec.capture}
+
+
+def _run_missing(scratch_study, stored: dict, jobs: int) -> dict:
+    """Run a capture study in a scratch folder, reusing the parts in `stored`."""
+    from beltsync.capture.study import run_capture, write_rows
+    folder = scratch_study.out
+    folder.mkdir(parents=True, exist_ok=True)
+    if stored:   # put the stored parts where run_capture finds them
+        import json
+        for part, name in (("maps", "capture.csv"), ("limits", "limits.csv")):
+            if part in stored:
+                write_rows(stored[part], folder / name, parquet=False)
+        (folder / "fingerprint.json").write_text(json.dumps(
+            {p: scratch_study.fingerprints()[p] for p in stored}), encoding="utf-8")
+    return run_capture(scratch_study, jobs=jobs, figures=False, reuse=tuple(stored))
 
 
 def _number(value, digits=3):
@@ -292,7 +297,7 @@ def claim_section(doc, outcome) -> None:
         "of its two start points and each v_Pe of the reconstructed Table 2, the study "
         "runs the paper's law on a ladder of belt speeds; the table gives the largest "
         "speed up to which every rung caught, the first miss and its reason, and any "
-        "faster rung that caught again.")
+        f"faster rung that caught again. The rows were {g['limits_source']}.")
     rows = [["law", "start (m)", "v_Pe (m/s)", "catches up to (m/s)", "first miss (m/s)",
              "why", "catches again at (m/s)"]]
     for e in g["limits"]:

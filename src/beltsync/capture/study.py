@@ -46,7 +46,7 @@ from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import DiagramError
 
 __all__ = ["CaptureStudy", "load_capture", "grid_points", "map_tasks", "limit_tasks",
-           "run_capture", "summarise", "belt_limits", "read_rows", "write_rows"]
+           "run_capture", "stored_rows", "summarise", "belt_limits", "read_rows", "write_rows"]
 
 _KEYS = ("grid", "maps", "limits", "seed", "out")
 
@@ -63,10 +63,13 @@ class CaptureStudy:
     seed: int
     out: Path
 
-    def fingerprint(self) -> str:
-        """What the maps' rows depend on, as text: a stored ``capture.csv`` belongs to
-        this study when its fingerprint matches."""
-        return json.dumps({"grid": self.grid, "maps": self.maps, "seed": self.seed})
+    def fingerprints(self) -> dict:
+        """What the stored rows depend on, as texts: ``maps`` for ``capture.csv`` (grid,
+        maps, seed), ``limits`` for ``limits.csv`` (the ladder, seed). Stored rows belong
+        to this study when their fingerprint matches (``fingerprint.json``)."""
+        return {"maps": json.dumps({"grid": self.grid, "maps": self.maps,
+                                    "seed": self.seed}),
+                "limits": json.dumps({"limits": self.limits, "seed": self.seed})}
 
 
 def _fail(message, file, line, field):
@@ -352,20 +355,47 @@ def summary_text(summary: list, limits: list) -> str:
     return "\n".join(lines)
 
 
+def stored_rows(study: CaptureStudy) -> dict:
+    """The rows in ``study.out`` that belong to `study`: ``{"maps": rows}`` and/or
+    ``{"limits": rows}``, each present only where its fingerprint matches."""
+    out = study.out
+    try:
+        stored = json.loads((out / "fingerprint.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    found = {}
+    for part, name in (("maps", "capture.csv"), ("limits", "limits.csv")):
+        if isinstance(stored, dict) and stored.get(part) == study.fingerprints()[part]:
+            try:
+                found[part] = read_rows(out / name)
+            except OSError:
+                pass
+    return found
+
+
 def run_capture(study: CaptureStudy, jobs: int = 0, progress=None,
-                figures: bool = True) -> dict:
+                figures: bool = True, reuse: tuple = ()) -> dict:
     """Run the maps and the limits of `study` and write everything into ``study.out``.
+
+    Parameters
+    ----------
+    reuse : tuple of {"maps", "limits"}
+        Parts whose rows are taken from ``study.out`` instead of run, where they belong
+        to this study (:func:`stored_rows`); the others are run.
 
     Returns
     -------
     dict
         ``rows``, ``limit_rows``, ``summary``, ``limits``, ``seconds``, ``runs_per_s``,
-        ``files``.
+        ``ran`` (the parts run), ``files``, ``text``.
     """
     start = time.perf_counter()
-    tasks = map_tasks(study)
-    rows = run_rows(tasks, jobs=jobs, progress=progress)
-    limit_rows = run_rows(limit_tasks(study), jobs=jobs, progress=progress)
+    stored = {k: v for k, v in stored_rows(study).items() if k in reuse}
+    ran_parts = [part for part in ("maps", "limits") if part not in stored]
+    rows = stored.get("maps") or run_rows(map_tasks(study), jobs=jobs, progress=progress)
+    limit_rows = stored.get("limits")
+    if limit_rows is None:
+        limit_rows = run_rows(limit_tasks(study), jobs=jobs, progress=progress)
     seconds = time.perf_counter() - start
     summary = summarise(rows)
     limits = belt_limits(limit_rows)
@@ -376,16 +406,18 @@ def run_capture(study: CaptureStudy, jobs: int = 0, progress=None,
         writer = csv.DictWriter(stream, fieldnames=list(summary[0]))
         writer.writeheader()
         writer.writerows(summary)
-    ran = sum(r["outcome"] != "unreachable" for r in rows + limit_rows)
+    ran = sum(r["outcome"] != "unreachable" for part, group in
+              (("maps", rows), ("limits", limit_rows)) if part in ran_parts for r in group)
     text = summary_text(summary, limits)
-    text += (f"\n\n{ran} runs ({len(rows) + len(limit_rows)} rows) in {seconds:.0f} s: "
-             f"{ran / max(seconds, 1e-9):.1f} runs/s")
+    text += (f"\n\nthis command ran {', '.join(ran_parts) or 'nothing'}: {ran} runs in "
+             f"{seconds:.0f} s, {ran / max(seconds, 1e-9):.1f} runs/s"
+             + (f"; reused the stored {', '.join(stored)}" if stored else ""))
     (out / "summary.txt").write_text(text + "\n", encoding="utf-8")
-    (out / "fingerprint.json").write_text(study.fingerprint(), encoding="utf-8")
+    (out / "fingerprint.json").write_text(json.dumps(study.fingerprints()), encoding="utf-8")
     files += [out / "summary.csv", out / "summary.txt"]
     if figures:
         from beltsync.capture.figures import capture_maps
         files += capture_maps(rows, study, out)
     return {"rows": rows, "limit_rows": limit_rows, "summary": summary, "limits": limits,
-            "seconds": seconds, "runs_per_s": ran / max(seconds, 1e-9), "files": files,
-            "text": text}
+            "seconds": seconds, "runs_per_s": ran / max(seconds, 1e-9), "ran": ran_parts,
+            "files": files, "text": text}

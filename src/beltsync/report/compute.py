@@ -146,6 +146,7 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
                                           ("laws", "capture", "claim")):
         from beltsync.capture.report import compute_guidance
         outcome.guidance = compute_guidance(study.guidance, outcome.scratch / "guidance",
-                                            progress=progress, jobs=jobs)
+                                            progress=progress, jobs=jobs,
+                                            configurations=study.includes("laws"))
     outcome.seconds = time.perf_counter() - start
     return outcome
