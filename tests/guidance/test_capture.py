@@ -125,3 +125,16 @@ def test_the_report_shows_the_runs_numbers(tmp_path):
     assert f"{lhg_1['engagement_time_s']:.4g}" in text
     assert "Does the paper's claim hold?" in text
     assert not (HERE / "tiny_out").exists()     # the report writes only its PDF
+
+
+def test_stored_parts_are_reused_only_when_they_belong_to_the_study(tiny):
+    import dataclasses
+    outcome, study, out = tiny
+    again = run_capture(dataclasses.replace(study, out=out), jobs=1, figures=False,
+                        reuse=("maps", "limits"))
+    assert again["ran"] == [] and again["rows"] == outcome["rows"]
+    # another ladder: the stored limits no longer belong to the study, the maps do
+    other = dataclasses.replace(study, out=out,
+                                limits={**study.limits, "v_belt": [0.5]})
+    rerun = run_capture(other, jobs=1, figures=False, reuse=("maps", "limits"))
+    assert rerun["ran"] == ["limits"] and len(rerun["limit_rows"]) == 1

@@ -85,7 +85,7 @@ def map_panel(ax, rows, study, law, v_belt, v_Pe) -> None:
     ax.set_ylim(y0, y1)
     share = np.sum(caught) / max(np.sum(np.isfinite(outcome)
                                         & (outcome != len(OUTCOME_COLOURS) - 1)), 1)
-    ax.set_title(f"{LAW_TITLES.get(law, law)}, v_Pe {v_Pe:g} m/s: {100 * share:.0f} % catch",
+    ax.set_title(f"{LAW_TITLES.get(law, law)}, v_Pe {v_Pe:g} m/s: {100 * share:.1f} % catch",
                  fontsize=7)
     ax.tick_params(labelsize=6)
     ax.set_xlabel("x_P0 (m)", fontsize=6)

@@ -94,6 +94,7 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
     from beltsync.capture.figures import capture_maps
     from beltsync.capture.runs import run_rows
     from beltsync.capture.study import belt_limits, stored_rows, summarise
+    from beltsync.report.sections import relative
     tasks = []
     for conf in (spec.configurations.configurations if configurations else ()):
         for law in spec.laws:
@@ -119,7 +120,7 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
         ran = _run_missing(scratch_study, stored, jobs)
         stored = {"maps": ran["rows"], "limits": ran["limit_rows"]}
     source = {part: ("run for this report" if part in missing
-                     else f"read from {spec.capture.out} (written by python -m "
+                     else f"read from {relative(spec.capture.out)} (written by python -m "
                           "beltsync.capture)") for part in ("maps", "limits")}
     stored = {"rows": stored["maps"], "limit_rows": stored["limits"]}
     maps = capture_maps(stored["rows"], spec.capture, Path(scratch))
@@ -265,7 +266,7 @@ def _reading_capture(summary) -> str:
     parts = []
     for law, group in _by(summary, lambda e: e["law"]).items():
         pieces = ", ".join(
-            f"{100 * e['capture_fraction']:.0f} % at {e['v_belt']:g} m/s (v_Pe "
+            f"{100 * e['capture_fraction']:.1f} % at {e['v_belt']:g} m/s (v_Pe "
             f"{e['v_Pe']:g})" for e in group if e["capture_fraction"] is not None)
         parts.append(f"{LAW_TITLES.get(law, law)}: {pieces}")
     soft = [e for e in summary if e["law"] == "soft" and e["median_impact_speed_m_s"]]
