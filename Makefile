@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test report bench venv clean
+.PHONY: test fuzz report bench venv clean
 
 venv: $(STAMP)
 
@@ -19,6 +19,12 @@ $(STAMP): pyproject.toml setup.py
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest
+
+# The property-based tests of the loader with at least 10,000 generated cases (the
+# "fuzz" Hypothesis profile) instead of the few hundred of `make test`.
+fuzz: $(STAMP)
+	BELTSYNC_HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/diagram/test_properties.py \
+		-q -s -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf

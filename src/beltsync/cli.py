@@ -71,11 +71,15 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_draw(args) -> int:
-    out = Path(args.output)
-    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise BeltsyncError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-    _load(args).draw(out, expand=args.expand)
-    print(f"wrote {out}")
+    from beltsync.diagram.draw import run_draw
+    model = _load(args)
+    try:
+        text = run_draw(model.resolved, args)
+    except BeltsyncError:
+        raise
+    except ValueError as exc:   # the drawing's own refusals (an unknown suffix, ...)
+        raise BeltsyncError(str(exc)) from None
+    print(text)
     return 0
 
 
@@ -149,6 +153,11 @@ def _cmd_reproduce(args) -> int:
     from beltsync.paper.reproduce import table_text
     if args.seeds < 0:
         raise BeltsyncError(f"--seeds {args.seeds}: expected a whole number >= 0")
+    if args.study:
+        from beltsync.paper.scenarios import load_scenarios
+        from beltsync.paper.studies import run_study
+        return run_study(args.study, load_scenarios(args.scenarios), seeds=args.seeds,
+                         as_json=args.json, out=_out_dir(args.out) if args.out else None)
     out = _out_dir(args.out) if args.out else None
     report = reproduce(args.scenarios, seeds=args.seeds, out=out, progress=not args.json)
     if args.json:
@@ -192,7 +201,7 @@ def _cmd_bench(args) -> int:
 #: which calls ``subparsers.add_parser(...)`` and sets ``run=`` (a function of the parsed
 #: arguments returning the exit status) with ``set_defaults``. Errors it raises as
 #: :class:`~beltsync.errors.BeltsyncError` end in one line and exit status 2.
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli",)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -219,8 +228,8 @@ def _parser() -> argparse.ArgumentParser:
 
     draw = sub.add_parser("draw", help="draw a diagram")
     model_args(draw)
-    draw.add_argument("-o", "--output", required=True, help="FILE.png, .pdf or .svg")
-    draw.add_argument("--expand", action="store_true", help="draw composites' insides")
+    from beltsync.diagram.draw import add_draw_arguments
+    add_draw_arguments(draw)
     draw.set_defaults(run=_cmd_draw)
 
     simulate = sub.add_parser("simulate", help="run a diagram")
@@ -253,12 +262,17 @@ def _parser() -> argparse.ArgumentParser:
     step.add_argument("--json", action="store_true", help="print one JSON object")
     step.set_defaults(run=_cmd_step)
 
+    from beltsync.analysis import bode_cli
+    bode_cli.add_parser(sub)
+
     repro = sub.add_parser("reproduce", help="the paper's Table 3 and Figures 9-15")
     repro.add_argument("--scenarios", help="scenario file (default diagrams/scenarios.yaml)")
     repro.add_argument("--seeds", type=int, default=20,
                        help="other noise realisations per configuration (20)")
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
+    repro.add_argument("--study", choices=("select", "sensitivity", "elbow"),
+                       help="run a study behind Table 2 (docs/reproduction.md; minutes)")
     repro.set_defaults(run=_cmd_reproduce)
 
     report = sub.add_parser("report", help="run a study and write its PDF report "
