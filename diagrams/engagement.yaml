@@ -12,7 +12,6 @@ parameters:
   v_belt: 0.5                 # m/s
   v_Pe: 4.25                  # m/s, initial engagement speed (reconstructed: docs/reproduction.md)
   catch_tolerance: 0.01       # m, range that counts as a catch (reconstructed)
-  torque_limit: 1.0e12        # N*m, actuator limit per joint, a number or [joint 1, joint 2] (the paper has none: 1e12 is never reached)
   # Table 1
   a1: 1.25
   a2: 1.25
@@ -32,7 +31,6 @@ blocks:
   controller: {type: controller, a1: a1, theta0: [theta1_0, theta2_0]}
   tip: {type: tip_kinematics, a1: a1, a2: a2}     # true tip state, for the figures
   catch: {type: engagement_geometry}               # true tip-to-slot geometry: the catch
-  actuator: {type: saturation, lower: -torque_limit, upper: torque_limit, size: 2}
 wires:
   - manipulator.theta_measured -> guidance.theta
   - manipulator.theta_dot_measured -> guidance.theta_dot
@@ -43,8 +41,7 @@ wires:
   - manipulator.theta_measured -> controller.theta
   - manipulator.theta_dot_measured -> controller.theta_dot
   - guidance.theta_dot_cmd -> controller.theta_dot_cmd
-  - controller.tau -> actuator.u
-  - actuator.y -> manipulator.tau
+  - controller.tau -> manipulator.tau
   - manipulator.theta -> tip.theta
   - manipulator.theta_dot -> tip.theta_dot
   - tip.position -> catch.tip_position
@@ -67,7 +64,6 @@ log:
   measured_range: guidance.range
   theta_dot_cmd: guidance.theta_dot_cmd
   tau: controller.tau
-  tau_applied: actuator.y
   tip_velocity: tip.velocity
   slot_velocity: belt.velocity
   no_solution: guidance.no_solution

@@ -52,7 +52,8 @@ LAYERS = (
     (3, "sim", lambda m: _under(m, "beltsync.sim")),
     (4, "analysis", lambda m: _under(m, "beltsync.analysis")),
     (5, "paper", lambda m: _under(m, "beltsync.paper")),
-    (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")),
+    (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")
+        or _under(m, "beltsync.capture")),
     (7, "report", lambda m: _under(m, "beltsync.report")),
     (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
         or _under(m, "beltsync.schemas")),

@@ -105,9 +105,10 @@ def test_map_tasks_cover_every_law_and_speed():
 def test_compiled_and_python_engines_agree_on_each_law(law):
     # the start-up and the first 0.05 s of guidance: the compiled module of each law's
     # structure against its blocks' Python functions
+    from beltsync.sim.run import simulate
     model = engagement_model(law, set={"v_belt": 1.0, "v_Pe": 3.0})
-    fast = model.simulate(engine="compiled", stop_time=0.15)
-    slow = model.simulate(engine="python", stop_time=0.15)
+    fast = simulate(model, engine="compiled", stop_time=0.15)
+    slow = simulate(model, engine="python", stop_time=0.15)
     # same arithmetic in another order (numba's fused operations): round-off, grown
     # over 1500 steps of a loop with 1e4 1/s derivative gains
     np.testing.assert_allclose(fast["tip_position"], slow["tip_position"], atol=1e-9)
@@ -138,3 +139,15 @@ def test_stored_parts_are_reused_only_when_they_belong_to_the_study(tiny):
                                 limits={**study.limits, "v_belt": [0.5]})
     rerun = run_capture(other, jobs=1, figures=False, reuse=("maps", "limits"))
     assert rerun["ran"] == ["limits"] and len(rerun["limit_rows"]) == 1
+
+
+def test_a_torque_limit_saturates_the_applied_torque():
+    from beltsync.sim.run import simulate
+    model = engagement_model("lhg", set={"torque_limit": [300.0, 100.0]})
+    run = simulate(model, stop_time=0.12)
+    applied, wanted = run["tau_applied"], run["tau"]
+    assert np.all(np.abs(applied) <= [300.0, 100.0])
+    # where the controller asks for less, the arm gets exactly what it asks
+    inside = np.all(np.abs(wanted) < [300.0, 100.0], axis=1)
+    np.testing.assert_array_equal(applied[inside], wanted[inside])
+    assert np.any(~inside)          # and the limit acts in this start-up

@@ -16,7 +16,7 @@ import numpy as np
 
 from beltsync.analysis.figures import belt_outline, plt, save
 from beltsync.capture.laws import LAW_TITLES
-from beltsync.capture.study import grid_points
+from beltsync.capture.runs import grid_points
 
 __all__ = ["OUTCOME_COLOURS", "PAPER_START_POINTS", "capture_maps", "map_panel"]
 

@@ -3,7 +3,7 @@
 :data:`LAWS` names the laws and the guidance composite that holds each; the paper's LHG
 (``blocks/guidance.yaml``) is the default. :func:`engagement_model` loads
 ``diagrams/engagement.yaml`` with its ``guidance`` block swapped for the law's composite
-(same ports) and any overrides, one model per call.
+(same ports), an optional actuator torque limit, and any overrides, one model per call.
 """
 
 from __future__ import annotations
@@ -40,9 +40,16 @@ def _base_spec() -> dict:
         return yaml.safe_load(stream)
 
 
+#: Default actuator torque limit (N m): never reached, so the limit is off.
+TORQUE_LIMIT_OFF = 1.0e12
+
+
 def engagement_spec(law: str = "lhg") -> dict:
     """The engagement diagram as a dict, with the guidance of `law` (a key of
-    :data:`LAWS`)."""
+    :data:`LAWS`) and an actuator torque limit between the controller and the arm: a
+    ``saturation`` block ``actuator`` at +-``torque_limit`` (a diagram parameter, N m,
+    a number or ``[joint 1, joint 2]``; default :data:`TORQUE_LIMIT_OFF`, never
+    reached), whose output is logged as ``tau_applied``."""
     if law not in LAWS:
         raise DiagramError(f"unknown guidance law {law!r} (one of {', '.join(LAWS)})",
                            field="law")
@@ -50,19 +57,21 @@ def engagement_spec(law: str = "lhg") -> dict:
     guidance = spec["blocks"]["guidance"]
     guidance["type"] = LAWS[law]
     guidance.update(_LAW_WIRING.get(law, {}))
-    if law != "lhg":
-        spec["diagram"] = f"engagement_{law}"
+    spec["diagram"] = f"engagement_{law}"
+    spec["parameters"]["torque_limit"] = TORQUE_LIMIT_OFF
+    spec["blocks"]["actuator"] = {"type": "saturation", "lower": "-torque_limit",
+                                  "upper": "torque_limit", "size": 2}
+    spec["wires"] = [w for w in spec["wires"] if w != "controller.tau -> manipulator.tau"]
+    spec["wires"] += ["controller.tau -> actuator.u", "actuator.y -> manipulator.tau"]
+    spec["log"]["tau_applied"] = "actuator.y"
     return spec
 
 
 @lru_cache(maxsize=None)
 def engagement_file(law: str = "lhg") -> Path:
-    """A diagram file of the engagement under `law`: ``diagrams/engagement.yaml`` for
-    LHG, else a copy with the law's guidance written once per process into a scratch
-    folder (loading a file is ten times faster than loading a dict, whose YAML is
-    written and read again at every load)."""
-    if law == "lhg":
-        return Path(find_diagram("engagement"))
+    """A diagram file of :func:`engagement_spec`, written once per process into a
+    scratch folder (loading a file is ten times faster than loading a dict, whose YAML
+    is written and read again at every load)."""
     folder = Path(tempfile.mkdtemp(prefix="beltsync-laws-"))
     atexit.register(shutil.rmtree, folder, True)
     path = folder / f"engagement_{law}.yaml"
@@ -71,6 +80,10 @@ def engagement_file(law: str = "lhg") -> Path:
 
 
 def engagement_model(law: str = "lhg", set: dict | None = None):
-    """The engagement under `law` with overrides `set` (as :func:`beltsync.load`)."""
-    import beltsync       # the public API, imported late: it imports this package
-    return beltsync.load(engagement_file(law), set=set)
+    """The engagement under `law` with overrides `set` (``{"v_belt": 1.0,
+    "torque_limit": [400, 150]}``, as ``--set`` takes them): a resolved model for
+    :func:`beltsync.sim.run.simulate`."""
+    from beltsync.diagram.resolve import load_model
+    overrides = {str(k): (v if isinstance(v, str) else repr(v)) for k, v in
+                 (set or {}).items()}
+    return load_model(engagement_file(law), overrides)

@@ -94,7 +94,6 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
     from beltsync.capture.figures import capture_maps
     from beltsync.capture.runs import run_rows
     from beltsync.capture.study import belt_limits, stored_rows, summarise
-    from beltsync.report.sections import relative
     tasks = []
     for conf in (spec.configurations.configurations if configurations else ()):
         for law in spec.laws:
@@ -120,7 +119,7 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
         ran = _run_missing(scratch_study, stored, jobs)
         stored = {"maps": ran["rows"], "limits": ran["limit_rows"]}
     source = {part: ("run for this report" if part in missing
-                     else f"read from {relative(spec.capture.out)} (written by python -m "
+                     else f"read from {_relative(spec.capture.out)} (written by python -m "
                           "beltsync.capture)") for part in ("maps", "limits")}
     stored = {"rows": stored["maps"], "limit_rows": stored["limits"]}
     maps = capture_maps(stored["rows"], spec.capture, Path(scratch))
@@ -147,8 +146,22 @@ def _run_missing(scratch_study, stored: dict, jobs: int) -> dict:
 
 
 def _number(value, digits=3):
-    from beltsync.report.sections import number
-    return number(value, digits)
+    """`value` with `digits` significant digits; ``-`` for None or NaN (as the
+    report's other tables print numbers)."""
+    if value is None or (isinstance(value, float) and value != value):
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    return f"{float(value):.{digits}g}"
+
+
+def _relative(path) -> str:
+    """`path` relative to the working folder when it is inside it."""
+    path = Path(path).resolve()
+    try:
+        return str(path.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def laws_section(doc, outcome) -> None:

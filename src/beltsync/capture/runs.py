@@ -20,7 +20,7 @@ import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 
-__all__ = ["ROW_FIELDS", "run_row", "run_rows", "reachable"]
+__all__ = ["ROW_FIELDS", "run_row", "run_rows", "reachable", "grid_points"]
 
 #: The columns of a row, in order.
 ROW_FIELDS = ("law", "x_P0", "y_P0", "v_belt", "v_Pe", "torque_limit", "seed", "outcome",
@@ -55,11 +55,13 @@ def run_row(task: dict) -> dict:
     ``stop_time``, ``engine``). Returns a row with the fields :data:`ROW_FIELDS`."""
     from beltsync.analysis.engagement import engagement_metrics
     from beltsync.capture.laws import engagement_model
+    from beltsync.sim.run import simulate
     row = _blank(task)
     if not reachable(task["x_P0"], task["y_P0"]):
         row.update(outcome="unreachable", message="start point outside the arm's reach")
         return row
-    overrides = {k: task[k] for k in ("x_P0", "y_P0", "v_belt", "v_Pe") if k in task}
+    overrides = {k: task[k] for k in ("x_P0", "y_P0", "v_belt", "v_Pe", "seed")
+                 if task.get(k) is not None}
     if task.get("torque_limit") is not None:
         overrides["torque_limit"] = task["torque_limit"]
     start = time.perf_counter()
@@ -67,9 +69,8 @@ def run_row(task: dict) -> dict:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             model = engagement_model(task.get("law", "lhg"), set=overrides)
-            result = model.simulate(engine=task.get("engine", "auto"),
-                                    seed=task.get("seed"),
-                                    stop_time=task.get("stop_time")).raw
+            result = simulate(model, engine=task.get("engine", "compiled"),
+                              stop_time=task.get("stop_time"))
         metrics = engagement_metrics(result)
     except Exception as error:             # a failed run is a row with its reason
         row.update(outcome="error", stop_reason="error",
@@ -101,6 +102,15 @@ def _warm(laws, engine: str) -> None:
                  "stop_time": 0.01, "engine": engine})
 
 
+def grid_points(grid) -> tuple:
+    """Cell-centred grid axes ``(xs, ys)`` (m) of ``(x_min, x_max, y_min, y_max, n)``."""
+    import numpy as np
+    x_min, x_max, y_min, y_max, n = grid
+    xs = x_min + (np.arange(n) + 0.5) * (x_max - x_min) / n
+    ys = y_min + (np.arange(n) + 0.5) * (y_max - y_min) / n
+    return xs, ys
+
+
 def run_rows(tasks: list, jobs: int = 0, progress=None, chunk: int = 16) -> list:
     """Run every task (see :func:`run_row`); rows in the order of `tasks`.
 
@@ -114,7 +124,7 @@ def run_rows(tasks: list, jobs: int = 0, progress=None, chunk: int = 16) -> list
     chunk : int
         Tasks per batch sent to a worker.
     """
-    engines = {t.get("engine", "auto") for t in tasks}
+    engines = {t.get("engine", "compiled") for t in tasks}
     for engine in engines:
         _warm(sorted({t.get("law", "lhg") for t in tasks}), engine)
     jobs = jobs or min(2, os.cpu_count() or 1)

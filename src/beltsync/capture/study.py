@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.capture.laws import LAWS
-from beltsync.capture.runs import ROW_FIELDS, run_rows
+from beltsync.capture.runs import ROW_FIELDS, grid_points, run_rows
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import DiagramError
 
@@ -185,14 +185,6 @@ def capture_from_mapping(data, name: str, file: str, base: Path) -> CaptureStudy
     out = base / str(data.get("out", f"../reports/{name}"))
     return CaptureStudy(name, file, (x[0], x[1], y[0], y[1], int(points)), tuple(maps),
                         limits, int(seed), out.resolve())
-
-
-def grid_points(grid) -> tuple:
-    """Cell-centred grid axes ``(xs, ys)`` (m) of ``(x_min, x_max, y_min, y_max, n)``."""
-    x_min, x_max, y_min, y_max, n = grid
-    xs = x_min + (np.arange(n) + 0.5) * (x_max - x_min) / n
-    ys = y_min + (np.arange(n) + 0.5) * (y_max - y_min) / n
-    return xs, ys
 
 
 def map_tasks(study: CaptureStudy) -> list:
