@@ -22,7 +22,7 @@ guidance:
     limits:
       law: lhg
       points: [[-0.5, -0.5], [-1.0, -0.5]]
-      v_Pe: [1.0, 3.0, 3.75, 4.25]
+      v_Pe: [1.25, 3.0, 3.75, 4.0, 4.25]
       v_belt: {from: 0.25, to: 8.0, step: 0.25}
     seed: 1
     out: ../reports/capture
