@@ -5,7 +5,8 @@ description: >
   cell centres over the square of side 2 (a1 + a2) around the base; the 1264 points
   within reach are run, the others are rows marked unreachable. Belt speeds 0.5, 1.5 and
   2.5 m/s. Every law runs with v_Pe = 3.0 m/s (configuration 2's); LHG, the paper's law,
-  also with the extremes of Table 2's v_Pe, 1.0 and 4.25 m/s. The paper's engagement
+  also with v_Pe 1.0 and 4.25 m/s (Table 2's extremes when the maps were run; it now has
+  1.25 m/s for configuration 5). The paper's engagement
   otherwise unchanged: noise seed 1, ODE5 at 1e-4 s, catch within 0.01 m, 2 s to catch.
   The ladder of belt speeds finds up to which speed LHG catches from the paper's two
   start points, for each v_Pe of Table 2. docs/guidance.md explains the choice of belt
