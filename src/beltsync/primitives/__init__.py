@@ -14,6 +14,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     engagement,
     functions,
     guidance,
+    guidance_laws,
     linear,
     math,
     nonlinear,
