@@ -371,6 +371,15 @@ def run_capture(study: CaptureStudy, jobs: int = 0, progress=None,
 
     Parameters
     ----------
+    study : CaptureStudy
+        From :func:`load_capture`; its ``out`` folder receives the tables and
+        figures.
+    jobs : int
+        Worker processes, as :func:`beltsync.capture.runs.run_rows` takes them.
+    progress : callable, optional
+        Called with ``(done, total)`` as rows come in.
+    figures : bool
+        Also draw the map figures.
     reuse : tuple of {"maps", "limits"}
         Parts whose rows are taken from ``study.out`` instead of run, where they belong
         to this study (:func:`stored_rows`); the others are run.
