@@ -20,6 +20,7 @@ from __future__ import annotations
 import os
 import sys
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
@@ -287,11 +288,14 @@ def selection_text(study: dict) -> str:
 
 
 #: The modelling choices of the elbow question (docs/reproduction.md): the feedforward
-#: realisations that gave the paper's fast elbow in the sensitivity study.
+#: realisations that gave the paper's fast elbow in the sensitivity study, and the
+#: backward difference (Simulink's Derivative block). ``{name: overrides}``, where the
+#: override ``diagram`` (if any) names a variant diagram relative to the scenario's.
 ELBOW_CHOICES = {
     "tau_f_10ms": {"controller.derivative_time_constant": "1e-2"},
     "tau_f_30ms": {"controller.derivative_time_constant": "3e-2"},
     "no_feedforward": {"controller.feedforward": "false"},
+    "backward_difference": {"diagram": "variants/backward_difference.yaml"},
 }
 #: v_Pe grid of the refit (m/s): every second value of GRID_V_PE, to halve the runs.
 REFIT_V_PE = GRID_V_PE[::2]
@@ -303,7 +307,8 @@ def refit_study(diagram: str, current: dict, seeds: list, choices: dict = ELBOW_
 
     A modelling choice that moves some cells can be compensated by another Table 2; this
     gives each choice its own best v_Pe per configuration (on the seed mean) before
-    comparing it with the baseline.
+    comparing it with the baseline. A choice's ``diagram`` entry runs that variant
+    diagram (relative to `diagram`'s folder) instead of `diagram`.
 
     Returns
     -------
@@ -313,11 +318,14 @@ def refit_study(diagram: str, current: dict, seeds: list, choices: dict = ELBOW_
     """
     out = {}
     for name, extra in choices.items():
+        overrides = {k: v for k, v in extra.items() if k != "diagram"}
+        path = (str(diagram) if "diagram" not in extra
+                else str(Path(diagram).parent / extra["diagram"]))
         candidates = []
         for conf, parameters in sorted(current.items()):
             for v in REFIT_V_PE:
                 candidates.append((conf, dict(parameters, v_Pe=v)))
-        rows = score_candidates(candidates, seeds, diagram, choices=extra, jobs=jobs,
+        rows = score_candidates(candidates, seeds, path, choices=overrides, jobs=jobs,
                                 progress=progress)
         chosen = {conf: _best(rows, conf) for conf in sorted(current)}
         out[name] = {"choices": dict(extra), "chosen": chosen, "totals": _totals(chosen)}

@@ -46,6 +46,8 @@ VARIANTS = (
      "variants/startup_tip_heading.yaml", {}),
     ("tau_f_0.1ms", "feedforward", "tau_f = 0.1 ms (one step: the bandwidth of a "
      "backward difference)", None, {"controller.derivative_time_constant": "1e-4"}),
+    ("backward_difference", "feedforward", "backward difference of the command over the "
+     "last step (Simulink's Derivative block)", "variants/backward_difference.yaml", {}),
     ("tau_f_3ms", "feedforward", "tau_f = 3 ms", None,
      {"controller.derivative_time_constant": "3e-3"}),
     ("tau_f_10ms", "feedforward", "tau_f = 10 ms", None,
@@ -60,6 +62,8 @@ VARIANTS = (
      "variants/tip_speed_limit.yaml", {"max_joint_speed": "1e6"}),
     ("no_limit", "speed limit", "no speed limit at all", None,
      {"guidance.max_joint_speed": "1e6"}),
+    ("limit_before_ramp", "speed limit", "joint speed limit before the start-up ramp",
+     "variants/limit_before_ramp.yaml", {}),
     ("speed_noise_1e-3", "sensor noise", "joint speeds measured with +-1e-3 rad/s noise",
      "variants/speed_noise.yaml", {}),
     ("speed_noise_1e-2", "sensor noise", "joint speeds measured with +-1e-2 rad/s noise",

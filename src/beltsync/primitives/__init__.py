@@ -9,6 +9,7 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     belt,
     control,
     data,
+    differences,
     discrete,
     discrete_pid,
     engagement,

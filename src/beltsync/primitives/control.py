@@ -34,11 +34,17 @@ from beltsync.primitives.arm_model import (
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = ["bandwidth_matrices", "pi_gains", "DEFAULT_DERIVATIVE_TIME_CONSTANT",
-           "ComputedTorquePI"]
+           "DERIVATIVES", "FILTERED", "INPUT", "ComputedTorquePI"]
 
 #: Default time constant tau_f (s) of the filtered derivative s / (tau_f s + 1) that
 #: realises theta_ddot_d; see :class:`ComputedTorquePI`.
 DEFAULT_DERIVATIVE_TIME_CONSTANT = 1e-3
+
+#: Where theta_ddot_d comes from (parameter ``derivative``), as its derived code: the
+#: block's own filtered derivative, or the input ``theta_ddot_d`` (another block's
+#: realisation, e.g. ``backward_difference``: Simulink's Derivative block).
+DERIVATIVES = ("filtered", "input")
+FILTERED, INPUT = 0, 1
 
 
 def bandwidth_matrices(p):
@@ -120,6 +126,9 @@ def _controller_params():
                   "theta_ddot_d", "positive"),
         Parameter("feedforward", True, "-", "include the feedforward term M theta_ddot_d "
                   "of Eq. 15", "bool"),
+        Parameter("derivative", "filtered", "-", "theta_ddot_d from the block's filtered "
+                  "derivative ('filtered') or from the input theta_ddot_d ('input')",
+                  "choice", choices=DERIVATIVES),
         Parameter("gain_update_period", 0.0, "s", "period at which M, M_dot and the gains "
                   "are recomputed from sampled theta, theta_dot; 0 = continuously",
                   "nonnegative"),
@@ -132,6 +141,11 @@ def _controller_params():
     return shared + own
 
 
+#: The extra input of ``derivative: input``.
+_THETA_DDOT_D = Signal("theta_ddot_d", 2, "rad/s^2", "desired joint accelerations "
+                       "theta_ddot_d of Eq. 15, from another block")
+
+
 @register
 class ComputedTorquePI(Primitive):
     """Computed-torque PI control of the joint speeds, Eqs. 14-20.
@@ -141,7 +155,9 @@ class ComputedTorquePI(Primitive):
     Feedforward (docs/paper.md on Eq. 15). theta_ddot_d is the filtered derivative
     ``s / (tau_f s + 1)`` of ``theta_dot_cmd``: the state ``command_filter`` z follows
     ``z_dot = (theta_dot_cmd - z) / tau_f`` and ``theta_ddot_d = (theta_dot_cmd - z) /
-    tau_f``. The default ``tau_f = 1e-3 s`` puts the filter pole at 1000 rad/s: 16 times
+    tau_f``. (With ``derivative: input`` theta_ddot_d is the input of that name instead,
+    realised by another block, e.g. ``backward_difference``; the filter state is then
+    unused.) The default ``tau_f = 1e-3 s`` puts the filter pole at 1000 rad/s: 16 times
     the 10 Hz loop bandwidth (62.8 rad/s), so at the bandwidth the derivative lags by
     only atan(0.063) = 3.6 deg and follows a ramp within ~1 ms; and 10 ODE5 steps of 1e-4 s
     per time constant (h/tau_f = 0.1, far inside Dormand-Prince's stability region and
@@ -183,13 +199,29 @@ class ComputedTorquePI(Primitive):
                initial="theta_dot0"),
     )
     params = _controller_params()
-    derived = ("friction_coupling",)     # the friction form as a number (Eq. 11's h12)
+    # the friction form as a number (Eq. 11's h12); where theta_ddot_d comes from
+    derived = ("friction_coupling", "derivative_code")
     # the two closed loops of the paper's Figures 7-8 and of the engagement
     analysis_params = ("feedforward", "derivative_time_constant")
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {"friction_coupling": friction_coupling(p.friction)}
+        return {"friction_coupling": friction_coupling(p.friction),
+                "derivative_code": DERIVATIVES.index(p.derivative)}
+
+    @classmethod
+    def input_signals(cls, p):
+        if p.derivative == "input":
+            return cls.inputs + (_THETA_DDOT_D,)
+        return cls.inputs
+
+    @classmethod
+    def output_signals(cls, p):
+        if p.derivative == "input":
+            tau, error = cls.outputs
+            return (Signal(tau.name, tau.size, tau.unit, tau.description,
+                           feedthrough=tau.feedthrough + (_THETA_DDOT_D.name,)), error)
+        return cls.outputs
 
     @classmethod
     def held_signals(cls, p):
@@ -212,7 +244,9 @@ class ComputedTorquePI(Primitive):
         theta, theta_dot, theta_dot_cmd = u[0:2], u[2:4], u[4:6]
         error_integral, command_filter = x[0:2], x[2:4]
         error = (theta_dot_cmd[0] - theta_dot[0], theta_dot_cmd[1] - theta_dot[1])  # Eq. 14
-        if p.feedforward:
+        if p.feedforward and p.derivative_code == INPUT:
+            theta_ddot_d = (u[6], u[7])
+        elif p.feedforward:
             tau_f = p.derivative_time_constant
             theta_ddot_d = ((theta_dot_cmd[0] - command_filter[0]) / tau_f,
                             (theta_dot_cmd[1] - command_filter[1]) / tau_f)
