@@ -28,6 +28,7 @@ NEEDED = {
     "saturation": {"lower": [-1.0, 0.0, 0.2], "upper": 0.5},
     # discrete (t = 0.25 is a hit of each)
     "unit_delay": {"sample_time": 0.05, "size": 2},
+    "backward_difference": {"sample_time": 0.05, "initial": [1.0, -2.0]},
     "discrete_transfer_function": {"num": [1.0, 0.5], "den": [2.0, -0.5, 0.1],
                                    "sample_time": 0.05},
     "discrete_state_space": {"A": [[0.5, 0.1], [0.0, 0.3]], "B": [[1.0], [0.5]],
