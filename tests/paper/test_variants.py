@@ -86,3 +86,45 @@ def test_speed_noise_reaches_the_controller(amplitude):
     same = np.allclose(r["theta_dot"], base["theta_dot"], rtol=0, atol=1e-12)
     # zero noise: the baseline exactly; 0.5 rad/s of noise moves the arm
     assert same == (amplitude == 0.0)
+
+
+def test_limit_before_ramp_scales_the_clipped_command():
+    # a limit of 1 rad/s below the law's commands: during the ramp every command is at
+    # most t/T (the clipped command scaled), and the larger one is exactly t/T
+    r = _run("limit_before_ramp.yaml", max_joint_speed=1.0)
+    t, cmd = r.time, r["theta_dot_cmd"]
+    k = (t > 0.005) & (t < RAMP)
+    largest = np.max(np.abs(cmd[k]), axis=1)
+    np.testing.assert_allclose(largest, t[k] / RAMP, rtol=1e-12)   # round-off only
+
+
+def test_limit_before_ramp_is_the_baseline_while_the_limit_is_idle():
+    # the start-up commands stay far below 20 rad/s: the order of limit and ramp
+    # cannot matter there, so the runs are the same to round-off
+    r = _run("limit_before_ramp.yaml")
+    base = simulate(load_model(DIAGRAMS / "engagement.yaml"), engine="python",
+                    stop_time=0.03)
+    np.testing.assert_allclose(r["theta_dot"], base["theta_dot"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r["tau"], base["tau"], rtol=1e-12, atol=1e-9)
+
+
+def test_backward_difference_variant_feeds_the_controller_the_difference():
+    model = load_model(DIAGRAMS / "variants" / "backward_difference.yaml")
+    blocks = {path: block for path, block in model.leaves()}
+    controller, difference = blocks[("controller",)], blocks[("command_derivative",)]
+    assert controller.type.type_name == "computed_torque_pi"
+    assert controller.params.derivative == "input" and controller.params.feedforward
+    assert difference.type.type_name == "backward_difference"
+    assert difference.params.sample_time == model.solver.step        # one solver step
+    # the same controller values as blocks/controller.yaml's composite
+    base = {path: block for path, block in load_model(DIAGRAMS / "engagement.yaml").leaves()}
+    reference = base[("controller", "pi")].params
+    for name in ("a1", "d1", "d2", "m1", "m2", "Ic1", "Ic2", "b1", "b2", "omega_c1",
+                 "omega_c2", "zeta_c1", "zeta_c2", "gain_update_period"):
+        assert getattr(controller.params, name) == getattr(reference, name), name
+    np.testing.assert_array_equal(controller.params.theta0, reference.theta0)
+    # and it changes the torques
+    r = _run("backward_difference.yaml")
+    other = simulate(load_model(DIAGRAMS / "engagement.yaml"), engine="python",
+                     stop_time=0.03)
+    assert not np.allclose(r["tau"], other["tau"], rtol=0, atol=1e-6)
