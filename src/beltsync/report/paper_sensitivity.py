@@ -16,8 +16,9 @@ __all__ = ["seed_score", "sensitivity_table", "study_marks", "MARKS"]
 #: parameter (or, for a choice given as text, its name).
 MARKS = {
     "catch_tolerance": ("catch_5mm", "catch_2cm", "catch_5cm"),
-    "controller.pi.derivative_time_constant": ("tau_f_0.1ms", "tau_f_3ms", "tau_f_10ms",
-                                               "tau_f_30ms", "no_feedforward"),
+    "controller.pi.derivative_time_constant": ("tau_f_0.1ms", "backward_difference",
+                                               "tau_f_3ms", "tau_f_10ms", "tau_f_30ms",
+                                               "no_feedforward"),
     "manipulator.arm.friction": ("friction_physical",),
     "controller.pi.friction": ("friction_physical",),
     "controller.pi.gain_update_period": ("gains_1ms", "gains_10ms"),
@@ -27,7 +28,8 @@ MARKS = {
     "guidance.lhg.no_solution": ("pursuit",),
     "guidance.startup.ramp_time": ("startup_law_speed", "startup_joint_vector",
                                    "startup_tip_heading"),
-    "guidance.limit.upper": ("tip_limit_25", "tip_limit_25_only", "no_limit"),
+    "guidance.limit.upper": ("tip_limit_25", "tip_limit_25_only", "no_limit",
+                             "limit_before_ramp"),
 }
 
 _ELBOW = ("dtheta2_min_rad_s", (1, 2, 3, 4))
