@@ -18,8 +18,10 @@ _DTHETA2_MIN = (
     "paper's elbow folds faster, to the same angle. No Table 2 of the "
     "seed-mean study moves it (belt speeds 0.5 to 2.5 m/s, initial engagement speeds "
     "0.5 to 5 m/s, 20 seeds each), nor the start-up form, the speed limit, the noise, "
-    "the sample times, the gain period, the friction or the catch rule. Only a slower "
-    "feedforward derivative (tau_f of 10-30 ms, or none) deepens it, at the cost of "
+    "the sample times, the gain period, the friction or the catch rule, nor the "
+    "backward difference over one step (Simulink's Derivative block) as the "
+    "feedforward derivative. Only a slower one (tau_f of 10-30 ms, or none) deepens it, "
+    "at the cost of "
     "more cells elsewhere, even with v_Pe refitted (beltsync reproduce --study elbow; "
     "docs/reproduction.md). It is systematic, not noise (spread over seeds: {noise_std} "
     "rad/s).")
