@@ -78,4 +78,6 @@ log:
   measured_range: guidance.range
   theta_dot_cmd: guidance.theta_dot_cmd
   tau: controller.tau
+  tip_velocity: tip.velocity
+  slot_velocity: belt.velocity
   no_solution: guidance.no_solution

@@ -78,4 +78,6 @@ log:
   measured_range: geometry.range
   theta_dot_cmd: startup.theta_dot_cmd
   tau: controller.tau
+  tip_velocity: tip.velocity
+  slot_velocity: belt.velocity
   no_solution: lhg.no_solution
