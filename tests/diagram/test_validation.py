@@ -125,6 +125,48 @@ def test_a_sample_time_of_whole_steps_is_accepted(write):
     assert load_model(path).solver.step == 1e-4
 
 
+def discrete_diagram(write, sample_time, offset):
+    """A unit delay sampled at `sample_time` (line 6) with `offset` (line 7), step
+    1e-4 s (line 9)."""
+    return write("dz.yaml", f"""
+        diagram: dz
+        blocks:
+          c: {{type: constant}}
+          z:
+            type: unit_delay
+            sample_time: {sample_time}
+            offset: {offset}
+        wires: [c.y -> z.u]
+        solver: {{step: 1e-4}}
+        """)
+
+
+@pytest.mark.parametrize("sample_time, offset, field, line, grid", [
+    # Ts = 2.5 steps: the sample time is to blame (line 6); hits every 2.5e-4 s
+    ("2.5e-4", "0", "sample_time", 6, "0.00025"),
+    # Ts = 5 steps, offset 1.5 steps: offset / Ts = 3/10, hold calls every Ts / 10 =
+    # 5e-5 s, half a step, and the offset is to blame (line 7)
+    ("5e-4", "1.5e-4", "offset", 7, "5e-05"),
+    # Ts below one step
+    ("5e-5", "0", "sample_time", 6, "5e-05"),
+])
+def test_a_discrete_blocks_hits_off_the_step_grid_are_refused(write, sample_time, offset,
+                                                              field, line, grid):
+    path = discrete_diagram(write, sample_time, offset)
+    with pytest.raises(DiagramError, match=rf"dz.yaml:{line}: blocks.z.{field}: sample "
+                       rf"time or offset: .* grid of {grid} s, not a whole number of "
+                       r"solver steps of 0.0001 s \(solver.step, line 9\)"):
+        load_model(path)
+
+
+def test_a_discrete_block_with_whole_step_sample_time_and_offset_is_accepted(write):
+    # Ts = 6 steps, offset 4 steps: offset / Ts = 2/3, hold calls every Ts / 3 = 2
+    # steps, a whole number
+    model = load_model(discrete_diagram(write, "6e-4", "4e-4"))
+    block = dict(model.leaves())[("z",)]
+    assert round(block.sample_period / model.solver.step, 9) == 2
+
+
 @pytest.mark.parametrize("den, message", [
     ("[1e-320, 1]", "below 2.23e-308"),
     ("[0, 1, 1]", "non-zero"),

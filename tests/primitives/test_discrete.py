@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from beltsync.errors import ParameterError, SimulationError
+from beltsync.errors import DiagramError, ParameterError
 from beltsync.primitives import make_block
 from beltsync.sim.run import simulate
 
@@ -268,9 +268,11 @@ def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
                                    rtol=0, atol=1e-12, err_msg=label)
 
 
-def test_a_hit_period_that_is_not_whole_steps_is_refused(tmp_path):
-    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step
+def test_a_hit_period_that_is_not_whole_steps_is_refused_at_load(tmp_path):
+    # offset 0.5 ms of a 4 ms sample time: offset / Ts = 1/8, so hold is called every
+    # 4 ms / 8 = 0.5 ms, half a step; the loader names the offset (line 10 of MULTI_RATE
+    # as written, the second line of the ss block)
     text = MULTI_RATE.replace(f"offset: {STEP}", f"offset: {STEP / 2}")
-    model = load_text(tmp_path, text)
-    with pytest.raises(SimulationError, match="ss"):
-        simulate(model, engine="python")
+    with pytest.raises(DiagramError, match=r"d\.yaml:10: blocks\.ss\.offset: sample time "
+                                           r"or offset: .*grid of 0\.0005 s"):
+        load_text(tmp_path, text)
