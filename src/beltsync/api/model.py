@@ -118,17 +118,18 @@ class Model:
     @classmethod
     def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
         """Load YAML text through a file in a scratch folder (the loader reads files);
-        messages name `shown` instead of the scratch file, and composites are found
-        relative to the working folder."""
+        messages name `shown` instead of the scratch file, and composites and data files
+        are found relative to the working folder (at the time of loading)."""
         from beltsync.diagram.resolve import load_model
-        folders = [*library, os.getcwd()]
+        here = os.getcwd()
+        folders = [*library, here]
 
         def reload(extra: dict):
             with tempfile.TemporaryDirectory(prefix="beltsync-") as scratch:
                 path = Path(scratch) / "diagram.yaml"
                 path.write_text(text, encoding="utf-8")
                 try:
-                    return load_model(path, {**overrides, **extra}, folders)
+                    return load_model(path, {**overrides, **extra}, folders, folder=here)
                 except DiagramError as error:
                     raise _renamed(error, str(path), shown) from None
                 except Exception as error:

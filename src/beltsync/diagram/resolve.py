@@ -39,6 +39,10 @@ from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_out
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import block_types, make_block
 
+#: Parameter domains whose values are text (a string is taken as written unless it
+#: names a parameter in scope).
+TEXT_DOMAINS = ("choice", "text", "file")
+
 __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
            "load_model", "resolve_spec", "default_library", "split_overrides"]
 
@@ -50,7 +54,7 @@ def default_library() -> list[Path]:
 
 
 def load_model(path: str | Path, overrides: dict | None = None,
-               library: list | None = None) -> Model:
+               library: list | None = None, folder: str | Path | None = None) -> Model:
     """Read, resolve and check the diagram in `path`.
 
     Parameters
@@ -63,6 +67,11 @@ def load_model(path: str | Path, overrides: dict | None = None,
         (no dot), block parameters (``block.param``) or parameters deep inside composites.
     library : list of path, optional
         More folders to search for composite blocks.
+    folder : path, optional
+        The folder relative file names written in `path` (``file`` parameters, as
+        ``from_data``'s) are taken from; by default the folder of `path`. (The API
+        gives the working folder for a diagram given as text.) Those written in a
+        composite's file are always taken from that file's folder.
 
     Raises
     ------
@@ -74,7 +83,9 @@ def load_model(path: str | Path, overrides: dict | None = None,
             what = "is a file, not a folder" if Path(folder).exists() else "no such folder"
             raise DiagramError(f"{folder}: {what}", file="--library")
     spec = load_spec(path, kind="diagram")
-    model = resolve_spec(spec, raw_overrides(overrides or {}), library or [])
+    file_folders = {spec.file: Path(folder).resolve()} if folder is not None else {}
+    model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
+                         file_folders=file_folders)
     flatten(model)  # the algebraic-loop check, port by port
     return model
 
@@ -83,7 +94,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                  given: dict | None = None, given_lines: dict | None = None,
                  given_file: str | None = None, stack: tuple = (),
                  given_origins: dict | None = None, path: tuple = (),
-                 tally: Tally | None = None) -> Model:
+                 tally: Tally | None = None, file_folders: dict | None = None) -> Model:
     """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
     values from its use site, `stack` the composite files being resolved, `tally` the
     running totals of the whole model (checked against the limits as blocks are made).
@@ -91,7 +102,8 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     `given_origins` gives, for each name in `given`, ``(file, line, field)`` of the place
     its value was written (the use site, or further out when the use site only passes a
     parameter of its own on); `path` is the composite's place in the diagram
-    (``("manipulator",)``), for naming ``--set`` fields.
+    (``("manipulator",)``), for naming ``--set`` fields. `file_folders` maps a file
+    to the folder its relative file names are taken from, if not its own.
     """
     own, per_block = split_overrides(overrides)
     params_spec = dict(spec.parameters)
@@ -123,7 +135,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     nodes = {}
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
-                                    library, stack, origins, path, tally)
+                                    library, stack, origins, path, tally, file_folders)
     model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
     resolve_wires(model)
     resolve_inputs(model)
@@ -136,7 +148,8 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
 
 def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides: dict,
                   library: list, stack: tuple, origins: dict | None = None,
-                  path: tuple = (), tally: Tally | None = None) -> Node:
+                  path: tuple = (), tally: Tally | None = None,
+                  file_folders: dict | None = None) -> Node:
     field_prefix = f"blocks.{block_spec.name}"
     types = block_types()
     if block_spec.type in types:
@@ -147,7 +160,10 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
             values[key] = evaluate_raw(raw, scope, file=spec.file,
                                        line=block_spec.param_lines.get(key),
                                        field=f"{field_prefix}.{key}", words=False,
-                                       text=domains.get(key) in ("choice", "text"))
+                                       text=domains.get(key) in TEXT_DOMAINS)
+            if domains.get(key) == "file":
+                values[key] = _file_from(values[key], raw, spec.file, origins,
+                                         file_folders)
         for key, raw in overrides.items():
             if "." in key:
                 full = ".".join(path + (block_spec.name, key))
@@ -158,7 +174,7 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
             values[key] = evaluate_raw(text, scope, file="--set", line=None,
                                        field=".".join(path + (block_spec.name, key)),
                                        words=False,
-                                       text=domains.get(key) in ("choice", "text"))
+                                       text=domains.get(key) in TEXT_DOMAINS)
         try:
             check_values(kind, values)
             block = make_block(kind, block_spec.name, values)
@@ -225,10 +241,28 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
     inner = resolve_spec(inner_spec, overrides, library, given=given,
                          given_lines=block_spec.param_lines, given_file=spec.file,
                          stack=stack + (key,), given_origins=given_origins,
-                         path=path + (block_spec.name,), tally=tally)
+                         path=path + (block_spec.name,), tally=tally,
+                         file_folders=file_folders)
     inputs = {name: e.port for name, e in inner.inputs.items()}
     outputs = {name: e.port for name, e in inner.outputs.items()}
     return Node(block_spec.name, block_spec, spec.file, inputs, outputs, model=inner)
+
+
+def _file_from(value, raw, file: str, origins: dict | None, file_folders: dict | None):
+    """A ``file`` parameter's `value` as written by `raw` in `file`: a relative name made
+    absolute from the folder of the file where it was written (`file`, or the file
+    further out that passed it in as a composite's parameter), as the composite blocks
+    a file uses are found from its folder first. Other values go to the block's own
+    checks unchanged. A name given with ``--set`` is taken from the current folder, one
+    written in a file of `file_folders` from the folder given there."""
+    if not isinstance(value, str) or not value or Path(value).is_absolute():
+        return value
+    origin = outside_origin(raw, origins or {}, file)
+    written_in = origin[0] if origin is not None else file
+    if written_in == "--set":
+        return str(Path(value).resolve())       # the command line's: the current folder
+    folder = (file_folders or {}).get(written_in) or Path(written_in).resolve().parent
+    return str(Path(folder) / value)
 
 
 def _one_line(message: str) -> str:

@@ -3,8 +3,10 @@
 The series is given as arrays (``timepts`` and ``values``, in a diagram or through the
 Python API) or read from a file when the block is made: a CSV file (first column the
 time in s, one column per element after it; a first line that is not numbers is a
-header) or an NPZ file (arrays ``timepts`` (or ``time``) and ``values``). A relative
-file name is taken from the current working directory.
+header) or an NPZ file (arrays ``timepts`` (or ``time``) and ``values``). In a
+diagram, a relative file name is taken from the folder of the YAML file that writes it
+(the loader makes it absolute, as it finds composite blocks from the using file's
+folder); given to :func:`make_block` or with ``--set``, from the current directory.
 """
 
 from __future__ import annotations
@@ -96,7 +98,8 @@ class FromData(Primitive):
     outputs = (Signal("y", description="the series at t"),)
     params = (
         Parameter("file", "", description="CSV or NPZ file of the series ('': use "
-                  "timepts and values)", domain="text"),
+                  "timepts and values); relative to the diagram's folder",
+                  domain="file"),
         _Series("timepts", _DEFAULT_TIMES, unit="s", description="sample times, "
                 "non-decreasing", shape=("*",)),
         _Series("values", _DEFAULT_VALUES, description="one value (or row) per time",

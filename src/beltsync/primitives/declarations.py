@@ -57,7 +57,7 @@ def signal_labels(name: str, size: int) -> list[str]:
 
 
 _DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
-            "bool", "choice", "text")
+            "bool", "choice", "text", "file")
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,9 @@ class Parameter:
         One line: what it is, with the paper's symbol and equation.
     domain : str
         One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
-        ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``.
+        ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``,
+        ``file`` (text naming a file: in a diagram, a relative name is taken from the
+        folder of the file that writes it).
         Applies to every element of an array parameter.
     shape : tuple
         ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
@@ -101,7 +103,7 @@ class Parameter:
         """Check `value` against the declaration and return it in canonical form.
 
         Scalars become ``float`` (``int`` for integer domains, ``bool`` for ``bool``,
-        ``str`` for ``choice`` and ``text``); arrays become read-only float arrays.
+        ``str`` for ``choice``, ``text`` and ``file``); arrays become read-only float arrays.
 
         Raises
         ------
@@ -111,7 +113,7 @@ class Parameter:
         where = f"block {block!r}: parameter {self.name!r}"
         if value is None:
             raise ParameterError(f"{where} is required ({self.description or self.unit})")
-        if self.domain in ("choice", "text"):
+        if self.domain in ("choice", "text", "file"):
             if not isinstance(value, str):
                 raise ParameterError(f"{where}: expected a string, got {value!r}")
             if self.domain == "choice" and value not in self.choices:
