@@ -22,7 +22,8 @@ from beltsync.version import __version__
 # The names below load their modules on first use, so that ``import beltsync`` (and the
 # command line's start) does not import python-control, numba or matplotlib.
 _API = {"load": "model", "Model": "model", "ENGINES": "model", "Result": "result",
-        "StepAnalysis": "step", "Diagram": "builder", "block_types": "catalog",
+        "StepAnalysis": "step", "BodeAnalysis": "bode", "Diagram": "builder",
+        "block_types": "catalog",
         "load_study": "studies", "make_report": "studies", "reproduce": "studies"}
 
 __all__ = ["__version__", "DiagramError", *_API]

@@ -76,6 +76,13 @@ def test_phase_margin_of_k_over_s_s_plus_a(second_order):
     assert m["gain_margin"] is None and m["phase_crossover"] is None
     assert m["closed_loop_stable"] is True
     assert report["cut"] == ["plant/u"] and report["sampled_blocks"] == ["hold"]
+    # T = K / (s^2 + a s + K), DC gain 1, falls by 3 dB (|T|^2 = g = 10^(-3/10)) where
+    # g (K - x)^2 + g a^2 x = K^2, x = w^2: g x^2 + g (a^2 - 2 K) x + (g - 1) K^2 = 0
+    g = 10 ** (-0.3)
+    b, c = g * (A ** 2 - 2 * K), (g - 1) * K ** 2
+    x = (-b + math.sqrt(b * b - 4 * g * c)) / (2 * g)
+    # control.bandwidth finds it by a root search on |T|: ~1e-9 relative or better
+    assert m["closed_loop_bandwidth"] == pytest.approx(math.sqrt(x), rel=1e-7)
 
 
 def test_gain_margin_of_k_over_s_s_plus_a_s_plus_b(third_order):

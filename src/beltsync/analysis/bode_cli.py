@@ -15,14 +15,15 @@ import numpy as np
 
 from beltsync.errors import BeltsyncError
 
-__all__ = ["add_parser", "main"]
+__all__ = ["add_parser", "main", "summary_of", "write_files", "out_folder"]
 
 
 def add_parser(subparsers):
     """Add the ``bode`` subcommand to an argparse `subparsers`; returns its parser."""
     bode = subparsers.add_parser("bode", help="frequency response of the linearized "
                                  "diagram, and margins of a loop")
-    bode.add_argument("file", help="a diagram YAML file")
+    bode.add_argument("file", help="a diagram YAML file, or a packaged diagram's name "
+                      "(joint_speed_loop, ...)")
     bode.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                       help="override a parameter (repeatable)")
     bode.add_argument("--library", action="append", default=[], metavar="DIR",
@@ -64,47 +65,62 @@ def _omega(args):
     return np.logspace(np.log10(low), np.log10(high), args.points)
 
 
-def _out_dir(text: str) -> Path:
+def out_folder(text, what: str = "--out") -> Path:
+    """Folder `text`, made if missing; BeltsyncError if it is a file."""
     out = Path(text)
     if out.exists() and not out.is_dir():
-        raise BeltsyncError(f"--out {text}: is a file, not a folder")
+        raise BeltsyncError(f"{what} {text}: is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def summary_of(name: str, response: dict | None, loop: dict | None) -> dict:
+    """What ``--json`` prints (less ``files``): the reports without their arrays."""
+    from beltsync.analysis import frequency
+    summary = {"diagram": name}
+    if response is not None:
+        summary["response"] = frequency.json_summary(response)
+    if loop is not None:
+        summary["loop"] = frequency.json_summary(loop)
+    return summary
+
+
+def write_files(name: str, response: dict | None, loop: dict | None, out: Path) -> list:
+    """Write the figures, ``NAME_bode.json`` and ``NAME_bode.npz`` into folder `out`
+    (which exists); returns their paths."""
+    from beltsync.analysis import frequency
+    from beltsync.sim.results import write_atomic
+    summary = summary_of(name, response, loop)
+    files, arrays = [], {}
+    if response is not None:
+        files.append(frequency.bode_figure(response, out / f"{name}_bode.png"))
+        arrays.update({f"response_{k}": v for k, v in response["series"].items()})
+    if loop is not None:
+        files.append(frequency.bode_figure(loop, out / f"{name}_loop.png"))
+        arrays.update({f"loop_{k}": v for k, v in loop["series"].items()})
+    files.append(write_atomic(out / f"{name}_bode.json",
+                              lambda handle: json.dump(summary, handle, indent=2),
+                              text=True))
+    files.append(write_atomic(out / f"{name}_bode.npz",
+                              lambda handle: np.savez(handle, **arrays)))
+    return files
 
 
 def main(args) -> int:
     """Run ``beltsync bode`` with parsed `args`; returns the exit status."""
     from beltsync.analysis import frequency
     from beltsync.diagram.resolve import load_model
-    from beltsync.sim.results import write_atomic
+    from beltsync.resources import find_diagram
     omega = _omega(args)
-    model = load_model(args.file, _overrides(args.set), args.library)
+    model = load_model(find_diagram(args.file), _overrides(args.set), args.library)
     response = (frequency.frequency_analysis(model, omega)
                 if model.inputs and model.outputs else None)
     loop = frequency.loop_analysis(model, args.break_at, omega) if args.break_at else None
     if response is None and loop is None:
         raise BeltsyncError("the diagram has no inputs: and outputs: to give a frequency "
                             "response; name a loop with --break PATH", file=model.file)
-    summary = {"diagram": model.name}
-    if response is not None:
-        summary["response"] = frequency.json_summary(response)
-    if loop is not None:
-        summary["loop"] = frequency.json_summary(loop)
-    files = []
-    if args.out:
-        out = _out_dir(args.out)
-        arrays = {}
-        if response is not None:
-            files.append(frequency.bode_figure(response, out / f"{model.name}_bode.png"))
-            arrays.update({f"response_{k}": v for k, v in response["series"].items()})
-        if loop is not None:
-            files.append(frequency.bode_figure(loop, out / f"{model.name}_loop.png"))
-            arrays.update({f"loop_{k}": v for k, v in loop["series"].items()})
-        files.append(write_atomic(out / f"{model.name}_bode.json",
-                                  lambda handle: json.dump(summary, handle, indent=2),
-                                  text=True))
-        files.append(write_atomic(out / f"{model.name}_bode.npz",
-                                  lambda handle: np.savez(handle, **arrays)))
+    summary = summary_of(model.name, response, loop)
+    files = write_files(model.name, response, loop, out_folder(args.out)) if args.out else []
     if args.json:
         summary["files"] = [str(f) for f in files]
         print(json.dumps(summary, indent=2))

@@ -40,7 +40,7 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
-from beltsync.diagram.build import build_flat_system, element_label
+from beltsync.diagram.build import build_flat_system, signal_spec
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.resolve import Model, SignalPath
 
@@ -212,7 +212,7 @@ def _broken(model: Model, flat, leaf: int, element: int):
         for m in range(size):
             targets = fed.get((input_name, m), [])
             inplist.append(targets if len(targets) != 1 else targets[0])
-            input_labels.append(element_label(input_name, size, m))
+            input_labels.append(signal_spec(input_name, size, m, m + 1))
     inplist.append(cut if len(cut) != 1 else cut[0])
     outlist = [(names[leaf], flat.leaves[leaf].block.labels("outputs")[element])]
     system = _interconnect(systems, connections, inplist, outlist,
@@ -302,8 +302,10 @@ def loop_analysis(model: Model, break_at: str, omega=None) -> dict:
         of L is -180 deg); ``phase_margin`` (deg) at ``gain_crossover`` (rad/s, where
         |L| = 1); ``stability_margin`` (least distance of L to -1) at
         ``stability_margin_frequency``; ``closed_loop_stable`` (every pole of the closed
-        loop 1 / (1 + L) in the open left half plane); None where undefined (no
-        crossover). ``series``: ``omega``, ``magnitude``, ``magnitude_db``,
+        loop 1 / (1 + L) in the open left half plane); ``closed_loop_bandwidth`` (rad/s,
+        the first frequency where |T| of T = L / (1 + L), the loop closed at the break
+        point, falls 3 dB below its DC gain: ``control.bandwidth``); None where undefined
+        (no crossover; a T without a finite non-zero DC gain or that never falls). ``series``: ``omega``, ``magnitude``, ``magnitude_db``,
         ``phase_deg`` of L (each (1, 1, n)).
     """
     L, info = loop_system(model, break_at)
@@ -311,19 +313,29 @@ def loop_analysis(model: Model, break_at: str, omega=None) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         gm, pm, sm, w_phase, w_gain, w_sm = ct.stability_margins(L)
-        closed = ct.feedback(L, 1)
+        closed = ct.feedback(L, 1)                 # T = L / (1 + L)
+        bandwidth = _bandwidth(closed)
     poles = np.atleast_1d(closed.poles())
     margins = {"gain_margin": _finite(gm),
                "gain_margin_db": _finite(20 * math.log10(gm)) if gm and gm > 0 else None,
                "phase_crossover": _finite(w_phase), "phase_margin": _finite(pm),
                "gain_crossover": _finite(w_gain), "stability_margin": _finite(sm),
                "stability_margin_frequency": _finite(w_sm),
-               "closed_loop_stable": bool(np.all(poles.real < 0))}
+               "closed_loop_stable": bool(np.all(poles.real < 0)),
+               "closed_loop_bandwidth": bandwidth}
     magnitude, db, phase = _response(L, omega)
     return {"diagram": model.name, **info, "sampled_blocks": _sampled_blocks(model),
             "margins": margins,
             "series": {"omega": omega, "magnitude": magnitude, "magnitude_db": db,
                        "phase_deg": phase}}
+
+
+def _bandwidth(T: ct.StateSpace):
+    """``control.bandwidth`` (-3 dB) of SISO `T` (rad/s), or None if undefined."""
+    try:
+        return _finite(ct.bandwidth(T))
+    except (ValueError, TypeError, ZeroDivisionError, np.linalg.LinAlgError):
+        return None
 
 
 def json_summary(report: dict) -> dict:
@@ -367,7 +379,8 @@ def summary_text(response: dict | None, loop: dict | None) -> str:
             lines.append(f"  phase margin {_num(m['phase_margin'], 'deg')} at the gain "
                          f"crossover {_num(m['gain_crossover'], 'rad/s')}")
         lines.append(f"  stability margin {_num(m['stability_margin'])}; closed loop "
-                     f"{'stable' if m['closed_loop_stable'] else 'UNSTABLE'}")
+                     f"{'stable' if m['closed_loop_stable'] else 'UNSTABLE'}, -3 dB "
+                     f"bandwidth {_num(m['closed_loop_bandwidth'], 'rad/s')}")
     return "\n".join(lines)
 
 

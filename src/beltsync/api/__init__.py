@@ -4,6 +4,7 @@ The layers below it (diagram, sim, analysis, paper, report) are the implementati
 package is the surface a user imports and the command line calls.
 """
 
+from beltsync.api.bode import BodeAnalysis
 from beltsync.api.builder import Diagram
 from beltsync.api.catalog import block_types
 from beltsync.api.model import ENGINES, Model, load
@@ -11,5 +12,6 @@ from beltsync.api.result import Result
 from beltsync.api.step import StepAnalysis
 from beltsync.api.studies import load_study, make_report, reproduce
 
-__all__ = ["load", "Model", "Result", "StepAnalysis", "Diagram", "block_types",
+__all__ = ["load", "Model", "Result", "StepAnalysis", "BodeAnalysis", "Diagram",
+           "block_types",
            "load_study", "make_report", "reproduce", "ENGINES"]

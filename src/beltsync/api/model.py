@@ -298,6 +298,65 @@ class Model:
         return StepAnalysis(report, self.name)
 
     @user_errors
+    def bode(self, break_at: str | None = None, omega=None):
+        """The analysis of ``beltsync bode``: frequency response of the linearization
+        from the diagram's inputs to its outputs (if it declares both), and the gain and
+        phase margins of the loop broken at `break_at`.
+
+        Parameters
+        ----------
+        break_at : str, optional
+            A one-element signal (``block.port`` or ``block.port[k]``) whose loop to
+            break (``"arm.theta_dot[0]"``), as ``--break``.
+        omega : array_like, optional
+            Frequencies (rad/s); default a grid around the poles and zeros.
+
+        Returns
+        -------
+        BodeAnalysis
+            Its :meth:`~BodeAnalysis.summary` is what ``beltsync bode --json`` prints.
+
+        Raises
+        ------
+        beltsync.DiagramError
+            A diagram without inputs and outputs and no `break_at`, a bad break point,
+            no equilibrium, bad frequencies.
+        """
+        from beltsync.analysis import frequency
+        from beltsync.api.bode import BodeAnalysis
+        resolved = self.resolved
+        response = (frequency.frequency_analysis(resolved, omega)
+                    if resolved.inputs and resolved.outputs else None)
+        loop = (frequency.loop_analysis(resolved, break_at, omega)
+                if break_at is not None else None)
+        if response is None and loop is None:
+            raise DiagramError("the diagram has no inputs: and outputs: to give a "
+                                "frequency response; name a loop with break_at",
+                                file=self.file, field="break_at")
+        return BodeAnalysis(self.name, response, loop)
+
+    @user_errors
+    def frequency_response(self, omega=None):
+        """:meth:`bode` without a loop: the response from the diagram's inputs to its
+        outputs (a :class:`BodeAnalysis`; ``magnitude[i, j]``, ``phase[i, j]`` of
+        output `i` for input `j` at ``omega``, rad/s)."""
+        if not (self.inputs and self.outputs):
+            raise DiagramError("a frequency response needs the diagram's inputs: and "
+                               "outputs:", file=self.file, field="inputs")
+        return self.bode(omega=omega)
+
+    @user_errors
+    def margins(self, break_at: str, omega=None) -> dict:
+        """The gain and phase margins, crossover frequencies and closed-loop -3 dB
+        bandwidth of the loop broken at `break_at` (:attr:`BodeAnalysis.margins`; the
+        ``loop.margins`` of ``beltsync bode --break BREAK_AT --json``)."""
+        from beltsync.analysis.frequency import loop_analysis
+        if not isinstance(break_at, str):
+            raise DiagramError(f"break_at {break_at!r}: expected a signal path as "
+                               "block.port[k]", field="break_at")
+        return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
+
+    @user_errors
     def draw(self, path=None, expand: bool = False):
         """Draw the block diagram (``beltsync draw``).
 
