@@ -18,6 +18,7 @@ step:
     diagram: ../diagrams/joint_speed_loop.yaml
     set: {controller.feedforward: 0}
     figures: [7, 8]
+    break: arm.theta_dot[0]       # the loop of joint 1 for the 'bode' section
   - name: joint-speed loop with the feedforward of Eq. 15 (as the engagement runs it)
     diagram: ../diagrams/joint_speed_loop.yaml
 choices:
@@ -107,4 +108,4 @@ choices:
     why: >
       The paper writes pi = 3.14 beside Eq. 21; the exact value is used everywhere
       (the difference moves the belt's arcs by 0.05 %).
-include: [diagram, composites, table1, table2, step, table3, figures, choices]
+include: [diagram, composites, table1, table2, step, bode, table3, figures, choices]

@@ -11,6 +11,7 @@ the compiled path cached), the separate ``reproduce`` as many again; the example
 study is two 3 s DC-motor runs.
 """
 
+import math
 import re
 import warnings
 from pathlib import Path
@@ -27,6 +28,7 @@ from beltsync.paper.scenarios import load_scenarios
 from beltsync.paper.table3 import COLUMNS
 from beltsync.report.build import make_report
 from beltsync.report.document import FIGURE_DPI, figure_size
+from beltsync.report.sections import number
 from beltsync.report.study import load_study
 from beltsync.sim.run import simulate
 
@@ -204,3 +206,31 @@ def test_paper_sections_and_page_numbers(paper):
         assert f"page {i} of {n}" in page
     path = paper[0]
     assert min(image_resolutions(path)) >= FIGURE_DPI * 0.995  # as in the example test
+
+
+def test_paper_shows_the_joint_speed_loop_in_frequency(paper):
+    """Section 5's bandwidth claim in frequency: joint 1's loop broken at its measured
+    speed is L = (2 zeta w s + w^2) / s^2 at rest (Eqs. 9, 18-20; docs/paper.md), so
+    |L| = 1 at w_c = w sqrt(2 zeta^2 + sqrt(4 zeta^4 + 1)), PM = atan(2 zeta w_c / w),
+    and T = L / (1 + L) falls 3 dB (|T|^2 = g = 10^(-3/10)) at w sqrt(x),
+    g x^2 + (4 zeta^2 g - 2 g - 4 zeta^2) x + g - 1 = 0 (tests/api/test_api_bode.py)."""
+    text = flat(paper[2])
+    w, zeta = 2 * math.pi * 10, 0.707
+    w_c = w * math.sqrt(2 * zeta ** 2 + math.sqrt(4 * zeta ** 4 + 1))
+    g = 10 ** (-0.3)
+    b = 4 * zeta ** 2 * g - 2 * g - 4 * zeta ** 2
+    w_bw = w * math.sqrt((-b + math.sqrt(b * b - 4 * g * (g - 1))) / (2 * g))
+    start = text.index("Loops in frequency: margins and bandwidth")
+    section = text[start:text.index("Table 3.", start)]
+    assert "broken at arm.theta_dot[0]" in section
+    assert "Section 5 gives each joint-speed loop the bandwidth omega_c = 62.832 rad/s" \
+        in section
+    # the report prints 5 significant digits (4 for the phase margin in the text);
+    # the arm's friction and numerical linearization move the numbers by ~1e-6
+    # relative (tests/analysis/test_frequency.py), below the last printed digit
+    assert f"gain crosses 0 dB at {number(w_c, 5)} rad/s" in section
+    assert f"phase margin of {number(math.degrees(math.atan(2 * zeta * w_c / w)), 4)} deg" \
+        in section
+    assert f"falls 3 dB below its DC gain at {number(w_bw, 5)} rad/s" in section
+    assert f"{number(w_bw / w, 3)} times omega_c" in section
+    assert "Bode plot of L at arm.theta_dot[0]" in section

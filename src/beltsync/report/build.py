@@ -12,7 +12,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from beltsync.report import paper_report, sections
+from beltsync.report import loops, paper_report, sections
 from beltsync.report.compute import compute
 from beltsync.report.document import Document
 from beltsync.report.study import Study, load_study
@@ -27,6 +27,7 @@ SECTION_WRITERS = {
     "table2": paper_report.table2,
     "parameters": sections.parameters,
     "step": sections.step,
+    "bode": loops.bode,
     "signals": sections.signals,
     "metrics": sections.metrics,
     "table3": paper_report.table3,

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from beltsync.report.study import Study
 
-__all__ = ["RunOutcome", "StepOutcome", "Outcome", "compute", "versions"]
+__all__ = ["RunOutcome", "StepOutcome", "LoopOutcome", "Outcome", "compute", "versions"]
 
 #: Distributions whose versions the report lists (beltsync first).
 DISTRIBUTIONS = ("beltsync", "control", "numpy", "scipy", "matplotlib", "numba", "PyYAML",
@@ -45,6 +45,16 @@ class StepOutcome:
 
 
 @dataclass
+class LoopOutcome:
+    """One loop broken for the 'bode' section: its step entry, the loop analysis
+    (:func:`beltsync.analysis.frequency.loop_analysis`) and its Bode figure."""
+
+    entry: object
+    analysis: dict
+    figure: Path
+
+
+@dataclass
 class Outcome:
     """All a report shows."""
 
@@ -53,6 +63,7 @@ class Outcome:
     started: datetime
     runs: list = field(default_factory=list)
     steps: list = field(default_factory=list)
+    loops: list = field(default_factory=list)
     paper: dict | None = None           # reproduce()'s report
     paper_seeds: int | None = None
     versions: dict = field(default_factory=dict)
@@ -130,6 +141,16 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
                                          engine=entry.engine)
             folder = outcome.scratch / f"step{k}"
             outcome.steps.append(StepOutcome(entry, analysis, step_figures(analysis, folder)))
+    if study.includes("bode"):
+        from beltsync.analysis.frequency import bode_figure, loop_analysis
+        for k, entry in enumerate(e for e in study.steps if e.break_at):
+            _say(progress, f"loop {k + 1}: {entry.name} broken at {entry.break_at}")
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                analysis = loop_analysis(entry.model, entry.break_at)
+            figure = bode_figure(analysis, outcome.scratch / f"loop{k}.png",
+                                 title=f"Loop broken at {entry.break_at}")
+            outcome.loops.append(LoopOutcome(entry, analysis, figure))
     if study.paper is not None and any(study.includes(s) for s in
                                        ("table3", "figures")):
         from beltsync.paper.reproduce import reproduce

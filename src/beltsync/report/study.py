@@ -15,7 +15,8 @@ A study file (YAML; paths relative to the file)::
         engine: compiled                  # optional: compiled (default), python, reference
     step:                                 # linear analyses, as `beltsync step` (optional)
       - {name: ..., diagram: ..., set: {...}, output: theta_dot,
-         figures: [7, 8]}                 # optional: a paper's figure number per input
+         figures: [7, 8],                 # optional: a paper's figure number per input
+         break: arm.theta_dot[0]}         # optional: a loop for the 'bode' section
     paper:                                # the paper's engagements (optional)
       scenarios: ../diagrams/scenarios.yaml
       seeds: 20                           # noise realisations per configuration
@@ -58,6 +59,7 @@ SECTIONS = {
     "table2": "paper",
     "parameters": "runs",
     "step": "step",
+    "bode": "step",
     "signals": "runs",
     "metrics": "runs",
     "table3": "paper",
@@ -71,7 +73,7 @@ STUDY_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices
 #: The keys of an entry of ``runs:`` and of ``step:``.
 ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
               "step": ("name", "diagram", "set", "description", "output", "engine",
-                       "figures")}
+                       "figures", "break")}
 PAPER_KEYS = ("scenarios", "seeds")
 CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
 #: The engines an entry may name.
@@ -93,6 +95,7 @@ class Entry:
     figures: tuple = ()
     line: int | None = None
     model: object = field(default=None, compare=False, repr=False)
+    break_at: str | None = None       # a step entry's loop break point (``break:``)
 
 
 @dataclass(frozen=True)
@@ -244,9 +247,27 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
             _fail(f"the diagram has no output {output!r} (outputs: "
                   f"{', '.join(model.outputs) or 'none'})", file, item.line_of("output"),
                   f"{where}output")
+        break_at = _break_point(item, model, file, where)
         out.append(Entry(name, path, overrides_dict, _text(item, "description", file, where),
-                         output, engine, tuple(figures), line, model))
+                         output, engine, tuple(figures), line, model, break_at))
     return tuple(out)
+
+
+def _break_point(item: LineDict, model, file: str, where: str) -> str | None:
+    """A step entry's ``break:``, checked against its diagram (a one-element signal)."""
+    from beltsync.analysis.frequency import parse_break_point
+    raw = item.get("break")
+    if raw is None:
+        return None
+    if not isinstance(raw, str) or not raw.strip():
+        _fail("expected a signal path, as block.port[k]", file, item.line_of("break"),
+              f"{where}break")
+    try:
+        parse_break_point(model, raw)
+    except BeltsyncError as error:
+        raise DiagramError(error.message, file=file, line=item.line_of("break"),
+                           field=f"{where}break") from None
+    return raw.strip()
 
 
 def _paper(data: LineDict, base: Path, file: str) -> PaperSpec | None:
@@ -416,6 +437,10 @@ def load_study(path: str | Path | None = None) -> Study:
             wanted = " or ".join(f"'{n}:'" for n in needs)
             _fail(f"section {section!r} needs {wanted} in the study file", file, at,
                   f"include[{i}]")
+    if "bode" in include and not any(entry.break_at for entry in steps):
+        at = include.line_of(list(include).index("bode"))
+        _fail("section 'bode' needs a 'step:' entry with 'break:' (the loop's break "
+              "point)", file, at, f"include[{list(include).index('bode')}]")
     ordered = tuple(s for s in SECTIONS if s in include)
     return Study(name, title, file, ordered, _text(data, "description", file, ""), runs,
                  steps, paper, choices, dict(units), data.get("sweep"))

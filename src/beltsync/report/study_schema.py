@@ -28,6 +28,8 @@ def _entry(kind: str) -> dict:
         "output": {"type": "string"},
         "engine": {"enum": list(study.ENGINES)},
         "figures": {"type": "array", "items": {"type": "integer"}},
+        "break": {"type": "string", "minLength": 1,
+                  "description": "a loop's break point (block.port[k]) for 'bode'"},
     }
     return {"type": "object", "required": ["name", "diagram"],
             "properties": {k: properties[k] for k in study.ENTRY_KEYS[kind]},
