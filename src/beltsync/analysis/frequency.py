@@ -22,11 +22,12 @@ zero between hits), so a discrete block is a zero gain in it: the reports name s
 blocks (``sampled_blocks``) and their results do not describe a digital loop.
 
 Results are JSON-ready dicts (inf and NaN as None); the arrays for figures are under
-``series`` (numpy arrays, left out by :func:`json_summary`). The paper report's Bode
-section should call :func:`loop_analysis` on ``diagrams/joint_speed_loop.yaml`` broken
-at a joint's measured speed (``arm.theta_dot[0]``, ``arm.theta_dot[1]``; at rest
-``L = (2 zeta w s + w^2) / s^2`` per joint, phase margin 65.5 deg at 97.6 rad/s for
-Table 1's 10 Hz and 0.707), and :func:`bode_figure` for its figure.
+``series`` (numpy arrays, left out by :func:`json_summary`). The paper report's 'bode'
+section (:mod:`beltsync.report.loops`) calls :func:`loop_analysis` on
+``diagrams/joint_speed_loop.yaml`` broken at joint 1's measured speed
+(``arm.theta_dot[0]``; at rest ``L = (2 zeta w s + w^2) / s^2`` per joint, phase margin
+65.5 deg at 97.6 rad/s for Table 1's 10 Hz and 0.707), and :func:`bode_figure` for its
+figure.
 """
 
 from __future__ import annotations
