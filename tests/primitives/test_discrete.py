@@ -267,9 +267,11 @@ def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
                                    rtol=0, atol=1e-12, err_msg=label)
 
 
-def test_a_hit_period_that_is_not_whole_steps_is_refused(tmp_path):
-    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step; the loader refuses
-    # it (diagram/settings.py), naming the block, before any run
+def test_a_hit_period_that_is_not_whole_steps_is_refused_at_load(tmp_path):
+    # offset 0.5 ms of a 4 ms sample time: offset / Ts = 1/8, so hold is called every
+    # 4 ms / 8 = 0.5 ms, half a step; the loader names the offset (line 10 of MULTI_RATE
+    # as written, the second line of the ss block)
     text = MULTI_RATE.replace(f"offset: {STEP}", f"offset: {STEP / 2}")
-    with pytest.raises(DiagramError, match=r"blocks\.ss\.hit_period: .* not a whole number"):
+    with pytest.raises(DiagramError, match=r"d\.yaml:10: blocks\.ss\.offset: sample time "
+                                           r"or offset: .*grid of 0\.0005 s"):
         load_text(tmp_path, text)
