@@ -42,7 +42,7 @@ __all__ = ["module_source", "module_body", "fingerprint", "kernel_modules",
 HEADER_IMPORTS = [
     "import numpy as np",
     "from numba import njit",
-    "from beltsync.sim.numba_support import kernel_of, unowned",
+    "from beltsync.sim.numba_support import kernel_of, local_vector, unowned",
 ]
 
 
@@ -160,62 +160,108 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         n = flat.leaves[i].block.n_inputs
         return f"w[{w_offsets[i]}:{w_offsets[i] + n}]"
 
-    # A leaf's inputs are gathered when its outputs are computed; for a block without
-    # feedthrough that is before its inputs' sources are computed, so ``update`` and
-    # ``hold`` would see stale values. Such leaves (and leaves never gathered) gather
-    # their inputs again after the signals.
-    written = {index: -1 for index in range(int(layout.y_offsets[-1]), layout.n_signals)}
-    last_gather = {}
-    for position, (i, ports) in enumerate(flat.order):
-        last_gather[i] = position
-        for port in ports:
-            where = layout.output_slice(i, port)
-            for index in range(where.start, where.stop):
-                written[index] = position
+    n_out = int(layout.y_offsets[-1])
+    owner = {}
+    for i in range(len(flat.leaves)):
+        for index in range(int(layout.y_offsets[i]), int(layout.y_offsets[i + 1])):
+            owner[index] = i
 
-    def stale(i):
-        if i not in last_gather:
-            return bool(layout.gathers[i].size)
-        return any(written.get(index, len(flat.order)) > last_gather[i]
-                   for index in layout.gathers[i].tolist())
+    def source(index):
+        """Where signal `index` sits during a local evaluation."""
+        if index >= n_out:
+            return f"u[{index - n_out}]"
+        i = owner[index]
+        return f"y_{i}[{index - int(layout.y_offsets[i])}]"
 
-    def evaluation(name, cone=None):
-        """A function computing the outputs in feedthrough order; with `cone`, only
-        those ``(leaf, port)`` in it."""
-        out = ["", "", "@njit(cache=True)", f"def {name}(t, x, u, P, y, w):",
-               "    for j in range(u.size):",
-               "        y[N_OUT + j] = u[j]"]
+    def local_gather(i):
+        return [f"    w_{i}[{k}] = {source(index)}"
+                for k, index in enumerate(layout.gathers[i].tolist())]
+
+    def local_vectors(leaves):
+        """Declarations of the local input and output vectors of `leaves` and of every
+        leaf their inputs come from."""
+        needed = set(leaves)
+        for i in leaves:
+            needed |= {owner[index] for index in layout.gathers[i].tolist() if index < n_out}
+        out = []
+        for i in sorted(needed):
+            block = flat.leaves[i].block
+            out.append(f"    y_{i} = local_vector({block.n_outputs})")
+            out.append(f"    w_{i} = local_vector({block.n_inputs})")
+        return out
+
+    def local_evaluation(cone=None):
+        """The outputs in feedthrough order (with `cone`, only those ``(leaf, port)``
+        in it), each leaf's inputs and outputs in local vectors ``w_i``, ``y_i``;
+        returns the lines and the leaves evaluated."""
+        body, leaves = [], []
         for i, ports in flat.order:
             wanted = [port for port in ports if cone is None or (i, port) in cone]
             if not wanted:
                 continue
-            leaf = flat.leaves[i]
-            xs, ys = layout.state_slice(i), layout.output_slice(i)
+            leaves.append(i)
+            xs = layout.state_slice(i)
             # the block writes all its outputs; those of later groups (computed from
             # inputs not yet current) are written again when their group comes
-            out.append(f"    # {leaf.path}: {', '.join(wanted)}")
-            out += gather(i)
-            out.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                       f"y[{ys.start}:{ys.stop}])")
+            body.append(f"    # {flat.leaves[i].path}: {', '.join(wanted)}")
+            body += local_gather(i)
+            body.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], y_{i})")
+        return body, leaves
+
+    def copy_out(leaves):
+        out = []
+        for i in sorted(set(leaves)):
+            start = int(layout.y_offsets[i])
+            out += [f"    y[{start + k}] = y_{i}[{k}]"
+                    for k in range(flat.leaves[i].block.n_outputs)]
+        return out
+
+    def evaluation(name, cone=None, copied=None):
+        """A function computing the outputs in feedthrough order (with `cone`, only
+        those in it) in local vectors, then copying those of `copied` (default: every
+        leaf evaluated, and the diagram inputs) into ``y``."""
+        body, leaves = local_evaluation(cone)
+        out = ["", "", "@njit(cache=True)", f"def {name}(t, x, u, P, y, w):"]
+        out += local_vectors(leaves) + body
+        if copied is None:
+            out += ["    for j in range(u.size):", "        y[N_OUT + j] = u[j]"]
+            out += copy_out(leaves)
+        else:
+            out += copy_out([i for i in copied if i in leaves])
         return out + ["    return 0"]
 
     lines += evaluation("signals_into")
     # the stop signal alone: only the blocks it depends on through feedthrough
     lines += evaluation("stop_signal_into",
-                        flat.cone([stop_port]) if stop_port is not None else set())
+                        flat.cone([stop_port]) if stop_port is not None else set(),
+                        [stop_port[0]] if stop_port is not None else [])
     lines += ["", "", "@njit(cache=True)", "def signals(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
               "    signals_into(t, x, u, P, y, w)",
               "    return y"]
-    # derivatives: only the outputs the updates read (through feedthrough), then each
-    # update, its inputs gathered afresh; signals that are only logged are left out of
-    # the solver's stages
-    feeding = {(source[1], port_of(flat.leaves[source[1]].block, source[2], outputs=True))
+    # the derivative at a solver stage: only the outputs the updates read (through
+    # feedthrough), then each update, its inputs gathered afresh, all in local vectors;
+    # signals that are only logged are left out of the solver's stages
+    feeding = {(source_[1], port_of(flat.leaves[source_[1]].block, source_[2], outputs=True))
                for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous
-               for source in flat.sources[i] if source[0] == "out"}
-    lines += evaluation("stage_signals_into", flat.cone(feeding))
-    # updates_into: the updates alone, from signals already in y
+               for source_ in flat.sources[i] if source_[0] == "out"}
+    body, leaves = local_evaluation(flat.cone(feeding))
+    updating = [i for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous]
+    lines += ["", "", "@njit(cache=True)", "def derivative_into(t, x, u, P, y, w, dx):"]
+    lines += local_vectors(sorted(set(leaves) | set(updating))) + body
+    for i in updating:
+        lines += local_gather(i)
+    for i, leaf in enumerate(flat.leaves):
+        if leaf.block.n_continuous:
+            xs, cs = layout.state_slice(i), layout.continuous_slice(i)
+            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], "
+                         f"dx[{cs.start}:{cs.stop}])")
+        if leaf.block.n_held:
+            hs = layout.held_slice(i)
+            lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
+    lines.append("    return 0")
+    # updates_into: the updates alone, from signals already in y (a step's start)
     lines += ["", "", "@njit(cache=True)", "def updates_into(t, x, u, P, y, w, dx):"]
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
@@ -229,24 +275,22 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             hs = layout.held_slice(i)
             lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
     lines.append("    return 0")
-    # (a derivative is stage_signals_into then updates_into, called one after the
-    # other: a function of its own for the pair costs a second of compilation)
     lines += ["", "", "@njit(cache=True)", "def derivatives(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
               "    dx = np.zeros(N_STATES)",
-              "    stage_signals_into(t, x, u, P, y, w)",
-              "    updates_into(t, x, u, P, y, w, dx)",
+              "    derivative_into(t, x, u, P, y, w, dx)",
               "    return dx"]
     # holds: all hits of step n use the signals at t_n before any of them; the new
     # values go to xh (a state-sized buffer) first
+    # (the signals are evaluated in local vectors, so every held leaf gathers its
+    # inputs from y afresh)
     lines += ["", "", "@njit(cache=True)", "def hold_into(n, t, x, u, P, y, w, xh):"]
     if layout.held:
         if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
             lines.append("    signals_into(t, x, u, P, y, w)")
             for held in layout.held:
-                if stale(held.leaf):
-                    lines += gather(held.leaf)
+                lines += gather(held.leaf)
         lines.append("    hit = False")
         for held in layout.held:
             i = held.leaf

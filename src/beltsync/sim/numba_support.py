@@ -4,6 +4,8 @@
   :func:`prepare` has registered the module-level helpers it calls;
 - ``unowned``: views of arrays, strings and tuples of them that numba does not
   reference-count (see the comment at its definition);
+- ``local_vector``: a float vector of a size fixed at compile time in the calling
+  function's stack frame (see the comment at its definition);
 - :class:`FastCall` and :func:`type_key`: calling a compiled function from Python
   without numba's per-call typing of the arguments.
 
@@ -17,7 +19,8 @@ import inspect
 
 import numpy as np
 
-__all__ = ["kernel", "kernel_of", "prepare", "register_helpers", "unowned", "FastCall", "type_key"]
+__all__ = ["kernel", "kernel_of", "prepare", "register_helpers", "unowned", "local_vector",
+           "FastCall", "type_key"]
 
 _REGISTERED: set = set()
 _KERNELS: dict = {}
@@ -38,7 +41,7 @@ def register_helpers(module) -> None:
     skip = {"numba_overloads"} | (set(overloads()) if callable(overloads) else set())
     for name, obj in vars(module).items():
         if inspect.isfunction(obj) and obj.__module__ == module.__name__ and name not in skip:
-            register_jitable(obj)
+            register_jitable(forceinline=True)(obj)
 
 
 def prepare(kinds) -> None:
@@ -77,7 +80,7 @@ def kernel(function):
     """
     import numba
     if function not in _KERNELS:
-        _KERNELS[function] = numba.njit(error_model="numpy")(function)
+        _KERNELS[function] = numba.njit(error_model="numpy", forceinline=True)(function)
     return _KERNELS[function]
 
 
@@ -121,6 +124,43 @@ def _make_unowned():
 # (``meminfo`` NULL, as ``numba.carray`` makes) skips them. The caller keeps `value`
 # itself alive while the view is used and never returns the view to Python.
 unowned = _make_unowned()
+
+
+def _make_local_vector():
+    """The numba intrinsic ``local_vector`` (see the comment below)."""
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+    from numba.np.arrayobj import make_array, populate_array
+
+    @intrinsic
+    def local_vector(typingctx, size):
+        if not isinstance(size, types.IntegerLiteral):
+            return None
+        n = max(int(size.literal_value), 1)
+        vector = types.Array(types.float64, 1, "C")
+
+        def codegen(context, builder, signature, args):
+            double = context.get_value_type(types.float64)
+            storage = cgutils.alloca_once(builder, double, size=n)   # entry block
+            cgutils.memset(builder, storage, context.get_constant(types.intp, 8 * n), 0)
+            array = make_array(vector)(context, builder)
+            itemsize = context.get_constant(types.intp, 8)
+            populate_array(array, data=storage,
+                           shape=[context.get_constant(types.intp, int(size.literal_value))],
+                           strides=[itemsize], itemsize=itemsize, meminfo=None)
+            return array._getvalue()
+        return vector(size), codegen
+    return local_vector
+
+
+# local_vector(n), in compiled code (n an integer literal): a zeroed float vector of n
+# elements in the caller's stack frame, without an owner (like ``unowned``'s views),
+# never to be returned. Generated evaluation functions keep each block's inputs and
+# outputs in such vectors: once the block functions are inlined, every element sits at
+# a constant offset, so LLVM keeps them in registers, drops outputs nobody reads and
+# shares the arithmetic (a sine of the same angle) that blocks repeat; through the
+# shared signal vector it cannot, since any store there might change any load.
+local_vector = _make_local_vector()
 
 
 def type_key(value):

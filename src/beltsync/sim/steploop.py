@@ -1,7 +1,7 @@
 """The fixed-step loop: the rules of a major step, written once for every engine.
 
 ``run`` below is the loop of :mod:`beltsync.sim.semantics` (read its docstring for the
-rules). It calls five functions of the model at hand, named as globals:
+rules). It calls six functions of the model at hand, named as globals:
 
 ``hold_into(n, t, x, u, P, y, w, xh) -> bool``
     the sample-hit updates of step ``n`` (held states of ``x`` replaced in place, from
@@ -12,6 +12,10 @@ rules). It calls five functions of the model at hand, named as globals:
     at least the signals the state updates read;
 ``updates_into(t, x, u, P, y, w, dx)``
     the derivative into ``dx``, from the signals ``y`` just computed at ``(t, x)``;
+``derivative_into(t, x, u, P, y, w, dx)``
+    the derivative at a solver stage ``(t, x)`` into ``dx`` (``y`` and ``w`` may be
+    used as scratch); :func:`bind` makes it from the two functions above if not given
+    (the compiled engine evaluates the stage in local variables of its own);
 ``stop_signal_into(t, x, u, P, y, w)``
     at least the stop condition's signal;
 
@@ -48,11 +52,17 @@ def unowned(value):
     return value
 
 
+def local_vector(size):
+    """Stand-in for :data:`beltsync.sim.numba_support.local_vector`: zeros."""
+    return np.zeros(size)
+
+
 def _unbound(*args):
     raise RuntimeError("beltsync.sim.steploop.run is bound per model: call bind()")
 
 
 hold_into = signals_into = stage_signals_into = updates_into = stop_signal_into = _unbound
+derivative_into = _unbound
 N_SIGNALS = N_WORK = N_STAGES = 1
 FSAL = False
 A = B = C = np.zeros(1)
@@ -66,7 +76,8 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
     ----------
     functions : dict
         ``name -> callable`` for ``hold_into``, ``signals_into``, ``stage_signals_into``,
-        ``updates_into`` and ``stop_signal_into``; may also replace ``all_finite``.
+        ``updates_into`` and ``stop_signal_into``, optionally ``derivative_into``; may
+        also replace ``all_finite``.
     tableau : type[ButcherTableau]
         The fixed-step method.
     n_signals, n_work : int
@@ -75,6 +86,13 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
     names = dict(globals())
     names["all_finite"] = _all_finite
     names.update(functions)
+    if "derivative_into" not in functions:
+        stage, updates = functions["stage_signals_into"], functions["updates_into"]
+
+        def derivative_into(t, x, u, P, y, w, dx):
+            stage(t, x, u, P, y, w)
+            updates(t, x, u, P, y, w, dx)
+        names["derivative_into"] = derivative_into
     names.update(N_SIGNALS=n_signals, N_WORK=n_work, N_STAGES=tableau.n_stages,
                  FSAL=bool(tableau.fsal), A=np.asarray(tableau.A), B=np.asarray(tableau.B),
                  C=np.asarray(tableau.C))
@@ -170,8 +188,7 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
                 for j in range(s):
                     acc += A[s, j] * k[j, m]
                 xs[m] = x[m] + hh * acc
-            stage_signals_into(t + C[s] * hh, xs, u, P, y, w)
-            updates_into(t + C[s] * hh, xs, u, P, y, w, k[s])
+            derivative_into(t + C[s] * hh, xs, u, P, y, w, k[s])
         if FSAL:
             x_new[:] = xs
         else:
