@@ -93,6 +93,13 @@ def fingerprint(kinds) -> str:
     return _FINGERPRINTS[modules]
 
 
+#: The decorator of the evaluation functions the step loop calls: compiled into it
+#: (each has one call site there), so that the block functions, already inlined into
+#: them, share the loop's registers instead of being passed the parameter tuples
+#: element by element on every call.
+INLINED = "@njit(cache=True, forceinline=True)"
+
+
 def module_source(layout: Layout, tableau, stop_port=None) -> str:
     """The whole generated module: a docstring, the :func:`fingerprint` of its
     sources, :data:`HEADER_IMPORTS` and :func:`module_body`."""
@@ -221,7 +228,7 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         those in it) in local vectors, then copying those of `copied` (default: every
         leaf evaluated, and the diagram inputs) into ``y``."""
         body, leaves = local_evaluation(cone)
-        out = ["", "", "@njit(cache=True)", f"def {name}(t, x, u, P, y, w):"]
+        out = ["", "", INLINED, f"def {name}(t, x, u, P, y, w):"]
         out += local_vectors(leaves) + body
         if copied is None:
             out += ["    for j in range(u.size):", "        y[N_OUT + j] = u[j]"]
@@ -248,7 +255,7 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
                for source_ in flat.sources[i] if source_[0] == "out"}
     body, leaves = local_evaluation(flat.cone(feeding))
     updating = [i for i, leaf in enumerate(flat.leaves) if leaf.block.n_continuous]
-    lines += ["", "", "@njit(cache=True)", "def derivative_into(t, x, u, P, y, w, dx):"]
+    lines += ["", "", INLINED, "def derivative_into(t, x, u, P, y, w, dx):"]
     lines += local_vectors(sorted(set(leaves) | set(updating))) + body
     for i in updating:
         lines += local_gather(i)
@@ -262,7 +269,7 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
     lines.append("    return 0")
     # updates_into: the updates alone, from signals already in y (a step's start)
-    lines += ["", "", "@njit(cache=True)", "def updates_into(t, x, u, P, y, w, dx):"]
+    lines += ["", "", INLINED, "def updates_into(t, x, u, P, y, w, dx):"]
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
             lines += gather(i)
@@ -285,7 +292,7 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
     # values go to xh (a state-sized buffer) first
     # (the signals are evaluated in local vectors, so every held leaf gathers its
     # inputs from y afresh)
-    lines += ["", "", "@njit(cache=True)", "def hold_into(n, t, x, u, P, y, w, xh):"]
+    lines += ["", "", INLINED, "def hold_into(n, t, x, u, P, y, w, xh):"]
     if layout.held:
         if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
             lines.append("    signals_into(t, x, u, P, y, w)")

@@ -142,6 +142,10 @@ class CompiledRunner:
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
         self._run = _fast(module, "run")
         self._compiled_keys: set = set()
+        # what every run of the model's own parameters needs, made once
+        self._key = type_key(self.params)
+        self._x0 = layout.initial_state()
+        self._x0.setflags(write=False)
 
     def engine(self, params: tuple | None = None, key=None) -> _SignalsEngine:
         """The compiled signals and derivatives for `params` (default: the model's);
@@ -150,17 +154,21 @@ class CompiledRunner:
         return _SignalsEngine(self.module, params, ("engine", key or type_key(params)))
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
-            params: tuple | None = None) -> SimulationResult:
+            params: tuple | None = None, x0: np.ndarray | None = None
+            ) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
-        (same structure), e.g. another seed."""
+        (same structure), e.g. another seed, and `x0` the initial state (default: the
+        model's)."""
         rules, layout = self.rules, self.layout
-        params = self.params if params is None else params
         _, tableau = get_solver(method)
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
-        x0 = layout.initial_state()
+        if params is None:
+            params, key = self.params, self._key
+        else:
+            key = type_key(params)
+        x0 = self._x0 if x0 is None else _vector(x0)
         inputs = _vector(inputs)
-        key = type_key(params)
         call_key = ("run", key, type_key(x0), type_key(inputs))
         arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
                      params, *rules.loop_arguments())
