@@ -201,7 +201,7 @@ def _cmd_bench(args) -> int:
 #: which calls ``subparsers.add_parser(...)`` and sets ``run=`` (a function of the parsed
 #: arguments returning the exit status) with ``set_defaults``. Errors it raises as
 #: :class:`~beltsync.errors.BeltsyncError` end in one line and exit status 2.
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli",)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -261,6 +261,9 @@ def _parser() -> argparse.ArgumentParser:
     step.add_argument("--out", metavar="DIR", help="write figures, JSON and NPZ here")
     step.add_argument("--json", action="store_true", help="print one JSON object")
     step.set_defaults(run=_cmd_step)
+
+    from beltsync.analysis import bode_cli
+    bode_cli.add_parser(sub)
 
     repro = sub.add_parser("reproduce", help="the paper's Table 3 and Figures 9-15")
     repro.add_argument("--scenarios", help="scenario file (default diagrams/scenarios.yaml)")

@@ -26,6 +26,33 @@ NEEDED = {
     "product": {"ops": "*/*", "size": 2},
     "pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1},
     "saturation": {"lower": [-1.0, 0.0, 0.2], "upper": 0.5},
+    # discrete (t = 0.25 is a hit of each)
+    "unit_delay": {"sample_time": 0.05, "size": 2},
+    "discrete_transfer_function": {"num": [1.0, 0.5], "den": [2.0, -0.5, 0.1],
+                                   "sample_time": 0.05},
+    "discrete_state_space": {"A": [[0.5, 0.1], [0.0, 0.3]], "B": [[1.0], [0.5]],
+                             "C": [[1.0, 0.0], [2.0, 1.0]], "D": [[0.0], [1.0]],
+                             "sample_time": 0.25},
+    "discrete_integrator": {"method": "trapezoidal", "sample_time": 0.125,
+                            "size": 2},
+    "discrete_pid": {"kp": [1.0, 2.0], "ki": 0.5, "kd": 0.1, "limit_output": True,
+                     "lower": -0.1, "upper": 0.4, "anti_windup": "back_calculation",
+                     "method": "trapezoidal", "sample_time": 0.1, "offset": 0.05},
+    # nonlinear, functions, routing
+    "rate_limiter": {"sample_time": 0.1, "rising": [0.5, 2.0]},
+    "backlash": {"sample_time": 0.1, "width": [0.1, 0.3]},
+    "relay": {"sample_time": 0.1, "on_point": 0.4, "off_point": 0.3, "size": 2},
+    "math_function": {"function": "pow", "size": 2},
+    "min_max": {"function": "max", "inputs": 3, "size": 2},
+    "switch": {"elementwise": True, "size": 2, "threshold": 0.4},
+    "mux": {"sizes": [2, 1, 3]},
+    "demux": {"sizes": [1, 3]},
+    # tables and data
+    "lookup_1d": {"breakpoints": [0.0, 0.3, 1.0], "table": [1.0, -1.0, 2.0], "size": 2},
+    "lookup_2d": {"row_breakpoints": [0.0, 0.5], "column_breakpoints": [0.0, 0.3, 1.0],
+                  "table": [[1.0, 2.0, 3.0], [0.0, -1.0, 4.0]], "size": 2},
+    "from_data": {"timepts": [0.0, 0.2, 0.4], "values": [[1.0, 0.0], [2.0, 1.0],
+                                                         [0.0, 3.0]]},
 }
 
 

@@ -44,186 +44,19 @@ from __future__ import annotations
 import difflib
 import math
 from collections import namedtuple
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import control as ct
 import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
+from beltsync.primitives.declarations import Parameter, Signal, signal_labels
 
 __all__ = [
     "Signal", "Parameter", "Primitive", "Block", "register", "get_type",
     "block_types", "make_block", "signal_labels", "call_into", "call_update",
 ]
-
-
-@dataclass(frozen=True)
-class Signal:
-    """A named vector signal of a block: an input, an output or a state.
-
-    Parameters
-    ----------
-    name : str
-        Port name, unique among the block's inputs (or outputs, or states).
-    size : int
-        Number of elements; a signal of size 1 is a scalar.
-    unit : str
-        Physical unit of every element (``"rad/s"``, ``"N*m"``, ``"-"``).
-    description : str
-        One line for people: what the signal is, with the paper's symbol.
-    feedthrough : tuple of str
-        Outputs only: the inputs whose current value this output depends on directly
-        (not through a state). Used to find algebraic loops port by port.
-    initial : str, optional
-        States only: the parameter holding the initial value (same size).
-    """
-
-    name: str
-    size: int = 1
-    unit: str = "-"
-    description: str = ""
-    feedthrough: tuple[str, ...] = ()
-    initial: str | None = None
-
-    def labels(self) -> list[str]:
-        """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""
-        return signal_labels(self.name, self.size)
-
-
-def signal_labels(name: str, size: int) -> list[str]:
-    """Labels of a signal of `size` elements, as python-control names them."""
-    if size == 1:
-        return [name]
-    return [f"{name}[{i}]" for i in range(size)]
-
-
-_DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
-            "bool", "choice", "text")
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """A named parameter of a block type.
-
-    Parameters
-    ----------
-    name : str
-        Parameter name (python identifier).
-    default : object
-        Default value; ``None`` makes the parameter required.
-    unit : str
-        Physical unit (``"kg"``, ``"m"``, ``"-"``).
-    description : str
-        One line: what it is, with the paper's symbol and equation.
-    domain : str
-        One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
-        ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``.
-        Applies to every element of an array parameter.
-    shape : tuple
-        ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
-        vector of any length, ``("*", "*")`` for a matrix of any shape.
-    choices : tuple of str
-        Allowed values when ``domain == "choice"``.
-    """
-
-    name: str
-    default: Any
-    unit: str = "-"
-    description: str = ""
-    domain: str = "real"
-    shape: tuple = ()
-    choices: tuple[str, ...] = ()
-
-    def __post_init__(self):
-        if self.domain not in _DOMAINS:
-            raise ValueError(f"parameter {self.name}: unknown domain {self.domain!r}")
-
-    def coerce(self, value: Any, block: str) -> Any:
-        """Check `value` against the declaration and return it in canonical form.
-
-        Scalars become ``float`` (``int`` for integer domains, ``bool`` for ``bool``,
-        ``str`` for ``choice`` and ``text``); arrays become read-only float arrays.
-
-        Raises
-        ------
-        ParameterError
-            Naming the block, the parameter and the value, and what was expected.
-        """
-        where = f"block {block!r}: parameter {self.name!r}"
-        if value is None:
-            raise ParameterError(f"{where} is required ({self.description or self.unit})")
-        if self.domain in ("choice", "text"):
-            if not isinstance(value, str):
-                raise ParameterError(f"{where}: expected a string, got {value!r}")
-            if self.domain == "choice" and value not in self.choices:
-                raise ParameterError(
-                    f"{where}: {value!r} is not one of {', '.join(self.choices)}")
-            return value
-        if self.domain == "bool":
-            if isinstance(value, (bool, np.bool_)):
-                return bool(value)
-            if isinstance(value, (int, float)) and value in (0, 1):
-                return bool(value)
-            raise ParameterError(f"{where}: expected true or false, got {value!r}")
-        if isinstance(value, bool) or isinstance(value, str):
-            raise ParameterError(f"{where}: expected a number, got {value!r}")
-        try:
-            array = np.array(value, dtype=float)
-        except (TypeError, ValueError):
-            raise ParameterError(f"{where}: expected a number or a list of numbers, "
-                                 f"got {value!r}") from None
-        self._check_shape(array, where)
-        if not np.all(np.isfinite(array)):
-            raise ParameterError(f"{where}: expected finite numbers, got {value!r}")
-        self._check_domain(array, where, value)
-        if self.shape == ():
-            scalar = float(array)
-            return int(scalar) if self.domain in ("integer", "positive_integer") else scalar
-        array.setflags(write=False)
-        return array
-
-    def _check_shape(self, array: np.ndarray, where: str) -> None:
-        if len(self.shape) != array.ndim:
-            kind = {0: "a number", 1: "a list of numbers", 2: "a list of rows"}
-            raise ParameterError(f"{where}: expected {kind.get(len(self.shape), 'an array')}"
-                                 f"{self._shape_text()}, got shape {array.shape}")
-        for want, got in zip(self.shape, array.shape):
-            if want != "*" and want != got:
-                raise ParameterError(f"{where}: expected{self._shape_text()}, "
-                                     f"got shape {array.shape}")
-
-    def _shape_text(self) -> str:
-        if self.shape == ():
-            return ""
-        return " of shape (" + ", ".join(map(str, self.shape)) + ("," if len(self.shape) == 1 else "") + ")"
-
-    def _check_domain(self, array: np.ndarray, where: str, value: Any) -> None:
-        if self.domain == "positive" and not np.all(array > 0):
-            raise ParameterError(f"{where} must be positive, got {value!r}")
-        if self.domain == "nonnegative" and not np.all(array >= 0):
-            raise ParameterError(f"{where} must be non-negative, got {value!r}")
-        if self.domain in ("integer", "positive_integer"):
-            if not np.all(array == np.round(array)):
-                raise ParameterError(f"{where} must be a whole number, got {value!r}")
-            if self.domain == "positive_integer" and not np.all(array > 0):
-                raise ParameterError(f"{where} must be a positive whole number, "
-                                     f"got {value!r}")
-
-    def describe(self) -> dict:
-        """JSON-ready description."""
-        default = self.default
-        if isinstance(default, np.ndarray):
-            default = default.tolist()
-        elif isinstance(default, tuple):
-            default = list(default)
-        out = {"name": self.name, "default": default, "unit": self.unit,
-               "description": self.description, "domain": self.domain}
-        if self.shape != ():
-            out["shape"] = list(self.shape)
-        if self.choices:
-            out["choices"] = list(self.choices)
-        return out
 
 
 class Primitive:
@@ -252,6 +85,10 @@ class Primitive:
         (:meth:`derive`), so that the functions called at every step need not
         recompute them (a text of signs as numbers, a normalised transfer function).
         They are fields of ``p`` after the parameters; users do not set them.
+    analysis_params : tuple of str
+        Parameters that choose which linear system an analysis of a diagram with this
+        block sees (a term switched on or off, a filter pole); a linear analysis
+        reports their values with its results.
     """
 
     type_name: ClassVar[str] = ""
@@ -263,6 +100,7 @@ class Primitive:
     params: ClassVar[tuple[Parameter, ...]] = ()
     sample_time: ClassVar[str | None] = None
     derived: ClassVar[tuple[str, ...]] = ()
+    analysis_params: ClassVar[tuple[str, ...]] = ()
     Params: ClassVar[type]
 
     def __init_subclass__(cls, **kwargs):
@@ -270,6 +108,10 @@ class Primitive:
         names = [p.name for p in cls.params] + list(cls.derived)
         if len(set(names)) != len(names):
             raise TypeError(f"{cls.__name__}: duplicate parameter or derived names")
+        unknown = set(cls.analysis_params) - {p.name for p in cls.params}
+        if unknown or set(cls.analysis_params) & {"path", "type", "units"}:
+            raise TypeError(f"{cls.__name__}: analysis_params must name parameters other "
+                            "than path, type and units")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes
@@ -412,8 +254,12 @@ def register(cls: type[Primitive]) -> type[Primitive]:
 
 
 def block_types() -> dict[str, type[Primitive]]:
-    """All registered block types by name, sorted."""
-    import beltsync.primitives  # noqa: F401  (registers the built-in types)
+    """All registered block types by name, sorted.
+
+    The built-in types are always among them: importing this module (or any module of
+    :mod:`beltsync.primitives`) first runs the package's ``__init__``, which imports
+    every built-in module, and each registers its types.
+    """
     return dict(sorted(_REGISTRY.items()))
 
 
@@ -449,7 +295,6 @@ class Block:
     outputs: tuple[Signal, ...]
     states: tuple[Signal, ...]
     held_states: tuple[Signal, ...]
-    _offsets: dict = field(default_factory=dict, repr=False, compare=False)
 
     # sizes
     @property
