@@ -41,7 +41,7 @@ def python_kernel(qualified: str, which: str):
 
 def generated_as_python(layout, tableau, stop_port):
     namespace = {"np": np, "njit": steploop.njit, "unowned": steploop.unowned,
-                 "local_vector": steploop.local_vector,
+                 "local_vector": steploop.local_vector, "prange": steploop.prange,
                  "kernel_of": python_kernel}
     exec(compile(codegen.module_body(layout, tableau, stop_port), "<generated>", "exec"),
          namespace)

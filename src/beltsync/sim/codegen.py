@@ -41,7 +41,7 @@ __all__ = ["module_source", "module_body", "fingerprint", "kernel_modules",
 #: The imports that give a generated module's body its globals, when compiled.
 HEADER_IMPORTS = [
     "import numpy as np",
-    "from numba import njit",
+    "from numba import njit, prange",
     "from beltsync.sim.numba_support import kernel_of, local_vector, unowned",
 ]
 

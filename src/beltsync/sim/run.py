@@ -57,25 +57,13 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
         Its ``stop_reason`` is one of :data:`beltsync.sim.semantics.STOP_REASONS`.
     """
     settings = model.solver
-    method, _ = get_solver(solver or settings.method)
-    step = float(step if step is not None else settings.step)
-    stop_time = float(stop_time if stop_time is not None else settings.stop_time)
-    if not step > 0 or not math.isfinite(step):
-        raise SimulationError(f"the step must be positive, got {step!r}")
-    if not stop_time > 0 or not math.isfinite(stop_time):
-        raise SimulationError(f"the stop time must be positive, got {stop_time!r}")
-    if stop_time / step > MAX_STEPS:
-        raise SimulationError(f"a run of {stop_time:g} s in steps of {step:g} s would take "
-                              f"{stop_time / step:.3g} steps; at most {MAX_STEPS:.0e} are "
-                              "allowed (the log keeps every step)")
+    method, step, stop_time = _settings(model, solver, step, stop_time)
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
     if engine == "compiled":
         runner = None
         if is_fixed_step(method) and not callable(inputs):
-            from beltsync.sim.compiled import compiled_engine
-            runner = _cached(cache, ("compiled", step, method),
-                             lambda: compiled_engine(model, layout, method, notify=progress))
+            runner = compiled_runner(model, step, method, progress)
         if runner is not None:
             return runner.run(method, step, stop_time, _input_vector(inputs, layout))
         engine = "python"
@@ -88,6 +76,34 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
               ReferenceEngine(layout, model, inputs if callable(inputs) else None))
     return run_engine(rules, layout, chosen, method, step, stop_time, inputs,
                       rtol=settings.rtol, atol=settings.atol)
+
+
+def _settings(model, solver, step, stop_time) -> tuple:
+    """``(method, step, stop_time)`` of a run: the diagram's, or those given; checked."""
+    settings = model.solver
+    method, _ = get_solver(solver or settings.method)
+    step = float(step if step is not None else settings.step)
+    stop_time = float(stop_time if stop_time is not None else settings.stop_time)
+    if not step > 0 or not math.isfinite(step):
+        raise SimulationError(f"the step must be positive, got {step!r}")
+    if not stop_time > 0 or not math.isfinite(stop_time):
+        raise SimulationError(f"the stop time must be positive, got {stop_time!r}")
+    if stop_time / step > MAX_STEPS:
+        raise SimulationError(f"a run of {stop_time:g} s in steps of {step:g} s would take "
+                              f"{stop_time / step:.3g} steps; at most {MAX_STEPS:.0e} are "
+                              "allowed (the log keeps every step)")
+    return method, step, stop_time
+
+
+def compiled_runner(model, step: float, method: str, progress=None):
+    """The compiled runner of `model` for fixed steps of `step` s of `method`
+    (:func:`beltsync.sim.compiled.compiled_engine`), made once per model, or None if
+    the model cannot be compiled."""
+    from beltsync.sim.compiled import compiled_engine
+    cache = _cache_of(model)
+    layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
+    return _cached(cache, ("compiled", step, method),
+                   lambda: compiled_engine(model, layout, method, notify=progress))
 
 
 # Per model (by identity), what simulate built for it; an entry goes with its model.

@@ -58,7 +58,8 @@ from beltsync.sim.layout import Layout
 from beltsync.sim.results import SimulationResult
 
 __all__ = ["STOP_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP", "MAX_SECONDS", "Rules",
-           "step_count", "trouble_message", "locate_crossing", "finish", "make_result"]
+           "step_count", "trouble_message", "locate_crossing", "finish", "ending",
+           "make_result"]
 
 #: Every stop reason, with what it means (see the module docstring).
 STOP_REASONS = {
@@ -228,20 +229,47 @@ def finish(rules: Rules, layout: Layout, engine, tableau, outcome, u_of, *, meth
     crossing and the messages; `u_of(t)` the inputs."""
     status, rows, times, table, x, x_new, k, t, hh = outcome
     times, table = times[:rows], table[:rows]
+    reason, t_end, message, crossing, x = ending(rules, layout, engine, tableau, status,
+                                                 x, x_new, k, t, hh, u_of, stop_time)
+    if crossing is not None:
+        times = np.append(times, t_end)
+        table = np.vstack([table, crossing[rules.log_index][None, :]])
+    return make_result(rules, times, table, reason, t_end, message, method, step, x,
+                       engine.name)
+
+
+def ending(rules: Rules, layout: Layout, engine, tableau, status: int, x, x_new, k,
+           t: float, hh: float, u_of, stop_time: float):
+    """How a run of the step loop ended, from its status and last step (see
+    :func:`finish`).
+
+    Returns
+    -------
+    reason : str
+        One of :data:`STOP_REASONS`.
+    t_end : float
+        The stop time (s).
+    message : str
+        One line.
+    crossing : ndarray or None
+        The signals at a crossing located inside the last step (their row is logged
+        last), else None.
+    state : ndarray
+        The state at `t_end`.
+    """
     reason, t_end, message = ("stop_time", stop_time,
                               f"reached the stop time t = {stop_time:.10g} s")
+    crossing = None
     if status == steploop.CONDITION_AT_START:
         reason, t_end, message = "condition", t, f"{rules.text} at t = {t:.10g} s"
     elif status == steploop.CONDITION_IN_STEP:
-        t_end, x, y = locate_crossing(rules, engine, tableau, t, x, hh, k, x_new, u_of)
-        times = np.append(times, t_end)
-        table = np.vstack([table, y[rules.log_index][None, :]])
+        t_end, x, crossing = locate_crossing(rules, engine, tableau, t, x, hh, k, x_new,
+                                             u_of)
         reason, message = "condition", f"{rules.text} at t = {t_end:.10g} s"
     elif status in (steploop.NONFINITE, steploop.FLAG):
         reason, message = rules.verdict(layout, t, x, engine.signals(t, x, u_of(t)))
         t_end = t
-    return make_result(rules, times, table, reason, t_end, message, method, step, x,
-                       engine.name)
+    return reason, t_end, message, crossing, x
 
 
 def make_result(rules: Rules, times, table, reason: str, t_end: float, message: str,

@@ -38,13 +38,18 @@ import types
 
 import numpy as np
 
-__all__ = ["bind", "run", "all_finite", "STOP_TIME", "CONDITION_AT_START",
+__all__ = ["bind", "run", "run_into", "run_batch", "all_finite", "STOP_TIME", "CONDITION_AT_START",
            "CONDITION_IN_STEP", "NONFINITE", "FLAG", "COMPILED_FROM_HERE"]
 
 
 def njit(*args, **kwargs):
     """Stand-in for ``numba.njit(...)`` as a decorator factory: the function itself."""
     return lambda function: function
+
+
+def prange(*args):
+    """Stand-in for ``numba.prange``: ``range``."""
+    return range(*args)
 
 
 def unowned(value):
@@ -68,7 +73,7 @@ FSAL = False
 A = B = C = np.zeros(1)
 
 
-def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
+def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = "run"):
     """``run`` with the model's functions (the five names of the module docstring, as
     Python callables) and `tableau` as its globals: the loop of every uncompiled engine.
 
@@ -82,6 +87,8 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
         The fixed-step method.
     n_signals, n_work : int
         Sizes of the signal and work vectors.
+    name : {"run", "run_into", "run_batch"}
+        The loop function returned.
     """
     names = dict(globals())
     names["all_finite"] = _all_finite
@@ -96,7 +103,11 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1):
     names.update(N_SIGNALS=n_signals, N_WORK=n_work, N_STAGES=tableau.n_stages,
                  FSAL=bool(tableau.fsal), A=np.asarray(tableau.A), B=np.asarray(tableau.B),
                  C=np.asarray(tableau.C))
-    return types.FunctionType(run.__code__, names, "run", run.__defaults__)
+    for name in ("run_into", "run_batch", "run"):
+        function = globals()[name]
+        names[name] = types.FunctionType(function.__code__, names, name,
+                                         function.__defaults__)
+    return names[name]
 
 
 def _all_finite(a) -> bool:
@@ -136,9 +147,25 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
     last step start ``t``, the state ``x_new`` at its end ``t + hh`` and the step's
     stages ``k`` (what locating a crossing inside the step needs).
     """
-    n_log = log_index.size
     times = np.empty(n_last + 1)
-    table = np.empty((n_last + 1, n_log))
+    table = np.empty((n_last + 1, log_index.size))
+    return run_into(times, table, np.empty((2, 0)), True, x0, u, n_last, n_hold, h,
+                    stop_time, P, log_index, stop_index, stop_sign, threshold, after,
+                    flag_index)
+
+
+@njit(cache=True)
+def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_time, P,
+             log_index, stop_index, stop_sign, threshold, after, flag_index):
+    """:func:`run` logging into `times` and `table`: every row if `keep_rows`, else
+    only the last row (row 0), the smallest and largest value of each logged column
+    kept in ``extremes[0]`` and ``extremes[1]`` (shape ``(2, n_logged)``; a NaN, once
+    logged, stays). The other arguments and the result are those of :func:`run`."""
+    n_log = log_index.size
+    if not keep_rows:
+        for j in range(n_log):
+            extremes[0, j] = np.inf
+            extremes[1, j] = -np.inf
     owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
              x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
     # compiled, the loop works on unowned views of these (see `unowned`); `owned`
@@ -159,9 +186,16 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
                 have_k0 = False
         # 2. the signals at t_n, logged, then checked
         signals_into(t, x, u, P, y, w)
-        times[rows] = t
+        row = rows if keep_rows else 0
+        times[row] = t
         for j in range(n_log):
-            table[rows, j] = y[log_index[j]]
+            value = y[log_index[j]]
+            table[row, j] = value
+            if not keep_rows:
+                if value < extremes[0, j] or value != value:
+                    extremes[0, j] = value
+                if value > extremes[1, j] or value != value:
+                    extremes[1, j] = value
         rows += 1
         if not (all_finite(x) and all_finite(y)):
             status = NONFINITE
@@ -210,3 +244,40 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
             have_k0 = False
         x[:] = x_new
     return status, rows, times, table, owned[2], owned[5], owned[6], t, hh
+
+
+@njit(cache=True, parallel=True)
+def run_batch(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index, stop_index, stop_sign,
+              thresholds, afters, flag_index, keep_rows):
+    """:func:`run_into` for each case ``c`` of the initial states ``x0s[c]`` (shape
+    ``(n_cases, n_states)``), parameter tuples ``Ps[c]`` (a list) and stop condition
+    ``thresholds[c]``, ``afters[c]``, in parallel over the cases. With `keep_rows` every row is logged (``times`` of shape ``(n_cases,
+    n_last + 1)``, ``table`` ``(n_cases, n_last + 1, n_logged)``); without, only each
+    case's last row and its extremes, in memory that does not grow with the steps.
+
+    Returns ``(status, rows, t, hh, x, x_new, k, times, table, extremes)``, one entry
+    (or row) per case: those of :func:`run`, and the extremes ``(n_cases, 2,
+    n_logged)``.
+    """
+    n_cases, n_states = x0s.shape
+    n_log = log_index.size
+    n_rows = n_last + 1 if keep_rows else 1
+    status = np.zeros(n_cases, dtype=np.int64)
+    rows = np.zeros(n_cases, dtype=np.int64)
+    t_last = np.zeros(n_cases)
+    h_last = np.zeros(n_cases)
+    x_last = np.zeros((n_cases, n_states))
+    x_end = np.zeros((n_cases, n_states))
+    k_last = np.zeros((n_cases, N_STAGES, n_states))
+    times = np.zeros((n_cases, n_rows))
+    table = np.zeros((n_cases, n_rows, n_log))
+    extremes = np.zeros((n_cases, 2, n_log))
+    for c in prange(n_cases):
+        outcome = run_into(times[c], table[c], extremes[c], keep_rows, x0s[c], u, n_last,
+                           n_hold, h, stop_time, Ps[c], log_index, stop_index, stop_sign,
+                           thresholds[c], afters[c], flag_index)
+        status[c], rows[c], t_last[c], h_last[c] = outcome[0], outcome[1], outcome[7], outcome[8]
+        x_last[c] = outcome[4]
+        x_end[c] = outcome[5]
+        k_last[c] = outcome[6]
+    return status, rows, t_last, h_last, x_last, x_end, k_last, times, table, extremes

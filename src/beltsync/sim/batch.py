@@ -1,0 +1,317 @@
+"""Batched ensembles: many runs of one diagram structure in one compiled call.
+
+:func:`simulate_batch` runs a model for a list of cases (seeds and/or parameter
+overrides): each case is the model loaded with its overrides, exactly as a run on its
+own would load it; every case must have the structure of the first (the same blocks,
+wiring and parameter types: only values differ). The compiled engine then runs all the
+cases in one call of the generated module's ``run_batch`` (:mod:`beltsync.sim.steploop`),
+parallel over the machine's cores (numba's ``prange``; ``NUMBA_NUM_THREADS`` limits
+the threads). Without ``log=True`` no run keeps its rows: each keeps its last row and
+the smallest and largest value of every logged signal, so the memory of a batch does
+not grow with the runs' length, only with the number of cases (a few numbers each).
+
+What surrounds the loop is the same code as a single run's
+(:func:`beltsync.sim.semantics.ending`: the stop reason, its message, the crossing
+located inside the last step), so each case's stop reason, stop time and logged
+values are bit for bit those of :func:`beltsync.sim.run.simulate` on that case.
+
+A model the compiled engine cannot run (a variable-step solver, a block numba cannot
+compile) is run case after case on the engine `simulate` would choose, with the same
+result arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from beltsync.errors import SimulationError
+from beltsync.numerics import get_solver, is_fixed_step
+from beltsync.sim.layout import make_layout
+from beltsync.sim.results import SimulationResult
+from beltsync.sim.semantics import Rules, ending, finish
+
+__all__ = ["simulate_batch", "BatchResult", "batch_cases"]
+
+
+@dataclass
+class BatchResult:
+    """Per-case results of :func:`simulate_batch`, case ``i`` at index ``i``.
+
+    Attributes
+    ----------
+    overrides : list of dict
+        Each case's overrides (the seed as ``"seed"``).
+    seed : list
+        Each case's diagram seed (or None).
+    stop_reason : list of str
+        As :attr:`SimulationResult.stop_reason`.
+    stop_time : ndarray, shape (n_cases,)
+        When each run ended (s).
+    message : list of str
+        One line per run.
+    final, minimum, maximum : dict of ndarray
+        Per logged signal label: its last logged value, smallest and largest over the
+        run (the rows a single run logs, the located crossing included), shape
+        ``(n_cases,)`` or ``(n_cases, size)``.
+    results : list of SimulationResult or None
+        With ``log=True``: each case's whole result, as ``simulate`` gives it.
+    engine : str
+        ``"compiled"`` (one call for every case) or the engine run case by case.
+    """
+
+    overrides: list
+    seed: list
+    stop_reason: list
+    stop_time: np.ndarray
+    message: list
+    final: dict
+    minimum: dict
+    maximum: dict
+    results: list | None = None
+    engine: str = "compiled"
+    _columns: dict = field(default_factory=dict, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.stop_reason)
+
+    def metrics(self) -> dict:
+        """``LABEL_final``, ``LABEL_min``, ``LABEL_max`` (``LABEL1_...`` per element of a
+        vector signal) of every logged signal, each an array of shape (n_cases,)."""
+        out = {}
+        for label in self.final:
+            for suffix, table in (("final", self.final), ("min", self.minimum),
+                                  ("max", self.maximum)):
+                values = table[label]
+                if values.ndim == 1:
+                    out[f"{label}_{suffix}"] = values
+                else:
+                    for i in range(values.shape[1]):
+                        out[f"{label}{i + 1}_{suffix}"] = values[:, i]
+        return out
+
+
+def batch_cases(seeds=None, overrides=None) -> list:
+    """The overrides of each case: ``overrides[i]`` (dicts of ``load_model``
+    overrides) with ``seeds[i]`` as the diagram parameter ``seed``; either may be
+    omitted, and both, when given, have one entry per case.
+
+    Raises
+    ------
+    SimulationError
+        For lists of different lengths, or no case at all.
+    """
+    seeds = None if seeds is None else list(seeds)
+    overrides = None if overrides is None else [dict(o or {}) for o in overrides]
+    if seeds is not None and overrides is not None and len(seeds) != len(overrides):
+        raise SimulationError(f"seeds has {len(seeds)} entries and overrides "
+                              f"{len(overrides)}: give one of each per case")
+    n = len(seeds) if seeds is not None else len(overrides) if overrides is not None else 0
+    if n == 0:
+        raise SimulationError("a batch needs at least one case (seeds or overrides)")
+    cases = overrides if overrides is not None else [{} for _ in range(n)]
+    if seeds is not None:
+        for case, seed in zip(cases, seeds):
+            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+                raise SimulationError(f"a seed must be a whole number, got {seed!r}")
+            case["seed"] = str(int(seed))
+    return cases
+
+
+def _default_loader(model):
+    from beltsync.diagram.resolve import load_model
+    path = getattr(model.spec, "file", None)
+    if not path or str(path).startswith("<"):
+        raise SimulationError("this model was not loaded from a file: pass loader= "
+                              "(a function of the overrides returning the case's model)")
+    return lambda overrides: load_model(path, overrides)
+
+
+def _structure(layout, rules, params) -> tuple:
+    """What must be the same in every case of a batch: the compiled code and the loop's
+    structural arguments."""
+    from beltsync.sim.numba_support import type_key
+    return (type_key(params), tuple(layout.flat.order),
+            tuple(tuple(g.tolist()) for g in layout.gathers),
+            tuple(layout.x_offsets.tolist()), tuple(layout.y_offsets.tolist()),
+            tuple(layout.held), tuple(rules.log_index.tolist()), rules.stop_index,
+            rules.sign, tuple(rules.flag_index.tolist()), tuple(rules.columns))
+
+
+def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled",
+                   inputs=None, solver: str | None = None, step: float | None = None,
+                   stop_time: float | None = None, log: bool = False, loader=None,
+                   progress=None) -> BatchResult:
+    """Run `model` once per case (see the module docstring).
+
+    Parameters
+    ----------
+    model : Model
+        A resolved diagram (:func:`beltsync.diagram.resolve.load_model`): the structure,
+        solver settings and file of every case.
+    seeds : sequence of int, optional
+        Each case's diagram seed.
+    overrides : sequence of dict, optional
+        Each case's overrides, as ``load_model`` takes them (``{"v_belt": "1.0"}``).
+    engine : {"compiled", "auto", "python", "reference"}
+        ``compiled`` and ``auto``: all cases in one compiled call (or case by case on
+        the python engine if the model cannot be compiled); ``python`` and
+        ``reference``: case by case on that engine.
+    inputs : array_like, optional
+        The diagram inputs, held for every run (default zeros).
+    solver, step, stop_time : optional
+        Override the diagram's solver settings, for every case.
+    log : bool
+        Keep every run's logged rows (``BatchResult.results``); memory then grows with
+        the number of cases times the steps.
+    loader : callable, optional
+        ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
+        model's file with the case's overrides.
+    progress : callable, optional
+        As for :func:`beltsync.sim.run.simulate` (told before a compile).
+
+    Returns
+    -------
+    BatchResult
+
+    Raises
+    ------
+    SimulationError
+        For a case whose structure differs from the first's, or bad settings.
+    """
+    from beltsync.sim.run import _settings, simulate
+    cases = batch_cases(seeds, overrides)
+    load = loader or _default_loader(model)
+    models = [load(case) for case in cases]
+    method, step, stop_time = _settings(models[0], solver, step, stop_time)
+    if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
+        return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
+    from beltsync.sim.run import compiled_runner
+    runner = compiled_runner(models[0], step, method, progress)
+    if runner is None:
+        return _one_by_one(models, cases, "python", inputs, method, step, stop_time, log)
+    layouts, rules, params, x0s = [], [], [], []
+    reference = None
+    for i, case_model in enumerate(models):
+        layout = make_layout(case_model, step)
+        case_rules = Rules(case_model, layout)
+        case_params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+        structure = _structure(layout, case_rules, case_params)
+        if reference is None:
+            reference = structure
+        elif structure != reference:
+            raise SimulationError(f"case {i} ({_case_text(cases[i])}) changes the diagram's "
+                                  "structure (blocks, wiring, sizes or parameter types); "
+                                  "a batch holds cases of one structure: run it on its own")
+        layouts.append(layout)
+        rules.append(case_rules)
+        params.append(case_params)
+        x0s.append(layout.initial_state())
+    from beltsync.sim.run import _input_vector
+    u = _input_vector(inputs, layouts[0])
+    outcome = runner.run_batch(step, stop_time, u, params, np.array(x0s),
+                               np.array([r.threshold for r in rules]),
+                               np.array([r.after for r in rules]), log)
+    return _collect(runner, cases, models, layouts, rules, params, outcome, u, method,
+                    step, stop_time, log)
+
+
+def _settings_text(case) -> str:
+    return ", ".join(f"{k}={v}" for k, v in case.items())
+
+
+_case_text = _settings_text
+
+
+def _collect(runner, cases, models, layouts, rules, params, outcome, u, method, step,
+             stop_time, log) -> BatchResult:
+    """The BatchResult of ``run_batch``'s `outcome`: each case finished as a single
+    run is (:func:`ending`)."""
+    from beltsync.sim.compiled import _SignalsEngine
+    status, rows, t_last, h_last, x_last, x_end, k_last, times, table, extremes = outcome
+    _, tableau = get_solver(method)
+    n = len(cases)
+    reasons, stops, messages, results = [], np.zeros(n), [], [] if log else None
+    final = np.zeros((n, table.shape[2]))
+    low, high = np.zeros_like(final), np.zeros_like(final)
+    key = ("engine", runner._key)
+    u_of = lambda _t: u  # noqa: E731
+    for c in range(n):
+        engine = _SignalsEngine(runner.module, params[c], key)
+        if log:
+            result = finish(rules[c], layouts[c], engine, tableau,
+                            (int(status[c]), int(rows[c]), times[c], table[c], x_last[c],
+                             x_end[c], k_last[c], float(t_last[c]), float(h_last[c])),
+                            u_of, method=method, step=step, stop_time=stop_time)
+            results.append(result)
+            reasons.append(result.stop_reason)
+            stops[c] = result.stop_time
+            messages.append(result.message)
+            logged = _logged_table(rules[c], result)
+            final[c], low[c], high[c] = logged[-1], logged.min(axis=0), logged.max(axis=0)
+            continue
+        reason, t_end, message, crossing, _ = ending(
+            rules[c], layouts[c], engine, tableau, int(status[c]), x_last[c], x_end[c],
+            k_last[c], float(t_last[c]), float(h_last[c]), u_of, stop_time)
+        reasons.append(reason)
+        stops[c] = t_end
+        messages.append(message)
+        final[c], low[c], high[c] = table[c, 0], extremes[c, 0], extremes[c, 1]
+        if crossing is not None:
+            row = crossing[rules[c].log_index]
+            final[c] = row
+            low[c] = _extreme(np.minimum, low[c], row)
+            high[c] = _extreme(np.maximum, high[c], row)
+    return _result(cases, models, rules[0], reasons, stops, messages, final, low, high,
+                   results, "compiled")
+
+
+def _extreme(function, current, row):
+    """`function` (np.minimum or np.maximum) of the running extremes and a new row:
+    NaN, once there, stays (as np.min over a column with a NaN gives NaN)."""
+    return function(current, row)
+
+
+def _logged_table(rules: Rules, result: SimulationResult) -> np.ndarray:
+    """A result's logged signals as one table, the columns of ``rules.columns``."""
+    parts = [np.asarray(result.signals[label], dtype=float).reshape(result.time.size, -1)
+             for label in rules.columns]
+    return np.hstack(parts) if parts else np.zeros((result.time.size, 0))
+
+
+def _result(cases, models, rules, reasons, stops, messages, final, low, high, results,
+            engine) -> BatchResult:
+    def split(table):
+        return {label: (table[:, columns][:, 0] if size == 1 else table[:, columns])
+                for label, (columns, size) in rules.columns.items()}
+    seeds = []
+    for model in models:
+        seed = model.params.get("seed")
+        seeds.append(int(seed) if isinstance(seed, float) else seed)
+    return BatchResult(cases, seeds, reasons, stops, messages, split(final), split(low),
+                       split(high), results, engine)
+
+
+def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log):
+    """Each case through :func:`beltsync.sim.run.simulate` (what a batch does when the
+    compiled engine cannot run it)."""
+    from beltsync.sim.run import simulate
+    engine = "python" if engine in ("compiled", "auto") else engine
+    n = len(models)
+    reasons, stops, messages, results = [], np.zeros(n), [], []
+    first = make_layout(models[0], step)
+    rules = Rules(models[0], first)
+    width = rules.log_index.size
+    final, low, high = (np.zeros((n, width)) for _ in range(3))
+    for c, model in enumerate(models):
+        result = simulate(model, engine=engine, inputs=inputs, solver=method, step=step,
+                          stop_time=stop_time)
+        reasons.append(result.stop_reason)
+        stops[c] = result.stop_time
+        messages.append(result.message)
+        logged = _logged_table(rules, result)
+        final[c], low[c], high[c] = logged[-1], logged.min(axis=0), logged.max(axis=0)
+        results.append(result)
+    return _result(cases, models, rules, reasons, stops, messages, final, low, high,
+                   results if log else None, engine)
