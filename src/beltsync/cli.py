@@ -201,7 +201,7 @@ def _cmd_bench(args) -> int:
 #: which calls ``subparsers.add_parser(...)`` and sets ``run=`` (a function of the parsed
 #: arguments returning the exit status) with ``set_defaults``. Errors it raises as
 #: :class:`~beltsync.errors.BeltsyncError` end in one line and exit status 2.
-COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli",)
+COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli", "beltsync.sim.command")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -239,7 +239,8 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--stop-time", help="stop time (s)")
     simulate.add_argument("--seed", type=int, help="the diagram's seed parameter")
     simulate.add_argument("--engine", choices=("auto", "compiled", "python", "reference"),
-                          default="auto", help="auto (default: the compiled fast path), "
+                          default="auto", help="auto (default: compiled if cached, else the "
+                          "quicker of compiling and the python engine), "
                           "compiled, python or reference")
     simulate.add_argument("--out", metavar="DIR", help="write CSV, NPZ, JSON and figures here")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")

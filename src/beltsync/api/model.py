@@ -19,8 +19,9 @@ from beltsync.resources import find_diagram, user_library
 
 __all__ = ["load", "Model", "ENGINES"]
 
-#: Engines of :meth:`Model.simulate`. ``auto`` is the compiled fast path (which falls
-#: back to ``python`` for blocks numba cannot compile).
+#: Engines of :meth:`Model.simulate`. ``auto``: the compiled fast path if the structure
+#: is compiled already, else whichever of compiling and the python engine gives this
+#: run's result sooner (``beltsync.sim.auto``).
 ENGINES = ("auto", "compiled", "python", "reference")
 
 
@@ -183,9 +184,10 @@ class Model:
         Parameters
         ----------
         engine : {"auto", "compiled", "python", "reference"}
-            ``auto`` (default) and ``compiled``: the numba fast path; ``python``: the
-            blocks' functions uncompiled; ``reference``: python-control's
-            interconnection.
+            ``auto`` (default): the numba fast path if this structure is compiled
+            already, else whichever of compiling and the python engine gives this run's
+            result sooner; ``compiled``: the numba fast path; ``python``: the blocks'
+            functions uncompiled; ``reference``: python-control's interconnection.
         solver : str, optional
             ``ode1`` .. ``ode5`` (fixed step), ``RK45``, ``DOP853``, ``LSODA``; default
             the diagram's.
@@ -219,9 +221,8 @@ class Model:
                 raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
                                    field="seed")
             resolved = self._reload({"seed": str(seed)})
-        raw = simulate(resolved, engine="compiled" if engine == "auto" else engine,
-                       inputs=inputs, solver=solver, step=step, stop_time=stop_time,
-                       progress=progress)
+        raw = simulate(resolved, engine=engine, inputs=inputs, solver=solver, step=step,
+                       stop_time=stop_time, progress=progress)
         return Result(raw, self if resolved is self.resolved else
                       Model(resolved, self._reload, self._shown_file))
 

@@ -185,7 +185,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled
     SimulationError
         For a case whose structure differs from the first's, or bad settings.
     """
-    from beltsync.sim.run import _settings, simulate
+    from beltsync.sim.run import _settings
     cases = batch_cases(seeds, overrides)
     load = loader or _default_loader(model)
     models = [load(case) for case in cases]

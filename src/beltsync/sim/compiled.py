@@ -21,32 +21,25 @@ simulation runs on the uncompiled Python engine instead.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import importlib.util
 import os
 import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 from beltsync.numerics import get_solver
-from beltsync.sim.codegen import module_source
+from beltsync.sim.cache import (_MODULES, _digest, _in_numba_cache, _source, cache_dir,
+                                is_compiled)
 from beltsync.sim.layout import Layout
 from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["compiled_engine", "CompiledRunner", "cache_dir"]
+__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled"]
+# (cache_dir and is_compiled live in beltsync.sim.cache, which needs no numba)
 
-_MODULES: dict = {}
 _FAILED: set = set()
-
-
-def cache_dir() -> Path:
-    """Where generated modules and numba's machine code are kept."""
-    root = os.environ.get("BELTSYNC_CACHE")
-    return Path(root) if root else Path.home() / ".cache" / "beltsync"
 
 
 @contextlib.contextmanager
@@ -60,7 +53,7 @@ def _numba_hints_off():
 
 def _load(source: str):
     """The generated module of `source`, written to the cache folder and imported."""
-    digest = hashlib.sha1(source.encode()).hexdigest()[:16]
+    digest = _digest(source)
     if digest in _MODULES:
         return _MODULES[digest]
     folder = cache_dir()
@@ -95,15 +88,6 @@ def _importable(kind) -> bool:
     for part in kind.__qualname__.split("."):
         found = getattr(found, part, None)
     return found is kind
-
-
-def _in_numba_cache(module) -> bool:
-    """Whether numba's disk cache holds the generated module's run loop (compiled by
-    an earlier process or call), judged by its index file."""
-    if module.run.signatures:            # compiled (or loaded) in this process
-        return True
-    path = Path(module.__file__)
-    return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
 
 
 class _SignalsEngine:
@@ -236,10 +220,7 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                           "level of an importable module); running uncompiled",
                           RuntimeWarning, stacklevel=2)
             return None
-    stop_port = None
-    if model.stop is not None:
-        stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
-    source = module_source(layout, tableau, stop_port)
+    source = _source(model, layout, method)
     if source in _FAILED:
         return None
     try:

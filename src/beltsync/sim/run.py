@@ -28,7 +28,7 @@ __all__ = ["simulate", "run_engine", "MAX_STEPS"]
 MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value and step)
 
 
-def simulate(model, *, engine: str = "compiled", inputs=None,
+def simulate(model, *, engine: str = "auto", inputs=None,
              solver: str | None = None, step: float | None = None,
              stop_time: float | None = None, progress=None) -> SimulationResult:
     """Run `model` (a resolved diagram).
@@ -37,10 +37,12 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
     ----------
     model : Model
         From :func:`beltsync.diagram.resolve.load_model`.
-    engine : {"compiled", "python", "reference"}
-        ``compiled``: the fast path (falls back to ``python`` for blocks numba cannot
-        compile); ``python``: the blocks' functions, uncompiled; ``reference``: the
-        python-control interconnection.
+    engine : {"auto", "compiled", "python", "reference"}
+        ``auto`` (default): the fast path if this structure is compiled already, else
+        whichever of compiling and the python engine is expected to give this run's
+        result sooner (:mod:`beltsync.sim.auto`); ``compiled``: the fast path (falls
+        back to ``python`` for blocks numba cannot compile); ``python``: the blocks'
+        functions, uncompiled; ``reference``: the python-control interconnection.
     inputs : array_like or callable, optional
         The diagram inputs: a vector held for the whole run, or ``u(t)`` (python and
         reference engines). Default zeros.
@@ -49,7 +51,7 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
     progress : callable, optional
         Called with one line of text for the user when something slow starts: the
         compiled engine compiling a diagram structure it has not seen (once; later
-        runs load it from the cache).
+        runs load it from the cache), or ``auto`` running uncompiled instead.
 
     Returns
     -------
@@ -60,6 +62,11 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
     method, step, stop_time = _settings(model, solver, step, stop_time)
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
+    if engine == "auto":
+        result = _auto(model, cache, layout, method, step, stop_time, inputs, progress)
+        if result is not None:
+            return result
+        engine = "compiled"
     if engine == "compiled":
         runner = None
         if is_fixed_step(method) and not callable(inputs):
@@ -68,14 +75,49 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
             return runner.run(method, step, stop_time, _input_vector(inputs, layout))
         engine = "python"
     if engine not in ("python", "reference"):
-        raise SimulationError(f"unknown engine {engine!r}; expected compiled, python or "
-                              "reference")
+        raise SimulationError(f"unknown engine {engine!r}; expected auto, compiled, "
+                              "python or reference")
     rules = _cached(cache, ("rules", step), lambda: Rules(model, layout))
     chosen = (PythonEngine(layout, inputs if callable(inputs) else None)
               if engine == "python" else
               ReferenceEngine(layout, model, inputs if callable(inputs) else None))
     return run_engine(rules, layout, chosen, method, step, stop_time, inputs,
                       rtol=settings.rtol, atol=settings.atol)
+
+
+def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
+    """``engine="auto"``: the python engine's result if :func:`beltsync.sim.auto.choose`
+    picks it and the run stays within its budget, else None (run compiled)."""
+    from beltsync.sim import auto
+    if not is_fixed_step(method) or callable(inputs):
+        return None
+    key = ("compiled", step, method)
+    if cache.get(key) is not None:
+        return None
+    rules = _cached(cache, ("rules", step), lambda: Rules(model, layout))
+    settings = model.solver
+
+    def python_run(end, functions=None):
+        return run_engine(rules, layout, PythonEngine(layout), method, step, end, inputs,
+                          rtol=settings.rtol, atol=settings.atol, functions=functions)
+
+    choice, budget = auto.choose(model, layout, method, step, stop_time,
+                                 lambda n: python_run(min(stop_time, n * step)))
+    if choice != "python":
+        return None
+    if progress is not None:
+        progress("this diagram structure is not compiled yet: running it on the python "
+                 "engine (sooner than a compile of about "
+                 f"{auto.compile_estimate(len(layout.flat.leaves)):.0f} s); `beltsync "
+                 "compile FILE` compiles it for later runs")
+    if budget is None:
+        return python_run(stop_time)
+    try:
+        return python_run(stop_time, lambda functions: auto.budgeted(functions, budget))
+    except auto.OverBudget:
+        if progress is not None:
+            progress(f"the python engine passed {budget:.0f} s: compiling instead")
+        return None
 
 
 def _settings(model, solver, step, stop_time) -> tuple:
@@ -153,11 +195,11 @@ def _input_vector(inputs, layout: Layout) -> np.ndarray:
 
 def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
                stop_time: float, inputs=None, *, rtol: float = 1e-3,
-               atol: float = 1e-6) -> SimulationResult:
+               atol: float = 1e-6, functions=None) -> SimulationResult:
     """Run an uncompiled engine of :mod:`beltsync.sim.engines`: the fixed-step loop of
     :mod:`beltsync.sim.steploop` as Python, or a variable-step run
     (:mod:`beltsync.sim.variable`); `rtol` and `atol` are the variable-step solvers'
-    tolerances."""
+    tolerances; `functions`, if given, wraps the loop's functions (fixed step)."""
     if callable(inputs):
         u, u_of = np.zeros(layout.n_inputs), inputs
     else:
@@ -169,7 +211,10 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     _, tableau = get_solver(method)
     n_last, final_hit = step_count(stop_time, step)
     n_hold = n_last + 1 if final_hit else n_last       # steps whose start is a hit
-    loop = steploop.bind(engine.loop_functions(), tableau, layout.n_signals)
+    loop_functions = engine.loop_functions()
+    if functions is not None:
+        loop_functions = functions(loop_functions)
+    loop = steploop.bind(loop_functions, tableau, layout.n_signals)
     with quiet():
         outcome = loop(layout.initial_state(), u, n_last, n_hold, step, stop_time, (),
                        *rules.loop_arguments())

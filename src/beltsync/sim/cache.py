@@ -1,0 +1,63 @@
+"""Where the fast path keeps compiled code, and whether a structure is compiled already;
+nothing here imports numba (``engine="auto"`` asks before anything is compiled).
+
+The generated module of a structure (:mod:`beltsync.sim.codegen`) is written to the
+cache folder (``BELTSYNC_CACHE``, default ``~/.cache/beltsync``) as ``bs_DIGEST.py``,
+DIGEST a hash of its text; numba keeps its machine code beside it in ``__pycache__``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+from beltsync.numerics import get_solver
+from beltsync.sim.codegen import module_source
+from beltsync.sim.layout import Layout
+
+__all__ = ["cache_dir", "is_compiled"]
+
+#: Generated modules imported in this process, by digest (beltsync.sim.compiled).
+_MODULES: dict = {}
+
+
+def cache_dir() -> Path:
+    """Where generated modules and numba's machine code are kept."""
+    root = os.environ.get("BELTSYNC_CACHE")
+    return Path(root) if root else Path.home() / ".cache" / "beltsync"
+
+
+def _digest(source: str) -> str:
+    """The name of the generated module of `source` in the cache: a hash of its text."""
+    return hashlib.sha1(source.encode()).hexdigest()[:16]
+
+
+def _source(model, layout: Layout, method: str) -> str:
+    """The generated module's text for `model` and the fixed-step `method`."""
+    _, tableau = get_solver(method)
+    stop_port = None
+    if model.stop is not None:
+        stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
+    return module_source(layout, tableau, stop_port)
+
+
+def _in_numba_cache(module) -> bool:
+    """Whether numba's disk cache holds the generated module's run loop (compiled by
+    an earlier process or call), judged by its index file."""
+    if module.run.signatures:            # compiled (or loaded) in this process
+        return True
+    path = Path(module.__file__)
+    return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
+
+
+def is_compiled(model, layout: Layout, method: str = "ode5") -> bool:
+    """Whether the fast path of `model`'s structure for `method` is compiled already:
+    in this process, or in numba's disk cache (by an earlier process or ``beltsync
+    compile``), so that a run costs no compile."""
+    digest = _digest(_source(model, layout, method))
+    module = _MODULES.get(digest)
+    if module is not None:
+        return _in_numba_cache(module)
+    path = cache_dir() / f"bs_{digest}.py"
+    return path.exists() and any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
