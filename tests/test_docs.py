@@ -54,7 +54,7 @@ solver: {method: ode5, step: 1.0e-3, stop_time: 1.5}
 log:
   y: lag.y
 """)
-    result = simulate(load_model(path))
+    result = simulate(load_model(path), engine="compiled")
     assert result.path == "compiled"
     t = result.time
     exact = np.where(t <= 0.8, t, 1.0 - 0.2 * np.exp(-(t - 0.8) / 0.2))

@@ -50,7 +50,7 @@ def _both(overrides):
     model = load_model(engagement_path(), overrides)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        generic = simulate(model)
+        generic = simulate(model, engine="compiled")
     return generic, run_fused(parameters_from_model(model))
 
 
@@ -95,7 +95,7 @@ def test_a_stop_time_before_the_catch_ends_there():
     fused = run_fused(parameters_from_model(model, stop_time=0.05))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        generic = simulate(model, stop_time=0.05)
+        generic = simulate(model, stop_time=0.05, engine="compiled")
     assert fused["stop_reason"] == generic.stop_reason == "stop_time"
     assert fused["rows"] == generic.time.size == 501
     assert fused["theta1_max_deg"] == pytest.approx(

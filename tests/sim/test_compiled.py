@@ -131,7 +131,7 @@ def test_a_block_numba_cannot_compile_runs_uncompiled_with_a_warning(tmp_path, f
     path.write_text(PYTHON_ONLY)
     model = load_model(path)
     with pytest.warns(RuntimeWarning, match="cannot compile"):
-        result = simulate(model)
+        result = simulate(model, engine="compiled")
     assert result.path == "python"
     # integral of 2 * 1.5 from 0: 3 t, which ODE5 integrates exactly (to round-off)
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
@@ -162,10 +162,10 @@ def test_compiling_a_new_structure_is_announced_once(tmp_path, monkeypatch):
     path.write_text(CHAIN)
     model = load_model(path)
     said = []
-    first = simulate(model, progress=said.append)
+    first = simulate(model, engine="compiled", progress=said.append)
     assert len(said) == 1 and "compiling the fast path" in said[0]
     assert str(tmp_path / "cache") in said[0]
-    second = simulate(model, progress=said.append)
+    second = simulate(model, engine="compiled", progress=said.append)
     assert len(said) == 1
     # 2 t^3 / 6 = t^3 / 3; RK4 integrates a cubic exactly
     np.testing.assert_allclose(first["third"], first.time ** 3 / 3, rtol=0, atol=1e-12)
@@ -188,7 +188,7 @@ def test_a_block_type_defined_inside_a_function_runs_uncompiled(tmp_path):
         path = tmp_path / "local.yaml"
         path.write_text(PYTHON_ONLY.replace("test_fraction_gain", "test_local_gain"))
         with pytest.warns(RuntimeWarning, match="cannot import by name"):
-            result = simulate(load_model(path))
+            result = simulate(load_model(path), engine="compiled")
     finally:
         del base._REGISTRY["test_local_gain"]
     assert result.path == "python"
@@ -201,7 +201,7 @@ def test_read_only_inputs_get_their_own_compiled_signature(tmp_path):
     path = tmp_path / "chain.yaml"
     path.write_text(CHAIN.replace("chain_for_the_notice", "chain_read_only"))
     model = load_model(path)
-    writeable = simulate(model)
+    writeable = simulate(model, engine="compiled")
     from beltsync.sim.compiled import compiled_engine
     from beltsync.sim.run import make_layout
     layout = make_layout(model, model.solver.step)
@@ -227,16 +227,16 @@ def test_a_models_layout_and_runner_are_built_once_and_leave_the_model_alone(tmp
     path.write_text(CHAIN.replace("chain_for_the_notice", "chain_cached"))
     model = load_model(path)
     attributes = set(vars(model))
-    first = simulate(model)
+    first = simulate(model, engine="compiled")
     assert set(vars(model)) == attributes           # nothing stored on the model
     runner = run._cache_of(model)["compiled", 0.1, "ode4"]
-    second = simulate(model)
+    second = simulate(model, engine="compiled")
     assert run._cache_of(model)["compiled", 0.1, "ode4"] is runner    # built once
     assert np.array_equal(first["third"], second["third"])
     # a pickled (or copied) model is another model, with a cache of its own
     clone = pickle.loads(pickle.dumps(model))
     assert run._cache_of(clone) == {}
-    assert np.array_equal(simulate(clone)["third"], first["third"])
+    assert np.array_equal(simulate(clone, engine="compiled")["third"], first["third"])
     # the cache goes with the model: nothing in it refers back to the model
     alive, key = weakref.ref(model), id(model)
     del model, runner, clone

@@ -144,7 +144,7 @@ def test_held_gains_change_the_run():
 
 def test_a_second_process_loads_the_compiled_code_from_the_cache():
     path = ROOT / "diagrams" / "examples" / "parallel_paths.yaml"
-    simulate(load_model(path), stop_time=0.01)        # compiled (or loaded) here
+    simulate(load_model(path), stop_time=0.01, engine="compiled")        # compiled (or loaded) here
     script = textwrap.dedent(f"""
         import sys
         from beltsync.diagram.resolve import load_model

@@ -202,10 +202,10 @@ def test_held_values_change_only_at_hits_and_are_the_pure_samples(bench, engine)
 
 
 def test_same_seed_same_noise_across_runs_and_a_new_seed_differs(bench):
-    first = simulate(bench(threshold=-1), stop_time=0.05)
-    again = simulate(bench(threshold=-1), stop_time=0.05)
+    first = simulate(bench(threshold=-1), stop_time=0.05, engine="compiled")
+    again = simulate(bench(threshold=-1), stop_time=0.05, engine="compiled")
     assert np.array_equal(first["noise.y"], again["noise.y"])
-    other = simulate(bench(threshold=-1, seed=2), stop_time=0.05)
+    other = simulate(bench(threshold=-1, seed=2), stop_time=0.05, engine="compiled")
     assert other.seed == 2 and first.seed == 1
     assert np.array_equal(other["noise.y"], noise_samples(2, other.time.size))
     assert np.all(other["noise.y"] != first["noise.y"])
@@ -496,7 +496,7 @@ def test_a_failed_run_still_gives_standard_json(bench, files, tmp_path):
     assert (status, err) == (0, "")
     data = strict_json(out)
     assert data["stop_reason"] == "nonfinite" and "'blow'" in data["message"]
-    result = simulate(bench(blow0=10, threshold=-1), stop_time=0.5)
+    result = simulate(bench(blow0=10, threshold=-1), stop_time=0.5, engine="compiled")
     assert not np.isfinite(result["blow.y"][-1])
     saved = strict_json(result.to_json(tmp_path / "run.json").read_text())
     assert saved["signals"]["blow.y"][-1] is None                  # NaN -> null

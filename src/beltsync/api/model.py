@@ -226,6 +226,51 @@ class Model:
         return Result(raw, self if resolved is self.resolved else
                       Model(resolved, self._reload, self._shown_file))
 
+    @user_errors
+    def simulate_batch(self, seeds=None, set=None, engine: str = "auto",
+                       solver: str | None = None, step: float | None = None,
+                       stop_time: float | None = None, inputs=None, log: bool = False,
+                       progress=None):
+        """Run the diagram once per case, all cases in one compiled call, parallel
+        over the cores (``beltsync.sim.batch``).
+
+        Parameters
+        ----------
+        seeds : sequence of int, optional
+            Each case's ``seed``.
+        set : sequence of dict, optional
+            Each case's overrides, as :func:`beltsync.load`'s ``set`` (added to this
+            model's own).
+        engine, solver, step, stop_time, inputs, progress :
+            As :meth:`simulate`, for every case (``auto`` and ``compiled`` run the
+            batch compiled; ``python`` and ``reference`` case by case).
+        log : bool
+            Keep every run's logged signals (``.results``); without, each case keeps
+            its stop reason, stop time and the final, smallest and largest value of
+            each logged signal (memory independent of the runs' length).
+
+        Returns
+        -------
+        beltsync.sim.batch.BatchResult
+            Per-case arrays: ``stop_reason``, ``stop_time``, ``message``, ``final``,
+            ``minimum``, ``maximum`` (by signal label), ``metrics()``; bit for bit
+            what :meth:`simulate` gives each case.
+        """
+        from beltsync.sim.batch import simulate_batch
+        if engine not in ENGINES:
+            raise DiagramError(f"unknown engine {engine!r}; expected "
+                               f"{', '.join(ENGINES)}", field="engine")
+        for seed in seeds or []:
+            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
+                                   field="seeds")
+        overrides = None if set is None else [
+            {str(k): _override_text(v) for k, v in (case or {}).items()} for case in set]
+        return simulate_batch(self.resolved, seeds=seeds, overrides=overrides,
+                              engine=engine, inputs=inputs, solver=solver, step=step,
+                              stop_time=stop_time, log=log, loader=self._reload,
+                              progress=progress)
+
     # -- linear analysis ----------------------------------------------------------------
     @user_errors
     def system(self):

@@ -14,8 +14,12 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
   is shared);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
-- a Monte Carlo batch of engagements with different seeds, on all cores, with its wall
-  time and runs per second.
+- a Monte Carlo batch of engagements with different seeds in one compiled call on all
+  cores (:func:`beltsync.sim.batch.simulate_batch`), with its wall time and runs per
+  second;
+- the generic fast path against hand-fused kernels of two small examples
+  (:mod:`beltsync.bench.fused_examples`: the DC motor and the mass-spring-damper),
+  warm medians and their ratio.
 
 Speeds are what this machine measured in this process; nothing is asserted.
 """
@@ -24,9 +28,7 @@ from __future__ import annotations
 
 import os
 import statistics
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -45,48 +47,40 @@ def _say(progress: bool, text: str) -> None:
         print(text, flush=True)
 
 
-def _mc_chunk(path: str, seeds: list, stop_time: float | None = None) -> list:
-    """Run the engagement for each seed (to `stop_time` if given); returns
-    (seed, stop_reason, stop_time) per run."""
-    import warnings
-    from beltsync.diagram.resolve import load_model
-    from beltsync.sim.run import simulate
-    warnings.simplefilter("ignore")
-    out = []
-    for seed in seeds:
-        model = load_model(path, {"seed": str(seed)})
-        result = simulate(model, stop_time=stop_time)
-        out.append((seed, result.stop_reason, result.stop_time))
-    return out
-
-
 def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
                 first_seed: int = 1000, stop_time: float | None = None) -> dict:
-    """`runs` engagements with seeds ``first_seed, first_seed + 1, ...`` on `jobs`
-    processes (0: every core), each to `stop_time` (s) if given; returns runs,
-    seconds, runs_per_s, catches."""
+    """`runs` engagements with seeds ``first_seed, first_seed + 1, ...``, each to
+    `stop_time` (s) if given, as one batch (:func:`beltsync.sim.batch.simulate_batch`:
+    one compiled call, parallel over `jobs` threads, 0: every core). ``seconds`` is
+    everything from the seeds to the per-run results (loading each case, the runs,
+    their ends); the batch's compile (or load from the cache) is done before, on two
+    seeds, and reported as ``first_s``. Returns runs, jobs, seconds, runs_per_s,
+    catches and the engagement times' mean and deviation."""
+    import numba
+    from beltsync.diagram.resolve import load_model
+    from beltsync.sim.batch import simulate_batch
     jobs = jobs or os.cpu_count() or 1
-    seeds = list(range(first_seed, first_seed + runs))
-    chunk = max(1, min(25, runs // (4 * jobs) or 1))
-    chunks = [seeds[i:i + chunk] for i in range(0, runs, chunk)]
-    start = time.perf_counter()
-    results = []
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        futures = [pool.submit(_mc_chunk, str(path), c, stop_time) for c in chunks]
-        for future in as_completed(futures):
-            results += future.result()
-            if progress:
-                done = len(results)
-                bar = "#" * int(30 * done / runs)
-                sys.stdout.write(f"\r  monte carlo [{bar:<30s}] {done}/{runs}")
-                sys.stdout.flush()
-    seconds = time.perf_counter() - start
+    threads = numba.get_num_threads()
+    numba.set_num_threads(min(jobs, numba.config.NUMBA_NUM_THREADS))
+    try:
+        model = load_model(path)
+        start = time.perf_counter()
+        simulate_batch(model, seeds=[first_seed, first_seed + 1], stop_time=stop_time,
+                       engine="compiled")
+        first = time.perf_counter() - start
+        start = time.perf_counter()
+        batch = simulate_batch(model, seeds=range(first_seed, first_seed + runs),
+                               stop_time=stop_time, engine="compiled")
+        seconds = time.perf_counter() - start
+    finally:
+        numba.set_num_threads(threads)
     if progress:
-        sys.stdout.write("\n")
-    catches = sum(1 for _, reason, _ in results if reason == "condition")
-    times = [t for _, reason, t in results if reason == "condition"]
-    return {"runs": runs, "jobs": jobs, "seconds": seconds, "runs_per_s": runs / seconds,
-            "catches": catches,
+        print(f"  monte carlo: batch compiled or loaded in {first:.2f} s", flush=True)
+    times = [t for reason, t in zip(batch.stop_reason, batch.stop_time)
+             if reason == "condition"]
+    return {"runs": runs, "jobs": min(jobs, numba.config.NUMBA_NUM_THREADS),
+            "seconds": seconds, "runs_per_s": runs / seconds, "first_s": first,
+            "catches": len(times), "engine": batch.engine,
             "engagement_time_mean_s": float(np.mean(times)) if times else None,
             "engagement_time_std_s": float(np.std(times)) if times else None}
 
@@ -108,6 +102,37 @@ def _fused_timings(model, warm: int, stop_time: float | None) -> dict:
             "cpu_s": statistics.median(cpu)}
 
 
+def example_ratios(warm: int) -> dict:
+    """Generic fast path (compiled, warm) over the hand-fused kernel
+    (:mod:`beltsync.bench.fused_examples`) for the DC motor and the mass-spring-damper
+    examples: median wall and CPU times of `warm` runs each, in this process."""
+    from beltsync.bench.fused_examples import run_example
+    from beltsync.diagram.resolve import load_model
+    from beltsync.resources import data_folder
+    from beltsync.sim.run import simulate
+    out = {}
+    for name in ("dc_motor", "mass_spring_damper"):
+        model = load_model(data_folder("diagrams") / "examples" / f"{name}.yaml")
+        simulate(model, engine="compiled")
+        run_example(name, model)
+        timings = {"generic": ([], []), "fused": ([], [])}
+        for _ in range(max(warm, 1)):
+            for which, run in (("generic", lambda: simulate(model, engine="compiled")),
+                               ("fused", lambda: run_example(name, model))):
+                start, start_cpu = time.perf_counter(), time.process_time()
+                run()
+                timings[which][0].append(time.perf_counter() - start)
+                timings[which][1].append(time.process_time() - start_cpu)
+        generic, fused = (statistics.median(timings[w][0]) for w in ("generic", "fused"))
+        generic_cpu, fused_cpu = (statistics.median(timings[w][1])
+                                  for w in ("generic", "fused"))
+        out[name] = {"generic_warm_s": generic, "fused_warm_s": fused,
+                     "generic_over_fused": generic / fused,
+                     "generic_over_fused_cpu": generic_cpu / fused_cpu
+                     if fused_cpu > 0 else None}
+    return out
+
+
 def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0,
               stop_time: float | None = None) -> dict:
     """Measure everything in the module docstring; print as it goes if `progress`.
@@ -122,13 +147,13 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
     case = "configuration 1" + (f" to t = {stop_time:g} s" if stop_time else "")
     _say(progress, f"beltsync bench: {path.name}, {case}, ODE5 at 1e-4 s, noise on")
     start = time.perf_counter()
-    fast = simulate(model, stop_time=stop_time)
+    fast = simulate(model, engine="compiled", stop_time=stop_time)
     fast_first = time.perf_counter() - start
     _say(progress, f"  fast path, first run (compile or cache load): {fast_first:.3f} s")
     timings, cpu = [], []
     for _ in range(max(warm, 1)):
         start, start_cpu = time.perf_counter(), time.process_time()
-        simulate(model, stop_time=stop_time)
+        simulate(model, engine="compiled", stop_time=stop_time)
         timings.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
     fast_warm = statistics.median(timings)
@@ -145,6 +170,12 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
                    f"{fused['warm_s'] * 1e3:.2f} ms (first run {fused['first_s']:.3f} s); "
                    f"generic / fused: {report_fused['generic_over_fused']:.2f} (CPU time "
                    f"{fused['cpu_s'] * 1e3:.2f} ms)")
+    examples = example_ratios(warm)
+    for name, entry in examples.items():
+        _say(progress, f"  {name}: generic {entry['generic_warm_s'] * 1e3:.3f} ms, fused "
+                       f"{entry['fused_warm_s'] * 1e3:.3f} ms (warm medians): generic / "
+                       f"fused {entry['generic_over_fused']:.2f}")
+    report_fused["examples"] = examples
     _say(progress, "  reference path (python-control), one run ...")
     start = time.perf_counter()
     reference = simulate(model, engine="reference", stop_time=stop_time)
@@ -173,6 +204,6 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
                                             stop_time=stop_time)
         mc = report["monte_carlo"]
         _say(progress, f"  monte carlo: {mc['runs']} runs in {mc['seconds']:.2f} s on "
-                       f"{mc['jobs']} processes = {mc['runs_per_s']:.1f} runs/s; "
+                       f"{mc['jobs']} threads = {mc['runs_per_s']:.1f} runs/s; "
                        f"{mc['catches']} catches")
     return report

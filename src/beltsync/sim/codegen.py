@@ -72,23 +72,28 @@ def fingerprint(kinds) -> str:
     (:func:`kernel_modules`), of the primitive modules, and of the modules of the
     fast path itself (this one, :mod:`beltsync.sim.steploop`,
     :mod:`beltsync.sim.numba_support`); computed once per process and set of modules.
-    Editing any of them changes the generated text, so the cache compiles afresh."""
+    Editing any of them changes the generated text, so the cache compiles afresh.
+
+    Each file enters by its module's name and its contents, not by where it is: the
+    same sources installed elsewhere (a wheel, another checkout) share compiled code.
+    """
     import beltsync.primitives as primitives
     modules = frozenset(kernel_modules(kinds)) | {
         __name__, steploop.__name__, "beltsync.sim.numba_support"}
     if modules in _FINGERPRINTS:
         return _FINGERPRINTS[modules]
-    files = {p.resolve() for p in Path(primitives.__file__).parent.glob("*.py")}
+    files = {f"{primitives.__name__}.{p.stem}": p
+             for p in Path(primitives.__file__).parent.glob("*.py")}
     for name in modules:
         module = sys.modules.get(name)
         if name == "beltsync.sim.numba_support" and module is None:
-            files.add(Path(__file__).with_name("numba_support.py").resolve())
+            files[name] = Path(__file__).with_name("numba_support.py")
         elif module is not None and getattr(module, "__file__", None):
-            files.add(Path(module.__file__).resolve())
+            files[name] = Path(module.__file__)
     digest = hashlib.sha1()
-    for path in sorted(files):
-        digest.update(str(path).encode())
-        digest.update(path.read_bytes())
+    for name in sorted(files):
+        digest.update(name.encode())
+        digest.update(files[name].read_bytes())
     _FINGERPRINTS[modules] = digest.hexdigest()
     return _FINGERPRINTS[modules]
 
