@@ -144,10 +144,11 @@ def _structure(layout, rules, params) -> tuple:
             rules.sign, tuple(rules.flag_index.tolist()), tuple(rules.columns))
 
 
-def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled",
+def simulate_batch(model, seeds=None, overrides=None, *, models=None,
+                   engine: str = "compiled",
                    inputs=None, solver: str | None = None, step: float | None = None,
                    stop_time: float | None = None, log: bool = False, loader=None,
-                   progress=None) -> BatchResult:
+                   threads: int | None = None, progress=None) -> BatchResult:
     """Run `model` once per case (see the module docstring).
 
     Parameters
@@ -159,6 +160,8 @@ def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled
         Each case's diagram seed.
     overrides : sequence of dict, optional
         Each case's overrides, as ``load_model`` takes them (``{"v_belt": "1.0"}``).
+    models : sequence of Model, optional
+        Each case's model, loaded already (instead of `seeds` and `overrides`).
     engine : {"compiled", "auto", "python", "reference"}
         ``compiled`` and ``auto``: all cases in one compiled call (or case by case on
         the python engine if the model cannot be compiled); ``python`` and
@@ -173,6 +176,9 @@ def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled
     loader : callable, optional
         ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
         model's file with the case's overrides.
+    threads : int, optional
+        Threads of the compiled call (default numba's: every core; 1 in a process
+        that is one of several workers).
     progress : callable, optional
         As for :func:`beltsync.sim.run.simulate` (told before a compile).
 
@@ -186,9 +192,15 @@ def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled
         For a case whose structure differs from the first's, or bad settings.
     """
     from beltsync.sim.run import _settings
-    cases = batch_cases(seeds, overrides)
-    load = loader or _default_loader(model)
-    models = [load(case) for case in cases]
+    if models is not None:
+        models = list(models)
+        if not models:
+            raise SimulationError("a batch needs at least one case")
+        cases = [{} for _ in models]
+    else:
+        cases = batch_cases(seeds, overrides)
+        load = loader or _default_loader(model)
+        models = [load(case) for case in cases]
     method, step, stop_time = _settings(models[0], solver, step, stop_time)
     if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
@@ -217,7 +229,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, engine: str = "compiled
     u = _input_vector(inputs, layouts[0])
     outcome = runner.run_batch(step, stop_time, u, params, np.array(x0s),
                                np.array([r.threshold for r in rules]),
-                               np.array([r.after for r in rules]), log)
+                               np.array([r.after for r in rules]), log, threads)
     return _collect(runner, cases, models, layouts, rules, params, outcome, u, method,
                     step, stop_time, log)
 

@@ -168,12 +168,24 @@ class CompiledRunner:
 
     def run_batch(self, step: float, stop_time: float, inputs: np.ndarray, params: list,
                   x0s: np.ndarray, thresholds: np.ndarray, afters: np.ndarray,
-                  keep_rows: bool) -> tuple:
+                  keep_rows: bool, threads: int | None = None) -> tuple:
         """The step loop for every case at once (``run_batch`` of
         :mod:`beltsync.sim.steploop`, parallel over the cases): `params` is a list of
         parameter tuples of one type, `x0s` the initial states (n_cases, n_states),
-        `thresholds` and `afters` each case's stop condition. Returns that function's
-        outcome."""
+        `thresholds` and `afters` each case's stop condition, `threads` the number of
+        threads (default numba's). Returns that function's outcome."""
+        import numba
+        before = numba.get_num_threads()
+        if threads is not None:
+            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+        try:
+            return self._run_batch(step, stop_time, inputs, params, x0s, thresholds,
+                                   afters, keep_rows)
+        finally:
+            numba.set_num_threads(before)
+
+    def _run_batch(self, step, stop_time, inputs, params, x0s, thresholds, afters,
+                   keep_rows):
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last
         inputs = _vector(inputs)

@@ -2,10 +2,11 @@
 
 :func:`run_chunk` is the one entry point the schedulers call (in a process of this
 machine or on a Dask worker). Each run loads the diagram with the run's overrides
-(``load_model``: the file is read and checked once per process, then only resolved)
-and runs it on the compiled fast path (``beltsync.sim.run.simulate``); the compiled
-structure is built once per process and loaded from numba's cache directory when
-another process compiled it before.
+(``load_model``: the file is read and checked once per process, then only resolved);
+:func:`run_chunk` runs the chunk's cases as one batch on the compiled fast path
+(``beltsync.sim.batch.simulate_batch``, parallel over the cores), :func:`run_case` one
+case (``beltsync.sim.run.simulate``); the compiled structure is built once per process
+and loaded from numba's cache directory when another process compiled it before.
 
 Metrics (columns after the run's parameters, seed and stop):
 
@@ -87,7 +88,7 @@ def run_case(spec: SweepSpec, case: Case) -> dict:
             model = load_model(spec.diagram, case.overrides(spec))
             if case.seed is None and isinstance(model.params.get("seed"), float):
                 row["seed"] = int(model.params["seed"])
-            result = simulate(model, stop_time=spec.stop_time)
+            result = simulate(model, engine="compiled", stop_time=spec.stop_time)
         row.update(stop_reason=result.stop_reason, stop_time=float(result.stop_time),
                    message=result.message)
         row.update(_metrics(result))
@@ -99,6 +100,65 @@ def run_case(spec: SweepSpec, case: Case) -> dict:
 
 
 def run_chunk(study: SweepSpec, cases: list) -> list:
-    """Run `cases` (:class:`~beltsync.sweep.cases.Case`) of `study` one after the other;
-    returns their rows in the same order (dicts, see :func:`run_case`)."""
-    return [run_case(study, case) for case in cases]
+    """Run `cases` (:class:`~beltsync.sweep.cases.Case`) of `study`: every case that
+    loads in one batch (:func:`beltsync.sim.batch.simulate_batch`: one compiled call,
+    parallel over the cores); returns their rows in the same order (dicts, see
+    :func:`run_case`: the same rows). A case that does not load is a row with stop
+    reason ``error``; a chunk the batch cannot take (cases of different structures) is
+    run case by case."""
+    from beltsync.diagram.resolve import load_model
+    from beltsync.errors import SimulationError
+    from beltsync.sim.batch import simulate_batch
+    rows, loaded, models = [None] * len(cases), [], []
+    for i, case in enumerate(cases):
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                models.append(load_model(study.diagram, case.overrides(study)))
+            loaded.append(i)
+        except Exception:  # noqa: BLE001 - run_case makes the error row
+            rows[i] = run_case(study, case)
+    if loaded:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                # one thread: the schedulers run one chunk per worker process, a
+                # process per core
+                batch = simulate_batch(models[0], models=models, stop_time=study.stop_time,
+                                       threads=1)
+        except SimulationError:
+            batch = None
+        for position, i in enumerate(loaded):
+            rows[i] = (_batch_row(cases[i], models[position], batch, position)
+                       if batch is not None else run_case(study, cases[i]))
+    return rows
+
+
+def _batch_row(case: Case, model, batch, c: int) -> dict:
+    """The row of case `c` of a batch: :func:`run_case`'s, from the batch's arrays."""
+    from beltsync.analysis.engagement import ENGAGEMENT_SIGNALS
+    row = {"index": case.index, **case.values, "seed": case.seed}
+    if case.seed is None and isinstance(model.params.get("seed"), float):
+        row["seed"] = int(model.params["seed"])
+    row.update(stop_reason=batch.stop_reason[c], stop_time=float(batch.stop_time[c]),
+               message=batch.message[c])
+    if all(label in batch.final for label in ENGAGEMENT_SIGNALS):
+        caught = batch.stop_reason[c] == "condition"
+        low, high = batch.minimum, batch.maximum
+        row.update({
+            "caught": bool(caught),
+            "engagement_time_s": float(batch.stop_time[c]) if caught else None,
+            "miss_distance_m": float(low["range"][c]),
+            "vP_max_m_s": float(high["tip_speed"][c]),
+            # degrees of the extremes are the extremes of the degrees (monotone)
+            "theta1_min_deg": float(np.degrees(low["theta"][c, 0])),
+            "theta1_max_deg": float(np.degrees(high["theta"][c, 0])),
+            "theta2_min_deg": float(np.degrees(low["theta"][c, 1])),
+            "theta2_max_deg": float(np.degrees(high["theta"][c, 1])),
+            "dtheta1_min_rad_s": float(low["theta_dot"][c, 0]),
+            "dtheta1_max_rad_s": float(high["theta_dot"][c, 0]),
+            "dtheta2_min_rad_s": float(low["theta_dot"][c, 1]),
+            "dtheta2_max_rad_s": float(high["theta_dot"][c, 1])})
+    else:
+        row.update({name: float(values[c]) for name, values in batch.metrics().items()})
+    return row

@@ -1,0 +1,43 @@
+"""The compiled code's fingerprint (beltsync.sim.codegen.fingerprint) depends on what
+the sources say, not on where they are: two copies of the package give the same
+fingerprint (a wheel installed elsewhere reuses the cache), an edit of a primitive in
+one copy changes it."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import beltsync
+
+SCRIPT = """
+from beltsync.primitives.arm import TwoLinkArm
+from beltsync.sim.codegen import fingerprint
+import beltsync
+assert beltsync.__file__.startswith({root!r}), beltsync.__file__
+print(fingerprint({{TwoLinkArm}}))
+"""
+
+
+def fingerprint_in(root: Path) -> str:
+    done = subprocess.run([sys.executable, "-c", SCRIPT.format(root=str(root))],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(root), "MPLBACKEND": "Agg"})
+    assert done.returncode == 0, done.stderr
+    return done.stdout.strip()
+
+
+def test_the_fingerprint_follows_the_contents_not_the_place(tmp_path):
+    package = Path(beltsync.__file__).parent
+    copies = []
+    for name in ("one", "two"):
+        root = tmp_path / name
+        shutil.copytree(package, root / "beltsync",
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        copies.append(root)
+    first, second = (fingerprint_in(root) for root in copies)
+    assert len(first) == 40 and first == second
+    arm = copies[1] / "beltsync" / "primitives" / "arm.py"
+    arm.write_text(arm.read_text() + "\n# an edit\n")
+    assert fingerprint_in(copies[1]) != first
