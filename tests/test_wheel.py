@@ -92,7 +92,9 @@ def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     assert Path(out[0]).is_relative_to(venv_root), out[0]       # not the checkout's
     assert Path(out[1]).is_relative_to(venv_root) and Path(out[1]).parts[-2:] == (
         "_data", "blocks")
-    assert out[2] == "['dc_motor', 'paper']"
+    # every study of the checkout ships, by name
+    assert out[2] == str(sorted(p.stem for p in (ROOT / "studies").glob("*.yaml")))
+    assert "paper" in out[2]
     assert out[3] == "True"                                      # the study schema ships
 
 
@@ -126,7 +128,7 @@ def test_every_command_runs_from_another_folder(installed):
     assert simulated["diagram"] == "engagement" and simulated["stop_reason"] == "stop_time"
     assert (work / "sim" / "engagement.csv").is_file()
     step = json.loads(done["step"].stdout)
-    assert step["controllers"][0]["feedforward"] is False
+    assert step["settings"][0]["feedforward"] is False
     (conf1,) = json.loads(done["reproduce"].stdout)["configurations"]
     # configuration 1's catch at 0.2425 s (README, 4 digits: half a unit of the last)
     assert conf1["caught"] and abs(conf1["stop_time"] - 0.2425) < 5e-5
