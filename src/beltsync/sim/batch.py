@@ -123,14 +123,15 @@ def _default_loader(model):
     """``load_model`` of the model's file with a case's overrides, without its check for
     algebraic loops: ``make_layout`` flattens each case again (and raises the same
     errors), so the check would flatten every case twice."""
-    from beltsync.diagram.resolve import _raw_overrides, resolve_spec
+    from beltsync.diagram.resolve import resolve_spec
+    from beltsync.diagram.scopes import raw_overrides
     from beltsync.diagram.spec import load_spec
     path = getattr(model.spec, "file", None)
     if not path or str(path).startswith("<"):
         raise SimulationError("this model was not loaded from a file: pass loader= "
                               "(a function of the overrides returning the case's model)")
     return lambda overrides: resolve_spec(load_spec(path, kind="diagram"),
-                                          _raw_overrides(overrides), [])
+                                          raw_overrides(overrides), [])
 
 
 def _structure(layout, rules, params) -> tuple:
