@@ -77,6 +77,18 @@ def test_each_case_of_a_batch_is_the_case_run_alone(path, engine):
                             for kind in ("final", "min", "max")}
 
 
+def test_one_thread_gives_the_same_batch(path):
+    # threads=1 is the loop compiled without numba's thread pool (worker processes)
+    threaded = simulate_batch(load_model(path), seeds=SEEDS, overrides=OVERRIDES)
+    serial = simulate_batch(load_model(path), seeds=SEEDS, overrides=OVERRIDES, threads=1)
+    assert serial.stop_reason == threaded.stop_reason
+    assert np.array_equal(serial.stop_time, threaded.stop_time)
+    for label in threaded.final:
+        for table in ("final", "minimum", "maximum"):
+            assert np.array_equal(getattr(serial, table)[label],
+                                  getattr(threaded, table)[label])
+
+
 def test_a_logged_batch_keeps_every_run_as_simulate_gives_it(path):
     batch = simulate_batch(load_model(path), seeds=SEEDS[:2], log=True)
     for seed, result in zip(SEEDS[:2], batch.results):

@@ -178,8 +178,10 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
         model's file with the case's overrides.
     threads : int, optional
-        Threads of the compiled call (default numba's: every core; 1 in a process
-        that is one of several workers).
+        Threads of the compiled call (default numba's: every core). 1 runs the cases
+        one after the other without numba's thread pool: what a worker process of a
+        pool should ask (a pool forked from a process that started numba's threads
+        cannot start them again).
     progress : callable, optional
         As for :func:`beltsync.sim.run.simulate` (told before a compile).
 

@@ -115,9 +115,18 @@ def module_source(layout: Layout, tableau, stop_port=None) -> str:
 
 
 def _step_loop_text() -> list:
-    """The lines of :mod:`beltsync.sim.steploop` after its marker line."""
+    """The lines of :mod:`beltsync.sim.steploop` after its marker line, then
+    ``run_batch_serial``: ``run_batch`` compiled without numba's threads (what a worker
+    process runs: numba's thread pool does not survive a fork of a process that
+    started it)."""
     lines = Path(steploop.__file__).read_text().splitlines()
-    return lines[lines.index(steploop.COMPILED_FROM_HERE) + 1:]
+    lines = lines[lines.index(steploop.COMPILED_FROM_HERE) + 1:]
+    start = lines.index("@njit(cache=True, parallel=True)")
+    end = next((i for i in range(start + 2, len(lines))
+                if lines[i] and not lines[i][0].isspace()), len(lines))
+    serial = ["@njit(cache=True)"] + [
+        line.replace("def run_batch(", "def run_batch_serial(") for line in lines[start + 1:end]]
+    return lines + ["", ""] + serial
 
 
 def module_body(layout: Layout, tableau, stop_port=None) -> str:

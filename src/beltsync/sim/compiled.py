@@ -175,28 +175,31 @@ class CompiledRunner:
         `thresholds` and `afters` each case's stop condition, `threads` the number of
         threads (default numba's). Returns that function's outcome."""
         import numba
+        if threads is not None and int(threads) <= 1:
+            return self._run_batch("run_batch_serial", step, stop_time, inputs, params,
+                                   x0s, thresholds, afters, keep_rows)
         before = numba.get_num_threads()
         if threads is not None:
-            numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+            numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
         try:
-            return self._run_batch(step, stop_time, inputs, params, x0s, thresholds,
-                                   afters, keep_rows)
+            return self._run_batch("run_batch", step, stop_time, inputs, params, x0s,
+                                   thresholds, afters, keep_rows)
         finally:
             numba.set_num_threads(before)
 
-    def _run_batch(self, step, stop_time, inputs, params, x0s, thresholds, afters,
+    def _run_batch(self, name, step, stop_time, inputs, params, x0s, thresholds, afters,
                    keep_rows):
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last
         inputs = _vector(inputs)
         x0s = np.ascontiguousarray(x0s, dtype=float)
         log_index, stop_index, sign, _, _, flag_index = self.rules.loop_arguments()
-        key = ("batch", type_key(params[0]), type_key(x0s), type_key(inputs), bool(keep_rows))
+        key = (name, type_key(params[0]), type_key(x0s), type_key(inputs), bool(keep_rows))
         arguments = (x0s, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
                      params, log_index, stop_index, sign,
                      np.ascontiguousarray(thresholds, dtype=float),
                      np.ascontiguousarray(afters, dtype=float), flag_index, bool(keep_rows))
-        batch = _fast(self.module, "run_batch")
+        batch = _fast(self.module, name)
         with warnings.catch_warnings():
             # a list of parameter tuples is passed as numba's reflected list: read
             # only, unboxed natively (a typed list would type every element in Python)
