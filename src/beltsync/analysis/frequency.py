@@ -41,8 +41,8 @@ import numpy as np
 
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
 from beltsync.diagram.build import build_flat_system
-from beltsync.diagram.model import signal_spec
 from beltsync.diagram.flatten import flatten
+from beltsync.diagram.model import signal_spec
 from beltsync.diagram.resolve import Model, SignalPath
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
