@@ -21,32 +21,25 @@ simulation runs on the uncompiled Python engine instead.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import importlib.util
 import os
 import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 
 from beltsync.numerics import get_solver
-from beltsync.sim.codegen import module_source
+from beltsync.sim.cache import (_MODULES, _digest, _in_numba_cache, _source, cache_dir,
+                                is_compiled)
 from beltsync.sim.layout import Layout
 from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["compiled_engine", "CompiledRunner", "cache_dir"]
+__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled"]
+# (cache_dir and is_compiled live in beltsync.sim.cache, which needs no numba)
 
-_MODULES: dict = {}
 _FAILED: set = set()
-
-
-def cache_dir() -> Path:
-    """Where generated modules and numba's machine code are kept."""
-    root = os.environ.get("BELTSYNC_CACHE")
-    return Path(root) if root else Path.home() / ".cache" / "beltsync"
 
 
 @contextlib.contextmanager
@@ -60,7 +53,7 @@ def _numba_hints_off():
 
 def _load(source: str):
     """The generated module of `source`, written to the cache folder and imported."""
-    digest = hashlib.sha1(source.encode()).hexdigest()[:16]
+    digest = _digest(source)
     if digest in _MODULES:
         return _MODULES[digest]
     folder = cache_dir()
@@ -95,15 +88,6 @@ def _importable(kind) -> bool:
     for part in kind.__qualname__.split("."):
         found = getattr(found, part, None)
     return found is kind
-
-
-def _in_numba_cache(module) -> bool:
-    """Whether numba's disk cache holds the generated module's run loop (compiled by
-    an earlier process or call), judged by its index file."""
-    if module.run.signatures:            # compiled (or loaded) in this process
-        return True
-    path = Path(module.__file__)
-    return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
 
 
 class _SignalsEngine:
@@ -142,6 +126,10 @@ class CompiledRunner:
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
         self._run = _fast(module, "run")
         self._compiled_keys: set = set()
+        # what every run of the model's own parameters needs, made once
+        self._key = type_key(self.params)
+        self._x0 = layout.initial_state()
+        self._x0.setflags(write=False)
 
     def engine(self, params: tuple | None = None, key=None) -> _SignalsEngine:
         """The compiled signals and derivatives for `params` (default: the model's);
@@ -150,17 +138,21 @@ class CompiledRunner:
         return _SignalsEngine(self.module, params, ("engine", key or type_key(params)))
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
-            params: tuple | None = None) -> SimulationResult:
+            params: tuple | None = None, x0: np.ndarray | None = None
+            ) -> SimulationResult:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
-        (same structure), e.g. another seed."""
+        (same structure), e.g. another seed, and `x0` the initial state (default: the
+        model's)."""
         rules, layout = self.rules, self.layout
-        params = self.params if params is None else params
         _, tableau = get_solver(method)
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
-        x0 = layout.initial_state()
+        if params is None:
+            params, key = self.params, self._key
+        else:
+            key = type_key(params)
+        x0 = self._x0 if x0 is None else _vector(x0)
         inputs = _vector(inputs)
-        key = type_key(params)
         call_key = ("run", key, type_key(x0), type_key(inputs))
         arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
                      params, *rules.loop_arguments())
@@ -172,6 +164,57 @@ class CompiledRunner:
             self._compiled_keys.add(call_key)
         return finish(rules, layout, self.engine(params, key), tableau, outcome,
                       lambda _t: inputs, method=method, step=step, stop_time=stop_time)
+
+
+    def run_batch(self, step: float, stop_time: float, inputs: np.ndarray, params: list,
+                  x0s: np.ndarray, thresholds: np.ndarray, afters: np.ndarray,
+                  keep_rows: bool, threads: int | None = None) -> tuple:
+        """The step loop for every case at once (``run_batch`` of
+        :mod:`beltsync.sim.steploop`, parallel over the cases): `params` is a list of
+        parameter tuples of one type, `x0s` the initial states (n_cases, n_states),
+        `thresholds` and `afters` each case's stop condition, `threads` the number of
+        threads (default numba's). Returns that function's outcome."""
+        import numba
+        if threads is not None and int(threads) <= 1:
+            return self._run_batch("run_batch_serial", step, stop_time, inputs, params,
+                                   x0s, thresholds, afters, keep_rows)
+        before = numba.get_num_threads()
+        if threads is not None:
+            numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
+        try:
+            return self._run_batch("run_batch", step, stop_time, inputs, params, x0s,
+                                   thresholds, afters, keep_rows)
+        finally:
+            numba.set_num_threads(before)
+
+    def _run_batch(self, name, step, stop_time, inputs, params, x0s, thresholds, afters,
+                   keep_rows):
+        n_last, final_hit = step_count(stop_time, step)
+        n_hold = n_last + 1 if final_hit else n_last
+        inputs = _vector(inputs)
+        x0s = np.ascontiguousarray(x0s, dtype=float)
+        log_index, stop_index, sign, _, _, flag_index = self.rules.loop_arguments()
+        key = (name, type_key(params[0]), type_key(x0s), type_key(inputs), bool(keep_rows))
+        arguments = (x0s, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
+                     params, log_index, stop_index, sign,
+                     np.ascontiguousarray(thresholds, dtype=float),
+                     np.ascontiguousarray(afters, dtype=float), flag_index, bool(keep_rows))
+        batch = _fast(self.module, name)
+        with warnings.catch_warnings():
+            # a list of parameter tuples is passed as numba's reflected list: read
+            # only, unboxed natively (a typed list would type every element in Python)
+            warnings.simplefilter("ignore", _reflection_warning())
+            if key in self._compiled_keys:
+                return batch(key, *arguments)
+            with _numba_hints_off():
+                outcome = batch(key, *arguments)
+            self._compiled_keys.add(key)
+            return outcome
+
+
+def _reflection_warning():
+    from numba.core.errors import NumbaPendingDeprecationWarning
+    return NumbaPendingDeprecationWarning
 
 
 def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
@@ -192,10 +235,7 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                           "level of an importable module); running uncompiled",
                           RuntimeWarning, stacklevel=2)
             return None
-    stop_port = None
-    if model.stop is not None:
-        stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
-    source = module_source(layout, tableau, stop_port)
+    source = _source(model, layout, method)
     if source in _FAILED:
         return None
     try:
