@@ -1,7 +1,20 @@
 """The ``beltsync`` command.
 
-Every error the user can cause ends with one line on stderr naming the file, line and
-field, and exit status 2; no traceback.
+Exit statuses (README "What is promised", docs/diagrams.md "What is checked, and the
+errors"), each failure one line on stderr and never a traceback:
+
+- 0: done (a run ended at its stop time or stop condition; with ``--json`` also a run
+  that ended in trouble: the JSON's ``stop_reason`` and ``message`` say so);
+- 1: stdout was closed by its reader (``beltsync check FILE | head``);
+- 2: bad input (``FILE:LINE: FIELD: what is wrong``, or a bad option);
+- 3: a run ended in trouble (``flag``, ``nonfinite``, ``failed``): the line names the
+  block, signal and time; ``--out`` files are written all the same;
+- 70: an internal error (a bug of beltsync: ``beltsync: internal error: ...; please
+  report``);
+- 130: interrupted.
+
+Python warnings raised while a command runs (numpy, python-control, numba) never reach
+stderr; an internal error's line quotes the first.
 """
 
 from __future__ import annotations
@@ -10,11 +23,15 @@ import argparse
 import json
 import os
 import sys
+import warnings
 from pathlib import Path
 
-from beltsync.errors import BeltsyncError
+from beltsync.errors import BeltsyncError, one_line
 
-__all__ = ["main"]
+__all__ = ["main", "EXIT_OK", "EXIT_INPUT", "EXIT_TROUBLE", "EXIT_INTERNAL"]
+
+#: Exit statuses (see the module docstring).
+EXIT_OK, EXIT_INPUT, EXIT_TROUBLE, EXIT_INTERNAL = 0, 2, 3, 70
 
 
 class _Parser(argparse.ArgumentParser):
@@ -115,7 +132,12 @@ def _cmd_simulate(args) -> int:
         print(result.summary_text())
         for f in files:
             print(f"  wrote {f}")
-    return 0
+    if result.ok or args.json:
+        return EXIT_OK
+    sys.stdout.flush()
+    sys.stderr.write(f"beltsync: {one_line(result.model.file)}: the run ended with "
+                     f"{result.stop_reason}: {one_line(result.message)}\n")
+    return EXIT_TROUBLE
 
 
 def _out_dir(text: str) -> Path:
@@ -171,10 +193,19 @@ def _cmd_reproduce(args) -> int:
 
 def _cmd_report(args) -> int:
     from beltsync.api import make_report
+    troubled = []
     path, pages = make_report(args.study, args.output, seeds=args.seeds,
-                              progress=not args.quiet)
+                              progress=not args.quiet,
+                              on_trouble=lambda *run: troubled.append(run))
     print(f"wrote {path} ({pages} pages)")
-    return 0
+    if not troubled:
+        return EXIT_OK
+    sys.stdout.flush()
+    name, reason, message = troubled[0]
+    more = f" (and {len(troubled) - 1} more runs)" if len(troubled) > 1 else ""
+    sys.stderr.write(f"beltsync: {one_line(str(path))}: run {one_line(name)!r} ended with "
+                     f"{reason}: {one_line(message)}{more}\n")
+    return EXIT_TROUBLE
 
 
 def _cmd_schema(args) -> int:
@@ -307,10 +338,45 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Warnings:
+    """Python warnings of a command: counted, the first kept, none printed (the
+    ``showwarning`` of :func:`main`; nothing is stored per warning, so a run warning at
+    every step costs no memory)."""
+
+    def __init__(self):
+        self.count, self.first = 0, ""
+
+    def show(self, message, category, filename, lineno, file=None, line=None):
+        self.count += 1
+        if not self.first:
+            self.first = f"{category.__name__}: {message}"
+
+
+def _internal_error(error: BaseException, caught: _Warnings) -> str:
+    """The one line of an unexpected exception (a bug): its class and message, cut."""
+    def cut(text: str, width: int) -> str:
+        text = " ".join(text.split())
+        return text if len(text) <= width else text[:width - 3] + "..."
+    text = str(error)
+    what = type(error).__name__ + (f": {cut(text, 200)}" if text else "")
+    if caught.first:
+        what += f" (after the warning {cut(caught.first, 120)})"
+    return f"beltsync: internal error: {one_line(what)}; please report it\n"
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit status."""
+    """Run the command line; returns the exit status (see the module docstring)."""
     parser = _parser()
     args = parser.parse_args(argv)
+    caught = _Warnings()
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = caught.show
+        return _run(args, caught)
+
+
+def _run(args, caught: _Warnings) -> int:
+    """`args.run(args)` with every way out turned into an exit status and one line."""
     try:
         status = args.run(args)
         sys.stdout.flush()   # inside the try: a closed pipe shows up here
@@ -322,14 +388,17 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except BeltsyncError as error:
         sys.stderr.write(f"beltsync: {error}\n")
-        return 2
+        return EXIT_INPUT
     except OSError as error:
         # a file that cannot be written (--out into a file, a full disk): one line
-        sys.stderr.write(f"beltsync: {error}\n")
-        return 2
+        sys.stderr.write(f"beltsync: {one_line(str(error))}\n")
+        return EXIT_INPUT
     except KeyboardInterrupt:
         sys.stderr.write("beltsync: interrupted\n")
         return 130
+    except Exception as error:   # noqa: BLE001 - a bug: one line, never a traceback
+        sys.stderr.write(_internal_error(error, caught))
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

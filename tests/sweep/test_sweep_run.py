@@ -73,7 +73,7 @@ def test_one_row_per_run_in_order_and_csv_equals_parquet(local):
 def test_the_failed_runs_are_rows_with_their_reason(local):
     rows = _rows(local[1])
     failed = [r for r in rows if r["x_P0"] == -3.0]
-    assert len(failed) == 4
+    assert len(failed) == 4 and local[0]["failures"] == 4
     for row in failed:
         assert row["stop_reason"] == "error" and row["stop_time"] is None
         assert "theta2_0" in row["message"] and "arccos" in row["message"]

@@ -24,7 +24,11 @@ class Result:
         The logged signals' labels, in the diagram's order.
     stop_reason : str
         ``stop_time``, ``condition`` (the diagram's stop condition held), ``flag`` (a
-        ``fail_on`` flag), ``nonfinite`` or ``error``.
+        ``fail_on`` flag), ``nonfinite`` (a NaN or Inf, named by block) or ``failed``
+        (a variable-step solver gave up).
+    ok : bool
+        False if the run ended in trouble (``flag``, ``nonfinite``, ``failed``): the
+        case where ``beltsync simulate`` exits with status 3.
     stop_time : float
         When the run ended (s).
     message : str
@@ -49,6 +53,11 @@ class Result:
     step = property(lambda self: self.raw.step)
     seed = property(lambda self: self.raw.seed)
     engine = property(lambda self: self.raw.path)
+
+    @property
+    def ok(self) -> bool:
+        from beltsync.sim.semantics import TROUBLE_REASONS
+        return self.raw.stop_reason not in TROUBLE_REASONS
 
     @property
     def labels(self) -> list[str]:

@@ -30,7 +30,7 @@ def load_study(source=None):
 
 @user_errors
 def make_report(study=None, output=None, seeds: int | None = None,
-                progress: bool = False, jobs: int = 0) -> tuple[Path, int]:
+                progress: bool = False, jobs: int = 0, on_trouble=None) -> tuple[Path, int]:
     """Run a study and write its PDF report (``beltsync report``).
 
     Parameters
@@ -47,6 +47,10 @@ def make_report(study=None, output=None, seeds: int | None = None,
         Progress lines on stderr.
     jobs : int
         Processes for the paper's engagements (0: all cores).
+    on_trouble : callable, optional
+        Called as ``on_trouble(run_name, stop_reason, message)`` for each of the study's
+        runs that ended in trouble (``flag``, ``nonfinite``, ``failed``: see
+        :attr:`Result.ok`); the PDF is written all the same.
 
     Returns
     -------
@@ -64,7 +68,8 @@ def make_report(study=None, output=None, seeds: int | None = None,
         raise DiagramError(f"-o {output}: expected a .pdf file")
     if not isinstance(study, Study):
         study = load_study(study)
-    return build(study, output, seeds=seeds, progress=progress, jobs=jobs)
+    return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
+                 on_trouble=on_trouble)
 
 
 @user_errors

@@ -50,7 +50,7 @@ def render(outcome, output: Path, command: str) -> int:
 
 def make_report(study: Study | str | Path | None = None, output: str | Path | None = None,
                 seeds: int | None = None, progress: bool = True,
-                jobs: int = 0) -> tuple[Path, int]:
+                jobs: int = 0, on_trouble=None) -> tuple[Path, int]:
     """Run `study` (a study file, default ``studies/paper.yaml``) and write its PDF.
 
     Parameters
@@ -66,6 +66,10 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
         Write progress to stderr.
     jobs : int
         Processes for the paper's engagements (0: all cores).
+    on_trouble : callable, optional
+        Called as ``on_trouble(run_name, stop_reason, message)`` for each of the study's
+        runs that ended in trouble (``flag``, ``nonfinite``, ``failed``); the report is
+        written all the same, with the run's message in its Results.
 
     Returns
     -------
@@ -84,6 +88,11 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
     command += f" -o {output}"
     with tempfile.TemporaryDirectory(prefix="beltsync-report-") as scratch:
         outcome = compute(study, Path(scratch), seeds=seeds, progress=progress, jobs=jobs)
+        if on_trouble is not None:
+            from beltsync.sim.semantics import TROUBLE_REASONS
+            for run in outcome.runs:
+                if run.result.stop_reason in TROUBLE_REASONS:
+                    on_trouble(run.entry.name, run.result.stop_reason, run.result.message)
         if progress:
             sys.stderr.write(f"  report: writing {output}\n")
         pages = render(outcome, output, command)

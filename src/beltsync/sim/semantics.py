@@ -57,7 +57,7 @@ from beltsync.sim import steploop
 from beltsync.sim.layout import Layout
 from beltsync.sim.results import SimulationResult
 
-__all__ = ["STOP_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP", "MAX_SECONDS", "Rules",
+__all__ = ["STOP_REASONS", "TROUBLE_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP", "MAX_SECONDS", "Rules",
            "step_count", "trouble_message", "locate_crossing", "finish", "make_result"]
 
 #: Every stop reason, with what it means (see the module docstring).
@@ -68,6 +68,10 @@ STOP_REASONS = {
     "nonfinite": "a NaN or Inf in the state or a signal",
     "failed": "a variable-step solver gave up",
 }
+
+#: The stop reasons of a run that ended in trouble (``beltsync simulate`` exits with
+#: status 3 after one line naming the block, signal and time; README "What is promised").
+TROUBLE_REASONS = frozenset({"flag", "nonfinite", "failed"})
 
 #: Absolute tolerance (s) to which a crossing is located inside its step.
 EVENT_XTOL = 1e-14

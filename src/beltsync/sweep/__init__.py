@@ -64,7 +64,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
     -------
     dict
         The summary: runs, seconds, runs_per_s, workers, scheduler, stop_reasons
-        (counts), files.
+        (counts), failures (runs that ended in trouble, ``flag``, ``nonfinite`` or
+        ``failed``, or raised an ``error``: each is a row with its message), files.
     """
     from tqdm import tqdm
 
@@ -98,6 +99,8 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
                "runs_per_s": spec.size / seconds if seconds > 0 else None,
                "scheduler": scheduler, "workers": running.workers,
                "stop_reasons": dict(sorted(reasons.items())),
+               "failures": sum(n for reason, n in reasons.items()
+                               if reason not in ("stop_time", "condition")),
                "files": {kind: str(path) for kind, path in files.items()}}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary

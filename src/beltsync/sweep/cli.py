@@ -30,8 +30,10 @@ def add_parser(subparsers) -> None:
 
 
 def main(args) -> int:
-    """Run ``beltsync sweep`` with the parsed `args`; returns the exit status. Problems
-    the user can fix raise :class:`~beltsync.errors.BeltsyncError` (one line, status 2)."""
+    """Run ``beltsync sweep`` with the parsed `args`; returns the exit status: 0 once the
+    table is written, failed runs included (each is a row, counted in the summary's
+    ``failures``). Problems the user can fix raise
+    :class:`~beltsync.errors.BeltsyncError` (one line, status 2)."""
     from beltsync.sweep import load_sweep, missing_extra, run_sweep
     if args.jobs < 0:
         raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
@@ -53,7 +55,8 @@ def main(args) -> int:
         reasons = ", ".join(f"{n} {r}" for r, n in summary["stop_reasons"].items())
         print(f"sweep {spec.name}: {summary['runs']} runs in {summary['seconds']:.2f} s "
               f"({summary['runs_per_s']:.1f} runs/s, {summary['workers']} workers, "
-              f"{summary['scheduler']}): {reasons}")
+              f"{summary['scheduler']}): {reasons}; {summary['failures']} ended in "
+              "trouble (a failed run is a row: its message column says why)")
         print(f"wrote {summary['files']['parquet']}, {summary['files']['csv']}, "
               f"{out / 'summary.json'}")
     return 0
