@@ -40,8 +40,9 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
-from beltsync.diagram.build import build_flat_system, element_label
+from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.flatten import flatten
+from beltsync.diagram.model import signal_spec
 from beltsync.diagram.resolve import Model, SignalPath
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
@@ -212,7 +213,7 @@ def _broken(model: Model, flat, leaf: int, element: int):
         for m in range(size):
             targets = fed.get((input_name, m), [])
             inplist.append(targets if len(targets) != 1 else targets[0])
-            input_labels.append(element_label(input_name, size, m))
+            input_labels.append(signal_spec(input_name, size, m, m + 1))
     inplist.append(cut if len(cut) != 1 else cut[0])
     outlist = [(names[leaf], flat.leaves[leaf].block.labels("outputs")[element])]
     system = _interconnect(systems, connections, inplist, outlist,

@@ -1,0 +1,305 @@
+"""Property-based tests of every subcommand: whatever the diagram, the ``--set`` values
+and the options, ``beltsync.cli.main(argv)`` keeps the promise of README "What is
+promised":
+
+- exit 0 with output on stdout (stderr holds progress lines ``beltsync: ...`` at most);
+- exit 2 with exactly one line ``beltsync: FILE[:LINE]: [FIELD: ]what is wrong`` (or a
+  bad option named: ``--stop-time``, ``argument --seed``, ...);
+- exit 3 with exactly one line naming the run's trouble (``flag``, ``nonfinite``,
+  ``failed``);
+
+never a traceback, an internal error (70), a raw warning, more than
+:data:`TIME_LIMIT` seconds or :data:`MEMORY_LIMIT` bytes more peak memory.
+
+The diagrams are those of the loader's property tests (``tests/diagram/
+test_properties.py``: hostile generated diagrams, near-valid chains, mutated shipped
+files, imported, not copied), the chains also with declared inputs and outputs (for
+``step`` and ``bode``), and tiny studies of a chain for ``report``. ``make test`` runs
+the default profile (about 60 cases a test, a few hundred in all); ``make fuzz`` the
+``fuzz`` profile (2,500 a test, 10,000 in all). :data:`TALLY` counts every case by
+command and status, printed at the end with ``-s``.
+"""
+
+import contextlib
+import io
+import os
+import resource
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+sys.path.insert(0, str(Path(__file__).parent / "diagram"))   # the loader's generators
+from test_properties import (DIAGRAMS, HOSTILE_TEXT, NAMES, SET_VALUES,  # noqa: E402
+                             diagrams, mutations, near_valid)
+
+from beltsync.cli import main  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+LIBRARY = ROOT / "blocks"
+
+PROFILE = os.environ.get("BELTSYNC_HYPOTHESIS_PROFILE", "default")
+#: cases per test: 4 tests, a few hundred in all by default, 10,000 in `make fuzz`
+CASES = {"default": 60, "fuzz": 2500}.get(PROFILE, 60)
+CLI_SETTINGS = settings(max_examples=CASES, deadline=None, derandomize=PROFILE != "fuzz",
+                        database=None,
+                        suppress_health_check=[HealthCheck.too_slow,
+                                               HealthCheck.data_too_large,
+                                               HealthCheck.filter_too_much])
+
+#: A case may take this long (s): the slowest generated case (a reference run or a
+#: report of a small chain) takes a few seconds on this loaded 2-core machine, a hang
+#: takes forever.
+TIME_LIMIT = 60.0
+#: A case may raise the process's peak memory by this much (bytes): a small diagram
+#: needs a few MB; the blow-ups of issue 11 (alias bombs, /dev/zero, huge sizes) took GB.
+MEMORY_LIMIT = 512 * 2 ** 20
+#: (command, exit status) of every case.
+TALLY: Counter = Counter()
+
+STATUS_KNOWN = {0, 2, 3}
+
+
+def peak_rss() -> int:
+    """The process's peak resident memory (bytes; Linux gives KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def keeps_the_promise(argv: list, places: list[str]) -> int:
+    """Run ``beltsync ARGV`` in this process and check the promise; returns the status.
+    `places`: the files a one-line refusal may name."""
+    out, err = io.StringIO(), io.StringIO()
+    before, started = peak_rss(), time.perf_counter()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = main([str(a) for a in argv])
+        except SystemExit as exit_:              # argparse's own refusals
+            status = exit_.code
+    elapsed = time.perf_counter() - started
+    stdout, stderr = out.getvalue(), err.getvalue()
+    command = str(argv[0])
+    TALLY[command, status] += 1
+    shown = f"beltsync {' '.join(map(str, argv))}\nstatus {status}\nstderr {stderr!r}"
+    assert status in STATUS_KNOWN, shown
+    assert "Traceback" not in stderr and "Warning:" not in stderr, shown
+    lines = stderr.splitlines()
+    assert all(line.startswith("beltsync: ") for line in lines), shown
+    if status == 0:
+        assert stdout.strip(), shown
+    else:
+        assert len(lines) == 1 and stderr.endswith("\n"), shown
+        text = lines[0][len("beltsync: "):]
+        if status == 2:
+            assert (text.startswith(("--", "-o ", "argument ", "the following arguments"))
+                    or any(text.startswith(p + ":") for p in places)), shown
+        else:
+            assert " ended with " in text, shown
+            assert any(f"ended with {r}" in text for r in ("flag", "nonfinite", "failed"))
+    assert elapsed < TIME_LIMIT, f"{elapsed:.1f} s\n{shown}"
+    assert peak_rss() - before < MEMORY_LIMIT, shown
+    return status
+
+
+def places_in(folder: Path) -> list[str]:
+    return ([str(p) for p in Path(folder).rglob("*.yaml")]
+            + [str(p) for p in LIBRARY.glob("*.yaml")] + [str(p) for p in DIAGRAMS])
+
+
+# -- options ------------------------------------------------------------------------------
+SOLVERS = ["ode1", "ode2", "ode3", "ode4", "ode5", "RK45", "DOP853", "LSODA"]
+SHORT = st.sampled_from(["0.001", "0.003", "0.01", "0.05"])
+HOSTILE_OPTION = st.sampled_from(["0", "-1", "nan", "inf", "1e308", "abc", "1e-320",
+                                  "1e-12", "(-1)**0.5"])
+# (an empty --stop-time means the diagram's, which may be 10^8 steps: a long run asked
+# for, not a hang)
+TIMES = st.one_of(SHORT, SHORT, SHORT, HOSTILE_OPTION)
+STEPS = st.one_of(st.sampled_from(["0.001", "0.0005"]), HOSTILE_OPTION, st.just(""))
+SEEDS = st.one_of(st.integers(0, 50).map(str), st.sampled_from(["-3", "1.5", "x",
+                                                                str(2 ** 60)]))
+
+
+@st.composite
+def set_options(draw, keys):
+    """``--set KEY=VALUE`` pairs: the diagram's keys and the loader's hostile values."""
+    argv = []
+    for _ in range(draw(st.integers(0, 2))):
+        key = draw(st.sampled_from(keys + ["nope", "a..b", ""]))
+        argv += ["--set", f"{key}={draw(SET_VALUES)}"]
+    if draw(st.integers(0, 9)) == 0:
+        argv += ["--set", draw(st.sampled_from(["novalue", "=1", "k=", "a b=1"]))]
+    return argv
+
+
+def chain_keys(data: dict) -> list[str]:
+    keys = []
+    for name, body in (data.get("blocks") or {}).items():
+        if isinstance(body, dict):
+            keys += [f"{name}.{k}" for k in body if k != "type"]
+    return keys + ["seed"]
+
+
+@st.composite
+def simulate_options(draw, engines=("python", "reference")):
+    argv = ["--engine", draw(st.sampled_from(engines)), "--stop-time", draw(TIMES)]
+    if draw(st.booleans()):
+        argv += ["--solver", draw(st.sampled_from(SOLVERS + ["ode45", "nope"]))]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--step", draw(STEPS)]
+    if draw(st.integers(0, 3)) == 0:
+        argv += ["--seed", draw(SEEDS)]
+    if draw(st.booleans()):
+        argv += ["--json"]
+    return argv
+
+
+# -- a chain with declared ports, for step and bode ------------------------------------
+@st.composite
+def chains_with_ports(draw):
+    """A near-valid chain whose source is replaced by a declared input ``u`` and whose
+    last block is the output ``y``: what step and bode linearize."""
+    data = draw(near_valid())
+    blocks = data["blocks"]
+    names = [n for n in blocks if n != "s0"]
+    if draw(st.integers(0, 4)):                       # mostly: the source goes
+        del blocks["s0"]
+        data["wires"] = [w for w in data["wires"] if not w.startswith("s0.")]
+        data["log"] = [entry for entry in data["log"] if not entry.startswith("s0.")]
+        for key in ("stop", "fail_on"):
+            if "s0.y" in str(data.get(key)):
+                del data[key]
+        data["inputs"] = {"u": [f"{names[0]}.u"]}
+    data["outputs"] = {"y": f"{names[-1]}.y"}
+    return data
+
+
+def write(folder: Path, data, name="d.yaml") -> Path:
+    path = folder / name
+    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+    return path
+
+
+# -- the tests ------------------------------------------------------------------------------
+@CLI_SETTINGS
+@given(st.one_of(near_valid(), near_valid(), diagrams()), st.data())
+def test_check_simulate_and_draw_keep_the_promise(data, choose):
+    """Generated diagrams (mostly near-valid chains, some hostile) through ``check``,
+    ``draw --layout-json`` and ``simulate`` with short stop times, the python and
+    reference engines and every solver."""
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        path = write(folder, data)
+        sets = choose.draw(set_options(chain_keys(data)))
+        command = choose.draw(st.sampled_from(["check", "simulate", "simulate", "draw"]))
+        if command == "simulate":
+            argv = ["simulate", path, *sets, *choose.draw(simulate_options())]
+            if choose.draw(st.integers(0, 3)) == 0:
+                argv += ["--out", folder / "out"]
+        elif command == "draw":
+            argv = ["draw", path, *sets, "--layout-json"]
+            if choose.draw(st.booleans()):
+                argv += ["--expand"]
+        else:
+            argv = ["check", path, *sets]
+        keeps_the_promise(argv, places_in(folder))
+
+
+@CLI_SETTINGS
+@given(chains_with_ports(), st.data())
+def test_step_and_bode_keep_the_promise(data, choose):
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        path = write(folder, data)
+        sets = choose.draw(set_options(chain_keys(data)))
+        if choose.draw(st.booleans()):
+            argv = ["step", path, *sets, "--stop-time", choose.draw(TIMES),
+                    "--small-step", choose.draw(st.sampled_from(
+                        ["0.01", "1", "1e308", "0", "-1", "x"]))]
+            if choose.draw(st.booleans()):
+                argv += ["--no-overlay"]
+            if choose.draw(st.booleans()):
+                argv += ["--engine", choose.draw(st.sampled_from(["python", "reference"]))]
+            if choose.draw(st.booleans()):
+                argv += ["--output", choose.draw(st.sampled_from(["y", "nope"]))]
+        else:
+            argv = ["bode", path, *sets, "--points", choose.draw(st.sampled_from(
+                ["20", "50", "0", "-3", "x"]))]
+            if choose.draw(st.booleans()):
+                argv += ["--omega", *choose.draw(st.sampled_from(
+                    [("0.1", "100"), ("1", "1"), ("-1", "10"), ("nan", "1"), ("1", "1e308")]))]
+            if choose.draw(st.booleans()):
+                argv += ["--break", choose.draw(st.sampled_from(
+                    [f"{sorted(data['blocks'])[0]}.y", "nope.y", "x"]))]
+        if choose.draw(st.booleans()):
+            argv += ["--json"]
+        if choose.draw(st.integers(0, 4)) == 0:
+            argv += ["--out", folder / "out"]
+        keeps_the_promise(argv, places_in(folder))
+
+
+@CLI_SETTINGS
+@given(mutations(), st.sampled_from(["check", "draw", "simulate"]))
+def test_mutated_shipped_files_keep_the_promise(case, command):
+    """The loader's mutations of the shipped diagrams and composites, through check,
+    draw and a few python-engine steps of simulate."""
+    from beltsync.diagram import spec as spec_module
+    from test_properties import COMPOSITES, USES_COMPOSITES
+    spec_module._SPEC_CACHE.clear()   # a mutated file may reuse a size and a time stamp
+    base, text = case
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        if base in COMPOSITES:
+            (folder / base.name).write_text(text, encoding="utf-8", errors="surrogatepass")
+            path = folder / USES_COMPOSITES.name
+            path.write_text(USES_COMPOSITES.read_text())
+        else:
+            path = folder / base.name
+            path.write_text(text, encoding="utf-8", errors="surrogatepass")
+        argv = {"check": ["check", path],
+                "draw": ["draw", path, "--layout-json"],
+                "simulate": ["simulate", path, "--engine", "python", "--stop-time",
+                             "0.0003", "--json"]}[command]
+        keeps_the_promise(argv, places_in(folder))
+
+
+STUDY_INCLUDES = ["diagram", "parameters", "signals", "metrics"]
+
+
+@settings(CLI_SETTINGS, max_examples=max(CASES // 6, 10))
+@given(near_valid(), st.data())
+def test_report_on_a_tiny_study_keeps_the_promise(data, choose):
+    """A study of one or two runs of a near-valid chain, with generated run names
+    (hostile ones included), ``set:`` values and sections, through ``report``."""
+    data["solver"]["stop_time"] = choose.draw(st.sampled_from([0.01, 0.05]))
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        write(folder, data)
+        runs = []
+        for _ in range(choose.draw(st.integers(1, 2))):
+            run = {"name": choose.draw(st.one_of(NAMES, st.sampled_from(HOSTILE_TEXT))),
+                   "diagram": "d.yaml"}
+            if choose.draw(st.booleans()):
+                key = choose.draw(st.sampled_from(chain_keys(data)))
+                run["set"] = {key: choose.draw(st.one_of(st.sampled_from(
+                    ["1.0", "1e300", "-1", "x", "(-1)**0.5"]), st.floats()))}
+            runs.append(run)
+        study = {"study": choose.draw(st.one_of(st.just("tiny"), NAMES)), "runs": runs,
+                 "include": choose.draw(st.lists(st.sampled_from(STUDY_INCLUDES),
+                                                 min_size=1, max_size=4, unique=True))}
+        path = write(folder, study, "tiny.yaml")
+        keeps_the_promise(["report", path, "-o", folder / "r.pdf", "--quiet"],
+                          places_in(folder))
+
+
+@pytest.fixture(scope="module", autouse=True)
+def report_the_tally():
+    yield
+    total = sum(TALLY.values())
+    kinds = ", ".join(f"{c} {s}: {n}" for (c, s), n in sorted(TALLY.items(), key=str))
+    print(f"\ncommand cases: {total} ({kinds}); every one kept the promise if the tests "
+          "passed")
