@@ -36,8 +36,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 sys.path.insert(0, str(Path(__file__).parent / "diagram"))   # the loader's generators
-from test_properties import (DIAGRAMS, HOSTILE_TEXT, NAMES, SET_VALUES,  # noqa: E402
-                             diagrams, mutations, near_valid)
+from test_properties import (DIAGRAMS, HOSTILE_TEXT, NAMES, NUMBERS,  # noqa: E402
+                             SET_VALUES, diagrams, mutations, near_valid)
 
 from beltsync.cli import main  # noqa: E402
 
@@ -118,7 +118,7 @@ HOSTILE_OPTION = st.sampled_from(["0", "-1", "nan", "inf", "1e308", "abc", "1e-3
                                   "1e-12", "(-1)**0.5"])
 # (an empty --stop-time means the diagram's, which may be 10^8 steps: a long run asked
 # for, not a hang)
-TIMES = st.one_of(SHORT, SHORT, SHORT, HOSTILE_OPTION)
+TIMES = st.one_of(SHORT, SHORT, SHORT, SHORT, SHORT, SHORT, HOSTILE_OPTION)
 STEPS = st.one_of(st.sampled_from(["0.001", "0.0005"]), HOSTILE_OPTION, st.just(""))
 SEEDS = st.one_of(st.integers(0, 50).map(str), st.sampled_from(["-3", "1.5", "x",
                                                                 str(2 ** 60)]))
@@ -126,14 +126,24 @@ SEEDS = st.one_of(st.integers(0, 50).map(str), st.sampled_from(["-3", "1.5", "x"
 
 @st.composite
 def set_options(draw, keys):
-    """``--set KEY=VALUE`` pairs: the diagram's keys and the loader's hostile values."""
+    """``--set KEY=VALUE`` pairs: mostly the diagram's keys with plausible numbers (so
+    that most cases reach the run), now and then a hostile key, value or form."""
     argv = []
     for _ in range(draw(st.integers(0, 2))):
-        key = draw(st.sampled_from(keys + ["nope", "a..b", ""]))
-        argv += ["--set", f"{key}={draw(SET_VALUES)}"]
-    if draw(st.integers(0, 9)) == 0:
+        if draw(st.integers(0, 3)):
+            key, value = draw(st.sampled_from(keys)), repr(draw(NUMBERS))
+        else:
+            key = draw(st.sampled_from(keys + ["nope", "a..b", ""]))
+            value = draw(SET_VALUES)
+        argv += ["--set", f"{key}={value}"]
+    if draw(st.integers(0, 19)) == 0:
         argv += ["--set", draw(st.sampled_from(["novalue", "=1", "k=", "a b=1"]))]
     return argv
+
+
+def sometimes_hostile(draw, plausible, hostile, one_in=5):
+    """`plausible` drawn, or one time in `one_in` `hostile`."""
+    return draw(hostile if draw(st.integers(0, one_in - 1)) == 0 else plausible)
 
 
 def chain_keys(data: dict) -> list[str]:
@@ -152,10 +162,67 @@ def simulate_options(draw, engines=("python", "reference")):
     if draw(st.integers(0, 3)) == 0:
         argv += ["--step", draw(STEPS)]
     if draw(st.integers(0, 3)) == 0:
-        argv += ["--seed", draw(SEEDS)]
+        argv += ["--seed", sometimes_hostile(draw, st.integers(0, 50).map(str), SEEDS)]
     if draw(st.booleans()):
         argv += ["--json"]
     return argv
+
+
+# -- runnable loops: diagrams that load, whose runs may end well or in trouble ---------
+FORWARD = {"gain": {"K": NUMBERS},
+           "integrator": {"initial": NUMBERS},
+           "saturation": {"lower": st.just(-1.0), "upper": st.sampled_from([0.5, 2.0])},
+           "transfer_function": {"num": st.sampled_from([[1], [2, 1]]),
+                                 "den": st.sampled_from([[1, 1], [1, 2, 1], [0.01, 1],
+                                                         [1, -1]])},
+           "math_function": {"function": st.sampled_from(["square", "exp", "sqrt", "log",
+                                                          "reciprocal", "tan", "sinh"])},
+           "zero_order_hold": {"sample_time": st.sampled_from([1e-3, 2e-3])}}
+
+
+@st.composite
+def loops(draw):
+    """A source into ``err = src - feedback`` and a chain of plausible blocks whose
+    last output is fed back (or not): stable, unstable, saturated, overflowing or
+    domain errors (log of a negative number), with now and then a flag or a stop
+    condition. Such a diagram loads; its run is what is tried."""
+    source = draw(st.sampled_from(["constant", "step", "clock", "uniform_noise"]))
+    blocks = {"src": {"type": source}}
+    if source == "constant":
+        blocks["src"]["value"] = draw(st.one_of(NUMBERS, st.sampled_from([1e300, -1e300])))
+    elif source == "uniform_noise":
+        blocks["src"].update(sample_time=1e-3, seed=draw(st.integers(0, 5)))
+    blocks["err"] = {"type": "sum", "signs": draw(st.sampled_from(["+-", "++"]))}
+    names, wires = [], ["src.y -> err.u1"]
+    previous = "err"
+    for k in range(draw(st.integers(1, 4))):
+        kind = draw(st.sampled_from(sorted(FORWARD)))
+        name = f"b{k}"
+        blocks[name] = {"type": kind, **{p: draw(v) for p, v in FORWARD[kind].items()}}
+        wires.append(f"{previous}.y -> {name}.u")
+        names.append(name)
+        previous = name
+    feedback = draw(st.booleans())
+    if feedback:                  # a state on the loop, so that it is not algebraic
+        blocks["plant"] = draw(st.sampled_from([
+            {"type": "integrator"}, {"type": "transfer_function", "num": [1],
+                                     "den": [0.01, 1]}]))
+        wires += [f"{previous}.y -> plant.u", "plant.y -> err.u2"]
+        names.append("plant")
+        previous = "plant"
+    else:
+        wires.append("src.y -> err.u2")
+    data = {"diagram": "loop", "blocks": blocks, "wires": wires,
+            "solver": {"method": draw(st.sampled_from(["ode5", "ode4", "ode1", "RK45"])),
+                       "step": 1e-3, "stop_time": 0.05},
+            "log": [f"{n}.y" for n in ["err", *names]]}
+    if draw(st.integers(0, 4)):
+        data["seed"] = draw(st.integers(0, 5))
+    if draw(st.integers(0, 3)) == 0:
+        data["fail_on"] = [f"{draw(st.sampled_from(names))}.y"]
+    if draw(st.integers(0, 3)) == 0:
+        data["stop"] = {"signal": f"{previous}.y", "above": draw(NUMBERS)}
+    return data
 
 
 # -- a chain with declared ports, for step and bode ------------------------------------
@@ -186,9 +253,9 @@ def write(folder: Path, data, name="d.yaml") -> Path:
 
 # -- the tests ------------------------------------------------------------------------------
 @CLI_SETTINGS
-@given(st.one_of(near_valid(), near_valid(), diagrams()), st.data())
+@given(st.one_of(loops(), loops(), near_valid(), diagrams()), st.data())
 def test_check_simulate_and_draw_keep_the_promise(data, choose):
-    """Generated diagrams (mostly near-valid chains, some hostile) through ``check``,
+    """Generated diagrams (runnable loops, near-valid chains, hostile ones) through ``check``,
     ``draw --layout-json`` and ``simulate`` with short stop times, the python and
     reference engines and every solver."""
     with tempfile.TemporaryDirectory() as scratch:
@@ -218,8 +285,9 @@ def test_step_and_bode_keep_the_promise(data, choose):
         sets = choose.draw(set_options(chain_keys(data)))
         if choose.draw(st.booleans()):
             argv = ["step", path, *sets, "--stop-time", choose.draw(TIMES),
-                    "--small-step", choose.draw(st.sampled_from(
-                        ["0.01", "1", "1e308", "0", "-1", "x"]))]
+                    "--small-step", sometimes_hostile(
+                        choose.draw, st.sampled_from(["0.01", "1"]),
+                        st.sampled_from(["1e308", "0", "-1", "x"]))]
             if choose.draw(st.booleans()):
                 argv += ["--no-overlay"]
             if choose.draw(st.booleans()):
@@ -227,8 +295,8 @@ def test_step_and_bode_keep_the_promise(data, choose):
             if choose.draw(st.booleans()):
                 argv += ["--output", choose.draw(st.sampled_from(["y", "nope"]))]
         else:
-            argv = ["bode", path, *sets, "--points", choose.draw(st.sampled_from(
-                ["20", "50", "0", "-3", "x"]))]
+            argv = ["bode", path, *sets, "--points", sometimes_hostile(
+                choose.draw, st.sampled_from(["20", "50"]), st.sampled_from(["0", "-3", "x"]))]
             if choose.draw(st.booleans()):
                 argv += ["--omega", *choose.draw(st.sampled_from(
                     [("0.1", "100"), ("1", "1"), ("-1", "10"), ("nan", "1"), ("1", "1e308")]))]
@@ -288,7 +356,10 @@ def test_report_on_a_tiny_study_keeps_the_promise(data, choose):
                 run["set"] = {key: choose.draw(st.one_of(st.sampled_from(
                     ["1.0", "1e300", "-1", "x", "(-1)**0.5"]), st.floats()))}
             runs.append(run)
-        study = {"study": choose.draw(st.one_of(st.just("tiny"), NAMES)), "runs": runs,
+        study = {"study": choose.draw(st.one_of(st.just("tiny"), NAMES)),
+                 "title": choose.draw(st.one_of(st.just("A tiny study"),
+                                                st.sampled_from(HOSTILE_TEXT))),
+                 "runs": runs,
                  "include": choose.draw(st.lists(st.sampled_from(STUDY_INCLUDES),
                                                  min_size=1, max_size=4, unique=True))}
         path = write(folder, study, "tiny.yaml")

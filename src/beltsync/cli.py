@@ -115,9 +115,21 @@ def _tell(text: str) -> None:
     print(f"beltsync: {text}", file=sys.stderr, flush=True)
 
 
+def _solver(text: str | None) -> str | None:
+    """`text` if it names a solver, else a one-line refusal naming ``--solver``."""
+    if text is not None:
+        from beltsync.numerics import get_solver
+        try:
+            get_solver(text)
+        except BeltsyncError as error:
+            raise BeltsyncError(f"--solver: {error.message}") from None
+    return text
+
+
 def _cmd_simulate(args) -> int:
     if args.seed is not None and args.seed < 0:
         raise BeltsyncError(f"--seed {args.seed}: expected a whole number >= 0")
+    _solver(args.solver)
     model = _load(args)
     step = _positive(args.step, "--step") if args.step else None
     stop_time = _positive(args.stop_time, "--stop-time") if args.stop_time else None

@@ -32,6 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from beltsync.diagram.build import build_flat_system
+from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
@@ -56,6 +57,18 @@ def _reference_failure(error: Exception) -> bool:
     if isinstance(error, RuntimeError):
         return "algebraic loop" in str(error)
     return _arithmetic(error)
+
+
+def _not_evaluable(file: str, t: float) -> SimulationError:
+    """python-control's interconnection gave up ("algebraic loop detected") where the
+    blocks' own functions give finite values: its fixed-point iteration starts from
+    zero inputs, and a block that is not finite at zero (``1/u``, ``log u``) leaves a
+    NaN it never recovers from. One line, naming the way out."""
+    return SimulationError(f"the reference engine (python-control's interconnection) "
+                           f"cannot evaluate this diagram at t = {t:.10g} s: its iteration "
+                           "over the feedthrough blocks starts from zero inputs, where a "
+                           "block is not finite; use --engine python or compiled",
+                           file=file)
 
 
 def quiet():
@@ -198,6 +211,7 @@ class ReferenceEngine(PythonEngine):
     def __init__(self, layout: Layout, model, inputs=None):
         super().__init__(layout, inputs)
         self.system = build_flat_system(model, flat=layout.flat)
+        self.file = model.file
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
@@ -215,7 +229,7 @@ class ReferenceEngine(PythonEngine):
                     raise
                 dx = super().derivatives(t, x, u)
                 if isinstance(error, RuntimeError) and np.isfinite(dx).all():
-                    raise            # a genuine failure, not a NaN
+                    raise _not_evaluable(self.file, t) from None
                 return dx
 
     def _reference_signals_into(self, t, x, u, y) -> None:
@@ -226,7 +240,7 @@ class ReferenceEngine(PythonEngine):
                 raise
             self._signals_into(t, x, u, y)
             if isinstance(error, RuntimeError) and np.isfinite(y).all():
-                raise                # a genuine failure, not a NaN
+                raise _not_evaluable(self.file, t) from None
             return
         y[:out.size] = out
         y[out.size:] = np.asarray(u, dtype=float).reshape(-1)

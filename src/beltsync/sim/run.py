@@ -61,13 +61,14 @@ def simulate(model, *, engine: str = "compiled", inputs=None,
     step = float(step if step is not None else settings.step)
     stop_time = float(stop_time if stop_time is not None else settings.stop_time)
     if not step > 0 or not math.isfinite(step):
-        raise SimulationError(f"the step must be positive, got {step!r}")
+        raise SimulationError(f"the step must be positive, got {step!r}", file=model.file)
     if not stop_time > 0 or not math.isfinite(stop_time):
-        raise SimulationError(f"the stop time must be positive, got {stop_time!r}")
+        raise SimulationError(f"the stop time must be positive, got {stop_time!r}",
+                              file=model.file)
     if stop_time / step > MAX_STEPS:
         raise SimulationError(f"a run of {stop_time:g} s in steps of {step:g} s would take "
                               f"{stop_time / step:.3g} steps; at most {MAX_STEPS:.0e} are "
-                              "allowed (the log keeps every step)")
+                              "allowed (the log keeps every step)", file=model.file)
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
     if engine == "compiled":
