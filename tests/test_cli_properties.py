@@ -15,7 +15,7 @@ The diagrams are those of the loader's property tests (``tests/diagram/
 test_properties.py``: hostile generated diagrams, near-valid chains, mutated shipped
 files, imported, not copied), the chains also with declared inputs and outputs (for
 ``step`` and ``bode``), and tiny studies of a chain for ``report``. ``make test`` runs
-the default profile (about 60 cases a test, a few hundred in all); ``make fuzz`` the
+the default profile (90 cases a test, about 300 in all); ``make fuzz`` the
 ``fuzz`` profile (2,500 a test, 10,000 in all). :data:`TALLY` counts every case by
 command and status, printed at the end with ``-s``.
 """
@@ -46,7 +46,7 @@ LIBRARY = ROOT / "blocks"
 
 PROFILE = os.environ.get("BELTSYNC_HYPOTHESIS_PROFILE", "default")
 #: cases per test: 4 tests, a few hundred in all by default, 10,000 in `make fuzz`
-CASES = {"default": 60, "fuzz": 2500}.get(PROFILE, 60)
+CASES = {"default": 90, "fuzz": 2500}.get(PROFILE, 90)
 CLI_SETTINGS = settings(max_examples=CASES, deadline=None, derandomize=PROFILE != "fuzz",
                         database=None,
                         suppress_health_check=[HealthCheck.too_slow,
@@ -118,7 +118,7 @@ HOSTILE_OPTION = st.sampled_from(["0", "-1", "nan", "inf", "1e308", "abc", "1e-3
                                   "1e-12", "(-1)**0.5"])
 # (an empty --stop-time means the diagram's, which may be 10^8 steps: a long run asked
 # for, not a hang)
-TIMES = st.one_of(SHORT, SHORT, SHORT, SHORT, SHORT, SHORT, HOSTILE_OPTION)
+TIMES = st.composite(lambda draw: sometimes_hostile(draw, SHORT, HOSTILE_OPTION, 6))()
 STEPS = st.one_of(st.sampled_from(["0.001", "0.0005"]), HOSTILE_OPTION, st.just(""))
 SEEDS = st.one_of(st.integers(0, 50).map(str), st.sampled_from(["-3", "1.5", "x",
                                                                 str(2 ** 60)]))
@@ -126,32 +126,50 @@ SEEDS = st.one_of(st.integers(0, 50).map(str), st.sampled_from(["-3", "1.5", "x"
 
 @st.composite
 def set_options(draw, keys):
-    """``--set KEY=VALUE`` pairs: mostly the diagram's keys with plausible numbers (so
-    that most cases reach the run), now and then a hostile key, value or form."""
+    """``--set KEY=VALUE`` pairs: mostly a number for one of the diagram's numeric
+    parameters (so that most cases reach the run), now and then any key with a hostile
+    value or form. `keys`: ``(numeric keys, all keys)``."""
+    numeric, every = keys
     argv = []
     for _ in range(draw(st.integers(0, 2))):
-        if draw(st.integers(0, 3)):
-            key, value = draw(st.sampled_from(keys)), repr(draw(NUMBERS))
+        if numeric and not rarely(draw, 4):
+            key = draw(st.sampled_from(numeric))
+            value = str(draw(st.integers(0, 9))) if key == "seed" else repr(draw(NUMBERS))
         else:
-            key = draw(st.sampled_from(keys + ["nope", "a..b", ""]))
+            key = draw(st.sampled_from(every + ["nope", "a..b", ""]))
             value = draw(SET_VALUES)
         argv += ["--set", f"{key}={value}"]
-    if draw(st.integers(0, 19)) == 0:
+    if rarely(draw, 20):
         argv += ["--set", draw(st.sampled_from(["novalue", "=1", "k=", "a b=1"]))]
     return argv
 
 
-def sometimes_hostile(draw, plausible, hostile, one_in=5):
-    """`plausible` drawn, or one time in `one_in` `hostile`."""
-    return draw(hostile if draw(st.integers(0, one_in - 1)) == 0 else plausible)
-
-
-def chain_keys(data: dict) -> list[str]:
-    keys = []
+def chain_keys(data: dict) -> tuple[list[str], list[str]]:
+    """The ``--set`` keys of a generated diagram: those of its numeric values, all."""
+    numeric, every = [], ["seed"]
+    if isinstance(data.get("seed"), int) and not isinstance(data.get("seed"), bool):
+        numeric.append("seed")
     for name, body in (data.get("blocks") or {}).items():
         if isinstance(body, dict):
-            keys += [f"{name}.{k}" for k in body if k != "type"]
-    return keys + ["seed"]
+            for key, value in body.items():
+                if key == "type":
+                    continue
+                every.append(f"{name}.{key}")
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    numeric.append(f"{name}.{key}")
+    return numeric, every
+
+
+def rarely(draw, one_in: int) -> bool:
+    """True about one time in `one_in`. (Hypothesis draws the ends of an integer range
+    far more often than the rest, so ``integers(0, n) == 0`` would be true often: the
+    two middle values of ``0 .. 2 one_in - 1`` are not favoured.)"""
+    return draw(st.integers(0, 2 * one_in - 1)) in (one_in - 1, one_in)
+
+
+def sometimes_hostile(draw, plausible, hostile, one_in=5):
+    """`plausible` drawn, or about one time in `one_in` `hostile`."""
+    return draw(hostile if rarely(draw, one_in) else plausible)
 
 
 @st.composite
@@ -159,9 +177,9 @@ def simulate_options(draw, engines=("python", "reference")):
     argv = ["--engine", draw(st.sampled_from(engines)), "--stop-time", draw(TIMES)]
     if draw(st.booleans()):
         argv += ["--solver", draw(st.sampled_from(SOLVERS + ["ode45", "nope"]))]
-    if draw(st.integers(0, 3)) == 0:
+    if rarely(draw, 4):
         argv += ["--step", draw(STEPS)]
-    if draw(st.integers(0, 3)) == 0:
+    if rarely(draw, 4):
         argv += ["--seed", sometimes_hostile(draw, st.integers(0, 50).map(str), SEEDS)]
     if draw(st.booleans()):
         argv += ["--json"]
@@ -216,11 +234,11 @@ def loops(draw):
             "solver": {"method": draw(st.sampled_from(["ode5", "ode4", "ode1", "RK45"])),
                        "step": 1e-3, "stop_time": 0.05},
             "log": [f"{n}.y" for n in ["err", *names]]}
-    if draw(st.integers(0, 4)):
+    if not rarely(draw, 5):
         data["seed"] = draw(st.integers(0, 5))
-    if draw(st.integers(0, 3)) == 0:
+    if rarely(draw, 4):
         data["fail_on"] = [f"{draw(st.sampled_from(names))}.y"]
-    if draw(st.integers(0, 3)) == 0:
+    if rarely(draw, 4):
         data["stop"] = {"signal": f"{previous}.y", "above": draw(NUMBERS)}
     return data
 
@@ -228,20 +246,24 @@ def loops(draw):
 # -- a chain with declared ports, for step and bode ------------------------------------
 @st.composite
 def chains_with_ports(draw):
-    """A near-valid chain whose source is replaced by a declared input ``u`` and whose
-    last block is the output ``y``: what step and bode linearize."""
-    data = draw(near_valid())
+    """A runnable loop or a near-valid chain whose source is (mostly) replaced by a
+    declared input ``u`` and whose last block is the output ``y``: what step and bode
+    linearize."""
+    data = draw(st.one_of(loops(), loops(), near_valid()))
     blocks = data["blocks"]
-    names = [n for n in blocks if n != "s0"]
-    if draw(st.integers(0, 4)):                       # mostly: the source goes
-        del blocks["s0"]
-        data["wires"] = [w for w in data["wires"] if not w.startswith("s0.")]
-        data["log"] = [entry for entry in data["log"] if not entry.startswith("s0.")]
+    source = next(iter(blocks))
+    if not rarely(draw, 5):                       # mostly: the source goes
+        del blocks[source]
+        prefix = f"{source}."
+        fed = [w.split("->")[1].strip() for w in data["wires"] if w.startswith(prefix)]
+        data["wires"] = [w for w in data["wires"] if not w.startswith(prefix)]
+        data["log"] = [entry for entry in data["log"] if not entry.startswith(prefix)]
         for key in ("stop", "fail_on"):
-            if "s0.y" in str(data.get(key)):
+            if prefix in str(data.get(key)):
                 del data[key]
-        data["inputs"] = {"u": [f"{names[0]}.u"]}
-    data["outputs"] = {"y": f"{names[-1]}.y"}
+        data["inputs"] = {"u": fed}
+    last = data["log"][-1].split(".")[0] if data["log"] else sorted(blocks)[-1]
+    data["outputs"] = {"y": f"{last}.y"}
     return data
 
 
@@ -265,7 +287,7 @@ def test_check_simulate_and_draw_keep_the_promise(data, choose):
         command = choose.draw(st.sampled_from(["check", "simulate", "simulate", "draw"]))
         if command == "simulate":
             argv = ["simulate", path, *sets, *choose.draw(simulate_options())]
-            if choose.draw(st.integers(0, 3)) == 0:
+            if rarely(choose.draw, 4):
                 argv += ["--out", folder / "out"]
         elif command == "draw":
             argv = ["draw", path, *sets, "--layout-json"]
@@ -305,7 +327,7 @@ def test_step_and_bode_keep_the_promise(data, choose):
                     [f"{sorted(data['blocks'])[0]}.y", "nope.y", "x"]))]
         if choose.draw(st.booleans()):
             argv += ["--json"]
-        if choose.draw(st.integers(0, 4)) == 0:
+        if rarely(choose.draw, 5):
             argv += ["--out", folder / "out"]
         keeps_the_promise(argv, places_in(folder))
 
@@ -352,7 +374,7 @@ def test_report_on_a_tiny_study_keeps_the_promise(data, choose):
             run = {"name": choose.draw(st.one_of(NAMES, st.sampled_from(HOSTILE_TEXT))),
                    "diagram": "d.yaml"}
             if choose.draw(st.booleans()):
-                key = choose.draw(st.sampled_from(chain_keys(data)))
+                key = choose.draw(st.sampled_from(chain_keys(data)[1]))
                 run["set"] = {key: choose.draw(st.one_of(st.sampled_from(
                     ["1.0", "1e300", "-1", "x", "(-1)**0.5"]), st.floats()))}
             runs.append(run)

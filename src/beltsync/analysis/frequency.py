@@ -168,7 +168,7 @@ def parse_break_point(model: Model, text: str) -> SignalPath:
     match = _BREAK.fullmatch(str(text).strip())
     if not match:
         raise AnalysisError(f"break point {text!r}: expected block.port or "
-                            "block.port[k]", field="break")
+                            "block.port[k]", file=model.file, field="break")
     *path, port = match.group(1).split(".")
     k = match.group(2)
     start, stop = (int(k), int(k) + 1) if k is not None else (None, None)

@@ -9,6 +9,8 @@ Which signals are the inputs and outputs is the diagram's declaration (``inputs:
 
 from __future__ import annotations
 
+import contextlib
+
 import warnings
 
 import control as ct
@@ -102,6 +104,22 @@ def tracking_output(model: Model, output: str | None = None) -> str:
     return output
 
 
+@contextlib.contextmanager
+def _evaluable(model: Model):
+    """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
+    starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
+    NaN that never settles) as one :class:`AnalysisError` line naming the file."""
+    try:
+        yield
+    except RuntimeError as error:
+        if "algebraic loop" not in str(error):
+            raise
+        raise AnalysisError("python-control cannot evaluate this diagram for the "
+                            "linearization: its iteration over the feedthrough blocks "
+                            "starts from zero inputs, where a block is not finite (or "
+                            "the state is not)", file=model.file) from None
+
+
 def operating_point(model: Model, system=None) -> dict:
     """The equilibrium with zero inputs nearest the diagram's initial state.
 
@@ -128,6 +146,11 @@ def operating_point(model: Model, system=None) -> dict:
     AnalysisError
         If no equilibrium is found.
     """
+    with _evaluable(model):
+        return _operating_point(model, system)
+
+
+def _operating_point(model: Model, system) -> dict:
     system = build_system(model) if system is None else system
     x0 = initial_state(model)
     u0 = np.zeros(system.ninputs)
@@ -172,8 +195,9 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     """
     system = build_system(model) if system is None else system
     point = operating_point(model, system) if point is None else point
-    return ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
-                        copy_names=True, name=f"{model.name}_linear")
+    with _evaluable(model):
+        return ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
+                            copy_names=True, name=f"{model.name}_linear")
 
 
 def drop_unread_states(sys: ct.StateSpace) -> tuple[ct.StateSpace, list[str]]:
