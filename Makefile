@@ -20,10 +20,13 @@ $(STAMP): pyproject.toml setup.py
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
-# The property-based tests of the loader with at least 10,000 generated cases (the
-# "fuzz" Hypothesis profile) instead of the few hundred of `make test`.
+# The property-based tests with at least 10,000 generated cases each (the "fuzz"
+# Hypothesis profile) instead of the few hundred of `make test`: the loader's
+# (tests/diagram/test_properties.py, 12,000) and every subcommand's
+# (tests/test_cli_properties.py, 10,133; hours on a 2-core machine).
 fuzz: $(STAMP)
-	BELTSYNC_HYPOTHESIS_PROFILE=fuzz $(BIN)/python -m pytest tests/diagram/test_properties.py \
+	BELTSYNC_HYPOTHESIS_PROFILE=fuzz MPLBACKEND=Agg $(BIN)/python -m pytest \
+		tests/diagram/test_properties.py tests/test_cli_properties.py \
 		-q -s -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)

@@ -16,7 +16,7 @@ test_properties.py``: hostile generated diagrams, near-valid chains, mutated shi
 files, imported, not copied), the chains also with declared inputs and outputs (for
 ``step`` and ``bode``), and tiny studies of a chain for ``report``. ``make test`` runs
 the default profile (90 cases a test, about 300 in all); ``make fuzz`` the
-``fuzz`` profile (2,500 a test, 10,000 in all). :data:`TALLY` counts every case by
+``fuzz`` profile (3,200 a test, the report's 533: 10,133 in all). :data:`TALLY` counts every case by
 command and status, printed at the end with ``-s``.
 """
 
@@ -45,8 +45,10 @@ ROOT = Path(__file__).resolve().parents[1]
 LIBRARY = ROOT / "blocks"
 
 PROFILE = os.environ.get("BELTSYNC_HYPOTHESIS_PROFILE", "default")
-#: cases per test: 4 tests, a few hundred in all by default, 10,000 in `make fuzz`
-CASES = {"default": 90, "fuzz": 2500}.get(PROFILE, 90)
+#: cases per test: 4 tests (the report's a sixth of this), about 300 in all by default,
+#: 10,000 in `make fuzz`; BELTSYNC_CLI_CASES sets another number
+CASES = int(os.environ.get("BELTSYNC_CLI_CASES",
+                           {"default": 90, "fuzz": 3200}.get(PROFILE, 90)))
 CLI_SETTINGS = settings(max_examples=CASES, deadline=None, derandomize=PROFILE != "fuzz",
                         database=None,
                         suppress_health_check=[HealthCheck.too_slow,

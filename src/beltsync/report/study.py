@@ -42,6 +42,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.limits import MAX_TEXT_LENGTH
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
@@ -78,6 +79,10 @@ CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
 ENGINES = ("compiled", "python", "reference")
 #: A study's name: an identifier (it names the report's file; never a path).
 NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_]*$"
+#: Characters of an entry's name (a run or step entry): it fills table cells and
+#: legends, which must fit on a page; texts (title, descriptions) are held to the
+#: diagrams' MAX_TEXT_LENGTH.
+MAX_ENTRY_NAME_LENGTH = 200
 
 
 @dataclass(frozen=True)
@@ -146,7 +151,7 @@ def _fail(message: str, file: str, line, field_name: str):
     raise DiagramError(message, file=file, line=line, field=field_name)
 
 
-def _text(container, key, file, where, required=False) -> str:
+def _text(container, key, file, where, required=False, limit=MAX_TEXT_LENGTH) -> str:
     value = container.get(key)
     if value is None:
         if required:
@@ -154,7 +159,11 @@ def _text(container, key, file, where, required=False) -> str:
         return ""
     if isinstance(value, (dict, list)):
         _fail("expected a text", file, container.line_of(key), f"{where}{key}")
-    return str(value).strip()
+    text = str(value).strip()
+    if len(text) > limit:
+        _fail(f"{len(text):,} characters, over the limit of {limit:,}", file,
+              container.line_of(key), f"{where}{key}")
+    return text
 
 
 def _check_keys(mapping: LineDict, allowed, file: str, where: str) -> None:
@@ -206,7 +215,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
         if not isinstance(item, LineDict):
             _fail("expected a mapping with 'name:' and 'diagram:'", file, line, where[:-1])
         _check_keys(item, ENTRY_KEYS[kind], file, where)
-        name = _text(item, "name", file, where, required=True)
+        name = _text(item, "name", file, where, required=True, limit=MAX_ENTRY_NAME_LENGTH)
         if name in names:
             _fail(f"a second entry named {name!r}", file, item.line_of("name"),
                   f"{where}name")

@@ -1,0 +1,83 @@
+"""Issue 11's classes that had no test through whole commands: a device as the file of
+every subcommand, and huge texts in a study. (Overflow at t = 0 on the reference engine
+and LSODA on a diverging loop are in tests/test_cli_status.py; two log labels ``a.b`` /
+``a_b`` in tests/api/test_api_model.py; hostile figure text in tests/test_figtext.py.)
+"""
+
+import os
+import resource
+import time
+
+import pytest
+
+from test_cli import run
+
+
+def peak_rss() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024   # Linux: KiB
+
+
+def one_line(err: str) -> str:
+    assert err.endswith("\n") and err.count("\n") == 1, repr(err)
+    return err
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
+@pytest.mark.parametrize("argv", [
+    ["check", "/dev/zero"], ["draw", "/dev/zero", "--layout-json"],
+    ["simulate", "/dev/zero"], ["step", "/dev/zero"], ["bode", "/dev/zero"],
+    ["report", "/dev/zero"], ["sweep", "/dev/zero"],
+    ["reproduce", "--scenarios", "/dev/zero", "--seeds", "0"]])
+def test_dev_zero_as_the_file_is_refused_at_once(argv):
+    """issue 11: /dev/zero as the file grew to 5 GB; every command reading a YAML file
+    reads at most MAX_FILE_BYTES + 1 bytes of it (1 MB: 100 MB of extra peak memory and
+    10 s are far above that and far below a blow-up)."""
+    before, started = peak_rss(), time.perf_counter()
+    status, out, err = run(*argv)
+    assert status == 2 and out == ""
+    assert one_line(err).startswith("beltsync: /dev/zero: the file is larger than")
+    assert time.perf_counter() - started < 10.0
+    assert peak_rss() - before < 100 * 2 ** 20
+
+
+DIAGRAM = """\
+diagram: d
+blocks:
+  c: {type: constant, value: 1}
+  g: {type: gain, K: 2}
+wires: [c.y -> g.u]
+solver: {method: ode4, step: 0.01, stop_time: 0.05}
+log: [g.y]
+"""
+HUGE = " ".join(["word"] * 20000)
+
+
+@pytest.mark.parametrize("where", ["name", "title"])
+def test_a_20000_word_run_name_or_title_is_refused_in_one_line(tmp_path, where):
+    """issue 11: a 20000-word run name made multi-GB images, then (figures shortened)
+    a report table cell taller than a page (reportlab's LayoutError, an internal
+    error); a 20000-word title a 79-page PDF. Both are now held to a limit at load."""
+    (tmp_path / "d.yaml").write_text(DIAGRAM)
+    name, title = (HUGE, "t") if where == "name" else ("a", HUGE)
+    (tmp_path / "s.yaml").write_text(f'study: s\ntitle: "{title}"\nruns:\n'
+                                     f'  - name: "{name}"\n    diagram: d.yaml\n'
+                                     "include: [metrics]\n")
+    status, out, err = run("report", tmp_path / "s.yaml", "-o", tmp_path / "s.pdf",
+                           "--quiet")
+    field = "runs[0].name" if where == "name" else "title"
+    assert status == 2 and not (tmp_path / "s.pdf").exists()
+    assert f": {field}: 99,999 characters, over the limit of" in one_line(err)
+
+
+def test_names_and_titles_at_their_limits_make_a_report(tmp_path):
+    """The longest allowed run name (200 characters, one unbroken word) and title
+    (2,000) still give a PDF: the table cells fit on a page."""
+    (tmp_path / "d.yaml").write_text(DIAGRAM)
+    (tmp_path / "s.yaml").write_text(
+        f'study: s\ntitle: "{"t" * 2000}"\nruns:\n  - name: "{"x" * 200}"\n'
+        f'    diagram: d.yaml\n  - name: "{"y " * 99}y"\n    diagram: d.yaml\n'
+        "include: [parameters, signals, metrics]\n")
+    status, out, err = run("report", tmp_path / "s.yaml", "-o", tmp_path / "s.pdf",
+                           "--quiet")
+    assert (status, err) == (0, "")
+    assert (tmp_path / "s.pdf").read_bytes().startswith(b"%PDF")
