@@ -214,3 +214,16 @@ def test_a_warning_per_step_costs_no_memory(tmp_path, monkeypatch):
     counter = seen[0]
     assert counter.count == 1000 and counter.first == "RuntimeWarning: warning 0"
     assert sorted(vars(counter)) == ["count", "first"]
+
+
+def test_a_command_module_that_fails_to_import_is_one_line(monkeypatch):
+    """The guard covers building the parser too (it imports the commands' modules)."""
+    import beltsync.cli as cli
+
+    def broken(subparsers):
+        raise ImportError("no module named 'pyarrow'\n(more)")
+    monkeypatch.setattr("beltsync.sweep.cli.add_command", broken)
+    status, out, err = run("blocks")
+    assert status == EXIT_INTERNAL and out == ""
+    assert one_line(err).startswith("beltsync: internal error: ImportError: no module")
+    assert cli.COMMAND_MODULES == ("beltsync.sweep.cli",)   # the module patched above

@@ -378,12 +378,16 @@ def _internal_error(error: BaseException, caught: _Warnings) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (see the module docstring)."""
-    parser = _parser()
-    args = parser.parse_args(argv)
     caught = _Warnings()
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         warnings.showwarning = caught.show
+        try:
+            parser = _parser()          # imports the commands' modules
+        except Exception as error:      # noqa: BLE001 - a bug: one line
+            sys.stderr.write(_internal_error(error, caught))
+            return EXIT_INTERNAL
+        args = parser.parse_args(argv)  # its refusals: one line, SystemExit(2)
         return _run(args, caught)
 
 
