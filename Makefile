@@ -23,7 +23,7 @@ test: $(STAMP)
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's
 # (tests/diagram/test_properties.py, 12,000) and every subcommand's
-# (tests/test_cli_properties.py, 10,133; hours on a 2-core machine).
+# (tests/test_cli_properties.py, 10,488; an hour or more on a 2-core machine).
 fuzz: $(STAMP)
 	BELTSYNC_HYPOTHESIS_PROFILE=fuzz MPLBACKEND=Agg $(BIN)/python -m pytest \
 		tests/diagram/test_properties.py tests/test_cli_properties.py \

@@ -14,9 +14,10 @@ never a traceback, an internal error (70), a raw warning, more than
 The diagrams are those of the loader's property tests (``tests/diagram/
 test_properties.py``: hostile generated diagrams, near-valid chains, mutated shipped
 files, imported, not copied), the chains also with declared inputs and outputs (for
-``step`` and ``bode``), and tiny studies of a chain for ``report``. ``make test`` runs
-the default profile (90 cases a test, about 300 in all); ``make fuzz`` the
-``fuzz`` profile (3,200 a test, the report's 533: 10,133 in all). :data:`TALLY` counts every case by
+``step`` and ``bode``), tiny studies of a chain for ``report``, and one loop on the
+compiled engine (a compile per structure: one structure). ``make test`` runs the default
+profile (90 cases a test, fewer for report and compiled: 300 in all); ``make fuzz`` the
+``fuzz`` profile (3,200 a test: 10,488 in all). :data:`TALLY` counts every case by
 command and status, printed at the end with ``-s``.
 """
 
@@ -356,6 +357,44 @@ def test_mutated_shipped_files_keep_the_promise(case, command):
                 "draw": ["draw", path, "--layout-json"],
                 "simulate": ["simulate", path, "--engine", "python", "--stop-time",
                              "0.0003", "--json"]}[command]
+        keeps_the_promise(argv, places_in(folder))
+
+
+# The compiled engine costs 20-60 s a diagram structure and solver to compile (cached on
+# disk after): one structure, one solver, generated parameter values and options.
+COMPILED = """\
+diagram: compiled_loop
+parameters: {k: 2.0, v: 1.0}
+blocks:
+  src: {type: constant, value: v}
+  err: {type: sum, signs: "+-"}
+  g: {type: gain, K: k}
+  m: {type: math_function, function: exp}
+  plant: {type: integrator}
+wires: [src.y -> err.u1, err.y -> g.u, g.y -> m.u, m.y -> plant.u, plant.y -> err.u2]
+solver: {method: ode5, step: 0.001, stop_time: 0.05}
+log: [plant.y, m.y]
+"""
+
+
+@settings(CLI_SETTINGS, max_examples=max(CASES // 9, 10))
+@given(st.data())
+def test_the_compiled_engine_keeps_the_promise(choose):
+    """exp(k (v - x)) fed back: for large k v it overflows at t = 0 (nonfinite, status 3
+    without --json), else it settles; --set values and options generated."""
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        path = folder / "compiled_loop.yaml"
+        path.write_text(COMPILED)
+        argv = ["simulate", path, "--engine", "compiled", "--stop-time",
+                choose.draw(TIMES)]
+        for key in choose.draw(st.lists(st.sampled_from(["k", "v"]), max_size=2,
+                                        unique=True)):
+            value = sometimes_hostile(choose.draw, st.one_of(
+                NUMBERS, st.sampled_from([700.0, 1e300])).map(repr), SET_VALUES)
+            argv += ["--set", f"{key}={value}"]
+        if choose.draw(st.booleans()):
+            argv += ["--json"]
         keeps_the_promise(argv, places_in(folder))
 
 
