@@ -65,8 +65,8 @@ def test_a_run_to_its_stop_time_or_condition_exits_0(tmp_path):
 
 @pytest.mark.parametrize("engine", ["python", "reference", "compiled"])
 def test_overflow_at_t0_exits_3_naming_block_and_time_and_still_writes(tmp_path, engine):
-    """constant 1e300 into gain 1e300 (issue 11): inf at t = 0 on the python and
-    reference engines, named by block; the data is written with --out."""
+    """constant 1e300 into gain 1e300 (issue 11): inf at t = 0 on every engine, named
+    by block; the data is written with --out."""
     out_dir = tmp_path / "out"
     status, out, err = run("simulate", diagram(tmp_path, "1e300"), "--set", "k=1e300",
                            "--engine", engine, "--out", out_dir)
