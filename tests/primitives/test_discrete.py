@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from beltsync.errors import ParameterError, SimulationError
+from beltsync.errors import DiagramError, ParameterError
 from beltsync.primitives import make_block
-from beltsync.sim.run import simulate
 
 from block_runs import assert_engines_agree, load_text, run_engines
 
@@ -269,8 +268,8 @@ def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
 
 
 def test_a_hit_period_that_is_not_whole_steps_is_refused(tmp_path):
-    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step
+    # offset 0.5 ms makes the hold calls every 0.5 ms, half a step: refused when the
+    # diagram is loaded, as every run setting is (beltsync check refuses it too)
     text = MULTI_RATE.replace(f"offset: {STEP}", f"offset: {STEP / 2}")
-    model = load_text(tmp_path, text)
-    with pytest.raises(SimulationError, match="ss"):
-        simulate(model, engine="python")
+    with pytest.raises(DiagramError, match="blocks.ss.hit_period: 0.0005 s is not a whole"):
+        load_text(tmp_path, text)
