@@ -196,8 +196,12 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     system = build_system(model) if system is None else system
     point = operating_point(model, system) if point is None else point
     with _evaluable(model):
-        return ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
-                            copy_names=True, name=f"{model.name}_linear")
+        linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
+                              copy_names=True, name=f"{model.name}_linear")
+    if not all(np.isfinite(m).all() for m in (linear.A, linear.B, linear.C, linear.D)):
+        raise AnalysisError("the linearization is not finite (a value overflows near the "
+                            "operating point)", file=model.file)
+    return linear
 
 
 def drop_unread_states(sys: ct.StateSpace) -> tuple[ct.StateSpace, list[str]]:

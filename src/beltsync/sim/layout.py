@@ -124,7 +124,7 @@ def make_layout(model: Model, step: float, flat: FlatModel | None = None) -> Lay
         whole = int(round(steps))
         if whole < 1 or not math.isclose(steps, whole, rel_tol=1e-9, abs_tol=0.0):
             raise SimulationError(f"block {leaf.path!r}: sample time {period:g} s is not a "
-                                  f"whole number of steps of {step:g} s")
+                                  f"whole number of steps of {step:g} s", file=model.file)
         held.append(HeldBlock(i, whole))
     layout = Layout(flat, step, x_offsets, np.array([leaf.block.n_continuous
                                                       for leaf in leaves], dtype=int),
