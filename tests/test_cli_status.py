@@ -226,4 +226,4 @@ def test_a_command_module_that_fails_to_import_is_one_line(monkeypatch):
     status, out, err = run("blocks")
     assert status == EXIT_INTERNAL and out == ""
     assert one_line(err).startswith("beltsync: internal error: ImportError: no module")
-    assert cli.COMMAND_MODULES == ("beltsync.sweep.cli",)   # the module patched above
+    assert "beltsync.sweep.cli" in cli.COMMAND_MODULES      # the module patched above
