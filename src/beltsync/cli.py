@@ -251,13 +251,10 @@ def _parser() -> argparse.ArgumentParser:
     blocks.add_argument("--json", action="store_true", help="print JSON")
     blocks.set_defaults(run=_cmd_blocks)
 
+    from beltsync.diagram.scopes import add_model_arguments
+
     def model_args(p):
-        p.add_argument("file", help="a diagram YAML file, or a packaged diagram's name "
-                       "(engagement, joint_speed_loop, dc_motor, ...)")
-        p.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
-                       help="override a parameter (repeatable)")
-        p.add_argument("--library", action="append", default=[], metavar="DIR",
-                       help="another folder of composite blocks (repeatable)")
+        add_model_arguments(p, "engagement, joint_speed_loop, dc_motor, ...")
 
     check = sub.add_parser("check", help="validate a diagram and print its connections")
     model_args(check)

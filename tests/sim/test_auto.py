@@ -2,10 +2,13 @@
 engine when that is quicker; `beltsync compile FILE` compiles it, and the next run (a
 new model of the same structure) is compiled."""
 
+import pytest
+
 from beltsync import cli
 from beltsync.diagram.resolve import load_model
 from beltsync.sim import auto
 from beltsync.sim.run import simulate
+from cli_run import run_cli
 
 DIAGRAM = """\
 diagram: auto_decay
@@ -54,3 +57,20 @@ def test_a_structure_run_again_and_again_is_compiled(tmp_path, monkeypatch):
 
 def test_the_compile_estimate_grows_with_the_blocks():
     assert auto.compile_estimate(13) > auto.compile_estimate(5) > 0
+
+
+@pytest.mark.parametrize("options, words", [
+    (["--solver", "RK45"], "only fixed-step solvers"),
+    (["--solver", "ode9"], "ode9"),
+    (["--step", "-1e-3"], "--step"),
+    (["--step", "nan"], "--step"),
+    (["--step", "inf"], "--step"),
+    (["--set", "rate"], "expected block.param=value"),
+    (["--set", "rate="], "expected block.param=value"),
+])
+def test_compile_refuses_bad_options_in_one_line(tmp_path, options, words):
+    path = tmp_path / "decay.yaml"
+    path.write_text(DIAGRAM)
+    status, out, err = run_cli("compile", path, *options)
+    assert status == 2 and out == "", (status, out, err)
+    assert err.count("\n") == 1 and words in err and "Traceback" not in err, err

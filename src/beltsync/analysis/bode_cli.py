@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.scopes import add_model_arguments
 from beltsync.diagram.scopes import parse_set_options as _overrides
 from beltsync.errors import BeltsyncError
 
@@ -23,12 +24,7 @@ def add_parser(subparsers):
     """Add the ``bode`` subcommand to an argparse `subparsers`; returns its parser."""
     bode = subparsers.add_parser("bode", help="frequency response of the linearized "
                                  "diagram, and margins of a loop")
-    bode.add_argument("file", help="a diagram YAML file, or a packaged diagram's name "
-                      "(joint_speed_loop, ...)")
-    bode.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
-                      help="override a parameter (repeatable)")
-    bode.add_argument("--library", action="append", default=[], metavar="DIR",
-                      help="another folder of composite blocks (repeatable)")
+    add_model_arguments(bode)
     bode.add_argument("--break", dest="break_at", metavar="PATH",
                       help="break the loop at this signal (block.port or block.port[k]) "
                       "and give its gain and phase margins")

@@ -273,29 +273,13 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
     lines += local_vectors(sorted(set(leaves) | set(updating))) + body
     for i in updating:
         lines += local_gather(i)
-    for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous:
-            xs, cs = layout.state_slice(i), layout.continuous_slice(i)
-            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], "
-                         f"dx[{cs.start}:{cs.stop}])")
-        if leaf.block.n_held:
-            hs = layout.held_slice(i)
-            lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
-    lines.append("    return 0")
+    lines += _update_calls(flat, layout, lambda i: f"w_{i}")
     # updates_into: the updates alone, from signals already in y (a step's start)
     lines += ["", "", INLINED, "def updates_into(t, x, u, P, y, w, dx):"]
     for i, leaf in enumerate(flat.leaves):
         if leaf.block.n_continuous:
             lines += gather(i)
-    for i, leaf in enumerate(flat.leaves):
-        if leaf.block.n_continuous:
-            xs, cs = layout.state_slice(i), layout.continuous_slice(i)
-            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                         f"dx[{cs.start}:{cs.stop}])")
-        if leaf.block.n_held:
-            hs = layout.held_slice(i)
-            lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
-    lines.append("    return 0")
+    lines += _update_calls(flat, layout, inputs)
     lines += ["", "", "@njit(cache=True)", "def derivatives(t, x, u, P):",
               "    y = np.zeros(N_SIGNALS)",
               "    w = np.zeros(N_WORK)",
@@ -333,3 +317,18 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _update_calls(flat, layout, inputs_of) -> list:
+    """The state updates of every block with continuous states, into ``dx`` (held
+    states have zero derivative), and the function's ``return 0``; `inputs_of(i)` is
+    the text of leaf ``i``'s input vector."""
+    lines = []
+    for i, leaf in enumerate(flat.leaves):
+        if leaf.block.n_continuous:
+            xs, cs = layout.state_slice(i), layout.continuous_slice(i)
+            lines.append(f"    UPD_{i}(t, x[{xs.start}:{xs.stop}], {inputs_of(i)}, P[{i}], "
+                         f"dx[{cs.start}:{cs.stop}])")
+        if leaf.block.n_held:
+            hs = layout.held_slice(i)
+            lines.append(f"    dx[{hs.start}:{hs.stop}] = 0.0")
+    lines.append("    return 0")
+    return lines

@@ -8,9 +8,11 @@ functions a run's end needs) into the cache folder shared by every later process
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
+from beltsync.diagram.scopes import add_model_arguments, parse_set_options
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_command", "main"]
@@ -20,43 +22,29 @@ def add_command(subparsers) -> None:
     """Register ``compile`` on the ``beltsync`` command's `subparsers`."""
     command = subparsers.add_parser(
         "compile", help="compile a diagram's fast path now (cached for later runs)")
-    command.add_argument("file", help="a diagram YAML file, or a packaged diagram's name")
-    command.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
-                         help="override a parameter (repeatable)")
-    command.add_argument("--library", action="append", default=[], metavar="DIR",
-                         help="another folder of composite blocks (repeatable)")
+    add_model_arguments(command)
     command.add_argument("--solver", help="fixed-step solver (default the diagram's)")
     command.add_argument("--step", type=float, help="fixed step (s) (default the diagram's)")
     command.set_defaults(run=main)
-
-
-def _overrides(items) -> dict:
-    out = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise BeltsyncError(f"--set {item!r}: expected BLOCK.PARAM=VALUE")
-        out[key.strip()] = value.strip()
-    return out
 
 
 def main(args) -> int:
     """Compile the diagram of `args`; one line on stderr says what was compiled."""
     from beltsync.diagram.resolve import load_model
     from beltsync.numerics import get_solver, is_fixed_step
-    from beltsync.resources import find_diagram, user_library
+    from beltsync.resources import find_diagram
     from beltsync.sim.cache import cache_dir, is_compiled
     from beltsync.sim.layout import make_layout
     from beltsync.sim.run import simulate
     path = find_diagram(args.file)
-    model = load_model(path, _overrides(args.set), [str(p) for p in user_library(args.library)])
+    model = load_model(path, parse_set_options(args.set), args.library)
     method, _ = get_solver(args.solver or model.solver.method)
     if not is_fixed_step(method):
         raise BeltsyncError(f"--solver {method}: only fixed-step solvers (ode1..ode5) are "
                             "compiled")
     step = float(args.step if args.step is not None else model.solver.step)
-    if not step > 0:
-        raise BeltsyncError(f"--step {args.step!r}: must be positive")
+    if not (math.isfinite(step) and step > 0):
+        raise BeltsyncError(f"--step {args.step!r}: expected a positive, finite step (s)")
     layout = make_layout(model, step)
     if is_compiled(model, layout, method):
         print(f"beltsync: {path.name}: the fast path ({method}, step {step:g} s) is "
