@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 
 from beltsync.diagram.drawing.routing import _EPS, TRACK_PITCH, route
 
-__all__ = ["Item", "Edge", "LevelLayout", "layout_level", "TRACK_PITCH"]
+__all__ = ["Item", "Edge", "LevelLayout", "layout_level", "prepare_level", "place_level",
+           "TRACK_PITCH"]
 
 _BOX_GAP = 16.0             # vertical gap between two blocks of a column (pt)
 _DUMMY_GAP = 11.0           # vertical gap next to a wire passing a column (pt)
@@ -96,13 +97,15 @@ class Edge:
 
 @dataclass
 class LevelLayout:
-    """The result: items placed, edges routed, the level's size (pt)."""
+    """The result: items placed, edges routed, the level's size (pt), and the number
+    of bands it is drawn in (:mod:`beltsync.diagram.drawing.banding`)."""
 
     items: dict
     edges: list
     width: float
     height: float
     layers: list
+    bands: int = 1
 
 
 # -- 1. feedback ------------------------------------------------------------------------
@@ -455,9 +458,10 @@ def _close_gaps(items: dict) -> None:
         item.y -= sum(amount for at, amount in shifts if item.y >= at - _EPS)
 
 
-def layout_level(items: list, edges: list) -> LevelLayout:
-    """Lay out `items` and route `edges` (both changed in place; see the module
-    docstring). Returns the placed level; coordinates in pt, y down."""
+def prepare_level(items: list, edges: list) -> tuple:
+    """Steps 1-3 of the layout: number the items (file order) and edges, mark the
+    feedback wires, assign layers and add the dummies. Returns ``(items by key,
+    chains)``; `chains` maps an edge's ident to its stations ``(key, port, side)``."""
     by_key = {}
     for i, item in enumerate(items):
         item.order = i
@@ -465,10 +469,16 @@ def layout_level(items: list, edges: list) -> LevelLayout:
     for i, e in enumerate(edges):
         e.ident = i
     if not by_key:
-        return LevelLayout({}, edges, 0.0, 0.0, [])
+        return by_key, {}
     _mark_feedback(by_key, edges)
     _assign_layers(by_key, edges)
-    chains = _chains(by_key, edges)
+    return by_key, _chains(by_key, edges)
+
+
+def place_level(by_key: dict, edges: list, chains: dict) -> LevelLayout:
+    """Steps 4-6 of the layout on items whose layers are numbered from 0: order the
+    layers, place the items, route `edges` along their `chains`. Coordinates in pt,
+    y down, from the top left of the level."""
     links = _links(by_key, chains)
     layers = _order(by_key, links)
     _coordinates(layers, by_key, links)
@@ -481,3 +491,12 @@ def layout_level(items: list, edges: list) -> LevelLayout:
     width = route(layers, by_key, edges, chains)
     height = max(i.y + i.height for i in by_key.values())
     return LevelLayout(by_key, edges, width, height, layers)
+
+
+def layout_level(items: list, edges: list) -> LevelLayout:
+    """Lay out `items` and route `edges` (both changed in place; see the module
+    docstring). Returns the placed level; coordinates in pt, y down."""
+    by_key, chains = prepare_level(items, edges)
+    if not by_key:
+        return LevelLayout({}, edges, 0.0, 0.0, [])
+    return place_level(by_key, edges, chains)

@@ -184,8 +184,8 @@ def route(layers: list, items: dict, edges: list, chains: dict) -> float:
             pa_xy = ia.port(pa, "out" if sa != "in" else "in") if pa else None
             pb_xy = ib.port(pb, "in" if sb != "out" else "out") if pb else None
             c, seg = own.pop(0)
-            if not pts:
-                pts.append(pa_xy)
+            if not pts:                     # a port, or (a band's entry) a dummy
+                pts.append(pa_xy if pa_xy is not None else (ia.x, ia.y))
             ya, yb = (pa_xy[1] if pa_xy else ia.y), (pb_xy[1] if pb_xy else ib.y)
             if seg.kind == "through" and ia.layer < ib.layer:
                 left_x, right_x = col_x[c] + col_width[c] if c >= 0 else 0.0, col_x[c + 1]

@@ -16,10 +16,11 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 
-from beltsync.diagram.drawing.layered import Edge, Item, layout_level
+from beltsync.diagram.drawing.banding import layout_banded
+from beltsync.diagram.drawing.layered import Edge, Item
 from beltsync.figtext import shorten
 
-__all__ = ["scene", "text_size", "FONTS"]
+__all__ = ["scene", "scene_size", "frame_keys", "text_size", "FONTS"]
 
 #: Font size (pt), weight and style of each kind of text.
 FONTS = {
@@ -94,6 +95,7 @@ class _Node:
         self.children = list(children)    # nested _Node with offsets (dx, dy)
         self.wires = list(wires)          # dicts with relative points
         self.ports = list(ports)          # (side, name, x, y)
+        self.bands = {}                   # frame key -> bands drawn, where more than 1
 
 
 def _block(key: str, name: str, type_text: str, inputs: list, outputs: list) -> _Node:
@@ -139,15 +141,17 @@ def _edge_label(name: str, start: int, stop: int, size: int) -> str:
     return f"{name}[{start}]" if n == 1 else f"{name}[{start}:{stop}]"
 
 
-def _frame(model, key: str, title: str, type_text: str, expand: bool) -> _Node:
+def _frame(model, key: str, title: str, type_text: str, expand: bool,
+           bands: dict) -> _Node:
     """The frame of `model` (the diagram, or a composite drawn expanded), its blocks
-    laid out inside."""
+    laid out inside, in ``bands.get(key, 1)`` bands; the number of bands made is
+    recorded in ``bands_made``."""
     prefix = f"{key}." if key else ""
     nodes = {}
     for name, node in model.nodes.items():
         path = prefix + name
         if expand and node.is_composite:
-            nodes[name] = _frame(node.model, path, name, node.type_name, expand)
+            nodes[name] = _frame(node.model, path, name, node.type_name, expand, bands)
         else:
             nodes[name] = _block(path, name, node.type_name + (
                 " (composite)" if node.is_composite else ""),
@@ -189,7 +193,7 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool) -> _Node:
         size = model.nodes[exposed.node].outputs[exposed.node_port].size
         meta.append(((prefix + exposed.node, exposed.node_port), (key, name),
                      _edge_label(exposed.node_port, exposed.start, exposed.stop, size)))
-    level = layout_level(items, edges)
+    level = layout_banded(items, edges, bands.get(key, 1))
     # the frame: a header, then the level; ports of the level's <in>/<out> on the edges
     title_text = shorten(title, _NAME_LIMIT)
     type_line = shorten(type_text, 200)
@@ -234,7 +238,11 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool) -> _Node:
     in_ports = [(p, y) for side, p, x, y in ports if side == "in"]
     out_ports = [(p, y) for side, p, x, y in ports if side == "out"]
     item = Item(key, width, height, in_ports, out_ports)
-    return _Node(key, "frame", item, texts, children, wires, ports)
+    node = _Node(key, "frame", item, texts, children, wires, ports)
+    node.bands = {key: level.bands} if level.bands > 1 else {}
+    for child, _, _ in children:
+        node.bands.update(child.bands)
+    return node
 
 
 # -- composing into absolute coordinates ----------------------------------------------------
@@ -328,8 +336,36 @@ def _place_labels(out: dict) -> None:
                 break
 
 
-def scene(model, expand: bool = False) -> dict:
-    """The drawing of `model` as data (see the module docstring).
+def _root(model, expand: bool, bands: dict | None) -> _Node:
+    # the description's first sentence ("Eqs. 2-3" does not end one)
+    first = re.split(r"(?<=[\w)\]])\.\s+(?=[A-Z])", " ".join(
+        model.spec.description[:2000].split()))[0].strip()
+    return _frame(model, "", model.name, first, expand, bands or {})
+
+
+def scene_size(model, expand: bool = False, bands: dict | None = None) -> tuple:
+    """(width, height) in pt of :func:`scene` ``(model, expand, bands)``, and the
+    bands made (frame key -> number, where more than one), without placing labels."""
+    root = _root(model, expand, bands)
+    return root.item.width + 2 * _MARGIN, root.item.height + 2 * _MARGIN, root.bands
+
+
+def frame_keys(model, expand: bool, prefix: str = "") -> list:
+    """Keys of the frames drawn: the diagram's (``""``), and each expanded composite's
+    (its dotted path)."""
+    keys = [prefix] if not prefix else []
+    if expand:
+        for name, node in model.nodes.items():
+            if node.is_composite:
+                path = f"{prefix}.{name}" if prefix else name
+                keys += [path] + frame_keys(node.model, expand, path)
+    return keys
+
+
+def scene(model, expand: bool = False, bands: dict | None = None) -> dict:
+    """The drawing of `model` as data (see the module docstring), each frame in
+    ``bands[key]`` bands (one where not given; see
+    :mod:`beltsync.diagram.drawing.banding`).
 
     Returns
     -------
@@ -338,12 +374,9 @@ def scene(model, expand: bool = False) -> dict:
         parent frame, x0 y0 x1 y1); ``ports`` (box, side, name, x, y); ``texts``
         (text, role, owner, x0 y0 x1 y1); ``wires`` (source and target as
         [box, port], label, feedback, level frame, points). The diagram's own frame
-        has key ``""``.
+        has key ``""``. ``bands``: frame key -> bands drawn, where more than one.
     """
-    # the description's first sentence ("Eqs. 2-3" does not end one)
-    first = re.split(r"(?<=[\w)\]])\.\s+(?=[A-Z])", " ".join(
-        model.spec.description[:2000].split()))[0].strip()
-    root = _frame(model, "", model.name, first, expand)
+    root = _root(model, expand, bands)
     out = {"boxes": [], "ports": [], "texts": [], "wires": []}
     _collect(root, _MARGIN, _MARGIN, None, out)
     _place_labels(out)
@@ -363,4 +396,4 @@ def scene(model, expand: bool = False) -> dict:
         w["source"] = list(w["source"])
         w["target"] = list(w["target"])
     return {"unit": "pt", "width": width, "height": height, "expand": expand,
-            "fonts": {k: v[0] for k, v in FONTS.items()}, **out}
+            "fonts": {k: v[0] for k, v in FONTS.items()}, "bands": root.bands, **out}
