@@ -96,19 +96,24 @@ def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) 
                 part["items"][key] = items[key]
             continue
         mids = [k for k, _, side in st if side == "mid"]
+        exit_key, entry_key = f"~{e.ident}>{bs}", f"~{e.ident}<{bt}"
+        order = items[e.source].order
         if bs < bt:                     # forward: out on the right, in on the left
-            out_layer, in_layer = bounds[bs][1] + 1, bounds[bt][0] - 1
+            out_layer = bounds[bs][1] + 1
             out_mids = [k for k in mids if items[k].layer <= bounds[bs][1]]
             in_mids = [k for k in mids if items[k].layer >= bounds[bt][0]]
-        else:                           # feedback: out on the left, in on the right
-            out_layer, in_layer = bounds[bs][0] - 1, bounds[bt][1] + 1
+        else:       # feedback: out on the left, up the left margin, in on the left
+            out_layer = bounds[bs][0] - 1
             out_mids = [k for k in mids if items[k].layer >= bounds[bs][0]]
-            in_mids = [k for k in mids if items[k].layer <= bounds[bt][1]]
-        exit_key, entry_key = f"~{e.ident}>{bs}", f"~{e.ident}<{bt}"
+            in_mids = []
+            for layer in range(bounds[bt][0], items[e.target].layer):
+                key = f"~{e.ident}:{layer}>"
+                items[key] = Item(key, 0.0, 0.0, kind="dummy", layer=layer, order=order)
+                in_mids.append(key)
         pseudo = {exit_key: Item(exit_key, 0.0, 0.0, kind="dummy", layer=out_layer,
-                                 order=items[e.source].order),
-                  entry_key: Item(entry_key, 0.0, 0.0, kind="dummy", layer=in_layer,
-                                  order=items[e.source].order)}
+                                 order=order),
+                  entry_key: Item(entry_key, 0.0, 0.0, kind="dummy",
+                                  layer=bounds[bt][0] - 1, order=order)}
         out_st = [st[0]] + [(k, None, "mid") for k in out_mids] + [(exit_key, None, "mid")]
         in_st = [(entry_key, None, "mid")] + [(k, None, "mid") for k in in_mids] + [st[-1]]
         halves = []
@@ -122,7 +127,7 @@ def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) 
                 part["items"].setdefault(key, pseudo.get(key) or items.get(key))
             halves.append(half)
         between.append({"edge": e, "from": bs, "to": bt, "out": halves[0],
-                        "in": halves[1], "corridor": bs if bs < bt else bs - 1})
+                        "in": halves[1], "corridor": bs if bs < bt else None})
     return bands, between
 
 
@@ -158,17 +163,16 @@ def layout_banded(items: list, edges: list, n_bands: int) -> LevelLayout:
 def _stack(by_key: dict, edges: list, placed: list, between: list) -> LevelLayout:
     """Stack the placed bands, route the wires between them (module docstring)."""
     n = len(placed)
-    # corridor tracks, top to bottom: feedback wires, then forward wires; each kind
-    # leaving its band lower runs higher
+    forward = [w for w in between if w["from"] < w["to"]]
+    back = [w for w in between if w["from"] > w["to"]]
+    # corridor tracks, top to bottom: the lower a wire leaves its band, the higher
     per_corridor = {c: [] for c in range(n - 1)}
-    for w in between:
-        w["exit"], w["entry"] = w["out"].points[-1], w["in"].points[0]
+    for w in forward:
         per_corridor[w["corridor"]].append(w)
-    for c, wires in per_corridor.items():
-        wires.sort(key=lambda w: (w["from"] < w["to"], -w["exit"][1], w["edge"].ident))
+    for wires in per_corridor.values():
+        wires.sort(key=lambda w: (-w["out"].points[-1][1], w["edge"].ident))
         for t, w in enumerate(wires):
             w["track"] = t
-    # bands' heights and corridors
     top, y = [], 0.0
     for b, level in enumerate(placed):
         top.append(y)
@@ -179,16 +183,24 @@ def _stack(by_key: dict, edges: list, placed: list, between: list) -> LevelLayou
                 w["y"] = y + _MARGIN + w["track"] * TRACK_PITCH
             y += 2 * _MARGIN + (k - 1) * TRACK_PITCH if k else _EMPTY_CORRIDOR
     height = y
-    # margin tracks: the higher a wire runs in its corridor, the further out on the
-    # left and the further in on the right
-    ordered = sorted(between, key=lambda w: (w["y"], w["edge"].ident))
-    k = len(ordered)
-    left_width = 2 * _MARGIN + (k - 1) * TRACK_PITCH if k else 0.0
-    left = [0.0] + [left_width] * (n - 1)
+    # the left margin: feedback wires outermost (the longest first), then forward
+    # wires, the higher in their corridor the further out; the right margin: forward
+    # wires, the higher in their corridor the further in
+    for w in between:
+        w["y_out"] = w["out"].points[-1][1] + top[w["from"]]
+        w["y_in"] = w["in"].points[0][1] + top[w["to"]]
+    back.sort(key=lambda w: (w["y_in"] - w["y_out"], w["edge"].ident))
+    forward.sort(key=lambda w: (w["y"], w["edge"].ident))
+    n_left = len(back) + len(forward)
+    left_width = 2 * _MARGIN + (n_left - 1) * TRACK_PITCH if n_left else 0.0
+    left = [left_width] * n
+    if not any(w["to"] == 0 for w in back):
+        left[0] = 0.0                       # nothing passes beside the first band
     inner = max(left[b] + level.width for b, level in enumerate(placed))
-    width = inner + (2 * _MARGIN + (k - 1) * TRACK_PITCH if k else 0.0)
-    for i, w in enumerate(ordered):
+    width = inner + (2 * _MARGIN + (len(forward) - 1) * TRACK_PITCH if forward else 0.0)
+    for i, w in enumerate(back + forward):
         w["x_left"] = _MARGIN + i * TRACK_PITCH
+    for i, w in enumerate(forward):
         w["x_right"] = inner + _MARGIN + i * TRACK_PITCH
     # move every band into place
     for b, level in enumerate(placed):
@@ -212,8 +224,7 @@ def _stack(by_key: dict, edges: list, placed: list, between: list) -> LevelLayou
             turn = [(w["x_right"], ye), (w["x_right"], w["y"]), (w["x_left"], w["y"]),
                     (w["x_left"], yn)]
         else:
-            turn = [(w["x_left"], ye), (w["x_left"], w["y"]), (w["x_right"], w["y"]),
-                    (w["x_right"], yn)]
+            turn = [(w["x_left"], ye), (w["x_left"], yn)]
         w["edge"].points = _simplify(a + turn + b)
     layers = [layer for level in placed for layer in level.layers]
     return LevelLayout(by_key, edges, width, height, layers, bands=n)
