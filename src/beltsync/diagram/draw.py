@@ -6,7 +6,9 @@ come back between the blocks, so loops stay tight. Collapsed, a composite is one
 expanded (``expand=True``), it is a dashed frame around its own blocks with its ports
 on the frame. The diagram's inputs and outputs are ports on the outer frame. How the
 layout is made: :mod:`beltsync.diagram.drawing.layered`; what is drawn, in figure
-coordinates: :func:`beltsync.diagram.drawing.scene.scene`.
+coordinates: :func:`beltsync.diagram.drawing.scene.scene`. A drawing too wide for its
+page is wrapped into bands stacked vertically (:mod:`beltsync.diagram.drawing.banding`;
+when: :mod:`beltsync.diagram.drawing.fitting`).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from beltsync.diagram.drawing.fitting import choose_bands, parse_page
 from beltsync.diagram.drawing.scene import scene
 from beltsync.diagram.resolve import Model
 
@@ -27,16 +30,20 @@ FORMATS = (".png", ".svg", ".pdf")
 PNG_DPI = 200
 
 
-def layout_data(model: Model, expand: bool = False) -> dict:
+def layout_data(model: Model, expand: bool = False, page: str | None = None,
+                max_aspect: float | None = None, bands: int | None = None) -> dict:
     """The drawing of `model` as data (figure coordinates, pt from the bottom left):
     boxes, ports, text boxes, wire polylines. See
-    :func:`beltsync.diagram.drawing.scene.scene`."""
-    return scene(model, expand)
+    :func:`beltsync.diagram.drawing.scene.scene`; `page`, `max_aspect` and `bands`
+    decide the banding (:func:`beltsync.diagram.drawing.fitting.choose_bands`)."""
+    return scene(model, expand, choose_bands(model, expand, page, max_aspect, bands))
 
 
 def draw_model(model: Model, path: str | Path | None = None, expand: bool = False,
-               dpi: int = PNG_DPI):
-    """Draw `model`; write it to `path` (.png, .svg or .pdf) if given.
+               dpi: int = PNG_DPI, page: str | None = None,
+               max_aspect: float | None = None, bands: int | None = None):
+    """Draw `model`; write it to `path` (.png, .svg or .pdf) if given. `page`,
+    `max_aspect`, `bands`: as for :func:`layout_data`.
 
     The file is written to a temporary name and moved into place when complete. The
     figure's size is the layout's (1 pt of layout = 1 pt of figure).
@@ -47,7 +54,7 @@ def draw_model(model: Model, path: str | Path | None = None, expand: bool = Fals
         Closed (and still usable for saving again) when `path` is given.
     """
     from beltsync.diagram.drawing.render import render   # matplotlib: only when drawing
-    fig = render(scene(model, expand))
+    fig = render(layout_data(model, expand, page, max_aspect, bands))
     if path is not None:
         import matplotlib.pyplot as plt
         path = Path(path)
@@ -86,6 +93,38 @@ def add_draw_arguments(parser) -> None:
     parser.add_argument("--layout-json", action="store_true",
                         help="print the layout (boxes, port labels, text boxes, wire "
                              "polylines; pt from the figure's bottom left) as JSON")
+    parser.add_argument("--page", metavar="PAGE",
+                        help="wrap the drawing into bands when it does not fit PAGE at "
+                             "its natural size: a4, a4-landscape, a3, a3-landscape, "
+                             "letter, letter-landscape (less 10 mm margins) or "
+                             "WIDTHxHEIGHT in mm (default: a4-landscape, and only "
+                             "drawings wider than 2:1 are wrapped)")
+    parser.add_argument("--max-aspect", metavar="RATIO",
+                        help="wrap the drawing into bands until width/height <= RATIO")
+    parser.add_argument("--bands", metavar="N",
+                        help="draw the diagram's own level in N bands (1: never wrap)")
+
+
+def _band_options(args) -> dict:
+    """--page, --max-aspect and --bands, checked (ValueError: one line)."""
+    if args.page is not None:
+        parse_page(args.page)
+    max_aspect = bands = None
+    if args.max_aspect is not None:
+        try:
+            max_aspect = float(args.max_aspect)
+        except ValueError:
+            max_aspect = float("nan")
+        if not 0 < max_aspect < float("inf"):
+            raise ValueError(f"--max-aspect {args.max_aspect!r}: expected a positive number")
+    if args.bands is not None:
+        try:
+            bands = int(args.bands)
+        except ValueError:
+            bands = 0
+        if bands < 1:
+            raise ValueError(f"--bands {args.bands!r}: expected a whole number, 1 or more")
+    return {"page": args.page, "max_aspect": max_aspect, "bands": bands}
 
 
 def run_draw(model: Model, args) -> str:
@@ -95,14 +134,15 @@ def run_draw(model: Model, args) -> str:
     """
     if not args.output and not args.layout_json:
         raise ValueError("draw: give -o FILE.png/.svg/.pdf, --layout-json, or both")
+    options = _band_options(args)             # refused before anything is written
     lines = []
     if args.output:
         out = Path(args.output)
         if out.suffix.lower() not in FORMATS:
             raise ValueError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-        draw_model(model, out, expand=args.expand)
+        draw_model(model, out, expand=args.expand, **options)
         if not args.layout_json:
             lines.append(f"wrote {out}")
     if args.layout_json:
-        lines.append(json.dumps(layout_data(model, args.expand), indent=1))
+        lines.append(json.dumps(layout_data(model, args.expand, **options), indent=1))
     return "\n".join(lines)

@@ -20,7 +20,7 @@ from beltsync.diagram.drawing.banding import layout_banded
 from beltsync.diagram.drawing.layered import Edge, Item
 from beltsync.figtext import shorten
 
-__all__ = ["scene", "scene_size", "frame_keys", "text_size", "FONTS"]
+__all__ = ["scene", "scene_size", "text_size", "FONTS"]
 
 #: Font size (pt), weight and style of each kind of text.
 FONTS = {
@@ -348,18 +348,6 @@ def scene_size(model, expand: bool = False, bands: dict | None = None) -> tuple:
     bands made (frame key -> number, where more than one), without placing labels."""
     root = _root(model, expand, bands)
     return root.item.width + 2 * _MARGIN, root.item.height + 2 * _MARGIN, root.bands
-
-
-def frame_keys(model, expand: bool, prefix: str = "") -> list:
-    """Keys of the frames drawn: the diagram's (``""``), and each expanded composite's
-    (its dotted path)."""
-    keys = [prefix] if not prefix else []
-    if expand:
-        for name, node in model.nodes.items():
-            if node.is_composite:
-                path = f"{prefix}.{name}" if prefix else name
-                keys += [path] + frame_keys(node.model, expand, path)
-    return keys
 
 
 def scene(model, expand: bool = False, bands: dict | None = None) -> dict:
