@@ -25,8 +25,6 @@ order then cross nothing. Coordinates: pt, x right, y down from the level's top 
 
 from __future__ import annotations
 
-from itertools import combinations
-
 from beltsync.diagram.drawing.layered import (Edge, Item, LevelLayout, place_level,
                                               prepare_level)
 from beltsync.diagram.drawing.routing import TRACK_PITCH, _simplify
@@ -56,7 +54,8 @@ def wires_crossing(items: dict, chains: dict) -> list:
 def choose_cuts(items: dict, chains: dict, n_bands: int) -> list:
     """The gaps to cut at (ascending) to make `n_bands` bands: the fewest wires
     crossing, among the cuts whose widest band is within :data:`BALANCE` of the
-    narrowest widest band (see the module docstring)."""
+    narrowest widest band (see the module docstring). Two dynamic programmes over the
+    layers (the linear partition problem), O(bands x layers^2)."""
     n_layers = max(i.layer for i in items.values()) + 1
     n_bands = min(n_bands, n_layers)
     if n_bands <= 1:
@@ -65,17 +64,35 @@ def choose_cuts(items: dict, chains: dict, n_bands: int) -> list:
     for item in items.values():
         width[item.layer] = max(width[item.layer], item.width)
     crossing = wires_crossing(items, chains)
+    prefix = [0.0]
+    for w in width:
+        prefix.append(prefix[-1] + w + _CHANNEL_GUESS)
 
-    def widest(cuts):
-        bounds = [-1, *cuts, n_layers - 1]
-        return max(sum(width[a + 1:b + 1]) + _CHANNEL_GUESS * (b - a)
-                   for a, b in zip(bounds, bounds[1:]))
+    def band(i, j):                 # guessed width of a band of layers i..j
+        return prefix[j + 1] - prefix[i]
 
-    options = [(widest(c), sum(crossing[g] for g in c), c)
-               for c in combinations(range(n_layers - 1), n_bands - 1)]
-    narrowest = min(w for w, _, _ in options)
-    fair = [o for o in options if o[0] <= BALANCE * narrowest]
-    return list(min(fair, key=lambda o: (o[1], o[0], o[2]))[2])
+    inf = float("inf")
+    # narrowest widest band: f[k][j], layers 0..j in k + 1 bands
+    f = [[band(0, j) for j in range(n_layers)]]
+    for k in range(1, n_bands):
+        f.append([min((max(f[k - 1][i - 1], band(i, j)) for i in range(k, j + 1)),
+                      default=inf) for j in range(n_layers)])
+    limit = BALANCE * f[-1][-1] + 1e-9
+    # fewest wires crossing, then the narrowest: g[k][j] = (crossings, widest, cuts)
+    g = [[(0, band(0, j), ()) if band(0, j) <= limit else (inf, inf, ())
+          for j in range(n_layers)]]
+    for k in range(1, n_bands):
+        row = []
+        for j in range(n_layers):
+            best = (inf, inf, ())
+            for i in range(k, j + 1):
+                c, w, cuts = g[k - 1][i - 1]
+                if c == inf or band(i, j) > limit:
+                    continue
+                best = min(best, (c + crossing[i - 1], max(w, band(i, j)), cuts + (i - 1,)))
+            row.append(best)
+        g.append(row)
+    return list(g[-1][-1][2])
 
 
 def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) -> tuple:

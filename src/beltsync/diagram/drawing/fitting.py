@@ -4,10 +4,10 @@ The rule (documented in docs/diagrams.md, "Drawing a diagram"):
 
 - By default a drawing is banded only when it is wider than :data:`DEFAULT_MAX_ASPECT`
   times its height *and* does not fit :data:`DEFAULT_PAGE` at its natural size; it is
-  then banded the way that prints it largest on that page, and left as it is when no
-  banding prints it larger. Every drawing that fits is drawn exactly as without bands.
-- ``page`` given: banded when it does not fit that page at natural size, the way that
-  prints it largest there.
+  then banded in the fewest bands that fit it at natural size, else the way that prints
+  it largest on that page, and left as it is when no banding prints it larger. Every drawing that fits is drawn exactly as without bands.
+- ``page`` given: banded when it does not fit that page at natural size, in the
+  fewest bands that fit, else the way that prints it largest there.
 - ``max_aspect`` given: banded when wider than that aspect ratio, in the fewest bands
   that make it no wider, or as close as banding gets.
 - ``bands`` given: the diagram's own level in that many bands, nothing chosen.
@@ -37,7 +37,7 @@ DEFAULT_PAGE = "a4-landscape"
 #: Above this width/height a drawing that does not fit the page may be banded.
 DEFAULT_MAX_ASPECT = 2.0
 #: The most bands one frame is cut into by the search.
-MAX_BANDS = 4
+MAX_BANDS = 12
 _GAIN = 1e-3
 
 
@@ -96,9 +96,10 @@ def choose_bands(model, expand: bool = False, page: str | None = None,
         best = within[0] if within else min(options, key=lambda o: o[1] / o[2] - max_aspect
                                             if o[1] / o[2] > max_aspect else float("inf"))
     else:
-        scales = [print_scale(w, h, area) for _, w, h in options]
+        # printed at natural size or larger is enough: the fewest bands that fit, else
+        # the fewest within 0.1 % of the largest print (a band that gains less than
+        # that is not worth the wires it sends round the margins)
+        scales = [min(print_scale(w, h, area), 1.0) for _, w, h in options]
         top = max(scales)
-        # the fewest bands within 0.1 % of the largest print: a band that gains less
-        # than that is not worth the wires it sends round the margins
         best = next(o for o, s in zip(options, scales) if s >= top * (1 - _GAIN))
     return {"": best[0]} if best[0] > 1 else {}
