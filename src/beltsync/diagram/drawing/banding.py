@@ -33,6 +33,9 @@ __all__ = ["layout_banded", "choose_cuts", "wires_crossing"]
 
 _MARGIN = 6.0               # from a band's edge to the first margin or corridor track (pt)
 _EMPTY_CORRIDOR = 16.0      # between two bands no wire passes between (pt)
+#: Between two tracks of a corridor, and above its first (pt): room for a wire label
+#: (6.5 pt text, 6.6 pt tall, drawn 1.5 pt above its wire, kept 1 pt from other wires).
+CORRIDOR_PITCH = 10.0
 _CHANNEL_GUESS = 24.0       # a channel's width when guessing a band's width (pt)
 #: The widest band may be this much wider than the narrowest widest band possible when
 #: a cut crossed by fewer wires is chosen (25 %: a quarter more width buys one fewer
@@ -197,8 +200,8 @@ def _stack(by_key: dict, edges: list, placed: list, between: list) -> LevelLayou
         if b < n - 1:
             k = len(per_corridor[b])
             for w in per_corridor[b]:
-                w["y"] = y + _MARGIN + w["track"] * TRACK_PITCH
-            y += 2 * _MARGIN + (k - 1) * TRACK_PITCH if k else _EMPTY_CORRIDOR
+                w["y"] = y + CORRIDOR_PITCH * (1 + w["track"])
+            y += CORRIDOR_PITCH * k + _MARGIN if k else _EMPTY_CORRIDOR
     height = y
     # the left margin: feedback wires outermost (the longest first), then forward
     # wires, the higher in their corridor the further out; the right margin: forward
