@@ -1,33 +1,36 @@
 """Wrapping a long layered layout into bands stacked vertically.
 
 A level whose layers make it too wide for a page is cut between layers into bands;
-each band is laid out on its own (:func:`~beltsync.diagram.drawing.layered.place_level`)
-and the bands are stacked top to bottom, the first band's left edge and the last
-band's right edge on the level's edges (the level's inputs and outputs stay on the
-frame). A wire from one band to a later one leaves its band on the right, runs down a
-vertical track in the *right margin*, left along a horizontal track of the *corridor*
-below its band, down a track of the *left margin* and into its target's band from the
-left. A feedback wire from a later band to an earlier one does the mirror image: out of
-its band on the left, up the left margin to the corridor above its band, right along
-it, up the right margin and into the earlier band from the right. Every such wire has
-a track of its own in both margins and in the corridor, and the margins and corridors
-hold nothing else, so these wires never pass through a box or a text.
+each band is laid out on its own (:func:`~beltsync.diagram.drawing.layered.arrange_level`
+and :func:`~beltsync.diagram.drawing.routing.route`) and the bands are stacked top to
+bottom, the level's inputs on its left edge and its outputs on its right edge.
+
+Between two bands lies a *corridor*. A wire from one band to the next leaves its source
+on the right, drops on a vertical track of the channel right of the source's column
+into the corridor, runs along a corridor track of its own and rises on a track of the
+channel left of its target's column into the target from the left. A wire to a band
+further down runs along the corridor below its own band to the *left margin*, down a
+track of the margin and into its target's band from the left. A feedback wire from a
+later band to an earlier one leaves its band on the left, runs up the left margin and
+enters the earlier band from the left (its loop closes in the margin, outside every
+other wire). Channels, corridors and margins hold no boxes and no text, so these
+wires never pass through either. Corridor tracks are :data:`CORRIDOR_PITCH` apart, so
+that a wire's label fits on its corridor run.
 
 Where to cut: between the layers crossed by the fewest wires, among the cuts that keep
 the widest band within 25 % of the narrowest possible widest band (a cut crossed by few
 wires that leaves one band much wider than the others would not shorten the drawing).
 
-The tracks are ordered as a conveyor belt: in a corridor a forward wire leaving its band
-lower runs higher; a wire running higher in a corridor takes an inner track in the right
-margin and an outer track in the left margin. Wires leaving and entering in the same
-order then cross nothing. Coordinates: pt, x right, y down from the level's top left.
+Corridor tracks are ordered by where their runs lie, the run further left higher: of
+two runs that overlap in part, neither then crosses the other's drop or rise.
+Coordinates: pt, x right, y down from the level's top left.
 """
 
 from __future__ import annotations
 
-from beltsync.diagram.drawing.layered import (Edge, Item, LevelLayout, place_level,
-                                              prepare_level)
-from beltsync.diagram.drawing.routing import TRACK_PITCH, _simplify
+from beltsync.diagram.drawing.layered import (Edge, Item, LevelLayout, arrange_level,
+                                              place_level, prepare_level)
+from beltsync.diagram.drawing.routing import _EPS, TRACK_PITCH, route
 
 __all__ = ["layout_banded", "choose_cuts", "wires_crossing"]
 
@@ -98,9 +101,15 @@ def choose_cuts(items: dict, chains: dict, n_bands: int) -> list:
     return list(g[-1][-1][2])
 
 
+def _dummy(items: dict, key: str, layer: int, order: int) -> str:
+    items[key] = Item(key, 0.0, 0.0, kind="dummy", layer=layer, order=order)
+    return key
+
+
 def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) -> tuple:
-    """Each band's items, edges and chains, and the wires between bands."""
-    bands = [{"items": {}, "edges": [], "chains": {}} for _ in bounds]
+    """Each band's items, edges, chains and floating dummies (placed in a corridor,
+    see :func:`_stack`), and the wires between bands."""
+    bands = [{"items": {}, "edges": [], "chains": {}, "floating": set()} for _ in bounds]
     for key, item in items.items():
         if item.kind != "dummy":
             bands[band_of[item.layer]]["items"][key] = item
@@ -115,27 +124,32 @@ def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) 
             for key, _, _ in st[1:-1]:
                 part["items"][key] = items[key]
             continue
-        mids = [k for k, _, side in st if side == "mid"]
-        exit_key, entry_key = f"~{e.ident}>{bs}", f"~{e.ident}<{bt}"
-        order = items[e.source].order
-        if bs < bt:                     # forward: out on the right, in on the left
-            out_layer = bounds[bs][1] + 1
-            out_mids = [k for k in mids if items[k].layer <= bounds[bs][1]]
-            in_mids = [k for k in mids if items[k].layer >= bounds[bt][0]]
-        else:       # feedback: out on the left, up the left margin, in on the left
-            out_layer = bounds[bs][0] - 1
-            out_mids = [k for k in mids if items[k].layer >= bounds[bs][0]]
-            in_mids = []
-            for layer in range(bounds[bt][0], items[e.target].layer):
-                key = f"~{e.ident}:{layer}>"
-                items[key] = Item(key, 0.0, 0.0, kind="dummy", layer=layer, order=order)
-                in_mids.append(key)
-        pseudo = {exit_key: Item(exit_key, 0.0, 0.0, kind="dummy", layer=out_layer,
-                                 order=order),
-                  entry_key: Item(entry_key, 0.0, 0.0, kind="dummy",
-                                  layer=bounds[bt][0] - 1, order=order)}
-        out_st = [st[0]] + [(k, None, "mid") for k in out_mids] + [(exit_key, None, "mid")]
-        in_st = [(entry_key, None, "mid")] + [(k, None, "mid") for k in in_mids] + [st[-1]]
+        order, s_layer, t_layer = items[e.source].order, items[e.source].layer, \
+            items[e.target].layer
+        wire = {"edge": e, "from": bs, "to": bt}
+        if bs < bt:                     # forward: drop into the corridor below bs
+            drop = _dummy(items, f"~{e.ident}v", s_layer + 1, order)
+            out_st = [st[0], (drop, None, "mid")]
+            bands[bs]["floating"].add(drop)
+            wire.update(corridor=bs, drop=drop)
+            if bt == bs + 1:            # ... and rise from it into the target
+                rise = _dummy(items, f"~{e.ident}^", t_layer - 1, order)
+                in_st = [(rise, None, "mid"), st[-1]]
+                bands[bt]["floating"].add(rise)
+                wire["rise"] = rise
+            else:                       # ... or down the left margin
+                first = bounds[bt][0]
+                in_st = [(_dummy(items, f"~{e.ident}<", first - 1, order), None, "mid")]
+                in_st += [(_dummy(items, f"~{e.ident}:{g}<", g, order), None, "mid")
+                          for g in range(first, t_layer)] + [st[-1]]
+        else:                           # feedback: out on the left, up the left margin
+            first_s, first_t = bounds[bs][0], bounds[bt][0]
+            out_st = [st[0]] + [(k, None, "mid") for k, _, side in st
+                                if side == "mid" and items[k].layer >= first_s]
+            out_st.append((_dummy(items, f"~{e.ident}>", first_s - 1, order), None, "mid"))
+            in_st = [(_dummy(items, f"~{e.ident}<", first_t - 1, order), None, "mid")]
+            in_st += [(_dummy(items, f"~{e.ident}:{g}<", g, order), None, "mid")
+                      for g in range(first_t, t_layer)] + [st[-1]]
         halves = []
         for b, stations in ((bs, out_st), (bt, in_st)):
             part = bands[b]
@@ -144,10 +158,10 @@ def _parts(items: dict, edges: list, chains: dict, band_of: list, bounds: list) 
             part["edges"].append(half)
             part["chains"][e.ident] = stations
             for key, _, _ in stations:
-                part["items"].setdefault(key, pseudo.get(key) or items.get(key))
+                part["items"][key] = items[key]
             halves.append(half)
-        between.append({"edge": e, "from": bs, "to": bt, "out": halves[0],
-                        "in": halves[1], "corridor": bs if bs < bt else None})
+        wire["out"], wire["in"] = halves
+        between.append(wire)
     return bands, between
 
 
@@ -163,88 +177,143 @@ def layout_banded(items: list, edges: list, n_bands: int) -> LevelLayout:
     if not cuts:
         return place_level(by_key, edges, chains)
     n_layers = max(i.layer for i in by_key.values()) + 1
-    edges_of_bands = [-1, *cuts, n_layers - 1]
-    bounds = [(a + 1, b) for a, b in zip(edges_of_bands, edges_of_bands[1:])]
+    ends = [-1, *cuts, n_layers - 1]
+    bounds = [(a + 1, b) for a, b in zip(ends, ends[1:])]
     band_of = [next(i for i, (lo, hi) in enumerate(bounds) if lo <= g <= hi)
                for g in range(n_layers)]
     bands, between = _parts(by_key, edges, chains, band_of, bounds)
-    placed = []
     for part in bands:
         local = part["items"]
         first = min(i.layer for i in local.values())
         for item in local.values():
-            item.layer -= first
-        placed.append(place_level(local, part["edges"], part["chains"]))
-        for item in local.values():
-            item.layer += first
-    return _stack(by_key, edges, placed, between)
+            item.layer -= first             # each band's layers from 0
+        part["layers"], part["height"] = arrange_level(local, part["chains"],
+                                                       part["floating"])
+    return _stack(by_key, edges, bands, between)
 
 
-def _stack(by_key: dict, edges: list, placed: list, between: list) -> LevelLayout:
-    """Stack the placed bands, route the wires between them (module docstring)."""
-    n = len(placed)
+def _route(bands: list, between: list, top: list) -> None:
+    """Route every band, its floating dummies at their corridor tracks."""
+    for w in between:
+        for role in ("drop", "rise"):
+            if role in w:
+                band = w["from"] if role == "drop" else w["to"]
+                bands[band]["items"][w[role]].y = w["y"] - top[band]
+    for part in bands:
+        part["width"] = route(part["layers"], part["items"], part["edges"], part["chains"])
+
+
+def _stack(by_key: dict, edges: list, bands: list, between: list) -> LevelLayout:
+    """Stack the arranged bands, route them and the wires between them."""
+    n = len(bands)
     forward = [w for w in between if w["from"] < w["to"]]
     back = [w for w in between if w["from"] > w["to"]]
-    # corridor tracks, top to bottom: the lower a wire leaves its band, the higher
-    per_corridor = {c: [] for c in range(n - 1)}
-    for w in forward:
-        per_corridor[w["corridor"]].append(w)
-    for wires in per_corridor.values():
-        wires.sort(key=lambda w: (-w["out"].points[-1][1], w["edge"].ident))
-        for t, w in enumerate(wires):
-            w["track"] = t
+    through = {c: [w for w in forward if w["corridor"] == c] for c in range(n - 1)}
     top, y = [], 0.0
-    for b, level in enumerate(placed):
+    for b, part in enumerate(bands):
         top.append(y)
-        y += level.height
+        y += part["height"]
         if b < n - 1:
-            k = len(per_corridor[b])
-            for w in per_corridor[b]:
-                w["y"] = y + CORRIDOR_PITCH * (1 + w["track"])
+            k = len(through[b])
             y += CORRIDOR_PITCH * k + _MARGIN if k else _EMPTY_CORRIDOR
     height = y
-    # the left margin: feedback wires outermost (the longest first), then forward
-    # wires, the higher in their corridor the further out; the right margin: forward
-    # wires, the higher in their corridor the further in
+    margin = [w for w in forward if "rise" not in w]
+    n_left = len(back) + len(margin)
+    left_width = 2 * _MARGIN + (n_left - 1) * TRACK_PITCH if n_left else 0.0
+    left = [left_width] * n
+
+    def place_tracks(rank, apart=False):
+        for c, wires in through.items():
+            wires.sort(key=rank)
+            if apart:
+                wires[:] = _apart(wires, left)
+            for t, w in enumerate(wires):
+                w["y"] = top[c] + bands[c]["height"] + CORRIDOR_PITCH * (1 + t)
+
+    def run(w):                             # the corridor run's ends (level x)
+        xe = w["out"].points[-2][0] + left[w["from"]]
+        xn = w["in"].points[1][0] + left[w["to"]] if "rise" in w else 0.0
+        return min(xe, xn) + max(xe, xn)
+
+    place_tracks(lambda w: w["edge"].ident)
+    _route(bands, between, top)
+    place_tracks(lambda w: (run(w), w["edge"].ident))
+    _route(bands, between, top)
+    place_tracks(lambda w: (run(w), w["edge"].ident), apart=True)
+    _route(bands, between, top)
+    # the left margin: feedback wires outermost (the longest first), then the wires
+    # bound for a band further down, the higher in their corridor the further out
     for w in between:
         w["y_out"] = w["out"].points[-1][1] + top[w["from"]]
         w["y_in"] = w["in"].points[0][1] + top[w["to"]]
     back.sort(key=lambda w: (w["y_in"] - w["y_out"], w["edge"].ident))
-    forward.sort(key=lambda w: (w["y"], w["edge"].ident))
-    n_left = len(back) + len(forward)
-    left_width = 2 * _MARGIN + (n_left - 1) * TRACK_PITCH if n_left else 0.0
-    left = [left_width] * n
-    if not any(w["to"] == 0 for w in back):
-        left[0] = 0.0                       # nothing passes beside the first band
-    inner = max(left[b] + level.width for b, level in enumerate(placed))
-    width = inner + (2 * _MARGIN + (len(forward) - 1) * TRACK_PITCH if forward else 0.0)
-    for i, w in enumerate(back + forward):
+    margin.sort(key=lambda w: (w["y"], w["edge"].ident))
+    for i, w in enumerate(back + margin):
         w["x_left"] = _MARGIN + i * TRACK_PITCH
-    for i, w in enumerate(forward):
-        w["x_right"] = inner + _MARGIN + i * TRACK_PITCH
-    # move every band into place
-    for b, level in enumerate(placed):
-        for item in level.items.values():
+    width = max(left[b] + part["width"] for b, part in enumerate(bands))
+    for b, part in enumerate(bands):
+        for item in part["items"].values():
             item.x += left[b]
             item.y += top[b]
-        for e in level.edges:
+        for e in part["edges"]:
             e.points = [(x + left[b], yy + top[b]) for x, yy in e.points]
     out = by_key.get("<out>")
     if out is not None:                     # the level's outputs on its right edge
         shift = width - out.width - out.x
         out.x += shift
-        for e in placed[-1].edges:
+        for e in bands[-1]["edges"]:
             if e.target == "<out>":
                 x, yy = e.points[-1]
                 e.points[-1] = (x + shift, yy)
     for w in between:
         a, b = w["out"].points, w["in"].points
-        (xe, ye), (xn, yn) = a[-1], b[0]
-        if w["from"] < w["to"]:
-            turn = [(w["x_right"], ye), (w["x_right"], w["y"]), (w["x_left"], w["y"]),
-                    (w["x_left"], yn)]
+        if "rise" in w:
+            turn = []
+        elif w["from"] < w["to"]:
+            turn = [(w["x_left"], w["y"]), (w["x_left"], b[0][1])]
         else:
-            turn = [(w["x_left"], ye), (w["x_left"], yn)]
-        w["edge"].points = _simplify(a + turn + b)
-    layers = [layer for level in placed for layer in level.layers]
+            turn = [(w["x_left"], a[-1][1]), (w["x_left"], b[0][1])]
+        w["edge"].points = _straighten(a + turn + b)
+    layers = [layer for part in bands for layer in part["layers"]]
     return LevelLayout(by_key, edges, width, height, layers, bands=n)
+
+
+def _apart(wires: list, left: list) -> list:
+    """`wires` (of one corridor, in the order wanted, top first) reordered as little
+    as needed so that a wire dropping into the corridor where another rises out of it
+    (the same x, from two bands routed apart) runs above it: the drop then ends before
+    the rise begins."""
+    def drop_x(w):
+        return w["out"].points[-2][0] + left[w["from"]]
+
+    def rise_x(w):
+        return w["in"].points[1][0] + left[w["to"]] if "rise" in w else None
+
+    above = {id(w): {id(o) for o in wires if o is not w and rise_x(w) is not None
+                     and abs(drop_x(o) - rise_x(w)) < 1.0} for w in wires}
+    done, out, pending = set(), [], list(wires)
+    while pending:
+        ready = [w for w in pending if above[id(w)] <= done] or pending
+        w = ready[0]
+        pending.remove(w)
+        done.add(id(w))
+        out.append(w)
+    return out
+
+
+def _straighten(points: list) -> list:
+    """Drop repeated points and the middle one of three on a line (in either direction:
+    a run that doubles back on itself is cut short)."""
+    out = []
+    for p in points:
+        if out and abs(out[-1][0] - p[0]) < _EPS and abs(out[-1][1] - p[1]) < _EPS:
+            continue
+        out.append(p)
+        while len(out) >= 3:
+            (x0, y0), (x1, y1), (x2, y2) = out[-3:]
+            if (abs(x0 - x1) < _EPS and abs(x1 - x2) < _EPS) or \
+                    (abs(y0 - y1) < _EPS and abs(y1 - y2) < _EPS):
+                del out[-2]
+            else:
+                break
+    return out

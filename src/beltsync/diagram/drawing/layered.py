@@ -31,7 +31,8 @@ from dataclasses import dataclass, field
 
 from beltsync.diagram.drawing.routing import _EPS, TRACK_PITCH, route
 
-__all__ = ["Item", "Edge", "LevelLayout", "layout_level", "prepare_level", "place_level",
+__all__ = ["Item", "Edge", "LevelLayout", "layout_level", "prepare_level", "arrange_level",
+           "place_level",
            "TRACK_PITCH"]
 
 _BOX_GAP = 16.0             # vertical gap between two blocks of a column (pt)
@@ -475,21 +476,34 @@ def prepare_level(items: list, edges: list) -> tuple:
     return by_key, _chains(by_key, edges)
 
 
+def arrange_level(by_key: dict, chains: dict, floating=frozenset()) -> tuple:
+    """Steps 4-5 of the layout on items whose layers are numbered from 0: order the
+    layers and place the items (y). Items named in `floating` (dummies whose height
+    the caller sets before routing) take no part. Returns ``(layers, height)``: the
+    keys of each layer (floating ones left out) and the height of the placed items."""
+    fixed = {k: v for k, v in by_key.items() if k not in floating}
+    if floating:
+        chains = {i: [s for s in st if s[0] not in floating] for i, st in chains.items()}
+    links = _links(fixed, chains)
+    layers = _order(fixed, links)
+    _coordinates(layers, fixed, links)
+    _straighten(layers, fixed, chains)
+    _unjog(layers, fixed, links)
+    top = min(i.y for i in fixed.values())
+    for item in fixed.values():
+        item.y -= top
+    _close_gaps(fixed)
+    n_layers = max(i.layer for i in by_key.values()) + 1
+    layers += [[] for _ in range(n_layers - len(layers))]
+    return layers, max(i.y + i.height for i in fixed.values())
+
+
 def place_level(by_key: dict, edges: list, chains: dict) -> LevelLayout:
     """Steps 4-6 of the layout on items whose layers are numbered from 0: order the
     layers, place the items, route `edges` along their `chains`. Coordinates in pt,
     y down, from the top left of the level."""
-    links = _links(by_key, chains)
-    layers = _order(by_key, links)
-    _coordinates(layers, by_key, links)
-    _straighten(layers, by_key, chains)
-    _unjog(layers, by_key, links)
-    top = min(i.y for i in by_key.values())
-    for item in by_key.values():
-        item.y -= top
-    _close_gaps(by_key)
+    layers, height = arrange_level(by_key, chains)
     width = route(layers, by_key, edges, chains)
-    height = max(i.y + i.height for i in by_key.values())
     return LevelLayout(by_key, edges, width, height, layers)
 
 
