@@ -266,6 +266,16 @@ class Document:
         self.story.append(KeepTogether([image, text]))
         return label
 
+    @staticmethod
+    def figure_area(page: str = "portrait", max_height_fraction: float = 0.62) -> tuple:
+        """The largest (width, height) in pt that :meth:`figure` gives a figure on a
+        `page` (``"portrait"`` or ``"landscape"``) page, before the 200 dpi limit."""
+        if page == "landscape":
+            return (_LANDSCAPE[0] - 2 * _MARGIN_LANDSCAPE,
+                    (_LANDSCAPE[1] - 2 * _MARGIN_LANDSCAPE - _FOOTER) * max_height_fraction)
+        return (_PORTRAIT[0] - 2 * _MARGIN,
+                (_PORTRAIT[1] - 2 * _MARGIN - _FOOTER) * max_height_fraction)
+
     def _ensure(self, page: str) -> None:
         """Continue on a page of orientation `page`, starting one if needed."""
         if page not in ("portrait", "landscape"):

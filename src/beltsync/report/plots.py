@@ -26,11 +26,13 @@ __all__ = ["diagram_figure", "signal_figure", "signal_unit", "DIAGRAM_DPI"]
 DIAGRAM_DPI = 300
 
 
-def diagram_figure(model, path: Path) -> Path:
-    """Draw `model` (collapsed: composites as single boxes; its own inputs and outputs
-    as ports on the frame) to the PNG file `path` at :data:`DIAGRAM_DPI`; returns it."""
+def diagram_figure(model, path: Path, expand: bool = False, bands: int | None = None) -> Path:
+    """Draw `model` (collapsed: composites as single boxes, or `expand`-ed: each inside
+    its frame; its own inputs and outputs as ports on the frame; in `bands` bands, or
+    as :func:`beltsync.diagram.draw.draw_model` decides) to the PNG file `path` at
+    :data:`DIAGRAM_DPI`; returns it."""
     from beltsync.diagram.draw import draw_model
-    draw_model(model, Path(path), dpi=DIAGRAM_DPI)
+    draw_model(model, Path(path), dpi=DIAGRAM_DPI, expand=expand, bands=bands)
     return Path(path)
 
 

@@ -144,7 +144,33 @@ def diagrams(doc, outcome) -> None:
                          "outputs are ports on its frame. "
                          + " ".join(model.spec.description.split()), page="landscape",
                    label="Figure 6" if is_paper else None,
-                   max_height_fraction=0.85)              # a page of its own
+                   # a page of its own; the first shares it with the heading
+                   max_height_fraction=0.78 if k == 0 else 0.85)
+        if any(True for _ in _composite_nodes(model)):
+            _expanded(doc, outcome, model, k)
+
+
+def _expanded(doc, outcome, model, k: int) -> None:
+    """`model` with its composites drawn inside, on a landscape page: in bands where
+    that prints it larger there (beltsync draw --page with the page's figure area)."""
+    from beltsync.diagram.drawing.fitting import choose_bands
+    area = doc.figure_area("landscape", _EXPANDED_HEIGHT)
+    bands = choose_bands(model, True, page=area).get("", 1)
+    path = diagram_figure(model, outcome.scratch / f"diagram{k}-expanded.png", expand=True,
+                          bands=bands)
+    how = (f"drawn in {bands} bands, the wires between bands running in the corridors "
+           "between them and, for feedback, in the left margin; " if bands > 1 else "")
+    doc.figure(path, f"'{model.name}' with every composite block drawn inside its dashed "
+                     f"frame ({how}beltsync draw {relative(model.file)} --expand): an "
+                     "overview of how the composites' blocks connect; each composite's "
+                     "inside is drawn larger under 'Composite blocks'.", page="landscape",
+               max_height_fraction=_EXPANDED_HEIGHT)
+
+
+#: Of a landscape page's height, what the expanded diagram may take (the rest: caption).
+_EXPANDED_HEIGHT = 0.85
+
+
 
 
 def composites(doc, outcome) -> None:

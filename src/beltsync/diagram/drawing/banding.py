@@ -19,7 +19,8 @@ that a wire's label fits on its corridor run.
 
 Where to cut: between the layers crossed by the fewest wires, among the cuts that keep
 the widest band within 25 % of the narrowest possible widest band (a cut crossed by few
-wires that leaves one band much wider than the others would not shorten the drawing).
+wires that leaves one band much wider than the others would not shorten the drawing);
+never so that the level's inputs or its outputs make a band alone.
 
 Corridor tracks are ordered by where their runs lie, the run further left higher: of
 two runs that overlap in part, neither then crosses the other's drop or rise.
@@ -40,6 +41,7 @@ _EMPTY_CORRIDOR = 16.0      # between two bands no wire passes between (pt)
 #: (6.5 pt text, 6.6 pt tall, drawn 1.5 pt above its wire, kept 1 pt from other wires).
 CORRIDOR_PITCH = 10.0
 _CHANNEL_GUESS = 24.0       # a channel's width when guessing a band's width (pt)
+_NO_CUT = 10 ** 6           # counted as wires crossing a gap that must not be cut
 #: The widest band may be this much wider than the narrowest widest band possible when
 #: a cut crossed by fewer wires is chosen (25 %: a quarter more width buys one fewer
 #: wire in the margins, about 3 track pitches of corridor).
@@ -70,6 +72,13 @@ def choose_cuts(items: dict, chains: dict, n_bands: int) -> list:
     for item in items.values():
         width[item.layer] = max(width[item.layer], item.width)
     crossing = wires_crossing(items, chains)
+    # the level's inputs alone (first layer) or outputs alone (last) make no band
+    kinds = [{i.kind for i in items.values() if i.layer == g} - {"dummy"}
+             for g in range(n_layers)]
+    if kinds[0] == {"in"}:
+        crossing[0] += _NO_CUT
+    if kinds[-1] == {"out"}:
+        crossing[-1] += _NO_CUT
     prefix = [0.0]
     for w in width:
         prefix.append(prefix[-1] + w + _CHANNEL_GUESS)
@@ -84,21 +93,23 @@ def choose_cuts(items: dict, chains: dict, n_bands: int) -> list:
         f.append([min((max(f[k - 1][i - 1], band(i, j)) for i in range(k, j + 1)),
                       default=inf) for j in range(n_layers)])
     limit = BALANCE * f[-1][-1] + 1e-9
-    # fewest wires crossing, then the narrowest: g[k][j] = (crossings, widest, cuts)
-    g = [[(0, band(0, j), ()) if band(0, j) <= limit else (inf, inf, ())
-          for j in range(n_layers)]]
+    # fewest wires crossing, then the narrowest widest band, then the most even bands
+    # (least sum of squared widths): g[k][j] = (crossings, widest, squares, cuts)
+    g = [[(0, band(0, j), band(0, j) ** 2, ()) if band(0, j) <= limit
+          else (inf, inf, inf, ()) for j in range(n_layers)]]
     for k in range(1, n_bands):
         row = []
         for j in range(n_layers):
-            best = (inf, inf, ())
+            best = (inf, inf, inf, ())
             for i in range(k, j + 1):
-                c, w, cuts = g[k - 1][i - 1]
+                c, w, sq, cuts = g[k - 1][i - 1]
                 if c == inf or band(i, j) > limit:
                     continue
-                best = min(best, (c + crossing[i - 1], max(w, band(i, j)), cuts + (i - 1,)))
+                best = min(best, (c + crossing[i - 1], max(w, band(i, j)),
+                                  sq + band(i, j) ** 2, cuts + (i - 1,)))
             row.append(best)
         g.append(row)
-    return list(g[-1][-1][2])
+    return list(g[-1][-1][3])
 
 
 def _dummy(items: dict, key: str, layer: int, order: int) -> str:

@@ -41,10 +41,13 @@ MAX_BANDS = 12
 _GAIN = 1e-3
 
 
-def parse_page(text: str) -> tuple:
+def parse_page(text) -> tuple:
     """The area (width, height) in pt a drawing is fitted into: a sheet named in
-    :data:`PAGES` less :data:`PAGE_MARGIN_MM` on each side, or ``WIDTHxHEIGHT`` in mm
-    taken as the area itself (``160x230``: a 16 cm column). Raises ValueError."""
+    :data:`PAGES` less :data:`PAGE_MARGIN_MM` on each side, ``WIDTHxHEIGHT`` in mm
+    taken as the area itself (``160x230``: a 16 cm column), or a (width, height) pair
+    in pt, as it is. Raises ValueError."""
+    if isinstance(text, tuple):
+        return (float(text[0]), float(text[1]))
     name = text.strip().lower()
     if name in PAGES:
         w, h = PAGES[name]
@@ -63,7 +66,7 @@ def print_scale(width: float, height: float, area: tuple) -> float:
     return min(area[0] / width, area[1] / height)
 
 
-def choose_bands(model, expand: bool = False, page: str | None = None,
+def choose_bands(model, expand: bool = False, page: str | tuple | None = None,
                  max_aspect: float | None = None, bands: int | None = None) -> dict:
     """The bands to draw `model` in: frame key -> number (only frames with more than
     one; only the diagram's own frame, key ``""``, is ever cut). See the module
