@@ -187,6 +187,10 @@ def test_engagement_expanded_is_banded_by_default_and_prints_larger():
     _runs_apart(banded)
     assert print_scale(banded["width"], banded["height"], area) > \
         1.05 * print_scale(plain["width"], plain["height"], area)
+    # on A3 landscape every text of the banded drawing prints at 7 pt or more
+    smallest = min(banded["fonts"][t["role"]] for t in banded["texts"])
+    assert smallest * print_scale(banded["width"], banded["height"],
+                                  parse_page("a3-landscape")) >= 7.0
     bounded = layout_data(model, True, max_aspect=2.0)
     assert bounded["width"] / bounded["height"] <= 2.0
     # the feedback wire tau closes its loop in the left margin, left of every block
