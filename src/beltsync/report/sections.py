@@ -160,11 +160,13 @@ def _expanded(doc, outcome, model, k: int) -> None:
                           bands=bands)
     how = (f"drawn in {bands} bands, the wires between bands running in the corridors "
            "between them and, for feedback, in the left margin; " if bands > 1 else "")
+    larger = ("; each composite's inside is drawn larger under 'Composite blocks'"
+              if outcome.study.includes("composites") else "")
     doc.figure(path, f"'{model.name}' with every composite block drawn inside its dashed "
-                     f"frame ({how}beltsync draw {relative(model.file)} --expand): an "
-                     "overview of how the composites' blocks connect; each composite's "
-                     "inside is drawn larger under 'Composite blocks'.", page="landscape",
-               max_height_fraction=_EXPANDED_HEIGHT)
+                     f"frame ({how}beltsync draw {relative(model.file)} --expand --bands "
+                     f"{bands}): an "
+                     f"overview of how the composites' blocks connect{larger}.",
+               page="landscape", max_height_fraction=_EXPANDED_HEIGHT)
 
 
 #: Of a landscape page's height, what the expanded diagram may take (the rest: caption).

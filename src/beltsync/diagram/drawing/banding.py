@@ -43,8 +43,9 @@ CORRIDOR_PITCH = 10.0
 _CHANNEL_GUESS = 24.0       # a channel's width when guessing a band's width (pt)
 _NO_CUT = 10 ** 6           # counted as wires crossing a gap that must not be cut
 #: The widest band may be this much wider than the narrowest widest band possible when
-#: a cut crossed by fewer wires is chosen (25 %: a quarter more width buys one fewer
-#: wire in the margins, about 3 track pitches of corridor).
+#: a cut crossed by fewer wires is chosen (25 %: each wire crossing costs a corridor
+#: track and two channel tracks, worth some width but not a band much wider than the
+#: others, which would not shorten the drawing).
 BALANCE = 1.25
 
 

@@ -1,11 +1,12 @@
 """Choosing where a drawing is wrapped into bands, to fit a page or an aspect ratio.
 
-The rule (documented in docs/diagrams.md, "Drawing a diagram"):
+The rule (documented in docs/diagrams.md, "Long drawings: bands"):
 
 - By default a drawing is banded only when it is wider than :data:`DEFAULT_MAX_ASPECT`
   times its height *and* does not fit :data:`DEFAULT_PAGE` at its natural size; it is
   then banded in the fewest bands that fit it at natural size, else the way that prints
-  it largest on that page, and left as it is when no banding prints it larger. Every drawing that fits is drawn exactly as without bands.
+  it largest on that page, and left as it is when no banding prints it larger. Every
+  drawing that fits is drawn exactly as without bands.
 - ``page`` given: banded when it does not fit that page at natural size, in the
   fewest bands that fit, else the way that prints it largest there.
 - ``max_aspect`` given: banded when wider than that aspect ratio, in the fewest bands
@@ -36,9 +37,9 @@ PAGE_MARGIN_MM = 10.0
 DEFAULT_PAGE = "a4-landscape"
 #: Above this width/height a drawing that does not fit the page may be banded.
 DEFAULT_MAX_ASPECT = 2.0
-#: The most bands one frame is cut into by the search.
+#: The most bands the diagram's level is cut into when the bands are chosen.
 MAX_BANDS = 12
-_GAIN = 1e-3
+_GAIN = 1e-3                    # a print less than 0.1 % larger is not larger
 
 
 def parse_page(text) -> tuple:

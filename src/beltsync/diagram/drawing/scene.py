@@ -1,7 +1,8 @@
 """From a model to a drawing as data: boxes, port labels, text boxes and wires.
 
 Every level of the model (the diagram, and each composite drawn expanded) is laid out
-on its own by :func:`~beltsync.diagram.drawing.layered.layout_level`; an expanded
+on its own by :func:`~beltsync.diagram.drawing.layered.layout_level` (or, wrapped into
+bands, :func:`~beltsync.diagram.drawing.banding.layout_banded`); an expanded
 composite is then one rigid item of the level above, a frame whose ports sit on its
 edges. The diagram itself is the outer frame: its inputs are ports on the frame's left
 edge, its outputs on the right edge.
@@ -144,8 +145,8 @@ def _edge_label(name: str, start: int, stop: int, size: int) -> str:
 def _frame(model, key: str, title: str, type_text: str, expand: bool,
            bands: dict) -> _Node:
     """The frame of `model` (the diagram, or a composite drawn expanded), its blocks
-    laid out inside, in ``bands.get(key, 1)`` bands; the number of bands made is
-    recorded in ``bands_made``."""
+    laid out inside, in ``bands.get(key, 1)`` bands; the node's ``bands`` records
+    the bands made (frame key -> number, where more than one), its own and inside."""
     prefix = f"{key}." if key else ""
     nodes = {}
     for name, node in model.nodes.items():
