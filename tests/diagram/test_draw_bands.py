@@ -13,6 +13,7 @@ import random
 from collections import Counter
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from beltsync.diagram.draw import layout_data
@@ -56,7 +57,8 @@ def _wires(data) -> Counter:
 
 def _runs_apart(data) -> None:
     """Wires of different signals never run on top of one another (each has its own
-    tracks), and every wire enters its target port from the left."""
+    tracks), no wire crosses a text (but its own label), and every wire enters its
+    target port from the left."""
     segments = []
     for w in data["wires"]:
         net = tuple(w["source"])
@@ -74,6 +76,16 @@ def _runs_apart(data) -> None:
                 overlap = min(max(p[1], q[1]), max(a[1], b[1])) - max(min(p[1], q[1]),
                                                                       min(a[1], b[1]))
                 assert overlap <= 0.5, (net, other, p, q, a, b)
+    # touching a text is allowed: 0.3 pt, less than a text box's own padding
+    boxes = np.array([[t["x0"] + 0.3, t["y0"] + 0.3, t["x1"] - 0.3, t["y1"] - 0.3]
+                      for t in data["texts"]])
+    owners = np.array([t["owner"] for t in data["texts"]])
+    for i, w in enumerate(data["wires"]):
+        for p, q in zip(w["points"], w["points"][1:]):
+            hit = ((max(p[0], q[0]) > boxes[:, 0]) & (min(p[0], q[0]) < boxes[:, 2]) &
+                   (max(p[1], q[1]) > boxes[:, 1]) & (min(p[1], q[1]) < boxes[:, 3]) &
+                   (owners != f"wire{i}"))
+            assert not hit.any(), (w["source"], p, q, owners[hit])
     for w in data["wires"]:
         (x0, y0), (x1, y1) = w["points"][-2:]
         if w["target"][0] != w["level"]:             # into a block's (or frame's) input
