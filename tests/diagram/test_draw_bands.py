@@ -93,6 +93,20 @@ def _runs_apart(data) -> None:
 
 
 # -- no regression --------------------------------------------------------------------------
+#: The stored layouts were measured with this matplotlib's text metrics (DejaVu Sans as
+#: it ships them); another release may size texts differently by a fraction of a point,
+#: which is not a regression of the layout.
+REFERENCE_MATPLOTLIB = "3.11."
+
+
+def _reference() -> dict:
+    import matplotlib
+    if not matplotlib.__version__.startswith(REFERENCE_MATPLOTLIB):
+        pytest.skip(f"layouts stored with matplotlib {REFERENCE_MATPLOTLIB}x text metrics, "
+                    f"this is {matplotlib.__version__}")
+    return json.loads(gzip.decompress(REFERENCE.read_bytes()))
+
+
 def _close(a, b, path="") -> None:
     """`a` (now) equals `b` (stored, rounded to 0.001 pt) key by key."""
     if isinstance(b, dict):
@@ -114,8 +128,11 @@ def test_drawings_that_are_not_banded_are_drawn_as_before():
     """Every shipped diagram, collapsed and expanded, drawn with the default options
     (the expanded engagement: with banding off), and the six random diagrams, equal the
     layout JSON made before banding existed (tests/data/README.md)."""
-    reference = json.loads(gzip.decompress(REFERENCE.read_bytes()))
-    for path in SHIPPED:
+    reference = _reference()
+    # the diagrams stored at e1700fd; diagrams shipped later have no "before"
+    stored = [path for path in SHIPPED if f"{path.relative_to(ROOT)}:collapsed" in reference]
+    assert len(stored) == 7                     # the seven shipped then
+    for path in stored:
         model = load_model(path)
         for expand in (False, True):
             key = f"{path.relative_to(ROOT)}:{'expanded' if expand else 'collapsed'}"
@@ -129,7 +146,7 @@ def test_drawings_that_are_not_banded_are_drawn_as_before():
 
 
 def test_random_diagrams_unbanded_are_drawn_as_before(tmp_path):
-    reference = json.loads(gzip.decompress(REFERENCE.read_bytes()))
+    reference = _reference()
     for seed in range(6):
         data = layout_data(_random_model(tmp_path, seed))
         assert data["bands"] == {}          # tall drawings: never banded by default
