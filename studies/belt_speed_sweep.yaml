@@ -11,3 +11,7 @@ sweep:
     v_belt: [0.5, 1.0, 1.5, 2.0, 2.5]   # m/s, the paper's range of belt speeds
   seeds: {first: 1, count: 5}           # noise realisations (the diagram's seed)
   chunk: 5
+  metrics:                              # what each row measures (docs/scaling.md)
+    - table3                            #   Table 3's columns
+    - tau1_max_N_m: max(tau[0])         #   the largest commanded joint torques (N m)
+    - tau2_max_N_m: max(tau[1])

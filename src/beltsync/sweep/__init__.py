@@ -1,6 +1,8 @@
 """Sweeps as studies: many runs of one diagram, on this machine or a Dask cluster.
 
 - :mod:`beltsync.sweep.spec`: the ``sweep:`` section of a study file, read and checked;
+- :mod:`beltsync.sweep.diagrams`: its diagram, or a choice of diagrams;
+- :mod:`beltsync.sweep.metrics`: what each row measures;
 - :mod:`beltsync.sweep.cases`: run ``i`` of a sweep (grid x random x seeds) by index;
 - :mod:`beltsync.sweep.runner`: :func:`run_chunk`, one row per run;
 - :mod:`beltsync.sweep.schedulers`: local processes or Dask distributed;
@@ -19,9 +21,10 @@ from collections import Counter
 from pathlib import Path
 
 from beltsync.sweep.runner import run_chunk
-from beltsync.sweep.spec import SweepSpec, load_sweep
+from beltsync.sweep.spec import SweepSpec, fingerprint, load_sweep
 
-__all__ = ["run_sweep", "run_chunk", "load_sweep", "SweepSpec", "missing_extra"]
+__all__ = ["run_sweep", "run_chunk", "load_sweep", "SweepSpec", "fingerprint",
+           "missing_extra", "read_table"]
 
 _EXTRA = {"pyarrow": "pyarrow", "tqdm": "tqdm", "distributed": "dask[distributed]"}
 
@@ -63,9 +66,12 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
     Returns
     -------
     dict
-        The summary: runs, seconds, runs_per_s, workers, scheduler, stop_reasons
-        (counts), failures (runs that ended in trouble, ``flag``, ``nonfinite`` or
-        ``failed``, or raised an ``error``: each is a row with its message), files.
+        The summary: runs, seconds, runs_per_s, cpu_s_per_run (CPU time of this process
+        and its local worker processes per run; None on Dask, whose workers are not
+        children), workers, scheduler, stop_reasons (counts), failures (runs that ended
+        in trouble, ``flag``, ``nonfinite`` or ``failed``, or raised an ``error``: each is
+        a row with its message), fingerprint (:func:`~beltsync.sweep.spec.fingerprint`:
+        what the rows depend on), files.
     """
     from tqdm import tqdm
 
@@ -77,6 +83,7 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
     chosen = (DaskScheduler(address, jobs) if scheduler == "dask" else LocalScheduler(jobs))
     reasons = Counter()
     start = time.perf_counter()
+    cpu_start = _cpu_seconds()
     with chosen as running:
         writer = TableWriter(out, table_schema)
         bar = tqdm(total=spec.size, unit="run", disable=not progress, dynamic_ncols=True,
@@ -95,8 +102,11 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
             bar.close()
         files = writer.close()
     seconds = time.perf_counter() - start
+    cpu = _cpu_seconds() - cpu_start
     summary = {"study": spec.name, "runs": spec.size, "seconds": seconds,
                "runs_per_s": spec.size / seconds if seconds > 0 else None,
+               "cpu_s_per_run": cpu / spec.size if scheduler == "local" else None,
+               "fingerprint": fingerprint(spec),
                "scheduler": scheduler, "workers": running.workers,
                "stop_reasons": dict(sorted(reasons.items())),
                "failures": sum(n for reason, n in reasons.items()
@@ -104,3 +114,17 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
                "files": {kind: str(path) for kind, path in files.items()}}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
+
+
+def _cpu_seconds() -> float:
+    """CPU time (s) of this process and its ended child processes (the local pool's
+    workers, once the pool is shut down)."""
+    import os
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
+def read_table(folder) -> list:
+    """The rows of a sweep's table in `folder` (``runs.parquet``), as dicts."""
+    import pyarrow.parquet as pq
+    return pq.read_table(Path(folder) / "runs.parquet").to_pylist()

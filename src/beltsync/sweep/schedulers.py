@@ -87,7 +87,8 @@ class DaskScheduler:
 
 def _failed_rows(batch, error) -> list:
     text = " ".join(str(error).split()) or type(error).__name__
-    return [{"index": case.index, **case.values, "seed": case.seed, "stop_reason": "error",
+    return [{"index": case.index, "diagram": case.diagram, **case.values, "seed": case.seed,
+             "stop_reason": "error",
              "stop_time": None,
              "message": f"the worker running this chunk failed: {type(error).__name__}: {text}"}
             for case in batch]

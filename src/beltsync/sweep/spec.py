@@ -4,11 +4,15 @@ A study declares a sweep (paths relative to the study file)::
 
     study: belt_speed_sweep
     sweep:
-      diagram: ../diagrams/engagement.yaml   # required
+      diagram: ../diagrams/engagement.yaml   # required: a file, or a choice (below)
       set: {catch_tolerance: 0.01}            # overrides every run shares (optional)
       grid:                                   # every combination of these (optional)
         v_belt: [0.5, 1.0, 1.5]               #   parameter paths as `--set` names them
-        guidance.v_Pe: [3.0, 4.25]
+        x_P0: {from: -1.0, to: -0.5, count: 6}    # 6 values, both ends included
+        y_P0: {from: -0.5, to: 0.5, step: 0.25}   # from, from + step, ... up to `to`
+        v_Pe: {scenarios: ../diagrams/scenarios.yaml, conf: [1, 2]}
+                                              #   the values the configurations of a
+                                              #   scenarios file give it (sorted)
       random:                                 # points drawn uniformly (optional)
         count: 100
         seed: 7                               #   the draws are a function of this seed
@@ -16,28 +20,50 @@ A study declares a sweep (paths relative to the study file)::
       seeds: [1, 2, 3]                        # or {first: 1, count: 20} (optional)
       stop_time: 2.0                          # s, overrides the diagram's (optional)
       chunk: 64                               # runs per chunk of work (optional)
+      metrics: [table3, max(tip_speed), {peak_range: max(range)}]
+                                              # the row's measurements (optional;
+                                              # beltsync.sweep.metrics; default: signals)
 
-The runs are the product grid x random x seeds (each part absent counts as one case);
-``seeds`` sets the diagram's ``seed`` parameter. Every problem is a
-:class:`~beltsync.errors.DiagramError` naming the study file, the line and the field;
-every parameter path is checked against the diagram (with its first value) before
-anything runs.
+A choice of diagrams is swept like a parameter, outermost, into the text column
+``diagram``::
+
+      diagram:
+        lhg: ../diagrams/engagement.yaml
+        soft: {file: ../diagrams/engagement.yaml,
+               blocks: {guidance: {type: guidance_soft, catch_range: catch_tolerance}}}
+
+(:mod:`beltsync.sweep.diagrams`: a file, or a file with some blocks' type and
+parameters changed). The runs are the product diagrams x grid x random x seeds (each
+part absent counts as one case); ``seeds`` sets the diagram's ``seed`` parameter. Every
+problem is a :class:`~beltsync.errors.DiagramError` naming the study file, the line and
+the field; every parameter path and every metric is checked against each diagram (with
+the first value) before anything runs.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT"]
+__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint"]
 
 SEED_LIMIT = 2 ** 53          # the diagram seeds' range (beltsync.primitives.sources)
-_KEYS = ("diagram", "set", "grid", "random", "seeds", "stop_time", "chunk")
+_KEYS = ("diagram", "set", "grid", "random", "seeds", "stop_time", "chunk", "metrics")
+_RANGE_KEYS = (("from", "to", "count"), ("from", "to", "step"))
+#: Columns every table has; no parameter or metric may take these names.
+RESERVED_COLUMNS = ("index", "diagram", "seed", "stop_reason", "stop_time", "message")
+#: A ladder of `step` holds at most this many values (a mistyped step would otherwise
+#: make a sweep of billions of runs before anything says so).
+MAX_VALUES = 100_000
 _RANDOM_KEYS = ("count", "seed", "ranges")
 DEFAULT_CHUNK = 64
 
@@ -71,6 +97,12 @@ class SweepSpec:
         s; None keeps the diagram's.
     chunk : int
         Runs per chunk.
+    choices : tuple of Choice
+        The diagrams swept as the ``diagram`` column (empty: the one file `diagram`).
+    metrics : tuple of (str or None, str)
+        ``(column, metric)`` of each item of ``metrics:`` (a set's name, or
+        ``max(SIGNAL)`` etc.; column None: named as written);
+        :mod:`beltsync.sweep.metrics`.
     """
 
     name: str
@@ -84,6 +116,19 @@ class SweepSpec:
     seeds: tuple = ()
     stop_time: float | None = None
     chunk: int = DEFAULT_CHUNK
+    choices: tuple = ()
+    metrics: tuple = ((None, "signals"),)
+
+    @property
+    def diagrams(self) -> tuple:
+        """The :class:`~beltsync.sweep.diagrams.Choice` of every diagram (one, unnamed,
+        for a sweep of one file)."""
+        from beltsync.sweep.diagrams import Choice
+        return self.choices or (Choice(None, self.diagram),)
+
+    def choice(self, name):
+        """The diagram called `name` (None: the sweep's one diagram)."""
+        return next(c for c in self.diagrams if c.name == name)
 
     @property
     def parameters(self) -> tuple:
@@ -96,7 +141,22 @@ class SweepSpec:
         n = 1
         for _, values in self.grid:
             n *= len(values)
-        return n * max(self.random_count, 1) * max(len(self.seeds), 1)
+        return (n * max(self.random_count, 1) * max(len(self.seeds), 1)
+                * max(len(self.choices), 1))
+
+
+def fingerprint(spec: SweepSpec) -> str:
+    """A text that changes when anything a table's rows depend on changes: the runs
+    (diagrams and their files' contents, overrides, grid, random points, seeds, stop
+    time) and the metrics; not the chunk size, the study's name or file."""
+    import hashlib
+    import json
+    digest = hashlib.sha256()
+    for choice in spec.diagrams:
+        digest.update(Path(choice.file).read_bytes())
+    what = dataclasses.asdict(dataclasses.replace(spec, name="", file="", chunk=1))
+    digest.update(json.dumps(what, sort_keys=True, default=repr).encode())
+    return digest.hexdigest()[:20]
 
 
 def _fail(message: str, file: str, line, where: str):
@@ -130,7 +190,75 @@ def _parameter_name(name, file, line, where) -> str:
     return name
 
 
-def _grid(section: LineDict, file: str) -> tuple:
+def _grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
+    """The values of a grid parameter given as a range or as a scenarios file's."""
+    if "scenarios" in spec:
+        return _scenario_values(spec, file, base, where)
+    keys = tuple(spec)
+    if tuple(sorted(keys)) not in [tuple(sorted(k)) for k in _RANGE_KEYS]:
+        _fail(f"expected {{from, to, count}}, {{from, to, step}} or {{scenarios: FILE}}, "
+              f"got the keys {', '.join(map(str, keys)) or 'none'}", file, spec.line, where)
+    low, high = spec["from"], spec["to"]
+    for key in ("from", "to"):
+        if not _is_number(spec[key]):
+            _fail(f"{key} {spec[key]!r}: expected a number", file, spec.line_of(key),
+                  f"{where}.{key}")
+    if not low < high:
+        _fail(f"from {low:g} must be below to {high:g}", file, spec.line_of("to"),
+              f"{where}.to")
+    if "count" in spec:
+        count = spec["count"]
+        if not _is_integer(count) or not 2 <= count <= MAX_VALUES:
+            _fail(f"count {count!r}: expected a whole number of values, 2 to "
+                  f"{MAX_VALUES}", file, spec.line_of("count"), f"{where}.count")
+        # both ends included, as numpy.linspace
+        return tuple(float(v) for v in np.linspace(float(low), float(high), count))
+    step = spec["step"]
+    if not (_is_number(step) and step > 0) or (high - low) / step >= MAX_VALUES:
+        _fail(f"step {step!r}: expected a positive number giving at most {MAX_VALUES} "
+              "values", file, spec.line_of("step"), f"{where}.step")
+    # k steps from `from` while within `to` (a relative 1e-9 of a step absorbs the
+    # round-off of (to - from) / step); each value rounded to 12 decimals so that
+    # 0.1 + 2 * 0.1 is written 0.3
+    n = int(math.floor((high - low) / step + 1e-9)) + 1
+    return tuple(round(float(low) + k * float(step), 12) for k in range(n))
+
+
+def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
+    """The sorted distinct values of the grid parameter (the last part of `where`) in
+    the configurations of a scenarios file (``diagrams/scenarios.yaml``: the paper's
+    Table 2), optionally only those of the configurations listed in ``conf``."""
+    from beltsync.paper.scenarios import load_scenarios
+    check_keys(spec, ("scenarios", "conf"), file, f"{where}.")
+    raw = spec["scenarios"]
+    if not isinstance(raw, str) or not (base / raw).is_file():
+        _fail(f"no scenarios file {raw!r} (looked for {(base / str(raw)).resolve()})",
+              file, spec.line_of("scenarios"), f"{where}.scenarios")
+    try:
+        scenarios = load_scenarios((base / raw).resolve())
+    except BeltsyncError as error:
+        _fail(f"the scenarios file does not load: {error}", file,
+              spec.line_of("scenarios"), f"{where}.scenarios")
+    name = where.split(".", 2)[2]
+    chosen = spec.get("conf")
+    known = [c.conf for c in scenarios.configurations]
+    if chosen is not None and (not isinstance(chosen, LineList) or not chosen
+                               or any(c not in known for c in chosen)):
+        _fail(f"conf {chosen!r}: expected a list of configurations of the file "
+              f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
+    values = set()
+    for configuration in scenarios.configurations:
+        if chosen is not None and configuration.conf not in chosen:
+            continue
+        value = configuration.parameters.get(name)
+        if not _is_number(value):
+            _fail(f"configuration {configuration.conf} of {raw} gives no number for "
+                  f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
+        values.add(float(value))
+    return tuple(sorted(values))
+
+
+def _grid(section: LineDict, file: str, base: Path) -> tuple:
     grid = _mapping(section, "grid", file, "sweep.grid")
     if grid is None:
         return ()
@@ -138,8 +266,12 @@ def _grid(section: LineDict, file: str) -> tuple:
     for name, values in grid.items():
         where = f"sweep.grid.{name}"
         _parameter_name(name, file, grid.line_of(name), where)
+        if isinstance(values, LineDict):
+            out.append((name, _grid_values(values, file, base, where)))
+            continue
         if not isinstance(values, LineList) or not values:
-            _fail("expected a non-empty list of values", file, grid.line_of(name), where)
+            _fail("expected a non-empty list of values, {from, to, count}, {from, to, "
+                  "step} or {scenarios: FILE}", file, grid.line_of(name), where)
         for i, value in enumerate(values):
             if not (_is_number(value) or (isinstance(value, str) and value.strip())):
                 _fail(f"value {value!r}: expected a number or an expression", file,
@@ -214,29 +346,156 @@ def _seeds(section: LineDict, file: str) -> tuple:
     return tuple(int(s) for s in seeds)
 
 
+def _choices(section: LineDict, file: str, base: Path) -> tuple:
+    """The diagrams: ``()`` and the one file, or the named choices and the first file."""
+    from beltsync.sweep.diagrams import Choice
+    raw = section.get("diagram")
+    line = section.line_of("diagram")
+
+    def existing(name, where, at):
+        if not isinstance(name, str) or not name.strip():
+            _fail("expected a diagram file name", file, at, where)
+        path = (base / name).resolve()
+        if not path.is_file():
+            _fail(f"no diagram {name!r} (looked for {path})", file, at, where)
+        return str(path)
+    if not isinstance(raw, LineDict):
+        return (), existing(raw, "sweep.diagram", line)
+    if not raw:
+        _fail("expected a diagram file, or a mapping of names to diagrams", file, line,
+              "sweep.diagram")
+    out = []
+    for name, body in raw.items():
+        where, at = f"sweep.diagram.{name}", raw.line_of(name)
+        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_]\w*", name):
+            _fail(f"choice {name!r}: expected a name (letters, digits, _)", file, at, where)
+        if not isinstance(body, LineDict):
+            out.append(Choice(name, existing(body, where, at)))
+            continue
+        check_keys(body, ("file", "blocks"), file, f"{where}.")
+        path = existing(body.get("file"), f"{where}.file", body.line_of("file") or at)
+        blocks = body.get("blocks") or LineDict()
+        if not isinstance(blocks, LineDict) or not blocks:
+            _fail("expected {BLOCK: {type: TYPE, PARAMETER: VALUE, ...}}", file,
+                  body.line_of("blocks") or at, f"{where}.blocks")
+        changes = []
+        for block, items in blocks.items():
+            if not isinstance(items, LineDict) or not items:
+                _fail("expected {type: TYPE, PARAMETER: VALUE, ...}", file,
+                      blocks.line_of(block), f"{where}.blocks.{block}")
+            for key, value in items.items():
+                if isinstance(value, (LineDict, type(None))):
+                    _fail(f"{key}: expected a value (a number, a list or an expression)",
+                          file, items.line_of(key), f"{where}.blocks.{block}.{key}")
+            changes.append((str(block), tuple((str(k), _plain(v)) for k, v in items.items())))
+        out.append(Choice(name, path, tuple(changes)))
+    return tuple(out), out[0].file
+
+
+def _plain(value):
+    """A YAML value as plain (hashable) data: lists as tuples."""
+    if isinstance(value, list):
+        return tuple(_plain(v) for v in value)
+    return value
+
+
+def _metrics(section: LineDict, file: str) -> tuple:
+    """``((column or None, text), ...)`` of ``metrics:``, their shape checked (what they
+    name is checked against the diagrams by :func:`_check_metrics`)."""
+    from beltsync.sweep.metrics import SETS, parse_metric
+    if "metrics" not in section:
+        return ((None, "signals"),)
+    items = section["metrics"]
+    if not isinstance(items, LineList) or not items:
+        _fail("expected a list of metrics (final(SIGNAL), min(SIGNAL), max(SIGNAL), "
+              f"{{COLUMN: METRIC}} or a set: {', '.join(SETS)})", file,
+              section.line_of("metrics"), "sweep.metrics")
+    out = []
+    for i, item in enumerate(items):
+        where, at = f"sweep.metrics[{i}]", items.line_of(i)
+        column = None
+        if isinstance(item, LineDict):
+            if len(item) != 1:
+                _fail("expected {COLUMN: METRIC}, one pair", file, at, where)
+            ((column, item),) = item.items()
+            if not isinstance(column, str) or not column.strip() or column in \
+                    RESERVED_COLUMNS:
+                _fail(f"column {column!r}: expected a name not among "
+                      f"{', '.join(RESERVED_COLUMNS)}", file, at, where)
+        if not isinstance(item, str):
+            _fail(f"{item!r}: expected a metric such as max(tip_speed), or a set", file,
+                  at, where)
+        if column is not None or item.strip() not in SETS:
+            try:
+                parse_metric(item)
+            except ValueError as error:
+                _fail(str(error), file, at, where)
+        out.append((column, item.strip()))
+    return tuple(out)
+
+
+def _load(spec: SweepSpec, choice, overrides: dict):
+    from beltsync.sweep.diagrams import load_choice
+    return load_choice(choice, overrides)
+
+
+def _choice_text(choice) -> str:
+    return f"the diagram {choice.name!r}" if choice.name else "the diagram"
+
+
 def _check_parameters(spec: SweepSpec, section: LineDict, file: str) -> None:
-    """Load the diagram once per swept parameter (its first value, with the fixed
-    overrides) so that an unknown path or a bad value names the study's line."""
-    from beltsync.diagram.resolve import load_model
+    """Load each diagram once per swept parameter (its first value, with the fixed
+    overrides) so that an unknown path or a bad value names the study's line; and check
+    the metrics against each diagram's log."""
     grid = section.get("grid") or {}
     ranges = (section.get("random") or {}).get("ranges") or {}
-    try:
-        load_model(spec.diagram, dict(spec.fixed))
-    except BeltsyncError as error:
-        _fail(f"the diagram with these overrides does not load: {error}", file,
-              section.line_of("set"), "sweep.set")
-    trials = [(name, values[0], grid.line_of(name), f"sweep.grid.{name}")
-              for name, values in spec.grid]
-    trials += [(name, low, ranges.line_of(name), f"sweep.random.ranges.{name}")
-               for name, low, _ in spec.ranges]
-    if spec.seeds:
-        trials.append(("seed", float(spec.seeds[0]), section.line_of("seeds"), "sweep.seeds"))
-    for name, value, line, where in trials:
+    raw = section.get("diagram")
+    for choice in spec.diagrams:
+        line = (raw.line_of(choice.name) if choice.name else section.line_of("diagram"))
         try:
-            load_model(spec.diagram, {**spec.fixed, name: value})
+            model = _load(spec, choice, dict(spec.fixed))
         except BeltsyncError as error:
-            _fail(f"the diagram does not take {name} = {value!r}: {error}", file, line,
-                  where)
+            at = (section.line_of("set"), "sweep.set") if spec.fixed and not choice.blocks \
+                else (line, f"sweep.diagram.{choice.name}" if choice.name else "sweep.diagram")
+            _fail(f"{_choice_text(choice)} does not load"
+                  f"{' with these overrides' if spec.fixed else ''}: {error}", file, *at)
+        trials = [(name, values[0], grid.line_of(name), f"sweep.grid.{name}")
+                  for name, values in spec.grid]
+        trials += [(name, low, ranges.line_of(name), f"sweep.random.ranges.{name}")
+                   for name, low, _ in spec.ranges]
+        if spec.seeds:
+            trials.append(("seed", float(spec.seeds[0]), section.line_of("seeds"),
+                           "sweep.seeds"))
+        for name, value, at, where in trials:
+            try:
+                _load(spec, choice, {**spec.fixed, name: value})
+            except BeltsyncError as error:
+                _fail(f"{_choice_text(choice)} does not take {name} = {value!r}: {error}",
+                      file, at, where)
+        _check_metrics(spec, model, choice, section, file)
+
+
+def _check_metrics(spec, model, choice, section, file) -> None:
+    from beltsync.sweep.runner import metric_set
+    items = section.get("metrics")
+
+    def fail(position, message):
+        at = items.line_of(position) if isinstance(items, LineList) else \
+            (section.line_of("metrics") or section.line)
+        where = f"sweep.metrics[{position}]" if isinstance(items, LineList) else \
+            "sweep.metrics"
+        suffix = f" (in {_choice_text(choice)})" if choice.name else ""
+        _fail(message + suffix, file, at, where)
+    try:
+        columns = metric_set(spec, model).columns()
+    except ValueError as error:
+        fail(*error.args)
+    first = spec.diagrams[0]
+    if choice != first:
+        expected = metric_set(spec, _load(spec, first, dict(spec.fixed))).columns()
+        if columns != expected:
+            fail(0, f"these metrics give other columns than in the diagram "
+                 f"{first.name!r} (their logs differ): name the signals both log")
 
 
 def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
@@ -247,8 +506,8 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     path : str or Path
         The study file.
     check : bool
-        Also load the diagram with each swept parameter (default), so that a bad path or
-        value fails here.
+        Also load each diagram with each swept parameter and check the metrics against
+        its log (default), so that a bad path, value or metric fails here.
 
     Raises
     ------
@@ -256,6 +515,7 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
         ``FILE:LINE: FIELD: what is wrong`` for the first problem.
     """
     file = str(path)
+    base = Path(path).parent
     data = load_yaml(path)
     if not isinstance(data, LineDict):
         _fail("expected a study (a mapping)", file, getattr(data, "line", 1), "study")
@@ -266,35 +526,32 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     if section is None:
         _fail("this study declares no sweep (a 'sweep:' section)", file, data.line, "sweep")
     check_keys(section, _KEYS, file, "sweep.")
-    raw = section.get("diagram")
-    if not isinstance(raw, str) or not raw.strip():
-        _fail("expected a diagram file name", file, section.line_of("diagram"),
-              "sweep.diagram")
-    diagram = (Path(path).parent / raw).resolve()
-    if not diagram.is_file():
-        _fail(f"no diagram {raw!r} (looked for {diagram})", file,
-              section.line_of("diagram"), "sweep.diagram")
+    choices, diagram = _choices(section, file, base)
     fixed = _mapping(section, "set", file, "sweep.set") or {}
     for key, value in fixed.items():
         _parameter_name(key, file, fixed.line_of(key), f"sweep.set.{key}")
         if not (_is_number(value) or (isinstance(value, str) and value.strip())):
             _fail(f"value {value!r}: expected a number or an expression", file,
                   fixed.line_of(key), f"sweep.set.{key}")
-    grid = _grid(section, file)
+    grid = _grid(section, file, base)
     count, random_seed, ranges = _random(section, file)
     seeds = _seeds(section, file)
-    if not (grid or count or seeds):
-        _fail("a sweep needs grid, random or seeds", file, section.line, "sweep")
+    if not (grid or count or seeds or choices):
+        _fail("a sweep needs grid, random or seeds (or a choice of diagrams)", file,
+              section.line, "sweep")
     seen = {}
     for where, names in (("grid", [n for n, _ in grid]),
                          ("random.ranges", [r[0] for r in ranges]),
                          ("set", list(fixed))):
         for name in names:
+            lines = {"grid": section.get("grid"), "set": fixed,
+                     "random.ranges": (section.get("random") or {}).get("ranges")}
             if name in seen:
-                lines = {"grid": section.get("grid"), "set": fixed,
-                         "random.ranges": (section.get("random") or {}).get("ranges")}
                 _fail(f"{name} is also given in sweep.{seen[name]}", file,
                       lines[where].line_of(name), f"sweep.{where}.{name}")
+            if name in RESERVED_COLUMNS and name != "seed":
+                _fail(f"{name!r} names a column of every table; a parameter may not be "
+                      "called so", file, lines[where].line_of(name), f"sweep.{where}.{name}")
             seen[name] = where
     if seeds and "seed" in seen:
         _fail("the seed is swept by sweep.seeds; do not also give it here", file,
@@ -307,11 +564,12 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     if not _is_integer(chunk) or chunk < 1:
         _fail(f"chunk {chunk!r}: expected a whole number of runs >= 1", file,
               section.line_of("chunk"), "sweep.chunk")
-    spec = SweepSpec(name=study_name.strip(), file=file, diagram=str(diagram),
+    metrics = _metrics(section, file)
+    spec = SweepSpec(name=study_name.strip(), file=file, diagram=diagram,
                      fixed={k: (float(v) if _is_number(v) else v) for k, v in fixed.items()},
                      grid=grid, random_count=count, random_seed=random_seed, ranges=ranges,
                      seeds=seeds, stop_time=None if stop_time is None else float(stop_time),
-                     chunk=chunk)
+                     chunk=chunk, choices=choices, metrics=metrics)
     if check:
         _check_parameters(spec, section, file)
     return spec

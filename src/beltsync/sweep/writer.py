@@ -1,8 +1,9 @@
 """The sweep's table on disk: Parquet and CSV, streamed.
 
-Both files have the same columns, in this order: ``index``, the swept parameters (float,
-or text for expressions), ``seed``, ``stop_reason``, ``stop_time`` (s), ``message`` and
-the metrics (:func:`beltsync.sweep.runner.metric_columns`). Rows are appended as they
+Both files have the same columns, in this order: ``index``, ``diagram`` (the diagram's
+name, for a sweep over a choice of diagrams), the swept parameters (float, or text for
+expressions), ``seed``, ``stop_reason``, ``stop_time`` (s), ``message`` and the metrics
+(:func:`beltsync.sweep.runner.metric_columns`). Rows are appended as they
 come, in groups of at most ``group_rows`` (one Parquet row group each), so memory is
 bounded however long the sweep. The files are written under ``.partial`` names and
 renamed when the table is complete, so a file with the final name is a whole table.
@@ -20,6 +21,8 @@ def schema(spec, metrics):
     """The pyarrow schema of `spec`'s table with the metric columns `metrics`."""
     import pyarrow as pa
     fields = [pa.field("index", pa.int64(), nullable=False)]
+    if spec.choices:
+        fields.append(pa.field("diagram", pa.string()))
     for name, values in spec.grid:
         text = any(isinstance(v, str) for v in values)
         fields.append(pa.field(name, pa.string() if text else pa.float64()))
@@ -28,7 +31,8 @@ def schema(spec, metrics):
     fields += [pa.field("seed", pa.int64()), pa.field("stop_reason", pa.string()),
                pa.field("stop_time", pa.float64()), pa.field("message", pa.string())]
     for name, kind in metrics:
-        fields.append(pa.field(name, pa.bool_() if kind == "bool" else pa.float64()))
+        types = {"bool": pa.bool_(), "text": pa.string(), "float": pa.float64()}
+        fields.append(pa.field(name, types[kind]))
     return pa.schema(fields)
 
 
