@@ -35,6 +35,7 @@ sweep:
   seeds: [1, 2]
   stop_time: 0.3
   chunk: 3
+  metrics: [table3]
 """
 
 

@@ -1,5 +1,6 @@
-"""``python -m beltsync.capture STUDY.yaml [--jobs N] [--out DIR] [--no-figures]
-[--reuse maps] [--reuse limits]``: run a capture study and print its summary
+"""``python -m beltsync.capture STUDY.yaml [--scheduler local|dask] [--address ADDR]
+[--jobs N] [--out DIR] [--no-figures] [--rerun]``: run the sweeps of a capture study
+that have no stored table, then write its tables, figures and summary
 (docs/guidance.md)."""
 
 from __future__ import annotations
@@ -16,31 +17,35 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m beltsync.capture",
                                      description="run a capture study (studies/capture.yaml)")
     parser.add_argument("study", nargs="?", default="studies/capture.yaml")
-    parser.add_argument("--jobs", type=int, default=0, help="worker processes (0: up to 2)")
+    parser.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                        help="where the sweeps run (as beltsync sweep)")
+    parser.add_argument("--address", help="a running Dask scheduler (with --scheduler dask)")
+    parser.add_argument("--jobs", type=int, default=0, help="worker processes (0: one "
+                        "per core)")
     parser.add_argument("--out", help="output folder (default: the study's out:)")
     parser.add_argument("--no-figures", action="store_true")
-    parser.add_argument("--reuse", action="append", choices=("maps", "limits"), default=[],
-                        help="take this part's rows from the output folder where they "
-                             "belong to the study (repeatable)")
-    parser.add_argument("--quiet", action="store_true")
+    parser.add_argument("--rerun", action="store_true", help="run every sweep, even "
+                        "those whose table is stored in the output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     from beltsync.capture.study import load_capture, run_capture
+    from beltsync.sweep import missing_extra
     try:
+        if args.jobs < 0:
+            raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
+        missing = missing_extra(args.scheduler)
+        if missing:
+            raise BeltsyncError(f"capture sweeps need the 'sweep' extra (missing: "
+                                f"{', '.join(missing)})")
         study = load_capture(args.study)
     except BeltsyncError as error:
         sys.stderr.write(f"beltsync: {error}\n")
         return 2
     if args.out:
         study = dataclasses.replace(study, out=Path(args.out).resolve())
-
-    def progress(done, total):
-        if not args.quiet:
-            sys.stderr.write(f"\r  capture: {done}/{total} runs")
-            sys.stderr.flush()
-            if done == total:
-                sys.stderr.write("\n")
-    outcome = run_capture(study, jobs=args.jobs, progress=progress,
-                          figures=not args.no_figures, reuse=tuple(args.reuse))
+    outcome = run_capture(study, jobs=args.jobs, progress=not args.quiet,
+                          figures=not args.no_figures, rerun=args.rerun,
+                          scheduler=args.scheduler, address=args.address)
     print(outcome["text"])
     print(f"written to {study.out}")
     return 0

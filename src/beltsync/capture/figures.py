@@ -16,7 +16,6 @@ import numpy as np
 
 from beltsync.analysis.figures import belt_outline, plt, save
 from beltsync.capture.laws import LAW_TITLES
-from beltsync.capture.runs import grid_points
 
 __all__ = ["OUTCOME_COLOURS", "PAPER_START_POINTS", "capture_maps", "map_panel"]
 
@@ -35,7 +34,7 @@ PAPER_START_POINTS = (("1-3", -0.5, -0.5), ("4-5", -1.0, -0.5))
 
 
 def _grid(rows, study, law, v_belt, v_Pe, field):
-    xs, ys = grid_points(study.grid)
+    xs, ys = study.xs, study.ys
     values = np.full((ys.size, xs.size), np.nan)
     index = {(round(x, 9), round(y, 9)): (j, i) for i, x in enumerate(xs)
              for j, y in enumerate(ys)}
@@ -56,7 +55,7 @@ def map_panel(ax, rows, study, law, v_belt, v_Pe) -> None:
     xs, ys, outcome = _grid(rows, study, law, v_belt, v_Pe, "outcome")
     colours = ListedColormap([c for c, _ in OUTCOME_COLOURS.values()])
     norm = BoundaryNorm(np.arange(len(OUTCOME_COLOURS) + 1) - 0.5, len(OUTCOME_COLOURS))
-    x0, x1, y0, y1, _ = study.grid
+    x0, x1, y0, y1 = study.grid[:4]
     ax.imshow(outcome, origin="lower", extent=(x0, x1, y0, y1), cmap=colours, norm=norm,
               interpolation="nearest")
     caught = outcome == 0

@@ -12,15 +12,17 @@ A study file's ``guidance:`` section::
 and its sections ``laws`` (the five configurations under each law), ``capture`` (the
 maps and the table of capture fractions and medians) and ``claim`` (up to which belt
 speed LHG catches from the paper's start points). :func:`compute_guidance` runs the
-configurations; the capture study's rows are read from its output folder when they were
-written by the same study (``fingerprint.json``: the grid, maps and seed for the maps,
-the ladder and seed for the limits), and run otherwise (``python -m beltsync.capture`` writes them; minutes, see docs/guidance.md) into the
-report's scratch folder.
+configurations through the sweep runner; the capture study's rows are its sweeps'
+tables in its output folder where they belong to the sweeps as they are now (the
+fingerprint in each table's ``summary.json``), its sweeps are run otherwise (``python -m
+beltsync.capture`` or ``beltsync sweep`` write them; minutes, see docs/guidance.md)
+into the report's scratch folder.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -82,67 +84,53 @@ def parse_guidance(spec, base: Path, file: str, study_name: str = "") -> Guidanc
 def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
                      jobs: int = 0, configurations: bool = True) -> dict:
     """Run the five configurations under every law (unless `configurations` is false),
-    and get the capture study's rows (stored or run); draw the maps into `scratch`.
+    through the sweep runner with the diagrams and metrics of the capture study's first
+    map; get the capture study's rows (its stored sweep tables, or its sweeps run into
+    `scratch`); draw the maps into `scratch`.
 
     Returns
     -------
     dict
         ``configurations`` (rows, conf added), ``rows``, ``limit_rows``, ``summary``,
-        ``limits``, ``maps`` (figure files), ``capture_source`` (a text saying where the
-        maps' rows came from).
+        ``limits``, ``maps`` (figure files), ``capture_source`` and ``limits_source``
+        (texts saying where the rows came from).
     """
     from beltsync.capture.figures import capture_maps
-    from beltsync.capture.runs import run_rows
-    from beltsync.capture.study import belt_limits, stored_rows, summarise
-    tasks = []
-    for conf in (spec.configurations.configurations if configurations else ()):
-        for law in spec.laws:
-            p = conf.parameters
-            tasks.append({"law": law, "x_P0": float(p["x_P0"]), "y_P0": float(p["y_P0"]),
-                          "v_belt": float(p["v_belt"]), "v_Pe": float(p["v_Pe"]),
-                          "seed": spec.configurations.seed, "conf": conf.conf})
-    if progress and tasks:
-        sys.stderr.write(f"  report: the five configurations under {len(spec.laws)} "
-                         f"laws ({len(tasks)} runs)\n")
-    rows = run_rows(tasks, jobs=jobs)
-    for task, row in zip(tasks, rows):
-        row["conf"] = task["conf"]
-    stored = stored_rows(spec.capture)
-    missing = [part for part in ("maps", "limits") if part not in stored]
+    from beltsync.capture.runs import configuration_rows
+    from beltsync.capture.study import run_capture, stored_rows
+    capture = spec.capture
+    rows = []
+    if configurations:
+        if progress:
+            sys.stderr.write(f"  report: the five configurations under {len(spec.laws)} "
+                             f"laws ({len(spec.laws) * len(spec.configurations.configurations)}"
+                             " runs)\n")
+        rows = configuration_rows(capture.map_sweeps[0], spec.configurations, spec.laws)
+    stored = stored_rows(capture)
+    missing = [part for part in capture.sweeps if part not in stored]
+    study = capture
     if missing:
         if progress:
-            sys.stderr.write(f"  report: running the {' and '.join(missing)} of "
-                             f"{spec.capture.file} (no stored rows of them in "
-                             f"{spec.capture.out})\n")
-        # into the scratch folder: a report writes nothing but its PDF
-        scratch_study = dataclasses.replace(spec.capture, out=Path(scratch) / "capture")
-        ran = _run_missing(scratch_study, stored, jobs)
-        stored = {"maps": ran["rows"], "limits": ran["limit_rows"]}
-    source = {part: ("run for this report" if part in missing
-                     else f"read from {_relative(spec.capture.out)} (written by python -m "
-                          "beltsync.capture)") for part in ("maps", "limits")}
-    stored = {"rows": stored["maps"], "limit_rows": stored["limits"]}
-    maps = capture_maps(stored["rows"], spec.capture, Path(scratch))
-    return {"configurations": rows, "rows": stored["rows"],
-            "limit_rows": stored["limit_rows"], "summary": summarise(stored["rows"]),
-            "limits": belt_limits(stored["limit_rows"]), "maps": maps,
-            "capture_source": source["maps"], "limits_source": source["limits"],
-            "laws": spec.laws, "capture": spec.capture}
+            sys.stderr.write(f"  report: running the sweeps {', '.join(missing)} of "
+                             f"{capture.file} (no stored tables of them in "
+                             f"{capture.out})\n")
+        # into the scratch folder (the stored tables copied there): a report writes
+        # nothing but its PDF
+        study = dataclasses.replace(capture, out=Path(scratch) / "capture")
+        for part in stored:
+            shutil.copytree(capture.folder(part), study.folder(part), dirs_exist_ok=True)
+    ran = run_capture(study, jobs=jobs, progress=progress, figures=False)
 
-
-def _run_missing(scratch_study, stored: dict, jobs: int) -> dict:
-    """Run a capture study in a scratch folder, reusing the parts in `stored`."""
-    from beltsync.capture.study import run_capture, write_rows
-    folder = scratch_study.out
-    folder.mkdir(parents=True, exist_ok=True)
-    if stored:   # put the stored parts where run_capture finds them
-        import json
-        for part, name in (("maps", "capture.csv"), ("limits", "limits.csv")):
-            if part in stored:
-                write_rows(stored[part], folder / name, parquet=False)
-        (folder / "fingerprint.json").write_text(json.dumps(
-            {p: scratch_study.fingerprints()[p] for p in stored}), encoding="utf-8")
-    return run_capture(scratch_study, jobs=jobs, figures=False, reuse=tuple(stored))
+    def source(parts):
+        if any(part in missing for part in parts):
+            return "run for this report"
+        return (f"read from {_relative(capture.out)} (the tables of beltsync sweep, "
+                "written by python -m beltsync.capture)")
+    maps = capture_maps(ran["rows"], capture, Path(scratch))
+    return {"configurations": rows, "rows": ran["rows"], "limit_rows": ran["limit_rows"],
+            "summary": ran["summary"], "limits": ran["limits"], "maps": maps,
+            "capture_source": source([p for p in capture.sweeps if p != "limits"]),
+            "limits_source": source(["limits"]), "laws": spec.laws, "capture": capture}
 
 
 def _number(value, digits=3):
@@ -235,12 +223,13 @@ def capture_section(doc, outcome) -> None:
     g = outcome.guidance
     study = g["capture"]
     doc.heading("Where each law catches: capture-region maps", 1)
-    x0, x1, y0, y1, n = study.grid
+    x0, x1, y0, y1, nx, ny = study.grid
     doc.paragraph(
-        f"The tip's start point is swept over a {n} x {n} grid of cell centres on "
+        f"The tip's start point is swept over a {nx} x {ny} grid of cell centres on "
         f"[{x0:g}, {x1:g}] x [{y0:g}, {y1:g}] m; the points within the arm's reach "
-        f"(radius a1 + a2 = 2.5 m) are run, with the belt speeds and v_Pe of the study "
-        f"{Path(study.file).name} and noise seed {study.seed}, 2 s to catch. A miss is "
+        f"(radius a1 + a2 = 2.5 m) are run, with the belt speeds and v_Pe of the sweeps "
+        f"{', '.join(Path(m.file).name for m in study.map_sweeps)} and noise seed "
+        f"{study.seed}, 2 s to catch. A miss is "
         "classed by what held most of the time after the start-up ramp: the law's "
         "no-solution flag (no solution), a commanded joint speed at the 20 rad/s limit "
         "(joint limit), or neither (time out). The rows were "

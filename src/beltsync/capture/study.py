@@ -9,31 +9,33 @@ studies/capture.yaml``)::
     guidance:
       ...
       capture:
-        grid: {x: [-2.5, 2.5], y: [-2.5, 2.5], points: 40}  # cell centres, points^2
-        maps:                          # each: every law x belt speed x v_Pe, on the grid
-          - {laws: [lhg, pursuit, pn, soft], v_belt: [0.5, 1.5, 2.5], v_Pe: [3.0]}
-        limits:                        # the belt speed up to which a law catches from
-          law: lhg                     # given start points (a ladder of speeds)
-          points: [[-0.5, -0.5], [-1.0, -0.5]]
-          v_Pe: [1.0, 3.0, 3.75, 4.25]
-          v_belt: {from: 0.25, to: 4.0, step: 0.25}
-        seed: 1                        # noise realisation of every run
-        out: ../reports/capture        # where the tables and figures go
+        maps: [capture_map.yaml, capture_map_lhg.yaml]   # sweep studies: each a map group
+        limits: capture_limits.yaml                      # a sweep study: the belt speed
+                                                         # ladder from given start points
+        out: ../reports/capture                          # where tables and figures go
 
-``capture:`` may instead name another study file whose section it is.
+``capture:`` may instead name another study file whose section it is. Each map and the
+limits are sweeps (``beltsync sweep FILE``, :mod:`beltsync.sweep`) of the engagement
+with a choice of diagrams named by law (``diagram: {lhg: ..., soft: {file: ...,
+blocks: {guidance: {type: guidance_soft, ...}}}}``) and the metrics ``table3`` and
+``engagement``. A map sweeps ``x_P0`` and ``y_P0`` over evenly spaced cell centres
+(``{from, to, count}``: the figures' cells), ``v_belt`` and ``v_Pe``; the limits sweep
+the start points (``x_P0``, ``y_P0``), ``v_Pe`` and a ladder of ``v_belt``.
 
-``python -m beltsync.capture studies/capture.yaml`` runs it (:func:`run_capture`) and
-writes ``capture.csv`` (one row per run, unreachable start points included, a failed
-run a row with its reason), ``limits.csv``, ``summary.csv`` and ``summary.txt`` (the
-capture fraction and medians per law, belt speed and v_Pe), ``capture.parquet`` where
-pyarrow is installed, and the maps (``map_*.png``, :mod:`beltsync.capture.figures`).
+``python -m beltsync.capture studies/capture.yaml`` runs each sweep whose table is not
+in ``out/<sweep study>/`` already (``runs.parquet`` with the sweep's fingerprint in
+``summary.json``, as ``beltsync sweep FILE --out out/<sweep study>`` writes it, on any
+scheduler), then reads the tables (:func:`run_capture`) and writes ``capture.csv`` (one
+row per run: unreachable start points and failed runs included),
+``limits.csv``, ``summary.csv`` and ``summary.txt`` (the capture fraction and medians
+per law, belt speed and v_Pe), and the maps (``map_*.png``,
+:mod:`beltsync.capture.figures`).
 """
 
 from __future__ import annotations
 
 import csv
 import json
-import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,48 +43,81 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.capture.laws import LAWS
-from beltsync.capture.runs import ROW_FIELDS, grid_points, run_rows
+from beltsync.capture.runs import ROW_FIELDS, capture_row
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
-from beltsync.errors import DiagramError
+from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["CaptureStudy", "load_capture", "grid_points", "map_tasks", "limit_tasks",
-           "run_capture", "stored_rows", "summarise", "belt_limits", "read_rows", "write_rows"]
+__all__ = ["CaptureStudy", "load_capture", "capture_from_mapping", "run_capture",
+           "stored_rows", "summarise", "belt_limits", "read_rows", "write_rows",
+           "MAP_PARAMETERS"]
 
-_KEYS = ("grid", "maps", "limits", "seed", "out")
+_KEYS = ("maps", "limits", "out")
+#: What a map sweeps, besides the law: the start point (the figures' cells) and speeds.
+MAP_PARAMETERS = ("x_P0", "y_P0", "v_belt", "v_Pe")
+#: The metric sets a capture sweep must ask for.
+_SETS = ("table3", "engagement")
 
 
 @dataclass(frozen=True)
 class CaptureStudy:
-    """A capture study file, checked."""
+    """A capture study, checked: its map sweeps and ladder sweep
+    (:class:`~beltsync.sweep.spec.SweepSpec`) and its output folder."""
 
     name: str
     file: str
-    grid: tuple            # (x_min, x_max, y_min, y_max, points)
-    maps: tuple            # of (laws, v_belt values, v_Pe values)
-    limits: dict | None    # law, points, v_Pe, v_belt (list)
-    seed: int
+    map_sweeps: tuple
+    limits_sweep: object | None
     out: Path
 
-    def fingerprints(self) -> dict:
-        """What the stored rows depend on, as texts: ``maps`` for ``capture.csv`` (grid,
-        maps, seed), ``limits`` for ``limits.csv`` (the ladder, seed). Stored rows belong
-        to this study when their fingerprint matches (``fingerprint.json``)."""
-        return {"maps": json.dumps({"grid": self.grid, "maps": self.maps,
-                                    "seed": self.seed}),
-                "limits": json.dumps({"limits": self.limits, "seed": self.seed})}
+    @property
+    def xs(self) -> np.ndarray:
+        """The cells' x centres (m), of the first map."""
+        return np.array(dict(self.map_sweeps[0].grid)["x_P0"])
+
+    @property
+    def ys(self) -> np.ndarray:
+        """The cells' y centres (m), of the first map."""
+        return np.array(dict(self.map_sweeps[0].grid)["y_P0"])
+
+    @property
+    def grid(self) -> tuple:
+        """``(x_min, x_max, y_min, y_max, nx, ny)``: the cells' outer edges (m) and
+        counts."""
+        xs, ys = self.xs, self.ys
+        dx, dy = (xs[-1] - xs[0]) / (xs.size - 1), (ys[-1] - ys[0]) / (ys.size - 1)
+        return (float(xs[0] - dx / 2), float(xs[-1] + dx / 2), float(ys[0] - dy / 2),
+                float(ys[-1] + dy / 2), xs.size, ys.size)
+
+    @property
+    def maps(self) -> tuple:
+        """``(laws, v_belt values, v_Pe values)`` of each map sweep."""
+        out = []
+        for spec in self.map_sweeps:
+            grid = dict(spec.grid)
+            out.append((tuple(c.name for c in spec.choices), grid["v_belt"], grid["v_Pe"]))
+        return tuple(out)
+
+    @property
+    def seed(self):
+        """The noise seed of the maps' runs."""
+        seeds = self.map_sweeps[0].seeds
+        return seeds[0] if seeds else None
+
+    @property
+    def sweeps(self) -> dict:
+        """``{part: SweepSpec}``: ``map1``, ``map2``, ... and ``limits``."""
+        out = {f"map{i + 1}": spec for i, spec in enumerate(self.map_sweeps)}
+        if self.limits_sweep is not None:
+            out["limits"] = self.limits_sweep
+        return out
+
+    def folder(self, part: str) -> Path:
+        """Where the table of `part` goes: ``out/<its sweep study's name>``."""
+        return self.out / self.sweeps[part].name
 
 
 def _fail(message, file, line, field):
     raise DiagramError(message, file=file, line=line, field=field)
-
-
-def _numbers(value, file, line, field, positive=False) -> list:
-    if not isinstance(value, list) or not value or any(
-            isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
-        _fail("expected a list of numbers", file, line, field)
-    if positive and any(v <= 0 for v in value):
-        _fail("expected positive numbers", file, line, field)
-    return [float(v) for v in value]
 
 
 def load_capture(path) -> CaptureStudy:
@@ -108,115 +143,67 @@ def load_capture(path) -> CaptureStudy:
     return capture_from_mapping(data, str(top["study"]), file, path.resolve().parent)
 
 
+def _sweep(name, file, line, where, base, kind) -> object:
+    """The sweep study `name` (relative to `base`), checked for what a capture needs."""
+    from beltsync.sweep.spec import load_sweep
+    path = (base / str(name)).resolve()
+    if not isinstance(name, str) or not path.is_file():
+        _fail(f"no sweep study {name!r} (looked for {path})", file, line, where)
+    try:
+        spec = load_sweep(path)
+    except BeltsyncError as error:
+        _fail(f"the sweep does not load: {error}", file, line, where)
+    grid = dict(spec.grid)
+    needed = MAP_PARAMETERS if kind == "map" else ("v_belt",)
+    missing = [p for p in needed if p not in grid]
+    if missing:
+        _fail(f"{path.name}: a {kind} sweeps {', '.join(needed)} in its grid (missing: "
+              f"{', '.join(missing)})", file, line, where)
+    if kind == "map" and any(len(grid[p]) < 2 or isinstance(grid[p][0], str)
+                             for p in ("x_P0", "y_P0")):
+        _fail(f"{path.name}: x_P0 and y_P0 need at least two numbers each (the cells)",
+              file, line, where)
+    if not spec.choices or any(c.name not in LAWS for c in spec.choices):
+        _fail(f"{path.name}: its diagram is a choice named by law ({', '.join(LAWS)})",
+              file, line, where)
+    asked = {text for column, text in spec.metrics if column is None}
+    if not set(_SETS) <= asked:
+        _fail(f"{path.name}: a capture sweep asks for the metrics {', '.join(_SETS)}",
+              file, line, where)
+    return spec
+
+
 def capture_from_mapping(data, name: str, file: str, base: Path) -> CaptureStudy:
     """Check a ``capture:`` mapping of `file` (paths relative to `base`)."""
     if not isinstance(data, LineDict):
-        _fail("expected {grid, maps, limits, seed, out}", file, None, "guidance.capture")
+        _fail("expected {maps: [FILE, ...], limits: FILE, out: DIR}", file, None,
+              "guidance.capture")
     for key in data:
         if key not in _KEYS:
             _fail(f"unknown key {key!r} (allowed: {', '.join(_KEYS)})", file,
                   data.line_of(key), f"guidance.capture.{key}")
-    grid = data.get("grid")
-    if not isinstance(grid, LineDict) or set(grid) != {"x", "y", "points"}:
-        _fail("expected {x: [min, max], y: [min, max], points: N}", file,
-              data.line_of("grid") if "grid" in data else data.line,
-              "guidance.capture.grid")
-    x = _numbers(grid["x"], file, grid.line_of("x"), "guidance.capture.grid.x")
-    y = _numbers(grid["y"], file, grid.line_of("y"), "guidance.capture.grid.y")
-    points = grid["points"]
-    if len(x) != 2 or len(y) != 2 or x[0] >= x[1] or y[0] >= y[1]:
-        _fail("expected [min, max] with min < max", file, grid.line, "guidance.capture.grid")
-    if isinstance(points, bool) or not isinstance(points, int) or points < 2:
-        _fail(f"expected a whole number >= 2, got {points!r}", file,
-              grid.line_of("points"), "guidance.capture.grid.points")
-    maps = []
     items = data.get("maps")
     if not isinstance(items, LineList) or not items:
-        _fail("expected a list of {laws: [...], v_belt: [...], v_Pe: [...]}", file,
+        _fail("expected a list of sweep study files", file,
               data.line_of("maps") if "maps" in data else data.line,
               "guidance.capture.maps")
-    for i, item in enumerate(items):
-        where = f"guidance.capture.maps[{i}]"
-        if not isinstance(item, LineDict) or set(item) != {"laws", "v_belt", "v_Pe"}:
-            _fail("expected {laws: [...], v_belt: [...], v_Pe: [...]}", file,
-                  items.line_of(i), where)
-        laws = item["laws"]
-        if not isinstance(laws, list) or not laws or any(law not in LAWS for law in laws):
-            _fail(f"expected a list of laws ({', '.join(LAWS)})", file,
-                  item.line_of("laws"), f"{where}.laws")
-        maps.append((tuple(laws),
-                     tuple(_numbers(item["v_belt"], file, item.line_of("v_belt"),
-                                    f"{where}.v_belt", positive=True)),
-                     tuple(_numbers(item["v_Pe"], file, item.line_of("v_Pe"),
-                                    f"{where}.v_Pe", positive=True))))
+    maps = tuple(_sweep(item, file, items.line_of(i), f"guidance.capture.maps[{i}]", base,
+                        "map") for i, item in enumerate(items))
+    names = [spec.name for spec in maps]
     limits = None
     if "limits" in data:
-        spec = data["limits"]
-        if not isinstance(spec, LineDict) or set(spec) != {"law", "points", "v_Pe",
-                                                           "v_belt"}:
-            _fail("expected {law, points, v_Pe, v_belt: {from, to, step}}", file,
-                  data.line_of("limits"), "guidance.capture.limits")
-        if spec["law"] not in LAWS:
-            _fail(f"expected one of {', '.join(LAWS)}", file, spec.line_of("law"),
-                  "guidance.capture.limits.law")
-        pts = spec["points"]
-        if not isinstance(pts, list) or not pts or any(
-                not isinstance(p, list) or len(p) != 2 for p in pts):
-            _fail("expected a list of [x, y] points (m)", file, spec.line_of("points"),
-                  "guidance.capture.limits.points")
-        ladder = spec["v_belt"]
-        if not isinstance(ladder, dict) or set(ladder) != {"from", "to", "step"} or any(
-                isinstance(v, bool) or not isinstance(v, (int, float)) or v <= 0
-                for v in ladder.values()) or ladder["from"] > ladder["to"]:
-            _fail("expected {from: v, to: v, step: dv}, positive, from <= to", file,
-                  spec.line_of("v_belt"), "guidance.capture.limits.v_belt")
-        n = int(math.floor((ladder["to"] - ladder["from"]) / ladder["step"] + 1e-9)) + 1
-        limits = {"law": spec["law"],
-                  "points": [tuple(_numbers(p, file, spec.line_of("points"),
-                                            "guidance.capture.limits.points")) for p in pts],
-                  "v_Pe": _numbers(spec["v_Pe"], file, spec.line_of("v_Pe"),
-                                   "guidance.capture.limits.v_Pe", positive=True),
-                  "v_belt": [round(ladder["from"] + k * ladder["step"], 10)
-                             for k in range(n)]}
-    seed = data.get("seed", 1)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        _fail(f"expected a whole number >= 0, got {seed!r}", file, data.line_of("seed"),
-              "guidance.capture.seed")
+        limits = _sweep(data["limits"], file, data.line_of("limits"),
+                        "guidance.capture.limits", base, "ladder")
+        names.append(limits.name)
+    if len(set(names)) != len(names):
+        _fail("two sweeps of the study have the same name (their tables would share a "
+              "folder)", file, data.line_of("maps"), "guidance.capture.maps")
     out = base / str(data.get("out", f"../reports/{name}"))
-    return CaptureStudy(name, file, (x[0], x[1], y[0], y[1], int(points)), tuple(maps),
-                        limits, int(seed), out.resolve())
+    return CaptureStudy(name, file, maps, limits, out.resolve())
 
 
-def map_tasks(study: CaptureStudy) -> list:
-    """Every run of the maps: law x belt speed x v_Pe x grid point."""
-    xs, ys = grid_points(study.grid)
-    tasks = []
-    for laws, belts, engagement_speeds in study.maps:
-        for law in laws:
-            for v_belt in belts:
-                for v_Pe in engagement_speeds:
-                    for y in ys:
-                        for x in xs:
-                            tasks.append({"law": law, "x_P0": float(x), "y_P0": float(y),
-                                          "v_belt": v_belt, "v_Pe": v_Pe,
-                                          "seed": study.seed})
-    return tasks
-
-
-def limit_tasks(study: CaptureStudy) -> list:
-    """The runs of ``limits``: each start point x v_Pe x the ladder of belt speeds."""
-    if study.limits is None:
-        return []
-    spec = study.limits
-    return [{"law": spec["law"], "x_P0": x, "y_P0": y, "v_belt": v_belt, "v_Pe": v_Pe,
-             "seed": study.seed}
-            for (x, y) in spec["points"] for v_Pe in spec["v_Pe"]
-            for v_belt in spec["v_belt"]]
-
-
-def write_rows(rows: list, path: Path, parquet: bool = True) -> list:
-    """Write rows as CSV (and Parquet beside it where pyarrow is installed); returns
-    the files written."""
+def write_rows(rows: list, path: Path) -> list:
+    """Write capture rows as CSV; returns the files written."""
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="", encoding="utf-8") as stream:
         writer = csv.DictWriter(stream, fieldnames=ROW_FIELDS)
@@ -224,17 +211,7 @@ def write_rows(rows: list, path: Path, parquet: bool = True) -> list:
         for row in rows:
             writer.writerow({k: ("" if row.get(k) is None else row.get(k))
                              for k in ROW_FIELDS})
-    files = [path]
-    if parquet:
-        try:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-        except ImportError:
-            return files
-        table = pa.Table.from_pylist([{k: row.get(k) for k in ROW_FIELDS} for row in rows])
-        pq.write_table(table, path.with_suffix(".parquet"))
-        files.append(path.with_suffix(".parquet"))
-    return files
+    return [path]
 
 
 _NUMERIC = {f for f in ROW_FIELDS if f not in ("law", "outcome", "stop_reason", "message",
@@ -348,56 +325,88 @@ def summary_text(summary: list, limits: list) -> str:
 
 
 def stored_rows(study: CaptureStudy) -> dict:
-    """The rows in ``study.out`` that belong to `study`: ``{"maps": rows}`` and/or
-    ``{"limits": rows}``, each present only where its fingerprint matches."""
-    out = study.out
-    try:
-        stored = json.loads((out / "fingerprint.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return {}
+    """The sweep tables in ``study.out`` that belong to `study`: ``{part: sweep rows}``
+    for each part (``map1``, ..., ``limits``) whose ``summary.json`` carries the
+    fingerprint of the part's sweep as it is now."""
+    from beltsync.sweep import fingerprint, read_table
     found = {}
-    for part, name in (("maps", "capture.csv"), ("limits", "limits.csv")):
-        if isinstance(stored, dict) and stored.get(part) == study.fingerprints()[part]:
+    for part, spec in study.sweeps.items():
+        folder = study.folder(part)
+        try:
+            stored = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(stored, dict) and stored.get("fingerprint") == fingerprint(spec):
             try:
-                found[part] = read_rows(out / name)
-            except OSError:
+                found[part] = read_table(folder)
+            except (OSError, ImportError, ValueError):
                 pass
     return found
 
 
-def run_capture(study: CaptureStudy, jobs: int = 0, progress=None,
-                figures: bool = True, reuse: tuple = ()) -> dict:
-    """Run the maps and the limits of `study` and write everything into ``study.out``.
+def _fixed(spec) -> dict:
+    """The map parameters a sweep does not vary: its overrides, else the diagram's."""
+    from beltsync.sweep.diagrams import load_choice
+    grid = dict(spec.grid)
+    model = None
+    out = {}
+    for name in MAP_PARAMETERS:
+        if name in grid:
+            continue
+        if name in spec.fixed and not isinstance(spec.fixed[name], str):
+            out[name] = float(spec.fixed[name])
+            continue
+        model = model or load_choice(spec.diagrams[0], dict(spec.fixed))
+        out[name] = float(model.params[name])
+    return out
+
+
+def run_capture(study: CaptureStudy, jobs: int = 0, progress: bool = True,
+                figures: bool = True, rerun: bool = False, scheduler: str = "local",
+                address: str | None = None) -> dict:
+    """Run the sweeps of `study` that have no table of theirs in ``study.out`` (all with
+    `rerun`), read every table and write the capture's tables and figures into
+    ``study.out``.
 
     Parameters
     ----------
     study : CaptureStudy
-        From :func:`load_capture`; its ``out`` folder receives the tables and
-        figures.
-    jobs : int
-        Worker processes, as :func:`beltsync.capture.runs.run_rows` takes them.
-    progress : callable, optional
-        Called with ``(done, total)`` as rows come in.
+        From :func:`load_capture`.
+    jobs, scheduler, address
+        As :func:`beltsync.sweep.run_sweep` takes them.
+    progress : bool
+        Show the sweeps' progress bars.
     figures : bool
         Also draw the map figures.
-    reuse : tuple of {"maps", "limits"}
-        Parts whose rows are taken from ``study.out`` instead of run, where they belong
-        to this study (:func:`stored_rows`); the others are run.
+    rerun : bool
+        Run every sweep, even those whose table is stored.
 
     Returns
     -------
     dict
-        ``rows``, ``limit_rows``, ``summary``, ``limits``, ``seconds``, ``runs_per_s``,
-        ``ran`` (the parts run), ``files``, ``text``.
+        ``rows`` (the maps'), ``limit_rows``, ``summary``, ``limits``, ``seconds``,
+        ``runs``, ``runs_per_s`` (of the sweeps run), ``ran`` (the parts run),
+        ``files``, ``text``.
     """
+    from beltsync.sweep import run_sweep
     start = time.perf_counter()
-    stored = {k: v for k, v in stored_rows(study).items() if k in reuse}
-    ran_parts = [part for part in ("maps", "limits") if part not in stored]
-    rows = stored.get("maps") or run_rows(map_tasks(study), jobs=jobs, progress=progress)
-    limit_rows = stored.get("limits")
-    if limit_rows is None:
-        limit_rows = run_rows(limit_tasks(study), jobs=jobs, progress=progress)
+    tables = {} if rerun else stored_rows(study)
+    ran, runs = [], 0
+    for part, spec in study.sweeps.items():
+        if part in tables:
+            continue
+        folder = study.folder(part)
+        run_sweep(spec, folder, scheduler=scheduler, address=address, jobs=jobs,
+                  progress=progress)
+        from beltsync.sweep import read_table
+        tables[part] = read_table(folder)
+        ran.append(part)
+        runs += spec.size
     seconds = time.perf_counter() - start
+    rows = [capture_row(r, _fixed(spec)) for part, spec in study.sweeps.items()
+            if part != "limits" for r in tables[part]]
+    limit_rows = ([capture_row(r, _fixed(study.limits_sweep)) for r in tables["limits"]]
+                  if study.limits_sweep is not None else [])
     summary = summarise(rows)
     limits = belt_limits(limit_rows)
     out = study.out
@@ -407,18 +416,16 @@ def run_capture(study: CaptureStudy, jobs: int = 0, progress=None,
         writer = csv.DictWriter(stream, fieldnames=list(summary[0]))
         writer.writeheader()
         writer.writerows(summary)
-    ran = sum(r["outcome"] != "unreachable" for part, group in
-              (("maps", rows), ("limits", limit_rows)) if part in ran_parts for r in group)
     text = summary_text(summary, limits)
-    text += (f"\n\nthis command ran {', '.join(ran_parts) or 'nothing'}: {ran} runs in "
-             f"{seconds:.0f} s, {ran / max(seconds, 1e-9):.1f} runs/s"
-             + (f"; reused the stored {', '.join(stored)}" if stored else ""))
+    stored = [part for part in study.sweeps if part not in ran]
+    text += (f"\n\nthis command ran {', '.join(ran) or 'nothing'}: {runs} runs in "
+             f"{seconds:.0f} s, {runs / max(seconds, 1e-9):.1f} runs/s"
+             + (f"; read the stored tables of {', '.join(stored)}" if stored else ""))
     (out / "summary.txt").write_text(text + "\n", encoding="utf-8")
-    (out / "fingerprint.json").write_text(json.dumps(study.fingerprints()), encoding="utf-8")
     files += [out / "summary.csv", out / "summary.txt"]
     if figures:
         from beltsync.capture.figures import capture_maps
         files += capture_maps(rows, study, out)
     return {"rows": rows, "limit_rows": limit_rows, "summary": summary, "limits": limits,
-            "seconds": seconds, "runs_per_s": ran / max(seconds, 1e-9), "ran": ran_parts,
-            "files": files, "text": text}
+            "seconds": seconds, "runs": runs, "runs_per_s": runs / max(seconds, 1e-9),
+            "ran": ran, "files": files, "text": text}
