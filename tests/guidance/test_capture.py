@@ -1,6 +1,7 @@
 """Capture studies on a tiny grid: every grid point is a row, a failed run is a row,
 the summary and the limits follow from the rows, the report shows the runs' numbers,
-and each law's engagement agrees between the compiled and the python engines."""
+the shipped studies sweep what docs/guidance.md says, and each law's engagement agrees
+between the compiled and the python engines."""
 
 from pathlib import Path
 
@@ -9,13 +10,16 @@ import pytest
 
 import beltsync
 from beltsync.capture.laws import LAWS, engagement_model
-from beltsync.capture.runs import ROW_FIELDS, reachable, run_row
-from beltsync.capture.study import (belt_limits, grid_points, load_capture, map_tasks,
-                                    read_rows, run_capture, write_rows)
+from beltsync.capture.runs import ROW_FIELDS, capture_row, configuration_rows, reachable
+from beltsync.capture.study import (belt_limits, load_capture, read_rows, run_capture,
+                                    write_rows)
 from beltsync.errors import DiagramError
+
+pytest.importorskip("pyarrow")
 
 HERE = Path(__file__).parent
 TINY = HERE / "tiny_capture.yaml"
+STUDIES = HERE.parent.parent / "studies"
 
 
 @pytest.fixture(scope="module")
@@ -23,14 +27,15 @@ def tiny(tmp_path_factory):
     import dataclasses
     study = load_capture(TINY)
     out = tmp_path_factory.mktemp("capture")
-    return run_capture(dataclasses.replace(study, out=out), jobs=1), study, out
+    return (run_capture(dataclasses.replace(study, out=out), jobs=1, progress=False),
+            study, out)
 
 
 def test_every_grid_point_is_a_row(tiny):
     outcome, study, out = tiny
-    xs, ys = grid_points(study.grid)
     # cell centres of a 4 x 4 grid over [-2.5, 2.5]^2: +-0.625 and +-1.875 m
-    np.testing.assert_allclose(xs, [-1.875, -0.625, 0.625, 1.875])
+    np.testing.assert_allclose(study.xs, [-1.875, -0.625, 0.625, 1.875])
+    assert study.grid == (-2.5, 2.5, -2.5, 2.5, 4, 4)
     rows = outcome["rows"]
     assert len(rows) == 2 * 16        # two laws, one belt speed, one v_Pe
     unreachable = [r for r in rows if r["outcome"] == "unreachable"]
@@ -39,6 +44,9 @@ def test_every_grid_point_is_a_row(tiny):
     assert all(abs(r["x_P0"]) == abs(r["y_P0"]) == 1.875 for r in unreachable)
     assert read_rows(out / "capture.csv") == rows     # numbers exactly, through repr
     assert (out / "map_1_v1.png").is_file()
+    # the sweeps' own tables, with their fingerprints, beside the capture's
+    assert (out / "tiny_map" / "runs.parquet").is_file()
+    assert (out / "tiny_limits" / "summary.json").is_file()
 
 
 def test_summary_and_limits_follow_from_the_rows(tiny):
@@ -67,38 +75,54 @@ def test_belt_limits_of_a_made_up_ladder():
     assert limit["also_catches_at"] == [2.0]
 
 
-def test_a_failed_run_is_a_row():
-    row = run_row({"law": "lhg", "x_P0": -0.5, "y_P0": -0.5, "v_belt": 1.0,
-                   "v_Pe": -1.0})                 # the start-up ramp refuses v_Pe <= 0
-    assert row["outcome"] == "error" and "v_Pe" in row["message"]
-    assert set(row) == set(ROW_FIELDS)
+def test_failed_runs_are_rows_unreachable_or_error():
     assert not reachable(2.0, 1.6) and reachable(-0.5, -0.5)
+    base = {"index": 0, "diagram": "soft", "v_belt": 1.0, "v_Pe": 3.0, "seed": 1,
+            "stop_reason": "error", "message": "DiagramError: ..."}
+    out = capture_row({**base, "x_P0": 2.0, "y_P0": 1.6})
+    assert out["outcome"] == "unreachable" and out["law"] == "soft"
+    assert set(out) == set(ROW_FIELDS)
+    assert capture_row({**base, "x_P0": -0.5, "y_P0": -0.5})["outcome"] == "error"
 
 
 def test_rows_survive_csv(tmp_path):
-    row = run_row({"law": "pursuit", "x_P0": 3.0, "y_P0": 0.0, "v_belt": 1.0, "v_Pe": 1.0})
-    write_rows([row], tmp_path / "r.csv", parquet=False)
-    assert read_rows(tmp_path / "r.csv")[0]["outcome"] == "unreachable"
+    row = capture_row({"diagram": "pursuit", "x_P0": 3.0, "y_P0": 0.0, "v_belt": 1.0,
+                       "v_Pe": 1.0, "stop_reason": "error"})
+    write_rows([row], tmp_path / "r.csv")
+    assert read_rows(tmp_path / "r.csv") == [row]
 
 
 def test_a_bad_capture_section_names_its_line(tmp_path):
-    text = TINY.read_text().replace("points: 4}", "points: 1}")
+    text = TINY.read_text().replace("maps: [tiny_map.yaml]", "maps: [nowhere.yaml]")
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    with pytest.raises(DiagramError, match=r"bad.yaml:7: guidance.capture.grid.points"):
+    with pytest.raises(DiagramError, match=r"bad.yaml:7: guidance.capture.maps\[0\]: "
+                                           r"no sweep study 'nowhere.yaml'"):
         load_capture(path)
 
 
-def test_map_tasks_cover_every_law_and_speed():
-    study = load_capture(HERE.parent.parent / "studies" / "capture.yaml")
-    tasks = map_tasks(study)
-    assert study.grid[4] >= 40      # the issue asks for at least 40 x 40
-    assert {t["law"] for t in tasks} == set(LAWS)
+def test_the_shipped_maps_sweep_every_law_with_table_2s_v_pe():
+    """What docs/guidance.md says the maps are: a 40 x 40 grid (the issue asks for at
+    least that), every law with the composite beltsync.capture.laws names, configuration
+    2's v_Pe for every law and configurations 5's and 1's for LHG, as
+    diagrams/scenarios.yaml gives them."""
+    from beltsync.paper.scenarios import load_scenarios
+    study = load_capture(STUDIES / "capture.yaml")
+    table2 = {c.conf: float(c.parameters["v_Pe"]) for c in
+              load_scenarios(STUDIES.parent / "diagrams" / "scenarios.yaml").configurations}
+    assert study.maps == ((tuple(LAWS), (0.5, 1.5, 2.5), (table2[2],)),
+                          (("lhg",), (0.5, 1.5, 2.5), tuple(sorted((table2[5], table2[1])))))
+    assert study.grid == (-2.5, 2.5, -2.5, 2.5, 40, 40)
+    for choice in study.map_sweeps[0].choices:
+        types = dict(dict(choice.blocks).get("guidance", ()))
+        assert types.get("type", "guidance") == LAWS[choice.name]
     # lattice count in units of 1/16 m: centres (2i - 39, 2j - 39) within radius 40
     inside = sum((2 * i - 39) ** 2 + (2 * j - 39) ** 2 <= 1600
                  for i in range(40) for j in range(40))
-    assert sum(reachable(t["x_P0"], t["y_P0"]) for t in tasks
-               if t["law"] == "pursuit" and t["v_belt"] == 0.5) == inside == 1264
+    assert sum(reachable(x, y) for x in study.xs for y in study.ys) == inside == 1264
+    ladder = dict(study.limits_sweep.grid)
+    assert ladder["v_Pe"] == tuple(sorted(set(table2.values())))
+    assert ladder["v_belt"] == tuple(0.25 * k for k in range(1, 33))
 
 
 @pytest.mark.parametrize("law", list(LAWS))
@@ -120,24 +144,29 @@ def test_the_report_shows_the_runs_numbers(tmp_path):
     path, pages = beltsync.make_report(TINY, tmp_path / "tiny.pdf", progress=False)
     text = " ".join(page.extract_text() for page in pypdf.PdfReader(path).pages)
     assert pages == 3
-    lhg_1 = run_row({"law": "lhg", "x_P0": -0.5, "y_P0": -0.5, "v_belt": 0.5,
-                     "v_Pe": 4.25, "seed": 1})
-    # configuration 1 under LHG: its engagement time, as the report prints it (4 digits)
-    assert f"{lhg_1['engagement_time_s']:.4g}" in text
+    # configuration 1 under LHG, run alone: its engagement time, as the report prints it
+    # (4 digits)
+    from beltsync.sim.run import simulate
+    alone = simulate(beltsync.diagram.resolve.load_model(
+        STUDIES.parent / "diagrams" / "engagement.yaml",
+        {"x_P0": -0.5, "y_P0": -0.5, "v_belt": 0.5, "v_Pe": 4.25, "seed": 1}))
+    assert alone.stop_reason == "condition"
+    assert f"{alone.stop_time:.4g}" in text
     assert "Does the paper's claim hold?" in text
     assert not (HERE / "tiny_out").exists()     # the report writes only its PDF
 
 
-def test_stored_parts_are_reused_only_when_they_belong_to_the_study(tiny):
+def test_stored_tables_are_reused_only_when_they_belong_to_the_study(tiny):
     import dataclasses
     outcome, study, out = tiny
     again = run_capture(dataclasses.replace(study, out=out), jobs=1, figures=False,
-                        reuse=("maps", "limits"))
+                        progress=False)
     assert again["ran"] == [] and again["rows"] == outcome["rows"]
     # another ladder: the stored limits no longer belong to the study, the maps do
-    other = dataclasses.replace(study, out=out,
-                                limits={**study.limits, "v_belt": [0.5]})
-    rerun = run_capture(other, jobs=1, figures=False, reuse=("maps", "limits"))
+    other = dataclasses.replace(study, out=out, limits_sweep=dataclasses.replace(
+        study.limits_sweep, grid=tuple((n, v[:1] if n == "v_belt" else v)
+                                       for n, v in study.limits_sweep.grid)))
+    rerun = run_capture(other, jobs=1, figures=False, progress=False)
     assert rerun["ran"] == ["limits"] and len(rerun["limit_rows"]) == 1
 
 

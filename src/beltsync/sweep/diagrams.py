@@ -2,8 +2,8 @@
 
 A choice is a diagram file, or a file with some of its blocks changed
 (``{file: FILE, blocks: {guidance: {type: guidance_soft, catch_range:
-catch_tolerance}}}``: the block's type and/or parameters replaced, the rest of the file
-as written). The change is made on the file's checked structure in memory, in every
+catch_tolerance}}}``: the block's type and the parameters given replaced, a parameter
+given as ``null`` removed, the others and the rest of the file as written). The change is made on the file's checked structure in memory, in every
 process that runs the choice, so nothing is written to disk and composites and data
 files are found from the file's own folder as usual.
 """
@@ -54,6 +54,8 @@ def _edited_spec(file: str, blocks: tuple):
         for key, value in items:
             if key == "type":
                 kind = value
+            elif value is None:
+                params.pop(key, None)
             else:
                 params[key] = value
         changed[name] = BlockSpec(block.name, kind, params, block.line,

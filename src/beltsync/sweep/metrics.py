@@ -218,8 +218,8 @@ def resolve_metrics(items, logged: dict, paths: dict) -> MetricSet:
         if column is None and text in SETS:
             if text == "signals":
                 for label, size in logged.items():
-                    for function in FUNCTIONS:
-                        for k in ([None] if size == 1 else range(size)):
+                    for k in ([None] if size == 1 else range(size)):
+                        for function in FUNCTIONS:
                             name = label if k is None else f"{label}[{k}]"
                             extremes.append(Metric(f"{function}({name})", function, label, k))
                             order.append(extremes[-1])

@@ -384,8 +384,9 @@ def _choices(section: LineDict, file: str, base: Path) -> tuple:
                 _fail("expected {type: TYPE, PARAMETER: VALUE, ...}", file,
                       blocks.line_of(block), f"{where}.blocks.{block}")
             for key, value in items.items():
-                if isinstance(value, (LineDict, type(None))):
-                    _fail(f"{key}: expected a value (a number, a list or an expression)",
+                if isinstance(value, LineDict) or (value is None and key == "type"):
+                    _fail(f"{key}: expected a value (a number, a list or an expression; "
+                          "null removes a parameter)",
                           file, items.line_of(key), f"{where}.blocks.{block}.{key}")
             changes.append((str(block), tuple((str(k), _plain(v)) for k, v in items.items())))
         out.append(Choice(name, path, tuple(changes)))
