@@ -10,7 +10,7 @@ import pytest
 
 import beltsync
 from beltsync.capture.laws import LAWS, engagement_model
-from beltsync.capture.runs import ROW_FIELDS, capture_row, configuration_rows, reachable
+from beltsync.capture.runs import ROW_FIELDS, capture_row, reachable
 from beltsync.capture.study import (belt_limits, load_capture, read_rows, run_capture,
                                     write_rows)
 from beltsync.errors import DiagramError
@@ -146,8 +146,9 @@ def test_the_report_shows_the_runs_numbers(tmp_path):
     assert pages == 3
     # configuration 1 under LHG, run alone: its engagement time, as the report prints it
     # (4 digits)
+    from beltsync.diagram.resolve import load_model
     from beltsync.sim.run import simulate
-    alone = simulate(beltsync.diagram.resolve.load_model(
+    alone = simulate(load_model(
         STUDIES.parent / "diagrams" / "engagement.yaml",
         {"x_P0": -0.5, "y_P0": -0.5, "v_belt": 0.5, "v_Pe": 4.25, "seed": 1}))
     assert alone.stop_reason == "condition"
@@ -180,3 +181,45 @@ def test_a_torque_limit_saturates_the_applied_torque():
     inside = np.all(np.abs(wanted) < [300.0, 100.0], axis=1)
     np.testing.assert_array_equal(applied[inside], wanted[inside])
     assert np.any(~inside)          # and the limit acts in this start-up
+
+
+def test_a_capture_row_is_the_run_through_model_simulate():
+    """Rows of the tiny map run as one chunk crossing from LHG to the soft catch
+    (batched per law, logs kept for the engagement metrics) against the same runs made
+    alone through the public API on the law's diagram as beltsync.capture.laws builds it
+    (a dict, with the torque limit block at its never-reached default), the metrics
+    recomputed here from the logged signals."""
+    from beltsync.capture.laws import engagement_spec
+    from beltsync.sweep.cases import cases
+    from beltsync.sweep.runner import run_chunk
+    spec = load_capture(TINY).map_sweeps[0]
+    chunk = [c for c in cases(spec, 13, 19)
+             if reachable(c.values["x_P0"], c.values["y_P0"])]
+    assert {c.diagram for c in chunk} == {"lhg", "soft"}
+    for case, row in zip(chunk, run_chunk(spec, chunk)):
+        run = beltsync.load(engagement_spec(case.diagram),
+                            set={**case.values, "seed": case.seed}).simulate(
+            engine="compiled")
+        assert row["stop_reason"] == run.stop_reason == "condition"
+        # the same arithmetic in two generated modules (one with the extra saturation
+        # block, which passes every torque unchanged): equal to the last bit when
+        # measured; 1e-12 leaves room for another choice of fused operations
+        assert row["stop_time"] == pytest.approx(run.stop_time, rel=1e-12)
+        t = np.asarray(run.time)
+        tau, speed = np.asarray(run["tau_applied"]), np.asarray(run["theta_dot"])
+        relative = np.asarray(run["tip_velocity"])[-1] - np.asarray(run["slot_velocity"])[-1]
+        path = np.sum(np.hypot(*np.diff(np.asarray(run["tip_position"]), axis=0).T))
+        power = np.abs(np.sum(tau * speed, axis=1))
+        energy = np.sum((power[1:] + power[:-1]) / 2 * np.diff(t))      # trapezoids
+        wanted = {"impact_speed_m_s": np.hypot(*relative),
+                  "peak_torque1_N_m": np.max(np.abs(tau[:, 0])),
+                  "peak_torque2_N_m": np.max(np.abs(tau[:, 1])),
+                  "max_joint_speed_rad_s": np.max(np.abs(speed)),
+                  "energy_J": energy, "path_length_m": path,
+                  "miss_distance_m": np.min(run["range"]),
+                  "vP_max_m_s": np.max(run["tip_speed"])}
+        for name, value in wanted.items():
+            # as above, and sums taken in another order here (the soft catch's impact
+            # speed, ~0.02 m/s, is a difference of ~1 m/s velocities: abs for it)
+            assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
+        assert row["outcome"] == "catch" and row["diagram"] == case.diagram
