@@ -41,6 +41,7 @@ def study_schema() -> dict:
     choice_properties = {"choice": _TEXT, "why": _TEXT, "param": _TEXT, "value": _TEXT,
                          "unit": _TEXT, "diagram": {"type": "string", "minLength": 1}}
     from beltsync.capture.laws import LAWS
+    from beltsync.sweep.spec import sweep_schema
     properties = {
         "study": {"type": "string", "pattern": study.NAME_PATTERN,
                   "description": "the study's name (the report's file name)"},
@@ -61,7 +62,7 @@ def study_schema() -> dict:
         "units": {"type": "object", "additionalProperties": {"type": "string"}},
         "include": {"type": "array", "minItems": 1,
                     "items": {"enum": list(study.SECTIONS)}},
-        "sweep": {"description": "read by the sweep command"},
+        "sweep": sweep_schema(),
         "guidance": {"type": "object", "required": ["laws", "configurations", "capture"],
                      "description": "the guidance laws compared (docs/guidance.md)",
                      "properties": {"laws": {"type": "array", "minItems": 1,
