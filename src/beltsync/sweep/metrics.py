@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Metric", "MetricSet", "SETS", "FUNCTIONS", "parse_metric", "resolve_metrics",
+           "model_metrics",
            "TABLE3_COLUMNS", "ENGAGEMENT_COLUMNS"]
 
 FUNCTIONS = ("final", "min", "max")
@@ -265,3 +266,15 @@ def _check_unique(extremes: list, position: int) -> None:
     for i, name in enumerate(names):
         if name in names[:i] or name in taken:
             raise ValueError(position, f"the column {name!r} is asked for twice")
+
+
+def model_metrics(items, model) -> MetricSet:
+    """:func:`resolve_metrics` of `items` against the log of `model` (a resolved
+    diagram); raises its ValueError."""
+    from beltsync.sim.layout import make_layout
+    log = make_layout(model, model.solver.step).log
+    logged = {label: size for label, (_, size) in log.items()}
+    paths = {}
+    for label, ref in (model.spec.log or {}).items():
+        paths.setdefault(str(ref), label)
+    return resolve_metrics(items, logged, paths)

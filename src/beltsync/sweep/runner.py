@@ -28,15 +28,9 @@ __all__ = ["run_chunk", "run_case", "metric_columns", "metric_set"]
 
 def metric_set(spec: SweepSpec, model):
     """The study's metrics resolved against `model`'s log
-    (:func:`beltsync.sweep.metrics.resolve_metrics`; raises its ValueError)."""
-    from beltsync.sim.layout import make_layout
-    from beltsync.sweep.metrics import resolve_metrics
-    log = make_layout(model, model.solver.step).log
-    logged = {label: size for label, (_, size) in log.items()}
-    paths = {}
-    for label, ref in (model.spec.log or {}).items():
-        paths.setdefault(str(ref), label)
-    return resolve_metrics(spec.metrics, logged, paths)
+    (:func:`beltsync.sweep.metrics.model_metrics`; raises its ValueError)."""
+    from beltsync.sweep.metrics import model_metrics
+    return model_metrics(spec.metrics, model)
 
 
 def _models_metrics(spec: SweepSpec, name) -> object:

@@ -478,7 +478,7 @@ def _check_parameters(spec: SweepSpec, section: LineDict, file: str) -> None:
 
 
 def _check_metrics(spec, model, choice, section, file) -> None:
-    from beltsync.sweep.runner import metric_set
+    from beltsync.sweep.metrics import model_metrics
     items = section.get("metrics")
 
     def fail(position, message):
@@ -489,12 +489,12 @@ def _check_metrics(spec, model, choice, section, file) -> None:
         suffix = f" (in {_choice_text(choice)})" if choice.name else ""
         _fail(message + suffix, file, at, where)
     try:
-        columns = metric_set(spec, model).columns()
+        columns = model_metrics(spec.metrics, model).columns()
     except ValueError as error:
         fail(*error.args)
     first = spec.diagrams[0]
     if choice != first:
-        expected = metric_set(spec, _load(spec, first, dict(spec.fixed))).columns()
+        expected = model_metrics(spec.metrics, _load(spec, first, dict(spec.fixed))).columns()
         if columns != expected:
             fail(0, f"these metrics give other columns than in the diagram "
                  f"{first.name!r} (their logs differ): name the signals both log")
