@@ -1,7 +1,6 @@
 """Running sweeps: rows against independent single runs, failures as rows, the same
 table on both schedulers, and a bounded, ordered stream."""
 
-import math
 import textwrap
 from pathlib import Path
 
@@ -16,7 +15,6 @@ import pyarrow.parquet as pq  # noqa: E402
 from beltsync.bench.fused_engagement import parameters_from_model, run_fused  # noqa: E402
 from beltsync.diagram.resolve import load_model  # noqa: E402
 from beltsync.sweep import load_sweep, run_sweep  # noqa: E402
-from beltsync.sweep.cases import cases  # noqa: E402
 from beltsync.sweep.schedulers import drive  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]

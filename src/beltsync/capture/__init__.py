@@ -1,8 +1,10 @@
 """The engagement beyond the paper: guidance laws side by side and capture-region maps.
 
 - :mod:`beltsync.capture.laws`: the engagement under each guidance law;
-- :mod:`beltsync.capture.runs`: one run as one row, many runs through one scheduler;
-- :mod:`beltsync.capture.study`: capture studies (``studies/capture.yaml``);
+- :mod:`beltsync.capture.runs`: a capture row from a sweep's row (the runs are sweeps,
+  :mod:`beltsync.sweep`), the five configurations through the sweep runner;
+- :mod:`beltsync.capture.study`: capture studies (``studies/capture.yaml``: map and
+  ladder sweeps, their tables read and summarised);
 - :mod:`beltsync.capture.figures`: the maps;
 - :mod:`beltsync.capture.report`: the comparison report's sections
   (``beltsync report studies/guidance.yaml``).
