@@ -41,7 +41,7 @@ def study_schema() -> dict:
     choice_properties = {"choice": _TEXT, "why": _TEXT, "param": _TEXT, "value": _TEXT,
                          "unit": _TEXT, "diagram": {"type": "string", "minLength": 1}}
     from beltsync.capture.laws import LAWS
-    from beltsync.sweep.spec import sweep_schema
+    from beltsync.sweep.schema import sweep_schema
     properties = {
         "study": {"type": "string", "pattern": study.NAME_PATTERN,
                   "description": "the study's name (the report's file name)"},

@@ -1,7 +1,10 @@
 """Sweeps as studies: many runs of one diagram, on this machine or a Dask cluster.
 
 - :mod:`beltsync.sweep.spec`: the ``sweep:`` section of a study file, read and checked;
-- :mod:`beltsync.sweep.diagrams`: its diagram, or a choice of diagrams;
+- :mod:`beltsync.sweep.values`: grid values given as ranges or from a scenarios file,
+  and the choice of diagrams, read;
+- :mod:`beltsync.sweep.diagrams`: its diagram, or a choice of diagrams, loaded;
+- :mod:`beltsync.sweep.schema`: the JSON Schema of the section;
 - :mod:`beltsync.sweep.metrics`: what each row measures;
 - :mod:`beltsync.sweep.cases`: run ``i`` of a sweep (grid x random x seeds) by index;
 - :mod:`beltsync.sweep.runner`: :func:`run_chunk`, one row per run;

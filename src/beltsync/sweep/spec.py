@@ -43,28 +43,21 @@ the first value) before anything runs.
 from __future__ import annotations
 
 import dataclasses
-import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import numpy as np
 
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.sweep.values import choices as diagram_choices
+from beltsync.sweep.values import grid_values, is_integer, is_number
 
-__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint",
-           "sweep_schema"]
+__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint"]
 
 SEED_LIMIT = 2 ** 53          # the diagram seeds' range (beltsync.primitives.sources)
 _KEYS = ("diagram", "set", "grid", "random", "seeds", "stop_time", "chunk", "metrics")
-_RANGE_KEYS = (("from", "to", "count"), ("from", "to", "step"))
 #: Columns every table has; no parameter or metric may take these names.
 RESERVED_COLUMNS = ("index", "diagram", "seed", "stop_reason", "stop_time", "message")
-#: A ladder of `step` holds at most this many values (a mistyped step would otherwise
-#: make a sweep of billions of runs before anything says so).
-MAX_VALUES = 100_000
 _RANDOM_KEYS = ("count", "seed", "ranges")
 DEFAULT_CHUNK = 64
 
@@ -164,13 +157,7 @@ def _fail(message: str, file: str, line, where: str):
     raise DiagramError(message, file=file, line=line, field=where)
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) \
-        and math.isfinite(value)
-
-
-def _is_integer(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
+_is_number, _is_integer = is_number, is_integer
 
 
 def _mapping(container, key, file, where, required=False) -> LineDict | None:
@@ -191,74 +178,6 @@ def _parameter_name(name, file, line, where) -> str:
     return name
 
 
-def _grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
-    """The values of a grid parameter given as a range or as a scenarios file's."""
-    if "scenarios" in spec:
-        return _scenario_values(spec, file, base, where)
-    keys = tuple(spec)
-    if tuple(sorted(keys)) not in [tuple(sorted(k)) for k in _RANGE_KEYS]:
-        _fail(f"expected {{from, to, count}}, {{from, to, step}} or {{scenarios: FILE}}, "
-              f"got the keys {', '.join(map(str, keys)) or 'none'}", file, spec.line, where)
-    low, high = spec["from"], spec["to"]
-    for key in ("from", "to"):
-        if not _is_number(spec[key]):
-            _fail(f"{key} {spec[key]!r}: expected a number", file, spec.line_of(key),
-                  f"{where}.{key}")
-    if not low < high:
-        _fail(f"from {low:g} must be below to {high:g}", file, spec.line_of("to"),
-              f"{where}.to")
-    if "count" in spec:
-        count = spec["count"]
-        if not _is_integer(count) or not 2 <= count <= MAX_VALUES:
-            _fail(f"count {count!r}: expected a whole number of values, 2 to "
-                  f"{MAX_VALUES}", file, spec.line_of("count"), f"{where}.count")
-        # both ends included, as numpy.linspace
-        return tuple(float(v) for v in np.linspace(float(low), float(high), count))
-    step = spec["step"]
-    if not (_is_number(step) and step > 0) or (high - low) / step >= MAX_VALUES:
-        _fail(f"step {step!r}: expected a positive number giving at most {MAX_VALUES} "
-              "values", file, spec.line_of("step"), f"{where}.step")
-    # k steps from `from` while within `to` (a relative 1e-9 of a step absorbs the
-    # round-off of (to - from) / step); each value rounded to 12 decimals so that
-    # 0.1 + 2 * 0.1 is written 0.3
-    n = int(math.floor((high - low) / step + 1e-9)) + 1
-    return tuple(round(float(low) + k * float(step), 12) for k in range(n))
-
-
-def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
-    """The sorted distinct values of the grid parameter (the last part of `where`) in
-    the configurations of a scenarios file (``diagrams/scenarios.yaml``: the paper's
-    Table 2), optionally only those of the configurations listed in ``conf``."""
-    from beltsync.paper.scenarios import load_scenarios
-    check_keys(spec, ("scenarios", "conf"), file, f"{where}.")
-    raw = spec["scenarios"]
-    if not isinstance(raw, str) or not (base / raw).is_file():
-        _fail(f"no scenarios file {raw!r} (looked for {(base / str(raw)).resolve()})",
-              file, spec.line_of("scenarios"), f"{where}.scenarios")
-    try:
-        scenarios = load_scenarios((base / raw).resolve())
-    except BeltsyncError as error:
-        _fail(f"the scenarios file does not load: {error}", file,
-              spec.line_of("scenarios"), f"{where}.scenarios")
-    name = where.split(".", 2)[2]
-    chosen = spec.get("conf")
-    known = [c.conf for c in scenarios.configurations]
-    if chosen is not None and (not isinstance(chosen, LineList) or not chosen
-                               or any(c not in known for c in chosen)):
-        _fail(f"conf {chosen!r}: expected a list of configurations of the file "
-              f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
-    values = set()
-    for configuration in scenarios.configurations:
-        if chosen is not None and configuration.conf not in chosen:
-            continue
-        value = configuration.parameters.get(name)
-        if not _is_number(value):
-            _fail(f"configuration {configuration.conf} of {raw} gives no number for "
-                  f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
-        values.add(float(value))
-    return tuple(sorted(values))
-
-
 def _grid(section: LineDict, file: str, base: Path) -> tuple:
     grid = _mapping(section, "grid", file, "sweep.grid")
     if grid is None:
@@ -268,7 +187,7 @@ def _grid(section: LineDict, file: str, base: Path) -> tuple:
         where = f"sweep.grid.{name}"
         _parameter_name(name, file, grid.line_of(name), where)
         if isinstance(values, LineDict):
-            out.append((name, _grid_values(values, file, base, where)))
+            out.append((name, grid_values(values, file, base, where)))
             continue
         if not isinstance(values, LineList) or not values:
             _fail("expected a non-empty list of values, {from, to, count}, {from, to, "
@@ -345,60 +264,6 @@ def _seeds(section: LineDict, file: str) -> tuple:
     if len(set(seeds)) != len(seeds):
         _fail("a seed is listed twice", file, line, "sweep.seeds")
     return tuple(int(s) for s in seeds)
-
-
-def _choices(section: LineDict, file: str, base: Path) -> tuple:
-    """The diagrams: ``()`` and the one file, or the named choices and the first file."""
-    from beltsync.sweep.diagrams import Choice
-    raw = section.get("diagram")
-    line = section.line_of("diagram")
-
-    def existing(name, where, at):
-        if not isinstance(name, str) or not name.strip():
-            _fail("expected a diagram file name", file, at, where)
-        path = (base / name).resolve()
-        if not path.is_file():
-            _fail(f"no diagram {name!r} (looked for {path})", file, at, where)
-        return str(path)
-    if not isinstance(raw, LineDict):
-        return (), existing(raw, "sweep.diagram", line)
-    if not raw:
-        _fail("expected a diagram file, or a mapping of names to diagrams", file, line,
-              "sweep.diagram")
-    out = []
-    for name, body in raw.items():
-        where, at = f"sweep.diagram.{name}", raw.line_of(name)
-        if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_]\w*", name):
-            _fail(f"choice {name!r}: expected a name (letters, digits, _)", file, at, where)
-        if not isinstance(body, LineDict):
-            out.append(Choice(name, existing(body, where, at)))
-            continue
-        check_keys(body, ("file", "blocks"), file, f"{where}.")
-        path = existing(body.get("file"), f"{where}.file", body.line_of("file") or at)
-        blocks = body.get("blocks") or LineDict()
-        if not isinstance(blocks, LineDict) or not blocks:
-            _fail("expected {BLOCK: {type: TYPE, PARAMETER: VALUE, ...}}", file,
-                  body.line_of("blocks") or at, f"{where}.blocks")
-        changes = []
-        for block, items in blocks.items():
-            if not isinstance(items, LineDict) or not items:
-                _fail("expected {type: TYPE, PARAMETER: VALUE, ...}", file,
-                      blocks.line_of(block), f"{where}.blocks.{block}")
-            for key, value in items.items():
-                if isinstance(value, LineDict) or (value is None and key == "type"):
-                    _fail(f"{key}: expected a value (a number, a list or an expression; "
-                          "null removes a parameter)",
-                          file, items.line_of(key), f"{where}.blocks.{block}.{key}")
-            changes.append((str(block), tuple((str(k), _plain(v)) for k, v in items.items())))
-        out.append(Choice(name, path, tuple(changes)))
-    return tuple(out), out[0].file
-
-
-def _plain(value):
-    """A YAML value as plain (hashable) data: lists as tuples."""
-    if isinstance(value, list):
-        return tuple(_plain(v) for v in value)
-    return value
 
 
 def _metrics(section: LineDict, file: str) -> tuple:
@@ -528,7 +393,7 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     if section is None:
         _fail("this study declares no sweep (a 'sweep:' section)", file, data.line, "sweep")
     check_keys(section, _KEYS, file, "sweep.")
-    choices, diagram = _choices(section, file, base)
+    choices, diagram = diagram_choices(section, file, base)
     fixed = _mapping(section, "set", file, "sweep.set") or {}
     for key, value in fixed.items():
         _parameter_name(key, file, fixed.line_of(key), f"sweep.set.{key}")
@@ -575,68 +440,3 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     if check:
         _check_parameters(spec, section, file)
     return spec
-
-
-def sweep_schema() -> dict:
-    """The JSON Schema of a ``sweep:`` section (its shape: what needs the diagram, such
-    as parameter paths and logged signals, is for :func:`load_sweep`)."""
-    from beltsync.sweep.metrics import SETS
-    number = {"type": "number"}
-    name = {"type": "string", "pattern": r"^\S+$"}
-    value = {"type": ["number", "string"]}
-    seed = {"type": "integer", "minimum": 0, "maximum": SEED_LIMIT - 1}
-    diagram_file = {"type": "string", "minLength": 1}
-    values = {"oneOf": [
-        {"type": "array", "minItems": 1, "items": value},
-        {"type": "object", "required": ["from", "to", "count"], "additionalProperties": False,
-         "properties": {"from": number, "to": number,
-                        "count": {"type": "integer", "minimum": 2, "maximum": MAX_VALUES}}},
-        {"type": "object", "required": ["from", "to", "step"], "additionalProperties": False,
-         "properties": {"from": number, "to": number,
-                        "step": {"type": "number", "exclusiveMinimum": 0}}},
-        {"type": "object", "required": ["scenarios"], "additionalProperties": False,
-         "properties": {"scenarios": diagram_file,
-                        "conf": {"type": "array", "minItems": 1,
-                                 "items": {"type": "integer"}}}}]}
-    metric = {"type": "string", "pattern": r"^\s*(final|min|max)\s*\(.+\)\s*$"}
-    choice = {"oneOf": [diagram_file, {
-        "type": "object", "required": ["file", "blocks"], "additionalProperties": False,
-        "properties": {"file": diagram_file, "blocks": {
-            "type": "object", "minProperties": 1, "additionalProperties": {
-                "type": "object", "minProperties": 1,
-                "properties": {"type": {"type": "string"}},
-                "additionalProperties": {"not": {"type": "object"}}}}}}]}
-    return {
-        "type": "object", "required": ["diagram"], "additionalProperties": False,
-        "description": "run by beltsync sweep (docs/scaling.md)",
-        "anyOf": [{"required": [k]} for k in ("grid", "random", "seeds")]
-        + [{"properties": {"diagram": {"type": "object"}}}],
-        "properties": {
-            "diagram": {"oneOf": [diagram_file, {
-                "type": "object", "minProperties": 1,
-                "propertyNames": {"pattern": r"^[A-Za-z_]\w*$"},
-                "additionalProperties": choice}]},
-            "set": {"type": "object", "additionalProperties": value},
-            "grid": {"type": "object", "minProperties": 1, "propertyNames": name,
-                     "additionalProperties": values},
-            "random": {"type": "object", "required": ["count", "ranges"],
-                       "additionalProperties": False,
-                       "properties": {"count": {"type": "integer", "minimum": 1},
-                                      "seed": seed,
-                                      "ranges": {"type": "object", "minProperties": 1,
-                                                 "additionalProperties": {
-                                                     "type": "array", "items": number,
-                                                     "minItems": 2, "maxItems": 2}}}},
-            "seeds": {"oneOf": [
-                {"type": "array", "minItems": 1, "items": seed, "uniqueItems": True},
-                {"type": "object", "required": ["count"], "additionalProperties": False,
-                 "properties": {"first": seed, "count": {"type": "integer", "minimum": 1}}}]},
-            "stop_time": {"type": "number", "exclusiveMinimum": 0},
-            "chunk": {"type": "integer", "minimum": 1},
-            "metrics": {"type": "array", "minItems": 1, "items": {"oneOf": [
-                {"enum": list(SETS)}, metric,
-                {"type": "object", "minProperties": 1, "maxProperties": 1,
-                 "propertyNames": {"not": {"enum": list(RESERVED_COLUMNS)}},
-                 "additionalProperties": metric}]}},
-        },
-    }
