@@ -129,6 +129,7 @@ BAD = [
     ("    - table3\n", 9, "sweep.metrics[0]", "table3 needs the diagram to log"),
     ("    - final(y)\n    - final(y)\n", 10, "sweep.metrics[1]", "asked for twice"),
     ("    - seed: final(y)\n", 9, "sweep.metrics[0]", "column 'seed'"),
+    ("    - level: final(y)\n", 9, "sweep.metrics[0]", "a swept parameter"),
 ]
 
 
@@ -197,3 +198,20 @@ def test_a_choice_of_diagrams(tmp_path):
     status, _, err = run("sweep", tmp_path / "choice.yaml")
     assert status == 2 and err.count("\n") == 1
     assert f"{tmp_path / 'choice.yaml'}:5: sweep.diagram.ramp: " in err, err
+
+
+def test_a_changed_block_takes_a_list(tmp_path):
+    """A choice that gives the lag a numerator of 2 (a list in the study, as in the
+    diagram): its final value is twice the lag's, 2 (1 - e^(-T/tau))."""
+    (tmp_path / "lag.yaml").write_text(LAG)
+    (tmp_path / "two.yaml").write_text(textwrap.dedent("""\
+        study: two
+        sweep:
+          diagram:
+            double: {file: lag.yaml, blocks: {lag: {num: [2]}}}
+          metrics: [final(y)]
+        """))
+    spec = load_sweep(tmp_path / "two.yaml")
+    (row,) = run_chunk(spec, cases(spec))
+    assert row["diagram"] == "double"
+    assert row["final(y)"] == pytest.approx(2 * (1 - math.exp(-2.5)), abs=TOL)

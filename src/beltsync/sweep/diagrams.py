@@ -57,11 +57,18 @@ def _edited_spec(file: str, blocks: tuple):
             elif value is None:
                 params.pop(key, None)
             else:
-                params[key] = value
+                params[key] = _as_yaml(value)
         changed[name] = BlockSpec(block.name, kind, params, block.line,
                                   {k: block.param_lines.get(k, block.line) for k in params},
                                   block.description)
     return dataclasses.replace(spec, blocks=changed)
+
+
+def _as_yaml(value):
+    """A value of the study (lists kept as tuples, to be hashable) as YAML gives it."""
+    if isinstance(value, tuple):
+        return [_as_yaml(v) for v in value]
+    return value
 
 
 def load_choice(choice: Choice, overrides: dict, check: bool = True):

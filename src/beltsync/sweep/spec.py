@@ -432,6 +432,11 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
         _fail(f"chunk {chunk!r}: expected a whole number of runs >= 1", file,
               section.line_of("chunk"), "sweep.chunk")
     metrics = _metrics(section, file)
+    items = section.get("metrics")
+    for i, (column, _) in enumerate(metrics):
+        if column in seen:
+            _fail(f"column {column!r}: a swept parameter has this name", file,
+                  items.line_of(i), f"sweep.metrics[{i}]")
     spec = SweepSpec(name=study_name.strip(), file=file, diagram=diagram,
                      fixed={k: (float(v) if _is_number(v) else v) for k, v in fixed.items()},
                      grid=grid, random_count=count, random_seed=random_seed, ranges=ranges,

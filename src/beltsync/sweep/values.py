@@ -43,26 +43,26 @@ def grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
     keys = tuple(spec)
     if tuple(sorted(keys)) not in [tuple(sorted(k)) for k in _RANGE_KEYS]:
         fail(f"expected {{from, to, count}}, {{from, to, step}} or {{scenarios: FILE}}, "
-              f"got the keys {', '.join(map(str, keys)) or 'none'}", file, spec.line, where)
+             f"got the keys {', '.join(map(str, keys)) or 'none'}", file, spec.line, where)
     low, high = spec["from"], spec["to"]
     for key in ("from", "to"):
         if not is_number(spec[key]):
             fail(f"{key} {spec[key]!r}: expected a number", file, spec.line_of(key),
-                  f"{where}.{key}")
+                 f"{where}.{key}")
     if not low < high:
         fail(f"from {low:g} must be below to {high:g}", file, spec.line_of("to"),
-              f"{where}.to")
+             f"{where}.to")
     if "count" in spec:
         count = spec["count"]
         if not is_integer(count) or not 2 <= count <= MAX_VALUES:
             fail(f"count {count!r}: expected a whole number of values, 2 to "
-                  f"{MAX_VALUES}", file, spec.line_of("count"), f"{where}.count")
+                 f"{MAX_VALUES}", file, spec.line_of("count"), f"{where}.count")
         # both ends included, as numpy.linspace
         return tuple(float(v) for v in np.linspace(float(low), float(high), count))
     step = spec["step"]
     if not (is_number(step) and step > 0) or (high - low) / step >= MAX_VALUES:
         fail(f"step {step!r}: expected a positive number giving at most {MAX_VALUES} "
-              "values", file, spec.line_of("step"), f"{where}.step")
+             "values", file, spec.line_of("step"), f"{where}.step")
     # k steps from `from` while within `to` (a relative 1e-9 of a step absorbs the
     # round-off of (to - from) / step); each value rounded to 12 decimals so that
     # 0.1 + 2 * 0.1 is written 0.3
@@ -79,19 +79,19 @@ def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple
     raw = spec["scenarios"]
     if not isinstance(raw, str) or not (base / raw).is_file():
         fail(f"no scenarios file {raw!r} (looked for {(base / str(raw)).resolve()})",
-              file, spec.line_of("scenarios"), f"{where}.scenarios")
+             file, spec.line_of("scenarios"), f"{where}.scenarios")
     try:
         scenarios = load_scenarios((base / raw).resolve())
     except BeltsyncError as error:
         fail(f"the scenarios file does not load: {error}", file,
-              spec.line_of("scenarios"), f"{where}.scenarios")
+             spec.line_of("scenarios"), f"{where}.scenarios")
     name = where.split(".", 2)[2]
     chosen = spec.get("conf")
     known = [c.conf for c in scenarios.configurations]
     if chosen is not None and (not isinstance(chosen, LineList) or not chosen
                                or any(c not in known for c in chosen)):
         fail(f"conf {chosen!r}: expected a list of configurations of the file "
-              f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
+             f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
     values = set()
     for configuration in scenarios.configurations:
         if chosen is not None and configuration.conf not in chosen:
@@ -99,7 +99,7 @@ def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple
         value = configuration.parameters.get(name)
         if not is_number(value):
             fail(f"configuration {configuration.conf} of {raw} gives no number for "
-                  f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
+                 f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
         values.add(float(value))
     return tuple(sorted(values))
 
@@ -121,7 +121,7 @@ def choices(section: LineDict, file: str, base: Path) -> tuple:
         return (), existing(raw, "sweep.diagram", line)
     if not raw:
         fail("expected a diagram file, or a mapping of names to diagrams", file, line,
-              "sweep.diagram")
+             "sweep.diagram")
     out = []
     for name, body in raw.items():
         where, at = f"sweep.diagram.{name}", raw.line_of(name)
@@ -135,17 +135,17 @@ def choices(section: LineDict, file: str, base: Path) -> tuple:
         blocks = body.get("blocks") or LineDict()
         if not isinstance(blocks, LineDict) or not blocks:
             fail("expected {BLOCK: {type: TYPE, PARAMETER: VALUE, ...}}", file,
-                  body.line_of("blocks") or at, f"{where}.blocks")
+                 body.line_of("blocks") or at, f"{where}.blocks")
         changes = []
         for block, items in blocks.items():
             if not isinstance(items, LineDict) or not items:
                 fail("expected {type: TYPE, PARAMETER: VALUE, ...}", file,
-                      blocks.line_of(block), f"{where}.blocks.{block}")
+                     blocks.line_of(block), f"{where}.blocks.{block}")
             for key, value in items.items():
                 if isinstance(value, LineDict) or (value is None and key == "type"):
                     fail(f"{key}: expected a value (a number, a list or an expression; "
-                          "null removes a parameter)",
-                          file, items.line_of(key), f"{where}.blocks.{block}.{key}")
+                         "null removes a parameter)",
+                         file, items.line_of(key), f"{where}.blocks.{block}.{key}")
             changes.append((str(block), tuple((str(k), _plain(v)) for k, v in items.items())))
         out.append(Choice(name, path, tuple(changes)))
     return tuple(out), out[0].file
