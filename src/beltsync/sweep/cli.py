@@ -53,8 +53,10 @@ def main(args) -> int:
         print(json.dumps(summary, indent=2))
     else:
         reasons = ", ".join(f"{n} {r}" for r, n in summary["stop_reasons"].items())
+        cpu = summary["cpu_s_per_run"]
+        cpu = f"{1e3 * cpu:.1f} ms CPU a run, " if cpu is not None else ""
         print(f"sweep {spec.name}: {summary['runs']} runs in {summary['seconds']:.2f} s "
-              f"({summary['runs_per_s']:.1f} runs/s, {summary['workers']} workers, "
+              f"({summary['runs_per_s']:.1f} runs/s, {cpu}{summary['workers']} workers, "
               f"{summary['scheduler']}): {reasons}; {summary['failures']} ended in "
               "trouble (a failed run is a row: its message column says why)")
         print(f"wrote {summary['files']['parquet']}, {summary['files']['csv']}, "
