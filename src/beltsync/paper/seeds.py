@@ -191,7 +191,7 @@ def choose(rows: list) -> dict:
 
 def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
                     current: dict | None = None, jobs: int = 0, progress: bool = True,
-                    confs=(1, 2, 3, 4, 5)) -> dict:
+                    confs=(1, 2, 3, 4, 5), choices: dict | None = None) -> dict:
     """Score the whole grid on `seeds`, choose Table 2, and check the choice.
 
     Parameters
@@ -211,6 +211,10 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
         Report progress on stderr.
     confs : tuple of int
         The configurations of the grid.
+    choices : dict, optional
+        ``{name: value string}`` overrides of the diagram applied to every run (a
+        modelling choice under which Table 2 is chosen; the `current` Table 2 runs
+        under them too).
 
     Returns
     -------
@@ -219,13 +223,14 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
         and ``current`` (``{conf: row}``), their per-seed totals ``chosen_totals`` and
         ``current_totals``, and the same on `check_seeds` (``check``).
     """
-    rows = score_candidates(grid(confs), seeds, diagram, jobs=jobs, progress=progress)
+    rows = score_candidates(grid(confs), seeds, diagram, choices=choices, jobs=jobs,
+                            progress=progress)
     chosen = choose(rows)
     out = {"seeds": list(seeds), "chosen": chosen,
            "chosen_totals": _totals(chosen)}
     if current:
-        cur = score_candidates(sorted(current.items()), seeds, diagram, jobs=jobs,
-                               progress=progress)
+        cur = score_candidates(sorted(current.items()), seeds, diagram, choices=choices,
+                               jobs=jobs, progress=progress)
         out["current"] = {r["conf"]: r for r in cur}
         out["current_totals"] = _totals(out["current"])
     if check_seeds:
@@ -235,7 +240,7 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
             sets["current"] = dict(current)
         for name, table in sets.items():
             checked = score_candidates(sorted(table.items()), check_seeds, diagram,
-                                       jobs=jobs, progress=progress)
+                                       choices=choices, jobs=jobs, progress=progress)
             out["check"][name] = {r["conf"]: r for r in checked}
             out["check"][name + "_totals"] = _totals(out["check"][name])
     out["rows"] = [{k: v for k, v in r.items() if k != "per_seed"} for r in rows]
