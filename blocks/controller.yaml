@@ -15,7 +15,9 @@ parameters:
   friction: paper
   omega_c: 2*pi*10            # rad/s, both joints (Table 1: 62.832 rad/s = 10 Hz)
   zeta_c: 0.707               # both joints (Table 1)
-  derivative_time_constant: 1.0e-3   # s, filter of the feedforward derivative (not in the paper)
+  # s, filter of the feedforward derivative (not in the paper): chosen on seeds held out
+  # from the choice of Table 2, docs/reproduction.md "The feedforward filter"
+  derivative_time_constant: 3.0e-3
   feedforward: true
   gain_update_period: 0       # s, 0 = gains recomputed continuously
   theta0: [-1.0721547156089966, -2.5680795491666966]

@@ -25,14 +25,14 @@ configurations:
       there. v_Pe (reconstructed): best seed mean, 9.00 of 10 on every seed.
     figures: [14]
   - conf: 3
-    parameters: {x_P0: -0.5, y_P0: -0.5, v_belt: 1.0, v_Pe: 4.0}
+    parameters: {x_P0: -0.5, y_P0: -0.5, v_belt: 1.0, v_Pe: 4.25}
     reconstructed: [v_belt, v_Pe]
     evidence: >
       Start point: Table 3's theta1 minimum. Belt speed and v_Pe (reconstructed): best
       seed mean, 9.00 of 10 on every seed (0.75 m/s at v_Pe 3.5 ties; 1.0 m/s has the
       smaller deviation).
   - conf: 4
-    parameters: {x_P0: -1.0, y_P0: -0.5, v_belt: 0.75, v_Pe: 3.75}
+    parameters: {x_P0: -1.0, y_P0: -0.5, v_belt: 0.75, v_Pe: 3.0}
     reconstructed: [v_belt, v_Pe]
     evidence: >
       Start point: Table 3's theta1 minimum (-90 deg). Belt speed and v_Pe

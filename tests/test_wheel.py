@@ -130,6 +130,6 @@ def test_every_command_runs_from_another_folder(installed):
     step = json.loads(done["step"].stdout)
     assert step["settings"][0]["feedforward"] is False
     (conf1,) = json.loads(done["reproduce"].stdout)["configurations"]
-    # configuration 1's catch at 0.2425 s (README, 4 digits: half a unit of the last)
-    assert conf1["caught"] and abs(conf1["stop_time"] - 0.2425) < 5e-5
+    # configuration 1's catch at 0.2424 s (README, 4 digits: half a unit of the last)
+    assert conf1["caught"] and abs(conf1["stop_time"] - 0.2424) < 5e-5
     assert (work / "dc.pdf").read_bytes()[:5] == b"%PDF-"

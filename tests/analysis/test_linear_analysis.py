@@ -36,7 +36,7 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 OMEGA_C = 62.832          # rad/s, Table 1 (= 10 Hz)
 ZETA_C = 0.707            # Table 1
-TAU_F = 1e-3              # s, blocks/controller.yaml derivative_time_constant
+TAU_F = 3e-3              # s, blocks/controller.yaml derivative_time_constant
 W = 2 * math.pi * 10      # the exact 10 Hz the controller uses (Table 1 rounds it)
 
 
@@ -223,7 +223,7 @@ def test_nonlinear_small_step_matches_the_linear_response(reports):
         nl = report["nonlinear"]
         assert nl["step"] == 0.01
         # the acceptance: within 1 % of the step. The deviation is second
-        # order (~step) plus ODE5 error at h/tau_f = 0.1 (~1e-8)
+        # order (~step) plus ODE5 error at h/tau_f = 1/30 (below 1e-8)
         assert nl["max_deviation"] < 1e-2
         # and the overlay is a real response, not zeros: its peak is the linear one
         y_nl, y_lin = report["series"]["nonlinear"], report["series"]["linear"]

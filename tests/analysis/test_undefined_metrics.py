@@ -89,8 +89,9 @@ def test_an_overflowing_overlay_is_reported_not_raised(capsys):
     nl = data["nonlinear"]
     assert nl["max_deviation"] is None and nl["max_deviation_per_input"] is None
     assert "1e+308" in nl["reason"]
-    # the linear metrics are still there (README: 6.69 % overshoot with feedforward)
-    assert data["step"][0][0]["overshoot"] == pytest.approx(6.691, abs=5e-4)
+    # the linear metrics are still there (docs/reproduction.md: 14.28 % overshoot with
+    # feedforward, tau_f = 3 ms; the closed form gives 14.2837)
+    assert data["step"][0][0]["overshoot"] == pytest.approx(14.284, abs=5e-4)
 
 
 def test_summary_text_says_why(tmp_path):

@@ -319,8 +319,8 @@ def test_joint_speed_loop_linearization_has_the_design_poles():
         close = np.abs(poles - target) <= 1e-3 * abs(design)
         assert np.count_nonzero(close) == 2, (target, poles)
     # The rest: the joint angles (integrators of theta_dot, nothing pulls them back:
-    # poles at 0, to ~eps) and the command filter at -1/tau_f = -1000 1/s (the filter
+    # poles at 0, to ~eps) and the command filter at -1/tau_f = -1/3 ms = -333.3 1/s (the filter
     # is driven by the command only).
     others = poles[np.abs(poles - design) > 1e-3 * abs(design)]
     others = others[np.abs(others - design.conjugate()) > 1e-3 * abs(design)]
-    assert np.sort(others.real) == pytest.approx([-1000.0, -1000.0, 0.0, 0.0], abs=1e-3)
+    assert np.sort(others.real) == pytest.approx([-1 / 3e-3, -1 / 3e-3, 0.0, 0.0], abs=1e-3)
