@@ -4,7 +4,9 @@ description: >
   fixes the start points and two belt speeds; everything else marked "reconstructed"
   was chosen on the mean over 20 noise seeds (2-21) of the Table 3 cells within
   tolerance (beltsync reproduce --study select; its output is in docs/reproduction.md),
-  with one set of modelling choices for all five (those of diagrams/engagement.yaml).
+  with one set of modelling choices for all five (those of diagrams/engagement.yaml,
+  among them the feedforward filter tau_f = 3 ms, chosen with this Table 2 on seeds
+  that played no part in the choice: beltsync reproduce --study feedforward).
 diagram: engagement.yaml
 seed: 1
 configurations:
@@ -36,7 +38,7 @@ configurations:
     reconstructed: [v_belt, v_Pe]
     evidence: >
       Start point: Table 3's theta1 minimum (-90 deg). Belt speed and v_Pe
-      (reconstructed): best seed mean, 8.10 of 10 (7 to 9).
+      (reconstructed): best seed mean, 8.10 of 10 (8 to 9).
   - conf: 5
     parameters: {x_P0: -1.0, y_P0: -0.5, v_belt: 2.5, v_Pe: 1.25}
     reconstructed: [v_Pe]
@@ -44,6 +46,6 @@ configurations:
       Start point: Table 3's theta1 start of -90 deg. Belt speed 2.5 m/s: Figure 15's
       caption (the only start point and speed left for configuration 5, and its long
       clockwise swing of joint 1 needs a belt faster than the tip's start speed, so that
-      Eq. 26 first has no solution). v_Pe (reconstructed): best seed mean, 6.20 of 10
-      (4 to 8); the most noise-sensitive configuration.
+      Eq. 26 first has no solution). v_Pe (reconstructed): best seed mean, 7.05 of 10
+      (4 to 9); the most noise-sensitive configuration.
     figures: [15]

@@ -126,8 +126,10 @@ def score_candidates(candidates: list, seeds: list, diagram: str, choices: dict 
 
     Each row: ``conf``, ``parameters``, ``within`` (list, one count per seed), ``mean``,
     ``std`` (sample, ddof 1), ``min``, ``max``, ``cost`` (mean summed deviation in
-    tolerances) and ``per_seed`` (the cells of every seed).
+    tolerances), ``cells_within`` (``{column: seeds with that cell inside}``) and
+    ``per_seed`` (the cells of every seed).
     """
+    from beltsync.paper.ceiling import cell_counts
     paper = paper_table3()
     tasks = []
     for conf, parameters in candidates:
@@ -146,7 +148,7 @@ def score_candidates(candidates: list, seeds: list, diagram: str, choices: dict 
                      "std": float(np.std(counts, ddof=1)) if n > 1 else 0.0,
                      "min": int(min(counts)), "max": int(max(counts)),
                      "cost": float(np.mean([deviation_cost(c, paper[conf]) for c in mine])),
-                     "per_seed": mine})
+                     "cells_within": cell_counts(mine, paper[conf]), "per_seed": mine})
     return rows
 
 
@@ -221,13 +223,21 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
     dict
         ``seeds``, ``rows`` (every candidate, without per-seed cells), ``chosen``
         and ``current`` (``{conf: row}``), their per-seed totals ``chosen_totals`` and
-        ``current_totals``, and the same on `check_seeds` (``check``).
+        ``current_totals``, the same on `check_seeds` (``check``), and ``ceiling``
+        (:func:`beltsync.paper.ceiling.grid_ceiling`: each configuration's best
+        candidate over the whole grid, cell by cell) with ``variant_ceiling`` (the
+        recorded studies of the modelling choices added,
+        :func:`beltsync.paper.ceiling.variant_ceiling`).
     """
+    from beltsync.paper.ceiling import grid_ceiling, variant_ceiling
     rows = score_candidates(grid(confs), seeds, diagram, choices=choices, jobs=jobs,
                             progress=progress)
     chosen = choose(rows)
     out = {"seeds": list(seeds), "chosen": chosen,
            "chosen_totals": _totals(chosen)}
+    ceiling = grid_ceiling(rows, {conf: _best(rows, conf) for conf in confs})
+    out["ceiling"] = ceiling
+    out["variant_ceiling"] = variant_ceiling(ceiling)
     if current:
         cur = score_candidates(sorted(current.items()), seeds, diagram, choices=choices,
                                jobs=jobs, progress=progress)
@@ -289,6 +299,9 @@ def selection_text(study: dict) -> str:
             if name + "_totals" in check:
                 lines.append(f"  {name}: {_stats(check[name + '_totals'])}; per seed "
                              f"{check[name + '_totals']}")
+    if "ceiling" in study:
+        from beltsync.paper.ceiling import ceiling_text
+        lines.append(ceiling_text(study["ceiling"], study.get("variant_ceiling")))
     return "\n".join(lines)
 
 
@@ -355,3 +368,27 @@ def refit_text(study: dict) -> str:
                          f"{paper[conf]['dtheta2_min_rad_s']:.2f}); outside on most seeds: "
                          + (", ".join(lost) or "none"))
     return "\n".join(lines)
+
+
+def write_refit_table(study: dict, folder) -> Path:
+    """``elbow_refit.csv`` in `folder`: one row per choice and configuration of
+    :func:`refit_study` (the refitted v_Pe, its seed mean, spread and range, and the seed
+    mean of the joint-2 speed minimum). The package keeps the recorded copy in
+    ``beltsync/paper/data`` for the ceiling of the select study."""
+    import csv
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "elbow_refit.csv"
+    with path.open("w", newline="") as handle:
+        w = csv.writer(handle)
+        w.writerow(["choice", "conf", "v_belt", "v_Pe", "seeds", "mean", "sd", "min",
+                    "max", "dtheta2_min_mean"])
+        for name, r in study.items():
+            for conf, row in r["chosen"].items():
+                w2 = [s["dtheta2_min_rad_s"] for s in row["per_seed"]
+                      if s["dtheta2_min_rad_s"] is not None]
+                w.writerow([name, conf, row["parameters"]["v_belt"], row["parameters"]["v_Pe"],
+                            len(row["within"]), f"{row['mean']:.3f}", f"{row['std']:.3f}",
+                            row["min"], row["max"],
+                            f"{np.mean(w2):.4f}" if w2 else ""])
+    return path

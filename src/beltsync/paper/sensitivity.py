@@ -48,8 +48,8 @@ VARIANTS = (
      "backward difference)", None, {"controller.derivative_time_constant": "1e-4"}),
     ("backward_difference", "feedforward", "backward difference of the command over the "
      "last step (Simulink's Derivative block)", "variants/backward_difference.yaml", {}),
-    ("tau_f_3ms", "feedforward", "tau_f = 3 ms", None,
-     {"controller.derivative_time_constant": "3e-3"}),
+    ("tau_f_1ms", "feedforward", "tau_f = 1 ms (the model's value before the "
+     "feedforward study)", None, {"controller.derivative_time_constant": "1e-3"}),
     ("tau_f_10ms", "feedforward", "tau_f = 10 ms", None,
      {"controller.derivative_time_constant": "1e-2"}),
     ("tau_f_30ms", "feedforward", "tau_f = 30 ms", None,

@@ -5,7 +5,9 @@
 - ``sensitivity``: :func:`beltsync.paper.sensitivity.sensitivity_study`, every open
   modelling choice on every Table 3 cell;
 - ``elbow``: :func:`beltsync.paper.seeds.refit_study`, the feedforward choices that
-  speed up the elbow, each with v_Pe refitted on the seed mean.
+  speed up the elbow, each with v_Pe refitted on the seed mean;
+- ``feedforward``: :func:`beltsync.paper.feedforward.feedforward_study`, Table 2 chosen
+  again under each candidate tau_f and compared on held-out seeds.
 
 :func:`run_study` returns a study's data and its text table; the command prints one of
 them (the JSON object with ``--json``); docs/reproduction.md records what they printed.
@@ -24,14 +26,15 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
 
     Parameters
     ----------
-    name : {"select", "sensitivity", "elbow"}
+    name : {"select", "sensitivity", "elbow", "feedforward"}
     scenarios : Scenarios
     seeds : int
         Noise seeds per configuration.
     progress : bool
         Progress lines on stderr.
     out : path, optional
-        A folder: the sensitivity study also writes its CSV tables there.
+        A folder: the sensitivity, elbow and feedforward studies also write their CSV
+        tables there (the records the package keeps in ``beltsync/paper/data``).
 
     Returns
     -------
@@ -53,6 +56,16 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
         study = refit_study(str(scenarios.diagram), current,
                             noise_seeds(scenarios.seed, seeds), progress=progress)
         text = refit_text(study)
+        if out is not None:
+            from beltsync.paper.seeds import write_refit_table
+            write_refit_table(study, out)
+    elif name == "feedforward":
+        from beltsync.paper.feedforward import (feedforward_study, feedforward_text,
+                                                write_table)
+        study = feedforward_study(scenarios, seeds=seeds, progress=progress)
+        text = feedforward_text(study)
+        if out is not None:
+            write_table(study, out)
     elif name == "sensitivity":
         from beltsync.paper.sensitivity import sensitivity_study, sensitivity_text
         study = sensitivity_study(scenarios, seeds=seeds, progress=progress)
@@ -61,5 +74,6 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
             from beltsync.paper.sensitivity import write_tables
             write_tables(study, out)
     else:
-        raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow)")
+        raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow, "
+                         "feedforward)")
     return json_ready(study), text

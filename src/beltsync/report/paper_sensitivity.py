@@ -17,7 +17,7 @@ __all__ = ["seed_score", "sensitivity_table", "study_marks", "MARKS"]
 MARKS = {
     "catch_tolerance": ("catch_5mm", "catch_2cm", "catch_5cm"),
     "controller.pi.derivative_time_constant": ("tau_f_0.1ms", "backward_difference",
-                                               "tau_f_3ms", "tau_f_10ms", "tau_f_30ms",
+                                               "tau_f_1ms", "tau_f_10ms", "tau_f_30ms",
                                                "no_feedforward"),
     "manipulator.arm.friction": ("friction_physical",),
     "controller.pi.friction": ("friction_physical",),
