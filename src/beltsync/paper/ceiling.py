@@ -32,7 +32,7 @@ from importlib import resources
 from beltsync.paper.table3 import COLUMNS, SHORT_NAMES
 
 __all__ = ["cell_counts", "grid_ceiling", "recorded_configuration_scores",
-           "variant_ceiling", "ceiling_text", "TARGET"]
+           "variant_ceiling", "ceiling_text", "write_ceiling", "recorded_ceiling", "TARGET"]
 
 #: The issue's target: cells within tolerance on the seed mean, of 50.
 TARGET = 45.0
@@ -181,3 +181,47 @@ def ceiling_text(grid: dict, variants: dict | None = None) -> str:
                          + (" < " if variants["total"] < TARGET else " >= ")
                          + f"{TARGET:.0f}")
     return "\n".join(lines)
+
+
+def write_ceiling(study: dict, folder):
+    """``select_ceiling.csv`` in `folder`: the grid ceiling of a select study, one row
+    per configuration and cell (the best candidate's belt speed, v_Pe and seed mean, the
+    seeds with the cell inside for it and for any candidate, the cell's kind), and
+    per configuration the best seed mean over the recorded modelling choices with its
+    source. The package keeps the recorded copy in ``beltsync/paper/data`` for the
+    report. Returns the path."""
+    from pathlib import Path
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "select_ceiling.csv"
+    variants = (study.get("variant_ceiling") or {}).get("confs", {})
+    with path.open("w", newline="") as handle:
+        w = csv.writer(handle)
+        w.writerow(["conf", "v_belt", "v_Pe", "seeds", "mean", "column", "best", "any",
+                    "kind", "choices_mean", "choices_source"])
+        for conf, g in study["ceiling"]["confs"].items():
+            v = variants.get(conf, {})
+            for column, cell in g["cells"].items():
+                w.writerow([conf, g["parameters"]["v_belt"], g["parameters"]["v_Pe"],
+                            g["seeds"], f"{g['mean']:.3f}", column, cell["best"],
+                            cell["any"], cell["kind"],
+                            "" if "mean" not in v else f"{v['mean']:.3f}",
+                            v.get("source", "")])
+    return path
+
+
+def recorded_ceiling() -> dict:
+    """The recorded grid ceiling (``select_ceiling.csv``): ``{conf: {"v_belt", "v_Pe",
+    "seeds", "mean", "choices_mean", "choices_source", "cells": {column: {"best",
+    "any", "kind"}}}}``; empty when the package holds no record."""
+    out = {}
+    for r in _read("select_ceiling.csv"):
+        conf = int(r["conf"])
+        entry = out.setdefault(conf, {
+            "v_belt": float(r["v_belt"]), "v_Pe": float(r["v_Pe"]),
+            "seeds": int(r["seeds"]), "mean": float(r["mean"]),
+            "choices_mean": float(r["choices_mean"]) if r["choices_mean"] else None,
+            "choices_source": r["choices_source"], "cells": {}})
+        entry["cells"][r["column"]] = {"best": int(r["best"]), "any": int(r["any"]),
+                                       "kind": r["kind"]}
+    return out

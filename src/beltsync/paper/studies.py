@@ -33,8 +33,8 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
     progress : bool
         Progress lines on stderr.
     out : path, optional
-        A folder: the sensitivity, elbow and feedforward studies also write their CSV
-        tables there (the records the package keeps in ``beltsync/paper/data``).
+        A folder: each study also writes its CSV record there (the records the package
+        keeps in ``beltsync/paper/data``; for ``select`` its ceiling).
 
     Returns
     -------
@@ -50,6 +50,9 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
         study = selection_study(str(scenarios.diagram), chosen_on, check_seeds=check,
                                 current=current, progress=progress)
         text = selection_text(study)
+        if out is not None:
+            from beltsync.paper.ceiling import write_ceiling
+            write_ceiling(study, out)
     elif name == "elbow":
         from beltsync.paper.seeds import noise_seeds, refit_study, refit_text
         current = {c.conf: dict(c.parameters) for c in scenarios.configurations}

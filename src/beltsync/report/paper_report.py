@@ -17,7 +17,8 @@ from pathlib import Path
 
 from beltsync.paper.explanations import explain
 from beltsync.paper.table3 import COLUMNS, UNITS, tolerance
-from beltsync.report.paper_sensitivity import seed_score, sensitivity_table, study_marks
+from beltsync.report.paper_sensitivity import (ceiling_table, seed_score, sensitivity_table,
+                                              study_marks)
 from beltsync.report.sections import number, relative, value_text
 from beltsync.report.study import parameter_value
 
@@ -209,6 +210,7 @@ def table3(doc, outcome) -> None:
     _noise_table(doc, report, n_seeds)
     _facts_table(doc, report, n_seeds)
     sensitivity_table(doc)
+    ceiling_table(doc)
 
 
 def _escape(text: str) -> str:
@@ -323,11 +325,13 @@ def choices(doc, outcome) -> None:
             rows.append(["noise realisation", f"seed {outcome.paper['seed']} for Table 3 "
                          f"and Figures 9-15; {len(outcome.paper['seeds'])} more for the "
                          "spread", "The paper's random sequences are unknown; the spread "
-                         "over seeds shows what the choice changes."])
+                         "over seeds shows what the choice changes."
+                         + study_marks("noise realisation")])
             rows.append(["joint angle convention of Table 3",
                          outcome.paper["angle_convention"],
                          "Matches configuration 5's theta1 maximum of 180 deg "
-                         "(docs/reproduction.md); the unwrapped values are reported too."])
+                         "(docs/reproduction.md); the unwrapped values are reported too."
+                         + study_marks("joint angle convention of Table 3")])
     models = {}
     for choice in study.choices:
         if choice.param is not None:

@@ -10,7 +10,8 @@ modelling-choices table.
 
 from __future__ import annotations
 
-__all__ = ["seed_score", "sensitivity_table", "study_marks", "MARKS"]
+__all__ = ["seed_score", "sensitivity_table", "ceiling_table", "study_marks", "MARKS",
+           "TEXT_MARKS"]
 
 #: Which sensitivity variants examined a modelling choice, by the choice's block
 #: parameter (or, for a choice given as text, its name).
@@ -95,6 +96,51 @@ def sensitivity_table(doc) -> None:
               align=["left", "left"] + ["right"] * 7, font_size=6.4)
 
 
+def ceiling_table(doc) -> None:
+    """The recorded ceiling of the select study: what choosing Table 2 can reach."""
+    from beltsync.paper.ceiling import TARGET, recorded_ceiling
+    from beltsync.paper.table3 import COLUMNS, SHORT_NAMES
+    ceiling = recorded_ceiling()
+    doc.heading("What choosing Table 2 can reach", 2)
+    if not ceiling:
+        doc.paragraph("No recorded ceiling in this installation (beltsync reproduce "
+                      "--study select --out DIR writes it).")
+        return
+    n = next(iter(ceiling.values()))["seeds"]
+    total = sum(c["mean"] for c in ceiling.values())
+    choices = [c["choices_mean"] for c in ceiling.values()]
+    over = (f" With any of the recorded modelling choices in each configuration the "
+            f"best seed means add up to {sum(choices):.2f}."
+            if all(v is not None for v in choices) else "")
+    doc.paragraph(
+        f"The seed-mean score of a Table 2 is the sum of its configurations' means over "
+        f"the same {n} seeds, so the best any Table 2 of the grid can score is the sum of "
+        f"each configuration's best candidate: {total:.2f} of 50, against the target of "
+        f"{TARGET:.0f}.{over} Each cell: on how many of the {n} seeds the best candidate "
+        "has it inside, and in brackets the most seeds any candidate of the grid has it "
+        "(recorded output of beltsync reproduce --study select). ! marks a systematic "
+        "cell (no candidate on any seed), ~ a noise-limited one (inside on some seeds), "
+        "> a traded one (only other candidates have it).", "lead")
+    marks = {"every seed": "", "noise-limited": " ~", "traded": " >", "systematic": " !"}
+    rows = [["conf", "best candidate", "mean"] + [SHORT_NAMES[c] for c in COLUMNS]
+            + ["any choice"]]
+    for conf, c in sorted(ceiling.items()):
+        cells = []
+        for column in COLUMNS:
+            cell = c["cells"][column]
+            cells.append(f"{cell['best']}{marks[cell['kind']]}"
+                         + (f" [{cell['any']}]" if cell["any"] != cell["best"] else ""))
+        rows.append([str(conf), f"belt {c['v_belt']:g}, v_Pe {c['v_Pe']:g}",
+                     f"{c['mean']:.2f}"] + cells
+                    + ["-" if c["choices_mean"] is None else
+                       f"{c['choices_mean']:.2f} ({c['choices_source']})"])
+    doc.table(rows, f"The ceiling of Table 2: each configuration's best candidate over "
+                    f"the grid, the seeds (of {n}) with each cell inside, and the best seed "
+                    "mean under any recorded modelling choice (with its source).",
+              col_widths=[0.04, 0.11, 0.05] + [0.055] * 10 + [0.25],
+              align=["center", "left", "right"] + ["right"] * 10 + ["left"], font_size=6.2)
+
+
 def _short(text, decimals: int = 2) -> str:
     try:
         return f"{float(text):.{decimals}f}"
@@ -103,20 +149,65 @@ def _short(text, decimals: int = 2) -> str:
 
 
 def study_marks(key: str) -> str:
-    """Text for the modelling-choices table: which variants of the sensitivity study
-    examined the choice named `key` (its parameter or its name), with their scores;
-    empty if none did."""
+    """Text for the modelling-choices table: which of the recorded studies examined or
+    made the choice named `key` (its parameter or its name), with their scores; empty if
+    none did. Sources: the sensitivity study (:data:`MARKS`), the feedforward study
+    (Table 2 chosen again under each tau_f, scored on held-out seeds), the elbow study
+    (v_Pe refitted under each feedforward choice) and :data:`TEXT_MARKS`."""
     from beltsync.paper.sensitivity import recorded_tables
+    parts = []
     variants = MARKS.get(key)
-    if not variants:
-        return ""
-    recorded = recorded_tables()
-    scores = {r["variant"]: r for r in recorded.get("scores", [])}
-    base = scores.get("baseline")
-    parts = [f"{v} {float(scores[v]['mean']):.2f}" for v in variants if v in scores]
-    if not parts:
-        return ""
-    head = (f" [Examined by the sensitivity study (score over {base['seeds']} seeds, "
-            f"baseline {float(base['mean']):.2f}): " if base else
-            " [Examined by the sensitivity study: ")
-    return head + ", ".join(parts) + ".]"
+    if variants:
+        recorded = recorded_tables()
+        scores = {r["variant"]: r for r in recorded.get("scores", [])}
+        base = scores.get("baseline")
+        found = [f"{v} {float(scores[v]['mean']):.2f}" for v in variants if v in scores]
+        if found:
+            head = (f"[Examined by the sensitivity study (score over {base['seeds']} "
+                    f"seeds, baseline {float(base['mean']):.2f}): " if base else
+                    "[Examined by the sensitivity study: ")
+            parts.append(head + ", ".join(found) + ".]")
+    if key == _TAU_F:
+        parts += _feedforward_marks()
+    if key in TEXT_MARKS:
+        parts.append(TEXT_MARKS[key])
+    return (" " + " ".join(parts)) if parts else ""
+
+
+_TAU_F = "controller.pi.derivative_time_constant"
+
+#: Choices made or examined by the studies behind Table 2 that no recorded table
+#: scores, by the name the modelling-choices table gives them.
+TEXT_MARKS = {
+    "joint angle convention of Table 3": (
+        "[Examined for configuration 5's θ1 cells: wrapped to (-180, 180], unwrapped "
+        "and [0, 360) (docs/reproduction.md, \"The elbow question\"); only the wrapped "
+        "angle meets its maximum of 180 deg.]"),
+    "noise realisation": (
+        "[Chosen by the seed-mean study: Table 2 is chosen on the mean over the other "
+        "seeds (beltsync reproduce --study select), not on seed 1, and checked on seeds "
+        "that played no part in the choice.]"),
+}
+
+
+def _feedforward_marks() -> list:
+    from beltsync.paper.ceiling import _read
+    out = []
+    rows = _read("feedforward_select.csv")
+    if rows:
+        held = {}
+        for r in rows:
+            held[r["tau_f_ms"]] = float(r["held_out_mean"])
+        out.append(f"[Chosen by the feedforward study (beltsync reproduce --study "
+                   f"feedforward): Table 2 chosen again under each tau_f on "
+                   f"{rows[0]['seeds']} seeds, then scored on as many held-out seeds: "
+                   + ", ".join(f"{k} ms {v:.2f}" for k, v in held.items()) + ".]")
+    refits = _read("elbow_refit.csv")
+    if refits:
+        totals = {}
+        for r in refits:
+            totals[r["choice"]] = totals.get(r["choice"], 0.0) + float(r["mean"])
+        out.append("[Elbow study, v_Pe refitted under each choice (beltsync reproduce "
+                   "--study elbow): " + ", ".join(f"{k} {v:.2f}" for k, v in totals.items())
+                   + ".]")
+    return out
