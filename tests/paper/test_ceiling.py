@@ -107,3 +107,26 @@ def test_model_tau_f_is_the_controller_blocks_value():
     expected = float(raw["parameters"]["derivative_time_constant"])
     assert model_tau_f(load_scenarios().diagram) == pytest.approx(expected, rel=1e-15)
     assert expected == pytest.approx(3e-3, rel=1e-15)   # docs/reproduction.md
+
+
+def test_recorded_ceiling_cells_add_up_to_its_means():
+    # two numbers of one record computed separately (per-cell counts, per-seed totals):
+    # the counts over the cells are the total over the seeds, so sum(best) / n = mean
+    # (the mean printed to 3 decimals: within 5e-4)
+    from beltsync.paper.ceiling import recorded_ceiling
+    ceiling = recorded_ceiling()
+    assert sorted(ceiling) == [1, 2, 3, 4, 5]
+    for conf, c in ceiling.items():
+        n = c["seeds"]
+        assert sum(cell["best"] for cell in c["cells"].values()) / n == pytest.approx(
+            c["mean"], abs=5e-4), conf
+        for column, cell in c["cells"].items():
+            assert 0 <= cell["best"] <= cell["any"] <= n, (conf, column)
+            if cell["kind"] == "systematic":
+                assert cell["any"] == 0
+        # the best over the grid and the studied choices is at least the grid's best
+        assert c["choices_mean"] >= c["mean"] - 5e-4
+    # the claim, recomputed from the record: no Table 2 of the grid reaches 45,
+    # nor any of the studied choices made configuration by configuration
+    assert sum(c["mean"] for c in ceiling.values()) < 45
+    assert sum(c["choices_mean"] for c in ceiling.values()) < 45
