@@ -40,16 +40,26 @@ def test_grid_ceiling_classifies_cells_by_hand():
                       "theta1_max_deg": 1}, [7, 7, 7, 7])   # 24 + 3 + 1 = 28 cells
     g = grid_ceiling([a, b], {1: a})
     cells = g["confs"][1]["cells"]
-    assert cells["dtheta2_min_rad_s"] == {"best": 0, "any": 0, "kind": "systematic"}
-    assert cells["engagement_time_s"] == {"best": 2, "any": 2, "kind": "noise-limited"}
-    assert cells["vP_max_m_s"] == {"best": 0, "any": 3, "kind": "traded"}
-    assert cells["theta1_max_deg"] == {"best": 4, "any": 4, "kind": "every seed"}
+
+    def counts(cell):
+        return {k: cell[k] for k in ("best", "any", "kind")}
+    assert counts(cells["dtheta2_min_rad_s"]) == {"best": 0, "any": 0, "kind": "systematic"}
+    assert counts(cells["engagement_time_s"]) == {"best": 2, "any": 2,
+                                                  "kind": "noise-limited"}
+    assert counts(cells["vP_max_m_s"]) == {"best": 0, "any": 3, "kind": "traded"}
+    assert counts(cells["theta1_max_deg"]) == {"best": 4, "any": 4, "kind": "every seed"}
+    # what a missed cell costs: B has vPmax on 3 of 4 seeds and scores 28 / 4 = 7.0;
+    # no candidate has w2min on half the seeds; A (7.5) is the best with theta1_max
+    assert cells["vP_max_m_s"]["with"] == {"mean": 7.0, "v_belt": 0.5, "v_Pe": 3.0}
+    assert cells["dtheta2_min_rad_s"]["with"] is None
+    assert cells["theta1_max_deg"]["with"]["v_Pe"] == 4.0
     # cell by cell: 7 cells at 4 of 4, T 2/4, vPmax 3/4, w2min 0 -> 7 + 0.5 + 0.75
     assert g["confs"][1]["bound"] == pytest.approx(8.25)
     assert g["total"] == pytest.approx(7.5)    # A's mean (8 + 8 + 7 + 7) / 4
     text = ceiling_text(g)
     assert "w2min 0!" in text and "T 2~" in text and "vPmax 0>[3]" in text
     assert "systematic cells: 1:w2min" in text
+    assert "vPmax 7.00 (belt 0.5, v_Pe 3.0); w2min no candidate" in text
 
 
 def test_variant_ceiling_takes_the_best_source_per_configuration():

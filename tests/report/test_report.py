@@ -200,7 +200,11 @@ def test_paper_sections_and_page_numbers(paper):
     for needle in ("Setup", "Figure 6.", "Table 1.", "Table 2.", "Figure 7.", "Figure 8.",
                    "Table 3.", "Noise spread over seeds", "Figure 9.", "Figure 15.",
                    "Modelling choices the paper leaves open", "catch_tolerance",
-                   "controller.pi.derivative_time_constant"):
+                   "controller.pi.derivative_time_constant",
+                   # the studies behind Table 2: the ceiling, and the marks of the
+                   # choices they made (issue 15)
+                   "What choosing Table 2 can reach", "Chosen by the feedforward study",
+                   "Chosen by the seed-mean study", "Examined for configuration 5"):
         assert needle in text, needle
     for i, page in enumerate(pages, start=1):
         assert f"page {i} of {n}" in page

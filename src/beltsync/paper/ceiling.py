@@ -74,8 +74,10 @@ def grid_ceiling(rows: list, best: dict) -> dict:
         ``mean``, ``min``, ``max`` of its best candidate, ``seeds`` (n), ``cells``
         (``{column: {"best": seeds inside for the best candidate, "any": the most seeds
         any candidate has it inside, "kind": "every seed" | "noise-limited" | "traded"
-        | "systematic"}}``) and ``bound``: the sum over cells of ``any / n``, an upper
-        bound on the mean of every candidate (each cell at its own best candidate).
+        | "systematic", "with": the best candidate that has the cell inside on at least
+        half the seeds, ``{"mean", "v_belt", "v_Pe"}``, or None}}``: what the cell costs)
+        and ``bound``: the sum over cells of ``any / n``, an upper bound on the mean of
+        every candidate (each cell at its own best candidate).
     """
     out = {}
     for conf, top in sorted(best.items()):
@@ -85,11 +87,22 @@ def grid_ceiling(rows: list, best: dict) -> dict:
         for c in COLUMNS:
             anyone = max(r["cells_within"][c] for r in mine)
             k = top["cells_within"][c]
-            cells[c] = {"best": k, "any": anyone, "kind": _kind(k, anyone, n)}
+            holding = [r for r in mine if 2 * r["cells_within"][c] >= n]
+            top_with = max(holding, key=_order) if holding else None
+            cells[c] = {"best": k, "any": anyone, "kind": _kind(k, anyone, n),
+                        "with": None if top_with is None else {
+                            "mean": top_with["mean"],
+                            "v_belt": top_with["parameters"]["v_belt"],
+                            "v_Pe": top_with["parameters"]["v_Pe"]}}
         out[conf] = {"parameters": dict(top["parameters"]), "mean": top["mean"],
                      "min": top["min"], "max": top["max"], "seeds": n, "cells": cells,
                      "bound": sum(cell["any"] for cell in cells.values()) / n}
     return {"confs": out, "total": float(sum(v["mean"] for v in out.values()))}
+
+
+def _order(row):
+    # the study's order of candidates (beltsync.paper.seeds): mean, worst seed, cost
+    return (round(row["mean"], 9), row["min"], -row.get("cost", 0.0))
 
 
 def _read(name: str) -> list:
@@ -163,6 +176,16 @@ def ceiling_text(grid: dict, variants: dict | None = None) -> str:
         lines.append(f"  conf {conf}: {g['mean']:.2f} (belt {p['v_belt']}, v_Pe "
                      f"{p['v_Pe']}; {g['min']}-{g['max']}); cell by cell at most "
                      f"{g['bound']:.2f}: {cells}")
+        missed = []
+        for c, cell in g["cells"].items():
+            if 2 * cell["best"] >= n:
+                continue
+            w = cell["with"]
+            missed.append(f"{SHORT_NAMES[c]} " + ("no candidate" if w is None else
+                          f"{w['mean']:.2f} (belt {w['v_belt']}, v_Pe {w['v_Pe']})"))
+        if missed:
+            lines.append("      missed on most seeds; the best candidate that has it on "
+                         "half of them or more: " + "; ".join(missed))
     systematic = [f"{conf}:{SHORT_NAMES[c]}" for conf, g in grid["confs"].items()
                   for c, cell in g["cells"].items() if cell["kind"] == "systematic"]
     bound = sum(g["bound"] for g in grid["confs"].values())
@@ -198,13 +221,17 @@ def write_ceiling(study: dict, folder):
     with path.open("w", newline="") as handle:
         w = csv.writer(handle)
         w.writerow(["conf", "v_belt", "v_Pe", "seeds", "mean", "column", "best", "any",
-                    "kind", "choices_mean", "choices_source"])
+                    "kind", "with_mean", "with_v_belt", "with_v_Pe", "choices_mean",
+                    "choices_source"])
         for conf, g in study["ceiling"]["confs"].items():
             v = variants.get(conf, {})
             for column, cell in g["cells"].items():
+                holder = cell.get("with") or {}
                 w.writerow([conf, g["parameters"]["v_belt"], g["parameters"]["v_Pe"],
                             g["seeds"], f"{g['mean']:.3f}", column, cell["best"],
                             cell["any"], cell["kind"],
+                            f"{holder['mean']:.3f}" if holder else "",
+                            holder.get("v_belt", ""), holder.get("v_Pe", ""),
                             "" if "mean" not in v else f"{v['mean']:.3f}",
                             v.get("source", "")])
     return path
@@ -213,7 +240,7 @@ def write_ceiling(study: dict, folder):
 def recorded_ceiling() -> dict:
     """The recorded grid ceiling (``select_ceiling.csv``): ``{conf: {"v_belt", "v_Pe",
     "seeds", "mean", "choices_mean", "choices_source", "cells": {column: {"best",
-    "any", "kind"}}}}``; empty when the package holds no record."""
+    "any", "kind", "with"}}}}``; empty when the package holds no record."""
     out = {}
     for r in _read("select_ceiling.csv"):
         conf = int(r["conf"])
@@ -222,6 +249,9 @@ def recorded_ceiling() -> dict:
             "seeds": int(r["seeds"]), "mean": float(r["mean"]),
             "choices_mean": float(r["choices_mean"]) if r["choices_mean"] else None,
             "choices_source": r["choices_source"], "cells": {}})
-        entry["cells"][r["column"]] = {"best": int(r["best"]), "any": int(r["any"]),
-                                       "kind": r["kind"]}
+        entry["cells"][r["column"]] = {
+            "best": int(r["best"]), "any": int(r["any"]), "kind": r["kind"],
+            "with": None if not r["with_mean"] else {
+                "mean": float(r["with_mean"]), "v_belt": float(r["with_v_belt"]),
+                "v_Pe": float(r["with_v_Pe"])}}
     return out

@@ -62,6 +62,10 @@ def feedforward_study(scenarios, taus=TAU_F, seeds: int = 20, jobs: int = 0,
     seeds : int
         n: Table 2 is chosen on the n seeds after the scenario's, held out on the next
         n, confirmed on the 2n after those.
+    jobs : int
+        Worker processes (0: all cores).
+    progress : bool
+        Report progress on stderr.
 
     Returns
     -------

@@ -120,25 +120,38 @@ def ceiling_table(doc) -> None:
         "has it inside, and in brackets the most seeds any candidate of the grid has it "
         "(recorded output of beltsync reproduce --study select). ! marks a systematic "
         "cell (no candidate on any seed), ~ a noise-limited one (inside on some seeds), "
-        "> a traded one (only other candidates have it).", "lead")
+        "> a traded one (only other candidates have it). For each cell the best "
+        "candidate misses on most seeds, the last column gives the best seed mean of a "
+        "candidate that has it on half of them or more: what the cell costs.", "lead")
     marks = {"every seed": "", "noise-limited": " ~", "traded": " >", "systematic": " !"}
     rows = [["conf", "best candidate", "mean"] + [SHORT_NAMES[c] for c in COLUMNS]
-            + ["any choice"]]
+            + ["any choice", "missed cells: best mean with them"]]
     for conf, c in sorted(ceiling.items()):
         cells = []
         for column in COLUMNS:
             cell = c["cells"][column]
             cells.append(f"{cell['best']}{marks[cell['kind']]}"
                          + (f" [{cell['any']}]" if cell["any"] != cell["best"] else ""))
+        missed = []
+        for column in COLUMNS:
+            cell = c["cells"][column]
+            if 2 * cell["best"] < n:
+                w = cell["with"]
+                missed.append(f"{SHORT_NAMES[column]} "
+                              + ("none" if w is None else
+                                 f"{w['mean']:.2f} (belt {w['v_belt']:g}, v_Pe "
+                                 f"{w['v_Pe']:g})"))
         rows.append([str(conf), f"belt {c['v_belt']:g}, v_Pe {c['v_Pe']:g}",
                      f"{c['mean']:.2f}"] + cells
                     + ["-" if c["choices_mean"] is None else
-                       f"{c['choices_mean']:.2f} ({c['choices_source']})"])
+                       f"{c['choices_mean']:.2f} ({c['choices_source']})",
+                       "; ".join(missed) or "-"])
     doc.table(rows, f"The ceiling of Table 2: each configuration's best candidate over "
                     f"the grid, the seeds (of {n}) with each cell inside, and the best seed "
                     "mean under any recorded modelling choice (with its source).",
-              col_widths=[0.04, 0.11, 0.05] + [0.055] * 10 + [0.25],
-              align=["center", "left", "right"] + ["right"] * 10 + ["left"], font_size=6.2)
+              col_widths=[0.035, 0.09, 0.04] + [0.045] * 10 + [0.14, 0.245],
+              align=["center", "left", "right"] + ["right"] * 10 + ["left", "left"],
+              font_size=5.8)
 
 
 def _short(text, decimals: int = 2) -> str:
