@@ -16,8 +16,10 @@ __all__ = ["EXPLANATIONS", "FALLBACK", "NOISE_FALLBACK", "explain"]
 _DTHETA2_MIN = (
     "The joint-2 speed minimum is shallower in our model than in the paper: the "
     "paper's elbow folds faster, to the same angle. No Table 2 of the "
-    "seed-mean study moves it (belt speeds 0.5 to 2.5 m/s, initial engagement speeds "
-    "0.5 to 5 m/s, 20 seeds each), nor the start-up form, the speed limit, the noise, "
+    "seed-mean study brings it inside without losing four or more other cells (belt "
+    "speeds 0.5 to 2.5 m/s, initial engagement speeds 0.5 to 5 m/s, 20 seeds each; the "
+    "ceiling of beltsync reproduce --study select), nor the start-up form, the speed "
+    "limit, the noise, "
     "the sample times, the gain period, the friction or the catch rule, nor the "
     "backward difference over one step (Simulink's Derivative block) as the "
     "feedforward derivative. Only a slower one (tau_f of 10-30 ms, or none) deepens it, "
@@ -36,10 +38,19 @@ _THETA1_MIN_CONF5 = (
     "deg (ours {ours} deg). The report uses the wrapped convention, in which the "
     "maximum agrees with the paper's 180 deg; the minimum cannot agree in either.")
 
+_VP_MAX_CONF4 = (
+    "Configuration 4's tip speed peaks lower than the paper's, in the final approach "
+    "(ours {ours} m/s, the paper's {paper}, tolerance {tolerance}; spread over seeds "
+    "{noise_std} m/s). The chosen Table 2 has it inside on few seeds; a belt at 0.5 m/s "
+    "with v_Pe 4.0 m/s has it on most, but loses as much elsewhere (8.00 cells on the "
+    "seed mean against 8.10; the ceiling of beltsync reproduce --study select, "
+    "docs/reproduction.md).")
+
 #: ``{(configuration, column): text}``; see the module docstring for the fields.
 EXPLANATIONS = {
     **{(conf, "dtheta2_min_rad_s"): _DTHETA2_MIN for conf in (1, 2, 3, 4)},
     (5, "theta1_min_deg"): _THETA1_MIN_CONF5,
+    (4, "vP_max_m_s"): _VP_MAX_CONF4,
 }
 
 #: For a cell outside tolerance that has no text of its own.
