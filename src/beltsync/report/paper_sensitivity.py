@@ -149,7 +149,7 @@ def ceiling_table(doc) -> None:
     doc.table(rows, f"The ceiling of Table 2: each configuration's best candidate over "
                     f"the grid, the seeds (of {n}) with each cell inside, and the best seed "
                     "mean under any recorded modelling choice (with its source).",
-              col_widths=[0.035, 0.09, 0.04] + [0.045] * 10 + [0.14, 0.245],
+              col_widths=[0.045, 0.085, 0.05] + [0.043] * 10 + [0.13, 0.235],
               align=["center", "left", "right"] + ["right"] * 10 + ["left", "left"],
               font_size=5.8)
 
