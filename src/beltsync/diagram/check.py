@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from beltsync.diagram.flatten import flatten
+from beltsync.diagram.loops import LoopGroup
 from beltsync.diagram.model import Model
 
 __all__ = ["connection_table"]
@@ -18,8 +19,15 @@ def connection_table(model: Model) -> str:
     _level(model, "", lines)
     lines.append("")
     lines.append("evaluation order (outputs, feedthrough respected):")
-    for i, ports in flat.order:
-        lines.append(f"  {flat.leaves[i].path}: {', '.join(ports)}")
+    for entry in flat.order:
+        if isinstance(entry, LoopGroup):
+            lines.append(f"  {entry.describe()}, solved (tolerance "
+                         f"{entry.tolerance:g}, at most {entry.max_iterations} iterations):")
+            lines += [f"    {flat.leaves[i].path}: {', '.join(ports)}"
+                      for i, ports in entry.members]
+        else:
+            i, ports = entry
+            lines.append(f"  {flat.leaves[i].path}: {', '.join(ports)}")
     return "\n".join(lines)
 
 

@@ -5,12 +5,17 @@ composite boundaries, to the primitive output element (or the diagram input elem
 that drives it. On that graph, port by port, this module finds algebraic loops and the
 order in which outputs can be computed. It serves the algebraic-loop check, the flat
 python-control interconnection and the compiled fast path.
+
+A loop the diagram marks to be solved (``algebraic_loops:``,
+:mod:`beltsync.diagram.loops`) is one entry of the order, a
+:class:`~beltsync.diagram.loops.LoopGroup`, which the simulator evaluates as a whole.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+from beltsync.diagram.loops import MAX_TORN_ELEMENTS, LoopGroup, loop_groups
 from beltsync.diagram.model import Model
 from beltsync.errors import DiagramError
 from beltsync.primitives.base import Block
@@ -40,9 +45,11 @@ class FlatModel:
         ``sources[i][k]`` drives element k of leaf i's input vector:
         ``("out", j, m)`` (element m of leaf j's output vector) or
         ``("in", name, m)`` (element m of the diagram input `name`).
-    order : list of tuple
+    order : list
         ``(leaf index, output port names)`` in an order where every output is computed
-        after the outputs it feeds through from.
+        after the outputs it feeds through from; a loop marked to be solved is one
+        :class:`~beltsync.diagram.loops.LoopGroup` entry instead (evaluated as a whole,
+        after everything it reads from outside and before everything that reads it).
     inputs : dict
         Diagram input sizes by name.
     depends : dict
@@ -66,6 +73,20 @@ class FlatModel:
             needed.add(node)
             stack.extend((j, q) for j, q, _ in self.depends[node])
         return needed
+
+    @property
+    def loops(self) -> list:
+        """The :class:`~beltsync.diagram.loops.LoopGroup` entries of :attr:`order`."""
+        return [entry for entry in self.order if isinstance(entry, LoopGroup)]
+
+    def steps(self):
+        """``(leaf index, output port names)`` of :attr:`order` with every loop group's
+        members in its place: each output once, in an order of evaluation."""
+        for entry in self.order:
+            if isinstance(entry, LoopGroup):
+                yield from entry.members
+            else:
+                yield entry
 
     def index(self, path: str) -> int:
         """Index of the leaf at dotted `path`."""
@@ -147,7 +168,7 @@ def flatten(model: Model) -> FlatModel:
                 row.append(input_source(ctx, name, signal.name, k))
         sources.append(row)
     inputs = {name: exposed.port.size for name, exposed in model.inputs.items()}
-    order, depends = _output_order(leaves, sources)
+    order, depends = _output_order(leaves, sources, getattr(model, "algebraic_loops", ()))
     return FlatModel(leaves, sources, order, inputs, depends)
 
 
@@ -162,8 +183,9 @@ def port_of(block: Block, k: int, outputs: bool) -> str:
     raise IndexError(k)
 
 
-def _output_order(leaves: list, sources: list) -> list:
-    """Topological order of output ports; raise on an algebraic loop."""
+def _output_order(leaves: list, sources: list, loops: tuple = ()) -> tuple:
+    """Evaluation order of output ports and their dependencies; raise on an algebraic
+    loop that `loops` (TornLoops) leave unbroken."""
     # Port graph: ("o", i, port) -> ("i", j, port) by wires, ("i", i, p) -> ("o", i, q)
     # by feedthrough. Only output nodes are ordered; input nodes are pass-through.
     depends: dict = {}
@@ -179,6 +201,16 @@ def _output_order(leaves: list, sources: list) -> list:
             for inp in signal.feedthrough:
                 deps |= {(j, q, inp) for j, q in feeders.get(inp, ())}
             depends[(i, signal.name)] = deps
+    if not loops:
+        _check_acyclic(leaves, depends)
+        return _group(depends), depends
+    found, torn_depends = loop_groups(leaves, depends, loops)
+    _check_acyclic(leaves, torn_depends)
+    return _group(depends, found, torn_depends, leaves), depends
+
+
+def _check_acyclic(leaves: list, depends: dict) -> None:
+    """Raise the loop error, naming every block and port, if `depends` has a cycle."""
     order, state = [], {}
 
     def visit(start):
@@ -207,27 +239,42 @@ def _output_order(leaves: list, sources: list) -> list:
     for key in depends:
         if key not in state:
             visit(key)
-    return _group(order, depends, len(leaves)), depends
 
 
-def _group(order: list, depends: dict, n_leaves: int) -> list:
-    """Regroup a valid port order so that each block is evaluated as few times as
-    possible: whole blocks when all their outputs are ready, else the ready part."""
-    del order  # the depth-first order proved acyclicity; regroup from the dependencies
+def _group(depends: dict, found: list = (), torn_depends: dict | None = None,
+           leaves: list | None = None) -> list:
+    """An evaluation order from acyclic dependencies, each block evaluated as few times
+    as possible: whole blocks when all their outputs are ready, else a loop group
+    (`found`, from :func:`~beltsync.diagram.loops.loop_groups`) whose outside inputs
+    are ready, else the ready part of a block."""
+    in_loop = {node for component, _, _ in found for node in component}
     remaining = {}
     for (i, port) in depends:
-        remaining.setdefault(i, []).append(port)
+        if (i, port) not in in_loop:
+            remaining.setdefault(i, []).append(port)
     done: set = set()
+    pending = list(found)
 
     def ready(i, port):
         return all((j, q) in done for j, q, _ in depends[(i, port)])
 
     grouped = []
-    while remaining:
+    while remaining or pending:
         whole = next((i for i in sorted(remaining)
                       if all(ready(i, port) for port in remaining[i])), None)
+        loop = None if whole is not None else next(
+            (entry for entry in pending
+             if all((j, q) in done or (j, q) in entry[0]
+                    for n in entry[0] for j, q, _ in depends[n])), None)
         if whole is not None:
             ports = remaining.pop(whole)
+        elif loop is not None:
+            pending.remove(loop)
+            grouped.append(_loop_group(len([g for g in grouped
+                                            if isinstance(g, LoopGroup)]),
+                                       loop, torn_depends, leaves))
+            done.update(loop[0])
+            continue
         else:
             whole = next(i for i in sorted(remaining)
                          if any(ready(i, port) for port in remaining[i]))
@@ -236,6 +283,26 @@ def _group(order: list, depends: dict, n_leaves: int) -> list:
         done.update((whole, port) for port in ports)
         grouped.append((whole, tuple(ports)))
     return grouped
+
+
+def _loop_group(number: int, found: tuple, torn_depends: dict, leaves: list) -> LoopGroup:
+    """The :class:`LoopGroup` of a loop `found` (its nodes, TornLoop and torn nodes):
+    its members ordered by the dependencies that remain once it is torn."""
+    component, loop, torn = found
+    inside = {node: torn_depends[node] for node in component}
+    members = _group({node: {d for d in deps if (d[0], d[1]) in component}
+                      for node, deps in inside.items()})
+    size = sum(leaves[i].block.output_slice(port).stop
+               - leaves[i].block.output_slice(port).start for i, port in torn)
+    if size > MAX_TORN_ELEMENTS:
+        raise DiagramError(f"the loop is torn at {size} elements, over the limit of "
+                           f"{MAX_TORN_ELEMENTS}", file=loop.file, line=loop.line,
+                           field=f"algebraic_loops[{loop.index}]")
+    paths = {(leaves[i].path, port) for i, port in torn}
+    text = ", ".join(s.text for s in loop.signals if (s.leaf, s.port) in paths)
+    return LoopGroup(number, tuple(members), tuple(torn), loop.tolerance,
+                     loop.max_iterations, loop.index, text,
+                     tuple(sorted({leaves[i].path for i, _ in component})))
 
 
 def _loop_error(leaves: list, cycle: list) -> DiagramError:

@@ -165,6 +165,7 @@ class Model:
     stop: Stop | None = None
     log: dict = field(default_factory=dict)       # label -> SignalPath
     fail_on: tuple = ()                           # SignalPaths of flags (> 0.5 ends a run)
+    algebraic_loops: tuple = ()                   # TornLoops (beltsync.diagram.loops)
 
     def signal(self, path: tuple, port: str, start=None, stop=None, text="") -> SignalPath:
         """The primitive output behind ``path.port`` (through composites' outputs).

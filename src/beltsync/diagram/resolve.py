@@ -25,6 +25,7 @@ import re
 from pathlib import Path
 
 from beltsync.diagram.flatten import flatten
+from beltsync.diagram.loops import resolve_loops
 from beltsync.diagram.model import (Connection, Model, Node, Port, SignalPath, Solver,
                                     Stop)
 from beltsync.diagram.params import evaluate_raw
@@ -140,6 +141,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     check_coverage(model)
     if spec.kind == "diagram":
         resolve_run_settings(model)
+        model.algebraic_loops = resolve_loops(model)
     return model
 
 

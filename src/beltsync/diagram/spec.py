@@ -19,8 +19,8 @@ from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import DiagramError
 
-__all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "ModelSpec",
-           "load_spec", "parse_port_ref"]
+__all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "LoopSpec",
+           "ModelSpec", "load_spec", "parse_port_ref"]
 
 #: A name: ASCII letters, digits and _, not starting with a digit. The patterns are
 #: matched whole (``fullmatch``: a trailing newline is not part of a name) and shared
@@ -39,10 +39,12 @@ _REF_RE = re.compile(REFERENCE_PATTERN)
 RESERVED = ("t", "time")
 _RESERVED = set(RESERVED)
 DIAGRAM_KEYS = ("diagram", "description", "parameters", "blocks", "wires", "inputs",
-                "outputs", "solver", "stop", "fail_on", "log", "seed")
+                "outputs", "solver", "stop", "fail_on", "log", "seed", "algebraic_loops")
 BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs")
 SOLVER_KEYS = ("method", "step", "stop_time", "rtol", "atol")
 STOP_KEYS = ("signal", "below", "above", "after")
+#: Keys of one entry of ``algebraic_loops:`` (see :mod:`beltsync.diagram.loops`).
+LOOP_KEYS = ("signal", "tolerance", "max_iterations")
 
 
 @dataclass(frozen=True)
@@ -116,6 +118,19 @@ class StopSpec:
 
 
 @dataclass(frozen=True)
+class LoopSpec:
+    """An entry of ``algebraic_loops:``: the signals at which a loop is torn and the
+    raw `tolerance` and `max_iterations` of its Newton solve (None: the defaults)."""
+
+    signals: tuple            # of PortRef
+    tolerance: Any = None
+    max_iterations: Any = None
+    line: int | None = None
+    lines: dict = field(default_factory=dict)
+    index: int = 0
+
+
+@dataclass(frozen=True)
 class ModelSpec:
     """A diagram (``kind == "diagram"``) or a composite block (``kind == "block"``)."""
 
@@ -135,6 +150,7 @@ class ModelSpec:
     fail_on: tuple = ()                          # PortRefs of flags that end a run
     seed: Any = None
     lines: dict = field(default_factory=dict)
+    algebraic_loops: tuple = ()                  # LoopSpecs of loops to solve
 
 
 def parse_port_ref(text: Any, *, file: str, line: int | None, field_name: str,
@@ -230,7 +246,7 @@ def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
     if kind == "diagram":
         spec.update(solver=_solver(data, file), stop=_stop(data, file),
                     log=_log(data, file), fail_on=_fail_on(data, file),
-                    seed=data.get("seed"))
+                    seed=data.get("seed"), algebraic_loops=_algebraic_loops(data, file))
     return ModelSpec(**spec)
 
 
@@ -448,6 +464,44 @@ def _fail_on(data, file) -> tuple:
     return tuple(parse_port_ref(item, file=file, line=flags.line_of(i),
                                 field_name=f"fail_on[{i}]", single_block=False)
                  for i, item in enumerate(flags))
+
+
+def _algebraic_loops(data, file) -> tuple:
+    """The entries of ``algebraic_loops:``: each a mapping with ``signal:`` (a signal
+    path, or a list of them) and optional ``tolerance:`` and ``max_iterations:``."""
+    loops = data.get("algebraic_loops")
+    if loops is None:
+        return ()
+    if not isinstance(loops, LineList):
+        raise DiagramError("expected a list of loops like '- signal: sum1.y'", file=file,
+                           line=data.line_of("algebraic_loops"), field="algebraic_loops")
+    out = []
+    for i, item in enumerate(loops):
+        where = f"algebraic_loops[{i}]"
+        line = loops.line_of(i)
+        if not isinstance(item, LineDict):
+            raise DiagramError("expected a mapping with 'signal:' (the signal at which "
+                               "the loop is torn)", file=file, line=line, field=where)
+        check_keys(item, LOOP_KEYS, file, f"{where}.")
+        if "signal" not in item:
+            raise DiagramError("missing 'signal:' (the signal at which the loop is torn)",
+                               file=file, line=line, field=f"{where}.signal")
+        value = item["signal"]
+        signal_line = item.line_of("signal")
+        if isinstance(value, LineList):
+            if not value:
+                raise DiagramError("expected at least one signal", file=file,
+                                   line=signal_line, field=f"{where}.signal")
+            refs = tuple(parse_port_ref(v, file=file, line=value.line_of(k) or signal_line,
+                                        field_name=f"{where}.signal[{k}]",
+                                        single_block=False)
+                         for k, v in enumerate(value))
+        else:
+            refs = (parse_port_ref(value, file=file, line=signal_line,
+                                   field_name=f"{where}.signal", single_block=False),)
+        out.append(LoopSpec(refs, item.get("tolerance"), item.get("max_iterations"), line,
+                            dict(item.lines), i))
+    return tuple(out)
 
 
 def file_kind(path: str | Path) -> str | None:

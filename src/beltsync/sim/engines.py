@@ -32,8 +32,10 @@ from __future__ import annotations
 import numpy as np
 
 from beltsync.diagram.build import build_flat_system
+from beltsync.diagram.loops import LoopGroup
 from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
+from beltsync.sim.loops import PythonLoop, group_offsets, memory_size, refuse_loops
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
@@ -77,6 +79,16 @@ def quiet():
     return np.errstate(all="ignore")
 
 
+def _call(output, t, xs, inputs, params, out) -> None:
+    """A block's ``output`` into `out`, NaN where it fails on arithmetic."""
+    try:
+        output(t, xs, inputs, params, out)
+    except ARITHMETIC_ERRORS as error:
+        if not _arithmetic(error):
+            raise
+        out[:] = np.nan
+
+
 class PythonEngine:
     """The flat model evaluated block by block with the blocks' pure functions.
 
@@ -95,12 +107,22 @@ class PythonEngine:
         self.layout = layout
         self.inputs = inputs
         leaves = layout.flat.leaves
-        self._steps = []
-        for i, ports in layout.flat.order:
+        self._steps, self._plan = [], []
+        offsets = iter(group_offsets(layout.flat))
+        for entry in layout.flat.order:
+            if isinstance(entry, LoopGroup):
+                self._plan.append(PythonLoop(layout, entry, next(offsets)[0], _call))
+                continue
+            i, ports = entry
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
                                 layout.gathers[i], slices, block.n_outputs))
+            self._plan.append(self._steps[-1])
+        #: the loop memory of :mod:`beltsync.sim.loops` (failure record, last
+        #: solutions); None without loops
+        self.loop_memory = (np.zeros(memory_size(layout.flat)) if layout.flat.loops
+                            else None)
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
                           layout.gathers[i])
@@ -132,7 +154,15 @@ class PythonEngine:
 
     # -- in place: what the step loop calls -------------------------------------------
 
+    def reset_loops(self) -> None:
+        """Forget the loops' last solutions and failure (a run starts afresh)."""
+        if self.loop_memory is not None:
+            self.loop_memory[:] = 0.0
+
     def _signals_into(self, t, x, u, y) -> None:
+        if self.loop_memory is not None:
+            self._signals_with_loops_into(t, x, u, y)
+            return
         y[self._n_out:] = u
         for output, params, xs, gather, slices, n_outputs in self._steps:
             out = np.full(n_outputs, np.nan)
@@ -142,6 +172,20 @@ class PythonEngine:
                 if not _arithmetic(error):
                     raise
                 out[:] = np.nan
+            for local, where in slices:
+                y[where] = out[local]
+
+    def _signals_with_loops_into(self, t, x, u, y) -> None:
+        """:meth:`_signals_into` for a diagram with loop groups, each solved in its
+        place of the order."""
+        y[self._n_out:] = u
+        for step in self._plan:
+            if isinstance(step, PythonLoop):
+                step.solve(t, x, y, self.loop_memory)
+                continue
+            output, params, xs, gather, slices, n_outputs = step
+            out = np.full(n_outputs, np.nan)
+            _call(output, t, x[xs], y[gather], params, out)
             for local, where in slices:
                 y[where] = out[local]
 
@@ -209,6 +253,7 @@ class ReferenceEngine(PythonEngine):
     name = "reference"
 
     def __init__(self, layout: Layout, model, inputs=None):
+        refuse_loops(model, "the reference engine (python-control's interconnection)")
         super().__init__(layout, inputs)
         self.system = build_flat_system(model, flat=layout.flat)
         self.file = model.file

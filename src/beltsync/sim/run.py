@@ -19,6 +19,7 @@ from beltsync.numerics import get_solver, is_fixed_step
 from beltsync.sim import steploop
 from beltsync.sim.engines import PythonEngine, ReferenceEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
+from beltsync.sim.loops import failure_result
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 from beltsync.sim.variable import run_variable
@@ -206,9 +207,12 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     else:
         u = _input_vector(inputs, layout)
         u_of = lambda t: u  # noqa: E731
+    memory = getattr(engine, "loop_memory", None)
+    if memory is not None:
+        engine.reset_loops()       # a run's loops start from zero, failure-free
     if not is_fixed_step(method):
-        return run_variable(rules, layout, engine, method, step, stop_time, u_of,
-                            rtol, atol)
+        return failure_result(run_variable(rules, layout, engine, method, step, stop_time,
+                                           u_of, rtol, atol), layout.flat, memory)
     _, tableau = get_solver(method)
     n_last, final_hit = step_count(stop_time, step)
     n_hold = n_last + 1 if final_hit else n_last       # steps whose start is a hit
@@ -219,5 +223,6 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     with quiet():
         outcome = loop(layout.initial_state(), u, n_last, n_hold, step, stop_time, (),
                        *rules.loop_arguments())
-        return finish(rules, layout, engine, tableau, outcome, u_of, method=method,
-                      step=step, stop_time=stop_time)
+        return failure_result(finish(rules, layout, engine, tableau, outcome, u_of,
+                                     method=method, step=step, stop_time=stop_time),
+                              layout.flat, memory)

@@ -182,7 +182,7 @@ def trouble_message(layout: Layout, x: np.ndarray, y: np.ndarray, t: float) -> s
         if not np.isfinite(xs).all():
             return (f"non-finite state in block {leaf.path!r} at t = {t:.10g} s: "
                     f"{np.array2string(xs, precision=6)}")
-    order = list(dict.fromkeys(i for i, _ in layout.flat.order))
+    order = list(dict.fromkeys(i for i, _ in layout.flat.steps()))
     order += [i for i in range(len(leaves)) if i not in order]
     bad = [i for i in order if not np.isfinite(y[layout.output_slice(i)]).all()]
     if not bad:
