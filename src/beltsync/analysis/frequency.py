@@ -259,6 +259,9 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
+    from beltsync.sim.loops import refuse_loops
+    refuse_loops(model, "the loop analysis (python-control's interconnection)",
+                 AnalysisError, way_out="")
     signal = parse_break_point(model, break_at)
     flat = flatten(model)
     leaf = flat.index(signal.leaf)

@@ -108,7 +108,12 @@ def tracking_output(model: Model, output: str | None = None) -> str:
 def _evaluable(model: Model):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
-    NaN that never settles) as one :class:`AnalysisError` line naming the file."""
+    NaN that never settles) as one :class:`AnalysisError` line naming the file; a
+    diagram that marks algebraic loops to be solved is refused at once (python-control
+    cannot solve them)."""
+    from beltsync.sim.loops import refuse_loops
+    refuse_loops(model, "the linearization (python-control's interconnection)",
+                 AnalysisError, way_out="")
     try:
         yield
     except RuntimeError as error:

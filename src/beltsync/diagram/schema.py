@@ -18,9 +18,10 @@ import re
 
 from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
                                      MAX_TEXT_LENGTH, SEED_LIMIT)
+from beltsync.diagram.loops import MAX_LOOP_ITERATIONS, MIN_TOLERANCE
 from beltsync.diagram.spec import (BLOCK_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PATTERN,
-                                   NAME_PATTERN, REFERENCE_PATTERN, RESERVED, SOLVER_KEYS,
-                                   STOP_KEYS)
+                                   LOOP_KEYS, NAME_PATTERN, REFERENCE_PATTERN, RESERVED,
+                                   SOLVER_KEYS, STOP_KEYS)
 
 __all__ = ["json_schema", "KINDS"]
 
@@ -90,7 +91,22 @@ def _definitions() -> dict:
                        "required": ["signal"], "properties": stop_properties,
                        "oneOf": [{"required": ["below"], "not": {"required": ["above"]}},
                                  {"required": ["above"], "not": {"required": ["below"]}}]}]}
+    expression = {"type": "string", "maxLength": MAX_TEXT_LENGTH}
+    loop_properties = {
+        "signal": {"oneOf": [{"$ref": "#/$defs/reference"},
+                             {"type": "array", "minItems": 1,
+                              "items": {"$ref": "#/$defs/reference"}}]},
+        "tolerance": {"anyOf": [{"type": "number", "minimum": MIN_TOLERANCE,
+                                 "exclusiveMaximum": 1}, expression]},
+        "max_iterations": {"anyOf": [{"type": "integer", "minimum": 1,
+                                      "maximum": MAX_LOOP_ITERATIONS}, expression]},
+    }
+    loops = {"type": ["array", "null"],
+             "items": {"type": "object", "additionalProperties": False,
+                       "required": ["signal"],
+                       "properties": {key: loop_properties[key] for key in LOOP_KEYS}}}
     return {
+        "algebraic_loops": loops,
         "name": _NAME, "reference": _REFERENCE, "port": _PORT, "text": _TEXT,
         "value": _VALUE_DEF,
         "wire_text": _WIRE_TEXT,

@@ -205,6 +205,9 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         load = loader or _default_loader(model)
         models = [load(case) for case in cases]
     method, step, stop_time = _settings(models[0], solver, step, stop_time)
+    if models[0].algebraic_loops:      # each run keeps its loops' memory: case by case
+        return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log,
+                           keep_engine=True)
     if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
     from beltsync.sim.run import compiled_runner
@@ -313,11 +316,13 @@ def _result(cases, models, rules, reasons, stops, messages, final, low, high, re
                        split(high), results, engine)
 
 
-def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log):
+def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log,
+                keep_engine=False):
     """Each case through :func:`beltsync.sim.run.simulate` (what a batch does when the
-    compiled engine cannot run it)."""
+    compiled engine cannot run it; with `keep_engine`, on the engine asked for)."""
     from beltsync.sim.run import simulate
-    engine = "python" if engine in ("compiled", "auto") else engine
+    if not keep_engine:
+        engine = "python" if engine in ("compiled", "auto") else engine
     n = len(models)
     reasons, stops, messages, results = [], np.zeros(n), [], []
     first = make_layout(models[0], step)

@@ -12,6 +12,9 @@ numba:
 - ``updates_into(t, x, u, P, y, w, dx)``: every ``update``, from the signals in ``y``;
 - ``signals`` and ``derivatives``: the same returning new arrays (for Python callers);
 - ``hold_into(n, ...)``: the sample-hit updates of step ``n``;
+- for a diagram with marked algebraic loops, ``loop_eval_G`` and ``loop_solve_G`` per
+  loop group (the Newton solve of :mod:`beltsync.sim.loops`, called in the group's
+  place of every evaluation above) and that module's helpers;
 - then the text of :mod:`beltsync.sim.steploop` (the step loop ``run``), copied from
   its marker line on, so that the loop is compiled against these functions.
 
@@ -32,6 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.diagram.flatten import port_of
+from beltsync.diagram.loops import LoopGroup
+from beltsync.sim import loops as loop_helpers
 from beltsync.sim import steploop
 from beltsync.sim.layout import Layout
 
@@ -211,12 +216,32 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             out.append(f"    w_{i} = local_vector({block.n_inputs})")
         return out
 
+    def loop_vectors(group):
+        """The ``y_i, w_i`` a loop group's functions take: its members' and those of
+        the leaves they read from."""
+        needed = {i for i, _ in group.members}
+        for i, _ in group.members:
+            needed |= {owner[index] for index in layout.gathers[i].tolist() if index < n_out}
+        return ", ".join(f"y_{i}, w_{i}" for i in sorted(needed))
+
+    groups = flat.loops
+    if groups:
+        lines += _loop_functions(flat, layout, groups, source, loop_vectors)
+
     def local_evaluation(cone=None):
         """The outputs in feedthrough order (with `cone`, only those ``(leaf, port)``
         in it), each leaf's inputs and outputs in local vectors ``w_i``, ``y_i``;
         returns the lines and the leaves evaluated."""
         body, leaves = [], []
-        for i, ports in flat.order:
+        for entry in flat.order:
+            if isinstance(entry, LoopGroup):
+                if cone is None or any(node in cone for node in entry.nodes):
+                    body.append(f"    # {entry.describe()}")
+                    body.append(f"    loop_solve_{entry.index}(t, x, u, P, "
+                                f"{loop_vectors(entry)})")
+                    leaves += [i for i, _ in entry.members]
+                continue
+            i, ports = entry
             wanted = [port for port in ports if cone is None or (i, port) in cone]
             if not wanted:
                 continue
@@ -315,6 +340,100 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         lines.append("    return False")
     lines += ["", ""] + _step_loop_text()
     return "\n".join(lines) + "\n"
+
+
+def _loop_functions(flat, layout, groups, source, vectors) -> list:
+    """The text of :mod:`beltsync.sim.loops`' helpers and, per loop group, ``loop_eval_G``
+    (the members at a guess ``z``, the torn outputs into ``f``) and ``loop_solve_G``
+    (the Newton solve of that module's docstring, step for step the python engine's
+    :meth:`~beltsync.sim.loops.PythonLoop.solve`)."""
+    lines = []
+    for helper in loop_helpers.HELPERS:
+        lines += ["", "", "@njit(cache=True)"] + inspect.getsource(helper).splitlines()
+    memory = len(flat.leaves)                 # P[memory] is the loop memory
+    for group, (offset, n) in zip(groups, loop_helpers.group_offsets(flat)):
+        g, args = group.index, vectors(group)
+        z_of, torn_sources = {}, []
+        for i, port in group.torn:
+            where = layout.output_slice(i, port)
+            for index in range(where.start, where.stop):
+                z_of[index] = len(torn_sources)
+                torn_sources.append(source(index))
+        lines += ["", "", INLINED, f"def loop_eval_{g}(t, x, u, P, z, f, {args}):"]
+        nan_lines = []
+        for i, ports in group.members:
+            block = flat.leaves[i].block
+            xs = layout.state_slice(i)
+            lines.append(f"    # {flat.leaves[i].path}: {', '.join(ports)}")
+            for k, index in enumerate(layout.gathers[i].tolist()):
+                value = f"z[{z_of[index]}]" if index in z_of else source(index)
+                lines.append(f"    w_{i}[{k}] = {value}")
+            lines.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], y_{i})")
+            for port in ports:
+                local = block.output_slice(port)
+                nan_lines += [f"    y_{i}[{k}] = np.nan" for k in range(local.start,
+                                                                         local.stop)]
+        lines += [f"    f[{m}] = {text}" for m, text in enumerate(torn_sources)]
+        lines.append("    return 0")
+        call = f"loop_eval_{g}(t, x, u, P, {{z}}, f, {args})"
+        lines += _SOLVE_TEMPLATE.format(
+            inlined=INLINED, g=g, args=args, memory=memory, n=n, nn=n * n, offset=offset,
+            tol=repr(float(group.tolerance)), max_iterations=int(group.max_iterations),
+            call_z=call.format(z="z"), call_zp=call.format(z="zp")).splitlines()
+        lines += nan_lines + ["    return 0"]
+    return lines
+
+
+#: ``loop_solve_G``: the Newton solve of :mod:`beltsync.sim.loops` (see
+#: :meth:`~beltsync.sim.loops.PythonLoop.solve`, the same steps), up to the lines that
+#: leave NaN in the loop's signals after a failure.
+_SOLVE_TEMPLATE = """
+
+{inlined}
+def loop_solve_{g}(t, x, u, P, {args}):
+    mem = P[{memory}]
+    z = local_vector({n})
+    zp = local_vector({n})
+    f = local_vector({n})
+    r = local_vector({n})
+    dz = local_vector({n})
+    jac = local_vector({nn})
+    if mem[0] == 0.0:
+        for k in range({n}):
+            z[k] = mem[{offset} + k]
+            dz[k] = 0.0
+        {call_z}
+        for k in range({n}):
+            r[k] = f[k] - z[k]
+        iterations = 0
+        code = 0
+        while True:
+            code = loop_verdict(r, z, dz, iterations, {tol}, {max_iterations})
+            if code != 0:
+                break
+            for c in range({n}):
+                for k in range({n}):
+                    zp[k] = z[k]
+                zp[c] = z[c] + loop_fd_step(z[c])
+                h = zp[c] - z[c]
+                {call_zp}
+                for k in range({n}):
+                    jac[k * {n} + c] = ((f[k] - zp[k]) - r[k]) / h
+            if not loop_gauss(jac, r, dz, {n}):
+                code = 3
+                break
+            for k in range({n}):
+                z[k] += dz[k]
+            {call_z}
+            for k in range({n}):
+                r[k] = f[k] - z[k]
+            iterations += 1
+        if code == -1:
+            for k in range({n}):
+                mem[{offset} + k] = z[k]
+            return 0
+        if code != 2 or all_finite(x):
+            record(mem, code, {g}, t, r, iterations)"""
 
 
 def _update_calls(flat, layout, inputs_of) -> list:

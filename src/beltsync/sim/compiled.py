@@ -32,6 +32,7 @@ from beltsync.numerics import get_solver
 from beltsync.sim.cache import (_MODULES, _digest, _in_numba_cache, _source, cache_dir,
                                 is_compiled)
 from beltsync.sim.layout import Layout
+from beltsync.sim.loops import failure_result, memory_size
 from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
@@ -124,6 +125,12 @@ class CompiledRunner:
     def __init__(self, rules: Rules, layout: Layout, module):
         self.rules, self.layout, self.module = rules, layout, module
         self.params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+        # a diagram with algebraic loops: the loop memory (beltsync.sim.loops) is the
+        # last element of P, reset at each run's start
+        self.loop_memory = (np.zeros(memory_size(layout.flat)) if layout.flat.loops
+                            else None)
+        if self.loop_memory is not None:
+            self.params = self.params + (self.loop_memory,)
         self._run = _fast(module, "run")
         self._compiled_keys: set = set()
         # what every run of the model's own parameters needs, made once
@@ -147,10 +154,17 @@ class CompiledRunner:
         _, tableau = get_solver(method)
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
+        memory = self.loop_memory
         if params is None:
             params, key = self.params, self._key
         else:
+            if memory is not None and len(params) == len(layout.flat.leaves):
+                params = tuple(params) + (memory,)
+            elif memory is not None:
+                memory = params[-1]
             key = type_key(params)
+        if memory is not None:
+            memory[:] = 0.0            # a run's loops start from zero, failure-free
         x0 = self._x0 if x0 is None else _vector(x0)
         inputs = _vector(inputs)
         call_key = ("run", key, type_key(x0), type_key(inputs))
@@ -162,8 +176,9 @@ class CompiledRunner:
             with _numba_hints_off():
                 outcome = self._run(call_key, *arguments)
             self._compiled_keys.add(call_key)
-        return finish(rules, layout, self.engine(params, key), tableau, outcome,
-                      lambda _t: inputs, method=method, step=step, stop_time=stop_time)
+        return failure_result(finish(rules, layout, self.engine(params, key), tableau,
+                                     outcome, lambda _t: inputs, method=method, step=step,
+                                     stop_time=stop_time), layout.flat, memory)
 
 
     def run_batch(self, step: float, stop_time: float, inputs: np.ndarray, params: list,
@@ -175,6 +190,10 @@ class CompiledRunner:
         `thresholds` and `afters` each case's stop condition, `threads` the number of
         threads (default numba's). Returns that function's outcome."""
         import numba
+        if self.loop_memory is not None:
+            from beltsync.errors import SimulationError
+            raise SimulationError("a batch in one compiled call cannot run a diagram with "
+                                  "algebraic loops; run its cases one by one")
         if threads is not None and int(threads) <= 1:
             return self._run_batch("run_batch_serial", step, stop_time, inputs, params,
                                    x0s, thresholds, afters, keep_rows)

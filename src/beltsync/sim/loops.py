@@ -271,7 +271,8 @@ def failure_result(result, flat, memory):
     return dataclasses.replace(result, stop_reason="failed", message=message)
 
 
-def refuse_loops(model, what: str, error=None):
+def refuse_loops(model, what: str, error=None,
+                 way_out: str = "use --engine python or compiled") -> None:
     """Raise `error` (a class of :mod:`beltsync.errors`; default SimulationError) in
     one line if `model` marks algebraic loops: `what` cannot solve them."""
     loops = getattr(model, "algebraic_loops", ())
@@ -281,4 +282,4 @@ def refuse_loops(model, what: str, error=None):
     error = error or SimulationError
     signals = ", ".join(s.text for loop in loops for s in loop.signals)
     raise error(f"{what} cannot solve the algebraic loops the diagram marks (torn at "
-                f"{signals}); use --engine python or compiled", file=model.file)
+                f"{signals}){'; ' + way_out if way_out else ''}", file=model.file)
