@@ -225,8 +225,17 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         return ", ".join(f"y_{i}, w_{i}" for i in sorted(needed))
 
     groups = flat.loops
-    if groups:
+    restore = {}      # a torn block evaluated again outside its loop: its torn outputs
+    if groups:        # are the loop's solution (kept in the loop memory), not F(z)
         lines += _loop_functions(flat, layout, groups, source, loop_vectors)
+        for group, (offset, _) in zip(groups, loop_helpers.group_offsets(flat)):
+            m = 0
+            for i, port in group.torn:
+                local = flat.leaves[i].block.output_slice(port)
+                for k in range(local.start, local.stop):
+                    restore.setdefault(i, []).append(
+                        f"    y_{i}[{k}] = P[{len(flat.leaves)}][{offset + m}]")
+                    m += 1
 
     def local_evaluation(cone=None):
         """The outputs in feedthrough order (with `cone`, only those ``(leaf, port)``
@@ -252,6 +261,7 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             body.append(f"    # {flat.leaves[i].path}: {', '.join(wanted)}")
             body += local_gather(i)
             body.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], y_{i})")
+            body += restore.get(i, [])
         return body, leaves
 
     def copy_out(leaves):
@@ -359,6 +369,8 @@ def _loop_functions(flat, layout, groups, source, vectors) -> list:
             for index in range(where.start, where.stop):
                 z_of[index] = len(torn_sources)
                 torn_sources.append(source(index))
+        torn_out = "\n".join(f"            {text} = z[{m}]"
+                             for m, text in enumerate(torn_sources))
         lines += ["", "", INLINED, f"def loop_eval_{g}(t, x, u, P, z, f, {args}):"]
         nan_lines = []
         for i, ports in group.members:
@@ -379,7 +391,8 @@ def _loop_functions(flat, layout, groups, source, vectors) -> list:
         lines += _SOLVE_TEMPLATE.format(
             inlined=INLINED, g=g, args=args, memory=memory, n=n, nn=n * n, offset=offset,
             tol=repr(float(group.tolerance)), max_iterations=int(group.max_iterations),
-            call_z=call.format(z="z"), call_zp=call.format(z="zp")).splitlines()
+            call_z=call.format(z="z"), call_zp=call.format(z="zp"),
+            torn_out=torn_out).splitlines()
         lines += nan_lines + ["    return 0"]
     return lines
 
@@ -431,6 +444,7 @@ def loop_solve_{g}(t, x, u, P, {args}):
         if code == -1:
             for k in range({n}):
                 mem[{offset} + k] = z[k]
+{torn_out}
             return 0
         if code != 2 or all_finite(x):
             record(mem, code, {g}, t, r, iterations)"""

@@ -10,7 +10,10 @@ by Newton's method:
 2. converged when every element has ``|r| <= tol (1 + |z|)``, or when the Newton step
    is that small and ``|r| <= sqrt(tol) (1 + |z|)`` (a residual that round-off in
    ``F`` keeps above ``tol`` for large signals);
-3. otherwise the Jacobian ``dF/dz - I`` by forward differences (step
+3. the torn signals then carry the solution ``z`` (more accurate than ``F(z)``, which
+   multiplies the error of ``z`` by the loop's gain ``dF/dz``), the other signals of
+   the loop their values at ``z``;
+4. otherwise the Jacobian ``dF/dz - I`` by forward differences (step
    ``sqrt(eps) max(1, |z_c|)`` per torn element; exact to round-off for a linear
    loop), the step ``dz = -J^-1 r`` by Gaussian elimination with partial pivoting,
    ``z += dz``, and again, at most ``max_iterations`` steps.
@@ -236,6 +239,7 @@ class PythonLoop:
             iterations += 1
         if code == _CONVERGED:
             memory[self.offset:self.offset + n] = z
+            y[self.torn_index] = z
             return
         if code != 2 or np.isfinite(x).all():
             record(memory, code, group.index, t, r, iterations)

@@ -1,0 +1,257 @@
+"""Algebraic loops solved by Newton's method (``algebraic_loops:``), on the python and
+compiled engines, against closed forms and independent root finders.
+
+Tolerances: a loop converges when ``|F(z) - z| <= tol (1 + |z|)`` with ``tol = 1e-12``
+(the default); the error of ``z`` is then at most that residual divided by
+``|1 - dF/dz|`` (>= 1 for every loop here), so ``1e-12 (1 + |y|)`` bounds it; the
+reference root finders add at most their own xtol (2e-15)."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from beltsync.analysis.linearize import AnalysisError, linearize_model
+from beltsync.diagram.resolve import load_model
+from beltsync.errors import SimulationError
+from beltsync.sim.batch import simulate_batch
+from beltsync.sim.run import simulate
+from cli_run import run_cli
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "diagrams" / "examples" / "algebraic_loop.yaml"
+TOL = 1e-12           # the loops' (default) tolerance
+DOTTIE = 0.7390851332151607   # the root of y = cos y (tests/data/README.md)
+
+# y = u - k y with u a ramp: y = u / (1 + k) at every step
+LINEAR = """\
+diagram: linear_loop
+parameters: {k: 3}
+blocks:
+  u: {type: ramp, slope: 2, initial: -1}
+  s: {type: sum, signs: "+-"}
+  g: {type: gain, K: k}
+wires: [u.y -> s.u1, s.y -> g.u, g.y -> s.u2]
+algebraic_loops:
+  - signal: s.y
+solver: {method: ode5, step: 0.01, stop_time: 1}
+log: [u.y, s.y]
+"""
+
+# two loops in one diagram: y + y^3 = u (u a ramp) and v = w - K v (two elements)
+TWO_LOOPS = """\
+diagram: two_loops
+blocks:
+  u: {type: ramp, slope: 1.5}
+  s: {type: sum, signs: "+-"}
+  cube: {type: product, ops: "***"}
+  w: {type: constant, value: [1, 2]}
+  sv: {type: sum, signs: "+-", size: 2}
+  K: {type: gain, K: [[1, 2], [0.5, 3]]}
+wires:
+  - u.y -> s.u1
+  - cube.y -> s.u2
+  - {from: s.y, to: [cube.u1, cube.u2, cube.u3]}
+  - w.y -> sv.u1
+  - sv.y -> K.u
+  - K.y -> sv.u2
+algebraic_loops:
+  - signal: s.y
+  - signal: K.y
+solver: {method: ode5, step: 0.01, stop_time: 2}
+log: [u.y, s.y, sv.y]
+"""
+
+# y = 1 - 2 sign(y) has no solution: Newton jumps between -1 and 3 for ever
+NO_SOLUTION = """\
+diagram: no_solution
+blocks:
+  one: {type: constant, value: 1}
+  s: {type: sum, signs: "+-"}
+  n: {type: sign}
+  g: {type: gain, K: 2}
+  x: {type: integrator}
+wires: [one.y -> s.u1, s.y -> n.u, n.y -> g.u, g.y -> s.u2, one.y -> x.u]
+algebraic_loops:
+  - signal: s.y
+solver: {method: ode5, step: 0.1, stop_time: 1}
+log: [s.y, x.y]
+"""
+
+
+@pytest.fixture
+def write(tmp_path):
+    def _write(name, text):
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+    return _write
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_linear_loop_is_u_over_one_plus_k(write, engine):
+    result = simulate(load_model(write("d.yaml", LINEAR)), engine=engine)
+    assert result.stop_reason == "stop_time" and result.path == engine
+    u, y = result.signals["u.y"], result.signals["s.y"]
+    assert np.all(np.abs(y - u / 4) <= TOL * (1 + np.abs(y)))
+
+
+def test_dottie_number(write):
+    text = """\
+diagram: dottie
+blocks:
+  c: {type: math_function, function: cos}
+wires: [c.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+solver: {method: ode1, step: 0.5, stop_time: 1}
+log: [c.y]
+"""
+    result = simulate(load_model(write("d.yaml", text)), engine="python")
+    assert result.stop_reason == "stop_time"
+    # |z - z*| <= |r| / |1 + sin z*| <= 1e-12 (1 + 0.74) / 1.67 < 1.1e-12
+    assert np.all(np.abs(result.signals["c.y"] - DOTTIE) < 1.1e-12)
+
+
+def _check_two_loops(result):
+    u, y, v = result.signals["u.y"], result.signals["s.y"], result.signals["sv.y"]
+    for ui, yi in zip(u, y):
+        root = brentq(lambda z: z + z ** 3 - ui, -10, 10, xtol=1e-15, rtol=1e-15)
+        assert abs(yi - root) <= TOL * (1 + abs(root)) + 2e-15
+    # an independent linear solve: (I + K) v = w
+    exact = np.linalg.solve(np.eye(2) + np.array([[1, 2], [0.5, 3]]), [1, 2])
+    assert np.all(np.abs(v - exact) <= TOL * (1 + np.abs(exact)))
+
+
+def test_two_loops_nonlinear_and_vector_python(write):
+    result = simulate(load_model(write("d.yaml", TWO_LOOPS)), engine="python")
+    assert result.stop_reason == "stop_time"
+    _check_two_loops(result)
+
+
+def test_two_loops_compiled_agrees_with_python(write):
+    model = load_model(write("d.yaml", TWO_LOOPS))
+    python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
+    assert compiled.path == "compiled"
+    _check_two_loops(compiled)
+    for label in python.signals:
+        # without states the compiled engine solves these loops at step starts only,
+        # the python engine at every solver stage too (it evaluates every signal
+        # there): their warm starts differ, so each is within the tolerance of the
+        # root, not equal; 2 tol (1 + |y|) bounds the difference
+        a, b = compiled.signals[label], python.signals[label]
+        assert np.all(np.abs(a - b) <= 2 * TOL * (1 + np.abs(b)))
+
+
+def test_example_compiled_equals_python():
+    """With a state the loop is solved at every stage on both engines, from the same
+    warm starts, with the same arithmetic: the results agree to round-off."""
+    model = load_model(EXAMPLE)
+    python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
+    assert compiled.path == "compiled"
+    for label in python.signals:
+        np.testing.assert_allclose(compiled.signals[label], python.signals[label],
+                                   rtol=0, atol=1e-15)
+
+
+def test_loop_through_a_composite(write):
+    write("gain_box.yaml", """\
+block: gain_box
+parameters: {K: 3}
+inputs: {u: [inner.u]}
+outputs: {y: inner.y}
+blocks:
+  inner: {type: gain, K: K}
+""")
+    text = (LINEAR.replace("g: {type: gain, K: k}", "g: {type: gain_box, K: k}")
+            .replace("- signal: s.y", "- signal: g.y"))
+    result = simulate(load_model(write("d.yaml", text)), engine="python")
+    u, y = result.signals["u.y"], result.signals["s.y"]
+    assert np.all(np.abs(y - u / 4) <= TOL * (1 + np.abs(y)))
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_example_with_a_state_is_the_closed_form(engine):
+    """diagrams/examples/algebraic_loop.yaml: x' = e, e = r - x - a e, so
+    x = 1 - exp(-t/4), e = exp(-t/4) / 4 (r = 1, a = 3)."""
+    result = simulate(load_model(EXAMPLE), engine=engine)
+    t, x, e = result.time, result.signals["plant.y"], result.signals["error.y"]
+    assert result.stop_reason == "stop_time" and t[-1] == 8
+    # ODE5 at h/tau = 2.5e-4: local error ~ (h/tau)^6, far below the loop's tolerance;
+    # e's error: the loop's, <= 1e-12 (1 + e) / (1 + a), with x's error below it
+    assert np.max(np.abs(x - (1 - np.exp(-t / 4)))) < 1e-12
+    assert np.max(np.abs(e - np.exp(-t / 4) / 4)) <= TOL * 1.25 / 4 + 1e-13
+    assert np.allclose(result.signals["feedback.y"], 3 * e, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_no_solution_ends_the_run_as_failed(write, engine):
+    result = simulate(load_model(write("d.yaml", NO_SOLUTION)), engine=engine)
+    assert result.stop_reason == "failed"
+    assert result.message == ("algebraic loop torn at s.y (blocks g, n, s) did not converge "
+                              "within 50 Newton iterations (tolerance 1e-12; largest "
+                              "residual 4) at t = 0 s")
+
+
+def test_max_iterations_and_nonfinite_residuals(write):
+    text = """\
+diagram: dottie
+blocks:
+  c: {type: math_function, function: cos}
+wires: [c.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+    max_iterations: 1
+solver: {method: ode1, step: 0.5, stop_time: 1}
+log: [c.y]
+"""
+    result = simulate(load_model(write("d.yaml", text)), engine="python")
+    # from z = 0 one Newton step gives z = 1, residual cos 1 - 1 = -0.46
+    assert result.stop_reason == "failed"
+    assert "did not converge within 1 Newton iterations" in result.message
+    assert "largest residual 0.46" in result.message
+    # y = sqrt(y - 10): not finite at the first guess z = 0
+    text = text.replace("cos", "sqrt").replace("wires: [c.y -> c.u]",
+                                              "  m: {type: constant, value: 10}\n"
+                                              "  d: {type: sum, signs: '+-'}\n"
+                                              "wires: [c.y -> d.u1, m.y -> d.u2, "
+                                              "d.y -> c.u]")
+    result = simulate(load_model(write("e.yaml", text)), engine="python")
+    assert result.stop_reason == "failed"
+    assert result.message == ("algebraic loop torn at c.y (blocks c, d) gave a "
+                              "non-finite residual after 0 Newton iterations at t = 0 s")
+
+
+def test_cli_failed_is_exit_three(write):
+    path = write("d.yaml", NO_SOLUTION)
+    status, out, err = run_cli("simulate", path, "--engine", "python")
+    assert status == 3
+    assert err == (f"beltsync: {path}: the run ended with failed: algebraic loop torn at "
+                   "s.y (blocks g, n, s) did not converge within 50 Newton iterations "
+                   "(tolerance 1e-12; largest residual 4) at t = 0 s\n")
+    status, out, err = run_cli("simulate", path, "--engine", "python", "--json")
+    assert status == 0 and err == ""
+    assert json.loads(out)["stop_reason"] == "failed"
+
+
+def test_reference_engine_and_linearization_refuse_in_one_line(write):
+    status, out, err = run_cli("simulate", EXAMPLE, "--engine", "reference")
+    assert status == 2 and out == ""
+    assert err == (f"beltsync: {EXAMPLE}: the reference engine (python-control's "
+                   "interconnection) cannot solve the algebraic loops the diagram marks "
+                   "(torn at error.y); use --engine python or compiled\n")
+    with pytest.raises(AnalysisError, match="the linearization .* cannot solve the "
+                                            "algebraic loops"):
+        linearize_model(load_model(EXAMPLE))
+    with pytest.raises(SimulationError, match="cannot solve the algebraic loops"):
+        simulate(load_model(EXAMPLE), engine="reference")
+
+
+def test_batch_runs_each_case(write):
+    model = load_model(write("d.yaml", LINEAR))
+    batch = simulate_batch(model, overrides=[{"k": "1"}, {"k": "4"}], engine="python")
+    u_end = -1 + 2 * 1.0
+    np.testing.assert_allclose(batch.final["s.y"], [u_end / 2, u_end / 5], rtol=0,
+                               atol=TOL * 2)
+    assert batch.stop_reason == ["stop_time", "stop_time"]
