@@ -252,7 +252,12 @@ def _flat_output_labels(model, flat_system):
     return labels
 
 
-@pytest.mark.parametrize("path", ALL_DIAGRAMS, ids=lambda p: p.stem)
+# python-control cannot evaluate a diagram whose algebraic loops are solved by
+# beltsync (tests/sim/test_algebraic_loops.py checks that one against its closed form)
+PYTHON_CONTROL_DIAGRAMS = [p for p in ALL_DIAGRAMS if p.stem != "algebraic_loop"]
+
+
+@pytest.mark.parametrize("path", PYTHON_CONTROL_DIAGRAMS, ids=lambda p: p.stem)
 def test_flat_and_nested_systems_agree(path):
     model = load_model(path)
     nested, flat = build_system(model), build_flat_system(model)

@@ -46,8 +46,8 @@ class SimulationResult:
     stop_reason : str
         ``"stop_time"``, ``"condition"`` (the diagram's stop condition held),
         ``"flag"`` (a ``fail_on`` flag was raised), ``"nonfinite"`` (a NaN or Inf in the
-        state or a signal) or ``"failed"`` (a variable-step solver gave up); see
-        :data:`beltsync.sim.semantics.STOP_REASONS`.
+        state or a signal) or ``"failed"`` (a variable-step solver, or an algebraic
+        loop's solve, gave up); see :data:`beltsync.sim.semantics.STOP_REASONS`.
     stop_time : float
         When the run ended (s).
     message : str

@@ -40,6 +40,7 @@ and solver:
     a NaN or Inf in the state or a signal (overflow, division by zero, a math
     function out of its domain), named by block;
 ``failed``
+    an algebraic loop's Newton solve gave up (:mod:`beltsync.sim.loops`), or
     a variable-step solver gave up (its step size underflowed, it needed more than
     :data:`MAX_EVALUATIONS_PER_STEP` evaluations of the derivative to advance by one
     step, or the run took more than :data:`MAX_SECONDS` seconds).
@@ -67,7 +68,7 @@ STOP_REASONS = {
     "condition": "the diagram's stop condition held",
     "flag": "a fail_on flag was raised",
     "nonfinite": "a NaN or Inf in the state or a signal",
-    "failed": "a variable-step solver gave up",
+    "failed": "a variable-step solver or an algebraic loop's solve gave up",
 }
 
 #: The stop reasons of a run that ended in trouble (``beltsync simulate`` exits with
