@@ -255,3 +255,36 @@ def test_batch_runs_each_case(write):
     np.testing.assert_allclose(batch.final["s.y"], [u_end / 2, u_end / 5], rtol=0,
                                atol=TOL * 2)
     assert batch.stop_reason == ["stop_time", "stop_time"]
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_a_stop_condition_on_a_loop_state(tmp_path, engine):
+    """The example stopped at x = 0.5: t = 4 ln 2, located inside its step on the
+    solver's dense output (EVENT_XTOL 1e-14); the loop's signals there solved too."""
+    text = EXAMPLE.read_text().replace("log:", "stop: {signal: plant.y, above: 0.5}\nlog:")
+    path = tmp_path / "stopped.yaml"
+    path.write_text(text)
+    result = simulate(load_model(path), engine=engine)
+    assert result.stop_reason == "condition"
+    # ODE5's dense output is of lower order than its steps: 1e-12 s covers it at h = 1e-3
+    assert abs(result.stop_time - 4 * np.log(2)) < 1e-12
+    assert abs(result.signals["error.y"][-1] - 0.5 / 4) < 1e-12
+
+
+@pytest.mark.parametrize("method", ["RK45", "LSODA"])
+def test_variable_step_solvers_solve_the_loop(method):
+    result = simulate(load_model(EXAMPLE), engine="python", solver=method, step=0.1)
+    t, x = result.time, result.signals["plant.y"]
+    assert result.stop_reason == "stop_time"
+    # the diagram's rtol 1e-6, atol 1e-9 bound the solver's error well below 1e-5
+    assert np.max(np.abs(x - (1 - np.exp(-t / 4)))) < 1e-5
+    e = result.signals["error.y"]
+    assert np.all(np.abs(e - (1 - x) / 4) <= TOL * (1 + e))
+
+
+def test_auto_engine_runs_a_loop():
+    result = simulate(load_model(EXAMPLE), engine="auto", stop_time=0.05)
+    assert result.stop_reason == "stop_time"
+    t = result.time
+    np.testing.assert_allclose(result.signals["plant.y"], 1 - np.exp(-t / 4), rtol=0,
+                               atol=1e-12)

@@ -23,6 +23,7 @@ from beltsync.diagram.resolve import load_model
 from beltsync.numerics import get_solver
 from beltsync.sim import codegen, steploop
 from beltsync.sim.layout import make_layout
+from beltsync.sim.loops import memory_size
 from beltsync.sim.run import simulate
 from beltsync.sim.semantics import Rules, step_count
 
@@ -62,6 +63,8 @@ def test_the_generated_code_run_as_python_is_the_python_engine(path):
     rules = Rules(model, layout)
     n_last, final_hit = step_count(stop_time, step)
     params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+    if layout.flat.loops:                 # the loop memory (beltsync.sim.loops)
+        params += (np.zeros(memory_size(layout.flat)),)
     with np.errstate(all="ignore"):
         status, rows, times, table, *_ = generated["run"](
             layout.initial_state(), np.zeros(layout.n_inputs), n_last,
