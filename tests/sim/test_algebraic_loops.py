@@ -20,7 +20,8 @@ from beltsync.sim.batch import simulate_batch
 from beltsync.sim.run import simulate
 from cli_run import run_cli
 
-EXAMPLE = Path(__file__).resolve().parents[2] / "diagrams" / "examples" / "algebraic_loop.yaml"
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "diagrams" / "examples" / "algebraic_loop.yaml"
 TOL = 1e-12           # the loops' (default) tolerance
 DOTTIE = 0.7390851332151607   # the root of y = cos y (tests/data/README.md)
 
@@ -189,9 +190,9 @@ def test_example_with_a_state_is_the_closed_form(engine):
 def test_no_solution_ends_the_run_as_failed(write, engine):
     result = simulate(load_model(write("d.yaml", NO_SOLUTION)), engine=engine)
     assert result.stop_reason == "failed"
-    assert result.message == ("algebraic loop torn at s.y (blocks g, n, s) did not converge "
-                              "within 50 Newton iterations (tolerance 1e-12; largest "
-                              "residual 4) at t = 0 s")
+    assert result.message == ("algebraic loop torn at s.y (blocks g, n, s) did not "
+                              "converge within 50 Newton iterations (tolerance 1e-12; "
+                              "largest residual 4) at t = 0 s")
 
 
 def test_max_iterations_and_nonfinite_residuals(write):

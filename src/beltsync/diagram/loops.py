@@ -127,7 +127,8 @@ def resolve_loops(model) -> tuple:
         tolerance, max_iterations = DEFAULT_TOLERANCE, DEFAULT_MAX_ITERATIONS
         if entry.tolerance is not None:
             line = entry.lines.get("tolerance", entry.line)
-            tolerance = _loop_number(entry.tolerance, scope, file, line, f"{where}.tolerance")
+            tolerance = _loop_number(entry.tolerance, scope, file, line,
+                                     f"{where}.tolerance")
             if not MIN_TOLERANCE <= tolerance < 1:
                 raise DiagramError(f"expected a tolerance with {MIN_TOLERANCE:g} <= "
                                    f"tolerance < 1, got {brief(entry.tolerance)}",
@@ -239,8 +240,8 @@ def loop_groups(leaves: list, depends: dict, loops: tuple) -> tuple:
         if node not in in_cycle:
             field_name = (f"algebraic_loops[{loop.index}].signal" if len(loop.signals) == 1
                           else f"algebraic_loops[{loop.index}].signal[{k}]")
-            raise DiagramError(f"{loop.signals[k].text} is on no algebraic loop (no path of "
-                               "feedthrough leads from it back to itself); remove it",
+            raise DiagramError(f"{loop.signals[k].text} is on no algebraic loop (no path "
+                               "of feedthrough leads from it back to itself); remove it",
                                file=loop.file, line=loop.signal_lines[k], field=field_name)
     found = []
     for component in cyclic:

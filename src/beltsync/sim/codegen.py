@@ -221,7 +221,8 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         the leaves they read from."""
         needed = {i for i, _ in group.members}
         for i, _ in group.members:
-            needed |= {owner[index] for index in layout.gathers[i].tolist() if index < n_out}
+            needed |= {owner[index] for index in layout.gathers[i].tolist()
+                       if index < n_out}
         return ", ".join(f"y_{i}, w_{i}" for i in sorted(needed))
 
     groups = flat.loops
