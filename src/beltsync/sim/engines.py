@@ -23,8 +23,10 @@ what went wrong.
 :class:`ReferenceEngine` asks python-control (the flat interconnection of
 :func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
 but python-control is the ground truth. :class:`PythonEngine` calls the blocks' own
-functions once per evaluation group in feedthrough order; it runs any block written in
-Python. The compiled engine lives in :mod:`beltsync.sim.compiled`.
+functions once per evaluation group in feedthrough order (a marked algebraic loop by
+Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python. The
+reference engine refuses a diagram that marks algebraic loops: python-control cannot
+solve them. The compiled engine lives in :mod:`beltsync.sim.compiled`.
 """
 
 from __future__ import annotations
