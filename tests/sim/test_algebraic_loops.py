@@ -332,3 +332,53 @@ def test_warm_starts_save_newton_steps(write, monkeypatch):
     result = simulate(load_model(write("d.yaml", CUBE)), engine="python")
     assert result.stop_reason == "stop_time"
     assert calls["evaluate"] <= 5 * calls["solve"]
+
+
+# a loop through one output of a block whose other output is read after the loop:
+# ctl.error = theta_dot_cmd - theta_dot with theta_dot_cmd = c - 0.5 error, so
+# error = (c - theta_dot) / 1.5; ctl.tau (from the same block) comes after the loop
+PARTIAL = """\
+diagram: partial
+blocks:
+  theta: {type: constant, value: [0.1, -0.2]}
+  td: {type: constant, value: [1, 2]}
+  c: {type: constant, value: [3, 5]}
+  ctl: {type: computed_torque_pi}
+  s: {type: sum, signs: "+-", size: 2}
+  k: {type: gain, K: 0.5, size: 2}
+wires:
+  - theta.y -> ctl.theta
+  - td.y -> ctl.theta_dot
+  - c.y -> s.u1
+  - ctl.error -> k.u
+  - k.y -> s.u2
+  - s.y -> ctl.theta_dot_cmd
+algebraic_loops:
+  - signal: ctl.error
+solver: {method: ode5, step: 0.01, stop_time: 0.1}
+log: [ctl.error, ctl.tau, s.y]
+"""
+
+
+def test_a_block_evaluated_in_and_after_its_loop(write):
+    model = load_model(write("d.yaml", PARTIAL))
+    assert flatten_order(model)[-1] == ("ctl", ("tau",))           # after the loop
+    python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
+    assert compiled.path == "compiled"
+    exact = (np.array([3.0, 5.0]) - [1.0, 2.0]) / 1.5
+    assert np.all(np.abs(python.signals["ctl.error"] - exact) <= TOL * (1 + exact))
+    # theta_dot_cmd = c - 0.5 error, to the loop's tolerance
+    assert np.max(np.abs(python.signals["s.y"] - (np.array([3, 5]) - 0.5 * exact))) < 1e-12
+    # tau, from the same block after the loop: the same on both engines (the compiled
+    # one evaluates the whole block again there, its torn output kept the solution)
+    for label in python.signals:
+        np.testing.assert_allclose(compiled.signals[label], python.signals[label],
+                                   rtol=0, atol=1e-15)
+
+
+def flatten_order(model):
+    """The flat order with leaf paths in place of leaf indices."""
+    from beltsync.diagram.flatten import flatten
+    flat = flatten(model)
+    return [entry if not isinstance(entry, tuple) else
+            (flat.leaves[entry[0]].path, entry[1]) for entry in flat.order]

@@ -234,8 +234,10 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             for i, port in group.torn:
                 local = flat.leaves[i].block.output_slice(port)
                 for k in range(local.start, local.stop):
-                    restore.setdefault(i, []).append(
-                        f"    y_{i}[{k}] = P[{len(flat.leaves)}][{offset + m}]")
+                    memory = f"P[{len(flat.leaves)}]"
+                    restore.setdefault(i, []).append(     # NaN after a failed solve
+                        f"    y_{i}[{k}] = {memory}[{offset + m}] if {memory}[0] == 0.0 "
+                        "else np.nan")
                     m += 1
 
     def local_evaluation(cone=None):
