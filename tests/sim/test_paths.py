@@ -35,6 +35,7 @@ import pytest
 import yaml
 
 from beltsync.diagram.resolve import load_model
+from beltsync.errors import SimulationError
 from beltsync.sim.run import simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -111,6 +112,16 @@ def test_reference_python_and_compiled_agree(path, overrides):
     check_noise_is_on(model)
     stop_time = min(model.solver.stop_time, REFERENCE_STEPS * model.solver.step)
     u = inputs_of(model)
+    if model.algebraic_loops:
+        # python-control cannot solve them: the reference engine refuses in one line
+        # (tests/sim/test_algebraic_loops.py checks such diagrams against closed forms)
+        with pytest.raises(SimulationError, match="cannot solve the algebraic loops"):
+            simulate(model, engine="reference", stop_time=stop_time, inputs=u)
+        runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u)
+                for engine in ("python", "compiled")}
+        assert_not_trivial(runs["python"])
+        assert_agree(runs["python"], runs["compiled"], f"{path.name}: python vs compiled")
+        return
     runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u)
             for engine in ("reference", "python", "compiled")}
     assert [r.path for r in runs.values()] == ["reference", "python", "compiled"]
