@@ -40,6 +40,7 @@ and solver:
     a NaN or Inf in the state or a signal (overflow, division by zero, a math
     function out of its domain), named by block;
 ``failed``
+    an algebraic loop's Newton solve gave up (:mod:`beltsync.sim.loops`), or
     a variable-step solver gave up (its step size underflowed, it needed more than
     :data:`MAX_EVALUATIONS_PER_STEP` evaluations of the derivative to advance by one
     step, or the run took more than :data:`MAX_SECONDS` seconds).
@@ -67,7 +68,7 @@ STOP_REASONS = {
     "condition": "the diagram's stop condition held",
     "flag": "a fail_on flag was raised",
     "nonfinite": "a NaN or Inf in the state or a signal",
-    "failed": "a variable-step solver gave up",
+    "failed": "a variable-step solver or an algebraic loop's solve gave up",
 }
 
 #: The stop reasons of a run that ended in trouble (``beltsync simulate`` exits with
@@ -182,7 +183,7 @@ def trouble_message(layout: Layout, x: np.ndarray, y: np.ndarray, t: float) -> s
         if not np.isfinite(xs).all():
             return (f"non-finite state in block {leaf.path!r} at t = {t:.10g} s: "
                     f"{np.array2string(xs, precision=6)}")
-    order = list(dict.fromkeys(i for i, _ in layout.flat.order))
+    order = list(dict.fromkeys(i for i, _ in layout.flat.steps()))
     order += [i for i in range(len(leaves)) if i not in order]
     bad = [i for i in order if not np.isfinite(y[layout.output_slice(i)]).all()]
     if not bad:
