@@ -114,6 +114,7 @@ class Model:
 
         def reload(extra: dict):
             return load_model(path, {**overrides, **extra}, library)
+        reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload)
 
     @classmethod
@@ -137,6 +138,7 @@ class Model:
                     if getattr(error, "file", None) == str(path):
                         error.file = shown
                     raise
+        reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload, shown)
 
     # -- what it is ---------------------------------------------------------------------

@@ -122,7 +122,9 @@ def batch_cases(seeds=None, overrides=None) -> list:
 def _default_loader(model):
     """``load_model`` of the model's file with a case's overrides, without its check for
     algebraic loops: ``make_layout`` flattens each case again (and raises the same
-    errors), so the check would flatten every case twice."""
+    errors), so the check would flatten every case twice. The loader's
+    ``batch_overrides`` (none) are what it adds to a case's own: a batch derives the
+    cases after the first from it (:mod:`beltsync.sim.rederive`)."""
     from beltsync.diagram.resolve import resolve_spec
     from beltsync.diagram.scopes import raw_overrides
     from beltsync.diagram.spec import load_spec
@@ -130,8 +132,11 @@ def _default_loader(model):
     if not path or str(path).startswith("<"):
         raise SimulationError("this model was not loaded from a file: pass loader= "
                               "(a function of the overrides returning the case's model)")
-    return lambda overrides: resolve_spec(load_spec(path, kind="diagram"),
-                                          raw_overrides(overrides), [])
+
+    def load(overrides):
+        return resolve_spec(load_spec(path, kind="diagram"), raw_overrides(overrides), [])
+    load.batch_overrides = {}
+    return load
 
 
 def _structure(layout, rules, params) -> tuple:
@@ -176,7 +181,11 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         the number of cases times the steps.
     loader : callable, optional
         ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
-        model's file with the case's overrides.
+        model's file with the case's overrides. A loader with an attribute
+        ``batch_overrides`` (a dict: the overrides it adds to each case's, a case's
+        own winning) lets the compiled batch derive the cases after the first from
+        the first (:mod:`beltsync.sim.rederive`: the same parameters, without
+        resolving each case); any other loader is called for every case.
     threads : int, optional
         Threads of the compiled call (default numba's: every core). 1 runs the cases
         one after the other without numba's thread pool: what a worker process of a
@@ -200,41 +209,158 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         if not models:
             raise SimulationError("a batch needs at least one case")
         cases = [{} for _ in models]
+        load = None
+        first = models[0]
     else:
         cases = batch_cases(seeds, overrides)
         load = loader or _default_loader(model)
-        models = [load(case) for case in cases]
-    method, step, stop_time = _settings(models[0], solver, step, stop_time)
+        first = load(cases[0])
+    method, step, stop_time = _settings(first, solver, step, stop_time)
     if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
+        models = models or [first] + [load(case) for case in cases[1:]]
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
     from beltsync.sim.run import compiled_runner
-    runner = compiled_runner(models[0], step, method, progress)
+    runner = compiled_runner(first, step, method, progress)
     if runner is None:
+        models = models or [first] + [load(case) for case in cases[1:]]
         return _one_by_one(models, cases, "python", inputs, method, step, stop_time, log)
-    layouts, rules, params, x0s = [], [], [], []
-    reference = None
-    for i, case_model in enumerate(models):
-        layout = make_layout(case_model, step)
-        case_rules = Rules(case_model, layout)
-        case_params = tuple(leaf.block.params for leaf in layout.flat.leaves)
-        structure = _structure(layout, case_rules, case_params)
-        if reference is None:
-            reference = structure
-        elif structure != reference:
-            raise SimulationError(f"case {i} ({_case_text(cases[i])}) changes the diagram's "
+    base = getattr(load, "batch_overrides", None)
+    prepared = _Prepared(runner, first, step)
+    deriver = None
+    if base is not None and len(cases) > 1:
+        from beltsync.sim.rederive import CaseDeriver
+        deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
+    for i in range(1, len(cases)):
+        if models is not None:
+            prepared.add_model(i, models[i], cases[i])
+        else:
+            prepared.add(i, cases[i], deriver, {**base, **cases[i]} if deriver else None,
+                         load)
+    from beltsync.sim.run import _input_vector
+    u = _input_vector(inputs, runner.layout)
+    outcome = _run(runner, prepared, step, stop_time, u, log, threads)
+    return _collect(runner, cases, prepared, outcome, u, method, step, stop_time, log)
+
+
+class _Prepared:
+    """Every case's run arguments, in arrays of the batch's size, filled case by case:
+    the parameter tuples (a list, and numba's typed list the compiled call takes, which
+    it reads without typing each case from Python), the initial states, the stop
+    conditions, and each case's layout and rules (the first case's objects, unless a
+    case had to be resolved on its own)."""
+
+    def __init__(self, runner, first, step):
+        layout, rules = runner.layout, runner.rules
+        self.step, self.first = step, first
+        self.layouts, self.rules = [layout], [rules]
+        self.params = [runner.params]
+        self.x0s = [runner._x0]
+        self.thresholds, self.afters = [rules.threshold], [rules.after]
+        self.seeds = [_seed(first.params.get("seed"))]
+        self.reference = _structure(layout, rules, runner.params)
+
+    def add(self, i: int, case: dict, deriver, merged: dict | None, load) -> None:
+        """Case `i`: derived from the first (`merged`: its overrides with the
+        loader's), or loaded with `load` when it cannot be."""
+        if deriver is not None:
+            from beltsync.sim.rederive import NeedsResolution, StructureChanged, rules_for
+            try:
+                derived = deriver.derive(merged)
+            except StructureChanged as error:
+                raise SimulationError(
+                    f"case {i} ({_case_text(case)}) changes the structure of block "
+                    f"{error.args[0]!r} (ports, sizes, states, sample time or parameter "
+                    "types); a batch holds cases of one structure: run it on its own"
+                ) from None
+            except NeedsResolution:
+                derived = None
+            if derived is not None:
+                layout = self.layouts[0]
+                self._append(layout, rules_for(self.rules[0], derived, self.first, layout),
+                             derived.params, derived.x0, derived.seed)
+                return
+        self.add_model(i, load(case), case)
+
+    def add_model(self, i: int, model, case: dict) -> None:
+        """Case `i` from its resolved `model` (its structure checked)."""
+        layout = make_layout(model, self.step)
+        rules = Rules(model, layout)
+        params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+        if _structure(layout, rules, params) != self.reference:
+            raise SimulationError(f"case {i} ({_case_text(case)}) changes the diagram's "
                                   "structure (blocks, wiring, sizes or parameter types); "
                                   "a batch holds cases of one structure: run it on its own")
-        layouts.append(layout)
-        rules.append(case_rules)
-        params.append(case_params)
-        x0s.append(layout.initial_state())
-    from beltsync.sim.run import _input_vector
-    u = _input_vector(inputs, layouts[0])
-    outcome = runner.run_batch(step, stop_time, u, params, np.array(x0s),
-                               np.array([r.threshold for r in rules]),
-                               np.array([r.after for r in rules]), log, threads)
-    return _collect(runner, cases, models, layouts, rules, params, outcome, u, method,
-                    step, stop_time, log)
+        self._append(layout, rules, params, layout.initial_state(),
+                     model.params.get("seed"))
+
+    def _append(self, layout, rules, params, x0, seed) -> None:
+        self.layouts.append(layout)
+        self.rules.append(rules)
+        self.params.append(params)
+        self.x0s.append(x0)
+        self.thresholds.append(rules.threshold)
+        self.afters.append(rules.after)
+        self.seeds.append(_seed(seed))
+
+
+def _seed(seed):
+    return int(seed) if isinstance(seed, float) else seed
+
+
+def _run(runner, prepared: _Prepared, step, stop_time, u, log, threads) -> tuple:
+    """``run_batch`` of every prepared case: the parameter tuples in numba's typed list
+    (appended by a compiled function called without typing its arguments), the cases
+    handed to the threads in small chunks as they come free (runs end at different
+    times: static halves would leave one core idle at the end)."""
+    import warnings
+
+    import numba
+    from numba.core.errors import NumbaTypeSafetyWarning
+    items = _typed_params(prepared.params)
+    n = len(prepared.params)
+    x0s = np.empty((n, runner._x0.size))
+    for c, x0 in enumerate(prepared.x0s):
+        x0s[c] = x0
+    n_threads = int(threads) if threads is not None else numba.get_num_threads()
+    chunk = max(1, min(8, n // (8 * max(n_threads, 1))))
+    with warnings.catch_warnings(), numba.parallel_chunksize(chunk):
+        # the typed list is indexed by prange's unsigned counter: numba notes the cast
+        warnings.simplefilter("ignore", NumbaTypeSafetyWarning)
+        return runner.run_batch(step, stop_time, u, items, x0s,
+                                np.array(prepared.thresholds, dtype=float),
+                                np.array(prepared.afters, dtype=float), log, threads)
+
+
+_APPEND = {}
+
+
+def _typed_params(params: list):
+    """`params` (parameter tuples of one numba type) as numba's typed list."""
+    import numba
+    from numba.typed import List
+    from beltsync.sim.numba_support import FastCall, type_key
+    if "append" not in _APPEND:
+        @numba.njit(cache=True)
+        def append(items, value):
+            items.append(value)
+        _APPEND["append"] = FastCall(append)
+    append = _APPEND["append"]
+    key = ("append", type_key(params[0]))
+    items = List.empty_list(_numba_type(key, params[0]))
+    for value in params:
+        append(key, items, value)
+    return items
+
+
+_TYPES = {}
+
+
+def _numba_type(key, value):
+    """numba's type of `value` (its :func:`type_key` is `key`), worked out once."""
+    if key not in _TYPES:
+        import numba
+        _TYPES[key] = numba.typeof(value)
+    return _TYPES[key]
 
 
 def _settings_text(case) -> str:
@@ -244,8 +370,8 @@ def _settings_text(case) -> str:
 _case_text = _settings_text
 
 
-def _collect(runner, cases, models, layouts, rules, params, outcome, u, method, step,
-             stop_time, log) -> BatchResult:
+def _collect(runner, cases, prepared, outcome, u, method, step, stop_time,
+             log) -> BatchResult:
     """The BatchResult of ``run_batch``'s `outcome`: each case finished as a single
     run is (:func:`ending`)."""
     from beltsync.sim.compiled import _SignalsEngine
@@ -257,6 +383,7 @@ def _collect(runner, cases, models, layouts, rules, params, outcome, u, method, 
     low, high = np.zeros_like(final), np.zeros_like(final)
     key = ("engine", runner._key)
     u_of = lambda _t: u  # noqa: E731
+    layouts, rules, params = prepared.layouts, prepared.rules, prepared.params
     for c in range(n):
         engine = _SignalsEngine(runner.module, params[c], key)
         if log:
@@ -283,8 +410,8 @@ def _collect(runner, cases, models, layouts, rules, params, outcome, u, method, 
             final[c] = row
             low[c] = _extreme(np.minimum, low[c], row)
             high[c] = _extreme(np.maximum, high[c], row)
-    return _result(cases, models, rules[0], reasons, stops, messages, final, low, high,
-                   results, "compiled")
+    return _result(cases, prepared.seeds, rules[0], reasons, stops, messages, final, low,
+                   high, results, "compiled")
 
 
 def _extreme(function, current, row):
@@ -300,15 +427,11 @@ def _logged_table(rules: Rules, result: SimulationResult) -> np.ndarray:
     return np.hstack(parts) if parts else np.zeros((result.time.size, 0))
 
 
-def _result(cases, models, rules, reasons, stops, messages, final, low, high, results,
+def _result(cases, seeds, rules, reasons, stops, messages, final, low, high, results,
             engine) -> BatchResult:
     def split(table):
         return {label: (table[:, columns][:, 0] if size == 1 else table[:, columns])
                 for label, (columns, size) in rules.columns.items()}
-    seeds = []
-    for model in models:
-        seed = model.params.get("seed")
-        seeds.append(int(seed) if isinstance(seed, float) else seed)
     return BatchResult(cases, seeds, reasons, stops, messages, split(final), split(low),
                        split(high), results, engine)
 
@@ -333,5 +456,5 @@ def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log):
         logged = _logged_table(rules, result)
         final[c], low[c], high[c] = logged[-1], logged.min(axis=0), logged.max(axis=0)
         results.append(result)
-    return _result(cases, models, rules, reasons, stops, messages, final, low, high,
-                   results if log else None, engine)
+    return _result(cases, [_seed(m.params.get("seed")) for m in models], rules, reasons,
+                   stops, messages, final, low, high, results if log else None, engine)
