@@ -29,6 +29,7 @@ import numpy as np
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
 from beltsync.sim.layout import make_layout
+from beltsync.sim.numba_support import type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, ending, finish
 
@@ -142,7 +143,6 @@ def _default_loader(model):
 def _structure(layout, rules, params) -> tuple:
     """What must be the same in every case of a batch: the compiled code and the loop's
     structural arguments."""
-    from beltsync.sim.numba_support import type_key
     return (type_key(params), tuple(layout.flat.order),
             tuple(tuple(g.tolist()) for g in layout.gathers),
             tuple(layout.x_offsets.tolist()), tuple(layout.y_offsets.tolist()),
@@ -303,6 +303,11 @@ class _Prepared:
         self.seeds.append(_seed(seed))
 
 
+def _vector(a) -> np.ndarray:
+    """`a` as a C-contiguous float vector (what the compiled functions take)."""
+    return np.ascontiguousarray(a, dtype=float).reshape(-1)
+
+
 def _seed(seed):
     return int(seed) if isinstance(seed, float) else seed
 
@@ -338,7 +343,7 @@ def _typed_params(params: list):
     """`params` (parameter tuples of one numba type) as numba's typed list."""
     import numba
     from numba.typed import List
-    from beltsync.sim.numba_support import FastCall, type_key
+    from beltsync.sim.numba_support import FastCall
     if "append" not in _APPEND:
         @numba.njit(cache=True)
         def append(items, value):
@@ -374,18 +379,19 @@ def _collect(runner, cases, prepared, outcome, u, method, step, stop_time,
              log) -> BatchResult:
     """The BatchResult of ``run_batch``'s `outcome`: each case finished as a single
     run is (:func:`ending`)."""
-    from beltsync.sim.compiled import _SignalsEngine
+    from beltsync.sim.compiled import _fast
     status, rows, t_last, h_last, x_last, x_end, k_last, times, table, extremes = outcome
     _, tableau = get_solver(method)
     n = len(cases)
     reasons, stops, messages, results = [], np.zeros(n), [], [] if log else None
     final = np.zeros((n, table.shape[2]))
     low, high = np.zeros_like(final), np.zeros_like(final)
-    key = ("engine", runner._key)
     u_of = lambda _t: u  # noqa: E731
     layouts, rules, params = prepared.layouts, prepared.rules, prepared.params
+    functions = (_fast(runner.module, "signals"), _fast(runner.module, "derivatives"),
+                 _token(runner._key))
     for c in range(n):
-        engine = _SignalsEngine(runner.module, params[c], key)
+        engine = _CaseEngine(functions, params[c])
         if log:
             result = finish(rules[c], layouts[c], engine, tableau,
                             (int(status[c]), int(rows[c]), times[c], table[c], x_last[c],
@@ -412,6 +418,38 @@ def _collect(runner, cases, prepared, outcome, u, method, step, stop_time,
             high[c] = _extreme(np.maximum, high[c], row)
     return _result(cases, prepared.seeds, rules[0], reasons, stops, messages, final, low,
                    high, results, "compiled")
+
+
+_TOKENS: dict = {}
+
+
+def _token(key) -> int:
+    """A small number standing for the :func:`type_key` `key` of parameter tuples (the
+    compiled calls' dispatch key: a whole type key is a deep tuple, hashed again on
+    every lookup, 6 us a call)."""
+    return _TOKENS.setdefault(key, len(_TOKENS))
+
+
+class _CaseEngine:
+    """One case's compiled ``signals`` and ``derivatives`` with the engines' call shape
+    (:class:`beltsync.sim.compiled._SignalsEngine`, keyed by a token of the parameters'
+    type): what locating a crossing calls."""
+
+    name = "compiled"
+
+    def __init__(self, functions, params):
+        self._signals, self._derivatives, self._token = functions
+        self.params = params
+
+    def signals(self, t, x, u):
+        x, u = _vector(x), _vector(u)
+        return self._signals((self._token, type_key(x), type_key(u)), float(t), x, u,
+                             self.params)
+
+    def derivatives(self, t, x, u):
+        x, u = _vector(x), _vector(u)
+        return self._derivatives((self._token, type_key(x), type_key(u)), float(t), x, u,
+                                 self.params)
 
 
 def _extreme(function, current, row):
