@@ -1,14 +1,18 @@
-"""Batched ensembles: many runs of one diagram structure in one compiled call.
+"""Batched ensembles: many runs of one diagram structure, compiled, on every core.
 
 :func:`simulate_batch` runs a model for a list of cases (seeds and/or parameter
 overrides): each case is the model loaded with its overrides, exactly as a run on its
 own would load it; every case must have the structure of the first (the same blocks,
-wiring and parameter types: only values differ). The compiled engine then runs all the
-cases in one call of the generated module's ``run_batch`` (:mod:`beltsync.sim.steploop`),
-parallel over the machine's cores (numba's ``prange``; ``NUMBA_NUM_THREADS`` limits
-the threads). Without ``log=True`` no run keeps its rows: each keeps its last row and
-the smallest and largest value of every logged signal, so the memory of a batch does
-not grow with the runs' length, only with the number of cases (a few numbers each).
+wiring and parameter types: only values differ). The first case is loaded from its
+file; the others are derived from it (:mod:`beltsync.sim.rederive`: only what a
+changed override reaches is evaluated again, the same values as a load) or, where
+that cannot be, loaded too. The compiled engine runs the cases in chunks on worker
+threads, one per core (:mod:`beltsync.sim.batch_threads`: the generated module's loop
+``run_batch_serial`` of :mod:`beltsync.sim.steploop`, called without the GIL), while
+the calling thread prepares the next chunks and finishes those done. Without
+``log=True`` no run keeps its rows: each keeps its last row and the smallest and
+largest value of every logged signal, so the memory of a batch does not grow with the
+runs' length, only with the number of cases (a few numbers each).
 
 What surrounds the loop is the same code as a single run's
 (:func:`beltsync.sim.semantics.ending`: the stop reason, its message, the crossing
@@ -187,10 +191,10 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         the first (:mod:`beltsync.sim.rederive`: the same parameters, without
         resolving each case); any other loader is called for every case.
     threads : int, optional
-        Threads of the compiled call (default numba's: every core). 1 runs the cases
-        one after the other without numba's thread pool: what a worker process of a
-        pool should ask (a pool forked from a process that started numba's threads
-        cannot start them again).
+        Worker threads of the compiled runs (default numba's number of threads for
+        the calling thread: every core, or ``numba.set_num_threads``'). 1 runs the
+        cases one after the other in the calling thread: what a worker process of a
+        pool should ask (one process per core).
     progress : callable, optional
         As for :func:`beltsync.sim.run.simulate` (told before a compile).
 
@@ -230,24 +234,53 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     if base is not None and len(cases) > 1:
         from beltsync.sim.rederive import CaseDeriver
         deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
-    for i in range(1, len(cases)):
-        if models is not None:
-            prepared.add_model(i, models[i], cases[i])
-        else:
-            prepared.add(i, cases[i], deriver, {**base, **cases[i]} if deriver else None,
-                         load)
     from beltsync.sim.run import _input_vector
     u = _input_vector(inputs, runner.layout)
-    outcome = _run(runner, prepared, step, stop_time, u, log, threads)
-    return _collect(runner, cases, prepared, outcome, u, method, step, stop_time, log)
+    n = len(cases)
+    n_threads = _threads(threads)
+    chunk = max(1, min(_CHUNK, n // (4 * n_threads))) if n_threads > 1 else n
+    collect = _Collector(runner, cases, prepared, u, method, step, stop_time, log)
+    from beltsync.sim.batch_threads import ChunkRuns
+    with ChunkRuns(runner, step, stop_time, u, log, n_threads) as runs:
+        given, taken = [], 0        # chunk starts given to the runs, and collected
+        for i in range(1, n + 1):
+            if i < n:
+                if models is not None:
+                    prepared.add_model(i, models[i], cases[i])
+                else:
+                    prepared.add(i, cases[i], deriver,
+                                 {**base, **cases[i]} if deriver else None, load)
+            ready, start = min(i + 1, n), len(given) * chunk
+            if ready - start >= chunk or (i == n and ready > start):
+                runs.submit(start, *prepared.chunk(start, min(start + chunk, ready)))
+                given.append(start)
+            while taken < len(given):          # finish the chunks done meanwhile
+                outcome = runs.outcome(given[taken], wait=i == n)
+                if outcome is None:
+                    break
+                collect.add(given[taken], outcome)
+                taken += 1
+    return collect.result()
+
+
+#: Cases per chunk of a batch (at most): about 30 ms of runs of the engagement, small
+#: enough that the cores end together, large enough that a chunk's call costs little.
+_CHUNK = 8
+
+
+def _threads(threads: int | None) -> int:
+    """Worker threads of a batch: `threads`, default numba's number for this thread."""
+    if threads is not None:
+        return max(1, int(threads))
+    import numba
+    return max(1, numba.get_num_threads())
 
 
 class _Prepared:
-    """Every case's run arguments, in arrays of the batch's size, filled case by case:
-    the parameter tuples (a list, and numba's typed list the compiled call takes, which
-    it reads without typing each case from Python), the initial states, the stop
-    conditions, and each case's layout and rules (the first case's objects, unless a
-    case had to be resolved on its own)."""
+    """Every case's run arguments, filled case by case: the parameter tuples, initial
+    states and stop conditions (handed to the runs a chunk at a time, :meth:`chunk`),
+    and each case's layout and rules (the first case's objects, unless a case had to
+    be loaded on its own)."""
 
     def __init__(self, runner, first, step):
         layout, rules = runner.layout, runner.rules
@@ -293,6 +326,16 @@ class _Prepared:
         self._append(layout, rules, params, layout.initial_state(),
                      model.params.get("seed"))
 
+    def chunk(self, start: int, stop: int) -> tuple:
+        """The run arguments of cases ``start .. stop - 1``: their parameter tuples in
+        numba's typed list, initial states (n, n_states), thresholds and arming times."""
+        x0s = np.empty((stop - start, self.x0s[0].size))
+        for c in range(start, stop):
+            x0s[c - start] = self.x0s[c]
+        return (_typed_params(self.params[start:stop]), x0s,
+                np.array(self.thresholds[start:stop], dtype=float),
+                np.array(self.afters[start:stop], dtype=float))
+
     def _append(self, layout, rules, params, x0, seed) -> None:
         self.layouts.append(layout)
         self.rules.append(rules)
@@ -312,35 +355,13 @@ def _seed(seed):
     return int(seed) if isinstance(seed, float) else seed
 
 
-def _run(runner, prepared: _Prepared, step, stop_time, u, log, threads) -> tuple:
-    """``run_batch`` of every prepared case: the parameter tuples in numba's typed list
-    (appended by a compiled function called without typing its arguments), the cases
-    handed to the threads in small chunks as they come free (runs end at different
-    times: static halves would leave one core idle at the end)."""
-    import warnings
-
-    import numba
-    from numba.core.errors import NumbaTypeSafetyWarning
-    items = _typed_params(prepared.params)
-    n = len(prepared.params)
-    x0s = np.empty((n, runner._x0.size))
-    for c, x0 in enumerate(prepared.x0s):
-        x0s[c] = x0
-    n_threads = int(threads) if threads is not None else numba.get_num_threads()
-    chunk = max(1, min(8, n // (8 * max(n_threads, 1))))
-    with warnings.catch_warnings(), numba.parallel_chunksize(chunk):
-        # the typed list is indexed by prange's unsigned counter: numba notes the cast
-        warnings.simplefilter("ignore", NumbaTypeSafetyWarning)
-        return runner.run_batch(step, stop_time, u, items, x0s,
-                                np.array(prepared.thresholds, dtype=float),
-                                np.array(prepared.afters, dtype=float), log, threads)
-
-
 _APPEND = {}
 
 
 def _typed_params(params: list):
-    """`params` (parameter tuples of one numba type) as numba's typed list."""
+    """`params` (parameter tuples of one numba type) as numba's typed list, appended
+    by a compiled function called without typing its arguments (a list of tuples is
+    typed element by element from Python when passed: 0.9 ms an engagement case)."""
     import numba
     from numba.typed import List
     from beltsync.sim.numba_support import FastCall
@@ -375,49 +396,64 @@ def _settings_text(case) -> str:
 _case_text = _settings_text
 
 
-def _collect(runner, cases, prepared, outcome, u, method, step, stop_time,
-             log) -> BatchResult:
-    """The BatchResult of ``run_batch``'s `outcome`: each case finished as a single
-    run is (:func:`ending`)."""
-    from beltsync.sim.compiled import _fast
-    status, rows, t_last, h_last, x_last, x_end, k_last, times, table, extremes = outcome
-    _, tableau = get_solver(method)
-    n = len(cases)
-    reasons, stops, messages, results = [], np.zeros(n), [], [] if log else None
-    final = np.zeros((n, table.shape[2]))
-    low, high = np.zeros_like(final), np.zeros_like(final)
-    u_of = lambda _t: u  # noqa: E731
-    layouts, rules, params = prepared.layouts, prepared.rules, prepared.params
-    functions = (_fast(runner.module, "signals"), _fast(runner.module, "derivatives"),
-                 _token(runner._key))
-    for c in range(n):
-        engine = _CaseEngine(functions, params[c])
-        if log:
-            result = finish(rules[c], layouts[c], engine, tableau,
-                            (int(status[c]), int(rows[c]), times[c], table[c], x_last[c],
-                             x_end[c], k_last[c], float(t_last[c]), float(h_last[c])),
-                            u_of, method=method, step=step, stop_time=stop_time)
-            results.append(result)
-            reasons.append(result.stop_reason)
-            stops[c] = result.stop_time
-            messages.append(result.message)
-            logged = _logged_table(rules[c], result)
-            final[c], low[c], high[c] = logged[-1], logged.min(axis=0), logged.max(axis=0)
-            continue
-        reason, t_end, message, crossing, _ = ending(
-            rules[c], layouts[c], engine, tableau, int(status[c]), x_last[c], x_end[c],
-            k_last[c], float(t_last[c]), float(h_last[c]), u_of, stop_time)
-        reasons.append(reason)
-        stops[c] = t_end
-        messages.append(message)
-        final[c], low[c], high[c] = table[c, 0], extremes[c, 0], extremes[c, 1]
-        if crossing is not None:
-            row = crossing[rules[c].log_index]
-            final[c] = row
-            low[c] = _extreme(np.minimum, low[c], row)
-            high[c] = _extreme(np.maximum, high[c], row)
-    return _result(cases, prepared.seeds, rules[0], reasons, stops, messages, final, low,
-                   high, results, "compiled")
+class _Collector:
+    """The BatchResult of the chunks' outcomes (``run_batch_serial``'s): each case finished
+    as a single run is (:func:`ending`, or :func:`finish` with `log`)."""
+
+    def __init__(self, runner, cases, prepared, u, method, step, stop_time, log):
+        from beltsync.sim.compiled import _fast
+        self.cases, self.prepared, self.log = cases, prepared, log
+        self.method, self.step, self.stop_time = method, step, stop_time
+        _, self.tableau = get_solver(method)
+        n, width = len(cases), prepared.rules[0].log_index.size
+        self.reasons, self.messages = [None] * n, [None] * n
+        self.results = [None] * n if log else None
+        self.stops = np.zeros(n)
+        self.final, self.low, self.high = (np.zeros((n, width)) for _ in range(3))
+        self.u_of = lambda _t: u  # noqa: E731
+        self.functions = (_fast(runner.module, "signals"),
+                          _fast(runner.module, "derivatives"), _token(runner._key))
+
+    def add(self, start: int, outcome) -> None:
+        """The cases of the chunk from `start`."""
+        status, rows, t_last, h_last, x_last, x_end, k_last, times, table, extremes = \
+            outcome
+        layouts, rules, params = (self.prepared.layouts, self.prepared.rules,
+                                  self.prepared.params)
+        u_of, tableau, stop_time = self.u_of, self.tableau, self.stop_time
+        for j in range(status.size):
+            c = start + j
+            engine = _CaseEngine(self.functions, params[c])
+            if self.log:
+                result = finish(rules[c], layouts[c], engine, tableau,
+                                (int(status[j]), int(rows[j]), times[j], table[j],
+                                 x_last[j], x_end[j], k_last[j], float(t_last[j]),
+                                 float(h_last[j])),
+                                u_of, method=self.method, step=self.step,
+                                stop_time=stop_time)
+                self.results[c] = result
+                self.reasons[c], self.stops[c] = result.stop_reason, result.stop_time
+                self.messages[c] = result.message
+                logged = _logged_table(rules[c], result)
+                self.final[c], self.low[c], self.high[c] = (logged[-1], logged.min(axis=0),
+                                                            logged.max(axis=0))
+                continue
+            reason, t_end, message, crossing, _ = ending(
+                rules[c], layouts[c], engine, tableau, int(status[j]), x_last[j],
+                x_end[j], k_last[j], float(t_last[j]), float(h_last[j]), u_of, stop_time)
+            self.reasons[c], self.stops[c], self.messages[c] = reason, t_end, message
+            self.final[c], self.low[c], self.high[c] = (table[j, 0], extremes[j, 0],
+                                                        extremes[j, 1])
+            if crossing is not None:
+                row = crossing[rules[c].log_index]
+                self.final[c] = row
+                self.low[c] = _extreme(np.minimum, self.low[c], row)
+                self.high[c] = _extreme(np.maximum, self.high[c], row)
+
+    def result(self) -> BatchResult:
+        return _result(self.cases, self.prepared.seeds, self.prepared.rules[0],
+                       self.reasons, self.stops, self.messages, self.final, self.low,
+                       self.high, self.results, "compiled")
 
 
 _TOKENS: dict = {}

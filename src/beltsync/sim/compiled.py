@@ -194,8 +194,7 @@ class CompiledRunner:
         inputs = _vector(inputs)
         x0s = np.ascontiguousarray(x0s, dtype=float)
         log_index, stop_index, sign, _, _, flag_index = self.rules.loop_arguments()
-        key = (name, type(params), type_key(params[0]), type_key(x0s), type_key(inputs),
-               bool(keep_rows))
+        key = (name, type_key(params[0]), type_key(x0s), type_key(inputs), bool(keep_rows))
         arguments = (x0s, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
                      params, log_index, stop_index, sign,
                      np.ascontiguousarray(thresholds, dtype=float),
