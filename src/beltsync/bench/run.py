@@ -14,9 +14,9 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
   is shared);
 - their ratio (reference over fast warm) and the largest difference between the two on
   every logged signal at every step;
-- a Monte Carlo batch of engagements with different seeds in one compiled call on all
-  cores (:func:`beltsync.sim.batch.simulate_batch`), with its wall time and runs per
-  second;
+- a Monte Carlo batch of engagements with different seeds, compiled, on every core
+  (:func:`beltsync.sim.batch.simulate_batch`), with its wall and CPU time and runs per
+  second (everything a warm caller pays; the batch's compile or load apart);
 - the generic fast path against hand-fused kernels of two small examples
   (:mod:`beltsync.bench.fused_examples`: the DC motor and the mass-spring-damper),
   warm medians and their ratio.
@@ -51,35 +51,35 @@ def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
                 first_seed: int = 1000, stop_time: float | None = None) -> dict:
     """`runs` engagements with seeds ``first_seed, first_seed + 1, ...``, each to
     `stop_time` (s) if given, as one batch (:func:`beltsync.sim.batch.simulate_batch`:
-    one compiled call, parallel over `jobs` threads, 0: every core). ``seconds`` is
-    everything from the seeds to the per-run results (loading each case, the runs,
-    their ends); the batch's compile (or load from the cache) is done before, on two
-    seeds, and reported as ``first_s``. Returns runs, jobs, seconds, runs_per_s,
-    catches and the engagement times' mean and deviation."""
-    import numba
+    compiled runs on `jobs` worker threads, 0: every core).
+
+    ``seconds`` (wall) and ``cpu_s`` (this process's CPU time, every thread) are
+    everything a warm caller pays, from the seeds to the per-run results: loading the
+    first case from its file, deriving the others, the runs, their ends and the result
+    arrays. The batch's compile (or its load from the cache, once per process) is done
+    before, on two seeds, and reported apart as ``first_s``. Returns runs, jobs,
+    seconds, cpu_s, runs_per_s, first_s, catches, engine and the engagement times'
+    mean and deviation."""
     from beltsync.diagram.resolve import load_model
     from beltsync.sim.batch import simulate_batch
     jobs = jobs or os.cpu_count() or 1
-    threads = numba.get_num_threads()
-    numba.set_num_threads(min(jobs, numba.config.NUMBA_NUM_THREADS))
-    try:
-        model = load_model(path)
-        start = time.perf_counter()
-        simulate_batch(model, seeds=[first_seed, first_seed + 1], stop_time=stop_time,
-                       engine="compiled")
-        first = time.perf_counter() - start
-        start = time.perf_counter()
-        batch = simulate_batch(model, seeds=range(first_seed, first_seed + runs),
-                               stop_time=stop_time, engine="compiled")
-        seconds = time.perf_counter() - start
-    finally:
-        numba.set_num_threads(threads)
+    model = load_model(path)
+    start = time.perf_counter()
+    simulate_batch(model, seeds=[first_seed, first_seed + 1], stop_time=stop_time,
+                   engine="compiled", threads=jobs)
+    first = time.perf_counter() - start
+    start, start_cpu = time.perf_counter(), time.process_time()
+    batch = simulate_batch(model, seeds=range(first_seed, first_seed + runs),
+                           stop_time=stop_time, engine="compiled", threads=jobs)
+    seconds = time.perf_counter() - start
+    cpu = time.process_time() - start_cpu
     if progress:
-        print(f"  monte carlo: batch compiled or loaded in {first:.2f} s", flush=True)
+        print(f"  monte carlo: batch compiled or loaded in {first:.2f} s (not in the "
+              "time below)", flush=True)
     times = [t for reason, t in zip(batch.stop_reason, batch.stop_time)
              if reason == "condition"]
-    return {"runs": runs, "jobs": min(jobs, numba.config.NUMBA_NUM_THREADS),
-            "seconds": seconds, "runs_per_s": runs / seconds, "first_s": first,
+    return {"runs": runs, "jobs": jobs, "seconds": seconds, "cpu_s": cpu,
+            "runs_per_s": runs / seconds, "first_s": first,
             "catches": len(times), "engine": batch.engine,
             "engagement_time_mean_s": float(np.mean(times)) if times else None,
             "engagement_time_std_s": float(np.std(times)) if times else None}
@@ -204,6 +204,7 @@ def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int 
                                             stop_time=stop_time)
         mc = report["monte_carlo"]
         _say(progress, f"  monte carlo: {mc['runs']} runs in {mc['seconds']:.2f} s on "
-                       f"{mc['jobs']} threads = {mc['runs_per_s']:.1f} runs/s; "
-                       f"{mc['catches']} catches")
+                       f"{mc['jobs']} threads = {mc['runs_per_s']:.1f} runs/s (CPU time "
+                       f"{mc['cpu_s']:.2f} s, {mc['cpu_s'] / mc['runs'] * 1e3:.2f} ms a "
+                       f"run); {mc['catches']} catches")
     return report

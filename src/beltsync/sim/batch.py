@@ -32,6 +32,7 @@ import numpy as np
 
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
+from beltsync.sim.batch_threads import token, typed_params
 from beltsync.sim.layout import make_layout
 from beltsync.sim.numba_support import type_key
 from beltsync.sim.results import SimulationResult
@@ -332,7 +333,7 @@ class _Prepared:
         x0s = np.empty((stop - start, self.x0s[0].size))
         for c in range(start, stop):
             x0s[c - start] = self.x0s[c]
-        return (_typed_params(self.params[start:stop]), x0s,
+        return (typed_params(self.params[start:stop]), x0s,
                 np.array(self.thresholds[start:stop], dtype=float),
                 np.array(self.afters[start:stop], dtype=float))
 
@@ -353,40 +354,6 @@ def _vector(a) -> np.ndarray:
 
 def _seed(seed):
     return int(seed) if isinstance(seed, float) else seed
-
-
-_APPEND = {}
-
-
-def _typed_params(params: list):
-    """`params` (parameter tuples of one numba type) as numba's typed list, appended
-    by a compiled function called without typing its arguments (a list of tuples is
-    typed element by element from Python when passed: 0.9 ms an engagement case)."""
-    import numba
-    from numba.typed import List
-    from beltsync.sim.numba_support import FastCall
-    if "append" not in _APPEND:
-        @numba.njit(cache=True)
-        def append(items, value):
-            items.append(value)
-        _APPEND["append"] = FastCall(append)
-    append = _APPEND["append"]
-    key = ("append", type_key(params[0]))
-    items = List.empty_list(_numba_type(key, params[0]))
-    for value in params:
-        append(key, items, value)
-    return items
-
-
-_TYPES = {}
-
-
-def _numba_type(key, value):
-    """numba's type of `value` (its :func:`type_key` is `key`), worked out once."""
-    if key not in _TYPES:
-        import numba
-        _TYPES[key] = numba.typeof(value)
-    return _TYPES[key]
 
 
 def _settings_text(case) -> str:
@@ -412,7 +379,7 @@ class _Collector:
         self.final, self.low, self.high = (np.zeros((n, width)) for _ in range(3))
         self.u_of = lambda _t: u  # noqa: E731
         self.functions = (_fast(runner.module, "signals"),
-                          _fast(runner.module, "derivatives"), _token(runner._key))
+                          _fast(runner.module, "derivatives"), token(runner._key))
 
     def add(self, start: int, outcome) -> None:
         """The cases of the chunk from `start`."""
@@ -454,16 +421,6 @@ class _Collector:
         return _result(self.cases, self.prepared.seeds, self.prepared.rules[0],
                        self.reasons, self.stops, self.messages, self.final, self.low,
                        self.high, self.results, "compiled")
-
-
-_TOKENS: dict = {}
-
-
-def _token(key) -> int:
-    """A small number standing for the :func:`type_key` `key` of parameter tuples (the
-    compiled calls' dispatch key: a whole type key is a deep tuple, hashed again on
-    every lookup, 6 us a call)."""
-    return _TOKENS.setdefault(key, len(_TOKENS))
 
 
 class _CaseEngine:

@@ -43,7 +43,6 @@ import numpy as np
 
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import Raw, is_word_default, raw_overrides, split_overrides
-from beltsync.errors import BeltsyncError
 from beltsync.primitives.base import Block
 from beltsync.sim.numba_support import type_key
 
@@ -182,7 +181,7 @@ class CaseDeriver:
                 raise NeedsResolution("a solver setting may change")
             if affected & self._stop_names:
                 threshold, after = self._stop(scope)
-        except (BeltsyncError, ValueError, TypeError, KeyError) as error:
+        except Exception as error:  # noqa: BLE001 - a load gives the error its message
             raise NeedsResolution(str(error)) from None
         params, x0 = list(self.params), self.x0
         if blocks:
