@@ -51,6 +51,7 @@ def run_batch_nogil(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index, stop_in
 
 _WRAPPERS: dict = {}
 _LOCK = threading.Lock()
+_CALLED: set = set()        # (wrapper, key) called once: compiled or loaded by then
 
 
 def nogil_batch(module) -> FastCall:
@@ -185,9 +186,10 @@ class ChunkRuns:
                      np.ascontiguousarray(thresholds, dtype=float),
                      np.ascontiguousarray(afters, dtype=float), self._flags,
                      self._keep_rows)
-        if not self._workers or self._key not in self._function._entries:
+        if not self._workers or (self._function, self._key) not in _CALLED:
             # no workers, or the first call (may compile: numba's notes stay here)
             self._done[start] = self._call(arguments)
+            _CALLED.add((self._function, self._key))
             return
         self._queue.put((start, arguments))
 
