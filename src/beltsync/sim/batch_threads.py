@@ -87,37 +87,34 @@ def token(key) -> int:
     return _TOKENS.setdefault(key, len(_TOKENS))
 
 
-_APPEND = {}
+_LIST: dict = {}
 
 
 def typed_params(params: list):
-    """`params` (parameter tuples of one numba type) as numba's typed list, appended
-    by a compiled function called without typing its arguments (a list of tuples is
-    typed element by element from Python when passed: 0.9 ms an engagement case)."""
-    import numba
-    from numba.typed import List
-    if "append" not in _APPEND:
+    """`params` (parameter tuples of one numba type) as numba's typed list, made and
+    appended by compiled functions called without typing their arguments (a list of
+    tuples is typed element by element from Python when passed, 0.9 ms an engagement
+    case; ``List.empty_list`` hashes the whole item type, 90 us)."""
+    if not _LIST:
+        import numba
+        from numba.typed import List
+
+        @numba.njit(cache=True)
+        def start(value):
+            items = List()
+            items.append(value)
+            return items
+
         @numba.njit(cache=True)
         def append(items, value):
             items.append(value)
-        _APPEND["append"] = FastCall(append)
-    append = _APPEND["append"]
-    key = ("append", type_key(params[0]))
-    items = List.empty_list(_numba_type(key, params[0]))
-    for value in params:
-        append(key, items, value)
+        _LIST.update(start=FastCall(start), append=FastCall(append))
+    start, append = _LIST["start"], _LIST["append"]
+    key = token(type_key(params[0]))
+    items = start(("start", key), params[0])
+    for value in params[1:]:
+        append(("append", key), items, value)
     return items
-
-
-_TYPES = {}
-
-
-def _numba_type(key, value):
-    """numba's type of `value` (its :func:`type_key` is `key`), worked out once."""
-    if key not in _TYPES:
-        import numba
-        _TYPES[key] = numba.typeof(value)
-    return _TYPES[key]
 
 
 class ChunkRuns:
