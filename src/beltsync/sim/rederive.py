@@ -149,7 +149,6 @@ class CaseDeriver:
         self.index = {leaf.path: i for i, leaf in enumerate(leaves)}
         self.params = tuple(leaf.block.params for leaf in leaves)
         self.x0 = layout.initial_state()
-        self._keys = {}          # leaf path -> type_key of its first-case parameters
         self._specs, self._kinds = {}, {}     # what the walk reads, per spec and type
         spec = model.spec
         self._settings_names = frozenset()
@@ -333,9 +332,11 @@ class CaseDeriver:
                 or block.states != base.states or block.held_states != base.held_states
                 or block.sample_period != base.sample_period):
             raise StructureChanged(path)
-        if path not in self._keys:
-            self._keys[path] = type_key(base.params)
-        if type_key(block.params) != self._keys[path]:
+        # the numba types of the parameters, field by field (a field that is the first
+        # case's object has its type)
+        if type(block.params) is not type(base.params) or any(
+                new is not old and type_key(new) != type_key(old)
+                for new, old in zip(block.params, base.params)):
             raise StructureChanged(path)
 
     def _stop(self, scope: dict) -> tuple[float, float]:
