@@ -205,3 +205,17 @@ def test_a_batch_refuses_a_case_of_another_structure(path):
 def test_a_case_that_does_not_load_gives_the_loaders_error(path):
     with pytest.raises(DiagramError, match="no parameter 'no_such'"):
         simulate_batch(load_model(path), seeds=[1, 2], overrides=[{}, {"no_such": "1"}])
+
+
+def test_an_api_batch_derives_its_cases_over_the_models_own_overrides(path):
+    # the model's own set (level 0.9) holds for a case that does not set level, also
+    # after a case that did: the api's loader says what it adds to every case
+    import beltsync
+    model = beltsync.load(path, set={"level": "0.9"})
+    batch = model.simulate_batch(seeds=[1, 2], set=[{"level": "0.5"}, {}],
+                                 engine="compiled")
+    for i, (seed, level) in enumerate([(1, "0.5"), (2, "0.9")]):
+        alone = simulate(load_model(path, {"level": level, "seed": str(seed)}),
+                         engine="compiled")
+        assert batch.stop_time[i] == alone.stop_time                # bit for bit
+        assert batch.final["drive"][i] == alone["drive"][-1]
