@@ -326,7 +326,8 @@ def _parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="measure the reference and fast paths")
     bench.add_argument("--runs", type=int, default=1000, help="Monte Carlo runs (1000)")
     bench.add_argument("--warm", type=int, default=5, help="warm fast-path runs (5)")
-    bench.add_argument("--jobs", type=int, default=0, help="processes (0: all cores)")
+    bench.add_argument("--jobs", type=int, default=0,
+                       help="worker threads of the Monte Carlo batch (0: one per core)")
     bench.add_argument("--stop-time", help="end every run at this time (s) instead of at "
                        "the catch: a quick check of the command, not the measured case")
     bench.add_argument("--json", action="store_true", help="print one JSON object")

@@ -181,61 +181,6 @@ class CompiledRunner:
                                      stop_time=stop_time), layout.flat, memory)
 
 
-    def run_batch(self, step: float, stop_time: float, inputs: np.ndarray, params: list,
-                  x0s: np.ndarray, thresholds: np.ndarray, afters: np.ndarray,
-                  keep_rows: bool, threads: int | None = None) -> tuple:
-        """The step loop for every case at once (``run_batch`` of
-        :mod:`beltsync.sim.steploop`, parallel over the cases): `params` is a list of
-        parameter tuples of one type, `x0s` the initial states (n_cases, n_states),
-        `thresholds` and `afters` each case's stop condition, `threads` the number of
-        threads (default numba's). Returns that function's outcome."""
-        import numba
-        if self.loop_memory is not None:
-            from beltsync.errors import SimulationError
-            raise SimulationError("a batch in one compiled call cannot run a diagram with "
-                                  "algebraic loops; run its cases one by one")
-        if threads is not None and int(threads) <= 1:
-            return self._run_batch("run_batch_serial", step, stop_time, inputs, params,
-                                   x0s, thresholds, afters, keep_rows)
-        before = numba.get_num_threads()
-        if threads is not None:
-            numba.set_num_threads(min(int(threads), numba.config.NUMBA_NUM_THREADS))
-        try:
-            return self._run_batch("run_batch", step, stop_time, inputs, params, x0s,
-                                   thresholds, afters, keep_rows)
-        finally:
-            numba.set_num_threads(before)
-
-    def _run_batch(self, name, step, stop_time, inputs, params, x0s, thresholds, afters,
-                   keep_rows):
-        n_last, final_hit = step_count(stop_time, step)
-        n_hold = n_last + 1 if final_hit else n_last
-        inputs = _vector(inputs)
-        x0s = np.ascontiguousarray(x0s, dtype=float)
-        log_index, stop_index, sign, _, _, flag_index = self.rules.loop_arguments()
-        key = (name, type_key(params[0]), type_key(x0s), type_key(inputs), bool(keep_rows))
-        arguments = (x0s, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
-                     params, log_index, stop_index, sign,
-                     np.ascontiguousarray(thresholds, dtype=float),
-                     np.ascontiguousarray(afters, dtype=float), flag_index, bool(keep_rows))
-        batch = _fast(self.module, name)
-        with warnings.catch_warnings():
-            # a list of parameter tuples is passed as numba's reflected list: read
-            # only, unboxed natively (a typed list would type every element in Python)
-            warnings.simplefilter("ignore", _reflection_warning())
-            if key in self._compiled_keys:
-                return batch(key, *arguments)
-            with _numba_hints_off():
-                outcome = batch(key, *arguments)
-            self._compiled_keys.add(key)
-            return outcome
-
-
-def _reflection_warning():
-    from numba.core.errors import NumbaPendingDeprecationWarning
-    return NumbaPendingDeprecationWarning
-
-
 def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                     ) -> CompiledRunner | None:
     """The compiled runner of `model` for the fixed-step `method`, or None if numba is
