@@ -403,7 +403,8 @@ class Model:
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
 
     @user_errors
-    def draw(self, path=None, expand: bool = False):
+    def draw(self, path=None, expand: bool = False, *, page: str | None = None,
+             max_aspect: float | None = None, bands: int | None = None):
         """Draw the block diagram (``beltsync draw``).
 
         Parameters
@@ -412,14 +413,35 @@ class Model:
             A ``.png``, ``.pdf`` or ``.svg`` file to write.
         expand : bool
             Draw the composites' insides.
+        page : str, optional
+            Wrap the drawing into bands when it does not fit this page at its natural
+            size (``beltsync draw --page``): ``"a4"``, ``"a4-landscape"``, ``"a3"``,
+            ``"a3-landscape"``, ``"letter"``, ``"letter-landscape"`` (less 10 mm
+            margins) or ``"WIDTHxHEIGHT"`` in mm. By default (none of `page`,
+            `max_aspect`, `bands` given) a drawing wider than 2:1 that does not fit
+            an A4 landscape page is wrapped.
+        max_aspect : float, optional
+            Wrap the drawing into bands until width / height <= `max_aspect`
+            (``--max-aspect``).
+        bands : int, optional
+            Draw the diagram's own level in this many bands, 1 or more (``--bands``;
+            1: never wrap). It takes precedence over `page` and `max_aspect`.
 
         Returns
         -------
-        matplotlib.figure.Figure or Path
-            What :func:`beltsync.diagram.draw.draw_model` returns.
+        matplotlib.figure.Figure
+            What :func:`beltsync.diagram.draw.draw_model` returns (its size, in pt,
+            that of :func:`beltsync.diagram.draw.layout_data`).
+
+        Raises
+        ------
+        ValueError
+            A `page`, `max_aspect` or `bands` that is not one of the above, or a
+            `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file.
         """
         from beltsync.diagram.draw import draw_model
-        return draw_model(self.resolved, None if path is None else Path(path), expand=expand)
+        return draw_model(self.resolved, None if path is None else Path(path), expand=expand,
+                          page=page, max_aspect=max_aspect, bands=bands)
 
 
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:
