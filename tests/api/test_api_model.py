@@ -241,3 +241,31 @@ def test_the_cli_names_no_paper_block():
     import re
     text = (ROOT / "src" / "beltsync" / "cli.py").read_text()
     assert not re.search(r"controller|\bbelt\b|_belt|computed_torque_pi", text)
+
+
+@pytest.mark.parametrize("options, bands", [({"bands": 1}, {}), ({"bands": 2}, {"": 2}),
+                                            ({"max_aspect": 1.0}, {"": 3}),
+                                            ({"page": "a4"}, {"": 3})])
+def test_draw_passes_the_band_options_to_the_layout(options, bands):
+    """Model.draw's page, max_aspect and bands reach the layout: the figure is the size
+    of layout_data's drawing with the same options (1 pt of layout = 1 pt of figure),
+    and the expanded engagement is cut into the bands asked for (its natural drawing is
+    1177 x 495 pt: 3 bands bring it under 1:1 and onto a portrait A4 page)."""
+    import matplotlib.pyplot as plt
+    from beltsync.diagram.draw import layout_data
+    model = beltsync.load("engagement")
+    data = layout_data(model.resolved, True, **options)
+    assert data["bands"] == bands
+    fig = model.draw(expand=True, **options)
+    # figure size in inches x 72 pt; 1e-6 pt: float round-off of the inch conversion
+    np.testing.assert_allclose(fig.get_size_inches() * 72, [data["width"], data["height"]],
+                               atol=1e-6)
+    plt.close(fig)
+
+
+def test_draw_refuses_bad_band_options(tmp_path):
+    model = beltsync.load("engagement")
+    for options in ({"bands": 0}, {"max_aspect": -1.0}, {"page": "a9"}):
+        with pytest.raises(ValueError):
+            model.draw(tmp_path / "x.png", **options)
+    assert list(tmp_path.iterdir()) == []            # nothing half-written
