@@ -223,3 +223,27 @@ def test_a_capture_row_is_the_run_through_model_simulate():
             # speed, ~0.02 m/s, is a difference of ~1 m/s velocities: abs for it)
             assert row[name] == pytest.approx(value, rel=1e-12, abs=1e-12), name
         assert row["outcome"] == "catch" and row["diagram"] == case.diagram
+
+
+def test_configurations_option_prints_the_five_configurations(capsys, tmp_path):
+    """``python -m beltsync.capture STUDY --configurations``: one row per configuration
+    and law of the study (tiny: LHG and the soft catch), nothing written; configuration
+    1 under LHG catches at Table 3's 0.2424 s (README, 4 digits: half a unit of the
+    last, tests/data/README.md), and the soft catch meets the slot below the 0.05 m/s
+    the issue asks for in every configuration."""
+    from beltsync.capture.__main__ import main
+    assert main([str(TINY), "--configurations"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[:4] == ["conf", "law", "outcome", "T_s"]
+    rows = [line.split() for line in lines[1:]]
+    assert [(r[0], r[1]) for r in rows] == [(str(c), law) for c in range(1, 6)
+                                            for law in ("lhg", "soft")]
+    assert all(r[2] == "catch" for r in rows)
+    assert abs(float(rows[0][3]) - 0.2424) < 5e-5
+    assert all(float(r[4]) < 0.05 for r in rows if r[1] == "soft")
+    assert not (HERE / "tiny_out").exists()
+    bad = tmp_path / "no_guidance.yaml"
+    bad.write_text("study: x\n")
+    assert main([str(bad), "--configurations"]) == 2
+    assert capsys.readouterr().err == (f"beltsync: {bad}:1: guidance: expected a study "
+                                       "file with a 'guidance:' section\n")

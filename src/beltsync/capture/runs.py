@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ROW_FIELDS", "capture_row", "reachable", "configuration_rows"]
+__all__ = ["ROW_FIELDS", "capture_row", "reachable", "configuration_rows",
+           "configuration_text"]
 
 #: The columns of a row, in order.
 ROW_FIELDS = ("law", "x_P0", "y_P0", "v_belt", "v_Pe", "seed", "outcome", "stop_reason",
@@ -87,3 +88,29 @@ def configuration_rows(spec, configurations, laws) -> list:
     for row, conf in zip(rows, confs):
         row["conf"] = conf
     return rows
+
+
+def configuration_text(rows) -> str:
+    """The rows of :func:`configuration_rows` as a fixed-width table (what ``python -m
+    beltsync.capture STUDY --configurations`` prints): per configuration and law the
+    outcome, engagement time T (s), impact speed ``|v_P - v_S|`` (m/s), peak torque of
+    each joint (N m), actuator energy (J), largest joint speed (rad/s), largest tip
+    speed fed to the law (m/s) and time a commanded joint speed sat at its limit (s);
+    ``-`` where a miss has no value."""
+    columns = (("conf", "conf", "d", 4), ("law", "law", "s", -8),
+               ("outcome", "outcome", "s", -11), ("T_s", "engagement_time_s", ".4f", 7),
+               ("dv_m_s", "impact_speed_m_s", ".4g", 7),
+               ("tau1_Nm", "peak_torque1_N_m", ".0f", 8),
+               ("tau2_Nm", "peak_torque2_N_m", ".0f", 8), ("energy_J", "energy_J", ".0f", 8),
+               ("dth_max", "max_joint_speed_rad_s", ".2f", 7),
+               ("vP_max", "vP_max_m_s", ".2f", 6),
+               ("t_lim_s", "joint_limit_time_s", ".4f", 7))
+
+    def cell(value, fmt, width):
+        text = "-" if value is None or value != value else format(value, fmt)
+        return text.ljust(-width) if width < 0 else text.rjust(width)
+    lines = [" ".join(cell(title, "s", width) for title, _, _, width in columns)]
+    for row in rows:
+        lines.append(" ".join(cell(row.get(key), fmt, width)
+                              for _, key, fmt, width in columns))
+    return "\n".join(lines)
