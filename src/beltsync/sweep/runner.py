@@ -1,12 +1,15 @@
 """Running a chunk of a sweep: one row per run, whatever happens to the run.
 
 :func:`run_chunk` is the one entry point the schedulers call (in a process of this
-machine or on a Dask worker). Each run loads its diagram with the run's overrides (the
-file is read and checked once per process, then only resolved); :func:`run_chunk` runs
-the chunk's cases of each diagram as one batch on the compiled fast path
-(``beltsync.sim.batch.simulate_batch``), :func:`run_case` one case
-(``beltsync.sim.run.simulate``); the compiled structure is built once per process and
-loaded from numba's cache directory when another process compiled it before.
+machine or on a Dask worker). :func:`run_chunk` runs the chunk's cases of each diagram
+as one batch on the compiled fast path (``beltsync.sim.batch.simulate_batch`` given the
+cases' overrides and a loader of the diagram, the study's block changes made in
+memory): the first case is resolved from the file (read and checked once per
+process), the others are derived from it (:mod:`beltsync.sim.rederive`: only what a
+changed override reaches is evaluated again, the parameters a resolution gives).
+:func:`run_case` loads and runs one case (``beltsync.sim.run.simulate``). The compiled
+structure is built once per process and loaded from numba's cache directory when
+another process compiled it before.
 
 A row holds ``index``, ``diagram`` (a sweep with a choice of diagrams), the swept
 values, ``seed``, ``stop_reason``, ``stop_time`` (s), ``message``, then the study's
