@@ -24,9 +24,12 @@ what went wrong.
 :func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
 but python-control is the ground truth. :class:`PythonEngine` calls the blocks' own
 functions once per evaluation group in feedthrough order (a marked algebraic loop by
-Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python. The
-reference engine refuses a diagram that marks algebraic loops: python-control cannot
-solve them. The compiled engine lives in :mod:`beltsync.sim.compiled`.
+Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python.
+python-control cannot solve an algebraic loop itself: for a diagram that marks loops,
+the reference engine's interconnection has each cluster of loop groups as one system
+that runs the same Newton solve, from a cold start at every evaluation
+(:mod:`beltsync.sim.loop_systems`). The compiled engine lives in
+:mod:`beltsync.sim.compiled`.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.loops import LoopGroup
 from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import PythonLoop, group_offsets, memory_size, refuse_loops
+from beltsync.sim.loops import HEADER, PythonLoop, group_offsets, memory_size
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
@@ -250,15 +253,34 @@ class ReferenceEngine(PythonEngine):
     """The flat python-control interconnection: python-control computes every output
     and derivative; only the sample-hit updates use the blocks' ``hold`` functions.
     Where python-control's evaluation fails on arithmetic, the blocks' own functions
-    give the values (NaN where a block failed), as on the python engine."""
+    give the values (NaN where a block failed), as on the python engine. A marked loop
+    is solved inside the interconnection (:mod:`beltsync.sim.loop_systems`); a solve
+    that fails at python-control's final pass is recorded in the loop memory, as on
+    the python engine, and the run ends ``failed``."""
 
     name = "reference"
 
     def __init__(self, layout: Layout, model, inputs=None):
-        refuse_loops(model, "the reference engine (python-control's interconnection)")
         super().__init__(layout, inputs)
-        self.system = build_flat_system(model, flat=layout.flat)
         self.file = model.file
+        self._loops = None
+        if layout.flat.loops:
+            from beltsync.sim.loop_systems import flat_loop_system
+            self._loops = flat_loop_system(layout.flat, model.name)
+            self.system = self._loops.system
+        else:
+            self.system = build_flat_system(model, flat=layout.flat)
+
+    def _record_loop_failure(self, x) -> None:
+        """The first failed solve of python-control's last pass into the loop memory
+        (as :func:`beltsync.sim.loops.record`: not for a non-finite residual while the
+        state is not finite either)."""
+        if self._loops is None or self.loop_memory[0] != 0.0:
+            return
+        for failure in self._loops.failures():
+            if failure[0] != 2.0 or np.isfinite(x).all():
+                self.loop_memory[:HEADER] = failure
+                return
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
@@ -270,7 +292,9 @@ class ReferenceEngine(PythonEngine):
         x = np.asarray(x, dtype=float)
         with quiet():
             try:
-                return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
+                dx = np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
+                self._record_loop_failure(x)
+                return dx
             except _NAN_IN_LOOP as error:
                 if not _reference_failure(error):
                     raise
@@ -291,6 +315,7 @@ class ReferenceEngine(PythonEngine):
             return
         y[:out.size] = out
         y[out.size:] = np.asarray(u, dtype=float).reshape(-1)
+        self._record_loop_failure(x)
 
     def signals_into(self, t, x, u, P, y, w) -> None:
         self._reference_signals_into(t, x, self._u(t, u), y)

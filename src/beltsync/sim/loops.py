@@ -171,9 +171,13 @@ class PythonLoop:
     call : callable
         ``call(output, t, xs, inputs, params, out)``: a block's output function called
         as the python engine calls it (arithmetic failures give NaN).
+    functions : dict, optional
+        ``leaf index -> output`` replacing a member's ``block.type.output`` (same
+        signature): the reference engine evaluates the members through their
+        python-control systems (:mod:`beltsync.sim.loop_systems`).
     """
 
-    def __init__(self, layout, group, offset: int, call):
+    def __init__(self, layout, group, offset: int, call, functions=None):
         flat = layout.flat
         self.group, self.offset, self.call = group, offset, call
         torn_index, z_of = [], {}
@@ -191,7 +195,8 @@ class PythonLoop:
             positions = [k for k, index in enumerate(gather.tolist()) if index in z_of]
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             outputs += [where for _, where in slices]
-            self.members.append((block.type.output, block.params, layout.state_slice(i),
+            output = (functions or {}).get(i, block.type.output)
+            self.members.append((output, block.params, layout.state_slice(i),
                                  gather, np.array(positions, dtype=np.int64),
                                  np.array([z_of[gather[k]] for k in positions],
                                           dtype=np.int64), slices, block.n_outputs))
