@@ -192,9 +192,48 @@ def _interconnect(systems, connections, inplist, outlist, inputs, outputs, name)
                                outputs=outputs, name=name, check_unused=False)
 
 
+def _closed(model: Model, flat, signal: SignalPath):
+    """The flat interconnection with the output ``v`` (the break signal's port); a
+    marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
+    if not flat.loops:
+        return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)}, flat=flat)
+    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
+    from beltsync.sim.loop_systems import flat_loop_system
+    leaf = flat.index(signal.leaf)
+    port = flat.leaves[leaf].block.output_slice(signal.port)
+    return flat_loop_system(flat, model.name, outputs=[(leaf, m) for m in
+                                                       range(port.start, port.stop)],
+                            tolerance=LINEARIZATION_TOLERANCE).system
+
+
+def _broken_with_loops(model: Model, flat, leaf: int, element: int):
+    """:func:`_broken` for a diagram with marked algebraic loops: the cut inputs read
+    the new input ``loop_in`` (inside a loop's cluster too; a loop the break cuts is
+    then solved in one Newton step, its residual no longer depending on the guess)."""
+    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
+    from beltsync.sim.loop_systems import flat_loop_system
+    sources, cut = [], []
+    for i, item in enumerate(flat.leaves):
+        labels = item.block.labels("inputs")
+        row = []
+        for k, source in enumerate(flat.sources[i]):
+            if source[0] == "out" and source[1] == leaf and source[2] == element:
+                cut.append((item.path.replace(".", "/"), labels[k]))
+                source = ("in", LOOP_IN, 0)
+            row.append(source)
+        sources.append(row)
+    inputs = {**flat.inputs, LOOP_IN: 1}
+    system = flat_loop_system(flat, f"{model.name}_broken", sources=sources, inputs=inputs,
+                              outputs=[(leaf, element)], output_labels=[LOOP_OUT],
+                              tolerance=LINEARIZATION_TOLERANCE).system
+    return system, cut
+
+
 def _broken(model: Model, flat, leaf: int, element: int):
     """The flat interconnection with the wires from output element `element` of leaf
     `leaf` cut: their targets fed by ``loop_in``, the element shown as ``loop_out``."""
+    if flat.loops:
+        return _broken_with_loops(model, flat, leaf, element)
     names = [item.path.replace(".", "/") for item in flat.leaves]
     systems = [item.block.system(name=name) for item, name in zip(flat.leaves, names)]
     connections, fed, cut = [], {}, []
@@ -259,15 +298,12 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
-    from beltsync.sim.loops import refuse_loops
-    refuse_loops(model, "the loop analysis (python-control's interconnection)",
-                 AnalysisError, way_out="")
     signal = parse_break_point(model, break_at)
     flat = flatten(model)
     leaf = flat.index(signal.leaf)
     block = flat.leaves[leaf].block
     element = block.output_slice(signal.port).start + signal.start
-    closed = build_flat_system(model, outputs={"v": (signal.leaf, signal.port)}, flat=flat)
+    closed = _closed(model, flat, signal)
     x0 = np.concatenate([item.block.initial_state() for item in flat.leaves]
                         or [np.zeros(0)])
     u0 = np.zeros(closed.ninputs)

@@ -35,6 +35,7 @@ import numpy as np
 
 from beltsync.analysis.linearize import (
     AnalysisError,
+    analysis_system,
     channel_system,
     input_labels,
     linearize_model,
@@ -48,7 +49,6 @@ from beltsync.analysis.response import (
     pole_table,
     step_metrics,
 )
-from beltsync.diagram.build import build_system
 from beltsync.diagram.resolve import Model
 
 __all__ = ["AnalysisError", "DEFAULT_SMALL_STEP", "analysis_settings", "nonlinear_steps",
@@ -173,7 +173,7 @@ def step_analysis(model: Model, *, output: str | None = None,
     stop_time = float(stop_time if stop_time is not None else model.solver.stop_time)
     if not (stop_time > 0 and math.isfinite(stop_time)):
         raise AnalysisError(f"the stop time must be positive, got {stop_time!r}")
-    system = build_system(model)
+    system = analysis_system(model)
     point = operating_point(model, system)
     linear = linearize_model(model, point, system)
     size = model.outputs[output].port.size

@@ -5,6 +5,18 @@ python-control interconnect) is linearized about an operating point found with
 ``control.find_operating_point`` from the diagram's initial state with zero inputs.
 Which signals are the inputs and outputs is the diagram's declaration (``inputs:``,
 ``outputs:``); nothing here knows a block type.
+
+A diagram that marks algebraic loops (``algebraic_loops:``) is linearized through the
+flat interconnection of :mod:`beltsync.sim.loop_systems` instead (each cluster of loop
+groups one system running the Newton solve), with the nested system's signal and state
+names (:func:`analysis_system`). ``control.linearize`` takes forward differences of
+step ``eps = 1e-6`` through the solve; an error ``delta`` of a solved signal becomes an
+error of up to ``2 delta / eps`` in the Jacobian, so the solves are tightened to
+:data:`LINEARIZATION_TOLERANCE` (``delta <= 1e-15 (1 + |z|)`` over ``|1 - dF/dz|``):
+the loop's part of the error is then at most ``2e-9 (1 + |z|)`` (a linear loop is
+solved to round-off in one Newton step, ``~1e-16 |z|``, so its part is ``~2e-10``). A
+solve that round-off keeps from reaching it is solved to the loop's own tolerance
+instead.
 """
 
 from __future__ import annotations
@@ -17,11 +29,19 @@ import control as ct
 import numpy as np
 
 from beltsync.diagram.build import build_system, signal_spec
+from beltsync.diagram.flatten import flatten
+from beltsync.diagram.loops import MIN_TOLERANCE
 from beltsync.diagram.resolve import Model
 from beltsync.errors import BeltsyncError
+from beltsync.primitives.base import signal_labels
 
 __all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
-           "operating_point", "linearize_model", "drop_unread_states", "channel_system"]
+           "operating_point", "linearize_model", "drop_unread_states", "channel_system",
+           "analysis_system", "LINEARIZATION_TOLERANCE"]
+
+#: The tolerance of the algebraic loops' solves during a linearization (the smallest a
+#: diagram may ask for; see the module docstring for the error it bounds).
+LINEARIZATION_TOLERANCE = MIN_TOLERANCE
 
 # Relative size (of the largest entry of A and C) below which an entry counts as zero
 # when deciding that nothing reads a state. The joint angles at rest give exact zeros;
@@ -35,6 +55,47 @@ class AnalysisError(BeltsyncError):
 
 
 # -- operating point and linearization ------------------------------------------------
+def analysis_system(model: Model):
+    """The system the analyses evaluate: :func:`build_system` (nested), or for a diagram
+    that marks algebraic loops the flat interconnection with the loops solved
+    (:func:`beltsync.sim.loop_systems.flat_loop_system`, solves to
+    :data:`LINEARIZATION_TOLERANCE`), with the nested system's input, output and state
+    names, states in the same order (:func:`initial_state`'s).
+
+    Returns
+    -------
+    control.InterconnectedSystem or control.NonlinearIOSystem
+    """
+    if not getattr(model, "algebraic_loops", ()):
+        return build_system(model)
+    from beltsync.sim.loop_systems import flat_loop_system
+    flat = flatten(model)
+    outputs, output_names = [], []
+    for name, exposed in model.outputs.items():
+        signal = model.signal((exposed.node,), exposed.node_port, exposed.start,
+                              exposed.stop, name)
+        i = flat.index(signal.leaf)
+        base = flat.leaves[i].block.output_slice(signal.port).start
+        outputs += [(i, base + k) for k in range(signal.start, signal.stop)]
+        output_names += signal_labels(name, exposed.port.size)
+    # the nested interconnection's names (python-control's "system_state" at every
+    # level), written out: python-control cannot build it for a loop of linear blocks
+    states = [f"{leaf.path.replace('.', '_')}_{label}" for leaf in flat.leaves
+              for label in leaf.block.labels("states")]
+    return flat_loop_system(flat, model.name, outputs=outputs, output_labels=output_names,
+                            input_labels=input_labels(model), states=states,
+                            tolerance=LINEARIZATION_TOLERANCE).system
+
+
+def _system(model: Model, system):
+    """`system`, or :func:`analysis_system` if none is given or it is the nested
+    interconnection of a diagram with marked loops (which cannot evaluate them)."""
+    if system is None or (getattr(model, "algebraic_loops", ())
+                          and isinstance(system, ct.InterconnectedSystem)):
+        return analysis_system(model)
+    return system
+
+
 def initial_state(model: Model) -> np.ndarray:
     """The diagram's initial state in the state order of :func:`build_system`.
 
@@ -108,12 +169,8 @@ def tracking_output(model: Model, output: str | None = None) -> str:
 def _evaluable(model: Model):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
-    NaN that never settles) as one :class:`AnalysisError` line naming the file; a
-    diagram that marks algebraic loops to be solved is refused at once (python-control
-    cannot solve them)."""
-    from beltsync.sim.loops import refuse_loops
-    refuse_loops(model, "the linearization (python-control's interconnection)",
-                 AnalysisError, way_out="")
+    NaN that never settles; or a marked algebraic loop whose solve fails) as one
+    :class:`AnalysisError` line naming the file."""
     try:
         yield
     except RuntimeError as error:
@@ -137,7 +194,7 @@ def operating_point(model: Model, system=None) -> dict:
     model : Model
         A resolved diagram.
     system : control.InterconnectedSystem, optional
-        ``build_system(model)``, if already built.
+        :func:`analysis_system`, if already built.
 
     Returns
     -------
@@ -156,7 +213,7 @@ def operating_point(model: Model, system=None) -> dict:
 
 
 def _operating_point(model: Model, system) -> dict:
-    system = build_system(model) if system is None else system
+    system = _system(model, system)
     x0 = initial_state(model)
     u0 = np.zeros(system.ninputs)
     if system.nstates == 0:
@@ -190,7 +247,7 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     point : dict, optional
         From :func:`operating_point` (found if not given).
     system : optional
-        ``build_system(model)``, if already built.
+        :func:`analysis_system`, if already built.
 
     Returns
     -------
@@ -198,7 +255,7 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
         Inputs, outputs and states named as in the interconnect (``theta_dot_cmd[0]``,
         ``theta_dot[0]``, ``arm_theta[0]``).
     """
-    system = build_system(model) if system is None else system
+    system = _system(model, system)
     point = operating_point(model, system) if point is None else point
     with _evaluable(model):
         linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
