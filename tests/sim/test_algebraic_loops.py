@@ -1,5 +1,5 @@
-"""Algebraic loops solved by Newton's method (``algebraic_loops:``), on the python and
-compiled engines, against closed forms and independent root finders.
+"""Algebraic loops solved by Newton's method (``algebraic_loops:``), on the python,
+compiled and reference engines, against closed forms and independent root finders.
 
 Tolerances: a loop converges when ``|F(z) - z| <= tol (1 + |z|)`` with ``tol = 1e-12``
 (the default); the error of ``z`` is then at most that residual divided by
@@ -13,9 +13,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from beltsync.analysis.linearize import AnalysisError, linearize_model
 from beltsync.diagram.resolve import load_model
-from beltsync.errors import SimulationError
 from beltsync.sim.batch import simulate_batch
 from beltsync.sim.run import simulate
 from cli_run import run_cli
@@ -107,7 +105,7 @@ def write(tmp_path):
     return _write
 
 
-@pytest.mark.parametrize("engine", ["python", "compiled"])
+@pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
 def test_linear_loop_is_u_over_one_plus_k(write, engine):
     result = simulate(load_model(write("d.yaml", LINEAR)), engine=engine)
     assert result.stop_reason == "stop_time" and result.path == engine
@@ -146,6 +144,20 @@ def test_two_loops_nonlinear_and_vector_python(write):
     result = simulate(load_model(write("d.yaml", TWO_LOOPS)), engine="python")
     assert result.stop_reason == "stop_time"
     _check_two_loops(result)
+
+
+def test_two_loops_reference(write):
+    """The reference engine solves each loop from z = 0 at every evaluation (python-
+    control's passes), the python engine from its last solution: both within the
+    tolerance of the roots (checked by _check_two_loops), so within 2 tol (1 + |y|)
+    of each other."""
+    model = load_model(write("d.yaml", TWO_LOOPS))
+    reference, python = simulate(model, engine="reference"), simulate(model, engine="python")
+    assert reference.path == "reference" and reference.stop_reason == "stop_time"
+    _check_two_loops(reference)
+    for label in python.signals:
+        a, b = reference.signals[label], python.signals[label]
+        assert np.all(np.abs(a - b) <= 2 * TOL * (1 + np.abs(b)))
 
 
 def test_two_loops_compiled_agrees_with_python(write):
@@ -189,13 +201,15 @@ blocks:
     assert np.all(np.abs(y - u / 4) <= TOL * (1 + np.abs(y)))
 
 
-@pytest.mark.parametrize("engine", ["python", "compiled"])
+@pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
 def test_example_with_a_state_is_the_closed_form(engine):
     """diagrams/examples/algebraic_loop.yaml: x' = e, e = r - x - a e, so
-    x = 1 - exp(-t/4), e = exp(-t/4) / 4 (r = 1, a = 3)."""
-    result = simulate(load_model(EXAMPLE), engine=engine)
+    x = 1 - exp(-t/4), e = exp(-t/4) / 4 (r = 1, a = 3). The reference engine (about
+    1.5 ms a step) runs the first 2 s of the 8."""
+    stop = 2.0 if engine == "reference" else 8.0
+    result = simulate(load_model(EXAMPLE), engine=engine, stop_time=stop)
     t, x, e = result.time, result.signals["plant.y"], result.signals["error.y"]
-    assert result.stop_reason == "stop_time" and t[-1] == 8
+    assert result.stop_reason == "stop_time" and t[-1] == stop and result.path == engine
     # ODE5 at h/tau = 2.5e-4: local error ~ (h/tau)^6, far below the loop's tolerance;
     # e's error: the loop's, <= 1e-12 (1 + e) / (1 + a), with x's error below it
     assert np.max(np.abs(x - (1 - np.exp(-t / 4)))) < 1e-12
@@ -203,10 +217,17 @@ def test_example_with_a_state_is_the_closed_form(engine):
     assert np.allclose(result.signals["feedback.y"], 3 * e, rtol=0, atol=1e-15)
 
 
-@pytest.mark.parametrize("engine", ["python", "compiled"])
-def test_no_solution_ends_the_run_as_failed(write, engine):
-    result = simulate(load_model(write("d.yaml", NO_SOLUTION)), engine=engine)
-    assert result.stop_reason == "failed"
+@pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
+@pytest.mark.parametrize("read", [False, True])
+def test_no_solution_ends_the_run_as_failed(write, engine, read):
+    """`read`: the integrator reads the loop's signal, so on the reference engine the
+    NaN of the failed solve reaches another block's input and python-control's passes
+    never settle ("algebraic loop detected"; the engine then evaluates the diagram with
+    the blocks' own functions, where the solve fails the same way); without, the
+    passes settle with the NaN in the loop's outputs only."""
+    text = NO_SOLUTION.replace("one.y -> x.u]", "s.y -> x.u]") if read else NO_SOLUTION
+    result = simulate(load_model(write("d.yaml", text)), engine=engine)
+    assert result.stop_reason == "failed" and result.path == engine
     assert result.message == ("algebraic loop torn at s.y (blocks g, n, s) did not "
                               "converge within 50 Newton iterations (tolerance 1e-12; "
                               "largest residual 4) at t = 0 s")
@@ -253,17 +274,33 @@ def test_cli_failed_is_exit_three(write):
     assert json.loads(out)["stop_reason"] == "failed"
 
 
-def test_reference_engine_and_linearization_refuse_in_one_line(write):
-    status, out, err = run_cli("simulate", EXAMPLE, "--engine", "reference")
-    assert status == 2 and out == ""
-    assert err == (f"beltsync: {EXAMPLE}: the reference engine (python-control's "
-                   "interconnection) cannot solve the algebraic loops the diagram marks "
-                   "(torn at error.y); use --engine python or compiled\n")
-    with pytest.raises(AnalysisError, match="the linearization .* cannot solve the "
-                                            "algebraic loops"):
-        linearize_model(load_model(EXAMPLE))
-    with pytest.raises(SimulationError, match="cannot solve the algebraic loops"):
-        simulate(load_model(EXAMPLE), engine="reference")
+def test_reference_engine_cli_solves_the_loop():
+    status, out, err = run_cli("simulate", EXAMPLE, "--engine", "reference",
+                               "--stop-time", "0.5", "--json")
+    assert status == 0 and err == ""
+    summary = json.loads(out)
+    assert summary["stop_reason"] == "stop_time" and summary["path"] == "reference"
+
+
+def test_reference_engine_nonfinite_residual(write):
+    """y = sqrt(y - 10) is not finite at z = 0: the same failure as on the python
+    engine (test_max_iterations_and_nonfinite_residuals)."""
+    text = """\
+diagram: root
+blocks:
+  c: {type: math_function, function: sqrt}
+  m: {type: constant, value: 10}
+  d: {type: sum, signs: '+-'}
+wires: [c.y -> d.u1, m.y -> d.u2, d.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+solver: {method: ode1, step: 0.5, stop_time: 1}
+log: [c.y]
+"""
+    result = simulate(load_model(write("d.yaml", text)), engine="reference")
+    assert result.stop_reason == "failed"
+    assert result.message == ("algebraic loop torn at c.y (blocks c, d) gave a "
+                              "non-finite residual after 0 Newton iterations at t = 0 s")
 
 
 def test_batch_runs_each_case(write):
@@ -364,7 +401,8 @@ def test_a_block_evaluated_in_and_after_its_loop(write):
     model = load_model(write("d.yaml", PARTIAL))
     assert flatten_order(model)[-1] == ("ctl", ("tau",))           # after the loop
     python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
-    assert compiled.path == "compiled"
+    reference = simulate(model, engine="reference")
+    assert compiled.path == "compiled" and reference.path == "reference"
     exact = (np.array([3.0, 5.0]) - [1.0, 2.0]) / 1.5
     assert np.all(np.abs(python.signals["ctl.error"] - exact) <= TOL * (1 + exact))
     # theta_dot_cmd = c - 0.5 error, to the loop's tolerance
@@ -374,6 +412,12 @@ def test_a_block_evaluated_in_and_after_its_loop(write):
     for label in python.signals:
         np.testing.assert_allclose(compiled.signals[label], python.signals[label],
                                    rtol=0, atol=1e-15)
+    # the reference engine's cluster owns all of ctl (its tau computed after the
+    # solve): a linear loop, solved from z = 0 in one Newton step to round-off, and
+    # from the python engine's warm start within the tolerance: 2 tol (1 + |y|)
+    for label in python.signals:
+        a, b = reference.signals[label], python.signals[label]
+        assert np.all(np.abs(a - b) <= 2 * TOL * (1 + np.abs(b))), label
 
 
 def flatten_order(model):
@@ -382,3 +426,18 @@ def flatten_order(model):
     flat = flatten(model)
     return [entry if not isinstance(entry, tuple) else
             (flat.leaves[entry[0]].path, entry[1]) for entry in flat.order]
+
+
+def test_example_reference_agrees_with_python():
+    """Over 2 s of the example: the reference engine solves e from z = 0 (a linear
+    loop: one Newton step, exact to round-off), the python engine from its last
+    solution, accepted within tol (1 + e) of the root at its state, an error of
+    e of at most tol 1.25 / 4 (|1 - dF/dz| = 1 + a = 4); x' = e integrates that to at
+    most 2 s * tol 1.25 / 4, which moves e by a quarter of it."""
+    model = load_model(EXAMPLE)
+    reference = simulate(model, engine="reference", stop_time=2.0)
+    python = simulate(model, engine="python", stop_time=2.0)
+    dx = 2.0 * TOL * 1.25 / 4
+    de = TOL * 1.25 / 4 + dx / 4
+    assert np.max(np.abs(reference.signals["plant.y"] - python.signals["plant.y"])) <= dx
+    assert np.max(np.abs(reference.signals["error.y"] - python.signals["error.y"])) <= de
