@@ -90,10 +90,16 @@ def analysis_system(model: Model):
 def _system(model: Model, system):
     """`system`, or :func:`analysis_system` if none is given or it is the nested
     interconnection of a diagram with marked loops (which cannot evaluate them)."""
+    from beltsync.sim.loop_systems import SolvedLoopsSystem
     if system is None or (getattr(model, "algebraic_loops", ())
-                          and isinstance(system, ct.InterconnectedSystem)):
+                          and not isinstance(system, SolvedLoopsSystem)):
         return analysis_system(model)
     return system
+
+
+def _loop_failure(system) -> str:
+    """The failed loop solve of `system`'s last evaluation, or ''."""
+    return system.failure_message() if hasattr(system, "failure_message") else ""
 
 
 def initial_state(model: Model) -> np.ndarray:
@@ -166,16 +172,20 @@ def tracking_output(model: Model, output: str | None = None) -> str:
 
 
 @contextlib.contextmanager
-def _evaluable(model: Model):
+def _evaluable(model: Model, system=None):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
-    NaN that never settles; or a marked algebraic loop whose solve fails) as one
-    :class:`AnalysisError` line naming the file."""
+    NaN that never settles; or a marked algebraic loop whose solve fails, named) as
+    one :class:`AnalysisError` line naming the file."""
     try:
         yield
     except RuntimeError as error:
         if "algebraic loop" not in str(error):
             raise
+        failed = _loop_failure(system)
+        if failed:
+            raise AnalysisError(f"the linearization cannot evaluate the diagram: "
+                                f"{failed}", file=model.file) from None
         raise AnalysisError("python-control cannot evaluate this diagram for the "
                             "linearization: its iteration over the feedthrough blocks "
                             "starts from zero inputs, where a block is not finite (or "
@@ -208,12 +218,12 @@ def operating_point(model: Model, system=None) -> dict:
     AnalysisError
         If no equilibrium is found.
     """
-    with _evaluable(model):
+    system = _system(model, system)
+    with _evaluable(model, system):
         return _operating_point(model, system)
 
 
 def _operating_point(model: Model, system) -> dict:
-    system = _system(model, system)
     x0 = initial_state(model)
     u0 = np.zeros(system.ninputs)
     if system.nstates == 0:
@@ -257,10 +267,14 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     """
     system = _system(model, system)
     point = operating_point(model, system) if point is None else point
-    with _evaluable(model):
+    with _evaluable(model, system):
         linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
                               copy_names=True, name=f"{model.name}_linear")
     if not all(np.isfinite(m).all() for m in (linear.A, linear.B, linear.C, linear.D)):
+        failed = _loop_failure(system)
+        if failed:
+            raise AnalysisError(f"the linearization cannot evaluate the diagram: "
+                                f"{failed}", file=model.file)
         raise AnalysisError("the linearization is not finite (a value overflows near the "
                             "operating point)", file=model.file)
     return linear

@@ -53,7 +53,8 @@ from beltsync.diagram.model import signal_spec
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import HEADER, PythonLoop, group_offsets, memory_size
 
-__all__ = ["LoopCluster", "LoopSystem", "clusters_of", "flat_loop_system"]
+__all__ = ["LoopCluster", "LoopSystem", "SolvedLoopsSystem", "clusters_of",
+           "flat_loop_system"]
 
 
 def clusters_of(flat: FlatModel) -> list:
@@ -168,6 +169,9 @@ class LoopCluster:
         #: the failure record (HEADER floats of :mod:`beltsync.sim.loops`) of the last
         #: evaluation, None if every solve converged
         self.failure = None
+        #: the first failure at finite inputs and states since :attr:`first_failure`
+        #: was last set to None (by :class:`SolvedLoopsSystem`, at each evaluation)
+        self.first_failure = None
         #: solves that fell back from `tolerance` to the group's own
         self.relaxed = 0
         self._last = None
@@ -221,6 +225,9 @@ class LoopCluster:
             loops[1].solve(t, x, y, memory)
         if memory[0] != 0.0 and self.failure is None:
             self.failure = memory[:HEADER].copy()
+            if (self.first_failure is None and np.isfinite(x).all()
+                    and np.isfinite(y[self.input_index]).all()):
+                self.first_failure = self.failure
 
     def _output(self, t, xg, ug, params=None):
         xg, ug = np.asarray(xg, dtype=float).reshape(-1), np.asarray(ug, float).reshape(-1)
@@ -239,6 +246,26 @@ class LoopCluster:
                             dtype=float).reshape(-1)
                  for i in self.leaves if self.flat.leaves[i].block.n_states]
         return np.concatenate(parts)
+
+
+class SolvedLoopsSystem(ct.NonlinearIOSystem):
+    """The ``control.nlsys`` of :func:`flat_loop_system` (states in leaf order), which
+    knows its clusters: :meth:`failure_message` says which solve of the last
+    evaluation failed."""
+
+    def __init__(self, updfcn, outfcn, flat, clusters, **kwargs):
+        super().__init__(updfcn, outfcn, **kwargs)
+        self.flat, self.clusters = flat, clusters
+
+    def failure_message(self) -> str:
+        """The one line of the first solve of the last evaluation that failed at
+        finite inputs (python-control's passes turn every input NaN once any output
+        is: a failed solve poisons the passes after it), or ''."""
+        from beltsync.sim.loops import failure_message
+        for c in self.clusters:
+            if c.first_failure is not None:
+                return failure_message(self.flat, c.first_failure)
+        return ""
 
 
 @dataclass
@@ -345,15 +372,22 @@ def flat_loop_system(flat: FlatModel, name: str, *, sources=None, inputs=None,
         for j, k in enumerate(order):
             states[k] = inner.state_labels[j]
 
+    def fresh():
+        for c in clusters:
+            c.first_failure = None
+
     def update(t, x, u, params=None):
+        fresh()
         dx = np.empty(n)
         dx[order] = inner._rhs(t, np.asarray(x, dtype=float)[order], u)
         return dx
 
     def output(t, x, u, params=None):
+        fresh()
         return inner._out(t, np.asarray(x, dtype=float)[order], u)
 
-    system = ct.nlsys(update if n else None, output, inputs=input_labels or labels_in,
-                      outputs=list(inner.output_labels), states=list(states) or None,
-                      name=name)
+    system = SolvedLoopsSystem(update if n else None, output, flat, clusters,
+                               inputs=input_labels or labels_in,
+                               outputs=list(inner.output_labels),
+                               states=list(states) or None, name=name)
     return LoopSystem(system, clusters, inner, order)
