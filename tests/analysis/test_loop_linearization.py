@@ -118,6 +118,35 @@ def test_a_nonlinear_loop_at_an_operating_point_off_zero(tmp_path):
     assert abs(float(linear.D[0, 0]) - quotient) < LIN_TOL
 
 
+def test_a_loop_unsolvable_at_python_controls_first_pass(tmp_path):
+    """y = sqrt(y + 20 + r - 10): at r = 0, y = (1 + sqrt 41) / 2 and dy/dr = 1 /
+    (2 y - 1) (from y^2 = y + 10 + r). The 20 reaches the loop through a sum, so
+    python-control's first pass asks for sqrt(y - 10) (no root; the solve's failure
+    there is passed over). Bound 2e-8: the forward quotient's truncation |y''| eps / 2
+    = 2 eps / (2 y - 1)^3 / 2 = 3.8e-9, its round-off 2.2e-16 * 3.7 / eps = 8e-10, the
+    solve's 2 * 1e-15 (1 + y) / (1 - 1 / (2 y)) / eps = 1.1e-8."""
+    path = tmp_path / "sqrt.yaml"
+    path.write_text("""\
+diagram: sqrt_loop
+inputs:
+  r: [e.u2]
+outputs:
+  y: c.y
+blocks:
+  c: {type: math_function, function: sqrt}
+  m: {type: constant, value: 10}
+  d: {type: sum, signs: '+-+'}
+  twenty: {type: constant, value: 20}
+  e: {type: sum, signs: "++"}
+wires: [c.y -> d.u1, m.y -> d.u2, twenty.y -> e.u1, e.y -> d.u3, d.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+""")
+    linear = linearize_model(load_model(path))
+    y = (1 + np.sqrt(41)) / 2
+    assert abs(float(linear.D[0, 0]) - 1 / (2 * y - 1)) < 2e-8
+
+
 def test_step_command_is_the_closed_form(lag):
     status, out, err = run_cli("step", lag, "--json")
     assert status == 0 and err == ""

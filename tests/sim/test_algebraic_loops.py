@@ -441,3 +441,32 @@ def test_example_reference_agrees_with_python():
     de = TOL * 1.25 / 4 + dx / 4
     assert np.max(np.abs(reference.signals["plant.y"] - python.signals["plant.y"])) <= dx
     assert np.max(np.abs(reference.signals["error.y"] - python.signals["error.y"])) <= de
+
+
+# y = sqrt(y + 20 - 10): y^2 = y + 10, y = (1 + sqrt 41) / 2; the 20 arrives through a
+# sum, so python-control's first pass (inputs not yet settled: zero) asks for
+# y = sqrt(y - 10), which has no root
+SQRT = """\
+diagram: sqrt_loop
+blocks:
+  c: {type: math_function, function: sqrt}
+  m: {type: constant, value: 10}
+  d: {type: sum, signs: '+-+'}
+  twenty: {type: constant, value: 20}
+  e: {type: gain, K: 1}
+wires: [c.y -> d.u1, m.y -> d.u2, twenty.y -> e.u, e.y -> d.u3, d.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+solver: {method: ode1, step: 0.5, stop_time: 1}
+log: [c.y]
+"""
+
+
+def test_reference_engine_loop_unsolvable_at_the_first_pass(write):
+    """The failed solve of the first pass leaves zeros, not NaN (which python-control
+    would spread into every input), and the next passes solve the loop."""
+    result = simulate(load_model(write("d.yaml", SQRT)), engine="reference")
+    assert result.stop_reason == "stop_time"
+    root = (1 + np.sqrt(41)) / 2
+    # |1 - dF/dz| = 1 - 1 / (2 root) = 0.865: the error at most tol (1 + root) / 0.865
+    assert np.all(np.abs(result.signals["c.y"] - root) <= TOL * (1 + root) / 0.86)

@@ -97,11 +97,6 @@ def _system(model: Model, system):
     return system
 
 
-def _loop_failure(system) -> str:
-    """The failed loop solve of `system`'s last evaluation, or ''."""
-    return system.failure_message() if hasattr(system, "failure_message") else ""
-
-
 def initial_state(model: Model) -> np.ndarray:
     """The diagram's initial state in the state order of :func:`build_system`.
 
@@ -172,7 +167,7 @@ def tracking_output(model: Model, output: str | None = None) -> str:
 
 
 @contextlib.contextmanager
-def _evaluable(model: Model, system=None):
+def _evaluable(model: Model):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
     NaN that never settles; or a marked algebraic loop whose solve fails, named) as
@@ -180,12 +175,12 @@ def _evaluable(model: Model, system=None):
     try:
         yield
     except RuntimeError as error:
+        from beltsync.sim.loop_systems import LoopSolveFailed
+        if isinstance(error, LoopSolveFailed):
+            raise AnalysisError(f"the linearization cannot evaluate the diagram: {error}",
+                                file=model.file) from None
         if "algebraic loop" not in str(error):
             raise
-        failed = _loop_failure(system)
-        if failed:
-            raise AnalysisError(f"the linearization cannot evaluate the diagram: "
-                                f"{failed}", file=model.file) from None
         raise AnalysisError("python-control cannot evaluate this diagram for the "
                             "linearization: its iteration over the feedthrough blocks "
                             "starts from zero inputs, where a block is not finite (or "
@@ -219,7 +214,7 @@ def operating_point(model: Model, system=None) -> dict:
         If no equilibrium is found.
     """
     system = _system(model, system)
-    with _evaluable(model, system):
+    with _evaluable(model):
         return _operating_point(model, system)
 
 
@@ -267,14 +262,10 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     """
     system = _system(model, system)
     point = operating_point(model, system) if point is None else point
-    with _evaluable(model, system):
+    with _evaluable(model):
         linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
                               copy_names=True, name=f"{model.name}_linear")
     if not all(np.isfinite(m).all() for m in (linear.A, linear.B, linear.C, linear.D)):
-        failed = _loop_failure(system)
-        if failed:
-            raise AnalysisError(f"the linearization cannot evaluate the diagram: "
-                                f"{failed}", file=model.file)
         raise AnalysisError("the linearization is not finite (a value overflows near the "
                             "operating point)", file=model.file)
     return linear

@@ -40,7 +40,7 @@ from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.loops import LoopGroup
 from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import HEADER, PythonLoop, group_offsets, memory_size
+from beltsync.sim.loops import PythonLoop, group_offsets, memory_size
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
@@ -60,7 +60,9 @@ _NAN_IN_LOOP = (*ARITHMETIC_ERRORS, RuntimeError)
 
 
 def _reference_failure(error: Exception) -> bool:
-    """Whether python-control's `error` may come from a non-finite value."""
+    """Whether python-control's `error` may come from a non-finite value (or is a
+    marked loop's failed solve, :class:`beltsync.sim.loop_systems.LoopSolveFailed`,
+    whose message starts "algebraic loop torn at")."""
     if isinstance(error, RuntimeError):
         return "algebraic loop" in str(error)
     return _arithmetic(error)
@@ -254,9 +256,10 @@ class ReferenceEngine(PythonEngine):
     and derivative; only the sample-hit updates use the blocks' ``hold`` functions.
     Where python-control's evaluation fails on arithmetic, the blocks' own functions
     give the values (NaN where a block failed), as on the python engine. A marked loop
-    is solved inside the interconnection (:mod:`beltsync.sim.loop_systems`); a solve
-    that fails at python-control's final pass is recorded in the loop memory, as on
-    the python engine, and the run ends ``failed``."""
+    is solved inside the interconnection (:mod:`beltsync.sim.loop_systems`); where a
+    solve fails at python-control's last pass, the blocks' own functions evaluate the
+    diagram (the python engine's solve then records the failure in the loop memory and
+    the run ends ``failed``)."""
 
     name = "reference"
 
@@ -271,17 +274,6 @@ class ReferenceEngine(PythonEngine):
         else:
             self.system = build_flat_system(model, flat=layout.flat)
 
-    def _record_loop_failure(self, x) -> None:
-        """The first failed solve of python-control's last pass into the loop memory
-        (as :func:`beltsync.sim.loops.record`: not for a non-finite residual while the
-        state is not finite either)."""
-        if self._loops is None or self.loop_memory[0] != 0.0:
-            return
-        for failure in self._loops.failures():
-            if failure[0] != 2.0 or np.isfinite(x).all():
-                self.loop_memory[:HEADER] = failure
-                return
-
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
         with quiet():
@@ -292,9 +284,7 @@ class ReferenceEngine(PythonEngine):
         x = np.asarray(x, dtype=float)
         with quiet():
             try:
-                dx = np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
-                self._record_loop_failure(x)
-                return dx
+                return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
             except _NAN_IN_LOOP as error:
                 if not _reference_failure(error):
                     raise
@@ -315,7 +305,6 @@ class ReferenceEngine(PythonEngine):
             return
         y[:out.size] = out
         y[out.size:] = np.asarray(u, dtype=float).reshape(-1)
-        self._record_loop_failure(x)
 
     def signals_into(self, t, x, u, P, y, w) -> None:
         self._reference_signals_into(t, x, self._u(t, u), y)

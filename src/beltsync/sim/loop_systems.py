@@ -27,9 +27,14 @@ The blocks are evaluated through their own python-control systems (``Block.syste
 ``StateSpace`` for linear blocks), as everywhere else in the interconnection; an
 arithmetic failure of a block gives NaN there, as on the python engine, so a Newton
 trial point where a block is not finite ends that solve as a non-finite residual.
-A solve that fails leaves NaN in the cluster's loop signals and its record in
-:attr:`LoopCluster.failure` (the loop memory's header of :mod:`beltsync.sim.loops`),
-which the reference engine turns into stop reason ``failed``.
+A solve that fails leaves its record in :attr:`LoopCluster.failure` (the loop memory's
+header of :mod:`beltsync.sim.loops`) and zeros in the loop's signals: python-control's
+next pass multiplies every output into every input, so a NaN would make every input
+NaN for good, while a pass at inputs not yet settled (zero at the first pass) may well
+fail where the settled ones do not. A failure at the last pass raises
+:class:`LoopSolveFailed` (a ``RuntimeError`` naming the loop): the reference engine
+then evaluates the diagram with the python engine's functions, which record the
+failure and end the run ``failed``; the linearization reports it in one line.
 
 :func:`flat_loop_system` interconnects the clusters with the other blocks and wraps
 the interconnection in a ``control.nlsys`` whose state vector is in the flat model's
@@ -51,10 +56,11 @@ from beltsync.diagram.flatten import FlatModel
 from beltsync.diagram.loops import LoopGroup
 from beltsync.diagram.model import signal_spec
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import HEADER, PythonLoop, group_offsets, memory_size
+from beltsync.sim.loops import (HEADER, PythonLoop, failure_message, group_offsets,
+                                memory_size)
 
-__all__ = ["LoopCluster", "LoopSystem", "SolvedLoopsSystem", "clusters_of",
-           "flat_loop_system"]
+__all__ = ["LoopCluster", "LoopSystem", "LoopSolveFailed", "SolvedLoopsSystem",
+           "clusters_of", "flat_loop_system"]
 
 
 def clusters_of(flat: FlatModel) -> list:
@@ -169,9 +175,6 @@ class LoopCluster:
         #: the failure record (HEADER floats of :mod:`beltsync.sim.loops`) of the last
         #: evaluation, None if every solve converged
         self.failure = None
-        #: the first failure at finite inputs and states since :attr:`first_failure`
-        #: was last set to None (by :class:`SolvedLoopsSystem`, at each evaluation)
-        self.first_failure = None
         #: solves that fell back from `tolerance` to the group's own
         self.relaxed = 0
         self._last = None
@@ -223,11 +226,13 @@ class LoopCluster:
             memory[:] = 0.0
             self.relaxed += 1
             loops[1].solve(t, x, y, memory)
-        if memory[0] != 0.0 and self.failure is None:
-            self.failure = memory[:HEADER].copy()
-            if (self.first_failure is None and np.isfinite(x).all()
-                    and np.isfinite(y[self.input_index]).all()):
-                self.first_failure = self.failure
+        if memory[0] != 0.0:
+            if self.failure is None:
+                self.failure = memory[:HEADER].copy()
+            # a finite stand-in: python-control's next pass multiplies every output
+            # into every input (a NaN anywhere would make them all NaN for good)
+            for where in loops[0].outputs:
+                y[where] = 0.0
 
     def _output(self, t, xg, ug, params=None):
         xg, ug = np.asarray(xg, dtype=float).reshape(-1), np.asarray(ug, float).reshape(-1)
@@ -248,24 +253,19 @@ class LoopCluster:
         return np.concatenate(parts)
 
 
+class LoopSolveFailed(RuntimeError):
+    """A solve of python-control's last pass failed: the one line of
+    :func:`beltsync.sim.loops.failure_message` (``algebraic loop torn at ...``)."""
+
+
 class SolvedLoopsSystem(ct.NonlinearIOSystem):
-    """The ``control.nlsys`` of :func:`flat_loop_system` (states in leaf order), which
-    knows its clusters: :meth:`failure_message` says which solve of the last
-    evaluation failed."""
+    """The ``control.nlsys`` of :func:`flat_loop_system` (states in leaf order), with
+    its `clusters`; an evaluation whose last pass has a failed solve raises
+    :class:`LoopSolveFailed`."""
 
-    def __init__(self, updfcn, outfcn, flat, clusters, **kwargs):
+    def __init__(self, updfcn, outfcn, clusters, **kwargs):
         super().__init__(updfcn, outfcn, **kwargs)
-        self.flat, self.clusters = flat, clusters
-
-    def failure_message(self) -> str:
-        """The one line of the first solve of the last evaluation that failed at
-        finite inputs (python-control's passes turn every input NaN once any output
-        is: a failed solve poisons the passes after it), or ''."""
-        from beltsync.sim.loops import failure_message
-        for c in self.clusters:
-            if c.first_failure is not None:
-                return failure_message(self.flat, c.first_failure)
-        return ""
+        self.clusters = clusters
 
 
 @dataclass
@@ -372,21 +372,21 @@ def flat_loop_system(flat: FlatModel, name: str, *, sources=None, inputs=None,
         for j, k in enumerate(order):
             states[k] = inner.state_labels[j]
 
-    def fresh():
+    def solved(value):
         for c in clusters:
-            c.first_failure = None
+            if c.failure is not None:
+                raise LoopSolveFailed(failure_message(flat, c.failure))
+        return value
 
     def update(t, x, u, params=None):
-        fresh()
         dx = np.empty(n)
         dx[order] = inner._rhs(t, np.asarray(x, dtype=float)[order], u)
-        return dx
+        return solved(dx)
 
     def output(t, x, u, params=None):
-        fresh()
-        return inner._out(t, np.asarray(x, dtype=float)[order], u)
+        return solved(inner._out(t, np.asarray(x, dtype=float)[order], u))
 
-    system = SolvedLoopsSystem(update if n else None, output, flat, clusters,
+    system = SolvedLoopsSystem(update if n else None, output, clusters,
                                inputs=input_labels or labels_in,
                                outputs=list(inner.output_labels),
                                states=list(states) or None, name=name)
