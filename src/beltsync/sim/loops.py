@@ -42,7 +42,7 @@ import numpy as np
 
 __all__ = ["HEADER", "memory_size", "group_offsets", "loop_verdict", "loop_fd_step",
            "loop_gauss", "PythonLoop", "failure_result", "failure_message",
-           "HELPERS", "refuse_loops"]
+           "HELPERS"]
 
 #: Slots of the failure record at the start of the loop memory: status (0 none,
 #: 1 no convergence, 2 non-finite residual, 3 singular Jacobian), group, time (s),
@@ -279,16 +279,3 @@ def failure_result(result, flat, memory):
         return result
     return dataclasses.replace(result, stop_reason="failed", message=message)
 
-
-def refuse_loops(model, what: str, error=None,
-                 way_out: str = "use --engine python or compiled") -> None:
-    """Raise `error` (a class of :mod:`beltsync.errors`; default SimulationError) in
-    one line if `model` marks algebraic loops: `what` cannot solve them."""
-    loops = getattr(model, "algebraic_loops", ())
-    if not loops:
-        return
-    from beltsync.errors import SimulationError
-    error = error or SimulationError
-    signals = ", ".join(s.text for loop in loops for s in loop.signals)
-    raise error(f"{what} cannot solve the algebraic loops the diagram marks (torn at "
-                f"{signals}){'; ' + way_out if way_out else ''}", file=model.file)
