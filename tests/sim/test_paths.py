@@ -35,7 +35,6 @@ import pytest
 import yaml
 
 from beltsync.diagram.resolve import load_model
-from beltsync.errors import SimulationError
 from beltsync.sim.run import simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -112,16 +111,9 @@ def test_reference_python_and_compiled_agree(path, overrides):
     check_noise_is_on(model)
     stop_time = min(model.solver.stop_time, REFERENCE_STEPS * model.solver.step)
     u = inputs_of(model)
-    if model.algebraic_loops:
-        # python-control cannot solve them: the reference engine refuses in one line
-        # (tests/sim/test_algebraic_loops.py checks such diagrams against closed forms)
-        with pytest.raises(SimulationError, match="cannot solve the algebraic loops"):
-            simulate(model, engine="reference", stop_time=stop_time, inputs=u)
-        runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u)
-                for engine in ("python", "compiled")}
-        assert_not_trivial(runs["python"])
-        assert_agree(runs["python"], runs["compiled"], f"{path.name}: python vs compiled")
-        return
+    # a diagram with marked algebraic loops too: the reference engine solves them from
+    # z = 0 at every evaluation, the others from their last solution, each within the
+    # loop's tolerance 1e-12 (1 + |z|) of the root, well inside the bound
     runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u)
             for engine in ("reference", "python", "compiled")}
     assert [r.path for r in runs.values()] == ["reference", "python", "compiled"]
