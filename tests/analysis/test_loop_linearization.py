@@ -25,7 +25,8 @@ import pytest
 
 import beltsync
 from beltsync.analysis.frequency import loop_system
-from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE, linearize_model
+from beltsync.analysis.linearize import (LINEARIZATION_TOLERANCE, AnalysisError,
+                                        linearize_model)
 from beltsync.diagram.resolve import load_model
 from cli_run import run_cli
 
@@ -220,3 +221,7 @@ def test_a_loop_that_does_not_converge_is_one_line(tmp_path):
                    "50 Newton iterations (tolerance 1e-12; largest residual 2) at t = 0 s\n")
     status, out, err2 = run_cli("bode", path)
     assert status == 2 and err2 == err
+    # the margins alone (the CLI gives the response's line first)
+    with pytest.raises(AnalysisError, match=r": the loop analysis cannot evaluate the "
+                                            r"diagram: algebraic loop torn at s\.y"):
+        loop_system(load_model(path), "n.y")

@@ -298,6 +298,15 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
+    from beltsync.sim.loop_systems import LoopSolveFailed
+    try:
+        return _loop_system(model, break_at)
+    except LoopSolveFailed as error:          # a marked algebraic loop without solution
+        raise AnalysisError(f"the loop analysis cannot evaluate the diagram: {error}",
+                            file=model.file) from None
+
+
+def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     signal = parse_break_point(model, break_at)
     flat = flatten(model)
     leaf = flat.index(signal.leaf)
