@@ -470,3 +470,35 @@ def test_reference_engine_loop_unsolvable_at_the_first_pass(write):
     root = (1 + np.sqrt(41)) / 2
     # |1 - dF/dz| = 1 - 1 / (2 root) = 0.865: the error at most tol (1 + root) / 0.865
     assert np.all(np.abs(result.signals["c.y"] - root) <= TOL * (1 + root) / 0.86)
+
+
+def test_reference_engine_solves_from_zero(write):
+    """y = sqrt(y + u - 10), u falling from 20 to 9.85: warm-started, the python engine
+    follows the root down (it exists for u >= 9.75); from z = 0, Newton's first step
+    leaves the square root's domain once u is near 10 (at u = 10.1545: F(0) = 0.393,
+    dF/dz - 1 = 0.27, z = -1.45), and the reference engine's run ends failed there."""
+    text = """\
+diagram: warm
+blocks:
+  u: {type: ramp, slope: -10.15, initial: 20}
+  c: {type: math_function, function: sqrt}
+  m: {type: constant, value: 10}
+  d: {type: sum, signs: '+-+'}
+wires: [c.y -> d.u1, m.y -> d.u2, u.y -> d.u3, d.y -> c.u]
+algebraic_loops:
+  - signal: c.y
+solver: {method: ode1, step: 0.01, stop_time: 1}
+log: [c.y, u.y]
+"""
+    model = load_model(write("d.yaml", text))
+    python = simulate(model, engine="python")
+    assert python.stop_reason == "stop_time"
+    u, y = python.signals["u.y"], python.signals["c.y"]
+    root = (1 + np.sqrt(1 + 4 * (u - 10))) / 2
+    # |1 - dF/dz| = 1 - 1 / (2 y) >= 0.2 here (y >= 0.63): the error <= tol (1 + y) / 0.2
+    assert np.all(np.abs(y - root) <= TOL * (1 + root) / 0.2)
+    reference = simulate(model, engine="reference")
+    assert reference.stop_reason == "failed"
+    assert reference.message == ("algebraic loop torn at c.y (blocks c, d) gave a "
+                                 "non-finite residual after 1 Newton iterations at "
+                                 "t = 0.97 s")

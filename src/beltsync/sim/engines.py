@@ -68,16 +68,20 @@ def _reference_failure(error: Exception) -> bool:
     return _arithmetic(error)
 
 
-def _not_evaluable(file: str, t: float) -> SimulationError:
+def _not_evaluable(file: str, t: float, error=None) -> SimulationError:
     """python-control's interconnection gave up ("algebraic loop detected") where the
     blocks' own functions give finite values: its fixed-point iteration starts from
     zero inputs, and a block that is not finite at zero (``1/u``, ``log u``) leaves a
-    NaN it never recovers from. One line, naming the way out."""
+    NaN it never recovers from; or a marked loop's solve from ``z = 0`` failed where
+    the python engine's, from its last solution, did not. One line, naming the way
+    out."""
+    why = ("its iteration over the feedthrough blocks starts from zero inputs, where a "
+           "block is not finite")
+    if error is not None and str(error).startswith("algebraic loop torn at"):
+        why = f"it solves each algebraic loop from zero, and the {error}"
     return SimulationError(f"the reference engine (python-control's interconnection) "
-                           f"cannot evaluate this diagram at t = {t:.10g} s: its iteration "
-                           "over the feedthrough blocks starts from zero inputs, where a "
-                           "block is not finite; use --engine python or compiled",
-                           file=file)
+                           f"cannot evaluate this diagram at t = {t:.10g} s: {why}; use "
+                           "--engine python or compiled", file=file)
 
 
 def quiet():
@@ -290,7 +294,7 @@ class ReferenceEngine(PythonEngine):
                     raise
                 dx = super().derivatives(t, x, u)
                 if isinstance(error, RuntimeError) and np.isfinite(dx).all():
-                    raise _not_evaluable(self.file, t) from None
+                    raise _not_evaluable(self.file, t, error) from None
                 return dx
 
     def _reference_signals_into(self, t, x, u, y) -> None:
@@ -301,7 +305,7 @@ class ReferenceEngine(PythonEngine):
                 raise
             self._signals_into(t, x, u, y)
             if isinstance(error, RuntimeError) and np.isfinite(y).all():
-                raise _not_evaluable(self.file, t) from None
+                raise _not_evaluable(self.file, t, error) from None
             return
         y[:out.size] = out
         y[out.size:] = np.asarray(u, dtype=float).reshape(-1)
