@@ -495,8 +495,8 @@ log: [c.y, u.y]
     assert python.stop_reason == "stop_time"
     u, y = python.signals["u.y"], python.signals["c.y"]
     root = (1 + np.sqrt(1 + 4 * (u - 10))) / 2
-    # |1 - dF/dz| = 1 - 1 / (2 y) >= 0.2 here (y >= 0.63): the error <= tol (1 + y) / 0.2
-    assert np.all(np.abs(y - root) <= TOL * (1 + root) / 0.2)
+    # |1 - dF/dz| = 1 - 1 / (2 y) >= 0.38 here (y >= 0.81): the error <= tol (1 + y) / 0.38
+    assert np.all(np.abs(y - root) <= TOL * (1 + root) / 0.38)
     reference = simulate(model, engine="reference")
     assert reference.stop_reason == "failed"
     assert reference.message == ("algebraic loop torn at c.y (blocks c, d) gave a "
