@@ -17,7 +17,7 @@ solve, at most 1e-15 (1 + |z|) at LINEARIZATION_TOLERANCE, divided by the step:
 ~1e-10 at worst).
 """
 
-from pathlib import Path
+import json
 
 import control as ct
 import numpy as np
@@ -151,7 +151,6 @@ algebraic_loops:
 def test_step_command_is_the_closed_form(lag):
     status, out, err = run_cli("step", lag, "--json")
     assert status == 0 and err == ""
-    import json
     report = json.loads(out)
     assert report["poles"][0]["real"] == pytest.approx(-(2 + K) / (1 + K), abs=LIN_TOL)
     assert report["dc_gain"][0][0] == pytest.approx(1 / (2 + K), abs=LIN_TOL)
@@ -218,7 +217,8 @@ def test_a_loop_that_does_not_converge_is_one_line(tmp_path):
     assert status == 2 and out == ""
     assert err == (f"beltsync: {path}: the linearization cannot evaluate the diagram: "
                    "algebraic loop torn at s.y (blocks cube, n, s) did not converge within "
-                   "50 Newton iterations (tolerance 1e-12; largest residual 2) at t = 0 s\n")
+                   "50 Newton iterations (tolerance 1e-12; largest residual 2) at "
+                   "t = 0 s\n")
     status, out, err2 = run_cli("bode", path)
     assert status == 2 and err2 == err
     # the margins alone (the CLI gives the response's line first)

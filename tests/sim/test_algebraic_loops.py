@@ -152,7 +152,8 @@ def test_two_loops_reference(write):
     tolerance of the roots (checked by _check_two_loops), so within 2 tol (1 + |y|)
     of each other."""
     model = load_model(write("d.yaml", TWO_LOOPS))
-    reference, python = simulate(model, engine="reference"), simulate(model, engine="python")
+    reference = simulate(model, engine="reference")
+    python = simulate(model, engine="python")
     assert reference.path == "reference" and reference.stop_reason == "stop_time"
     _check_two_loops(reference)
     for label in python.signals:

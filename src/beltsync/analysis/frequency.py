@@ -196,7 +196,8 @@ def _closed(model: Model, flat, signal: SignalPath):
     """The flat interconnection with the output ``v`` (the break signal's port); a
     marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
     if not flat.loops:
-        return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)}, flat=flat)
+        return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)},
+                                 flat=flat)
     from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
     from beltsync.sim.loop_systems import flat_loop_system
     leaf = flat.index(signal.leaf)
