@@ -40,19 +40,11 @@ from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.loops import LoopGroup
 from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import PythonLoop, group_offsets, memory_size
+from beltsync.sim.loops import ARITHMETIC_ERRORS, PythonLoop, group_offsets, memory_size
+from beltsync.sim.loops import arithmetic_failure as _arithmetic
+from beltsync.sim.loops import call_block as _call
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
-
-# What a block function raises on arithmetic (numpy under errstate "raise", math, or
-# Python floats); ValueError only as "math domain error" (see _arithmetic).
-ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError, ValueError)
-
-
-def _arithmetic(error: Exception) -> bool:
-    """Whether `error` is a failure of arithmetic (rather than a bug)."""
-    return not isinstance(error, ValueError) or "math domain error" in str(error)
-
 
 # python-control's interconnection repeats its output evaluation until the values stop
 # changing; a NaN never equals itself, so a NaN ends that as "algebraic loop detected".
@@ -88,16 +80,6 @@ def quiet():
     """The numpy error state of block evaluation: overflow, division by zero and
     invalid operations give Inf or NaN without a warning (as compiled code does)."""
     return np.errstate(all="ignore")
-
-
-def _call(output, t, xs, inputs, params, out) -> None:
-    """A block's ``output`` into `out`, NaN where it fails on arithmetic."""
-    try:
-        output(t, xs, inputs, params, out)
-    except ARITHMETIC_ERRORS as error:
-        if not _arithmetic(error):
-            raise
-        out[:] = np.nan
 
 
 class PythonEngine:

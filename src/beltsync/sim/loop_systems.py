@@ -56,8 +56,8 @@ from beltsync.diagram.flatten import FlatModel
 from beltsync.diagram.loops import LoopGroup
 from beltsync.diagram.model import signal_spec
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import (HEADER, PythonLoop, failure_message, group_offsets,
-                                memory_size)
+from beltsync.sim.loops import (HEADER, PythonLoop, call_block, failure_message,
+                                group_offsets, memory_size)
 
 __all__ = ["LoopCluster", "LoopSystem", "LoopSolveFailed", "SolvedLoopsSystem",
            "clusters_of", "flat_loop_system"]
@@ -103,11 +103,6 @@ def _local_layout(flat: FlatModel) -> Layout:
                   y_offsets, input_offsets, offset, gathers, [], {})
 
 
-def _nan_call():
-    from beltsync.sim.engines import _call      # here: engines imports this module
-    return _call
-
-
 def _output_of(system):
     """A block output function (``output(t, xs, inputs, params, out)``) evaluating the
     python-control `system`."""
@@ -140,7 +135,7 @@ class LoopCluster:
         self.leaves = sorted({i for g in groups for i, _ in g.members})
         members = set(self.leaves)
         self.systems = {i: flat.leaves[i].block.system() for i in self.leaves}
-        self._call = _nan_call()
+        self._call = call_block
         self._functions = {i: _output_of(self.systems[i]) for i in self.leaves}
         offsets = group_offsets(flat)
         self._memory_size = memory_size(flat)

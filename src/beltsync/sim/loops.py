@@ -42,13 +42,34 @@ import numpy as np
 
 __all__ = ["HEADER", "memory_size", "group_offsets", "loop_verdict", "loop_fd_step",
            "loop_gauss", "PythonLoop", "failure_result", "failure_message",
-           "HELPERS"]
+           "HELPERS", "ARITHMETIC_ERRORS", "arithmetic_failure", "call_block"]
 
 #: Slots of the failure record at the start of the loop memory: status (0 none,
 #: 1 no convergence, 2 non-finite residual, 3 singular Jacobian), group, time (s),
 #: largest residual, Newton steps taken.
 HEADER = 5
 _CONVERGED, _GOING = -1, 0
+
+
+# What a block function raises on arithmetic (numpy under errstate "raise", math, or
+# Python floats); ValueError only as "math domain error" (see arithmetic_failure).
+ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError, ValueError)
+
+
+def arithmetic_failure(error: Exception) -> bool:
+    """Whether `error` is a failure of arithmetic (rather than a bug)."""
+    return not isinstance(error, ValueError) or "math domain error" in str(error)
+
+
+def call_block(output, t, xs, inputs, params, out) -> None:
+    """A block's ``output`` into `out`, NaN where it fails on arithmetic (the `call`
+    of :class:`PythonLoop` on the python and reference engines)."""
+    try:
+        output(t, xs, inputs, params, out)
+    except ARITHMETIC_ERRORS as error:
+        if not arithmetic_failure(error):
+            raise
+        out[:] = np.nan
 
 
 def group_offsets(flat) -> list:
