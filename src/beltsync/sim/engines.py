@@ -24,9 +24,12 @@ what went wrong.
 :func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
 but python-control is the ground truth. :class:`PythonEngine` calls the blocks' own
 functions once per evaluation group in feedthrough order (a marked algebraic loop by
-Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python. The
-reference engine refuses a diagram that marks algebraic loops: python-control cannot
-solve them. The compiled engine lives in :mod:`beltsync.sim.compiled`.
+Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python.
+python-control cannot solve an algebraic loop itself: for a diagram that marks loops,
+the reference engine's interconnection has each cluster of loop groups as one system
+that runs the same Newton solve, from a cold start at every evaluation
+(:mod:`beltsync.sim.loop_systems`). The compiled engine lives in
+:mod:`beltsync.sim.compiled`.
 """
 
 from __future__ import annotations
@@ -37,19 +40,11 @@ from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.loops import LoopGroup
 from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
-from beltsync.sim.loops import PythonLoop, group_offsets, memory_size, refuse_loops
+from beltsync.sim.loops import ARITHMETIC_ERRORS, PythonLoop, group_offsets, memory_size
+from beltsync.sim.loops import arithmetic_failure as _arithmetic
+from beltsync.sim.loops import call_block as _call
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
-
-# What a block function raises on arithmetic (numpy under errstate "raise", math, or
-# Python floats); ValueError only as "math domain error" (see _arithmetic).
-ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError, ValueError)
-
-
-def _arithmetic(error: Exception) -> bool:
-    """Whether `error` is a failure of arithmetic (rather than a bug)."""
-    return not isinstance(error, ValueError) or "math domain error" in str(error)
-
 
 # python-control's interconnection repeats its output evaluation until the values stop
 # changing; a NaN never equals itself, so a NaN ends that as "algebraic loop detected".
@@ -57,38 +52,34 @@ _NAN_IN_LOOP = (*ARITHMETIC_ERRORS, RuntimeError)
 
 
 def _reference_failure(error: Exception) -> bool:
-    """Whether python-control's `error` may come from a non-finite value."""
+    """Whether python-control's `error` may come from a non-finite value (or is a
+    marked loop's failed solve, :class:`beltsync.sim.loop_systems.LoopSolveFailed`,
+    whose message starts "algebraic loop torn at")."""
     if isinstance(error, RuntimeError):
         return "algebraic loop" in str(error)
     return _arithmetic(error)
 
 
-def _not_evaluable(file: str, t: float) -> SimulationError:
+def _not_evaluable(file: str, t: float, error=None) -> SimulationError:
     """python-control's interconnection gave up ("algebraic loop detected") where the
     blocks' own functions give finite values: its fixed-point iteration starts from
     zero inputs, and a block that is not finite at zero (``1/u``, ``log u``) leaves a
-    NaN it never recovers from. One line, naming the way out."""
+    NaN it never recovers from; or a marked loop's solve from ``z = 0`` failed where
+    the python engine's, from its last solution, did not. One line, naming the way
+    out."""
+    why = ("its iteration over the feedthrough blocks starts from zero inputs, where a "
+           "block is not finite")
+    if error is not None and str(error).startswith("algebraic loop torn at"):
+        why = f"it solves each algebraic loop from zero, and the {error}"
     return SimulationError(f"the reference engine (python-control's interconnection) "
-                           f"cannot evaluate this diagram at t = {t:.10g} s: its iteration "
-                           "over the feedthrough blocks starts from zero inputs, where a "
-                           "block is not finite; use --engine python or compiled",
-                           file=file)
+                           f"cannot evaluate this diagram at t = {t:.10g} s: {why}; use "
+                           "--engine python or compiled", file=file)
 
 
 def quiet():
     """The numpy error state of block evaluation: overflow, division by zero and
     invalid operations give Inf or NaN without a warning (as compiled code does)."""
     return np.errstate(all="ignore")
-
-
-def _call(output, t, xs, inputs, params, out) -> None:
-    """A block's ``output`` into `out`, NaN where it fails on arithmetic."""
-    try:
-        output(t, xs, inputs, params, out)
-    except ARITHMETIC_ERRORS as error:
-        if not _arithmetic(error):
-            raise
-        out[:] = np.nan
 
 
 class PythonEngine:
@@ -250,15 +241,24 @@ class ReferenceEngine(PythonEngine):
     """The flat python-control interconnection: python-control computes every output
     and derivative; only the sample-hit updates use the blocks' ``hold`` functions.
     Where python-control's evaluation fails on arithmetic, the blocks' own functions
-    give the values (NaN where a block failed), as on the python engine."""
+    give the values (NaN where a block failed), as on the python engine. A marked loop
+    is solved inside the interconnection (:mod:`beltsync.sim.loop_systems`); where a
+    solve fails at python-control's last pass, the blocks' own functions evaluate the
+    diagram (the python engine's solve then records the failure in the loop memory and
+    the run ends ``failed``)."""
 
     name = "reference"
 
     def __init__(self, layout: Layout, model, inputs=None):
-        refuse_loops(model, "the reference engine (python-control's interconnection)")
         super().__init__(layout, inputs)
-        self.system = build_flat_system(model, flat=layout.flat)
         self.file = model.file
+        self._loops = None
+        if layout.flat.loops:
+            from beltsync.sim.loop_systems import flat_loop_system
+            self._loops = flat_loop_system(layout.flat, model.name)
+            self.system = self._loops.system
+        else:
+            self.system = build_flat_system(model, flat=layout.flat)
 
     def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         y = np.zeros(self.layout.n_signals)
@@ -276,7 +276,7 @@ class ReferenceEngine(PythonEngine):
                     raise
                 dx = super().derivatives(t, x, u)
                 if isinstance(error, RuntimeError) and np.isfinite(dx).all():
-                    raise _not_evaluable(self.file, t) from None
+                    raise _not_evaluable(self.file, t, error) from None
                 return dx
 
     def _reference_signals_into(self, t, x, u, y) -> None:
@@ -287,7 +287,7 @@ class ReferenceEngine(PythonEngine):
                 raise
             self._signals_into(t, x, u, y)
             if isinstance(error, RuntimeError) and np.isfinite(y).all():
-                raise _not_evaluable(self.file, t) from None
+                raise _not_evaluable(self.file, t, error) from None
             return
         y[:out.size] = out
         y[out.size:] = np.asarray(u, dtype=float).reshape(-1)

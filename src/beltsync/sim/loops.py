@@ -42,13 +42,34 @@ import numpy as np
 
 __all__ = ["HEADER", "memory_size", "group_offsets", "loop_verdict", "loop_fd_step",
            "loop_gauss", "PythonLoop", "failure_result", "failure_message",
-           "HELPERS", "refuse_loops"]
+           "HELPERS", "ARITHMETIC_ERRORS", "arithmetic_failure", "call_block"]
 
 #: Slots of the failure record at the start of the loop memory: status (0 none,
 #: 1 no convergence, 2 non-finite residual, 3 singular Jacobian), group, time (s),
 #: largest residual, Newton steps taken.
 HEADER = 5
 _CONVERGED, _GOING = -1, 0
+
+
+# What a block function raises on arithmetic (numpy under errstate "raise", math, or
+# Python floats); ValueError only as "math domain error" (see arithmetic_failure).
+ARITHMETIC_ERRORS = (FloatingPointError, ZeroDivisionError, OverflowError, ValueError)
+
+
+def arithmetic_failure(error: Exception) -> bool:
+    """Whether `error` is a failure of arithmetic (rather than a bug)."""
+    return not isinstance(error, ValueError) or "math domain error" in str(error)
+
+
+def call_block(output, t, xs, inputs, params, out) -> None:
+    """A block's ``output`` into `out`, NaN where it fails on arithmetic (the `call`
+    of :class:`PythonLoop` on the python and reference engines)."""
+    try:
+        output(t, xs, inputs, params, out)
+    except ARITHMETIC_ERRORS as error:
+        if not arithmetic_failure(error):
+            raise
+        out[:] = np.nan
 
 
 def group_offsets(flat) -> list:
@@ -171,9 +192,13 @@ class PythonLoop:
     call : callable
         ``call(output, t, xs, inputs, params, out)``: a block's output function called
         as the python engine calls it (arithmetic failures give NaN).
+    functions : dict, optional
+        ``leaf index -> output`` replacing a member's ``block.type.output`` (same
+        signature): the reference engine evaluates the members through their
+        python-control systems (:mod:`beltsync.sim.loop_systems`).
     """
 
-    def __init__(self, layout, group, offset: int, call):
+    def __init__(self, layout, group, offset: int, call, functions=None):
         flat = layout.flat
         self.group, self.offset, self.call = group, offset, call
         torn_index, z_of = [], {}
@@ -191,7 +216,8 @@ class PythonLoop:
             positions = [k for k, index in enumerate(gather.tolist()) if index in z_of]
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
             outputs += [where for _, where in slices]
-            self.members.append((block.type.output, block.params, layout.state_slice(i),
+            output = (functions or {}).get(i, block.type.output)
+            self.members.append((output, block.params, layout.state_slice(i),
                                  gather, np.array(positions, dtype=np.int64),
                                  np.array([z_of[gather[k]] for k in positions],
                                           dtype=np.int64), slices, block.n_outputs))
@@ -274,16 +300,3 @@ def failure_result(result, flat, memory):
         return result
     return dataclasses.replace(result, stop_reason="failed", message=message)
 
-
-def refuse_loops(model, what: str, error=None,
-                 way_out: str = "use --engine python or compiled") -> None:
-    """Raise `error` (a class of :mod:`beltsync.errors`; default SimulationError) in
-    one line if `model` marks algebraic loops: `what` cannot solve them."""
-    loops = getattr(model, "algebraic_loops", ())
-    if not loops:
-        return
-    from beltsync.errors import SimulationError
-    error = error or SimulationError
-    signals = ", ".join(s.text for loop in loops for s in loop.signals)
-    raise error(f"{what} cannot solve the algebraic loops the diagram marks (torn at "
-                f"{signals}){'; ' + way_out if way_out else ''}", file=model.file)
