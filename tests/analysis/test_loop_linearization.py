@@ -98,6 +98,27 @@ def test_linearize_is_the_closed_form(lag):
         np.testing.assert_allclose(got, _response(exact, OMEGA), rtol=0, atol=LIN_TOL)
 
 
+def test_model_system_of_a_loop_diagram_solves_the_loop(lag):
+    """``Model.system()`` of a diagram with a marked loop is the system the analyses
+    use: python-control simulates it, and its step response from rest is the closed
+    form's, y(t) = 0.2 (1 - exp(-1.25 t)). Tolerance 1e-9: python-control's
+    ``input_output_response`` integrates with solve_ivp's RK45 at rtol 1e-10, atol
+    1e-12, whose local errors add up to about 1e-11 over 4 s of a pole at -1.25
+    (measured 3.9e-12), and the loop is solved to 1e-15 (1 + |e|) at every
+    evaluation; a wrong loop gain would be off by 1e-2 or more."""
+    system = beltsync.load(lag).system()
+    assert list(system.input_labels) == ["r"]
+    assert list(system.output_labels) == ["y", "e"]
+    t = np.linspace(0.0, 4.0, 41)
+    response = ct.input_output_response(system, t, np.ones_like(t), X0=[0.0],
+                                        solve_ivp_kwargs={"rtol": 1e-10, "atol": 1e-12})
+    exact = 1.0 / (2 + K) * (1.0 - np.exp(-(2 + K) / (1 + K) * t))
+    np.testing.assert_allclose(response.outputs[0], exact, rtol=0, atol=1e-9)
+    # e = (r - y) / (1 + k), solved at each output time
+    np.testing.assert_allclose(response.outputs[1], (1.0 - exact) / (1 + K), rtol=0,
+                               atol=1e-9)
+
+
 def test_a_nonlinear_loop_at_an_operating_point_off_zero(tmp_path):
     """y + y^3 = 2 + r linearized at r = 0 (y = 1): control.linearize's D is the
     forward quotient (y(1e-6) - y(0)) / 1e-6, computed here from the cubic's real root

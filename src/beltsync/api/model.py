@@ -276,17 +276,23 @@ class Model:
 
     # -- linear analysis ----------------------------------------------------------------
     @user_errors
+    @user_errors
     def system(self):
-        """The diagram as nested python-control interconnections.
+        """The diagram as python-control interconnections.
 
         Returns
         -------
-        control.InterconnectedSystem
+        control.InterconnectedSystem or control.NonlinearIOSystem
             One subsystem per block (composites nested), inputs and outputs named
             from the diagram's ``inputs:`` and ``outputs:`` (``theta_dot_cmd[0]``).
+            A diagram that marks algebraic loops (python-control cannot solve them)
+            gives the flat interconnection the analyses use instead, each loop one
+            subsystem whose outputs are found by Newton's method, with the nested
+            system's state, input and output names
+            (:func:`beltsync.analysis.linearize.analysis_system`).
         """
-        from beltsync.diagram.build import build_system
-        return build_system(self.resolved)
+        from beltsync.analysis.linearize import analysis_system
+        return analysis_system(self.resolved)
 
     @user_errors
     def operating_point(self) -> dict:
