@@ -19,9 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
-from beltsync.diagram.params import evaluate_raw
+from beltsync.diagram.settings import number_field
 from beltsync.errors import DiagramError, brief
 
 __all__ = ["TornLoop", "LoopGroup", "resolve_loops", "loop_groups", "strong_components",
@@ -98,19 +96,6 @@ class LoopGroup:
         return f"algebraic loop torn at {self.text} (blocks {', '.join(self.blocks)})"
 
 
-def _loop_number(raw, scope, file, line, field_name) -> float:
-    value = evaluate_raw(raw, scope, file=file, line=line, field=field_name, words=False)
-    if (isinstance(value, (str, bool, np.bool_, complex)) or getattr(value, "ndim", 0) != 0
-            or np.iscomplexobj(value)):
-        raise DiagramError(f"expected a number, got {brief(raw)}", file=file, line=line,
-                           field=field_name)
-    value = float(value)
-    if not math.isfinite(value):
-        raise DiagramError(f"expected a finite number, got {brief(raw)}", file=file,
-                           line=line, field=field_name)
-    return value
-
-
 def resolve_loops(model) -> tuple:
     """The diagram's ``algebraic_loops`` entries checked: numbers in range, every
     signal a whole output port of a block (through composites).
@@ -127,7 +112,7 @@ def resolve_loops(model) -> tuple:
         tolerance, max_iterations = DEFAULT_TOLERANCE, DEFAULT_MAX_ITERATIONS
         if entry.tolerance is not None:
             line = entry.lines.get("tolerance", entry.line)
-            tolerance = _loop_number(entry.tolerance, scope, file, line,
+            tolerance = number_field(entry.tolerance, scope, file, line,
                                      f"{where}.tolerance")
             if not MIN_TOLERANCE <= tolerance < 1:
                 raise DiagramError(f"expected a tolerance with {MIN_TOLERANCE:g} <= "
@@ -135,7 +120,7 @@ def resolve_loops(model) -> tuple:
                                    file=file, line=line, field=f"{where}.tolerance")
         if entry.max_iterations is not None:
             line = entry.lines.get("max_iterations", entry.line)
-            value = _loop_number(entry.max_iterations, scope, file, line,
+            value = number_field(entry.max_iterations, scope, file, line,
                                  f"{where}.max_iterations")
             if value != math.floor(value) or not 1 <= value <= MAX_LOOP_ITERATIONS:
                 raise DiagramError(f"expected a whole number of iterations from 1 to "

@@ -16,14 +16,14 @@ from beltsync.errors import BeltsyncError, DiagramError, brief
 from beltsync.numerics import get_solver
 from beltsync.primitives.discrete import SAMPLING_PARAMS
 
-__all__ = ["resolve_run_settings", "check_seed", "steps_of", "STEP_TOLERANCE"]
+__all__ = ["resolve_run_settings", "check_seed", "steps_of", "number_field", "STEP_TOLERANCE"]
 
 #: A sample time is a whole number of steps if it is within this fraction of one
 #: (relative): the rule of the simulator's layout, so that check and simulate agree.
 STEP_TOLERANCE = 1e-9
 
 
-def _number(raw, scope, file, line, field_name, *, positive=False, nonnegative=False):
+def number_field(raw, scope, file, line, field_name, *, positive=False, nonnegative=False):
     """`raw` evaluated as one real, finite number (not a boolean), checked."""
     value = evaluate_raw(raw, scope, file=file, line=line, field=field_name, words=False)
     if (isinstance(value, (str, bool, np.bool_, complex)) or getattr(value, "ndim", 0) != 0
@@ -82,13 +82,13 @@ def resolve_run_settings(model: Model) -> None:
     except BeltsyncError as error:
         raise DiagramError(error.message, file=file, line=lines.get("method"),
                            field="solver.method") from None
-    step = _number(solver_spec.step, scope, file, lines.get("step"), "solver.step",
+    step = number_field(solver_spec.step, scope, file, lines.get("step"), "solver.step",
                    positive=True)
-    stop_time = _number(solver_spec.stop_time, scope, file, lines.get("stop_time"),
+    stop_time = number_field(solver_spec.stop_time, scope, file, lines.get("stop_time"),
                         "solver.stop_time", positive=True)
-    rtol = _number(solver_spec.rtol, scope, file, lines.get("rtol"), "solver.rtol",
+    rtol = number_field(solver_spec.rtol, scope, file, lines.get("rtol"), "solver.rtol",
                    positive=True)
-    atol = _number(solver_spec.atol, scope, file, lines.get("atol"), "solver.atol",
+    atol = number_field(solver_spec.atol, scope, file, lines.get("atol"), "solver.atol",
                    positive=True)
     if steps_of(stop_time, step) > MAX_STEPS:
         raise DiagramError(f"a run of {stop_time:g} s in steps of {step:g} s takes "
@@ -105,9 +105,9 @@ def resolve_run_settings(model: Model) -> None:
                                f"this signal has {signal.size} (select one, as "
                                f"{stop.signal}[0])", file=file, line=stop.signal.line,
                                field="stop.signal")
-        threshold = _number(getattr(stop, "threshold"), scope, file,
+        threshold = number_field(getattr(stop, "threshold"), scope, file,
                             stop.lines.get(stop.direction), f"stop.{stop.direction}")
-        after = _number(stop.after, scope, file, stop.lines.get("after"), "stop.after",
+        after = number_field(stop.after, scope, file, stop.lines.get("after"), "stop.after",
                         nonnegative=True)
         model.stop = Stop(signal, threshold, stop.direction, after)
     for label, ref in spec.log.items():

@@ -18,10 +18,7 @@ in one call of ``run_batch``, so the results are those of a single run, bit for 
 
 from __future__ import annotations
 
-import importlib.util
-import os
 import queue
-import sys
 import threading
 import warnings
 from pathlib import Path
@@ -63,16 +60,9 @@ def nogil_batch(module) -> FastCall:
     with _LOCK:
         if name in _WRAPPERS:
             return _WRAPPERS[name]
-        text = _WRAPPER.format(module=name)
+        from beltsync.sim.compiled import import_source
         path = Path(module.__file__).with_name(Path(module.__file__).stem + "_nogil.py")
-        if not path.exists() or path.read_text() != text:
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(text)
-            os.replace(tmp, path)
-        spec = importlib.util.spec_from_file_location(f"{name}_nogil", path)
-        wrapper = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = wrapper
-        spec.loader.exec_module(wrapper)
+        wrapper = import_source(path, _WRAPPER.format(module=name), f"{name}_nogil")
         _WRAPPERS[name] = FastCall(wrapper.run_batch_nogil)
         return _WRAPPERS[name]
 

@@ -25,6 +25,7 @@ import importlib.util
 import os
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -59,16 +60,24 @@ def _load(source: str):
         return _MODULES[digest]
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"bs_{digest}.py"
-    if not path.exists() or path.read_text() != source:
+    module = import_source(folder / f"bs_{digest}.py", source,
+                           f"beltsync_generated_{digest}")
+    _MODULES[digest] = module
+    return module
+
+
+def import_source(path: Path, text: str, name: str):
+    """The module `name` of source `text`, written to `path` (unless it holds that
+    text already: numba's cache beside it stays valid) and imported. The file is
+    replaced atomically, so processes sharing the cache folder never read half of it."""
+    if not path.exists() or path.read_text() != text:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(source)
+        tmp.write_text(text)
         os.replace(tmp, path)
-    spec = importlib.util.spec_from_file_location(f"beltsync_generated_{digest}", path)
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
-    _MODULES[digest] = module
     return module
 
 

@@ -342,11 +342,11 @@ class CaseDeriver:
     def _stop(self, scope: dict) -> tuple[float, float]:
         """The stop condition's threshold and arming time in `scope`, as
         ``resolve_run_settings`` evaluates them."""
-        from beltsync.diagram.settings import _number
+        from beltsync.diagram.settings import number_field
         stop, file = self.model.spec.stop, self.model.file
-        threshold = _number(stop.threshold, scope, file, stop.lines.get(stop.direction),
+        threshold = number_field(stop.threshold, scope, file, stop.lines.get(stop.direction),
                             f"stop.{stop.direction}")
-        after = _number(stop.after, scope, file, stop.lines.get("after"), "stop.after",
+        after = number_field(stop.after, scope, file, stop.lines.get("after"), "stop.after",
                         nonnegative=True)
         return threshold, after
 
