@@ -81,3 +81,30 @@ def test_names_and_titles_at_their_limits_make_a_report(tmp_path):
                            "--quiet")
     assert (status, err) == (0, "")
     assert (tmp_path / "s.pdf").read_bytes().startswith(b"%PDF")
+
+
+LAG_LOOP = """\
+diagram: lag
+inputs: {u: [e.u1]}
+outputs: {y: plant.y}
+blocks:
+  e: {type: sum, signs: "+-"}
+  plant: {type: transfer_function, num: [1000], den: [1, 1000]}
+wires: [e.y -> plant.u, plant.y -> e.u2]
+solver: {method: ode5, step: 0.001, stop_time: 0.05}
+"""
+
+
+@pytest.mark.parametrize("stop_time", ["1e-320", "1e-300"])
+def test_a_stop_time_too_short_to_sample_is_refused(tmp_path, stop_time):
+    """Found by `make fuzz` (step on a stateless loop, --stop-time 1e-320): the step
+    metrics' sample spacing underflowed to zero (ZeroDivisionError, exit 70); above the
+    subnormal range the responses overflowed. Stop times below MIN_STEP_STOP_TIME are
+    refused in one line; the smallest allowed one samples and exits 0."""
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_LOOP)
+    status, out, err = run("step", str(path), "--stop-time", stop_time)
+    assert status == 2 and out == ""
+    assert "too short to sample" in one_line(err)
+    status, out, err = run("step", str(path), "--stop-time", "1e-284", "--json")
+    assert status == 0, err

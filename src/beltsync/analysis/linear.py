@@ -60,6 +60,12 @@ DEFAULT_SMALL_STEP = 0.01
 
 
 # -- the whole analysis ------------------------------------------------------------------
+#: The shortest stop time a step analysis samples (s): its up to 400,001 samples are
+#: then at least 2.5e-290 s apart, normal floating-point numbers with room for the
+#: products of a time step and a pole; a subnormal step (from a stop time below about
+#: 1e-302 s) loses its precision and makes the responses' arithmetic overflow.
+MIN_STEP_STOP_TIME = 1e-284
+
 def _with_logged(model: Model, output: str) -> Model:
     """`model` logging its `output` port under the label ``output`` (a shallow copy)."""
     exposed = model.outputs[output]
@@ -173,6 +179,9 @@ def step_analysis(model: Model, *, output: str | None = None,
     stop_time = float(stop_time if stop_time is not None else model.solver.stop_time)
     if not (stop_time > 0 and math.isfinite(stop_time)):
         raise AnalysisError(f"the stop time must be positive, got {stop_time!r}")
+    if stop_time < MIN_STEP_STOP_TIME:
+        raise AnalysisError(f"the stop time {stop_time!r} s is too short to sample: "
+                            f"expected at least {MIN_STEP_STOP_TIME:g} s")
     system = analysis_system(model)
     point = operating_point(model, system)
     linear = linearize_model(model, point, system)
