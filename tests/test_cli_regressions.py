@@ -108,3 +108,18 @@ def test_a_stop_time_too_short_to_sample_is_refused(tmp_path, stop_time):
     assert "too short to sample" in one_line(err)
     status, out, err = run("step", str(path), "--stop-time", "1e-284", "--json")
     assert status == 0, err
+
+
+def test_a_huge_stop_time_is_sampled_or_refused_in_one_line(tmp_path):
+    """Found by `make fuzz` (--stop-time 1e308): the ratio of the stop time to the
+    metrics' sample spacing overflowed to inf (OverflowError, exit 70). The linear
+    responses now take the sample cap; the nonlinear overlay's run is then refused by
+    the step limit, in one line."""
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_LOOP)
+    status, out, err = run("step", str(path), "--stop-time", "1e308")
+    assert status == 2 and out == ""
+    assert "steps" in one_line(err)
+    status, out, err = run("step", str(path), "--stop-time", "1e308", "--no-overlay",
+                           "--json")
+    assert status == 0, err

@@ -95,9 +95,10 @@ def metrics_timepts(channels: ct.StateSpace, stop_time: float) -> np.ndarray:
     dt = stop_time / 20000
     if fastest > 0:
         dt = min(dt, 0.005 / fastest)
-    # a subnormal stop_time makes dt underflow to zero: then the 20000 samples
+    # a subnormal stop_time makes dt underflow to zero (then the 20000 samples), a
+    # huge one the ratio overflow to inf (then the cap)
     ratio = stop_time / dt if dt > 0 else 20000.0
-    n = int(min(max(math.ceil(ratio), 2000), 400000)) + 1
+    n = int(min(max(math.ceil(min(ratio, 400000.0)), 2000), 400000)) + 1
     return np.linspace(0.0, stop_time, n)
 
 
