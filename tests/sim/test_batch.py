@@ -107,3 +107,41 @@ def test_cases_must_match():
     with pytest.raises(SimulationError, match="whole number"):
         batch_cases(seeds=[1.5])
     assert batch_cases(seeds=[7], overrides=[{"level": "2"}]) == [{"level": "2", "seed": "7"}]
+
+
+DIVERGING = """\
+diagram: diverging
+blocks:
+  drive: {type: constant, value: 1.0}
+  grow: {type: transfer_function, num: [1], den: [-0.001, 1]}
+  gap: {type: sum, signs: "+-"}
+wires:
+  - drive.y -> grow.u
+  - grow.y -> gap.u1
+  - grow.y -> gap.u2
+solver: {method: ode5, step: 1.0e-3, stop_time: 1.0}
+log:
+  y: grow.y
+  gap: gap.y
+"""
+
+
+def test_a_diverging_case_keeps_its_infinite_and_nan_extremes(tmp_path):
+    # y = e^(1000 t) - 1 overflows near t = 0.71 s, hundreds of rows in (the extremes
+    # of a run without kept rows are folded from a buffer of rows): its last row is
+    # not finite, gap = y - y NaN there, and the extremes keep that as np.min/max do
+    path = tmp_path / "diverging.yaml"
+    path.write_text(DIVERGING)
+    single = simulate(load_model(path), engine="compiled")
+    assert single.stop_reason == "nonfinite"
+    assert not np.isfinite(single["y"][-1]) and np.isnan(single["gap"][-1])
+    assert np.isfinite(single["y"][:-1]).all()
+    assert single.time.size > 200                  # more rows than one buffer
+    batch = simulate_batch(load_model(path), overrides=[{}, {}], engine="compiled")
+    for i in range(2):
+        assert batch.stop_reason[i] == "nonfinite"
+        assert batch.stop_time[i] == single.stop_time
+        for label, values in single.signals.items():
+            np.testing.assert_array_equal(batch.final[label][i], values[-1])
+            np.testing.assert_array_equal(batch.minimum[label][i], values.min())
+            np.testing.assert_array_equal(batch.maximum[label][i], values.max())

@@ -129,11 +129,34 @@ FLAG = 4                 # a fail_on flag is raised at a step start
 
 @njit(cache=True)
 def all_finite(a):
-    """Whether every element of `a` is finite (a loop: np.isfinite(a) makes an array)."""
+    """Whether every element of `a` is finite: ``v - v`` is 0 for a finite ``v`` and NaN
+    for an infinite or NaN one. A loop without an early exit (np.isfinite(a) makes an
+    array), which the compiler turns into vector instructions: one test of every
+    signal at every step."""
+    bad = False
     for i in range(a.size):
-        if not np.isfinite(a[i]):
-            return False
-    return True
+        bad |= (a[i] - a[i]) != 0.0
+    return not bad
+
+
+#: Rows a run without `keep_rows` gathers before folding them into its extremes.
+N_FOLD = 64
+
+
+@njit(cache=True)
+def fold_extremes(extremes, rows, n):
+    """``extremes[0]`` and ``extremes[1]`` (shape ``(n_logged,)``): the smallest and
+    largest values so far and in rows ``0 .. n - 1`` of `rows`; a NaN, once there,
+    stays. Row by row, column after column: a loop the compiler turns into vector
+    instructions (row by row as they are logged, it cannot, through the gather of the
+    logged signals)."""
+    low, high = extremes[0], extremes[1]
+    for r in range(n):
+        row = rows[r]
+        for j in range(low.size):
+            value = row[j]
+            low[j] = value if (value < low[j] or value != value) else low[j]
+            high[j] = value if (value > high[j] or value != value) else high[j]
 
 
 @njit(cache=True)
@@ -160,12 +183,16 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
     """:func:`run` logging into `times` and `table`: every row if `keep_rows`, else
     only the last row (row 0), the smallest and largest value of each logged column
     kept in ``extremes[0]`` and ``extremes[1]`` (shape ``(2, n_logged)``; a NaN, once
-    logged, stays). The other arguments and the result are those of :func:`run`."""
+    logged, stays). The other arguments and the result are those of :func:`run`.
+
+    Without `keep_rows` the rows go round a buffer of :data:`N_FOLD` rows, folded into
+    the extremes when full and at the end (:func:`fold_extremes`)."""
     n_log = log_index.size
     if not keep_rows:
         for j in range(n_log):
             extremes[0, j] = np.inf
             extremes[1, j] = -np.inf
+    logged = table if keep_rows else np.empty((N_FOLD, n_log))
     owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
              x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
     # compiled, the loop works on unowned views of these (see `unowned`); `owned`
@@ -186,17 +213,13 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
                 have_k0 = False
         # 2. the signals at t_n, logged, then checked
         signals_into(t, x, u, P, y, w)
-        row = rows if keep_rows else 0
-        times[row] = t
+        row = rows if keep_rows else rows % N_FOLD
+        times[row if keep_rows else 0] = t
         for j in range(n_log):
-            value = y[log_index[j]]
-            table[row, j] = value
-            if not keep_rows:
-                if value < extremes[0, j] or value != value:
-                    extremes[0, j] = value
-                if value > extremes[1, j] or value != value:
-                    extremes[1, j] = value
+            logged[row, j] = y[log_index[j]]
         rows += 1
+        if not keep_rows and row == N_FOLD - 1:
+            fold_extremes(extremes, logged, N_FOLD)
         if not (all_finite(x) and all_finite(y)):
             status = NONFINITE
             break
@@ -243,6 +266,11 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
         else:
             have_k0 = False
         x[:] = x_new
+    if not keep_rows:          # the rows not folded yet, and the last one as row 0
+        last = (rows - 1) % N_FOLD
+        fold_extremes(extremes, logged, last + 1)
+        for j in range(n_log):
+            table[0, j] = logged[last, j]
     return status, rows, times, table, owned[2], owned[5], owned[6], t, hh
 
 
