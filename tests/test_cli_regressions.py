@@ -123,3 +123,32 @@ def test_a_huge_stop_time_is_sampled_or_refused_in_one_line(tmp_path):
     status, out, err = run("step", str(path), "--stop-time", "1e308", "--no-overlay",
                            "--json")
     assert status == 0, err
+
+
+RECIPROCAL_CHAIN = """\
+diagram: loop
+blocks:
+  src: {type: clock}
+  err: {type: sum, signs: ++}
+  b0: {type: zero_order_hold, sample_time: 0.002}
+  b1: {type: integrator, initial: 2}
+  b2: {type: integrator, initial: 2}
+  b3: {type: math_function, function: reciprocal}
+wires: [src.y -> err.u1, err.y -> b0.u, b0.y -> b1.u, b1.y -> b2.u, b2.y -> b3.u,
+        src.y -> err.u2]
+solver: {method: RK45, step: 0.001, stop_time: 0.05}
+outputs: {y: b3.y}
+"""
+
+
+def test_a_loop_analysis_python_control_cannot_evaluate_is_one_line(tmp_path):
+    """Found by `make fuzz`: ``bode --break`` on a diagram whose reciprocal block is not
+    finite where python-control's static iteration starts (an integrator's state at 0
+    during the equilibrium search) ended in python-control's bare "algebraic loop
+    detected" RuntimeError (exit 70); the loop analysis now says it in one line naming
+    the file, as the linearization did."""
+    path = tmp_path / "d.yaml"
+    path.write_text(RECIPROCAL_CHAIN)
+    status, out, err = run("bode", str(path), "--points", "20", "--break", "b0.y")
+    assert status == 2 and out == ""
+    assert one_line(err).startswith(f"beltsync: {path}: python-control cannot evaluate")

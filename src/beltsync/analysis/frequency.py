@@ -299,12 +299,14 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
+    from beltsync.analysis.linearize import evaluable
     from beltsync.sim.loop_systems import LoopSolveFailed
-    try:
-        return _loop_system(model, break_at)
-    except LoopSolveFailed as error:          # a marked algebraic loop without solution
-        raise AnalysisError(f"the loop analysis cannot evaluate the diagram: {error}",
-                            file=model.file) from None
+    with evaluable(model):            # python-control's evaluation failing: one line
+        try:
+            return _loop_system(model, break_at)
+        except LoopSolveFailed as error:      # a marked algebraic loop without solution
+            raise AnalysisError(f"the loop analysis cannot evaluate the diagram: {error}",
+                                file=model.file) from None
 
 
 def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:

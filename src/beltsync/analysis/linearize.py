@@ -167,7 +167,7 @@ def tracking_output(model: Model, output: str | None = None) -> str:
 
 
 @contextlib.contextmanager
-def _evaluable(model: Model):
+def evaluable(model: Model):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
     NaN that never settles; or a marked algebraic loop whose solve fails, named) as
@@ -214,7 +214,7 @@ def operating_point(model: Model, system=None) -> dict:
         If no equilibrium is found.
     """
     system = _system(model, system)
-    with _evaluable(model):
+    with evaluable(model):
         return _operating_point(model, system)
 
 
@@ -262,7 +262,7 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     """
     system = _system(model, system)
     point = operating_point(model, system) if point is None else point
-    with _evaluable(model):
+    with evaluable(model):
         linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
                               copy_names=True, name=f"{model.name}_linear")
     if not all(np.isfinite(m).all() for m in (linear.A, linear.B, linear.C, linear.D)):
