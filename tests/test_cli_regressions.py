@@ -105,7 +105,8 @@ def test_a_stop_time_too_short_to_sample_is_refused(tmp_path, stop_time):
     path.write_text(LAG_LOOP)
     status, out, err = run("step", str(path), "--stop-time", stop_time)
     assert status == 2 and out == ""
-    assert "too short to sample" in one_line(err)
+    assert one_line(err).startswith(f"beltsync: {path}: the stop time {float(stop_time)!r} s "
+                                    "is too short to sample")
     status, out, err = run("step", str(path), "--stop-time", "1e-284", "--json")
     assert status == 0, err
 

@@ -181,7 +181,7 @@ def step_analysis(model: Model, *, output: str | None = None,
         raise AnalysisError(f"the stop time must be positive, got {stop_time!r}")
     if stop_time < MIN_STEP_STOP_TIME:
         raise AnalysisError(f"the stop time {stop_time!r} s is too short to sample: "
-                            f"expected at least {MIN_STEP_STOP_TIME:g} s")
+                            f"expected at least {MIN_STEP_STOP_TIME:g} s", file=model.file)
     system = analysis_system(model)
     point = operating_point(model, system)
     linear = linearize_model(model, point, system)
