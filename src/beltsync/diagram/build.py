@@ -119,12 +119,7 @@ def build_flat_system(model: Model, outputs: dict | None = None,
             else:
                 _, input_name, m = source
                 inputs_fed.setdefault((input_name, m), []).append((names[i], labels[k]))
-    inplist, input_labels = [], []
-    for input_name, size in flat.inputs.items():
-        for m in range(size):
-            targets = inputs_fed.get((input_name, m), [])
-            inplist.append(targets if len(targets) != 1 else targets[0])
-            input_labels.append(signal_spec(input_name, size, m, m + 1))
+    inplist, input_labels = flat_inputs(flat, inputs_fed)
     if outputs is None:
         outputs = {f"{leaf.path}/{s.name}".replace(".", "/"): (leaf.path, s.name)
                    for leaf in flat.leaves for s in leaf.block.outputs}
@@ -137,6 +132,20 @@ def build_flat_system(model: Model, outputs: dict | None = None,
         output_labels += signal_labels(label, size)
     return _interconnect(systems, connections, inplist, outlist, input_labels,
                          output_labels, model.name)
+
+
+def flat_inputs(flat: FlatModel, fed: dict) -> tuple[list, list]:
+    """The ``inplist`` and input labels of a flat interconnection: one entry per element
+    of every diagram input (``signal_spec`` names, ``u[0]``), listing the
+    ``(subsystem, input label)`` pairs it feeds, from `fed`: ``(input name, element) ->
+    [pair, ...]``."""
+    inplist, labels = [], []
+    for input_name, size in flat.inputs.items():
+        for m in range(size):
+            targets = fed.get((input_name, m), [])
+            inplist.append(targets if len(targets) != 1 else targets[0])
+            labels.append(signal_spec(input_name, size, m, m + 1))
+    return inplist, labels
 
 
 def _interconnect(systems, connections, inplist, outlist, input_labels, output_labels,

@@ -51,10 +51,9 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from beltsync.diagram.build import _interconnect
+from beltsync.diagram.build import _interconnect, flat_inputs
 from beltsync.diagram.flatten import FlatModel
 from beltsync.diagram.loops import LoopGroup
-from beltsync.diagram.model import signal_spec
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import (HEADER, PythonLoop, call_block, failure_message,
                                 group_offsets, memory_size)
@@ -346,12 +345,7 @@ def flat_loop_system(flat: FlatModel, name: str, *, sources=None, inputs=None,
     for c in clusters:
         for p, source in enumerate(c.input_sources):
             wire((c.name, f"u{p}"), source)
-    inplist, labels_in = [], []
-    for input_name, size in flat.inputs.items():
-        for m in range(size):
-            targets = fed.get((input_name, m), [])
-            inplist.append(targets if len(targets) != 1 else targets[0])
-            labels_in.append(signal_spec(input_name, size, m, m + 1))
+    inplist, labels_in = flat_inputs(flat, fed)
     if outputs is None:
         outputs = [(i, m) for i, leaf in enumerate(flat.leaves)
                    for m in range(leaf.block.n_outputs)]
