@@ -307,7 +307,7 @@ def _parser() -> argparse.ArgumentParser:
     repro.add_argument("--out", metavar="DIR", help="write figures and reproduce.json here")
     repro.add_argument("--json", action="store_true", help="print one JSON object")
     repro.add_argument("--study",
-                       choices=("select", "sensitivity", "elbow", "feedforward"),
+                       choices=("select", "sensitivity", "elbow", "fold", "feedforward"),
                        help="run a study behind Table 2 (docs/reproduction.md; minutes)")
     repro.set_defaults(run=_cmd_reproduce)
 

@@ -6,6 +6,8 @@
   modelling choice on every Table 3 cell;
 - ``elbow``: :func:`beltsync.paper.seeds.refit_study`, the feedforward choices that
   speed up the elbow, each with v_Pe refitted on the seed mean;
+- ``fold``: :func:`beltsync.paper.fold.fold_study`, why the joint-2 speed minima stay
+  shallow: the elbow speed is the tip's radial speed over a lever, checked step by step;
 - ``feedforward``: :func:`beltsync.paper.feedforward.feedforward_study`, Table 2 chosen
   again under each candidate tau_f and compared on held-out seeds.
 
@@ -26,7 +28,7 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
 
     Parameters
     ----------
-    name : {"select", "sensitivity", "elbow", "feedforward"}
+    name : {"select", "sensitivity", "elbow", "fold", "feedforward"}
     scenarios : Scenarios
     seeds : int
         Noise seeds per configuration.
@@ -62,6 +64,10 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
         if out is not None:
             from beltsync.paper.seeds import write_refit_table
             write_refit_table(study, out)
+    elif name == "fold":
+        from beltsync.paper.fold import fold_study, fold_text
+        study = fold_study(scenarios, seeds=seeds, progress=progress)
+        text = fold_text(study)
     elif name == "feedforward":
         from beltsync.paper.feedforward import (feedforward_study, feedforward_text,
                                                 write_table)
@@ -78,5 +84,5 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
             write_tables(study, out)
     else:
         raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow, "
-                         "feedforward)")
+                         "fold, feedforward)")
     return json_ready(study), text
