@@ -238,3 +238,21 @@ def test_paper_shows_the_joint_speed_loop_in_frequency(paper):
     assert f"falls 3 dB below its DC gain at {number(w_bw, 5)} rad/s" in section
     assert f"{number(w_bw / w, 3)} times omega_c" in section
     assert "Bode plot of L at arm.theta_dot[0]" in section
+
+
+def test_paper_marks_the_fold_cells_and_explains_them(paper):
+    """The four joint-2 speed minima are marked explained-not-reproduced, and the
+    section's numbers are those of `fold_study` run here (issue 28)."""
+    from beltsync.paper.fold import fold_study
+    text = flat(paper[2])
+    assert "amber cells are outside tolerance and explained, not reproduced" in text
+    start = text.index("The joint-2 speed minima: explained, not reproduced")
+    section = text[start:text.index("Noise spread over seeds", start)]
+    rows = fold_study(load_scenarios(), seeds=0, progress=False)["configurations"]
+    assert [r["conf"] for r in rows] == [1, 2, 3, 4]
+    inward = [-r["r_dot"] for r in rows]
+    needed = [-sum(r["implied_r_dot"]) / 2 for r in rows]
+    # the section prints 1 decimal: the same runs give the same digits
+    assert f"inward at {min(inward):.1f}-{max(inward):.1f} m/s" in section
+    assert f"minima need {min(needed):.1f}-{max(needed):.1f} m/s" in section
+    assert "Figure R" in section and "times faster" in section

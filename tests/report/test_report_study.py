@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from beltsync.paper.explanations import EXPLANATIONS, FALLBACK, NOISE_FALLBACK, explain
+from beltsync.paper.explanations import (EXPLAINED_NOT_REPRODUCED, EXPLANATIONS, FALLBACK,
+                                        NOISE_FALLBACK, explain)
 from beltsync.report.study import load_study, parameter_value
 from beltsync.diagram.resolve import load_model
 from cli_run import run_cli as run
@@ -179,7 +180,8 @@ def test_explanations_cover_the_known_cells_and_fall_back():
            "noise": {"dtheta2_min_rad_s": {"std": 0.01}, "vP_max_m_s": {"std": 6.0}}}
     for conf in (1, 2, 3, 4):
         assert (conf, "dtheta2_min_rad_s") in EXPLANATIONS
-        assert "folds faster" in explain(conf, "dtheta2_min_rad_s", row)
+        assert explain(conf, "dtheta2_min_rad_s", row).startswith("Explained, not reproduced")
+        assert (conf, "dtheta2_min_rad_s") in EXPLAINED_NOT_REPRODUCED
     assert (5, "theta1_min_deg") in EXPLANATIONS
     # no text of its own; |deviation| 11 <= 2 * 6: covered by the noise
     assert explain(1, "vP_max_m_s", row) == NOISE_FALLBACK.format(

@@ -11,22 +11,24 @@ noise seeds, or "-"), all numbers formatted with 3 decimals.
 
 from __future__ import annotations
 
-__all__ = ["EXPLANATIONS", "FALLBACK", "NOISE_FALLBACK", "explain"]
+__all__ = ["EXPLANATIONS", "EXPLAINED_NOT_REPRODUCED", "FALLBACK", "NOISE_FALLBACK",
+           "explain"]
 
 _DTHETA2_MIN = (
-    "The joint-2 speed minimum is shallower in our model than in the paper: the "
-    "paper's elbow folds faster, to the same angle. No Table 2 of the "
-    "seed-mean study brings it inside without losing four or more other cells (belt "
-    "speeds 0.5 to 2.5 m/s, initial engagement speeds 0.5 to 5 m/s, 20 seeds each; the "
-    "ceiling of beltsync reproduce --study select), nor the start-up form, the speed "
-    "limit, the noise, "
-    "the sample times, the gain period, the friction or the catch rule, nor the "
-    "backward difference over one step (Simulink's Derivative block) as the "
-    "feedforward derivative. Only a slower one (tau_f of 10-30 ms, or none) deepens it, "
-    "at the cost of "
-    "more cells elsewhere, even with v_Pe refitted (beltsync reproduce --study elbow; "
-    "docs/reproduction.md). It is systematic, not noise (spread over seeds: {noise_std} "
-    "rad/s).")
+    "Explained, not reproduced. The joint-2 speed minimum is the elbow folding, and "
+    "for the two-link arm the elbow's speed is the tip's radial speed (toward the base) "
+    "divided by a lever a1 a2 |sin theta2| / r, about 1.2 m over the fold: the paper's "
+    "minimum needs the tip moving toward the base 3 to 5 times faster during the fold "
+    "than ours does, while the fold's depth (the theta2 minimum) agrees. No Table 2 of "
+    "the seed-mean study brings it inside without losing four or more other cells "
+    "(the ceiling of beltsync reproduce --study select), nor the start-up form, a "
+    "faster start, the speed limit, the noise, a speed estimated from the noisy angles "
+    "(it would lift every maximum above 26 rad/s), the sample times, the gain period, "
+    "the friction or the catch rule. A slower feedforward (tau_f of 10-30 ms, or none) "
+    "deepens the minimum only at the end of the engagement, where the elbow swings "
+    "back, and costs more cells elsewhere (beltsync reproduce --study fold and --study "
+    "elbow; docs/reproduction.md). It is systematic, not noise (spread over seeds: "
+    "{noise_std} rad/s).")
 
 _THETA1_MIN_CONF5 = (
     "Table 3 gives configuration 5 a joint-1 angle minimum of -90 deg and maximum of "
@@ -52,6 +54,10 @@ EXPLANATIONS = {
     (5, "theta1_min_deg"): _THETA1_MIN_CONF5,
     (4, "vP_max_m_s"): _VP_MAX_CONF4,
 }
+
+#: The cells whose deviation has a cause the model explains but cannot remove (the
+#: elbow's fold, :mod:`beltsync.paper.fold`): the report marks them apart.
+EXPLAINED_NOT_REPRODUCED = frozenset((conf, "dtheta2_min_rad_s") for conf in (1, 2, 3, 4))
 
 #: For a cell outside tolerance that has no text of its own.
 FALLBACK = (

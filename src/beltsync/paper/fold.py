@@ -196,7 +196,8 @@ def _case(diagram, overrides, end_after_catch: float | None = None) -> dict:
             **fold_point(profile)}
 
 
-def fold_study(scenarios=None, seeds: int = 20, progress: bool = True) -> dict:
+def fold_study(scenarios=None, seeds: int = 20, progress: bool = True,
+               profiles: bool = False) -> dict:
     """Check the fold argument on the model (see the module docstring).
 
     Parameters
@@ -207,6 +208,9 @@ def fold_study(scenarios=None, seeds: int = 20, progress: bool = True) -> dict:
         Noise seeds after the scenarios' for the seed mean of each minimum.
     progress : bool
         Progress lines on stderr.
+    profiles : bool
+        Keep each configuration's :func:`fold_profile` up to the fold's deepest point
+        as ``profile`` (numpy arrays, for the report's figure).
 
     Returns
     -------
@@ -242,6 +246,8 @@ def fold_study(scenarios=None, seeds: int = 20, progress: bool = True) -> dict:
         profile = fold_profile(result, a1, a2)
         row = {"conf": c.conf, "stop_time": float(result.stop_time), **fold_point(profile)}
         mask = profile["time"] <= row["fold_end"]
+        if profiles:
+            row["profile"] = {k: v[mask] for k, v in profile.items()}
         levers = profile["lever"][mask]
         row["lever_range"] = [float(np.min(levers)), float(np.max(levers))]
         w2 = paper[c.conf]["dtheta2_min_rad_s"]

@@ -69,6 +69,7 @@ class Outcome:
     versions: dict = field(default_factory=dict)
     seconds: float = 0.0
     guidance: dict | None = None        # beltsync.capture.report.compute_guidance()
+    fold: dict | None = None            # beltsync.paper.fold.fold_study(), profiles kept
 
 
 def versions() -> dict:
@@ -163,6 +164,14 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
                                   out=outcome.scratch / "paper", progress=progress,
                                   jobs=jobs)
         outcome.paper_seeds = n
+        if study.includes("table3"):
+            from beltsync.paper.fold import FOLD_CONFIGURATIONS, fold_study
+            if any(c.conf in FOLD_CONFIGURATIONS
+                   for c in study.paper.scenarios.configurations):
+                _say(progress, "the elbow's fold (beltsync reproduce --study fold, "
+                               "no extra seeds)")
+                outcome.fold = fold_study(study.paper.scenarios, seeds=0,
+                                          progress=False, profiles=True)
     if study.guidance is not None and any(study.includes(s) for s in
                                           ("laws", "capture", "claim")):
         from beltsync.capture.report import compute_guidance

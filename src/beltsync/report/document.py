@@ -38,6 +38,8 @@ FIGURE_DPI = 200
 
 #: Background of a highlighted table cell (a value outside tolerance).
 HIGHLIGHT = colors.HexColor("#f6d5d3")
+#: Background of cells outside tolerance whose cause is explained (not reproduced).
+MARKED = colors.HexColor("#fbe3b0")
 
 _PORTRAIT = A4
 _LANDSCAPE = landscape(A4)
@@ -164,7 +166,7 @@ class Document:
               col_widths: list | None = None, align: list | None = None,
               highlight: list = (), bold: list = (), spans: list = (),
               font_size: float = 7.5, row_lines: list = (),
-              label: str | None = None) -> str:
+              label: str | None = None, marked: list = ()) -> str:
         """A numbered table with its caption above; returns its label.
 
         Parameters
@@ -193,6 +195,8 @@ class Document:
             Rows above which a heavier rule is drawn (groups of rows).
         label : str, optional
             The table's label ("Table 3"); default the next automatic number.
+        marked : list of (column, row)
+            Cells shown on an amber background instead (outside tolerance, explained).
         """
         self._ensure("portrait")
         if label is None:
@@ -231,6 +235,8 @@ class Document:
         ]
         for c, r in highlight:
             commands.append(("BACKGROUND", (c, r), (c, r), HIGHLIGHT))
+        for c, r in marked:
+            commands.append(("BACKGROUND", (c, r), (c, r), MARKED))
         for start, stop in spans:
             commands.append(("SPAN", start, stop))
         for r in row_lines:

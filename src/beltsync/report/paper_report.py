@@ -15,7 +15,7 @@ import math
 from importlib import resources
 from pathlib import Path
 
-from beltsync.paper.explanations import explain
+from beltsync.paper.explanations import EXPLAINED_NOT_REPRODUCED, explain
 from beltsync.paper.table3 import COLUMNS, UNITS, tolerance
 from beltsync.report.paper_sensitivity import (ceiling_table, seed_score, sensitivity_table,
                                               study_marks)
@@ -173,7 +173,7 @@ def table3(doc, outcome) -> None:
     seed_score(doc, report)
     n_seeds = len(report["seeds"])
     rows = [["conf", ""] + [COLUMN_TITLES[c] for c in COLUMNS]]
-    highlight, lines, bold = [], [], []
+    highlight, lines, bold, marked = [], [], [], []
     for row in report["configurations"]:
         lines.append(len(rows))
         start = len(rows)
@@ -184,14 +184,19 @@ def table3(doc, outcome) -> None:
                                             for c in COLUMNS])
         for k, c in enumerate(COLUMNS, start=2):
             if not row["within"][c]:
-                highlight += [(k, start), (k, start + 2)]
+                cells = [(k, start), (k, start + 2)]
+                if (row["conf"], c) in EXPLAINED_NOT_REPRODUCED:
+                    marked += cells
+                else:
+                    highlight += cells
                 bold.append((k, start))
     doc.table(rows, f"The paper's Table 3 reproduced: ours (seed {report['seed']}) beside "
                     "the paper's, "
                     "and the deviation, in the units of each column (s, m/s, deg, rad/s). "
-                    "Red cells are outside tolerance.", col_widths=_WIDTHS,
-              highlight=highlight, bold=bold, row_lines=lines[1:], font_size=6.6,
-              align=_ALIGN, label="Table 3")
+                    "Red cells are outside tolerance; amber cells are outside tolerance "
+                    "and explained, not reproduced (the joint-2 speed minima: see below).",
+              col_widths=_WIDTHS, highlight=highlight, bold=bold, marked=marked,
+              row_lines=lines[1:], font_size=6.6, align=_ALIGN, label="Table 3")
     outside = [(row, c) for row in report["configurations"] for c in COLUMNS
                if not row["within"][c]]
     doc.heading("Cells outside tolerance", 2)
@@ -207,6 +212,8 @@ def table3(doc, outcome) -> None:
                      + _escape(explain(row["conf"], c, row)))
     if items:
         doc.bullets(items, markup=True)
+    from beltsync.report.paper_fold import fold_section
+    fold_section(doc, outcome)
     _noise_table(doc, report, n_seeds)
     _facts_table(doc, report, n_seeds)
     sensitivity_table(doc)
