@@ -83,3 +83,21 @@ def test_identity_on_a_simulated_engagement(fold_run):
     # the lever over the fold is the "about 1.2 m" of the argument
     mask = profile["time"] <= point["fold_end"]
     assert 1.19 < profile["lever"][mask].min() < profile["lever"][mask].max() < 1.24
+
+
+def test_reproduce_study_fold_prints_each_point():
+    # `beltsync reproduce --study fold` without the seed mean: every point of the
+    # argument is printed for configurations 1-4, and the data is JSON-ready
+    import json
+
+    from beltsync.paper.studies import run_study
+    data, text = run_study("fold", load_scenarios(), seeds=0, progress=False)
+    json.dumps(data)
+    assert [r["conf"] for r in data["configurations"]] == [1, 2, 3, 4]
+    for needle in ("identity on the logged run", "filtered derivative", "start-up step",
+                   "initial engagement speed above", "running past the catch",
+                   "loop lag"):
+        assert needle in text, needle
+    for r in data["configurations"]:
+        # the paper's minimum needs a faster tip than the model's: the argument itself
+        assert -r["implied_r_dot"][0] > 2 * -r["r_dot"] > 0
