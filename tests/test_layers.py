@@ -16,8 +16,10 @@ rank   layer                                                  modules
 3      sim: running models                                    ``beltsync.sim*``
 4      analysis: metrics, linear analysis, figures            ``beltsync.analysis*``
 5      paper: the reproduction                                ``beltsync.paper*``
-6      sweep: bench and parameter sweeps                      ``beltsync.bench*``,
-                                                              ``beltsync.sweep*``
+6      sweep: bench, parameter sweeps, guidance laws,         ``beltsync.bench*``,
+       tuning                                                 ``beltsync.sweep*``,
+                                                              ``beltsync.capture*``,
+                                                              ``beltsync.tune*``
 7      report: the PDF of a study                             ``beltsync.report*``
 8      api: the package's front door                          ``beltsync`` (its
                                                               ``__init__``),
@@ -53,7 +55,7 @@ LAYERS = (
     (4, "analysis", lambda m: _under(m, "beltsync.analysis")),
     (5, "paper", lambda m: _under(m, "beltsync.paper")),
     (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")
-        or _under(m, "beltsync.capture")),
+        or _under(m, "beltsync.capture") or _under(m, "beltsync.tune")),
     (7, "report", lambda m: _under(m, "beltsync.report")),
     (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
         or _under(m, "beltsync.schemas")),

@@ -238,7 +238,8 @@ def _cmd_bench(args) -> int:
 #: which calls ``subparsers.add_parser(...)`` and sets ``run=`` (a function of the parsed
 #: arguments returning the exit status) with ``set_defaults``. Errors it raises as
 #: :class:`~beltsync.errors.BeltsyncError` end in one line and exit status 2.
-COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli", "beltsync.sim.command")
+COMMAND_MODULES: tuple[str, ...] = ("beltsync.sweep.cli", "beltsync.sim.command",
+                                   "beltsync.tune.cli")
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -411,6 +411,50 @@ class Model:
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
 
     @user_errors
+    def tune(self, parameters: dict, objective, constraints=None, robust=None,
+             optimizer=None, progress=None, out=None):
+        """Tune parameters of this diagram (``beltsync tune``; docs/tuning.md).
+
+        Parameters
+        ----------
+        parameters : dict
+            ``{name: {"initial": x, "lower": a, "upper": b, "scale": "log" or step}}``,
+            names as ``set`` takes them.
+        objective : dict or list of dict
+            Terms, as a tuning study's ``objective:`` (``{"integral": "ise", "signal":
+            "speed", "target": 1}``, ``{"metric": "settling_time", "signal": "speed"}``,
+            ``{"metric": "phase_margin", "break_at": "motor.y"}``, ...).
+        constraints, robust, optimizer : optional
+            As a tuning study's ``constraints:``, ``robust:`` and ``optimizer:``.
+        progress : callable, optional
+            Called with a line (evaluations, best so far, time left) as it goes.
+        out : path, optional
+            A folder: the outputs of ``beltsync tune`` are written there.
+
+        Returns
+        -------
+        beltsync.tune.TuneOutcome
+            ``best.values`` (the tuned values), ``best.objective``, ``best.slacks``,
+            ``history``, ``status``; ``summary()`` is ``beltsync tune --json``'s object.
+        """
+        from beltsync.tune import tune, tuning_from_dict
+        if str(self.file).startswith("<"):
+            raise DiagramError("tuning reloads the diagram for every case: load it from "
+                               "a file", file=self.file)
+        data = {"tune": self.name, "parameters": parameters, "objective": objective,
+                "set": dict(getattr(self._reload, "batch_overrides", {}) or {})}
+        for key, value in (("constraints", constraints), ("robust", robust),
+                           ("optimizer", optimizer)):
+            if value is not None:
+                data[key] = value
+        spec = tuning_from_dict(data, file="Model.tune", diagram=Path(self.file))
+        outcome = tune(spec, progress=progress)
+        if out is not None:
+            from beltsync.tune.output import write_outputs
+            write_outputs(outcome, out)
+        return outcome
+
+    @user_errors
     def draw(self, path=None, expand: bool = False, *, page: str | None = None,
              max_aspect: float | None = None, bands: int | None = None):
         """Draw the block diagram (``beltsync draw``).

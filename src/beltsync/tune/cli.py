@@ -1,0 +1,74 @@
+"""``beltsync tune STUDY.yaml``: run a tuning study, print the before/after table (or
+the summary as JSON) and write its outputs (:mod:`beltsync.tune.output`)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from beltsync.errors import BeltsyncError
+
+__all__ = ["add_command", "main"]
+
+
+def add_command(subparsers) -> None:
+    """Register ``tune`` on the ``beltsync`` command's `subparsers`."""
+    command = subparsers.add_parser(
+        "tune", help="tune a diagram's parameters: an objective under constraints, "
+        "over batched runs (docs/tuning.md)")
+    command.add_argument("study", help="a tuning study file (or a packaged one's name, "
+                         "dc_motor_tuning)")
+    command.add_argument("--out", metavar="DIR", help="output folder (default "
+                         "reports/tune/NAME in the current folder)")
+    command.add_argument("--method", help="override the study's optimizer method")
+    command.add_argument("--max-evaluations", type=int, metavar="N",
+                         help="override the study's evaluation budget")
+    command.add_argument("--quiet", action="store_true", help="no progress lines")
+    command.add_argument("--json", action="store_true", help="print the summary as one "
+                         "JSON object: parameters, objective, constraints (slacks), "
+                         "evaluations")
+    command.set_defaults(run=main)
+
+
+def main(args) -> int:
+    """Run ``beltsync tune``; returns 0 when the search ended (converged or out of
+    budget; the summary says which), 130 when it was interrupted (after writing what
+    it found). Problems the user can fix raise :class:`BeltsyncError` (status 2)."""
+    from beltsync.tune import load_tuning, tune
+    from beltsync.tune.output import table_text, write_outputs
+    from beltsync.tune.spec import MAX_EVALUATIONS, METHODS
+    spec = load_tuning(args.study)
+    if args.method is not None:
+        if args.method not in METHODS:
+            raise BeltsyncError(f"--method {args.method}: expected one of "
+                                f"{', '.join(METHODS)}")
+        spec.method = args.method
+    if args.max_evaluations is not None:
+        if not 1 <= args.max_evaluations <= MAX_EVALUATIONS:
+            raise BeltsyncError(f"--max-evaluations {args.max_evaluations}: expected 1 "
+                                f"to {MAX_EVALUATIONS}")
+        spec.max_evaluations = args.max_evaluations
+    out = Path(args.out) if args.out else Path("reports") / "tune" / spec.name
+    if out.exists() and not out.is_dir():
+        raise BeltsyncError(f"--out {out}: is a file, not a folder")
+    quiet = args.quiet or args.json
+
+    def say(line: str) -> None:
+        sys.stderr.write(f"\r  {line}")
+        sys.stderr.flush()
+
+    outcome = tune(spec, progress=None if quiet else say)
+    if not quiet:
+        sys.stderr.write("\n")
+    files = write_outputs(outcome, out)
+    if args.json:
+        print(json.dumps({**outcome.summary(),
+                          "files": {k: str(v) for k, v in files.items()}}, indent=1))
+    else:
+        print(table_text(outcome))
+        print(f"  wrote {out}: " + ", ".join(Path(p).name for p in files.values()))
+    if outcome.status == "interrupted":
+        sys.stderr.write(f"beltsync: tune: {outcome.message}; wrote {out}\n")
+        return 130
+    return 0
