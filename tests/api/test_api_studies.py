@@ -71,7 +71,10 @@ def _schema():
 def test_every_shipped_study_fits_the_schema():
     jsonschema, schema = _schema()
     jsonschema.Draft202012Validator.check_schema(schema)
+    from beltsync.diagram.spec import file_kind
     for path in sorted((ROOT / "studies").glob("*.yaml")):
+        if file_kind(path) != "study":       # a tuning study (tune:), docs/tuning.md
+            continue
         jsonschema.validate(yaml.safe_load(path.read_text()), schema)
 
 

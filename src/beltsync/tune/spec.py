@@ -282,7 +282,8 @@ def _term(entry, file, where):
         _fail(f"unknown metric {what!r} (expected one of {', '.join(STEP_METRICS)}, "
               f"{', '.join(MARGIN_METRICS)} or engagement.NAME)", file,
               _line(entry, "metric"), f"{where}.metric")
-    _fail("expected 'integral:', 'metric:' or 'final:'", file, line, where)
+    _fail(f"expected 'integral:', 'metric:' or 'final:' (got {', '.join(map(str, entry))})",
+          file, line, where)
 
 
 def _analysis_set(entry, file, where) -> tuple:
@@ -344,7 +345,8 @@ def _constraint(entry, file, where):
         return [Constraint(str(name or f"bounds({signal})"), "signal", signal,
                            lower=lower, upper=upper, window=_window(entry, file, where),
                            line=line)]
-    _fail("expected 'step:', 'margin:' or 'signal:'", file, line, where)
+    _fail(f"expected 'step:', 'margin:' or 'signal:' (got {', '.join(map(str, entry))})",
+          file, line, where)
 
 
 def _scenarios(data, file):
@@ -471,6 +473,10 @@ def tuning_from_dict(data: dict, file: str = "<dict>", base: Path | None = None,
         max_evaluations=evaluations, tolerance=tolerance, seed=seed, engine=engine,
         description=str(data.get("description", "") or "").strip(), stop_time=stop,
         step=step)
+    for p in spec.parameters:
+        if p.name in spec.overrides:
+            _fail(f"{p.name} is tuned and also fixed here: remove it from one of them",
+                  file, _line(overrides, p.name), f"set.{p.name}")
     seen = set()
     for c in spec.constraints:
         if c.name in seen:

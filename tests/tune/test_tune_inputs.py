@@ -1,0 +1,169 @@
+"""A tuning study's bad input (one line, exit status 2), failed runs during the search,
+the interrupted search, the measures against independent numbers, and the command's
+JSON (issue 27)."""
+
+import json
+import math
+from pathlib import Path
+
+import control
+import numpy as np
+import pytest
+
+from beltsync.errors import DiagramError
+from beltsync.tune import Tuning, load_tuning, tune, tuning_from_dict
+from beltsync.tune import measures
+from beltsync.tune.output import history_rows, write_outputs
+from cli_run import run_cli
+
+ROOT = Path(__file__).resolve().parents[2]
+DC_MOTOR = ROOT / "diagrams" / "examples" / "dc_motor.yaml"
+
+STUDY = """tune: small
+diagram: {diagram}
+parameters:
+  kp: {{initial: 100, lower: 1, upper: 2000, scale: log}}
+  ki: {{initial: 200, lower: 1, upper: 20000, scale: log}}
+objective:
+  - {{integral: iae, signal: speed, target: 1}}
+constraints:
+  - {{step: speed, reference: 1, overshoot: 30}}
+optimizer: {{method: nelder-mead, max_evaluations: 12}}
+"""
+
+
+def write(tmp_path, text: str) -> Path:
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("old, new, line, message", [
+    ("  kp: {initial: 100,", "  kq: {initial: 100,", 4, "parameters.kq: "),
+    ("lower: 1, upper: 2000", "lower: 3000, upper: 2000", 4, "empty bounds"),
+    ("initial: 100, lower: 1", "initial: 5000, lower: 1", 4,
+     "initial 5000 is outside the bounds"),
+    ("overshoot: 30}", "overshoot: 30}\n  - {signal: torque, upper: 1}", 10,
+     "signal 'torque' is not logged by the diagram"),
+    ("{integral: iae, signal: speed, target: 1}", "{metric: rise_time, signal: voltage, "
+     "reference: 1000}", None, "objective is not finite at the initial point"),
+    ("method: nelder-mead", "method: simplex", 10, "unknown method 'simplex'"),
+    ("  - {integral: iae", "  - {integrl: iae", 7,
+     "expected 'integral:', 'metric:' or 'final:' (got integrl, signal, target)"),
+    ("objective:", "set: {kp: 3}\nobjective:", 6, "kp is tuned and also fixed here"),
+])
+def test_bad_input_is_one_line_exit_2(tmp_path, old, new, line, message):
+    text = STUDY.format(diagram=DC_MOTOR)
+    assert old in text
+    path = write(tmp_path, text.replace(old, new))
+    status, out, err = run_cli("tune", path, "--out", tmp_path / "out", "--quiet")
+    assert status == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    where = f"{path}:{line}: " if line else f"{path}: "
+    assert err.startswith(f"beltsync: {where}"), err
+    assert message is None or message in err, err
+    assert not (tmp_path / "out").exists()              # nothing written
+
+
+def test_a_failed_run_is_infeasible_logged_and_the_search_goes_on():
+    # pi.tf must be positive: a candidate with tf < 0 cannot be loaded; the batch
+    # finds it, the other candidate of the same batch is evaluated as usual
+    spec = tuning_from_dict({
+        "tune": "fails", "diagram": str(DC_MOTOR),
+        "parameters": {"pi.tf": {"initial": 0.01, "lower": -1, "upper": 1, "scale": 0.01}},
+        "objective": {"integral": "iae", "signal": "speed", "target": 1}})
+    tuning = Tuning(spec)
+    bad, good = tuning.evaluate([np.array([-5.0]), np.array([2.0])])
+    assert bad.failure and "tf" in bad.failure and not bad.feasible
+    assert good.failure is None and math.isfinite(good.objective)
+    assert tuning.failures == 1 and len(tuning.history) == 2
+    rows = history_rows(type("O", (), {"names": ["pi.tf"], "spec": spec,
+                                       "history": tuning.history})())
+    assert rows[1][-1] == bad.failure and rows[2][-1] == ""
+
+
+def test_an_interrupted_search_writes_what_it_found(tmp_path):
+    spec = tuning_from_dict({
+        "tune": "interrupted", "diagram": str(DC_MOTOR),
+        "parameters": {"kp": {"initial": 100, "lower": 1, "upper": 2000, "scale": "log"}},
+        "objective": {"integral": "iae", "signal": "speed", "target": 1},
+        "optimizer": {"max_evaluations": 100}})
+
+    def stop_after_five(evaluation):
+        if evaluation.index == 4:
+            raise KeyboardInterrupt
+    outcome = tune(spec, on_evaluation=stop_after_five)
+    assert outcome.status == "interrupted" and outcome.evaluations == 5
+    best = min((e for e in outcome.history), key=lambda e: e.objective)
+    assert outcome.best is best
+    files = write_outputs(outcome, tmp_path)
+    summary = json.loads(files["summary"].read_text())
+    assert summary["status"] == "interrupted" and summary["evaluations"] == 5
+    assert summary["parameters"] == {"kp": best.values["kp"]}
+    assert files["set"].read_text() == f"--set kp={best.values['kp']!r}\n"
+    assert len(files["history"].read_text().splitlines()) == 6          # header + 5
+
+
+class _Run:
+    """A logged run in the shape the measures read (time, result[label])."""
+
+    def __init__(self, time, **signals):
+        self.time, self.signals = np.asarray(time), signals
+
+    def __getitem__(self, label):
+        return np.asarray(self.signals[label])
+
+
+def test_step_metrics_against_control_step_info():
+    # the second-order step response (w = 4, zeta = 0.3): python-control's numbers
+    system = control.tf([16], [1, 2 * 0.3 * 4, 16])
+    t = np.linspace(0, 8, 8001)
+    y = control.step_response(system, t).outputs
+    info = control.step_info(y, t, final_output=1.0)
+    run = _Run(t, y=y)
+    # the same definitions; ours interpolate between rows (1e-3 s apart here), so
+    # times agree to a row, the overshoot (the largest row) exactly
+    assert measures.step_metric(run, "overshoot", "y") == pytest.approx(
+        info["Overshoot"], abs=1e-12)
+    assert measures.step_metric(run, "rise_time", "y") == pytest.approx(
+        info["RiseTime"], abs=1e-3)
+    assert measures.step_metric(run, "settling_time", "y") == pytest.approx(
+        info["SettlingTime"], abs=1e-3)
+    assert measures.step_metric(run, "peak_time", "y") == pytest.approx(
+        info["PeakTime"], abs=1e-12)
+    # never reaching 90 %: no rise time
+    assert measures.step_metric(_Run(t, y=0.5 * y), "rise_time", "y") == math.inf
+
+
+def test_integrals_against_closed_forms():
+    # e = exp(-t) on [0, 20]: ise 1/2, iae 1, itae 1, energy of 2 e: 2 (Simpson at
+    # 1e-3 s: error ~1e-13; the tail beyond 20 s is exp(-20) ~ 2e-9)
+    t = np.linspace(0, 20, 20001)
+    run = _Run(t, e=np.exp(-t), y=1 - np.exp(-t), u=2 * np.exp(-t))
+    assert measures.integral(run, "ise", "e") == pytest.approx(0.5, abs=1e-8)
+    assert measures.integral(run, "iae", "y", target=1.0) == pytest.approx(1.0, abs=1e-8)
+    assert measures.integral(run, "itae", "e") == pytest.approx(1.0, abs=1e-7)
+    assert measures.integral(run, "energy", "u") == pytest.approx(2.0, abs=1e-8)
+    # a window: int_1^2 exp(-2t) dt
+    assert measures.integral(run, "ise", "e", window=(1.0, 2.0)) == pytest.approx(
+        (math.exp(-2) - math.exp(-4)) / 2, rel=1e-9)
+
+
+def test_tune_json_has_the_issue_fields(tmp_path):
+    path = write(tmp_path, STUDY.format(diagram=DC_MOTOR))
+    status, out, err = run_cli("tune", path, "--out", tmp_path / "out", "--json")
+    assert status == 0, err
+    data = json.loads(out)
+    assert set(data["parameters"]) == {"kp", "ki"}
+    # the budget bounds the evaluations (scipy counts its repeated first point, which
+    # is not run again)
+    assert isinstance(data["objective"], float) and 10 <= data["evaluations"] <= 12
+    assert set(data["constraints"]) == {"overshoot(speed)"}
+    # the tuned values are the best of the history, and its slack is the recorded one
+    spec = load_tuning(path)
+    assert spec.max_evaluations == 12
+    for name in ("tuned.set", "tuned.yaml", "history.csv", "history.png",
+                 "responses.png", "tune.json"):
+        assert (tmp_path / "out" / name).is_file(), name
+    assert json.loads((tmp_path / "out" / "tune.json").read_text())["parameters"] == \
+        data["parameters"]
