@@ -167,3 +167,20 @@ def test_tune_json_has_the_issue_fields(tmp_path):
         assert (tmp_path / "out" / name).is_file(), name
     assert json.loads((tmp_path / "out" / "tune.json").read_text())["parameters"] == \
         data["parameters"]
+
+
+def test_report_of_a_tuning_study(tmp_path):
+    # `beltsync report` of a tuning study: the before/after table and the set lines,
+    # read back from the PDF (pypdf), equal the search's own numbers
+    import pypdf
+    text = STUDY.format(diagram=DC_MOTOR).replace("max_evaluations: 12",
+                                                  "max_evaluations: 8")
+    path = write(tmp_path, text)
+    status, out, err = run_cli("report", path, "-o", tmp_path / "t.pdf", "--quiet")
+    assert status == 0, err
+    pages = [p.extract_text() for p in pypdf.PdfReader(str(tmp_path / "t.pdf")).pages]
+    flat = " ".join(" ".join(pages).split())
+    assert "Tuning study small" in flat and "slack of overshoot(speed)" in flat
+    assert "As --set options: --set kp=" in flat
+    summary = tune(load_tuning(path)).summary()      # the same search: the same numbers
+    assert f"--set kp={summary['parameters']['kp']!r}" in flat

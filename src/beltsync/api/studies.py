@@ -67,7 +67,10 @@ def make_report(study=None, output=None, seeds: int | None = None,
         from beltsync.errors import DiagramError
         raise DiagramError(f"-o {output}: expected a .pdf file")
     if not isinstance(study, Study):
-        study = load_study(study)
+        from beltsync.report.tune_report import is_tuning_study
+        from beltsync.resources import find_study
+        if not is_tuning_study(find_study(study)):      # a tuning study: build runs it
+            study = load_study(study)
     return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
                  on_trouble=on_trouble)
 

@@ -80,6 +80,10 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
         The PDF written and its number of pages.
     """
     if not isinstance(study, Study):
+        from beltsync.report.tune_report import is_tuning_study, tune_report
+        from beltsync.resources import find_study
+        if is_tuning_study(find_study(study)):
+            return tune_report(find_study(study), output, progress=progress)
         study = load_study(study)
     if output is None:
         output = Path("reports") / ("beltsync-report.pdf" if study.name == "paper"

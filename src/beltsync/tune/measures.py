@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-__all__ = ["integral", "step_metric", "margin_metric", "engagement_metric", "slack",
-           "window_rows"]
+__all__ = ["integral", "step_metric", "margin_metric", "engagement_metric", "peak",
+           "slack", "window_rows"]
 
 #: Band of the settling time, relative to the reference (2 %, as ``beltsync step``).
 SETTLING_BAND = 0.02
@@ -128,12 +128,25 @@ def margin_metric(model, metric: str, break_at: str) -> float:
 
 def engagement_metric(result, name: str) -> float:
     """Metric `name` of :func:`beltsync.analysis.engagement.engagement_metrics` (an
-    engagement's Table 3 columns and more); inf where the run has none (no catch)."""
+    engagement's Table 3 columns and more; ``caught`` as 1 or 0); inf where the run
+    has none (no engagement time without a catch)."""
     from beltsync.analysis.engagement import engagement_metrics
     value = engagement_metrics(result).get(name)
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool):
+        return 1.0 if value else 0.0
+    if not isinstance(value, (int, float)):
         return math.inf
     return float(value)
+
+
+def peak(result, signal: str, window: tuple | None = None) -> float:
+    """The largest |value| of logged `signal` over its elements and `window` (a peak
+    torque, a peak voltage), in the signal's unit; inf if not finite."""
+    time = np.asarray(result.time, dtype=float)
+    y = _values(result, signal)[window_rows(time, window)]
+    if y.size == 0 or not np.all(np.isfinite(y)):
+        return math.inf
+    return float(np.max(np.abs(y)))
 
 
 def slack(constraint, result, model=None) -> float:
@@ -146,6 +159,16 @@ def slack(constraint, result, model=None) -> float:
                                               constraint.reference)
     if constraint.kind == "margin":
         return margin_metric(model, constraint.what, constraint.signal) - constraint.lower
+    if constraint.kind == "engagement":
+        value = engagement_metric(result, constraint.what)
+        if not math.isfinite(value):
+            return -math.inf
+        out = math.inf
+        if constraint.upper is not None:
+            out = min(out, constraint.upper - value)
+        if constraint.lower is not None:
+            out = min(out, value - constraint.lower)
+        return out
     time = np.asarray(result.time, dtype=float)
     y = _values(result, constraint.signal)[window_rows(time, constraint.window)]
     if y.size == 0 or not np.all(np.isfinite(y)):

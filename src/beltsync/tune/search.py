@@ -78,7 +78,9 @@ def _better(a: Evaluation, b: Evaluation | None) -> bool:
 @dataclass
 class TuneOutcome:
     """The end of a search: the initial and best candidates, the history, the status
-    (``converged``, ``max_evaluations``, ``interrupted``), the optimizer's message."""
+    (``converged``; ``max_evaluations``: the budget ended it; ``not_converged``: the
+    optimizer stopped without meeting its tolerance; ``interrupted``), the
+    optimizer's message."""
 
     spec: TuneSpec
     initial: Evaluation
@@ -173,7 +175,8 @@ class Tuning:
         logged = sorted(self.model.log)
         for k, item in enumerate([*spec.objective, *spec.constraints]):
             kind = item.kind
-            if kind in ("integral", "step", "final", "signal") and item.signal not in logged:
+            if (kind in ("integral", "step", "final", "signal", "peak")
+                    and item.signal not in logged):
                 where = "objective" if k < len(spec.objective) else "constraints"
                 raise DiagramError(f"signal {item.signal!r} is not logged by the diagram "
                                    f"(logged: {', '.join(logged) or 'none'})",
@@ -308,6 +311,8 @@ class Tuning:
             return measures.margin_metric(model, term.what, term.signal)
         if term.kind == "engagement":
             return measures.engagement_metric(result, term.what)
+        if term.kind == "peak":
+            return measures.peak(result, term.signal, term.window)
         values = np.asarray(result[term.signal], dtype=float)
         return float(np.sum(values[-1]))                      # final
 
@@ -344,15 +349,17 @@ class Tuning:
         initial.merit = self._merit_of(initial)
         status, message = "converged", ""
         try:
-            message = self._optimize()
+            success, message = self._optimize()
+            if not success:
+                status = "not_converged"
         except _Budget:
             status, message = "max_evaluations", (f"stopped after {len(self.history)} "
                                                   "evaluations (max_evaluations)")
         except KeyboardInterrupt:
             status, message = "interrupted", (f"interrupted after {len(self.history)} "
                                               "evaluations; the best so far is kept")
-        if status == "converged" and len(self.history) >= spec.max_evaluations:
-            status = "max_evaluations"
+        if status != "interrupted" and len(self.history) >= spec.max_evaluations - 2:
+            status = "max_evaluations" if status != "converged" else status
         return TuneOutcome(spec, initial, self.best, self.history, status, message,
                            clock.perf_counter() - self._started, self.failures,
                            [p.name for p in spec.parameters])
@@ -367,6 +374,8 @@ class Tuning:
                 bound = c.upper if c.kind == "step" else (
                     c.lower if c.kind == "margin" else max(abs(c.lower or 0.0),
                                                             abs(c.upper or 0.0)))
+                if bound == 0:
+                    bound = 1.0               # a bound at 0: the violation itself
                 penalty += (s / max(abs(bound), 1e-12)) ** 2
         return ev.objective + PENALTY * self._scale * penalty
 
@@ -411,7 +420,7 @@ class Tuning:
                 self._merits, list(zip(self.lower, self.upper)), x0=self.z0,
                 popsize=popsize, maxiter=generations, tol=spec.tolerance,
                 seed=spec.seed, polish=False, vectorized=True, updating="deferred")
-        return str(result.message)
+        return bool(result.success), str(result.message)
 
     def _merits(self, Z):
         """Vectorized merit for differential evolution: Z shape (n_parameters, S)."""

@@ -70,8 +70,8 @@ class Parameter:
 
 @dataclass(frozen=True)
 class Term:
-    """One objective term: ``kind`` (``integral``, ``step``, ``margin``, ``final``,
-    ``engagement``), what it measures (``what``: an integral or metric name), of which
+    """One objective term: ``kind`` (``integral``, ``step``, ``margin``, ``peak``,
+    ``final``, ``engagement``), what it measures (``what``: an integral or metric name), of which
     ``signal`` (or break point), with ``weight``, ``target``/``reference``, ``window``."""
 
     kind: str
@@ -93,7 +93,8 @@ class Constraint:
     """A requirement, its slack >= 0 when met: ``kind`` ``step`` (step metric ``what``
     of ``signal`` against ``reference`` at most ``upper``; a ``step:`` entry gives one
     per bound), ``margin`` (``what`` at least ``lower``), ``signal`` (within
-    ``lower``..``upper`` over ``window``)."""
+    ``lower``..``upper`` over ``window``), ``engagement`` (engagement metric ``what``
+    within ``lower``..``upper``)."""
 
     name: str
     kind: str
@@ -261,6 +262,10 @@ def _term(entry, file, where):
                   _line(entry, "integral"), f"{where}.integral")
         return Term("integral", what, _text(entry, "signal", file, where), weight,
                     _number(entry, "target", file, where, default=0.0), window, line)
+    if "peak" in entry:
+        _only(entry, ("peak", "weight", "window"), file, where)
+        return Term("peak", "peak", _text(entry, "peak", file, where), weight,
+                    window=window, line=line)
     if "final" in entry:
         _only(entry, ("final", "weight"), file, where)
         return Term("final", "final", _text(entry, "final", file, where), weight,
@@ -282,8 +287,8 @@ def _term(entry, file, where):
         _fail(f"unknown metric {what!r} (expected one of {', '.join(STEP_METRICS)}, "
               f"{', '.join(MARGIN_METRICS)} or engagement.NAME)", file,
               _line(entry, "metric"), f"{where}.metric")
-    _fail(f"expected 'integral:', 'metric:' or 'final:' (got {', '.join(map(str, entry))})",
-          file, line, where)
+    _fail(f"expected 'integral:', 'metric:', 'peak:' or 'final:' (got "
+          f"{', '.join(map(str, entry))})", file, line, where)
 
 
 def _analysis_set(entry, file, where) -> tuple:
@@ -345,8 +350,17 @@ def _constraint(entry, file, where):
         return [Constraint(str(name or f"bounds({signal})"), "signal", signal,
                            lower=lower, upper=upper, window=_window(entry, file, where),
                            line=line)]
-    _fail(f"expected 'step:', 'margin:' or 'signal:' (got {', '.join(map(str, entry))})",
-          file, line, where)
+    if "engagement" in entry:
+        _only(entry, ("name", "engagement", "lower", "upper"), file, where)
+        what = _text(entry, "engagement", file, where)
+        lower = _number(entry, "lower", file, where)
+        upper = _number(entry, "upper", file, where)
+        if lower is None and upper is None:
+            _fail("an engagement bound needs lower:, upper: or both", file, line, where)
+        return [Constraint(str(name or f"engagement.{what}"), "engagement", "", what,
+                           lower=lower, upper=upper, line=line)]
+    _fail(f"expected 'step:', 'margin:', 'signal:' or 'engagement:' (got "
+          f"{', '.join(map(str, entry))})", file, line, where)
 
 
 def _scenarios(data, file):
@@ -354,7 +368,7 @@ def _scenarios(data, file):
     if raw is None:
         return [Scenario("nominal", {})], "mean"
     raw = _mapping(raw, file, _line(data, "robust"), "robust")
-    _only(raw, ("combine", "seeds", "scenarios"), file, "robust")
+    _only(raw, ("combine", "seeds", "scenarios", "samples"), file, "robust")
     combine = raw.get("combine", "mean")
     if combine not in ("mean", "worst"):
         _fail(f"expected mean or worst, got {combine!r}", file, _line(raw, "combine"),
@@ -374,6 +388,10 @@ def _scenarios(data, file):
                                  f"{where}.set")
             base.append(Scenario(_text(item, "name", file, where),
                                  {str(k2): _override(v) for k2, v in overrides.items()}))
+    if "samples" in raw:
+        base = [Scenario(f"{b.name} {s.name}" if len(base) > 1 else s.name,
+                         {**b.overrides, **s.overrides}) for b in base
+                for s in _samples(raw["samples"], file, _line(raw, "samples"))]
     if "seeds" in raw:
         seeds = raw["seeds"]
         if (not isinstance(seeds, list) or not seeds
@@ -384,6 +402,37 @@ def _scenarios(data, file):
         base = [Scenario(f"{s.name} seed {seed}" if len(base) > 1 else f"seed {seed}",
                          s.overrides, int(seed)) for s in base for seed in seeds]
     return base, combine
+
+
+def _samples(raw, file, line) -> list:
+    """``samples: {count: N, seed: S, parameters: {name: [low, high]}}``: N parameter
+    sets drawn uniformly in the ranges (numpy's default generator seeded with S), the
+    same sets for every candidate."""
+    where = "robust.samples"
+    raw = _mapping(raw, file, line, where)
+    _only(raw, ("count", "seed", "parameters"), file, where)
+    count = _number(raw, "count", file, where, required=True)
+    if count != int(count) or not 1 <= count <= 10_000:
+        _fail("expected a whole number from 1 to 10000", file, _line(raw, "count"),
+              f"{where}.count")
+    seed = _number(raw, "seed", file, where, default=0)
+    ranges = _mapping(raw.get("parameters"), file, _line(raw, "parameters"),
+                      f"{where}.parameters")
+    checked = {}
+    for name, pair in ranges.items():
+        if (not isinstance(pair, list) or len(pair) != 2
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in pair)
+                or not pair[0] <= pair[1]):
+            _fail(f"expected [low, high] with low <= high, got {pair!r}", file,
+                  _line(ranges, name), f"{where}.parameters.{name}")
+        checked[str(name)] = (float(pair[0]), float(pair[1]))
+    import numpy as np
+    rng = np.random.default_rng(int(seed))
+    out = []
+    for k in range(int(count)):
+        values = {n: repr(float(rng.uniform(lo, hi))) for n, (lo, hi) in checked.items()}
+        out.append(Scenario(f"sample {k + 1}", values))
+    return out
 
 
 def _override(value) -> str:
