@@ -187,3 +187,26 @@ def test_every_member_in_docs_api_exists():
     _check(beltsync.Diagram("d"), _members(methods.split("Nothing is checked")[0]),
            "Diagram")
     assert beltsync.schemas.schema_file("study").exists()
+
+
+# -- docs/tuning.md: its study is a valid tuning study ---------------------------------
+TUNING = Path(__file__).resolve().parents[1] / "docs" / "tuning.md"
+
+
+def test_the_tuning_study_of_the_docs_loads():
+    """The YAML example of docs/tuning.md is checked as a study file is (the diagram
+    named relative to the docs' studies/ folder)."""
+    import re
+
+    import yaml
+
+    from beltsync.tune import Tuning, tuning_from_dict
+    text = TUNING.read_text()
+    block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
+    spec = tuning_from_dict(yaml.safe_load(block), file="docs/tuning.md",
+                            base=TUNING.parents[1] / "studies")
+    assert [p.name for p in spec.parameters] == ["kp", "ki"]
+    assert [c.name for c in spec.constraints] == ["overshoot(speed)",
+                                                  "phase_margin(motor.y)"]
+    assert len(spec.scenarios) == 3 and spec.combine == "worst"
+    Tuning(spec)                       # the parameters exist and the signals are logged

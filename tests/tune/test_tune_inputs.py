@@ -49,7 +49,7 @@ def write(tmp_path, text: str) -> Path:
      "reference: 1000}", None, "objective is not finite at the initial point"),
     ("method: nelder-mead", "method: simplex", 10, "unknown method 'simplex'"),
     ("  - {integral: iae", "  - {integrl: iae", 7,
-     "expected 'integral:', 'metric:' or 'final:' (got integrl, signal, target)"),
+     "expected 'integral:', 'metric:', 'peak:' or 'final:' (got integrl, signal, target)"),
     ("objective:", "set: {kp: 3}\nobjective:", 6, "kp is tuned and also fixed here"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, old, new, line, message):
@@ -184,3 +184,29 @@ def test_report_of_a_tuning_study(tmp_path):
     assert "As --set options: --set kp=" in flat
     summary = tune(load_tuning(path)).summary()      # the same search: the same numbers
     assert f"--set kp={summary['parameters']['kp']!r}" in flat
+
+
+def test_sampled_parameter_sets_and_seeds_make_the_scenarios():
+    spec = tuning_from_dict({
+        "tune": "robust", "diagram": str(DC_MOTOR),
+        "parameters": {"kp": {"initial": 100, "lower": 1, "upper": 2000}},
+        "objective": {"peak": "voltage"},
+        "robust": {"combine": "worst", "seeds": [3, 4],
+                   "samples": {"count": 3, "seed": 7, "parameters": {"J": [0.005, 0.02]}}}})
+    # 3 samples x 2 seeds, the samples numpy's default_rng(7) uniform draws
+    draws = np.random.default_rng(7).uniform(0.005, 0.02, size=3)
+    assert [(s.overrides["J"], s.seed) for s in spec.scenarios] == [
+        (repr(float(d)), seed) for d in draws for seed in (3, 4)]
+    assert spec.combine == "worst"
+
+
+def test_peak_and_signal_bound_slack():
+    t = np.linspace(0, 1, 11)
+    run = _Run(t, tau=np.column_stack([np.sin(6 * t), -2 * t]))
+    # the largest |value| over both elements (the second at t = 1: -2), and in a window
+    assert measures.peak(run, "tau") == 2.0
+    assert measures.peak(run, "tau", window=(0.0, 0.35)) == pytest.approx(
+        max(abs(math.sin(6 * 0.3)), 0.6))
+    from beltsync.tune.spec import Constraint
+    bound = Constraint("b", "signal", "tau", lower=-1.5, upper=1.5)
+    assert measures.slack(bound, run) == pytest.approx(-0.5)       # 2 beyond 1.5
