@@ -222,8 +222,8 @@ def test_a_command_module_that_fails_to_import_is_one_line(monkeypatch):
 
     def broken(subparsers):
         raise ImportError("no module named 'pyarrow'\n(more)")
-    monkeypatch.setattr("beltsync.sweep.cli.add_command", broken)
+    monkeypatch.setattr("beltsync.cli.sweep.add_command", broken)
     status, out, err = run("blocks")
     assert status == EXIT_INTERNAL and out == ""
     assert one_line(err).startswith("beltsync: internal error: ImportError: no module")
-    assert "beltsync.sweep.cli" in cli.COMMAND_MODULES      # the module patched above
+    assert "beltsync.cli.sweep" in cli.COMMAND_MODULES      # the module patched above

@@ -23,12 +23,20 @@ rank   layer                                                  modules
                                                               ``__init__``),
                                                               ``beltsync.api*``,
                                                               ``beltsync.schemas*``
-9      cli: the command                                       ``beltsync.cli``
+9      cli: the command, one module per subcommand            ``beltsync.cli*``,
+                                                              ``*.__main__``
 ====== ====================================================== =================
 
 A module may import modules of its own layer or of lower ranks, never higher ones; and
 no set of modules may import each other in a cycle (a package's ``__init__`` importing
-its own modules is fine, as long as they do not import it back).
+its own modules is fine, as long as they do not import it back). A ``__main__`` module
+(``python -m beltsync.capture``) is a way into the command: layer cli.
+
+The command line is one seam (docs/develop.md, "The command line"): argparse is imported
+under ``beltsync.cli`` only; a module of ``beltsync.cli`` imports the standard library,
+``beltsync.api`` (the package: its names load their modules on first use),
+``beltsync.errors``, ``beltsync.version`` and its own modules, nothing else, and at
+module level only (what a command needs is loaded through the api when it runs).
 """
 
 from __future__ import annotations
@@ -43,6 +51,7 @@ PACKAGE = SRC / "beltsync"
 
 # (rank, layer, test of a module name); the first match wins
 LAYERS = (
+    (9, "cli", lambda m: m.endswith(".__main__")),
     (0, "errors", lambda m: m == "beltsync.errors"),
     (0, "numerics", lambda m: _under(m, "beltsync.numerics")),
     (0, "resources", lambda m: m in ("beltsync.resources", "beltsync.figtext",
@@ -57,7 +66,7 @@ LAYERS = (
     (7, "report", lambda m: _under(m, "beltsync.report")),
     (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
         or _under(m, "beltsync.schemas")),
-    (9, "cli", lambda m: m == "beltsync.cli"),
+    (9, "cli", lambda m: _under(m, "beltsync.cli")),
 )
 
 
@@ -196,6 +205,62 @@ def test_no_import_cycles():
         pytest.fail("import cycles:\n  " + "\n  ".join(messages), pytrace=False)
 
 
+# -- the command line's seam -----------------------------------------------------------
+#: What a module of beltsync.cli may import of beltsync (besides beltsync.cli itself).
+CLI_MAY_IMPORT = ("beltsync.api", "beltsync.errors", "beltsync.version")
+
+
+def _top_level_names(path: Path) -> list[tuple[int, str, bool]]:
+    """``(line, top-level package imported, at module level?)`` for every absolute
+    import in the file (``import a.b`` and ``from a.b import c`` give ``a``)."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    module_level = {id(node) for node in tree.body}
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and not node.level:
+            names = [node.module or ""]
+        else:
+            continue
+        out += [(node.lineno, name.split(".")[0], id(node) in module_level)
+                for name in names]
+    return out
+
+
+def test_argparse_is_imported_only_by_the_cli():
+    offending = [f"{path.relative_to(SRC.parent)}:{line}: imports argparse"
+                 for module, path in all_modules().items()
+                 if layer_of(module) != (9, "cli")
+                 for line, name, _ in _top_level_names(path) if name == "argparse"]
+    if offending:
+        pytest.fail("argparse outside beltsync.cli:\n  " + "\n  ".join(offending),
+                    pytrace=False)
+
+
+def test_the_cli_imports_only_the_api_at_module_level():
+    import sys
+    modules = all_modules()
+    offending = []
+    for module, path in modules.items():
+        if not _under(module, "beltsync.cli"):
+            continue
+        where = path.relative_to(SRC.parent)
+        for line, name, at_top in _top_level_names(path):
+            if not at_top:
+                offending.append(f"{where}:{line}: an import inside a function ({name})")
+            elif name != "beltsync" and name not in sys.stdlib_module_names:
+                offending.append(f"{where}:{line}: imports {name} (not the standard "
+                                 "library)")
+        for line, target in imports_of(module, path, modules):
+            if not (target in CLI_MAY_IMPORT or _under(target, "beltsync.cli")):
+                offending.append(f"{where}:{line}: imports {target}: the cli reaches "
+                                 "beltsync through beltsync.api only")
+    if offending:
+        pytest.fail("the command line's seam:\n  " + "\n  ".join(offending),
+                    pytrace=False)
+
+
 # -- the checker itself, on made-up graphs -------------------------------------------
 def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
     chain = {"a": [(1, "b")], "b": [(1, "c")], "c": []}
@@ -208,7 +273,8 @@ def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
     ("beltsync.errors", "errors"), ("beltsync.numerics.roots", "numerics"),
     ("beltsync.primitives.base", "primitives"), ("beltsync.sim", "sim"),
     ("beltsync.bench", "sweep"), ("beltsync", "api"), ("beltsync.api", "api"),
-    ("beltsync.cli", "cli"), ("beltsync.simulation", None),
+    ("beltsync.cli", "cli"), ("beltsync.cli.simulate", "cli"),
+    ("beltsync.capture.__main__", "cli"), ("beltsync.simulation", None),
 ])
 def test_layer_names(module, layer):
     found = layer_of(module)

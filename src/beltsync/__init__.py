@@ -19,22 +19,21 @@ message the command line prints.
 
 from beltsync.version import __version__
 
-# The names below load their modules on first use, so that ``import beltsync`` (and the
-# command line's start) does not import python-control, numba or matplotlib.
-_API = {"load": "model", "Model": "model", "ENGINES": "model", "Result": "result",
-        "StepAnalysis": "step", "BodeAnalysis": "bode", "Diagram": "builder",
-        "block_types": "catalog",
-        "load_study": "studies", "make_report": "studies", "reproduce": "studies"}
+# The names below are beltsync.api's, which loads their modules on first use, so that
+# ``import beltsync`` (and the command line's start) does not import python-control,
+# numba or matplotlib.
+_API = ("load", "Model", "ENGINES", "Result", "StepAnalysis", "BodeAnalysis", "Diagram",
+        "block_types", "load_study", "make_report", "reproduce")
 
 __all__ = ["__version__", "DiagramError", *_API]
 
+from beltsync import api as _api  # noqa: E402  (light: its names load on first use)
 from beltsync.errors import DiagramError  # noqa: E402  (light: no third-party imports)
 
 
 def __getattr__(name):
     if name in _API:
-        import importlib
-        value = getattr(importlib.import_module(f"beltsync.api.{_API[name]}"), name)
+        value = getattr(_api, name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'beltsync' has no attribute {name!r}")

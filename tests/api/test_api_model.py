@@ -239,8 +239,9 @@ def test_block_types_lists_the_primitives():
 
 def test_the_cli_names_no_paper_block():
     import re
-    text = (ROOT / "src" / "beltsync" / "cli.py").read_text()
-    assert not re.search(r"controller|\bbelt\b|_belt|computed_torque_pi", text)
+    for path in sorted((ROOT / "src" / "beltsync" / "cli").glob("*.py")):
+        text = path.read_text()
+        assert not re.search(r"controller|\bbelt\b|_belt|computed_torque_pi", text), path
 
 
 @pytest.mark.parametrize("options, bands", [({"bands": 1}, {}), ({"bands": 2}, {"": 2}),

@@ -2,16 +2,45 @@
 
 The layers below it (diagram, sim, analysis, paper, report) are the implementation; this
 package is the surface a user imports and the command line calls.
+
+Its names load their modules on first use (``beltsync.api.load`` imports
+:mod:`beltsync.api.model` when first read): this table is the one seam where the
+package's start-up is decided. ``import beltsync.api`` imports nothing but the standard
+library, so the command line's start (``beltsync --help``, ``beltsync blocks``) pays
+only for what its command uses; python-control, scipy.signal, matplotlib and numba are
+imported by the modules of the commands that need them, when they run.
 """
 
-from beltsync.api.bode import BodeAnalysis
-from beltsync.api.builder import Diagram
-from beltsync.api.catalog import block_types
-from beltsync.api.model import ENGINES, Model, load
-from beltsync.api.result import Result
-from beltsync.api.step import StepAnalysis
-from beltsync.api.studies import load_study, make_report, reproduce
+from __future__ import annotations
 
-__all__ = ["load", "Model", "Result", "StepAnalysis", "BodeAnalysis", "Diagram",
-           "block_types",
-           "load_study", "make_report", "reproduce", "ENGINES"]
+import importlib
+
+#: Public name -> the module of ``beltsync.api`` that defines it.
+_NAMES = {
+    "load": "model", "Model": "model", "ENGINES": "model",
+    "Result": "result", "StepAnalysis": "step",
+    "BodeAnalysis": "bode", "frequency_grid": "bode",
+    "Diagram": "builder",
+    "block_types": "catalog", "check_solver": "catalog", "check_page": "catalog",
+    "json_schema": "catalog",
+    "load_study": "studies", "make_report": "studies", "reproduce": "studies",
+    "reproduce_table_text": "studies", "paper_study": "studies",
+    "run_bench": "bench",
+    "load_sweep": "sweeps", "run_sweep": "sweeps", "missing_extra": "sweeps",
+    "load_capture": "sweeps", "run_capture": "sweeps",
+    "capture_configurations": "sweeps",
+}
+
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name):
+    if name in _NAMES:
+        value = getattr(importlib.import_module(f"beltsync.api.{_NAMES[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'beltsync.api' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_NAMES))

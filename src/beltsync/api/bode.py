@@ -8,7 +8,7 @@ import numpy as np
 
 from beltsync.api.errors import user_errors
 
-__all__ = ["BodeAnalysis"]
+__all__ = ["BodeAnalysis", "frequency_grid"]
 
 
 class BodeAnalysis:
@@ -58,7 +58,7 @@ class BodeAnalysis:
     def summary(self) -> dict:
         """The JSON-ready facts (no arrays): what ``beltsync bode --json`` prints, less
         the files."""
-        from beltsync.analysis.bode_cli import summary_of
+        from beltsync.analysis.bode import summary_of
         return summary_of(self.name, self.response, self.loop)
 
     def summary_text(self) -> str:
@@ -77,6 +77,17 @@ class BodeAnalysis:
     def save(self, folder) -> list[Path]:
         """Write what ``beltsync bode --out`` writes: ``NAME_bode.png`` (the response),
         ``NAME_loop.png`` (the loop), ``NAME_bode.json`` and ``NAME_bode.npz``."""
-        from beltsync.analysis.bode_cli import out_folder, write_files
+        from beltsync.analysis.bode import out_folder, write_files
         return write_files(self.name, self.response, self.loop,
                            out_folder(folder, "folder"))
+
+
+def frequency_grid(low: float, high: float, points: int):
+    """`points` frequencies spaced evenly in log from `low` to `high` (rad/s), as
+    ``beltsync bode --omega LOW HIGH --points N`` gives :meth:`beltsync.Model.bode`.
+
+    Returns
+    -------
+    ndarray, shape (points,)
+    """
+    return np.logspace(np.log10(low), np.log10(high), points)

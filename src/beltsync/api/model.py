@@ -7,6 +7,7 @@ override (the seed is a diagram parameter that blocks' values may depend on).
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -450,6 +451,75 @@ class Model:
         from beltsync.diagram.draw import draw_model
         return draw_model(self.resolved, None if path is None else Path(path), expand=expand,
                           page=page, max_aspect=max_aspect, bands=bands)
+
+
+    def layout(self, expand: bool = False, *, page: str | None = None,
+               max_aspect: float | None = None, bands: int | None = None) -> dict:
+        """The drawing of :meth:`draw` as data (``beltsync draw --layout-json``): boxes,
+        ports, text boxes and wire polylines in pt from the figure's bottom left
+        (:func:`beltsync.diagram.draw.layout_data`); the options as :meth:`draw`'s.
+
+        Raises
+        ------
+        ValueError
+            A `page`, `max_aspect` or `bands` that :meth:`draw` refuses.
+        """
+        from beltsync.diagram.draw import layout_data
+        return layout_data(self.resolved, expand, page=page, max_aspect=max_aspect,
+                           bands=bands)
+
+    # -- the fast path ------------------------------------------------------------------
+    @user_errors
+    def fast_path(self, solver: str | None = None, step: float | None = None) -> dict:
+        """Which compiled fast path a run with `solver` and `step` takes, and whether
+        it is compiled (cached on disk) already.
+
+        Parameters
+        ----------
+        solver : str, optional
+            A fixed-step solver (``ode1`` .. ``ode5``); default the diagram's.
+        step : float, optional
+            The fixed step (s); default the diagram's.
+
+        Returns
+        -------
+        dict
+            ``method`` (the solver's name), ``fixed_step`` (bool: only those compile),
+            ``step`` (s), ``compiled`` (bool; False for a variable-step solver) and
+            ``cache`` (the cache folder, str).
+        """
+        from beltsync.sim.cache import cache_dir, is_compiled
+        from beltsync.sim.layout import make_layout
+        from beltsync.numerics import get_solver, is_fixed_step
+        method, _ = get_solver(solver or self.resolved.solver.method)
+        step = float(step if step is not None else self.resolved.solver.step)
+        fixed = is_fixed_step(method)
+        compiled = (fixed and math.isfinite(step) and step > 0
+                    and is_compiled(self.resolved, make_layout(self.resolved, step), method))
+        return {"method": method, "fixed_step": fixed, "step": step,
+                "compiled": bool(compiled), "cache": str(cache_dir())}
+
+    @user_errors
+    def compile(self, solver: str | None = None, step: float | None = None) -> dict:
+        """Compile the fast path of :meth:`fast_path` now (``beltsync compile``): a run
+        of two steps on the compiled engine, which compiles the step loop and what a
+        run's end needs into the cache shared by every later process.
+
+        Returns
+        -------
+        dict
+            :meth:`fast_path`'s, with ``seconds`` (wall time of the compile) and
+            ``path`` (the engine the run took: ``"compiled"``, or ``"python"`` when the
+            fast path cannot compile this diagram).
+        """
+        import time
+
+        from beltsync.sim.run import simulate
+        info = self.fast_path(solver, step)
+        start = time.perf_counter()
+        result = simulate(self.resolved, engine="compiled", solver=info["method"],
+                          step=info["step"], stop_time=2 * info["step"])
+        return {**info, "seconds": time.perf_counter() - start, "path": result.path}
 
 
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:

@@ -1,4 +1,5 @@
-"""Studies and the paper from Python: ``load_study``, ``make_report``, ``reproduce``."""
+"""Studies and the paper from Python: ``load_study``, ``make_report``, ``reproduce``,
+``reproduce_table_text``, ``paper_study``."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ from pathlib import Path
 
 from beltsync.api.errors import user_errors
 
-__all__ = ["load_study", "make_report", "reproduce"]
+__all__ = ["load_study", "make_report", "reproduce", "reproduce_table_text", "paper_study"]
 
 
 @user_errors
@@ -107,3 +108,40 @@ def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False)
         write_atomic(Path(out) / "reproduce.json",
                      lambda handle: json.dump(report, handle, indent=2), text=True)
     return report
+
+
+def reproduce_table_text(report: dict) -> str:
+    """Table 3 of :func:`reproduce`'s `report`, ours beside the paper's with the
+    deviations, as ``beltsync reproduce`` prints it ('*' marks a cell outside
+    tolerance)."""
+    from beltsync.paper.reproduce import table_text
+    return table_text(report)
+
+
+@user_errors
+def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = True,
+                out=None) -> tuple[dict, str]:
+    """Run a study behind Table 2 (``beltsync reproduce --study NAME``; minutes).
+
+    Parameters
+    ----------
+    name : {"select", "sensitivity", "elbow", "feedforward"}
+        The study (docs/reproduction.md).
+    scenarios : path, optional
+        A scenario file (default the packaged ``diagrams/scenarios.yaml``).
+    seeds : int
+        Noise seeds per configuration.
+    progress : bool
+        Progress lines.
+    out : path, optional
+        Folder for the study's files.
+
+    Returns
+    -------
+    (dict, str)
+        What ``--json`` prints, and the readable text.
+    """
+    from beltsync.paper.scenarios import load_scenarios
+    from beltsync.paper.studies import run_study
+    return run_study(name, load_scenarios(scenarios), seeds=seeds, progress=progress,
+                     out=out)

@@ -13,7 +13,6 @@ when: :mod:`beltsync.diagram.drawing.fitting`).
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
@@ -22,7 +21,7 @@ from beltsync.diagram.drawing.fitting import choose_bands, parse_page
 from beltsync.diagram.drawing.scene import scene
 from beltsync.diagram.resolve import Model
 
-__all__ = ["draw_model", "layout_data", "FORMATS", "add_draw_arguments", "run_draw"]
+__all__ = ["draw_model", "layout_data", "FORMATS"]
 
 #: File types `draw_model` writes.
 FORMATS = (".png", ".svg", ".pdf")
@@ -83,66 +82,3 @@ def _metadata(suffix: str) -> dict | None:
     if suffix == ".pdf":
         return {"CreationDate": None}
     return None
-
-
-def add_draw_arguments(parser) -> None:
-    """The options of ``beltsync draw`` (besides the file, ``--set`` and ``--library``)."""
-    parser.add_argument("-o", "--output", help="FILE.png, .svg or .pdf")
-    parser.add_argument("--expand", action="store_true",
-                        help="draw composites' insides, each in a frame")
-    parser.add_argument("--layout-json", action="store_true",
-                        help="print the layout (boxes, port labels, text boxes, wire "
-                             "polylines; pt from the figure's bottom left) as JSON")
-    parser.add_argument("--page", metavar="PAGE",
-                        help="wrap the drawing into bands when it does not fit PAGE at "
-                             "its natural size: a4, a4-landscape, a3, a3-landscape, "
-                             "letter, letter-landscape (less 10 mm margins) or "
-                             "WIDTHxHEIGHT in mm (default: a4-landscape, and only "
-                             "drawings wider than 2:1 are wrapped)")
-    parser.add_argument("--max-aspect", metavar="RATIO",
-                        help="wrap the drawing into bands until width/height <= RATIO")
-    parser.add_argument("--bands", metavar="N",
-                        help="draw the diagram's own level in N bands (1: never wrap)")
-
-
-def _band_options(args) -> dict:
-    """--page, --max-aspect and --bands, checked (ValueError: one line)."""
-    if args.page is not None:
-        parse_page(args.page)
-    max_aspect = bands = None
-    if args.max_aspect is not None:
-        try:
-            max_aspect = float(args.max_aspect)
-        except ValueError:
-            max_aspect = float("nan")
-        if not 0 < max_aspect < float("inf"):
-            raise ValueError(f"--max-aspect {args.max_aspect!r}: expected a positive number")
-    if args.bands is not None:
-        try:
-            bands = int(args.bands)
-        except ValueError:
-            bands = 0
-        if bands < 1:
-            raise ValueError(f"--bands {args.bands!r}: expected a whole number, 1 or more")
-    return {"page": args.page, "max_aspect": max_aspect, "bands": bands}
-
-
-def run_draw(model: Model, args) -> str:
-    """``beltsync draw``: write the drawing and/or return the layout JSON.
-
-    Returns the text to print on stdout. Raises ValueError (one line) on bad options.
-    """
-    if not args.output and not args.layout_json:
-        raise ValueError("draw: give -o FILE.png/.svg/.pdf, --layout-json, or both")
-    options = _band_options(args)             # refused before anything is written
-    lines = []
-    if args.output:
-        out = Path(args.output)
-        if out.suffix.lower() not in FORMATS:
-            raise ValueError(f"-o {args.output}: expected a .png, .pdf or .svg file")
-        draw_model(model, out, expand=args.expand, **options)
-        if not args.layout_json:
-            lines.append(f"wrote {out}")
-    if args.layout_json:
-        lines.append(json.dumps(layout_data(model, args.expand, **options), indent=1))
-    return "\n".join(lines)

@@ -13,40 +13,10 @@ from dataclasses import dataclass
 
 from beltsync.diagram.expressions import CONSTANTS
 from beltsync.diagram.params import WORD, evaluate_raw
-from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.errors import DiagramError
 
-__all__ = ["add_model_arguments", "parse_set_options", "Raw", "raw_overrides", "split_overrides", "evaluate_with_overrides",
+__all__ = ["Raw", "raw_overrides", "split_overrides", "evaluate_with_overrides",
            "origins_of", "is_word_default", "outside_origin"]
-
-
-def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
-    """The command-line options that name a diagram, for every command that loads one:
-    ``file`` (a path or a packaged diagram's name, `names` giving examples), ``--set``
-    (read by :func:`parse_set_options`) and ``--library``."""
-    parser.add_argument("file", help=f"a diagram YAML file, or a packaged diagram's name "
-                        f"({names})")
-    parser.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
-                        help="override a parameter (repeatable)")
-    parser.add_argument("--library", action="append", default=[], metavar="DIR",
-                        help="another folder of composite blocks (repeatable)")
-
-
-def parse_set_options(pairs) -> dict:
-    """``--set`` options (``["block.param=value", ...]``) as ``{"block.param": "value"}``.
-
-    Raises
-    ------
-    BeltsyncError
-        ``--set 'PAIR': expected block.param=value`` for a pair without ``=``, key or
-        value.
-    """
-    out = {}
-    for pair in pairs or []:
-        key, sep, value = pair.partition("=")
-        if not sep or not key.strip() or not value.strip():
-            raise BeltsyncError(f"--set {pair!r}: expected block.param=value")
-        out[key.strip()] = value.strip()
-    return out
 
 
 def split_overrides(overrides: dict) -> tuple[dict, dict]:

@@ -10,7 +10,7 @@
 - :mod:`beltsync.sweep.runner`: :func:`run_chunk`, one row per run;
 - :mod:`beltsync.sweep.schedulers`: local processes or Dask distributed;
 - :mod:`beltsync.sweep.writer`: the table, streamed to Parquet and CSV;
-- :mod:`beltsync.sweep.cli`: ``beltsync sweep``.
+- ``beltsync sweep`` itself: :mod:`beltsync.cli.sweep`.
 
 The optional dependencies (the ``sweep`` extra: pyarrow, tqdm, dask[distributed]) are
 imported only when a sweep runs.

@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from beltsync import api
 from beltsync.errors import BeltsyncError
 
-__all__ = ["add_parser", "main"]
+__all__ = ["add_command", "run"]
 
 
-def add_parser(subparsers) -> None:
-    """Register ``sweep`` on the ``beltsync`` command's `subparsers`."""
+def add_command(subparsers) -> None:
+    """Register ``sweep`` on the command's `subparsers`."""
     sweep = subparsers.add_parser(
         "sweep", help="run a study's sweep (grid, random points, seeds) and write one row "
         "per run to Parquet and CSV")
@@ -26,29 +27,28 @@ def add_parser(subparsers) -> None:
                        "machine (0: one per core)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
-    sweep.set_defaults(run=main)
+    sweep.set_defaults(run=run)
 
 
-def main(args) -> int:
+def run(args) -> int:
     """Run ``beltsync sweep`` with the parsed `args`; returns the exit status: 0 once the
     table is written, failed runs included (each is a row, counted in the summary's
     ``failures``). Problems the user can fix raise
     :class:`~beltsync.errors.BeltsyncError` (one line, status 2)."""
-    from beltsync.sweep import load_sweep, missing_extra, run_sweep
     if args.jobs < 0:
         raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
     if args.address and args.scheduler != "dask":
         raise BeltsyncError("--address needs --scheduler dask")
-    missing = missing_extra(args.scheduler)
+    missing = api.missing_extra(args.scheduler)
     if missing:
         raise BeltsyncError(f"sweep needs the 'sweep' extra (missing: {', '.join(missing)});"
                             " install it with: pip install 'beltsync[sweep]'")
-    spec = load_sweep(args.study)
+    spec = api.load_sweep(args.study)
     out = Path(args.out) if args.out else Path("sweeps") / spec.name
     if out.exists() and not out.is_dir():
         raise BeltsyncError(f"--out {out}: exists and is not a folder")
-    summary = run_sweep(spec, out, scheduler=args.scheduler, address=args.address,
-                        jobs=args.jobs, progress=not (args.quiet or args.json))
+    summary = api.run_sweep(spec, out, scheduler=args.scheduler, address=args.address,
+                            jobs=args.jobs, progress=not (args.quiet or args.json))
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -62,7 +62,3 @@ def main(args) -> int:
         print(f"wrote {summary['files']['parquet']}, {summary['files']['csv']}, "
               f"{out / 'summary.json'}")
     return 0
-
-
-#: The name `beltsync.cli` looks for in each of its COMMAND_MODULES.
-add_command = add_parser

@@ -1,0 +1,36 @@
+"""``beltsync bench`` from Python: the measurements, printed as they go and returned."""
+
+from __future__ import annotations
+
+from beltsync.api.errors import user_errors
+
+__all__ = ["run_bench"]
+
+
+@user_errors
+def run_bench(runs: int = 1000, warm: int = 5, progress: bool = True, jobs: int = 0,
+              stop_time: float | None = None) -> dict:
+    """Measure the reference path, the fast path, the hand-fused kernel and a Monte
+    Carlo batch of the paper's engagement in this process (``beltsync bench``;
+    :mod:`beltsync.bench.run` says what each figure is).
+
+    Parameters
+    ----------
+    runs : int
+        Monte Carlo runs (0: none).
+    warm : int
+        Warm fast-path runs, of which the median counts.
+    progress : bool
+        Print each figure as it is measured.
+    jobs : int
+        Worker threads of the Monte Carlo batch (0: one per core).
+    stop_time : float, optional
+        End every run here (s) instead of at the catch: a quick check of the command.
+
+    Returns
+    -------
+    dict
+        What ``beltsync bench --json`` prints.
+    """
+    from beltsync.bench import run_bench as measure
+    return measure(runs=runs, warm=warm, progress=progress, jobs=jobs, stop_time=stop_time)
