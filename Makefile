@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test fuzz report bench venv clean
+.PHONY: test fuzz report bench docs venv clean
 
 venv: $(STAMP)
 
@@ -32,8 +32,13 @@ fuzz: $(STAMP)
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf
 
+# The documentation site (mkdocs.yml): docs/ and the API reference from the docstrings,
+# into site/; strict, so a broken link or reference fails (tests/test_docs.py too)
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
+
 bench: $(STAMP)
 	$(BIN)/beltsync bench
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache
+	rm -rf $(VENV) build dist site src/*.egg-info .pytest_cache
