@@ -51,6 +51,11 @@ def diagram(tmp_path, value="1.0", extra="", name="d.yaml"):
 
 
 def one_line(err: str) -> str:
+    """The one line of a failure; a compile's progress line before it is allowed (README:
+    progress lines only), and is there or not by whether an earlier test compiled the
+    same structure into the cache."""
+    err = "".join(line for line in err.splitlines(keepends=True)
+                  if not line.startswith("beltsync: compiling"))
     assert err.endswith("\n") and err.count("\n") == 1, repr(err)
     return err
 

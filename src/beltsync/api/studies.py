@@ -125,7 +125,7 @@ def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = Tru
 
     Parameters
     ----------
-    name : {"select", "sensitivity", "elbow", "feedforward"}
+    name : {"select", "sensitivity", "elbow", "fold", "feedforward"}
         The study (docs/reproduction.md).
     scenarios : path, optional
         A scenario file (default the packaged ``diagrams/scenarios.yaml``).
