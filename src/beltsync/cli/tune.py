@@ -1,5 +1,5 @@
 """``beltsync tune STUDY.yaml``: run a tuning study, print the before/after table (or
-the summary as JSON) and write its outputs (:mod:`beltsync.tune.output`)."""
+the summary as JSON) and write its outputs (docs/tuning.md)."""
 
 from __future__ import annotations
 
@@ -7,13 +7,14 @@ import json
 import sys
 from pathlib import Path
 
+from beltsync import api
 from beltsync.errors import BeltsyncError
 
-__all__ = ["add_command", "main"]
+__all__ = ["add_command", "run"]
 
 
 def add_command(subparsers) -> None:
-    """Register ``tune`` on the ``beltsync`` command's `subparsers`."""
+    """Register ``tune`` on the command's `subparsers`."""
     command = subparsers.add_parser(
         "tune", help="tune a diagram's parameters: an objective under constraints, "
         "over batched runs (docs/tuning.md)")
@@ -28,26 +29,23 @@ def add_command(subparsers) -> None:
     command.add_argument("--json", action="store_true", help="print the summary as one "
                          "JSON object: parameters, objective, constraints (slacks), "
                          "evaluations")
-    command.set_defaults(run=main)
+    command.set_defaults(run=run)
 
 
-def main(args) -> int:
+def run(args) -> int:
     """Run ``beltsync tune``; returns 0 when the search ended (converged or out of
     budget; the summary says which), 130 when it was interrupted (after writing what
     it found). Problems the user can fix raise :class:`BeltsyncError` (status 2)."""
-    from beltsync.tune import load_tuning, tune
-    from beltsync.tune.output import table_text, write_outputs
-    from beltsync.tune.spec import MAX_EVALUATIONS, METHODS
-    spec = load_tuning(args.study)
+    spec = api.load_tuning(args.study)
     if args.method is not None:
-        if args.method not in METHODS:
+        if args.method not in api.TUNE_METHODS:
             raise BeltsyncError(f"--method {args.method}: expected one of "
-                                f"{', '.join(METHODS)}")
+                                f"{', '.join(api.TUNE_METHODS)}")
         spec.method = args.method
     if args.max_evaluations is not None:
-        if not 1 <= args.max_evaluations <= MAX_EVALUATIONS:
+        if not 1 <= args.max_evaluations <= api.MAX_TUNE_EVALUATIONS:
             raise BeltsyncError(f"--max-evaluations {args.max_evaluations}: expected 1 "
-                                f"to {MAX_EVALUATIONS}")
+                                f"to {api.MAX_TUNE_EVALUATIONS}")
         spec.max_evaluations = args.max_evaluations
     out = Path(args.out) if args.out else Path("reports") / "tune" / spec.name
     if out.exists() and not out.is_dir():
@@ -58,15 +56,15 @@ def main(args) -> int:
         sys.stderr.write(f"\r  {line}")
         sys.stderr.flush()
 
-    outcome = tune(spec, progress=None if quiet else say)
+    outcome = api.run_tuning(spec, progress=None if quiet else say)
     if not quiet:
         sys.stderr.write("\n")
-    files = write_outputs(outcome, out)
+    files = api.write_tuning(outcome, out)
     if args.json:
         print(json.dumps({**outcome.summary(),
                           "files": {k: str(v) for k, v in files.items()}}, indent=1))
     else:
-        print(table_text(outcome))
+        print(api.tuning_table_text(outcome))
         print(f"  wrote {out}: " + ", ".join(Path(p).name for p in files.values()))
     if outcome.status == "interrupted":
         sys.stderr.write(f"beltsync: tune: {outcome.message}; wrote {out}\n")
