@@ -21,6 +21,7 @@ nav:
       - Guidance laws: guidance.md
   - Reports: reports.md
   - Sweeps and scaling: scaling.md
+  - Tuning: tuning.md
   - Developing: develop.md
   - API reference:
       - Overview: reference/index.md

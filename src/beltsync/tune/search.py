@@ -159,6 +159,7 @@ class Tuning:
         self._started = clock.perf_counter()
         self._said = 0.0
         self._seen: dict = {}            # scaled point -> its Evaluation
+        self._models: dict = {}          # overrides -> the model a margin is taken on
         base = {**spec.overrides, **spec.scenarios[0].overrides}
         try:
             self.model = load_model(spec.diagram, base)
@@ -266,10 +267,7 @@ class Tuning:
             for item in [*spec.objective, *spec.constraints]:
                 if item.kind == "margin" and item.overrides not in models:
                     try:
-                        from beltsync.diagram.resolve import load_model
-                        models[item.overrides] = load_model(spec.diagram, {
-                            **{k: v for k, v in case.items() if k != "seed"},
-                            **dict(item.overrides)})
+                        models[item.overrides] = self._analysis_model(case, item.overrides)
                     except BeltsyncError as error:
                         return self._failed(index, values, str(error))
             try:
@@ -293,6 +291,19 @@ class Tuning:
         ev = Evaluation(index, values, objective, slacks, 0.0)
         ev.merit = self._merit_of(ev)
         return ev
+
+    def _analysis_model(self, case: dict, overrides: tuple):
+        """The model a margin is computed on: the case's overrides without its seed (a
+        linearization has no noise) and the margin's own; one load per distinct set
+        (the seeds of a scenario share it)."""
+        from beltsync.diagram.resolve import load_model
+        full = {**{k: v for k, v in case.items() if k != "seed"}, **dict(overrides)}
+        key = tuple(sorted(full.items()))
+        if key not in self._models:
+            if len(self._models) > 64:         # the last candidate's cases suffice
+                self._models.clear()
+            self._models[key] = load_model(self.spec.diagram, full)
+        return self._models[key]
 
     def _failed(self, index, values, message, slacks=None, objective=math.inf):
         self.failures += 1
@@ -343,8 +354,12 @@ class Tuning:
         spec = self.spec
         initial = self.evaluate([self.z0])[0]
         if not math.isfinite(initial.objective):
-            raise DiagramError(f"the objective is not finite at the initial point "
-                               f"({initial.failure})", file=spec.file, field="objective")
+            why = initial.failure or "the objective is not finite"
+            what = ("the objective is not finite at the initial point"
+                    if why == "the objective is not finite"
+                    else f"the initial point cannot be evaluated, so neither can the "
+                         f"objective ({why})")
+            raise DiagramError(what, file=spec.file, field="objective")
         self._scale = max(1.0, abs(initial.objective))
         initial.merit = self._merit_of(initial)
         status, message = "converged", ""
