@@ -53,13 +53,25 @@ def pi_criterion(kp, ki, tau=1.0, rho=1.0):
         2 * ki * (1 + kp))
 
 
-def test_first_order_plant_pi_finds_the_analytic_optimum():
-    # the closed form's minimum, by scipy on the formula alone (no simulation):
-    # kp = ki = sqrt 2, J = sqrt 2 - 1 for tau = rho = 1
+@pytest.fixture(scope="module")
+def pi_optimum():
+    """The closed form's minimum, by scipy on the formula alone (no simulation):
+    kp = ki = sqrt 2, J = sqrt 2 - 1 for tau = rho = 1."""
     from scipy.optimize import minimize
     exact = minimize(lambda p: pi_criterion(*p), [2.0, 2.0], method="Nelder-Mead",
                      options={"xatol": 1e-12, "fatol": 1e-15})
     np.testing.assert_allclose(exact.x, [math.sqrt(2)] * 2, rtol=1e-8)
+    return exact
+
+
+# Nelder-Mead (xatol 1e-7) and Powell stop within ~1e-7 of the optimum in log10 units;
+# differential evolution (three quarters of its 300 evaluations in 10 generations,
+# then L-BFGS-B from its best member on scipy's finite differences) within ~1e-5
+@pytest.mark.parametrize("method, budget, rtol", [
+    ("nelder-mead", 200, 2e-4), ("powell", 200, 2e-4),
+    ("differential-evolution", 300, 1e-3)])
+def test_first_order_plant_pi_finds_the_analytic_optimum(pi_optimum, method, budget,
+                                                         rtol):
     # the DC motor example's structure as 1/(s + 1): A = -I, B = e1, C = e1'
     model = beltsync.load("dc_motor", set={"motor.A": "[[-1, 0], [0, -1]]",
                                            "motor.B": "[[1], [0]]",
@@ -69,13 +81,15 @@ def test_first_order_plant_pi_finds_the_analytic_optimum():
          "ki": {"initial": 1.0, "lower": 0.05, "upper": 50, "scale": "log"}},
         [{"integral": "ise", "signal": "speed", "target": 1},
          {"integral": "ise", "signal": "command", "target": 1}],
-        optimizer={"method": "nelder-mead", "max_evaluations": 200, "tolerance": 1e-7,
+        optimizer={"method": method, "max_evaluations": budget, "tolerance": 1e-7,
                    "step": 0.01, "stop_time": 12})
     found = [outcome.best.values["kp"], outcome.best.values["ki"]]
-    # Simpson's rule on the 0.01 s log (O(h^4)); the 12 s horizon leaves
-    # exp(-2 * 0.77 * 12) ~ 1e-8; Nelder-Mead's xatol 1e-7 in log10 units: 2e-4
-    np.testing.assert_allclose(found, exact.x, rtol=2e-4)
-    assert outcome.best.objective == pytest.approx(exact.fun, rel=1e-6)
+    # besides the optimizers' own stops above: Simpson's rule on the 0.01 s log
+    # (O(h^4)) and the 12 s horizon (exp(-2 * 0.77 * 12) ~ 1e-8 of the cost left out)
+    np.testing.assert_allclose(found, pi_optimum.x, rtol=rtol)
+    # at the optimum the cost is flat: its error is that of the integral, ~1e-8
+    assert outcome.best.objective == pytest.approx(pi_optimum.fun, rel=1e-6)
+    assert outcome.evaluations <= budget
 
 
 def test_dc_motor_tuning_meets_its_constraints_on_an_independent_run():

@@ -430,16 +430,21 @@ class Tuning:
                                    "bounds on every parameter", file=spec.file,
                                    field="optimizer.method")
             popsize = 10
-            generations = max(1, left // (popsize * len(self.z0)) - 1)
+            # three quarters of the budget to the generations, the rest to the final
+            # local polish (L-BFGS-B from the best member)
+            generations = max(1, (3 * left) // (4 * popsize * len(self.z0)) - 1)
             result = optimize.differential_evolution(
                 self._merits, list(zip(self.lower, self.upper)), x0=self.z0,
                 popsize=popsize, maxiter=generations, tol=spec.tolerance,
-                seed=spec.seed, polish=False, vectorized=True, updating="deferred")
+                seed=spec.seed, polish=True, vectorized=True, updating="deferred")
         return bool(result.success), str(result.message)
 
     def _merits(self, Z):
-        """Vectorized merit for differential evolution: Z shape (n_parameters, S)."""
-        Z = np.atleast_2d(Z)
+        """Vectorized merit for differential evolution: Z shape (n_parameters, S), or
+        one point (n_parameters,) for the final polish."""
+        Z = np.asarray(Z, dtype=float)
+        if Z.ndim == 1:                       # the polishing step asks one point
+            return self.evaluate([Z])[0].merit
         return np.array([e.merit for e in self.evaluate(list(Z.T))])
 
     def _merit_and_gradient(self, z):
