@@ -303,7 +303,8 @@ def _range(values, digits: int = 2) -> str:
 
 def fold_text(study: dict) -> str:
     """The study as ``beltsync reproduce --study fold`` prints it."""
-    lines = [f"The elbow's fold (configurations {', '.join(str(r['conf']) for r in study['configurations'])}; "
+    confs = ", ".join(str(r["conf"]) for r in study["configurations"])
+    lines = [f"The elbow's fold (configurations {confs}; "
              f"seed {study['seed']}, seed mean over {len(study['seeds'])} other seeds): "
              "dtheta2/dt = (dr/dt) / lever, lever = a1 a2 |sin theta2| / r"]
     lines.append("identity on the logged run (largest |dtheta2/dt - (dr/dt)/lever|, "
@@ -344,10 +345,12 @@ def fold_text(study: dict) -> str:
         s = r["startup_step"]
         lines.append(f"  conf {r['conf']}: w2min {s['theta2_dot']:.2f} at t {s['time']:.3f} s "
                      f"(theta2 {s['theta2_deg']:.1f} deg; in the fold {s['fold_theta2_dot']:.2f});"
-                     f" theta2 min {s['theta2_min_deg']:.2f} deg ({s['theta2_min_deg'] - r['theta2_min_deg']:+.2f}"
+                     f" theta2 min {s['theta2_min_deg']:.2f} deg "
+                     f"({s['theta2_min_deg'] - r['theta2_min_deg']:+.2f}"
                      f" deg against the ramp, paper {r['paper_theta2_min_deg']:.2f}); "
                      f"theta1_dot {s['theta1_dot']:.2f} rad/s; ended {s['stop_reason']}")
-    lines.append("initial engagement speed above the grid's 5 m/s: w2min at t (s), theta1_dot there:")
+    lines.append("initial engagement speed above the grid's 5 m/s: w2min at t (s), "
+                 "theta1_dot there:")
     for r in study["configurations"]:
         parts = [f"v_Pe {v:g}: {s['theta2_dot']:.2f} at {s['time']:.3f}, theta1_dot "
                  f"{s['theta1_dot']:.2f} ({s['stop_reason']})"

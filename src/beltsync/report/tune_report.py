@@ -64,8 +64,9 @@ def tune_report(path, output=None, progress: bool = True) -> tuple[Path, int]:
                 ["rerun with", f"beltsync report {relative(spec.file)} -o {output}"],
                 ["optimizer", f"{spec.method}, at most {spec.max_evaluations} evaluations, "
                               f"tolerance {spec.tolerance:g}"],
-                ["scenarios", f"{len(spec.scenarios)} ({', '.join(s.name for s in spec.scenarios[:6])}"
-                              f"{', ...' if len(spec.scenarios) > 6 else ''}), objective "
+                ["scenarios", f"{len(spec.scenarios)} ("
+                              + ", ".join(s.name for s in spec.scenarios[:6])
+                              + f"{', ...' if len(spec.scenarios) > 6 else ''}), objective "
                               f"combined by {spec.combine}, constraints by their worst"],
                 ["fixed overrides", ", ".join(f"{k}={v}" for k, v in spec.overrides.items())
                  or "none"]]
