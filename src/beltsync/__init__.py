@@ -27,13 +27,13 @@ _API = ("load", "Model", "ENGINES", "Result", "StepAnalysis", "BodeAnalysis", "D
 
 __all__ = ["__version__", "DiagramError", *_API]
 
-from beltsync import api as _api  # noqa: E402  (light: its names load on first use)
 from beltsync.errors import DiagramError  # noqa: E402  (light: no third-party imports)
 
 
 def __getattr__(name):
     if name in _API:
-        value = getattr(_api, name)
+        import importlib
+        value = getattr(importlib.import_module("beltsync.api"), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'beltsync' has no attribute {name!r}")

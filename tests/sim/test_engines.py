@@ -12,7 +12,8 @@ import pytest
 
 from beltsync.diagram.resolve import load_model
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.sim.engines import PythonEngine, ReferenceEngine
+from beltsync.sim.engines import PythonEngine
+from beltsync.sim.reference import ReferenceEngine
 from beltsync.sim.layout import make_layout
 from beltsync.sim.run import simulate
 

@@ -2,31 +2,62 @@
 variable-step ``RK45``, ``DOP853`` and ``LSODA``.
 
 Below the diagram layer (a diagram's ``solver.method`` is checked against it when the
-diagram is loaded) and the simulator (which runs them); imports only numpy, scipy and
-:mod:`beltsync.errors`.
+diagram is loaded) and the simulator (which runs them); imports only numpy, scipy (when a
+variable-step class is asked for) and :mod:`beltsync.errors`.
 """
 
 from __future__ import annotations
 
 import difflib
-from types import MappingProxyType
-
-import scipy.integrate
+import importlib
+from collections.abc import Mapping
 
 from beltsync.errors import SimulationError
 from beltsync.numerics.tableaus import TABLEAUS
 
 __all__ = ["SOLVERS", "VARIABLE_STEP_METHODS", "get_solver", "is_fixed_step"]
 
+
+class _ScipyMethods(Mapping):
+    """scipy's ``OdeSolver`` classes by name, read-only; scipy.integrate is imported
+    when a class is first asked for, not when a diagram's solver name is checked (a
+    diagram is loaded without scipy: ``beltsync check`` does not need it)."""
+
+    def __init__(self, names: tuple[str, ...]):
+        self._names = names
+
+    def __getitem__(self, name: str) -> type:
+        if name not in self._names:
+            raise KeyError(name)
+        return getattr(importlib.import_module("scipy.integrate"), name)
+
+    def __iter__(self):
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
 #: scipy's variable-step solvers offered by name (read-only).
-VARIABLE_STEP_METHODS = MappingProxyType({
-    "RK45": scipy.integrate.RK45,
-    "DOP853": scipy.integrate.DOP853,
-    "LSODA": scipy.integrate.LSODA,
-})
+VARIABLE_STEP_METHODS = _ScipyMethods(("RK45", "DOP853", "LSODA"))
+
+
+class _Solvers(Mapping):
+    """Every solver by name, read-only: the tableaus, then scipy's methods."""
+
+    def __getitem__(self, name: str) -> type:
+        return TABLEAUS[name] if name in TABLEAUS else VARIABLE_STEP_METHODS[name]
+
+    def __iter__(self):
+        yield from TABLEAUS
+        yield from VARIABLE_STEP_METHODS
+
+    def __len__(self) -> int:
+        return len(TABLEAUS) + len(VARIABLE_STEP_METHODS)
+
 
 #: Every solver by name: a tableau class (fixed step) or a scipy ``OdeSolver`` class.
-SOLVERS = MappingProxyType({**TABLEAUS, **VARIABLE_STEP_METHODS})
+SOLVERS = _Solvers()
 
 # Names users coming from MATLAB type, and the solver here that does the same job.
 _MATLAB_HINTS = {"ode45": "RK45"}

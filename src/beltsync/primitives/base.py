@@ -47,7 +47,6 @@ from collections import namedtuple
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-import control as ct
 import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
@@ -379,14 +378,19 @@ class Block:
         """``(output, input)`` pairs with a direct path from input to output."""
         return [(s.name, i) for s in self.outputs for i in s.feedthrough]
 
-    def system(self, name: str | None = None) -> ct.InputOutputSystem:
+    def system(self, name: str | None = None):
         """The block as a python-control system with the block's signal names.
 
         Linear block types give a ``StateSpace`` system, the others a
         ``NonlinearIOSystem``. Parameters are baked in; held states have zero
         derivative (the simulator updates them at sample hits). `name` replaces the
         block's name as the system's name.
+
+        Returns
+        -------
+        control.StateSpace or control.NonlinearIOSystem
         """
+        import control as ct    # python-control: when a system is asked for, not at load
         names = dict(inputs=self.labels("inputs"), outputs=self.labels("outputs"),
                      name=name or self.name)
         if self.n_states:

@@ -17,12 +17,11 @@ import numpy as np
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
 from beltsync.sim import steploop
-from beltsync.sim.engines import PythonEngine, ReferenceEngine, quiet
+from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
 from beltsync.sim.loops import failure_result
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
-from beltsync.sim.variable import run_variable
 
 __all__ = ["simulate", "run_engine", "MAX_STEPS"]
 
@@ -79,9 +78,11 @@ def simulate(model, *, engine: str = "auto", inputs=None,
         raise SimulationError(f"unknown engine {engine!r}; expected auto, compiled, "
                               "python or reference")
     rules = _cached(cache, ("rules", step), lambda: Rules(model, layout))
-    chosen = (PythonEngine(layout, inputs if callable(inputs) else None)
-              if engine == "python" else
-              ReferenceEngine(layout, model, inputs if callable(inputs) else None))
+    if engine == "python":
+        chosen = PythonEngine(layout, inputs if callable(inputs) else None)
+    else:
+        from beltsync.sim.reference import ReferenceEngine   # python-control: only here
+        chosen = ReferenceEngine(layout, model, inputs if callable(inputs) else None)
     return run_engine(rules, layout, chosen, method, step, stop_time, inputs,
                       rtol=settings.rtol, atol=settings.atol)
 
@@ -211,6 +212,7 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     if memory is not None:
         engine.reset_loops()       # a run's loops start from zero, failure-free
     if not is_fixed_step(method):
+        from beltsync.sim.variable import run_variable   # scipy.integrate: only here
         return failure_result(run_variable(rules, layout, engine, method, step, stop_time,
                                            u_of, rtol, atol), layout.flat, memory)
     _, tableau = get_solver(method)

@@ -51,7 +51,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from beltsync.numerics import dense_output
 from beltsync.sim import steploop
@@ -220,6 +219,7 @@ def locate_crossing(rules: Rules, engine, tableau, t: float, x: np.ndarray, h: f
     if start >= t + h or g(start) <= 0:
         time = start if start < t + h else t + h
     else:
+        from scipy.optimize import brentq    # scipy.optimize: once a crossing is found
         time = brentq(g, start, t + h, xtol=EVENT_XTOL, rtol=4 * np.finfo(float).eps)
     state = x_new if time == t + h else sol(time)
     return time, state, engine.signals(time, state, u_of(time))
