@@ -43,3 +43,29 @@ def loaded_by(*argv) -> set:
 ])
 def test_a_command_imports_only_what_it_needs(argv, needed):
     assert loaded_by(*argv) == needed
+
+
+def test_the_overlay_runs_of_a_second_process_are_this_ones():
+    """The step analysis's nonlinear runs, forked beside the linear analysis, are the
+    very numbers of the same runs made in this process (bit for bit: the same function
+    on the same model), and close() leaves no process behind."""
+    import numpy as np
+
+    import beltsync
+    from beltsync.analysis.overlay import StepRuns, step_runs
+    model = beltsync.load("joint_speed_loop").resolved
+    pending = StepRuns(model, "theta_dot", 0.01, 0.005)
+    here = step_runs(model, "theta_dot", 0.01, 0.005)
+    there = pending.result()
+    assert len(there) == len(here) == 2
+    for (t1, v1, r1, m1), (t2, v2, r2, m2) in zip(there, here):
+        assert np.array_equal(t1, t2) and np.array_equal(v1, v2) and (r1, m1) == (r2, m2)
+    pending.close()
+    assert pending._process is None
+
+
+def test_bench_startup_refuses_no_repeats():
+    from cli_run import run_cli
+    status, out, err = run_cli("bench", "--startup", "--repeats", "0")
+    assert (status, out) == (2, "")
+    assert err == "beltsync: --repeats 0: must be at least 1\n"

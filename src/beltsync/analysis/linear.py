@@ -26,7 +26,6 @@ compare the two. Every function returns plain dicts (JSON-ready where so documen
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 
@@ -37,11 +36,11 @@ from beltsync.analysis.linearize import (
     AnalysisError,
     analysis_system,
     channel_system,
-    input_labels,
     linearize_model,
     operating_point,
     tracking_output,
 )
+from beltsync.analysis.overlay import step_runs
 from beltsync.analysis.response import (
     ZERO_DC_REASON,
     channel_bandwidths,
@@ -66,16 +65,9 @@ DEFAULT_SMALL_STEP = 0.01
 #: 1e-302 s) loses its precision and makes the responses' arithmetic overflow.
 MIN_STEP_STOP_TIME = 1e-284
 
-def _with_logged(model: Model, output: str) -> Model:
-    """`model` logging its `output` port under the label ``output`` (a shallow copy)."""
-    exposed = model.outputs[output]
-    path = model.signal((exposed.node,), exposed.node_port, exposed.start, exposed.stop,
-                        text=output)
-    return dataclasses.replace(model, log={output: path})
-
-
 def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: float,
-                    engine: str = "python", baseline=None) -> tuple[np.ndarray, np.ndarray]:
+                    engine: str = "python", baseline=None,
+                    runs: list | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The nonlinear diagram's response to a step of `step_size` in each input.
 
     Each input element in turn steps from zero to `step_size` at t = 0 (the others stay
@@ -97,6 +89,9 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
         `output` with zero inputs (at the operating point); default: its value at
         t = 0 of each run, which is the same unless `output` feeds through from the
         inputs.
+    runs : list, optional
+        :func:`beltsync.analysis.overlay.step_runs` of these arguments, if run already
+        (:class:`~beltsync.analysis.overlay.StepRuns`); default: run them now.
 
     Returns
     -------
@@ -110,19 +105,13 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
         If a run ends in trouble (a non-finite value, an arithmetic error, a flag) or
         its scaled response is not finite: the message is the run's.
     """
-    from beltsync.sim.run import simulate
-    logged = _with_logged(model, output)
-    n_inputs = len(input_labels(model))
-    runs = []
-    for j in range(n_inputs):
-        u = np.zeros(n_inputs)
-        u[j] = step_size
-        result = simulate(logged, engine=engine, inputs=u, stop_time=stop_time)
-        if result.stop_reason not in ("stop_time", "condition") or len(result.time) < 2:
+    if runs is None:
+        runs = step_runs(model, output, step_size, stop_time, engine)
+    scaled_runs = []
+    for j, (time, values, stop_reason, message) in enumerate(runs):
+        if stop_reason not in ("stop_time", "condition") or len(time) < 2:
             raise AnalysisError(f"the run with input {j} stepped by {step_size:g} ended "
-                                f"with {result.stop_reason}: {result.message}",
-                                file=model.file)
-        values = np.asarray(result[output], dtype=float)
+                                f"with {stop_reason}: {message}", file=model.file)
         values = values.reshape(values.shape[0], -1)
         start = values[0] if baseline is None else np.asarray(baseline, dtype=float)
         with np.errstate(all="ignore"):          # overflow is caught just below
@@ -130,16 +119,17 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
         if not np.all(np.isfinite(scaled)):
             raise AnalysisError(f"the response to input {j} stepped by {step_size:g} is "
                                 "not finite", file=model.file)
-        runs.append((result.time, scaled))
-    n = min(len(t) for t, _ in runs)
-    time = runs[0][0][:n]
-    outputs = np.stack([v[:n].T for _, v in runs], axis=1)
+        scaled_runs.append((time, scaled))
+    n = min(len(t) for t, _ in scaled_runs)
+    time = scaled_runs[0][0][:n]
+    outputs = np.stack([v[:n].T for _, v in scaled_runs], axis=1)
     return time, outputs
 
 
 def step_analysis(model: Model, *, output: str | None = None,
                   stop_time: float | None = None, small_step: float = DEFAULT_SMALL_STEP,
-                  engine: str = "python", nonlinear: bool = True) -> dict:
+                  engine: str = "python", nonlinear: bool = True,
+                  runs=None) -> dict:
     """Operating point, linearization and unit step responses of a diagram.
 
     Parameters
@@ -157,6 +147,10 @@ def step_analysis(model: Model, *, output: str | None = None,
         Engine of the nonlinear runs (``python``: no compile time for a short run).
     nonlinear : bool
         Whether to run the nonlinear overlay.
+    runs : StepRuns, optional
+        The overlay's runs, started already (:class:`beltsync.analysis.overlay.
+        StepRuns` of the same output, step, stop time and engine); default: run
+        them when needed.
 
     Returns
     -------
@@ -225,7 +219,8 @@ def step_analysis(model: Model, *, output: str | None = None,
         report["nonlinear"] = {"step": small_step, "engine": engine}
         try:
             t_nl, y_nl = nonlinear_steps(model, output, small_step, stop_time, engine,
-                                         baseline=_output_at(point, channels))
+                                         baseline=_output_at(point, channels),
+                                         runs=None if runs is None else runs.result())
         except AnalysisError as error:
             report["nonlinear"].update(max_deviation=None, max_deviation_per_input=None,
                                        reason=error.message)

@@ -28,11 +28,12 @@ import warnings
 import control as ct
 import numpy as np
 
-from beltsync.diagram.build import build_system, signal_spec
+from beltsync.analysis.overlay import AnalysisError, input_labels, tracking_output
+from beltsync.diagram.build import build_system
+from beltsync.diagram.model import signal_spec
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import MIN_TOLERANCE
 from beltsync.diagram.resolve import Model
-from beltsync.errors import BeltsyncError
 from beltsync.primitives.base import signal_labels
 
 __all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
@@ -49,9 +50,6 @@ LINEARIZATION_TOLERANCE = MIN_TOLERANCE
 # (eps = 1e-6), is many orders larger than 1e-9.
 _UNREAD_RTOL = 1e-9
 
-
-class AnalysisError(BeltsyncError):
-    """The diagram cannot be analysed as asked (no inputs, no equilibrium, ...)."""
 
 
 # -- operating point and linearization ------------------------------------------------
@@ -118,52 +116,6 @@ def initial_state(model: Model) -> np.ndarray:
         else:
             parts.append(node.block.initial_state())
     return np.concatenate(parts) if parts else np.zeros(0)
-
-
-def input_labels(model: Model) -> list[str]:
-    """Labels of the diagram's input elements (``theta_dot_cmd[0]``, ...), in order."""
-    return [signal_spec(name, p.port.size, k, k + 1)
-            for name, p in model.inputs.items() for k in range(p.port.size)]
-
-
-def tracking_output(model: Model, output: str | None = None) -> str:
-    """The diagram output whose elements answer the inputs one to one.
-
-    Parameters
-    ----------
-    model : Model
-        A resolved diagram with ``inputs:`` and ``outputs:``.
-    output : str, optional
-        An output port name; default: the first output with as many elements as the
-        diagram has input elements (``theta_dot`` for the joint-speed loop).
-
-    Raises
-    ------
-    AnalysisError
-        If the diagram has no inputs or outputs, `output` is not one of them, or its
-        size differs from the number of input elements.
-    """
-    where = model.file
-    n_inputs = len(input_labels(model))
-    if n_inputs == 0 or not model.outputs:
-        raise AnalysisError("a step analysis needs the diagram's inputs: and outputs: "
-                            f"(this one has {n_inputs} input elements and "
-                            f"{len(model.outputs)} outputs)", file=where, field="inputs")
-    if output is None:
-        for name, exposed in model.outputs.items():
-            if exposed.port.size == n_inputs:
-                return name
-        raise AnalysisError(f"no output has {n_inputs} elements to pair with the inputs "
-                            f"(outputs: {', '.join(model.outputs)})", file=where,
-                            field="outputs")
-    if output not in model.outputs:
-        raise AnalysisError(f"--output {output!r}: no such output (outputs: "
-                            f"{', '.join(model.outputs)})", file=where, field="outputs")
-    size = model.outputs[output].port.size
-    if size != n_inputs:
-        raise AnalysisError(f"--output {output!r} has {size} elements, the inputs "
-                            f"{n_inputs}", file=where, field="outputs")
-    return output
 
 
 @contextlib.contextmanager

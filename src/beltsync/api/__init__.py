@@ -25,7 +25,7 @@ _NAMES = {
     "json_schema": "catalog",
     "load_study": "studies", "make_report": "studies", "reproduce": "studies",
     "reproduce_table_text": "studies", "paper_study": "studies",
-    "run_bench": "bench",
+    "run_bench": "bench", "startup_bench": "bench",
     "load_sweep": "sweeps", "run_sweep": "sweeps", "missing_extra": "sweeps",
     "load_capture": "sweeps", "run_capture": "sweeps",
     "capture_configurations": "sweeps",

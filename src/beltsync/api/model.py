@@ -346,10 +346,30 @@ class Model:
         StepAnalysis
             Its :meth:`~StepAnalysis.summary` is what ``beltsync step --json`` prints.
         """
-        from beltsync.analysis.linear import step_analysis
+        from beltsync.analysis.overlay import StepRuns, tracking_output
         from beltsync.api.step import StepAnalysis
-        report = step_analysis(self.resolved, output=output, stop_time=stop_time,
-                               small_step=small_step, engine=engine, nonlinear=nonlinear)
+        runs = None
+        if nonlinear:
+            # the overlay's runs need no python-control: started first, they run in a
+            # second process (where a core is spare) while this one imports it
+            chosen = tracking_output(self.resolved, output)
+            try:
+                end = float(stop_time if stop_time is not None
+                            else self.resolved.solver.stop_time)
+                ready = (small_step > 0 and math.isfinite(small_step) and end > 0
+                         and math.isfinite(end))
+            except (TypeError, ValueError):
+                ready = False           # step_analysis refuses them, in its order
+            if ready:
+                runs = StepRuns(self.resolved, chosen, small_step, end, engine)
+        try:
+            from beltsync.analysis.linear import step_analysis
+            report = step_analysis(self.resolved, output=output, stop_time=stop_time,
+                                   small_step=small_step, engine=engine,
+                                   nonlinear=nonlinear, runs=runs)
+        finally:
+            if runs is not None:
+                runs.close()
         return StepAnalysis(report, self.name)
 
     @user_errors

@@ -45,6 +45,15 @@ from beltsync.sim.loops import call_block as _call
 
 __all__ = ["PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
+def _as_slice(index: np.ndarray):
+    """`index` (a leaf's gather of its inputs from the signals) as a slice where it is
+    a contiguous run, so that ``y[index]`` is a view, not a copy (the same values: a
+    block never writes its inputs); else `index` itself."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
+
+
 def quiet():
     """The numpy error state of block evaluation: overflow, division by zero and
     invalid operations give Inf or NaN without a warning (as compiled code does)."""
@@ -78,8 +87,11 @@ class PythonEngine:
             i, ports = entry
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
+            # one output buffer per evaluation, filled with NaN before each call (what
+            # a block leaves unwritten shows as NaN), copied into y right after
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
-                                layout.gathers[i], slices, block.n_outputs))
+                                _as_slice(layout.gathers[i]), slices,
+                                np.empty(block.n_outputs)))
             self._plan.append(self._steps[-1])
         #: the loop memory of :mod:`beltsync.sim.loops` (failure record, last
         #: solutions); None without loops
@@ -87,7 +99,7 @@ class PythonEngine:
                             else None)
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
-                          layout.gathers[i])
+                          _as_slice(layout.gathers[i]))
                          for i in range(len(leaves)) if leaves[i].block.n_continuous]
         self._n_out = int(layout.y_offsets[-1])
 
@@ -126,8 +138,8 @@ class PythonEngine:
             self._signals_with_loops_into(t, x, u, y)
             return
         y[self._n_out:] = u
-        for output, params, xs, gather, slices, n_outputs in self._steps:
-            out = np.full(n_outputs, np.nan)
+        for output, params, xs, gather, slices, out in self._steps:
+            out.fill(np.nan)
             try:
                 output(t, x[xs], y[gather], params, out)
             except ARITHMETIC_ERRORS as error:
@@ -145,8 +157,8 @@ class PythonEngine:
             if isinstance(step, PythonLoop):
                 step.solve(t, x, y, self.loop_memory)
                 continue
-            output, params, xs, gather, slices, n_outputs = step
-            out = np.full(n_outputs, np.nan)
+            output, params, xs, gather, slices, out = step
+            out.fill(np.nan)
             _call(output, t, x[xs], y[gather], params, out)
             for local, where in slices:
                 y[where] = out[local]
