@@ -141,30 +141,31 @@ def discrete_diagram(write, sample_time, offset):
         """)
 
 
-@pytest.mark.parametrize("sample_time, offset, field, line, grid", [
-    # Ts = 2.5 steps: the sample time is to blame (line 6); hits every 2.5e-4 s
-    ("2.5e-4", "0", "sample_time", 6, "0.00025"),
-    # Ts = 5 steps, offset 1.5 steps: offset / Ts = 3/10, hold calls every Ts / 10 =
-    # 5e-5 s, half a step, and the offset is to blame (line 7)
-    ("5e-4", "1.5e-4", "offset", 7, "5e-05"),
+@pytest.mark.parametrize("sample_time, offset, field, line, what", [
+    # Ts = 2.5 steps: the sample time is to blame (line 6)
+    ("2.5e-4", "0", "sample_time", 6, "0.00025 s"),
+    # Ts = 5 steps, offset 1.5 steps: the offset is to blame (line 7)
+    ("5e-4", "1.5e-4", "offset", 7, "offset 0.00015 s"),
     # Ts below one step
-    ("5e-5", "0", "sample_time", 6, "5e-05"),
+    ("5e-5", "0", "sample_time", 6, "5e-05 s"),
+    # the offset as the pair's second element: the sample time's line
+    ("[5e-4, 1.5e-4]", "0", "sample_time", 6, "offset 0.00015 s"),
 ])
 def test_a_discrete_blocks_hits_off_the_step_grid_are_refused(write, sample_time, offset,
-                                                              field, line, grid):
+                                                              field, line, what):
     path = discrete_diagram(write, sample_time, offset)
-    with pytest.raises(DiagramError, match=rf"dz.yaml:{line}: blocks.z.{field}: sample "
-                       rf"time or offset: .* grid of {grid} s, not a whole number of "
-                       r"solver steps of 0.0001 s \(solver.step, line 9\)"):
+    with pytest.raises(DiagramError, match=rf"dz.yaml:{line}: blocks.z.{field}: {what} is "
+                       r"not a whole number of solver steps of 0.0001 s \(solver.step, "
+                       r"line 9\)"):
         load_model(path)
 
 
 def test_a_discrete_block_with_whole_step_sample_time_and_offset_is_accepted(write):
-    # Ts = 6 steps, offset 4 steps: offset / Ts = 2/3, hold calls every Ts / 3 = 2
-    # steps, a whole number
+    # Ts = 6 steps, offset 4 steps: hits at steps 4, 10, 16, ...
     model = load_model(discrete_diagram(write, "6e-4", "4e-4"))
     block = dict(model.leaves())[("z",)]
-    assert round(block.sample_period / model.solver.step, 9) == 2
+    assert round(block.sample_period / model.solver.step, 9) == 6
+    assert round(block.sample_offset / model.solver.step, 9) == 4
 
 
 @pytest.mark.parametrize("den, message", [

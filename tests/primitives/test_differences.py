@@ -52,10 +52,13 @@ def test_backward_difference_is_lfilter_of_one_minus_z_inverse():
 
 def test_backward_difference_holds_between_hits():
     block = make_block("backward_difference", sample_time=0.2, offset=0.1)
-    x = np.array([3.0, 4.0])
-    assert block.hold(0.2, x, [9.0]).tolist() == [3.0, 4.0]      # a call, not a hit
-    assert block.hold(0.3, x, [9.0]).tolist() == [pytest.approx(25.0), 9.0]
-    assert block.output(0.35, x, [100.0]).tolist() == [3.0]      # no feedthrough
+    x = np.array([4.0, 3.0])                                    # [previous, y]
+    # at a hit (the simulator calls hold at the hits only): (9 - 4) / 0.2
+    assert block.hold(0.3, x, [9.0]).tolist() == [9.0, pytest.approx(25.0)]
+    # between hits the output is the memory, whatever the input now; at a hit it
+    # feeds through u (sim.semantics, rule 1)
+    assert block.output(0.35, x, [100.0]).tolist() == [3.0]
+    assert block.feedthrough_pairs() == [("y", "u")]
 
 
 @pytest.mark.parametrize("params", [{"sample_time": 0.0}, {"sample_time": -1e-3},

@@ -50,15 +50,34 @@ def test_unit_delay_by_hand():
     assert y.tolist() == [[5.0, -1.0], [1.0, 10.0], [2.0, 20.0]]
 
 
-def test_unit_delay_keeps_its_values_between_hits():
-    block = make_block("unit_delay", sample_time=0.2, offset=0.1)
-    assert block.params.hit_period == pytest.approx(0.1)     # 0.2 - 0.1 in floating point
-    x = np.array([3.0, 4.0])
-    # t = 0.2 is a call of hold (a multiple of 0.1) but no hit (0.1 + k 0.2)
-    assert block.hold(0.2, x, [9.0]).tolist() == [3.0, 4.0]
-    assert block.hold(0.3, x, [9.0]).tolist() == [4.0, 9.0]
-    # before the offset: no hit
-    assert block.hold(0.0, x, [9.0]).tolist() == [3.0, 4.0]
+def test_a_sample_time_pair_is_the_offset_parameter():
+    # [Ts, offset] as Simulink writes it, or the offset parameter: the same hits
+    pair = make_block("unit_delay", sample_time=[0.2, 0.1])
+    separate = make_block("unit_delay", sample_time=0.2, offset=0.1)
+    for block in (pair, separate):
+        assert (block.sample_period, block.sample_offset) == (0.2, 0.1)
+    # -1 (inherited) and inf (constant) are kept as written: the layout resolves them
+    assert make_block("unit_delay", sample_time=-1).sample_period == -1.0
+    assert make_block("unit_delay", sample_time=float("inf")).sample_period == float("inf")
+
+
+@pytest.mark.parametrize("value, match", [
+    (0.0, "positive number Ts"), (-0.5, "positive number Ts"), ([0.1, 0.1], r"\[0, 0\.1\)"),
+    ([0.1, -0.01], r"\[0, 0\.1\)"), ([0.1, 0.02, 0.0], "pair"), ([-1, 0.0], "positive"),
+])
+def test_bad_sample_times_are_refused(value, match):
+    with pytest.raises(ParameterError, match=match):
+        make_block("unit_delay", sample_time=value)
+
+
+def test_an_offset_given_twice_and_a_period_the_equations_need_are_refused():
+    with pytest.raises(ParameterError, match="give it once"):
+        make_block("unit_delay", sample_time=[0.2, 0.1], offset=0.1)
+    with pytest.raises(ParameterError, match="offset"):
+        make_block("unit_delay", sample_time=0.2, offset=0.3)
+    for kind in ("discrete_integrator", "discrete_pid", "backward_difference"):
+        with pytest.raises(ParameterError, match="positive period of its own"):
+            make_block(kind, sample_time=-1)
 
 
 # -- discrete transfer function --------------------------------------------------------
@@ -181,7 +200,7 @@ def test_back_calculation_bleeds_the_excess_off_the_integral():
     ({"anti_windup": "clamping", "sample_time": 0.01}, "'anti_windup'"),
     ({"limit_output": True, "lower": 1.0, "upper": 0.0, "sample_time": 0.01}, "'lower'"),
     ({"sample_time": 0.01, "offset": 0.01}, "'offset'"),
-    ({"sample_time": 0.01, "offset": 0.01 / 1234.5}, "'offset'"),
+    ({"sample_time": [0.01, 0.02]}, "'sample_time'"),
 ])
 def test_discrete_pid_refuses_bad_parameters(params, field):
     with pytest.raises(ParameterError, match=field):
@@ -267,11 +286,11 @@ def test_multi_rate_diagram_holds_each_block_at_its_own_hits(multi_rate):
                                    rtol=0, atol=1e-12, err_msg=label)
 
 
-def test_a_hit_period_that_is_not_whole_steps_is_refused_at_load(tmp_path):
-    # offset 0.5 ms of a 4 ms sample time: offset / Ts = 1/8, so hold is called every
-    # 4 ms / 8 = 0.5 ms, half a step; the loader names the offset (line 10 of MULTI_RATE
+def test_an_offset_that_is_not_whole_steps_is_refused_at_load(tmp_path):
+    # offset 0.5 ms, half a step: the loader names the offset (line 10 of MULTI_RATE
     # as written, the second line of the ss block)
     text = MULTI_RATE.replace(f"offset: {STEP}", f"offset: {STEP / 2}")
-    with pytest.raises(DiagramError, match=r"d\.yaml:10: blocks\.ss\.offset: sample time "
-                                           r"or offset: .*grid of 0\.0005 s"):
+    with pytest.raises(DiagramError, match=r"d\.yaml:10: blocks\.ss\.offset: offset "
+                                           r"0\.0005 s is not a whole number of solver "
+                                           r"steps of 0\.001 s"):
         load_text(tmp_path, text)

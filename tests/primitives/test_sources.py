@@ -259,7 +259,9 @@ def test_zero_order_hold_samples_and_holds():
     period, dt = 0.05, 0.01
     block = make_block("zero_order_hold", params={"sample_time": period,
                                                   "initial": [4.0, 5.0]})
-    assert block.feedthrough_pairs() == []
+    # feedthrough at a hit (Simulink's Zero-Order Hold): blocks downstream sampled at
+    # the same instant see the new sample (sim.semantics, rule 1)
+    assert block.feedthrough_pairs() == [("y", "u")]
     x = block.initial_state()
     assert block.output(0.0, x, [0.0, 0.0]).tolist() == [4.0, 5.0]
     x, last_hit = block.hold(0.0, x, [np.sin(0.0), np.cos(0.0)]), 0
@@ -276,5 +278,5 @@ def test_zero_order_hold_samples_and_holds():
 
 
 def test_zero_order_hold_bad_sample_time():
-    with pytest.raises(ParameterError, match=r"block 'zoh'.*'sample_time'.*positive"):
+    with pytest.raises(ParameterError, match=r"block 'zoh'.*'sample_time'.*positive number"):
         make_block("zero_order_hold", "zoh", {"sample_time": 0})

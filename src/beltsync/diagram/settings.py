@@ -14,7 +14,6 @@ from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.spec import PortRef
 from beltsync.errors import BeltsyncError, DiagramError, brief
 from beltsync.numerics import get_solver
-from beltsync.primitives.discrete import SAMPLING_PARAMS
 
 __all__ = ["resolve_run_settings", "check_seed", "steps_of", "number_field", "STEP_TOLERANCE"]
 
@@ -123,16 +122,6 @@ def resolve_run_settings(model: Model) -> None:
     model.fail_on = tuple(flags)
 
 
-def _period_sources(kind) -> tuple[str, ...]:
-    """The parameters a block type's sample period is written with: the period's own
-    parameter, or, for a period derived from ``sample_time`` and ``offset`` (the
-    discrete blocks' ``hit_period``), those two."""
-    names = {par.name for par in kind.params}
-    if kind.sample_time in names:
-        return (kind.sample_time,)
-    return tuple(par.name for par in SAMPLING_PARAMS if par.name in names)
-
-
 def _whole_steps(value: float, step: float, *, at_least_one: bool) -> bool:
     """Whether `value` (s) is a whole number of steps (within STEP_TOLERANCE); zero
     counts unless `at_least_one`."""
@@ -155,39 +144,30 @@ def _written(raw) -> str:
 
 
 def _check_sample_times(model: Model, step: float, step_line: int | None) -> None:
-    """Every block with held states samples at a whole number (>= 1) of steps.
-
-    A discrete block's hold calls come every ``hit_period`` (``sample_time / q`` for
-    ``offset / sample_time = r / q``): a whole number of steps exactly when both the
-    sample time and the offset are, so the error names whichever of the two is not.
-    """
+    """Every block with held states samples at a whole number (>= 1) of steps, its
+    first hit (the offset) at a whole number (>= 0) of them; -1 (inherited) and inf
+    (constant) sample times take no grid of their own."""
+    where = f"solver.step, line {step_line}" if step_line else "solver.step"
     for path, block in model.leaves():
         period = block.sample_period
-        if block.n_held == 0 or period == 0.0 or _whole_steps(period, step,
-                                                              at_least_one=True):
+        if block.n_held == 0 or period == 0.0 or period == -1.0 or math.isinf(period):
+            continue
+        offset = block.sample_offset
+        if _whole_steps(period, step, at_least_one=True) and _whole_steps(
+                offset, step, at_least_one=False):
             continue
         node = model.find(path)
-        where = f"solver.step, line {step_line}" if step_line else "solver.step"
-        sources = _period_sources(block.type) or (block.type.sample_time,)
-        if len(sources) == 1:
-            key = sources[0]
-            written = _written(node.spec.params.get(key))
-            message = (f"{written}{period:g} s is not a whole number of solver steps of "
-                       f"{step:g} s ({where}); a sample time must be a multiple of the "
-                       "step")
+        names = {par.name for par in block.type.params}
+        key = block.type.sample_time if block.type.sample_time in names else "sample_time"
+        if _whole_steps(period, step, at_least_one=True):
+            what = f"offset {offset:g} s"
+            if "offset" in names and float(getattr(block.params, "offset", 0.0)) != 0.0:
+                key = "offset"
         else:
-            values = {name: float(getattr(block.params, name)) for name in sources}
-            key = next((name for name in sources
-                        if not _whole_steps(values[name], step, at_least_one=False)),
-                       sources[0])
-            written = []
-            for name in sources:
-                written.append(f"{name} {_written(node.spec.params.get(name))}"
-                               f"{values[name]:g} s")
-            message = (f"sample time or offset: {' and '.join(written)} put the block's "
-                       f"hits on a grid of {period:g} s, not a whole number of solver "
-                       f"steps of {step:g} s ({where}); the sample time and the offset "
-                       "must be multiples of the step")
+            what = f"{_written(node.spec.params.get(key))}{period:g} s"
+        message = (f"{what} is not a whole number of solver steps of {step:g} s "
+                   f"({where}); a sample time and its offset must be multiples of the "
+                   "step")
         raise DiagramError(message, file=node.file,
                            line=node.spec.param_lines.get(key, node.spec.line),
                            field=f"blocks.{'.'.join(path)}.{key}")

@@ -16,8 +16,11 @@ S-functions do (``mdlDerivatives``, ``mdlOutputs``, ``mdlUpdate``):
     Write all outputs, concatenated in declaration order, into ``y``, shape
     ``(n_outputs,)``.
 ``hold(t, x, u, p, xh)``
-    Write the new values of the *held* states at a sample hit ``t = k * sample_time``
-    into ``xh``, shape ``(n_held,)``. Only blocks with held states define it.
+    Write the new values of the *held* states at a sample hit ``t = offset + k *
+    sample_time`` into ``xh``, shape ``(n_held,)``, from the state before the hit and
+    the inputs at the hit. Only blocks with held states define it; the simulator
+    calls it at the block's hits only (sampled blocks:
+    :mod:`beltsync.primitives.sampled`).
 
 ``x`` is ``[continuous states, held states]`` and ``u`` is all inputs concatenated in
 declaration order. ``p`` is a named tuple of the block's parameters (``p.m1``), so the
@@ -78,8 +81,12 @@ class Primitive:
     inputs, outputs, states, held_states : tuple of Signal
     params : tuple of Parameter
     sample_time : str or None
-        Name of the parameter giving the period (s) of the sample hits at which held
-        states are updated; ``None`` if the block has none.
+        Name of the parameter (or derived value) giving the period (s) of the sample
+        hits at which held states are updated (-1: inherited, inf: constant, see
+        :mod:`beltsync.primitives.sampled`); ``None`` if the block has none.
+    sample_offset : str or None
+        Name of the parameter (or derived value) giving the time (s) of the first
+        hit; ``None``: hits from t = 0.
     derived : tuple of str
         Names of values computed once from the parameters when a block is made
         (:meth:`derive`), so that the functions called at every step need not
@@ -99,6 +106,7 @@ class Primitive:
     held_states: ClassVar[tuple[Signal, ...]] = ()
     params: ClassVar[tuple[Parameter, ...]] = ()
     sample_time: ClassVar[str | None] = None
+    sample_offset: ClassVar[str | None] = None
     derived: ClassVar[tuple[str, ...]] = ()
     analysis_params: ClassVar[tuple[str, ...]] = ()
     Params: ClassVar[type]
@@ -323,6 +331,13 @@ class Block:
         if self.type.sample_time is None or self.n_held == 0:
             return 0.0
         return float(getattr(self.params, self.type.sample_time))
+
+    @property
+    def sample_offset(self) -> float:
+        """Time (s) of the block's first sample hit; 0.0 without an offset."""
+        if self.type.sample_offset is None or self.n_held == 0:
+            return 0.0
+        return float(getattr(self.params, self.type.sample_offset))
 
     def input_slice(self, name: str) -> slice:
         """Where input `name` sits in ``u``."""

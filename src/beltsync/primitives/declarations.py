@@ -57,7 +57,7 @@ def signal_labels(name: str, size: int) -> list[str]:
 
 
 _DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
-            "bool", "choice", "text", "file")
+            "bool", "choice", "text", "file", "sample_time")
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,9 @@ class Parameter:
         One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
         ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``,
         ``file`` (text naming a file: in a diagram, a relative name is taken from the
-        folder of the file that writes it).
+        folder of the file that writes it), ``sample_time`` (a positive number Ts, a
+        pair ``[Ts, offset]`` with ``0 <= offset < Ts``, -1 for inherited or inf for
+        constant; always a read-only pair ``[Ts, offset]`` once coerced).
         Applies to every element of an array parameter.
     shape : tuple
         ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
@@ -128,6 +130,8 @@ class Parameter:
             raise ParameterError(f"{where}: expected true or false, got {value!r}")
         if isinstance(value, bool) or isinstance(value, str):
             raise ParameterError(f"{where}: expected a number, got {value!r}")
+        if self.domain == "sample_time":
+            return _sample_time(value, where)
         try:
             array = np.array(value, dtype=float)
         except (TypeError, ValueError):
@@ -184,3 +188,35 @@ class Parameter:
         if self.choices:
             out["choices"] = list(self.choices)
         return out
+
+
+def _sample_time(value: Any, where: str) -> np.ndarray:
+    """A sample time as the read-only pair ``[Ts, offset]``: from a positive number
+    Ts (offset 0), a pair ``[Ts, offset]`` (Ts positive and finite, ``0 <= offset <
+    Ts``), -1 (inherited) or inf (constant)."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    expected = ("expected a positive number Ts, a pair [Ts, offset], -1 (inherited) or "
+                f"inf (constant), got {value!r}")
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{where}: {expected}") from None
+    if array.ndim == 0:
+        ts = float(array)
+        if not (ts > 0 or ts == -1.0) or np.isnan(ts):
+            raise ParameterError(f"{where}: {expected}")
+        pair = np.array([ts, 0.0])
+    elif array.shape == (2,):
+        ts, offset = float(array[0]), float(array[1])
+        if not (np.isfinite(ts) and ts > 0):
+            raise ParameterError(f"{where}: the period Ts of [Ts, offset] must be a "
+                                 f"positive number, got {value!r}")
+        if not (np.isfinite(offset) and 0.0 <= offset < ts):
+            raise ParameterError(f"{where}: the offset of [Ts, offset] must be in [0, Ts) "
+                                 f"= [0, {ts:g}), got {value!r}")
+        pair = np.array([ts, offset])
+    else:
+        raise ParameterError(f"{where}: {expected}")
+    pair.setflags(write=False)
+    return pair

@@ -1,106 +1,43 @@
 """Discrete-time blocks: unit delay, discrete transfer function and state space,
 discrete integrator (the discrete PID is in :mod:`beltsync.primitives.discrete_pid`).
 
-Sample hits
------------
-Each block has a ``sample_time`` Ts (s) and an ``offset`` (s, ``0 <= offset < Ts``):
-its hits are ``t_k = offset + k Ts``, k = 0, 1, ... Every signal of the block is a
-difference equation in the samples ``u_k = u(t_k)``; the output holds ``y_k`` from
-``t_k`` until the next hit (no direct feedthrough: the output is a held state). All
-signals before the first hit are zero (the integral starts at ``initial``), so a
-block started at rest gives ``control.forced_response`` of the same discrete system.
+Every block here is a :class:`~beltsync.primitives.sampled.Sampled` block: its hits are
+``t_k = offset + k Ts`` (``sample_time`` as Simulink writes it: Ts, ``[Ts, offset]``,
+-1 inherited, inf constant), its ``hold`` is its difference equation in the samples
+``u_k = u(t_k)``, and its output holds ``y_k`` from ``t_k`` until the next hit. At a
+hit the blocks take their hits in the diagram's data order (outputs first, then the
+updates: :mod:`beltsync.sim.semantics`), so a block whose output feeds through its
+input (a transfer function with ``b0 != 0``, a state space with ``D != 0``, a
+backward-Euler or trapezoidal integrator) sees the sample its upstream sampled blocks
+computed at this same hit, as Simulink does. All signals before the first hit are
+zero (the integral starts at ``initial``), so a block started at rest gives
+``control.forced_response`` of the same discrete system.
 
-The simulator calls ``hold`` at every multiple of the derived ``hit_period`` (Ts, or
-Ts / q when ``offset / Ts = r / q``); ``hold`` computes at the block's own hits and
-keeps the held values unchanged at the others. Both Ts and ``hit_period`` must be whole
-numbers of the solver's step (the layout refuses them otherwise). Several rates may
-share a diagram: each block keeps its own.
-
-Inputs at a hit are the signals at ``t_k`` as they are just before the hit (the
-simulator's rule for every held state, also the zero-order hold's): exact for inputs
-computed from continuous states. A discrete block fed by another sampled block with a
-hit at the same instant sees that block's previous sample (one sample more delay than
-Simulink, which computes outputs in sorted order before the updates).
-
-Held state layout. A block whose difference equation is ``x_(k+1) = f(x_k, u_k)``,
-``y_k = g(x_k, u_k)`` keeps ``[next, y]``: at hit k, ``x_k`` is the stored ``next``,
-``y_k = g(x_k, u_k)`` is stored for the output and ``next`` becomes ``f(x_k, u_k)``.
+Both Ts and the offset must be whole numbers of the solver's step (the diagram's
+check refuses them otherwise). Several rates may share a diagram: each block keeps
+its own.
 """
 
 from __future__ import annotations
 
-from fractions import Fraction
+import dataclasses
 
 import numpy as np
 
 from beltsync.errors import ParameterError
-from beltsync.primitives.base import Parameter, Primitive, Signal, register, sample_index
+from beltsync.primitives.base import Parameter, Signal, register
 from beltsync.primitives.linear import StateSpace
-from beltsync.primitives.math import BroadcastParameter, Elementwise, element, sized
+from beltsync.primitives.math import BroadcastParameter, element, sized
+from beltsync.primitives.sampled import (SAMPLING_DERIVED, SAMPLING_PARAMS, Sampled,
+                                         SampledElementwise)
 
-__all__ = ["sampling", "is_hit", "keep_held", "Sampled", "method_code", "UnitDelay",
-           "DiscreteTransferFunction", "DiscreteStateSpace", "DiscreteIntegrator",
-           "METHODS", "FORWARD_EULER", "BACKWARD_EULER", "TRAPEZOIDAL",
-           "SAMPLING_PARAMS", "SAMPLING_DERIVED"]
-
-#: Largest denominator q of offset / sample_time = r / q (offsets are simple fractions).
-_MAX_PHASES = 1000
+__all__ = ["method_code", "UnitDelay", "DiscreteTransferFunction", "DiscreteStateSpace",
+           "DiscreteIntegrator", "METHODS", "FORWARD_EULER", "BACKWARD_EULER",
+           "TRAPEZOIDAL", "feeding_through"]
 
 #: Integration methods of the discrete PID and integrator, as their derived codes.
 METHODS = ("forward_euler", "backward_euler", "trapezoidal")
 FORWARD_EULER, BACKWARD_EULER, TRAPEZOIDAL = 0, 1, 2
-
-SAMPLING_PARAMS = (
-    Parameter("sample_time", None, "s", "period Ts of the block's sample hits (no "
-              "default: a modelling choice)", "positive"),
-    Parameter("offset", 0.0, "s", "time of the first hit, 0 <= offset < sample_time",
-              "nonnegative"),
-)
-#: Derived sampling values: the period of the simulator's calls of ``hold``, the calls
-#: per hit, and the call index of the first hit.
-SAMPLING_DERIVED = ("hit_period", "ratio", "phase")
-
-
-def sampling(p) -> dict:
-    """The derived sampling values of parameters `p` (``sample_time``, ``offset``).
-
-    Returns
-    -------
-    dict
-        ``hit_period`` (s): ``sample_time / q``, where ``offset / sample_time = r / q``
-        in lowest terms (q = 1 without offset); ``ratio`` = q; ``phase`` = r.
-
-    Raises
-    ------
-    ParameterError
-        If ``offset >= sample_time``, or ``offset / sample_time`` is not a fraction
-        r / q with q <= 1000.
-    """
-    ts, offset = float(p.sample_time), float(p.offset)
-    if offset >= ts:
-        raise ParameterError(f"parameter 'offset' = {offset!r} must be less than "
-                             f"parameter 'sample_time' = {ts!r}")
-    if offset == 0.0:
-        return {"hit_period": ts, "ratio": 1, "phase": 0}
-    fraction = Fraction(offset / ts).limit_denominator(_MAX_PHASES)
-    if abs(float(fraction) - offset / ts) > 1e-9:
-        raise ParameterError(f"parameter 'offset' = {offset!r} is not a simple fraction "
-                             f"r/q (q <= {_MAX_PHASES}) of sample_time = {ts!r}")
-    return {"hit_period": ts / fraction.denominator, "ratio": fraction.denominator,
-            "phase": fraction.numerator}
-
-
-def is_hit(t, p) -> bool:
-    """Whether time `t` (s), a multiple of ``p.hit_period``, is one of the block's hits
-    ``offset + k sample_time``, k >= 0."""
-    m = sample_index(t, p.hit_period)
-    return m >= p.phase and (m - p.phase) % p.ratio == 0
-
-
-def keep_held(x, start, xh) -> None:
-    """Not a hit: every held value stays (``x[start:]`` are the held states)."""
-    for j in range(xh.size):
-        xh[j] = x[start + j]
 
 
 def _frozen(a) -> np.ndarray:
@@ -109,33 +46,27 @@ def _frozen(a) -> np.ndarray:
     return a
 
 
-class Sampled(Elementwise):
-    """Base of element-by-element sampled blocks: the sampling derived values."""
-
-    sample_time = "hit_period"
-    derived = SAMPLING_DERIVED
-
-    @classmethod
-    def derive(cls, p) -> dict:
-        return sampling(p)
-
-
 def method_code(method: str) -> int:
     """The derived code of an integration method (its index in METHODS)."""
     return METHODS.index(method)
 
 
+def feeding_through(signal: Signal, direct: bool) -> Signal:
+    """`signal` declaring feedthrough from ``u`` at a hit if `direct`, else none."""
+    return dataclasses.replace(signal, feedthrough=("u",) if direct else ())
+
+
 # -- unit delay ----------------------------------------------------------------------
 @register
-class UnitDelay(Sampled):
+class UnitDelay(SampledElementwise):
     """Delay each element by one sample: y_k = u_(k-1), y_0 = initial (z^-1)."""
 
     type_name = "unit_delay"
     inputs = (Signal("u", description="signal to delay"),)
     outputs = (Signal("y", description="u at the previous hit (initial at the first)"),)
     held_states = (
-        Signal("y_held", description="output y_k", initial="initial"),
         Signal("next", description="u_k, the output of the next hit", initial="initial"),
+        Signal("y_held", description="output y_k", initial="initial"),
     )
     params = (
         BroadcastParameter("initial", 0.0, description="output before and at the first "
@@ -148,20 +79,11 @@ class UnitDelay(Sampled):
 
     @staticmethod
     def hold(t, x, u, p, xh):
-        """[y_k, next] = [next, u_k] at a hit, shape (2 n,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
+        """[next, y_k] = [u_k, next] at a hit, shape (2 n,)."""
         n = u.size
         for i in range(n):
-            xh[i] = x[n + i]
-            xh[n + i] = u[i]
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (n,)."""
-        for i in range(y.size):
-            y[i] = x[i]
+            xh[n + i] = x[i]
+            xh[i] = u[i]
 
 
 # -- discrete transfer function ------------------------------------------------------
@@ -176,13 +98,14 @@ def _z_polynomials(num, den):
 
 
 @register
-class DiscreteTransferFunction(Primitive):
+class DiscreteTransferFunction(Sampled):
     """Discrete transfer function: Y(z) = (b0 + b1 z^-1 + ...) / (a0 + a1 z^-1 + ...) U(z).
 
     Difference equation ``a0 y_k = sum_j b_j u_(k-j) - sum_(j>=1) a_j y_(k-j)``,
     realised in transposed direct form II (as ``scipy.signal.lfilter``): with N + 1
     the longer polynomial's length and both over a0, ``y_k = b0 u_k + w_0``,
-    ``w_j <- b_(j+1) u_k - a_(j+1) y_k + w_(j+1)`` (w_N = 0). Starts at rest.
+    ``w_j <- b_(j+1) u_k - a_(j+1) y_k + w_(j+1)`` (w_N = 0). Starts at rest. The
+    output feeds through the input at a hit when ``b0 != 0``.
     """
 
     type_name = "discrete_transfer_function"
@@ -199,7 +122,6 @@ class DiscreteTransferFunction(Primitive):
                   "powers of z^-1), a0 != 0", shape=("*",)),
         *SAMPLING_PARAMS,
     )
-    sample_time = "hit_period"
     derived = SAMPLING_DERIVED + ("b", "a")
 
     @classmethod
@@ -213,7 +135,11 @@ class DiscreteTransferFunction(Primitive):
     @classmethod
     def derive(cls, p) -> dict:
         b, a = _z_polynomials(p.num, p.den)
-        return {**sampling(p), "b": _frozen(b), "a": _frozen(a)}
+        return {**super().derive(p), "b": _frozen(b), "a": _frozen(a)}
+
+    @classmethod
+    def output_signals(cls, p):
+        return (feeding_through(cls.outputs[0], p.num[0] != 0.0),)
 
     @classmethod
     def held_signals(cls, p):
@@ -224,9 +150,6 @@ class DiscreteTransferFunction(Primitive):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[w, y_k] after hit k, shape (N + 1,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
         order = p.b.size - 1
         w0 = x[0] if order else 0.0
         yk = p.b[0] * u[0] + w0
@@ -235,19 +158,15 @@ class DiscreteTransferFunction(Primitive):
             xh[j] = p.b[j + 1] * u[0] - p.a[j + 1] * yk + later
         xh[order] = yk
 
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (1,)."""
-        y[0] = x[p.b.size - 1]
-
 
 # -- discrete state space ------------------------------------------------------------
 @register
-class DiscreteStateSpace(Primitive):
+class DiscreteStateSpace(Sampled):
     """Discrete state space: x_(k+1) = A x_k + B u_k, y_k = C x_k + D u_k.
 
     ``x_0 = initial``; before the first hit the output is ``C x_0``. Shapes as for
-    ``state_space`` (u has the columns of B, y the rows of C).
+    ``state_space`` (u has the columns of B, y the rows of C). The output feeds
+    through the input at a hit when ``D != 0``.
     """
 
     type_name = "discrete_state_space"
@@ -258,7 +177,6 @@ class DiscreteStateSpace(Primitive):
         Signal("y_held", description="output y_k"),
     )
     params = StateSpace.params + SAMPLING_PARAMS
-    sample_time = "hit_period"
     derived = SAMPLING_DERIVED + ("D_full",)
 
     @classmethod
@@ -267,7 +185,7 @@ class DiscreteStateSpace(Primitive):
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {**sampling(p), **StateSpace.derive(p)}
+        return {**super().derive(p), **StateSpace.derive(p)}
 
     @classmethod
     def input_signals(cls, p):
@@ -275,7 +193,8 @@ class DiscreteStateSpace(Primitive):
 
     @classmethod
     def output_signals(cls, p):
-        return (sized(cls.outputs[0], p.C.shape[0]),)
+        direct = bool(np.any(StateSpace.derive(p)["D_full"] != 0.0))
+        return (feeding_through(sized(cls.outputs[0], p.C.shape[0]), direct),)
 
     @classmethod
     def held_signals(cls, p):
@@ -291,9 +210,6 @@ class DiscreteStateSpace(Primitive):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[x_(k+1), y_k] at a hit, shape (n + rows of C,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
         n, rows = p.A.shape[0], p.C.shape[0]
         for r in range(rows):
             acc = 0.0
@@ -310,31 +226,25 @@ class DiscreteStateSpace(Primitive):
                 acc += p.B[r, c] * u[c]
             xh[r] = acc
 
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (rows of C,)."""
-        n = p.A.shape[0]
-        for r in range(y.size):
-            y[r] = x[n + r]
-
 
 # -- discrete integrator -------------------------------------------------------------
 @register
-class DiscreteIntegrator(Sampled):
+class DiscreteIntegrator(SampledElementwise):
     """Discrete integrator of each element, y_k = y_(k-1) + K Ts * (increment).
 
     Increments: forward Euler ``u_(k-1)``, backward Euler ``u_k``, trapezoidal
     ``(u_k + u_(k-1)) / 2``; with ``y_(-1) = initial`` and ``u_(-1) = 0``, that is
     ``control.c2d(K/s, Ts, method)`` (``euler``, ``backward_diff``, ``tustin``) started
-    at rest, plus ``initial``.
+    at rest, plus ``initial``. The output feeds through the input at a hit with
+    backward Euler and trapezoidal.
     """
 
     type_name = "discrete_integrator"
     inputs = (Signal("u", description="integrand"),)
     outputs = (Signal("y", description="integral y_k, held between hits"),)
     held_states = (
-        Signal("y_held", description="integral y_k", initial="initial"),
         Signal("u_previous", description="the input at the previous hit"),
+        Signal("y_held", description="integral y_k", initial="initial"),
     )
     params = (
         BroadcastParameter("K", 1.0, description="gain", shape=("*",)),
@@ -347,31 +257,28 @@ class DiscreteIntegrator(Sampled):
         *SAMPLING_PARAMS,
     )
     derived = SAMPLING_DERIVED + ("method_code",)
+    uses_period = True
     _VALUES = ("K", "initial")
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {**sampling(p), "method_code": method_code(p.method)}
+        return {**super().derive(p), "method_code": method_code(p.method)}
+
+    @classmethod
+    def output_signals(cls, p):
+        return tuple(feeding_through(s, p.method != "forward_euler")
+                     for s in super().output_signals(p))
 
     @staticmethod
     def hold(t, x, u, p, xh):
-        """[y_k, u_k] at a hit, shape (2 n,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
+        """[u_k, y_k] at a hit, shape (2 n,)."""
         n = u.size
         for i in range(n):
             if p.method_code == FORWARD_EULER:
-                increment = x[n + i]
+                increment = x[i]
             elif p.method_code == BACKWARD_EULER:
                 increment = u[i]
             else:
-                increment = 0.5 * (u[i] + x[n + i])
-            xh[i] = x[i] + element(p.K, i) * p.sample_time * increment
-            xh[n + i] = u[i]
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (n,)."""
-        for i in range(y.size):
-            y[i] = x[i]
+                increment = 0.5 * (u[i] + x[i])
+            xh[n + i] = x[n + i] + element(p.K, i) * p.period * increment
+            xh[i] = u[i]

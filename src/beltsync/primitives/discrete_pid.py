@@ -1,6 +1,6 @@
 """The discrete PID: parallel form, three integration methods, output limits and
-anti-windup; sampled as the blocks of :mod:`beltsync.primitives.discrete` (see there
-for the sample hits and the held-state layout)."""
+anti-windup; a :class:`~beltsync.primitives.sampled.Sampled` block (see there for the
+sample hits and the held-state layout)."""
 
 from __future__ import annotations
 
@@ -9,9 +9,10 @@ import numpy as np
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Signal, register
 from beltsync.primitives.discrete import (BACKWARD_EULER, FORWARD_EULER, METHODS,
-                                          SAMPLING_DERIVED, SAMPLING_PARAMS, Sampled,
-                                          is_hit, keep_held, method_code, sampling)
+                                          feeding_through, method_code)
 from beltsync.primitives.math import BroadcastParameter, element
+from beltsync.primitives.sampled import (SAMPLING_DERIVED, SAMPLING_PARAMS,
+                                         SampledElementwise)
 
 __all__ = ["ANTI_WINDUP", "DiscretePID"]
 
@@ -20,7 +21,7 @@ _CLAMPING, _BACK_CALCULATION = 1, 2
 
 
 @register
-class DiscretePID(Sampled):
+class DiscretePID(SampledElementwise):
     """Discrete PID of each element: kp + ki I(z) + kd / (tf + I(z)), limits, anti-windup.
 
     I(z) is the method's discrete integrator Ts/(z-1), Ts z/(z-1) or Ts (z+1)/(2 (z-1)).
@@ -41,7 +42,9 @@ class DiscretePID(Sampled):
     Anti-windup (with ``limit_output``): ``clamping`` keeps ``i_k = i_(k-1)`` at a hit
     where ``v_k`` is beyond a limit and the integral's increment pushes further out;
     ``back_calculation`` feeds the previous hit's excess ``y - v`` back into the
-    integral with gain ``kb``. Unlimited and linear, the block is
+    integral with gain ``kb``. The output feeds through the error at a hit unless
+    ``kp``, ``kd`` are zero and the integral is forward Euler. Unlimited and linear,
+    the block is
     ``control.c2d(kp + ki/s + kd s/(tf s + 1), Ts, method)`` (``euler``,
     ``backward_diff``, ``tustin``) started at rest.
     """
@@ -84,6 +87,7 @@ class DiscretePID(Sampled):
         *SAMPLING_PARAMS,
     )
     derived = SAMPLING_DERIVED + ("method_code", "windup_code")
+    uses_period = True
     _VALUES = ("kp", "ki", "kd", "tf", "lower", "upper", "kb", "initial_integral")
 
     @classmethod
@@ -97,24 +101,28 @@ class DiscretePID(Sampled):
                                  "limit_output: true")
         derivative = np.broadcast_to(p.kd, (cls.size(p),)) != 0
         tf = np.broadcast_to(p.tf, derivative.shape)
-        if p.method == "forward_euler" and np.any(derivative & (p.sample_time >= 2 * tf)):
+        ts = float(p.sample_time[0])
+        if p.method == "forward_euler" and np.any(derivative & (ts >= 2 * tf)):
             raise ParameterError(f"parameter 'tf' = {np.asarray(p.tf).tolist()!r}: the "
                                  "forward-Euler derivative filter is unstable unless "
-                                 f"tf > sample_time / 2 = {p.sample_time / 2:g} s")
+                                 f"tf > sample_time / 2 = {ts / 2:g} s")
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {**sampling(p), "method_code": method_code(p.method),
+        return {**super().derive(p), "method_code": method_code(p.method),
                 "windup_code": ANTI_WINDUP.index(p.anti_windup)}
+
+    @classmethod
+    def output_signals(cls, p):
+        direct = (np.any(np.asarray(p.kp) != 0) or np.any(np.asarray(p.kd) != 0)
+                  or (p.method != "forward_euler" and np.any(np.asarray(p.ki) != 0)))
+        return tuple(feeding_through(s, bool(direct)) for s in super().output_signals(p))
 
     @staticmethod
     def hold(t, x, u, p, xh):
         """[i_k, d_k, e_k, y_k - v_k, y_k] at a hit, shape (5 n,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
         n = u.size
-        ts = p.sample_time
+        ts = p.period
         for i in range(n):
             e, e_prev = u[i], x[2 * n + i]
             ki, kd, tf = element(p.ki, i), element(p.kd, i), element(p.tf, i)
@@ -145,10 +153,3 @@ class DiscretePID(Sampled):
             xh[2 * n + i] = e
             xh[3 * n + i] = out - v
             xh[4 * n + i] = out
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (n,)."""
-        n = y.size
-        for i in range(n):
-            y[i] = x[4 * n + i]

@@ -18,6 +18,7 @@ import numpy as np
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register, sample_index
 from beltsync.primitives.math import BroadcastParameter, Elementwise, element, sized
+from beltsync.primitives.sampled import SAMPLING_PARAMS, SampledElementwise
 
 __all__ = [
     "mix64", "uniform_unit", "uniform_unit_into", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
@@ -261,25 +262,24 @@ class UniformNoise(Elementwise):
 
 
 @register
-class ZeroOrderHold(Elementwise):
-    """Sample the input at the hits ``t_k = k * sample_time`` and hold it.
+class ZeroOrderHold(SampledElementwise):
+    """Sample the input at the hits ``t_k = offset + k Ts`` and hold it.
 
-    The output is the held state alone (no direct feedthrough): ``y = initial`` until
-    the simulator's first call of ``hold``, then ``y(t) = u(t_k)`` for
-    ``t_k <= t < t_(k+1)``. Whether the first hit is at t = 0 is the simulator's rule.
+    ``y = initial`` until the first hit, then ``y(t) = u(t_k)`` for ``t_k <= t <
+    t_(k+1)``. The output feeds through the input at a hit (Simulink's Zero-Order
+    Hold has direct feedthrough): a block downstream sampled at the same instant
+    sees ``u(t_k)`` at once (:mod:`beltsync.sim.semantics`, rule 1).
     """
 
     type_name = "zero_order_hold"
     inputs = (Signal("u", description="signal to sample"),)
-    outputs = (Signal("y", description="u at the latest sample hit"),)
+    outputs = (Signal("y", description="u at the latest sample hit", feedthrough=("u",)),)
     held_states = (Signal("value", description="u at the latest sample hit",
                           initial="initial"),)
-    sample_time = "sample_time"
     params = (
-        Parameter("sample_time", None, unit="s", description="sampling period",
-                  domain="positive"),
         _value("initial", 0.0, "output before the first sample hit (unit of u)"),
         _SIZE,
+        *SAMPLING_PARAMS,
     )
 
     _VALUES = ("initial",)
@@ -289,9 +289,3 @@ class ZeroOrderHold(Elementwise):
         """New held value: the input now, shape (n,)."""
         for i in range(xh.size):
             xh[i] = u[i]
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = held value, shape (n,)."""
-        for i in range(y.size):
-            y[i] = x[i]

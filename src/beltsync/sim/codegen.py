@@ -11,7 +11,8 @@ numba:
   signal, and the state updates, depend on;
 - ``updates_into(t, x, u, P, y, w, dx)``: every ``update``, from the signals in ``y``;
 - ``signals`` and ``derivatives``: the same returning new arrays (for Python callers);
-- ``hold_into(n, ...)``: the sample-hit updates of step ``n``;
+- ``hold_into(n, ...)``: the sample hits of step ``n`` (outputs in data order, then
+  updates: :mod:`beltsync.sim.semantics`, rule 1);
 - for a diagram with marked algebraic loops, ``loop_eval_G`` and ``loop_solve_G`` per
   loop group (the Newton solve of :mod:`beltsync.sim.loops`, called in the group's
   place of every evaluation above) and that module's helpers;
@@ -240,16 +241,30 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
                         "else np.nan")
                     m += 1
 
-    def local_evaluation(cone=None):
+    def hit_call(i, local):
+        """Leaf `i`'s ``hold`` at its hit (``hit_i``): from its state before the hit
+        in ``x`` and its inputs in `local`, into its held states in ``xh``."""
+        xs, hs = layout.state_slice(i), layout.held_slice(i)
+        return [f"    if hit_{i}:",
+                f"        HOLD_{i}(t, x[{xs.start}:{xs.stop}], {local}, P[{i}], "
+                f"xh[{hs.start}:{hs.stop}])"]
+
+    def local_evaluation(cone=None, holds=()):
         """The outputs in feedthrough order (with `cone`, only those ``(leaf, port)``
         in it), each leaf's inputs and outputs in local vectors ``w_i``, ``y_i``;
-        returns the lines and the leaves evaluated."""
-        body, leaves = [], []
+        returns the lines and the leaves evaluated. With `holds` (the leaves whose
+        hits are taken: semantics rule 1), the outputs are those of the state ``xh``
+        and each of those leaves takes its hit where its first output comes."""
+        body, leaves, state, pending = [], [], "xh" if holds else "x", set(holds)
         for entry in flat.order:
             if isinstance(entry, LoopGroup):
                 if cone is None or any(node in cone for node in entry.nodes):
+                    for i, _ in entry.members:      # a loop's sampled members first
+                        if i in pending:
+                            pending.discard(i)
+                            body += local_gather(i) + hit_call(i, f"w_{i}")
                     body.append(f"    # {entry.describe()}")
-                    body.append(f"    loop_solve_{entry.index}(t, x, u, P, "
+                    body.append(f"    loop_solve_{entry.index}(t, {state}, u, P, "
                                 f"{loop_vectors(entry)})")
                     leaves += [i for i, _ in entry.members]
                 continue
@@ -263,7 +278,11 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
             # inputs not yet current) are written again when their group comes
             body.append(f"    # {flat.leaves[i].path}: {', '.join(wanted)}")
             body += local_gather(i)
-            body.append(f"    OUT_{i}(t, x[{xs.start}:{xs.stop}], w_{i}, P[{i}], y_{i})")
+            if i in pending:
+                pending.discard(i)
+                body += hit_call(i, f"w_{i}")
+            body.append(f"    OUT_{i}(t, {state}[{xs.start}:{xs.stop}], w_{i}, P[{i}], "
+                        f"y_{i})")
             body += restore.get(i, [])
         return body, leaves
 
@@ -324,35 +343,51 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
               "    dx = np.zeros(N_STATES)",
               "    derivative_into(t, x, u, P, y, w, dx)",
               "    return dx"]
-    # holds: all hits of step n use the signals at t_n before any of them; the new
-    # values go to xh (a state-sized buffer) first
-    # (the signals are evaluated in local vectors, so every held leaf gathers its
-    # inputs from y afresh)
-    lines += ["", "", INLINED, "def hold_into(n, t, x, u, P, y, w, xh):"]
-    if layout.held:
-        if any(flat.leaves[h.leaf].block.n_inputs for h in layout.held):
-            lines.append("    signals_into(t, x, u, P, y, w)")
-            for held in layout.held:
-                lines += gather(held.leaf)
-        lines.append("    hit = False")
-        for held in layout.held:
-            i = held.leaf
-            xs, hs = layout.state_slice(i), layout.held_slice(i)
-            lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        HOLD_{i}(t, x[{xs.start}:{xs.stop}], {inputs(i)}, P[{i}], "
-                         f"xh[{hs.start}:{hs.stop}])")
-            lines.append("        hit = True")
-        for held in layout.held:
-            i = held.leaf
-            hs = layout.held_slice(i)
-            lines.append(f"    if n % {held.period_steps} == 0:")
-            lines.append(f"        for m in range({hs.start}, {hs.stop}):")
-            lines.append("            x[m] = xh[m]")
-        lines.append("    return hit")
-    else:
-        lines.append("    return False")
+    lines += _hold_function(flat, layout, local_evaluation, local_vectors, copy_out,
+                            gather, inputs, hit_call)
     lines += ["", ""] + _step_loop_text()
     return "\n".join(lines) + "\n"
+
+
+def _hold_function(flat, layout, local_evaluation, local_vectors, copy_out, gather,
+                   inputs, hit_call) -> list:
+    """``hold_into(n, t, x, u, P, y, w, xh)``: the sample hits of step ``n`` by rule 1
+    of :mod:`beltsync.sim.semantics` (:func:`~beltsync.sim.semantics.take_hits`), as
+    one pass: ``xh`` starts as the state; the leaves without inputs take their hits
+    (they read no signal); if a leaf with inputs has a hit, the outputs are evaluated
+    in data order on ``xh``, each such leaf taking its hit where its first output
+    comes, then every one of them takes it again from the signals at ``t`` now
+    complete (into ``y``); the new held values go to ``x``."""
+    lines = ["", "", INLINED, "def hold_into(n, t, x, u, P, y, w, xh):"]
+    if not layout.held:
+        return lines + ["    return False"]
+    held = [h.leaf for h in layout.held]
+    for h in layout.held:
+        lines.append(f"    hit_{h.leaf} = {h.condition()}")
+    lines += [f"    if not ({' or '.join(f'hit_{i}' for i in held)}):",
+              "        return False",
+              "    for m in range(x.size):",
+              "        xh[m] = x[m]"]
+    reading = [i for i in held if flat.leaves[i].block.n_inputs]
+    for i in held:
+        if i not in reading:
+            lines += hit_call(i, inputs(i))
+    if reading:
+        body, leaves = local_evaluation(holds=reading)
+        lines.append(f"    if {' or '.join(f'hit_{i}' for i in reading)}:")
+        inner = local_vectors(leaves) + body
+        inner += ["    for j in range(u.size):", "        y[N_OUT + j] = u[j]"]
+        inner += copy_out(leaves)
+        for i in reading:
+            inner += gather(i)
+            inner += hit_call(i, inputs(i))
+        lines += ["    " + line for line in inner]
+    for i in held:
+        hs = layout.held_slice(i)
+        lines += [f"    if hit_{i}:",
+                  f"        for m in range({hs.start}, {hs.stop}):",
+                  "            x[m] = xh[m]"]
+    return lines + ["    return True"]
 
 
 def _loop_functions(flat, layout, groups, source, vectors) -> list:

@@ -43,6 +43,7 @@ from beltsync.sim.layout import Layout
 from beltsync.sim.loops import ARITHMETIC_ERRORS, PythonLoop, group_offsets, memory_size
 from beltsync.sim.loops import arithmetic_failure as _arithmetic
 from beltsync.sim.loops import call_block as _call
+from beltsync.sim.semantics import take_hits
 
 __all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
@@ -139,11 +140,11 @@ class PythonEngine:
         return dx
 
     def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
-        x = np.array(x, dtype=float)
+        """The state after the sample hits of `leaves` (in data order) at `t`: the
+        rule of :func:`beltsync.sim.semantics.take_hits`, on this engine's signals."""
         with quiet():
-            y = self.signals(t, x, u)
-            self._hold_leaves(t, x, y, leaves)
-        return x
+            return take_hits(t, x, u, leaves, self.signals, self._hold_block,
+                             self._reads_signals)
 
     # -- in place: what the step loop calls -------------------------------------------
 
@@ -192,23 +193,23 @@ class PythonEngine:
                     raise
                 dx[cs] = np.nan
 
-    def _hold_leaves(self, t, x, y, leaves) -> None:
-        """Replace the held states of `leaves` in `x`, all from the signals `y`."""
+    def _reads_signals(self, i: int) -> bool:
+        return self.layout.flat.leaves[i].block.n_inputs > 0
+
+    def _hold_block(self, i: int, t: float, x, y, x_new) -> None:
+        """Leaf `i`'s ``hold`` from its state in `x` and its inputs in `y` (None for a
+        leaf without inputs) into its held states in `x_new`."""
         layout = self.layout
-        new = []
-        for i in leaves:
-            block = layout.flat.leaves[i].block
-            held = np.full(block.n_held, np.nan)
-            try:
-                block.type.hold(t, x[layout.state_slice(i)], y[layout.gathers[i]],
-                                block.params, held)
-            except ARITHMETIC_ERRORS as error:
-                if not _arithmetic(error):
-                    raise
-                held[:] = np.nan
-            new.append((layout.held_slice(i), held))
-        for where, held in new:
-            x[where] = held
+        block = layout.flat.leaves[i].block
+        held = np.full(block.n_held, np.nan)
+        u = y[layout.gathers[i]] if y is not None else np.zeros(0)
+        try:
+            block.type.hold(t, x[layout.state_slice(i)], u, block.params, held)
+        except ARITHMETIC_ERRORS as error:
+            if not _arithmetic(error):
+                raise
+            held[:] = np.nan
+        x_new[layout.held_slice(i)] = held
 
     def _u(self, t, u):
         return u if self.inputs is None else self.inputs(t)
@@ -221,8 +222,7 @@ class PythonEngine:
             hits = [h.leaf for h in layout.hits(n)]
             if not hits:
                 return False
-            self.signals_into(t, x, u, P, y, w)
-            self._hold_leaves(t, x, y, hits)
+            x[:] = self.hold(t, x, self._u(t, u), hits)
             return True
 
         def updates_into(t, x, u, P, y, w, dx):

@@ -24,15 +24,35 @@ from beltsync.diagram.flatten import FlatModel, flatten
 from beltsync.diagram.resolve import Model, SignalPath
 from beltsync.errors import SimulationError
 
-__all__ = ["Layout", "HeldBlock", "make_layout"]
+__all__ = ["Layout", "HeldBlock", "make_layout", "hit_order", "held_blocks", "inherited_from"]
 
 
 @dataclass(frozen=True)
 class HeldBlock:
-    """A leaf with held states, updated every `period_steps` steps."""
+    """A leaf with held states: its hits are the steps ``n = offset_steps + k *
+    period_steps``, k = 0, 1, ...; ``period_steps == 0`` is a constant sample time
+    (one hit, at step ``offset_steps`` = 0)."""
 
     leaf: int
     period_steps: int
+    offset_steps: int = 0
+
+    def hit(self, n: int) -> bool:
+        """Whether step `n` is one of the block's hits."""
+        if n < self.offset_steps:
+            return False
+        if self.period_steps == 0:
+            return n == self.offset_steps
+        return (n - self.offset_steps) % self.period_steps == 0
+
+    def condition(self) -> str:
+        """:meth:`hit` as the text of a Python expression in ``n``."""
+        if self.period_steps == 0:
+            return f"n == {self.offset_steps}"
+        if self.offset_steps == 0:
+            return f"n % {self.period_steps} == 0"
+        return (f"n >= {self.offset_steps} and (n - {self.offset_steps}) % "
+                f"{self.period_steps} == 0")
 
 
 @dataclass
@@ -47,7 +67,7 @@ class Layout:
     input_offsets: dict          # diagram input name -> offset in y
     n_signals: int
     gathers: list                # leaf i's input vector is y[gathers[i]]
-    held: list                   # HeldBlock per leaf with held states
+    held: list                   # HeldBlock per leaf with held states, in data order
     log: dict                    # label -> (index array into y, size)
 
     @property
@@ -88,8 +108,108 @@ class Layout:
         return np.concatenate(parts) if parts else np.zeros(0)
 
     def hits(self, n: int) -> list:
-        """The held blocks with a sample hit at step `n`."""
-        return [h for h in self.held if n % h.period_steps == 0]
+        """The held blocks with a sample hit at step `n`, in the diagram's data order
+        (:func:`hit_order`)."""
+        return [h for h in self.held if h.hit(n)]
+
+
+def hit_order(flat: FlatModel) -> list:
+    """The leaves with held states in the diagram's data order: each where its first
+    output comes in :meth:`FlatModel.steps` (the evaluation order ``beltsync check``
+    prints), then those without outputs in file order. At a step with hits, the hits
+    are taken in this order (:mod:`beltsync.sim.semantics`, rule 1), so a sampled
+    block with feedthrough sees what the sampled blocks upstream computed at this hit.
+    """
+    order = list(dict.fromkeys(i for i, _ in flat.steps()))
+    order += [i for i in range(len(flat.leaves)) if i not in order]
+    return [i for i in order if flat.leaves[i].block.n_held]
+
+
+def _whole(value: float, step: float) -> int | None:
+    """`value` (s) as a whole number of steps, or None if it is not one."""
+    steps = value / step
+    whole = int(round(steps))
+    if whole < 0 or not math.isclose(steps, whole, rel_tol=1e-9, abs_tol=1e-12):
+        return None
+    return whole
+
+
+def held_blocks(flat: FlatModel, step: float, file: str | None = None) -> list:
+    """A :class:`HeldBlock` per leaf with held states and a sample time, in data order
+    (:func:`hit_order`), its hits in steps of `step` seconds.
+
+    A sample time of -1 (inherited) takes the hits of the sampled blocks that drive
+    the block, found upstream through blocks without states (:func:`inherited_from`);
+    inf (constant) is one hit, at t = 0.
+
+    Raises
+    ------
+    SimulationError
+        If a period or offset is not a whole number of steps, or an inherited sample
+        time has no sampled block driving it, or drivers with different hits.
+    """
+    own, inherited = {}, []
+    for i in hit_order(flat):
+        block = flat.leaves[i].block
+        period = block.sample_period
+        if period == 0.0:
+            continue
+        if period == -1.0:
+            inherited.append(i)
+            continue
+        if math.isinf(period):
+            own[i] = HeldBlock(i, 0, 0)
+            continue
+        steps, offset = _whole(period, step), _whole(block.sample_offset, step)
+        if not steps or offset is None:
+            raise SimulationError(f"block {flat.leaves[i].path!r}: sample time "
+                                  f"{period:g} s (offset {block.sample_offset:g} s) is not "
+                                  f"a whole number of steps of {step:g} s", file=file)
+        own[i] = HeldBlock(i, steps, offset)
+    for _ in range(len(inherited)):              # chains of inherited blocks
+        for i in [i for i in inherited if i not in own]:
+            drivers = inherited_from(flat, i)
+            if all(j in own for j in drivers) and drivers:
+                timings = {(own[j].period_steps, own[j].offset_steps) for j in drivers}
+                if len(timings) > 1:
+                    leaf = flat.leaves[i]
+                    raise SimulationError(
+                        f"block {leaf.path!r}: sample_time -1 (inherited), but the "
+                        "sampled blocks driving it sample at different times ("
+                        + ", ".join(flat.leaves[j].path for j in sorted(drivers))
+                        + "): give it a sample time of its own", file=leaf.file,
+                        line=leaf.line, field=f"blocks.{leaf.path}.sample_time")
+                period, offset = timings.pop()
+                own[i] = HeldBlock(i, period, offset)
+    for i in inherited:
+        if i not in own:
+            leaf = flat.leaves[i]
+            raise SimulationError(f"block {leaf.path!r}: sample_time -1 (inherited), but no "
+                                  "sampled block drives it (through blocks without "
+                                  "states): give it a sample time of its own",
+                                  file=leaf.file, line=leaf.line,
+                                  field=f"blocks.{leaf.path}.sample_time")
+    return [own[i] for i in hit_order(flat) if i in own]
+
+
+def inherited_from(flat: FlatModel, i: int) -> set:
+    """The leaves with a sample time that leaf `i` inherits its hits from: the leaves
+    with held states reached upstream from its inputs through leaves without states
+    (a leaf with continuous states, or a diagram input, ends a path without a
+    driver)."""
+    found, seen = set(), set()
+    stack = [s[1] for s in flat.sources[i] if s[0] == "out"]
+    while stack:
+        j = stack.pop()
+        if j in seen:
+            continue
+        seen.add(j)
+        block = flat.leaves[j].block
+        if block.n_held and block.sample_period != 0.0:
+            found.add(j)
+        elif block.n_states == 0:
+            stack.extend(s[1] for s in flat.sources[j] if s[0] == "out")
+    return found
 
 
 def make_layout(model: Model, step: float, flat: FlatModel | None = None) -> Layout:
@@ -115,17 +235,7 @@ def make_layout(model: Model, step: float, flat: FlatModel | None = None) -> Lay
         index = [int(y_offsets[s[1]]) + s[2] if s[0] == "out" else input_offsets[s[1]] + s[2]
                  for s in row]
         gathers.append(np.array(index, dtype=np.int64))
-    held = []
-    for i, leaf in enumerate(leaves):
-        period = leaf.block.sample_period
-        if leaf.block.n_held == 0 or period == 0.0:
-            continue
-        steps = period / step
-        whole = int(round(steps))
-        if whole < 1 or not math.isclose(steps, whole, rel_tol=1e-9, abs_tol=0.0):
-            raise SimulationError(f"block {leaf.path!r}: sample time {period:g} s is not a "
-                                  f"whole number of steps of {step:g} s", file=model.file)
-        held.append(HeldBlock(i, whole))
+    held = held_blocks(flat, step, model.file)
     layout = Layout(flat, step, x_offsets, np.array([leaf.block.n_continuous
                                                       for leaf in leaves], dtype=int),
                     y_offsets, input_offsets, offset, gathers, held, {})

@@ -2,9 +2,18 @@
 
 One major step from ``t_n = n * step`` (``n`` an integer counter, never a summed time):
 
-1. at a sample hit of a block with held states (``n`` a multiple of its period in
-   steps), its ``hold`` function gives the new held values, from the signals at
-   ``t_n``; held values then stay fixed for the whole step;
+1. the sample hits of step ``n`` (the blocks with held states whose period in steps
+   divides ``n``), as Simulink's single-tasking mode: first the *outputs*, block after
+   block in the diagram's data order (:func:`beltsync.sim.layout.hit_order`, the
+   evaluation order ``beltsync check`` prints), each sampled block's ``hold`` called
+   on the signals as they are once the blocks before it have taken their hits, so a
+   sampled block with feedthrough sees what its upstream sampled blocks computed at
+   this hit; then the *updates*: every hit block's ``hold`` again, from its state
+   before the hit and the signals at ``t_n`` now complete (a block without
+   feedthrough, such as a unit delay in a feedback loop, reads an input that is only
+   computed after its output). Held values then stay fixed for the whole step. The
+   rule is :func:`take_hits`; the compiled engine generates the same rule as one
+   pass over the data order (:mod:`beltsync.sim.codegen`);
 2. the signals at ``t_n`` are logged; then, in this order, a NaN or Inf in the state
    or any signal, a raised ``fail_on`` flag (value > 0.5), or the stop condition (if
    ``t_n >= after``) ends the run at ``t_n``;
@@ -15,6 +24,14 @@ One major step from ``t_n = n * step`` (``n`` an integer counter, never a summed
    there (and ``t + h >= after``) its crossing is located inside the step on the
    solver's dense output (to :data:`EVENT_XTOL`) by :func:`locate_crossing`, and the
    run ends there, with the signals there logged last.
+
+A sampled block's ``hold`` writes all its held states at once, the outputs' memory
+among them; the two calls of rule 1 give the same outputs because an output's value at
+a hit depends only on the inputs it declares as feedthrough, which data order computes
+before it. Its outputs' ``feedthrough`` therefore lists the inputs they read *at a
+hit* (a zero-order hold's ``y`` feeds through ``u``; a unit delay's does not), and a
+loop through sampled blocks with feedthrough and no delay is an algebraic loop, refused
+when the diagram is loaded.
 
 The stop time ends the run with its signals logged; if it is a whole number of steps
 it is a step start like any other, so its sample hits are taken first (a shorter run is
@@ -60,7 +77,7 @@ from beltsync.sim.results import SimulationResult
 
 __all__ = ["STOP_REASONS", "TROUBLE_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP",
            "MAX_SECONDS", "Rules", "step_count", "trouble_message", "locate_crossing",
-           "finish", "ending", "make_result"]
+           "finish", "ending", "make_result", "take_hits"]
 
 #: Every stop reason, with what it means (see the module docstring).
 STOP_REASONS = {
@@ -166,6 +183,49 @@ class Rules:
         if self.active and t >= self.after and self.value(y) <= 0:
             return "condition", f"{self.text} at t = {t:.10g} s"
         return None
+
+
+def take_hits(t: float, x: np.ndarray, u, hits: list, signals, hold_block,
+              reads_signals) -> np.ndarray:
+    """The state after the sample hits of the leaves `hits` (in data order) at time
+    `t`: rule 1 of the module docstring.
+
+    Parameters
+    ----------
+    t : float
+        The hit's time (s).
+    x : ndarray
+        The state before the hits, shape ``(n_states,)``; not changed.
+    u : ndarray
+        The diagram inputs at `t`.
+    hits : list of int
+        The leaves with a hit, in data order.
+    signals : callable
+        ``signals(t, x, u) -> y``, every signal.
+    hold_block : callable
+        ``hold_block(i, t, x, y, x_new)``: leaf ``i``'s ``hold`` from its state in
+        `x` and its inputs in `y`, written into its held states in `x_new`.
+    reads_signals : callable
+        ``reads_signals(i)``: whether leaf ``i`` has inputs (one without reads no
+        signal, so its hit needs no evaluation).
+
+    Returns
+    -------
+    ndarray
+        The new state, shape ``(n_states,)``.
+    """
+    x_new = np.array(x, dtype=float)
+    y = None
+    reading = [i for i in hits if reads_signals(i)]
+    for i in hits:                 # the outputs, in data order
+        if reads_signals(i):
+            y = signals(t, x_new, u)
+        hold_block(i, t, x, y, x_new)
+    if reading:                    # the updates, from the signals at t now complete
+        y = signals(t, x_new, u)
+        for i in reading:
+            hold_block(i, t, x, y, x_new)
+    return x_new
 
 
 def trouble_message(layout: Layout, x: np.ndarray, y: np.ndarray, t: float) -> str:

@@ -1,7 +1,9 @@
 """Variable-step runs (``RK45``, ``DOP853``, ``LSODA``) with the fixed-step rules.
 
 scipy integrates between sample hits (segments of the greatest common divisor of the
-sample periods, so that every hit starts a segment; :data:`SEGMENT_STEPS` steps
+sample periods and offsets, in steps, so that every hit starts a segment; the hits
+themselves are taken in data order by the rule of the fixed-step loop,
+:func:`beltsync.sim.semantics.take_hits`; :data:`SEGMENT_STEPS` steps
 without held states) and the run is logged on the same
 grid of ``step`` seconds as a fixed-step run. At every logged time the checks of a
 step start (:meth:`beltsync.sim.semantics.Rules.verdict`: non-finite values, flags,
@@ -52,7 +54,8 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     -------
     SimulationResult
     """
-    periods = [h.period_steps for h in layout.held]
+    periods = [steps for h in layout.held for steps in (h.period_steps, h.offset_steps)
+               if steps]
     # every hit starts a segment; without hits, segments of SEGMENT_STEPS, so that a
     # solver giving up loses at most one segment's rows
     segment = math.gcd(*periods) if periods else SEGMENT_STEPS
