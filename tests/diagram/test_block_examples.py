@@ -39,14 +39,18 @@ def ramp_flow(duration: float) -> np.ndarray:
 def digital_loop(n_steps: int):
     """Speed at every step and the controller's command at every step (held), from the
     difference equations: encoder y = Q round(w / Q) (halves away from zero); backward
-    Euler PID with clamping at each 5 ms hit; the actuator ramps at SLEW V/s toward the
-    command from its value at the step start; the motor integrated exactly over each
-    piece of the piecewise-linear voltage."""
+    Euler PID with clamping at each 5 ms hit; the actuator (Simulink's rate limiter,
+    its memory refreshed every step) at each step start takes the command of this
+    step, as the sorted order of the hits gives it (docs/diagrams.md, the one rule):
+    ``v_n = clip(command_n, v_(n-1) - SLEW H, v_(n-1) + SLEW H)``, ``v_0 = 0``, then
+    ramps at SLEW V/s from v_n toward the command within the step; the motor
+    integrated exactly over each piece of the piecewise-linear voltage."""
     full = ramp_flow(H)
     x = np.zeros(2)
     integral = filtered = e_prev = 0.0
     command = 0.0            # the PID's output before its first hit
     v_start = 0.0            # the actuator's output at the step start
+    v_hit = 0.0              # its output at the previous step start (its memory)
     speed, commands = [], []
     for n in range(n_steps + 1):
         if n % round(TS / H) == 0:
@@ -61,6 +65,9 @@ def digital_loop(n_steps: int):
             v = KP * e + integral + filtered
             command = min(max(v, -V_MAX), V_MAX)
             e_prev = e
+        if n > 0:
+            v_start = min(max(command, v_hit - SLEW * H), v_hit + SLEW * H)
+        v_hit = v_start
         speed.append(x[0])
         commands.append(command)
         if n == n_steps:
@@ -102,21 +109,24 @@ def test_digital_speed_loop_equals_its_difference_equations(digital_run):
     np.testing.assert_allclose(result["command"], commands, rtol=0, atol=1e-8)
     # ODE5 is exact to ~1e-12 on the smooth pieces; a step where the actuator's ramp
     # ends inside it has a corner in the voltage, where ODE5 is first-order. Measured:
-    # 7.8e-6 rad/s at h = 1 ms, 1.3e-6 at 0.5 ms, 2.3e-7 at 0.25 ms (the next test)
-    np.testing.assert_allclose(result["speed"], speed, rtol=0, atol=2e-5)
+    # 7.9e-7 rad/s at h = 1 ms, 1.2e-7 at 0.5 ms, 9.9e-8 at 0.25 ms, 3.0e-8 at
+    # 0.125 ms (the next test)
+    np.testing.assert_allclose(result["speed"], speed, rtol=0, atol=2e-6)
     # the loop does something: saturates, then settles within a quantum of 1 rad/s
     assert np.max(commands) == V_MAX
     assert abs(speed[-1] - W_REF) < 2 * Q
 
 
 def test_digital_speed_loop_difference_shrinks_with_the_step(digital_run):
-    """The difference from the exact answer is the solver's error at the corners: a
-    quarter of the step makes it more than ten times smaller (h^2 per corner gives 16)."""
+    """The difference from the exact answer is the solver's error at the corners: an
+    eighth of the step makes it more than ten times smaller (h^2 per corner gives 64;
+    where each ramp ends inside its step varies with h, so the decrease is not
+    regular: measured 7.9e-7, 1.2e-7, 9.9e-8, 3.0e-8 rad/s at h = 1, 1/2, 1/4, 1/8 ms)."""
     global H
     coarse = np.max(np.abs(digital_run["speed"] - digital_loop(digital_run.time.size - 1)[0]))
-    model = load_model(EXAMPLES / "digital_speed_loop.yaml", {"h": str(H / 4)})
+    model = load_model(EXAMPLES / "digital_speed_loop.yaml", {"h": str(H / 8)})
     fine_run = simulate(model, engine="compiled")
-    saved, H = H, H / 4
+    saved, H = H, H / 8
     try:
         fine = np.max(np.abs(fine_run["speed"] - digital_loop(fine_run.time.size - 1)[0]))
     finally:
