@@ -120,7 +120,7 @@ def test_backward_difference_variant_feeds_the_controller_the_difference():
     assert controller.type.type_name == "computed_torque_pi"
     assert controller.params.derivative == "input" and controller.params.feedforward
     assert difference.type.type_name == "backward_difference"
-    assert difference.params.sample_time == model.solver.step        # one solver step
+    assert difference.sample_period == model.solver.step             # one solver step
     # the same controller values as blocks/controller.yaml's composite
     base = {path: block for path, block in load_model(DIAGRAMS / "engagement.yaml").leaves()}
     reference = base[("controller", "pi")].params

@@ -19,6 +19,8 @@ from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.sim.run import simulate
 
+from cli_run import run_cli
+
 STEP = 0.05
 
 
@@ -208,3 +210,35 @@ def test_an_inherited_sample_time_without_one_driver_rate_is_one_line(tmp_path, 
                        ) as caught:
         simulate(load_text(tmp_path, text), engine="python")
     assert "\n" not in str(caught.value)
+
+
+BAD = """
+diagram: bad
+blocks:
+  r: {type: ramp}
+  h:
+    type: zero_order_hold
+    sample_time: VALUE
+wires: [r.y -> h.u]
+solver: {step: 0.1, stop_time: 1}
+"""
+
+
+@pytest.mark.parametrize("value, message", [
+    ("0", "expected a positive number Ts, a pair [Ts, offset], -1 (inherited) or inf "
+          "(constant), got 0.0"),
+    ("-0.5", "expected a positive number Ts"),
+    ("[0.1, 0.2, 0.3]", "expected a positive number Ts, a pair"),
+    ("[0.1, 0.1]", "the offset of [Ts, offset] must be in [0, Ts) = [0, 0.1), got "
+                   "[0.1, 0.1]"),
+    ("[0.2, -0.1]", "the offset of [Ts, offset] must be in [0, Ts)"),
+    ("[-1, 0]", "the period Ts of [Ts, offset] must be a positive number"),
+])
+def test_a_bad_sample_time_is_one_line_with_file_line_and_field(tmp_path, value, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(textwrap.dedent(BAD).lstrip().replace("VALUE", value))
+    status, out, err = run_cli("simulate", path)
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"bad.yaml:6: blocks.h.sample_time: block 'h': parameter 'sample_time': " \
+           f"{message}" in err
