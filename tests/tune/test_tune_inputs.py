@@ -51,6 +51,8 @@ def write(tmp_path, text: str) -> Path:
     ("  - {integral: iae", "  - {integrl: iae", 7,
      "expected 'integral:', 'metric:', 'peak:' or 'final:' (got integrl, signal, target)"),
     ("objective:", "set: {kp: 3}\nobjective:", 6, "kp is tuned and also fixed here"),
+    ("overshoot: 30}", "overshoot: 30}\n  - {margin: phase_margin, break_at: nosuch.y, "
+     "min: 10}", 10, "break point 'nosuch.y': no block 'nosuch'"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, old, new, line, message):
     text = STUDY.format(diagram=DC_MOTOR)
@@ -63,6 +65,19 @@ def test_bad_input_is_one_line_exit_2(tmp_path, old, new, line, message):
     assert err.startswith(f"beltsync: {where}"), err
     assert message is None or message in err, err
     assert not (tmp_path / "out").exists()              # nothing written
+
+
+def test_differential_evolution_needs_finite_bounds(tmp_path):
+    text = STUDY.format(diagram=DC_MOTOR).replace("lower: 1, upper: 2000, ", "lower: 1, ")
+    path = write(tmp_path, text)
+    for extra in (["--method", "differential-evolution"], []):
+        if not extra:
+            path.write_text(text.replace("nelder-mead", "differential-evolution"))
+        status, out, err = run_cli("tune", path, "--out", tmp_path / "out", *extra)
+        assert status == 2 and err == (f"beltsync: {path}:4: parameters.kp: "
+                                       "differential-evolution needs a finite lower and "
+                                       "upper bound\n"), err
+    assert not (tmp_path / "out").exists()
 
 
 def test_a_failed_run_is_infeasible_logged_and_the_search_goes_on():

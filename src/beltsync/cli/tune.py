@@ -52,13 +52,18 @@ def run(args) -> int:
         raise BeltsyncError(f"--out {out}: is a file, not a folder")
     quiet = args.quiet or args.json
 
+    said = []
+
     def say(line: str) -> None:
         sys.stderr.write(f"\r  {line}")
         sys.stderr.flush()
+        said.append(True)
 
-    outcome = api.run_tuning(spec, progress=None if quiet else say)
-    if not quiet:
-        sys.stderr.write("\n")
+    try:
+        outcome = api.run_tuning(spec, progress=None if quiet else say)
+    finally:
+        if said:                             # end the progress line, whatever happens
+            sys.stderr.write("\n")
     files = api.write_tuning(outcome, out)
     if args.json:
         print(json.dumps({**outcome.summary(),

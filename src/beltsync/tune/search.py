@@ -182,6 +182,22 @@ class Tuning:
                 raise DiagramError(f"signal {item.signal!r} is not logged by the diagram "
                                    f"(logged: {', '.join(logged) or 'none'})",
                                    file=spec.file, line=item.line, field=where)
+        for p in spec.parameters:               # --method may have changed it
+            if spec.method == "differential-evolution" and not (
+                    math.isfinite(p.lower) and math.isfinite(p.upper)):
+                raise DiagramError("differential-evolution needs a finite lower and "
+                                   "upper bound", file=spec.file, line=p.line,
+                                   field=f"parameters.{p.name}")
+        for k, item in enumerate([*spec.objective, *spec.constraints]):
+            if item.kind != "margin":
+                continue
+            where = "objective" if k < len(spec.objective) else "constraints"
+            try:                              # the break point, before any search
+                model = load_model(spec.diagram, {**base, **dict(item.overrides)})
+                measures.margin_metric(model, item.what, item.signal)
+            except BeltsyncError as error:
+                raise DiagramError(f"{item.what} at {item.signal!r}: {error.message}",
+                                   file=spec.file, line=item.line, field=where) from None
         self.lower = np.array([self._to_z(p, p.lower) for p in spec.parameters])
         self.upper = np.array([self._to_z(p, p.upper) for p in spec.parameters])
         self.z0 = np.array([self._to_z(p, p.initial) for p in spec.parameters])
@@ -425,10 +441,6 @@ class Tuning:
                                        options={"maxfun": left, "ftol": spec.tolerance,
                                                 "gtol": spec.tolerance})
         else:
-            if not (np.all(np.isfinite(self.lower)) and np.all(np.isfinite(self.upper))):
-                raise DiagramError("differential-evolution needs finite lower and upper "
-                                   "bounds on every parameter", file=spec.file,
-                                   field="optimizer.method")
             popsize = 10
             # three quarters of the budget to the generations, the rest to the final
             # local polish (L-BFGS-B from the best member)

@@ -523,6 +523,10 @@ def tuning_from_dict(data: dict, file: str = "<dict>", base: Path | None = None,
         description=str(data.get("description", "") or "").strip(), stop_time=stop,
         step=step)
     for p in spec.parameters:
+        if spec.method == "differential-evolution" and not (
+                math.isfinite(p.lower) and math.isfinite(p.upper)):
+            _fail("differential-evolution needs a finite lower and upper bound", file,
+                  p.line, f"parameters.{p.name}")
         if p.name in spec.overrides:
             _fail(f"{p.name} is tuned and also fixed here: remove it from one of them",
                   file, _line(overrides, p.name), f"set.{p.name}")
