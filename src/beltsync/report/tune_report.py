@@ -96,7 +96,9 @@ def tune_report(path, output=None, progress: bool = True) -> tuple[Path, int]:
                        "the step envelope and signal bounds. Time in s.",
                        max_height_fraction=0.5)
         doc.figure(files["history_figure"], "The search: the objective of every "
-                   "candidate (dots feasible, crosses infeasible) and the best so far "
-                   "(line), against the evaluation.", max_height_fraction=0.4)
+                   "candidate (dots feasible, crosses infeasible) and the objective of "
+                   "the best so far by the feasibility rule (line; it rises where a "
+                   "candidate with a smaller violation, or the first feasible one, is "
+                   "found), against the evaluation.", max_height_fraction=0.4)
         pages = doc.write(output)
     return output, pages

@@ -97,7 +97,7 @@ def _history_figure(outcome, path: Path) -> Path:
     ax.plot([i for i, f in zip(index, feasible) if not f],
             [o for o, f in zip(objective, feasible) if not f], "x", ms=3, color="C3",
             label="infeasible candidate")
-    ax.plot(index, trace, "-", color="k", lw=1.2, label="best so far")
+    ax.plot(index, trace, "-", color="k", lw=1.2, label="best so far (feasibility rule)")
     ax.set_xlabel("evaluation")
     ax.set_ylabel("objective")
     finite = [o for o in objective if np.isfinite(o)]
