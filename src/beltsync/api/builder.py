@@ -1,7 +1,8 @@
 """:class:`Diagram`: write a diagram in Python, save it as the YAML file it stands for.
 
-Nothing is checked while building: :meth:`Diagram.load` (or ``beltsync.load(d.to_yaml())``)
-runs the same loader as a file, so a mistake is reported in the same one line.
+Nothing is checked while building: :meth:`Diagram.load` (or ``beltsync.load(d.to_dict())``)
+runs the same loader as a file, on the structure in memory, so a mistake is reported in
+the same one line, naming the field (``<dict>: blocks.plant.type: ...``).
 """
 
 from __future__ import annotations
@@ -168,6 +169,7 @@ class Diagram:
         return path
 
     def load(self, set: dict | None = None, library=None):
-        """The diagram resolved and checked: ``beltsync.load(self.to_yaml(), ...)``."""
+        """The diagram resolved and checked: ``beltsync.load(self.to_dict(), ...)`` (no
+        file is written; a mistake is reported as ``<dict>: FIELD: ...``)."""
         from beltsync.api.model import load
-        return load(self.to_yaml(), set=set, library=library)
+        return load(self.to_dict(), set=set, library=library)

@@ -9,12 +9,10 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
-import yaml
-
 from beltsync.api.errors import user_errors
+from beltsync.diagram.yamlio import from_plain, load_yaml
 from beltsync.errors import DiagramError
 from beltsync.resources import find_diagram, user_library
 
@@ -67,14 +65,10 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     overrides = {str(k): _override_text(v) for k, v in (set or {}).items()}
     folders = [str(p) for p in user_library(library)]
     if isinstance(source, dict):
-        try:
-            text = yaml.safe_dump(source, sort_keys=False)
-        except yaml.YAMLError as error:
-            raise DiagramError(f"the dict cannot be written as YAML ({error})",
-                               file="<dict>") from None
-        return Model._from_text(text, "<dict>", overrides, folders)
+        return Model._from_data(from_plain(source, "<dict>"), "<dict>", overrides,
+                                folders)
     if isinstance(source, str) and "\n" in source:
-        return Model._from_text(source, "<string>", overrides, folders)
+        return Model._from_data(load_yaml(text=source), "<string>", overrides, folders)
     if not isinstance(source, (str, os.PathLike)):
         raise DiagramError(f"expected a file, a packaged diagram's name, YAML text or a "
                            f"dict, got {type(source).__name__}")
@@ -119,26 +113,17 @@ class Model:
         return cls(reload({}), reload)
 
     @classmethod
-    def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
-        """Load YAML text through a file in a scratch folder (the loader reads files);
-        messages name `shown` instead of the scratch file, and composites and data files
-        are found relative to the working folder (at the time of loading)."""
-        from beltsync.diagram.resolve import load_model
+    def _from_data(cls, data, shown: str, overrides: dict, library: list) -> "Model":
+        """Load a diagram read into memory (`data`, from YAML text or a dict; no file is
+        written); messages name `shown`, and composites and data files are found
+        relative to the working folder (at the time of loading)."""
+        from beltsync.diagram.resolve import load_model_data
         here = os.getcwd()
         folders = [*library, here]
 
         def reload(extra: dict):
-            with tempfile.TemporaryDirectory(prefix="beltsync-") as scratch:
-                path = Path(scratch) / "diagram.yaml"
-                path.write_text(text, encoding="utf-8")
-                try:
-                    return load_model(path, {**overrides, **extra}, folders, folder=here)
-                except DiagramError as error:
-                    raise _renamed(error, str(path), shown) from None
-                except Exception as error:
-                    if getattr(error, "file", None) == str(path):
-                        error.file = shown
-                    raise
+            return load_model_data(data, shown, {**overrides, **extra}, folders,
+                                   folder=here)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload, shown)
 
@@ -584,9 +569,3 @@ class Model:
         result = simulate(self.resolved, engine="compiled", solver=info["method"],
                           step=info["step"], stop_time=2 * info["step"])
         return {**info, "seconds": time.perf_counter() - start, "path": result.path}
-
-
-def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:
-    if error.file == scratch:
-        error.file = shown
-    return error

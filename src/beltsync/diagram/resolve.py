@@ -34,9 +34,10 @@ from beltsync.diagram.scopes import (Raw, evaluate_with_overrides, is_word_defau
                                      split_overrides)
 from beltsync.diagram.settings import check_seed, resolve_run_settings
 from beltsync.diagram.sizes import Tally, check_block, check_values
-from beltsync.diagram.spec import BlockSpec, ModelSpec, load_spec
+from beltsync.diagram.spec import BlockSpec, ModelSpec, load_spec, spec_from_data
 from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_outputs,
                                      resolve_wires)
+from beltsync.diagram.yamlio import LineDict, LineList, from_plain
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import block_types, make_block
 from beltsync.resources import library_path, user_library
@@ -46,7 +47,7 @@ from beltsync.resources import library_path, user_library
 TEXT_DOMAINS = ("choice", "text", "file")
 
 __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
-           "load_model", "resolve_spec", "default_library", "split_overrides"]
+           "load_model", "load_model_data", "resolve_spec", "default_library", "split_overrides"]
 
 
 def default_library() -> list[Path]:
@@ -80,7 +81,37 @@ def load_model(path: str | Path, overrides: dict | None = None,
         With the file, line and field of the first problem.
     """
     user_library(library)  # each an existing folder, or --library: DIR: ...
-    spec = load_spec(path, kind="diagram")
+    return _resolved(load_spec(path, kind="diagram"), overrides, library, folder)
+
+
+def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
+                    library: list | None = None, folder: str | Path | None = None) -> Model:
+    """Resolve and check a diagram already in memory: no file is read or written.
+
+    Parameters
+    ----------
+    data : dict or LineDict
+        The diagram's structure: a plain dict (as a program or
+        :meth:`beltsync.Diagram.to_dict` makes it; errors then name the field path,
+        ``<dict>: blocks.plant.type: ...``) or YAML text read by
+        :func:`~beltsync.diagram.yamlio.load_yaml` (errors name its lines).
+    file : str
+        What errors call the source (``<dict>``, ``<string>``).
+    overrides, library, folder
+        As :func:`load_model`; composite blocks are found in the `library` folders
+        (there is no file whose folder comes first), relative file names from `folder`
+        (by default the working folder).
+    """
+    user_library(library)
+    if not isinstance(data, (LineDict, LineList)):
+        data = from_plain(data, file)
+    spec = spec_from_data(data, file, kind="diagram")
+    return _resolved(spec, overrides, library, Path.cwd() if folder is None else folder)
+
+
+def _resolved(spec: ModelSpec, overrides: dict | None, library: list | None,
+              folder: str | Path | None) -> Model:
+    """The model of a diagram's `spec`, checked (:func:`load_model`)."""
     file_folders = {spec.file: Path(folder).resolve()} if folder is not None else {}
     model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
                          file_folders=file_folders)
@@ -274,8 +305,15 @@ def _param_in_message(message: str, values: dict) -> str | None:
     return match.group(1) if match else None
 
 
+def _own_folder(file: str) -> list[Path]:
+    """The folder of `file`, searched first for the composites it uses; none for a
+    diagram given in memory (``<dict>``, ``<string>``: the API lists the working folder
+    in `library` instead)."""
+    return [] if file.startswith("<") and file.endswith(">") else [Path(file).parent]
+
+
 def _find_composite(type_name: str, file: str, library: list) -> Path | None:
-    for folder in [Path(file).parent, *map(Path, library), *default_library()]:
+    for folder in [*_own_folder(file), *map(Path, library), *default_library()]:
         candidate = folder / f"{type_name}.yaml"
         if candidate.is_file():
             return candidate
@@ -284,7 +322,7 @@ def _find_composite(type_name: str, file: str, library: list) -> Path | None:
 
 def _composite_names(file: str, library: list) -> list[str]:
     names = []
-    for folder in [Path(file).parent, *map(Path, library), *default_library()]:
+    for folder in [*_own_folder(file), *map(Path, library), *default_library()]:
         if folder.is_dir():
             names += [p.stem for p in folder.glob("*.yaml")]
     return names

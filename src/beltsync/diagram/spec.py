@@ -20,7 +20,7 @@ from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import DiagramError
 
 __all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "LoopSpec",
-           "ModelSpec", "load_spec", "parse_port_ref"]
+           "ModelSpec", "load_spec", "spec_from_data", "parse_port_ref"]
 
 #: A name: ASCII letters, digits and _, not starting with a digit. The patterns are
 #: matched whole (``fullmatch``: a trailing newline is not part of a name) and shared
@@ -217,11 +217,32 @@ def load_spec(path: str | Path, kind: str | None = None) -> ModelSpec:
 
 
 def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
-    file = str(path)
-    data = load_yaml(path)
+    return spec_from_data(load_yaml(path), str(path), kind)
+
+
+def spec_from_data(data, file: str, kind: str | None = None) -> ModelSpec:
+    """Structurally check a diagram or composite block already read into memory.
+
+    Parameters
+    ----------
+    data : LineDict
+        The file's structure, as :func:`~beltsync.diagram.yamlio.load_yaml` reads it
+        from YAML or :func:`~beltsync.diagram.yamlio.from_plain` makes it from a dict
+        (without lines: errors then name the field only).
+    file : str
+        The file's name, or what errors call the source (``<dict>``, ``<string>``).
+    kind : {"diagram", "block"}, optional
+        What it must be; by default whatever its first key says.
+
+    Raises
+    ------
+    DiagramError
+        Naming the file, line (where known) and field of the first problem found.
+    """
     if not isinstance(data, LineDict):
+        in_memory = isinstance(data, LineList) and data.line is None   # from_plain's
         raise DiagramError("expected a mapping with 'diagram:' or 'block:' at the top",
-                           file=file, line=1)
+                           file=file, line=None if in_memory else 1)
     if kind is None:
         kind = "block" if "block" in data and "diagram" not in data else "diagram"
     keys = DIAGRAM_KEYS if kind == "diagram" else BLOCK_KEYS

@@ -26,7 +26,7 @@ import yaml
 from beltsync.diagram.limits import MAX_FILE_BYTES, MAX_YAML_NODES, over
 from beltsync.errors import DiagramError
 
-__all__ = ["LineDict", "LineList", "load_yaml", "line_of"]
+__all__ = ["LineDict", "LineList", "load_yaml", "line_of", "from_plain"]
 
 
 class LineDict(dict):
@@ -50,6 +50,70 @@ class LineList(list):
             return self.lines[index]
         except (IndexError, TypeError):
             return default if default is not None else self.line
+
+
+def from_plain(data, file: str = "<dict>"):
+    """Plain data (dicts, lists, scalars, as a program builds them) as the
+    :func:`load_yaml` structures, with no lines: what the loader reads from a file, made
+    without writing one.
+
+    Keys are names (text; integers and floats are written as text, as YAML reads them);
+    values are text, numbers, booleans, ``None``, lists or tuples, mappings, or numpy
+    arrays and scalars (as their lists and numbers). The values are counted with shared
+    ones counted at each use, against the same limit as a file's
+    (:data:`~beltsync.diagram.limits.MAX_YAML_NODES`).
+
+    Parameters
+    ----------
+    data : object
+        The diagram's structure (``{"diagram": "lag", "blocks": {...}}``).
+    file : str
+        The name errors give instead of a file (``<dict>``).
+
+    Raises
+    ------
+    DiagramError
+        ``FILE: FIELD: what is wrong`` (the field path, ``blocks.a.k`` or
+        ``wires[2]``, where a file's error gives a line) for a key that is not a name,
+        a value of another type, a value that contains itself, or too many values.
+    """
+    count = [0]
+    on_path: set = set()
+
+    def convert(value, where: str):
+        count[0] += 1
+        if count[0] > MAX_YAML_NODES:
+            raise DiagramError(f"the mapping has more than {MAX_YAML_NODES:,} values "
+                               "(the limit)", file=file, field=where or None)
+        if value is None or isinstance(value, (str, bool, int, float)):
+            return value
+        if hasattr(value, "tolist") and not isinstance(value, (dict, list, tuple)):
+            return convert(value.tolist(), where)
+        if not isinstance(value, (dict, list, tuple)):
+            raise DiagramError(f"expected text, a number, a boolean, a list or a mapping, "
+                               f"got {type(value).__name__}", file=file,
+                               field=where or None)
+        if id(value) in on_path:
+            raise DiagramError("the value contains itself", file=file, field=where or None)
+        on_path.add(id(value))
+        if isinstance(value, dict):
+            out = LineDict()
+            out.line, out.lines = None, {}
+            for key, item in value.items():
+                if isinstance(key, bool) or not isinstance(key, (str, int, float)):
+                    raise DiagramError(f"a key must be a plain name, got {key!r}",
+                                       file=file, field=where or None)
+                key = key if isinstance(key, str) else str(key)
+                out[key] = convert(item, f"{where}.{key}" if where else key)
+        else:
+            out = LineList(convert(item, f"{where}[{i}]") for i, item in enumerate(value))
+            out.line, out.lines = None, []
+        on_path.discard(id(value))
+        return out
+    try:
+        return convert(data, "")
+    except RecursionError:
+        raise DiagramError("the mapping is nested too deeply", file=file) from None
 
 
 def line_of(container, key, default: int | None = None) -> int | None:
