@@ -102,6 +102,17 @@ def _resolve(name: str, modules: dict) -> str:
     return name
 
 
+def _absolute(node: ast.ImportFrom, module: str, is_package: bool) -> str:
+    """The module `node` imports from, relative imports made absolute."""
+    base = node.module or ""
+    if node.level:
+        anchor = module.split(".")
+        anchor = anchor if is_package else anchor[:-1]
+        anchor = anchor[:len(anchor) - (node.level - 1)]
+        base = ".".join(anchor + ([base] if base else []))
+    return base
+
+
 def imports_of(module: str, path: Path, modules: dict) -> list[tuple[int, str]]:
     """``(line, imported beltsync module)`` for every import in the file."""
     tree = ast.parse(path.read_text(), filename=str(path))
@@ -112,12 +123,7 @@ def imports_of(module: str, path: Path, modules: dict) -> list[tuple[int, str]]:
         if isinstance(node, ast.Import):
             names = [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                anchor = module.split(".")
-                anchor = anchor if is_package else anchor[:-1]
-                anchor = anchor[:len(anchor) - (node.level - 1)]
-                base = ".".join(anchor + ([base] if base else []))
+            base = _absolute(node, module, is_package)
             # `from package import module` names the module; `from module import name`
             # the module
             names = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
@@ -263,6 +269,119 @@ def test_the_cli_imports_only_the_api_at_module_level():
                     pytrace=False)
 
 
+# -- what modules share is public; no shims ------------------------------------------
+def _is_private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def private_uses(module: str, path: Path, modules: dict) -> list[tuple[int, str]]:
+    """``(line, what)`` for every private name of another beltsync module this file
+    uses: ``from M import _name`` (absolute or relative), and ``M._name`` where ``M``
+    is a beltsync module the file imported (``from beltsync.sim import run``,
+    ``import beltsync.sim.run as run``)."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    is_package = path.name == "__init__.py"
+    aliases: dict = {}          # local name -> the beltsync module it is bound to
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.startswith("beltsync.") and alias.asname:
+                    aliases[alias.asname] = alias.name
+        elif isinstance(node, ast.ImportFrom):
+            base = _absolute(node, module, is_package)
+            if not (base == "beltsync" or base.startswith("beltsync.")):
+                continue
+            for alias in node.names:
+                full = f"{base}.{alias.name}"
+                if full in modules:
+                    aliases[alias.asname or alias.name] = full
+                elif _is_private(alias.name) and _resolve(base, modules) != module:
+                    out.append((node.lineno, f"from {base} import {alias.name}"))
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Attribute) and _is_private(node.attr)
+                and isinstance(node.value, ast.Name) and node.value.id in aliases
+                and aliases[node.value.id] != module):
+            out.append((node.lineno, f"{aliases[node.value.id]}.{node.attr}"))
+    return sorted(set(out))
+
+
+def test_no_module_uses_another_modules_private_names():
+    """What two modules share is public API of the lower one (in its ``__all__``, with
+    a docstring), never a ``_name`` reached across modules."""
+    modules = all_modules()
+    offending = [f"{path.relative_to(SRC)}:{line}: {what}"
+                 for module, path in modules.items()
+                 for line, what in private_uses(module, path, modules)]
+    if offending:
+        pytest.fail("private names used across modules:\n  " + "\n  ".join(offending),
+                    pytrace=False)
+
+
+def _module_level(path: Path):
+    """``(imported: {name: beltsync module}, own: set of names defined, __all__)``."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    imported, own, listed = {}, set(), []
+    for node in tree.body:
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("beltsync"):
+            imported.update({alias.asname or alias.name: node.module
+                             for alias in node.names})
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            own.add(node.name)
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            for target in targets:
+                for name in ast.walk(target):
+                    if isinstance(name, ast.Name):
+                        own.add(name.id)
+                if isinstance(target, ast.Name) and target.id == "__all__":
+                    listed = list(ast.literal_eval(node.value))
+    own.discard("__all__")
+    return imported, own, listed
+
+
+#: Modules that still list in ``__all__`` names they import from another beltsync
+#: module (issue 23: to go, callers importing from the defining module). The test fails
+#: when an entry is no longer true, so that the list only shrinks.
+KNOWN_RE_EXPORTS = {
+    "beltsync.analysis.linear": {"AnalysisError"},
+    "beltsync.analysis.linearize": {"AnalysisError", "input_labels", "tracking_output"},
+    "beltsync.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
+    "beltsync.diagram.build": {"signal_spec"},
+    "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
+    "beltsync.diagram.resolve": {"Port", "Node", "Connection", "Model", "SignalPath",
+                                 "Solver", "Stop", "split_overrides"},
+    "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels"},
+    "beltsync.sim.compiled": {"cache_dir", "is_compiled"},
+    "beltsync.sim.engines": {"ARITHMETIC_ERRORS"},
+}
+
+
+def test_no_shim_modules():
+    """No module (but a package's ``__init__``, the package's front door, and a
+    ``__main__``) only re-exports: each defines something of its own, and lists in
+    ``__all__`` only what it defines (beyond the shrinking KNOWN_RE_EXPORTS)."""
+    offending = []
+    for module, path in all_modules().items():
+        if path.name in ("__init__.py", "__main__.py"):
+            continue
+        imported, own, listed = _module_level(path)
+        where = path.relative_to(SRC)
+        if imported and not own:
+            offending.append(f"{where}: defines nothing, only imports (a shim)")
+        re_exported = {name for name in listed if name in imported and name not in own}
+        known = KNOWN_RE_EXPORTS.get(module, set())
+        if re_exported - known:
+            offending.append(f"{where}: __all__ re-exports "
+                             f"{sorted(re_exported - known)} (import them from where "
+                             "they are defined)")
+        if known - re_exported:
+            offending.append(f"{where}: no longer re-exports {sorted(known - re_exported)}"
+                             ": remove it from KNOWN_RE_EXPORTS")
+    if offending:
+        pytest.fail("shims:\n  " + "\n  ".join(offending), pytrace=False)
+
+
 # -- the checker itself, on made-up graphs -------------------------------------------
 def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
     chain = {"a": [(1, "b")], "b": [(1, "c")], "c": []}
@@ -294,3 +413,28 @@ def test_imports_are_resolved_to_modules(tmp_path):
     found = imports_of("beltsync.analysis.linear", source, modules)
     # the relative import names this module itself: not an edge
     assert found == [(1, "beltsync.sim.run"), (2, "beltsync.errors"), (4, "beltsync.sim")]
+
+
+def test_private_uses_are_found_and_own_names_are_not(tmp_path):
+    modules = {"beltsync.sim": None, "beltsync.sim.run": None,
+               "beltsync.sim.batch": None}
+    source = tmp_path / "batch.py"
+    source.write_text("from beltsync.sim.run import _settings, simulate, __doc__\n"
+                      "from beltsync.sim import run\n"
+                      "import beltsync.sim.run as r\n"
+                      "from .run import _input_vector\n"
+                      "from .batch import _own\n"
+                      "x = run._steps + r._cache + run.simulate + self._mine\n")
+    found = private_uses("beltsync.sim.batch", source, modules)
+    assert found == [(1, "from beltsync.sim.run import _settings"),
+                     (4, "from beltsync.sim.run import _input_vector"),
+                     (6, "beltsync.sim.run._cache"), (6, "beltsync.sim.run._steps")]
+
+
+def test_a_shim_is_found(tmp_path):
+    shim = tmp_path / "solvers.py"
+    shim.write_text('"""Old path."""\nfrom beltsync.numerics.registry import get_solver\n'
+                    '__all__ = ["get_solver"]\n')
+    imported, own, listed = _module_level(shim)
+    assert imported == {"get_solver": "beltsync.numerics.registry"} and not own
+    assert listed == ["get_solver"]

@@ -210,7 +210,7 @@ def a_run_would_start(model):
     checks, :func:`beltsync.sim.run.simulate` and :func:`beltsync.sim.layout.make_layout`)."""
     from beltsync.sim.layout import make_layout
     from beltsync.sim.run import MAX_STEPS
-    from beltsync.sim.solvers import get_solver
+    from beltsync.numerics.registry import get_solver
     get_solver(model.solver.method)
     assert model.solver.stop_time / model.solver.step <= MAX_STEPS
     make_layout(model, model.solver.step)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from beltsync.errors import ParameterError
-from beltsync.primitives.arm import tip_jacobian
+from beltsync.primitives.arm_model import tip_jacobian
 from beltsync.primitives.base import make_block
 from beltsync.primitives.engagement import engagement
 from beltsync.primitives.guidance_laws import braking_profile, lhg_closing_speed

@@ -42,7 +42,7 @@ from beltsync.bench.fused_model import FusedParameters, parameters_from_model
 from beltsync.numerics.tableaus import DormandPrince
 
 __all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused",
-           "STATUS"]
+           "STATUS", "GOLDEN", "S11", "UNIT", "mix", "sample_index"]
 
 #: fused_run's status codes, as the simulator's stop reasons.
 STATUS = {0: "stop_time", 1: "condition", 2: "condition", 3: "nonfinite"}
@@ -55,18 +55,21 @@ _P = tuple(tuple(float(v) for v in row) for row in DormandPrince.P)
 (_A1, _A2, _A3, _A4, _A5, _A6) = _A[1:]
 _C1, _C2, _C3, _C4, _C5, _C6 = _C[1:]
 
-# splitmix64 constants of beltsync.primitives.sources
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+# splitmix64 constants of beltsync.primitives.sources (GOLDEN, S11 and UNIT are shared
+# with beltsync.bench.fused_examples)
+#: splitmix64's increment (the golden ratio times 2**64).
+GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX_2 = np.uint64(0x94D049BB133111EB)
-_S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
-_UNIT = 1.0 / 9007199254740992.0     # 2**-53
+_S30, _S27, _S31, S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
+UNIT = 1.0 / 9007199254740992.0      # 2**-53
 _TWO_PI = 2.0 * math.pi
 _EVENT_XTOL = 1e-14                  # s, as the simulator's event location
 
 
 @njit(cache=True)
-def _mix(z):
+def mix(z):
+    """splitmix64's finalizer: the 64-bit word `z` (np.uint64) mixed into another."""
     z = (z ^ (z >> _S30)) * _MIX_1
     z = (z ^ (z >> _S27)) * _MIX_2
     return z ^ (z >> _S31)
@@ -75,17 +78,19 @@ def _mix(z):
 @njit(cache=True)
 def _uniform_pair(seed, k, low, high):
     """Sample `k` of elements 0 and 1 of the uniform stream `seed`, in [low, high)."""
-    first = _mix(np.uint64(seed) + _GOLDEN)
-    step = np.uint64(k + 1) * _GOLDEN
-    h0 = _mix(_mix(first + np.uint64(1) * _GOLDEN) + step)
-    h1 = _mix(_mix(first + np.uint64(2) * _GOLDEN) + step)
-    v0 = np.float64(h0 >> _S11) * _UNIT
-    v1 = np.float64(h1 >> _S11) * _UNIT
+    first = mix(np.uint64(seed) + GOLDEN)
+    step = np.uint64(k + 1) * GOLDEN
+    h0 = mix(mix(first + np.uint64(1) * GOLDEN) + step)
+    h1 = mix(mix(first + np.uint64(2) * GOLDEN) + step)
+    v0 = np.float64(h0 >> S11) * UNIT
+    v1 = np.float64(h1 >> S11) * UNIT
     return low + (high - low) * v0, low + (high - low) * v1
 
 
 @njit(cache=True)
-def _sample_index(t, period):
+def sample_index(t, period):
+    """The index k >= 0 of the sample period (s) holding time `t` (s), as the sampled
+    sources count them (a tolerance of 1e-9 periods against round-off at the hits)."""
     k = int(math.floor(t / period + 1e-9))
     return k if k > 0 else 0
 
@@ -318,12 +323,12 @@ def fused_run(p):
         t = min(n * h, t_stop)
         if n < n_hold:
             if n % dist_steps == 0:
-                dist1, dist2 = _uniform_pair(p.dist_seed, _sample_index(t, p.dist_period),
+                dist1, dist2 = _uniform_pair(p.dist_seed, sample_index(t, p.dist_period),
                                              p.dist_low, p.dist_high)
                 have_k0 = False
             if n % noise_steps == 0:
                 noise1, noise2 = _uniform_pair(p.noise_seed,
-                                               _sample_index(t, p.noise_period),
+                                               sample_index(t, p.noise_period),
                                                p.noise_low, p.noise_high)
                 have_k0 = False
         held = (dist1, dist2, noise1, noise2)

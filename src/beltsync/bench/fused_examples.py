@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from beltsync.bench.fused_engagement import _GOLDEN, _S11, _UNIT, _mix, _sample_index
+from beltsync.bench.fused_engagement import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
 
 __all__ = ["fused_dc_motor", "fused_mass_spring_damper", "dc_motor_parameters",
@@ -143,9 +143,9 @@ def mass_spring_damper_parameters(model) -> tuple:
 @njit(cache=True)
 def _uniform(seed, k, low, high):
     """Sample `k` of element 0 of the uniform stream `seed`, in [low, high)."""
-    first = _mix(np.uint64(seed) + _GOLDEN)
-    value = _mix(_mix(first + np.uint64(1) * _GOLDEN) + np.uint64(k + 1) * _GOLDEN)
-    return low + (high - low) * (np.float64(value >> _S11) * _UNIT)
+    first = mix(np.uint64(seed) + GOLDEN)
+    value = mix(mix(first + np.uint64(1) * GOLDEN) + np.uint64(k + 1) * GOLDEN)
+    return low + (high - low) * (np.float64(value >> S11) * UNIT)
 
 
 @njit(cache=True)
@@ -189,7 +189,7 @@ def fused_mass_spring_damper(p):
     for n in range(n_last + 1):
         t = min(n * h, stop)
         if n < n_hold and n % steps == 0:
-            x[4] = _uniform(seed, _sample_index(t, period), p[12], p[13])
+            x[4] = _uniform(seed, sample_index(t, period), p[12], p[13])
             have_k0 = False
         row = _msd_signals(t, x, p)
         for j in range(3):

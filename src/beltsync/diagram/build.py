@@ -24,7 +24,7 @@ from beltsync.diagram.flatten import FlatModel, flatten
 from beltsync.diagram.model import Model, signal_spec
 from beltsync.primitives.base import signal_labels
 
-__all__ = ["build_system", "build_flat_system", "signal_spec"]
+__all__ = ["build_system", "build_flat_system", "signal_spec", "build_interconnection"]
 
 
 def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSystem:
@@ -78,7 +78,7 @@ def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSyst
         outlist.append((exposed.node, signal_spec(exposed.node_port, size, exposed.start,
                                                   exposed.stop)))
         output_labels += signal_labels(output_name, exposed.port.size)
-    return _interconnect(systems, connections, inplist, outlist, input_labels,
+    return build_interconnection(systems, connections, inplist, outlist, input_labels,
                          output_labels, name or model.name)
 
 
@@ -130,7 +130,7 @@ def build_flat_system(model: Model, outputs: dict | None = None,
         size = block.outputs[[s.name for s in block.outputs].index(port)].size
         outlist.append((names[i], signal_spec(port, size, 0, size)))
         output_labels += signal_labels(label, size)
-    return _interconnect(systems, connections, inplist, outlist, input_labels,
+    return build_interconnection(systems, connections, inplist, outlist, input_labels,
                          output_labels, model.name)
 
 
@@ -148,8 +148,15 @@ def flat_inputs(flat: FlatModel, fed: dict) -> tuple[list, list]:
     return inplist, labels
 
 
-def _interconnect(systems, connections, inplist, outlist, input_labels, output_labels,
-                  name):
+def build_interconnection(systems, connections, inplist, outlist, input_labels,
+                          output_labels, name):
+    """``control.interconnect`` of `systems` as a block diagram wants it: unused outputs
+    allowed (no warning), no connections given as none (not python-control's
+    single-connection shorthand), empty label lists as python-control's defaults.
+
+    Parameters are those of :func:`control.interconnect` (`connections`, `inplist`,
+    `outlist`; `input_labels` and `output_labels` its ``inputs`` and ``outputs``).
+    """
     with warnings.catch_warnings():
         # python-control warns about outputs of subsystems that nothing reads; in a
         # block diagram that is normal (a logged-only signal, an unused flag).

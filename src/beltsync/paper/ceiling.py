@@ -32,7 +32,8 @@ from importlib import resources
 from beltsync.paper.table3 import COLUMNS, SHORT_NAMES
 
 __all__ = ["cell_counts", "grid_ceiling", "recorded_configuration_scores",
-           "variant_ceiling", "ceiling_text", "write_ceiling", "recorded_ceiling", "TARGET"]
+           "variant_ceiling", "ceiling_text", "write_ceiling", "recorded_ceiling", "TARGET",
+           "read_data_csv"]
 
 #: The issue's target: cells within tolerance on the seed mean, of 50.
 TARGET = 45.0
@@ -105,7 +106,9 @@ def _order(row):
     return (round(row["mean"], 9), row["min"], -row.get("cost", 0.0))
 
 
-def _read(name: str) -> list:
+def read_data_csv(name: str) -> list:
+    """The rows (dicts by column) of the CSV file `name` in the packaged
+    ``beltsync/paper/data``; no rows if there is no such file."""
     base = resources.files("beltsync.paper").joinpath("data")
     try:
         return list(csv.DictReader(base.joinpath(name).read_text().splitlines()))
@@ -125,14 +128,14 @@ def recorded_configuration_scores() -> dict:
         empty where the package holds no record.
     """
     out = {}
-    for r in _read("sensitivity_cells.csv"):
+    for r in read_data_csv("sensitivity_cells.csv"):
         key = f"sensitivity:{r['variant']}"
         out.setdefault(key, {})
         conf = int(r["conf"])
         out[key][conf] = out[key].get(conf, 0.0) + float(r["within_share"])
-    for r in _read("elbow_refit.csv"):
+    for r in read_data_csv("elbow_refit.csv"):
         out.setdefault(f"elbow:{r['choice']}", {})[int(r["conf"])] = float(r["mean"])
-    for r in _read("feedforward_select.csv"):
+    for r in read_data_csv("feedforward_select.csv"):
         out.setdefault(f"feedforward:{r['tau_f_ms']}ms", {})[int(r["conf"])] = float(r["mean"])
     return out
 
@@ -242,7 +245,7 @@ def recorded_ceiling() -> dict:
     "seeds", "mean", "choices_mean", "choices_source", "cells": {column: {"best",
     "any", "kind", "with"}}}}``; empty when the package holds no record."""
     out = {}
-    for r in _read("select_ceiling.csv"):
+    for r in read_data_csv("select_ceiling.csv"):
         conf = int(r["conf"])
         entry = out.setdefault(conf, {
             "v_belt": float(r["v_belt"]), "v_Pe": float(r["v_Pe"]),

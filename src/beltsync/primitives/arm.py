@@ -1,8 +1,8 @@
 """The two-link arm's blocks: ``two_link_arm`` (Eqs. 9-13) and ``tip_kinematics``
 (Eqs. 2-4, 23), and the model parameters they share with the controller.
 
-The physics (kinematics, dynamics, Table 1) is in :mod:`beltsync.primitives.arm_model`;
-its public functions are importable from here too.
+The physics (kinematics, dynamics, Table 1) is in :mod:`beltsync.primitives.arm_model`
+(import it from there).
 """
 
 from __future__ import annotations
@@ -10,50 +10,18 @@ from __future__ import annotations
 import math
 from types import MappingProxyType
 
-from beltsync.primitives.arm_model import (  # the model, re-exported
+from beltsync.primitives.arm_model import (
     FRICTION_FORMS,
     TABLE_1,
-    ArmParameters,
-    UnreachablePointError,
-    coriolis_friction_matrix,
-    _forward_dynamics,
-    forward_dynamics,
-    _forward_kinematics,
-    forward_kinematics,
+    forward_dynamics_tuple,
+    forward_kinematics_tuple,
     friction_coupling,
-    friction_matrix,
-    inverse_dynamics,
     inverse_kinematics,
-    kinetic_energy,
-    mass_matrix,
-    mass_matrix_derivative,
-    mass_matrix_determinant,
-    tip_jacobian,
-    tip_jacobian_derivative,
-    _tip_velocity,
-    tip_velocity,
+    tip_velocity_tuple,
 )
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
-    "ArmParameters",
-    "TABLE_1",
-    "FRICTION_FORMS",
-    "friction_coupling",
-    "UnreachablePointError",
-    "forward_kinematics",
-    "tip_jacobian",
-    "tip_velocity",
-    "tip_jacobian_derivative",
-    "inverse_kinematics",
-    "mass_matrix",
-    "mass_matrix_derivative",
-    "mass_matrix_determinant",
-    "friction_matrix",
-    "coriolis_friction_matrix",
-    "inverse_dynamics",
-    "forward_dynamics",
-    "kinetic_energy",
     "START_TIP_POSITION",
     "START_POSTURE",
     "ARM_MODEL_PARAMS",
@@ -138,7 +106,7 @@ class TwoLinkArm(Primitive):
     def update(t, x, u, p, dx):
         theta, theta_dot = x[0:2], x[2:4]
         torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
-        theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
+        theta_ddot = forward_dynamics_tuple(theta, theta_dot, torque, p)      # Eq. 9
         dx[0], dx[1] = theta_dot[0], theta_dot[1]
         dx[2], dx[3] = theta_ddot[0], theta_ddot[1]
 
@@ -146,7 +114,7 @@ class TwoLinkArm(Primitive):
     def output(t, x, u, p, y):
         theta, theta_dot = x[0:2], x[2:4]
         torque = (u[0] + u[2], u[1] + u[3])                                   # T + T_dist
-        theta_ddot = _forward_dynamics(theta, theta_dot, torque, p)           # Eq. 9
+        theta_ddot = forward_dynamics_tuple(theta, theta_dot, torque, p)      # Eq. 9
         y[0], y[1], y[2], y[3] = theta[0], theta[1], theta_dot[0], theta_dot[1]
         y[4], y[5] = theta_ddot[0], theta_ddot[1]
 
@@ -174,7 +142,7 @@ class TipKinematics(Primitive):
     @staticmethod
     def output(t, x, u, p, y):
         theta, theta_dot = u[0:2], u[2:4]
-        p_P = _forward_kinematics(theta, p)                                   # Eqs. 2-3
-        v_P = _tip_velocity(theta, theta_dot, p)                              # Eq. 4
+        p_P = forward_kinematics_tuple(theta, p)                              # Eqs. 2-3
+        v_P = tip_velocity_tuple(theta, theta_dot, p)                         # Eq. 4
         y[0], y[1], y[2], y[3] = p_P[0], p_P[1], v_P[0], v_P[1]
         y[4] = math.hypot(v_P[0], v_P[1])                                     # Eq. 23

@@ -28,7 +28,7 @@ friction_coupling the share of b2 in h12 (Eq. 11): 1.0 for       -
 The functions use ``math`` on scalars and build small numpy arrays, so that numba can
 compile them. Compiled, every new array is a heap allocation that costs more than the
 arithmetic, so each function the block kernels need has an allocation-free twin of the
-same name with a leading underscore (``_mass_matrix``): same arguments (vectors may be
+same name ending in ``_tuple`` (``mass_matrix_tuple``): same arguments (vectors may be
 arrays or tuples), but it returns tuples, vectors as ``(v1, v2)`` and 2x2 matrices as
 rows ``((a11, a12), (a21, a22))``. The public function wraps its twin's result in an
 array, so both give the same numbers.
@@ -69,6 +69,14 @@ __all__ = [
     "inverse_dynamics",
     "forward_dynamics",
     "kinetic_energy",
+    "mat_vec",
+    "forward_kinematics_tuple",
+    "tip_jacobian_tuple",
+    "tip_velocity_tuple",
+    "mass_matrix_tuple",
+    "mass_matrix_derivative_tuple",
+    "inverse_dynamics_tuple",
+    "forward_dynamics_tuple",
 ]
 
 ArmParameters = namedtuple("ArmParameters",
@@ -111,7 +119,7 @@ class UnreachablePointError(ParameterError, ValueError):
     """A tip point outside the arm's reachable annulus |a1 - a2| <= r <= a1 + a2."""
 
 
-def _mat_vec(A, v):
+def mat_vec(A, v):
     """``A @ v`` for a 2x2 matrix `A` given as rows (tuples); a tuple (v1, v2)."""
     return (A[0][0] * v[0] + A[0][1] * v[1], A[1][0] * v[0] + A[1][1] * v[1])
 
@@ -138,10 +146,10 @@ def forward_kinematics(theta, p) -> np.ndarray:
     p_P : ndarray, shape (2,)
         [x_P, y_P] (m) in F0.
     """
-    return np.array(_forward_kinematics(theta, p))
+    return np.array(forward_kinematics_tuple(theta, p))
 
 
-def _forward_kinematics(theta, p):
+def forward_kinematics_tuple(theta, p):
     """:func:`forward_kinematics` as a tuple (x_P, y_P)."""
     theta1, theta12 = theta[0], theta[0] + theta[1]
     return (p.a1 * math.cos(theta1) + p.a2 * math.cos(theta12),    # Eq. 2
@@ -162,10 +170,10 @@ def tip_jacobian(theta, p) -> np.ndarray:
     J_P : ndarray, shape (2, 2)
         In m/rad; ``v_P = J_P @ theta_dot`` (Eq. 4).
     """
-    return np.array(_tip_jacobian(theta, p))
+    return np.array(tip_jacobian_tuple(theta, p))
 
 
-def _tip_jacobian(theta, p):
+def tip_jacobian_tuple(theta, p):
     """:func:`tip_jacobian` as rows (tuples)."""
     theta1, theta12 = theta[0], theta[0] + theta[1]
     s1, c1 = math.sin(theta1), math.cos(theta1)
@@ -190,12 +198,12 @@ def tip_velocity(theta, theta_dot, p) -> np.ndarray:
     v_P : ndarray, shape (2,)
         Tip velocity (m/s) in F0.
     """
-    return np.array(_tip_velocity(theta, theta_dot, p))
+    return np.array(tip_velocity_tuple(theta, theta_dot, p))
 
 
-def _tip_velocity(theta, theta_dot, p):
+def tip_velocity_tuple(theta, theta_dot, p):
     """:func:`tip_velocity` as a tuple (v_x, v_y)."""
-    return _mat_vec(_tip_jacobian(theta, p), theta_dot)                 # Eq. 4
+    return mat_vec(tip_jacobian_tuple(theta, p), theta_dot)             # Eq. 4
 
 
 def tip_jacobian_derivative(theta, theta_dot, p) -> np.ndarray:
@@ -290,10 +298,10 @@ def mass_matrix(theta, p) -> np.ndarray:
     M : ndarray, shape (2, 2)
         Symmetric positive definite, kg*m^2.
     """
-    return np.array(_mass_matrix(theta, p))
+    return np.array(mass_matrix_tuple(theta, p))
 
 
-def _mass_matrix(theta, p):
+def mass_matrix_tuple(theta, p):
     """:func:`mass_matrix` as rows (tuples)."""
     c2 = math.cos(theta[1])
     m22 = p.m2 * p.d2 ** 2 + p.Ic2
@@ -321,10 +329,10 @@ def mass_matrix_derivative(theta, theta_dot, p) -> np.ndarray:
     M_dot : ndarray, shape (2, 2)
         kg*m^2/s.
     """
-    return np.array(_mass_matrix_derivative(theta, theta_dot, p))
+    return np.array(mass_matrix_derivative_tuple(theta, theta_dot, p))
 
 
-def _mass_matrix_derivative(theta, theta_dot, p):
+def mass_matrix_derivative_tuple(theta, theta_dot, p):
     """:func:`mass_matrix_derivative` as rows (tuples)."""
     rate = -p.m2 * p.a1 * p.d2 * theta_dot[1] * math.sin(theta[1])
     return ((2.0 * rate, rate), (rate, 0.0))
@@ -429,13 +437,13 @@ def inverse_dynamics(theta, theta_dot, theta_ddot, p) -> np.ndarray:
     T : ndarray, shape (2,)
         N*m.
     """
-    return np.array(_inverse_dynamics(theta, theta_dot, theta_ddot, p))
+    return np.array(inverse_dynamics_tuple(theta, theta_dot, theta_ddot, p))
 
 
-def _inverse_dynamics(theta, theta_dot, theta_ddot, p):
+def inverse_dynamics_tuple(theta, theta_dot, theta_ddot, p):
     """:func:`inverse_dynamics` as a tuple (T1, T2)."""
-    inertial = _mat_vec(_mass_matrix(theta, p), theta_ddot)
-    damping = _mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
+    inertial = mat_vec(mass_matrix_tuple(theta, p), theta_ddot)
+    damping = mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
     return (inertial[0] + damping[0], inertial[1] + damping[1])          # Eq. 9
 
 
@@ -455,14 +463,14 @@ def forward_dynamics(theta, theta_dot, torque, p) -> np.ndarray:
     theta_ddot : ndarray, shape (2,)
         rad/s^2. M is inverted in closed form (its determinant never vanishes, Eq. 17).
     """
-    return np.array(_forward_dynamics(theta, theta_dot, torque, p))
+    return np.array(forward_dynamics_tuple(theta, theta_dot, torque, p))
 
 
-def _forward_dynamics(theta, theta_dot, torque, p):
+def forward_dynamics_tuple(theta, theta_dot, torque, p):
     """:func:`forward_dynamics` as a tuple (theta1_ddot, theta2_ddot)."""
-    damping = _mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
+    damping = mat_vec(_coriolis_friction_matrix(theta, theta_dot, p), theta_dot)
     rhs = (torque[0] - damping[0], torque[1] - damping[1])
-    return _solve(_mass_matrix(theta, p), rhs)                           # Eq. 9 solved
+    return _solve(mass_matrix_tuple(theta, p), rhs)                      # Eq. 9 solved
 
 
 def kinetic_energy(theta, theta_dot, p) -> float:
@@ -479,5 +487,5 @@ def kinetic_energy(theta, theta_dot, p) -> float:
     float
         J.
     """
-    momentum = _mat_vec(_mass_matrix(theta, p), theta_dot)
+    momentum = mat_vec(mass_matrix_tuple(theta, p), theta_dot)
     return 0.5 * (theta_dot[0] * momentum[0] + theta_dot[1] * momentum[1])

@@ -25,10 +25,10 @@ import numpy as np
 
 from beltsync.primitives.arm import ARM_MODEL_PARAMS
 from beltsync.primitives.arm_model import (
-    _inverse_dynamics,
-    _mass_matrix,
-    _mass_matrix_derivative,
-    _mat_vec,
+    inverse_dynamics_tuple,
+    mass_matrix_tuple,
+    mass_matrix_derivative_tuple,
+    mat_vec,
     friction_coupling,
 )
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
@@ -98,8 +98,8 @@ def pi_gains(theta, theta_dot, p):
 def _pi_gains(theta, theta_dot, p):
     """:func:`pi_gains` as rows (tuples), allocation-free when compiled."""
     D, W = _bandwidth_matrices(p)
-    M = _mass_matrix(theta, p)
-    M_dot = _mass_matrix_derivative(theta, theta_dot, p)
+    M = mass_matrix_tuple(theta, p)
+    M_dot = mass_matrix_derivative_tuple(theta, theta_dot, p)
     # D and W are diagonal: M D scales the columns of M
     K_p = ((M[0][0] * D[0][0] - M_dot[0][0], M[0][1] * D[1][1] - M_dot[0][1]),   # Eq. 19
            (M[1][0] * D[0][0] - M_dot[1][0], M[1][1] * D[1][1] - M_dot[1][1]))
@@ -256,9 +256,9 @@ class ComputedTorquePI(Primitive):
             K_p, K_i = _pi_gains(x[4:6], x[6:8], p)                              # Eqs. 19-20
         else:
             K_p, K_i = _pi_gains(theta, theta_dot, p)
-        computed = _inverse_dynamics(theta, theta_dot, theta_ddot_d, p)          # Eq. 15
-        proportional = _mat_vec(K_p, error)
-        integral = _mat_vec(K_i, error_integral)
+        computed = inverse_dynamics_tuple(theta, theta_dot, theta_ddot_d, p)     # Eq. 15
+        proportional = mat_vec(K_p, error)
+        integral = mat_vec(K_i, error_integral)
         y[0] = computed[0] + proportional[0] + integral[0]
         y[1] = computed[1] + proportional[1] + integral[1]
         y[2], y[3] = error[0], error[1]

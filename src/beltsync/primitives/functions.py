@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.primitives.math import Elementwise, _divide, sized
+from beltsync.primitives.math import Elementwise, divide, sized
 
 __all__ = ["UNARY", "BINARY", "apply_function", "Abs", "Sign", "MinMax", "MathFunction"]
 
@@ -64,7 +64,7 @@ def apply_function(code: int, a: float, b: float) -> float:
     if code == 13:                                      # square
         return a * a
     if code == 14:                                      # reciprocal
-        return _divide(1.0, a)
+        return divide(1.0, a)
     if code == 15:
         return math.atan2(a, b)
     if code == 16:                                      # pow: a ** b

@@ -54,11 +54,12 @@ import math
 import numpy as np
 
 from beltsync.primitives.arm import ARM_MODEL_PARAMS
-from beltsync.primitives.arm_model import _tip_jacobian
+from beltsync.primitives.arm_model import tip_jacobian_tuple
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.belt import wrap_angle
 
-__all__ = ["LhgGuidance", "StartupRamp", "lhg_heading", "damped_inverse_solve"]
+__all__ = ["LhgGuidance", "StartupRamp", "lhg_heading", "damped_inverse_solve",
+           "damped_inverse_solve_tuple"]
 
 
 def lhg_heading(los_angle, slot_heading, slot_speed, tip_speed, no_solution="clip"):
@@ -106,7 +107,7 @@ def damped_inverse_solve(theta, velocity, p, damping):
     velocity : array_like, shape (2,)
         Tip velocity v (m/s).
     p : parameters with fields a1, a2 (m)
-        Link lengths, as for :func:`beltsync.primitives.arm.tip_jacobian`.
+        Link lengths, as for :func:`beltsync.primitives.arm_model.tip_jacobian`.
     damping : float
         Damping mu (m), positive: ``(J^T J + mu^2 I)^-1 J^T v``.
 
@@ -115,13 +116,13 @@ def damped_inverse_solve(theta, velocity, p, damping):
     ndarray, shape (2,)
         Joint speeds (rad/s); ``J^-1 v`` up to a relative ``mu^2 / sigma_min^2``.
     """
-    return np.array(_damped_inverse_solve(theta, velocity, p, damping))
+    return np.array(damped_inverse_solve_tuple(theta, velocity, p, damping))
 
 
-def _damped_inverse_solve(theta, velocity, p, damping):
+def damped_inverse_solve_tuple(theta, velocity, p, damping):
     """:func:`damped_inverse_solve` as a tuple, allocation-free when compiled (see
-    :mod:`beltsync.primitives.arm`)."""
-    (j00, j01), (j10, j11) = _tip_jacobian(theta, p)   # Eq. 5
+    :mod:`beltsync.primitives.arm_model`)."""
+    (j00, j01), (j10, j11) = tip_jacobian_tuple(theta, p)  # Eq. 5
     det = p.a1 * p.a2 * math.sin(theta[1])             # det J_P, exact form
     mu2 = damping * damping
     frobenius2 = j00 ** 2 + j01 ** 2 + j10 ** 2 + j11 ** 2
@@ -175,7 +176,7 @@ class LhgGuidance(Primitive):
         speed = tip_speed if tip_speed > 0.0 else 0.0
         velocity_cmd = (speed * math.cos(heading_cmd),                  # Eq. 27
                         speed * math.sin(heading_cmd))
-        theta_dot_cmd = _damped_inverse_solve(u[4:6], velocity_cmd, p,  # Eq. 28
+        theta_dot_cmd = damped_inverse_solve_tuple(u[4:6], velocity_cmd, p,  # Eq. 28
                                               p.singular_tolerance)
         y[0], y[1], y[2] = heading_cmd, velocity_cmd[0], velocity_cmd[1]
         y[3], y[4], y[5] = theta_dot_cmd[0], theta_dot_cmd[1], flag

@@ -38,7 +38,7 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.arm import ARM_MODEL_PARAMS
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.belt import wrap_angle
-from beltsync.primitives.guidance import _damped_inverse_solve
+from beltsync.primitives.guidance import damped_inverse_solve_tuple
 
 __all__ = ["PursuitGuidance", "PnGuidance", "SoftCatchGuidance", "braking_profile",
            "lhg_closing_speed", "soft_catch_closing_speed"]
@@ -56,7 +56,7 @@ def _write(y, theta, velocity_cmd, p, flag):
     """Write ``[heading_cmd, velocity_cmd (2), theta_dot_cmd (2), no_solution]`` into
     `y`, the heading being the direction of `velocity_cmd` (0 for a zero command)."""
     heading = math.atan2(velocity_cmd[1], velocity_cmd[0] + 0.0)
-    theta_dot_cmd = _damped_inverse_solve(theta, velocity_cmd, p,   # Eq. 28
+    theta_dot_cmd = damped_inverse_solve_tuple(theta, velocity_cmd, p,  # Eq. 28
                                           p.singular_tolerance)
     y[0], y[1], y[2] = wrap_angle(heading), velocity_cmd[0], velocity_cmd[1]
     y[3], y[4], y[5] = theta_dot_cmd[0], theta_dot_cmd[1], flag

@@ -28,7 +28,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
-    "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator",
+    "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator", "divide",
 ]
 
 
@@ -371,11 +371,11 @@ class Product(Primitive):
                 if p.exponents[j] > 0.0:
                     acc = acc * u[j * n + i]
                 else:
-                    acc = _divide(acc, u[j * n + i])
+                    acc = divide(acc, u[j * n + i])
             y[i] = acc
 
 
-def _divide(a: float, b: float) -> float:
+def divide(a: float, b: float) -> float:
     """a / b with numpy's rules for b = 0: +-inf, or nan for 0 / 0 (no exception)."""
     if b == 0.0:
         if a == 0.0 or a != a:

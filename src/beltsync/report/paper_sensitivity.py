@@ -204,9 +204,9 @@ TEXT_MARKS = {
 
 
 def _feedforward_marks() -> list:
-    from beltsync.paper.ceiling import _read
+    from beltsync.paper.ceiling import read_data_csv
     out = []
-    rows = _read("feedforward_select.csv")
+    rows = read_data_csv("feedforward_select.csv")
     if rows:
         held = {}
         for r in rows:
@@ -215,7 +215,7 @@ def _feedforward_marks() -> list:
                    f"feedforward): Table 2 chosen again under each tau_f on "
                    f"{rows[0]['seeds']} seeds, then scored on as many held-out seeds: "
                    + ", ".join(f"{k} ms {v:.2f}" for k, v in held.items()) + ".]")
-    refits = _read("elbow_refit.csv")
+    refits = read_data_csv("elbow_refit.csv")
     if refits:
         totals = {}
         for r in refits:

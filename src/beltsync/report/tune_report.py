@@ -27,8 +27,8 @@ def is_tuning_study(path) -> bool:
     return False
 
 
-def _number(value) -> str:
-    from beltsync.tune.output import _number as text
+def format_number(value) -> str:
+    from beltsync.tune.output import format_number as text
     return text(value)
 
 
@@ -81,12 +81,13 @@ def tune_report(path, output=None, progress: bool = True) -> tuple[Path, int]:
                       f"values are {'feasible' if b.feasible else 'NOT feasible'}: every "
                       "constraint's slack is >= 0 when it is met.", "lead")
         table = [["", "initial", "tuned"]]
-        table += [[n, _number(a.values[n]), _number(b.values[n])] for n in a.values]
+        table += [[n, format_number(a.values[n]), format_number(b.values[n])]
+                  for n in a.values]
         table.append(["objective (" + " + ".join(
             (f"{t.weight:g} " if t.weight != 1 else "") + t.name for t in spec.objective)
-            + ")", _number(a.objective), _number(b.objective)])
-        table += [[f"slack of {n}", _number(a.slacks.get(n)), _number(b.slacks[n])]
-                  for n in b.slacks]
+            + ")", format_number(a.objective), format_number(b.objective)])
+        table += [[f"slack of {n}", format_number(a.slacks.get(n)),
+                   format_number(b.slacks[n])] for n in b.slacks]
         doc.table(table, "The parameters, the objective and each constraint's slack, "
                          "before and after.", col_widths=[0.5, 0.25, 0.25])
         doc.paragraph("As --set options: " + " ".join(outcome.set_lines()), "mono")

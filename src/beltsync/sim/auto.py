@@ -71,10 +71,10 @@ def choose(model, layout, method: str, step: float, stop_time: float, probe) -> 
     module docstring); `probe(n)` runs the first `n` steps on the python engine.
     ``budget`` is None for a run expected to finish within the compile's estimate, or
     the seconds after which to give up on the python engine."""
-    from beltsync.sim.cache import _digest, _source, is_compiled
+    from beltsync.sim.cache import source_digest, generated_source, is_compiled
     if is_compiled(model, layout, method):
         return "compiled", None
-    digest = _digest(_source(model, layout, method))
+    digest = source_digest(generated_source(model, layout, method))
     if _PYTHON_RUNS.get(digest, 0) >= REPEATS:
         return "compiled", None
     choice = _choose(model, layout, step, stop_time, probe)

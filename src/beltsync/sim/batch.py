@@ -208,7 +208,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     SimulationError
         For a case whose structure differs from the first's, or bad settings.
     """
-    from beltsync.sim.run import _settings
+    from beltsync.sim.run import run_settings
     if models is not None:
         models = list(models)
         if not models:
@@ -220,7 +220,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         cases = batch_cases(seeds, overrides)
         load = loader or _default_loader(model)
         first = load(cases[0])
-    method, step, stop_time = _settings(first, solver, step, stop_time)
+    method, step, stop_time = run_settings(first, solver, step, stop_time)
     if first.algebraic_loops:          # each run keeps its loops' memory: case by case
         models = models or [first] + [load(case) for case in cases[1:]]
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log,
@@ -239,8 +239,8 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     if base is not None and len(cases) > 1:
         from beltsync.sim.rederive import CaseDeriver
         deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
-    from beltsync.sim.run import _input_vector
-    u = _input_vector(inputs, runner.layout)
+    from beltsync.sim.run import input_vector
+    u = input_vector(inputs, runner.layout)
     n = len(cases)
     n_threads = _threads(threads)
     chunk = max(1, min(_CHUNK, n // (4 * n_threads))) if n_threads > 1 else n
@@ -372,7 +372,7 @@ class _Collector:
     as a single run is (:func:`ending`, or :func:`finish` with `log`)."""
 
     def __init__(self, runner, cases, prepared, u, method, step, stop_time, log):
-        from beltsync.sim.compiled import _fast
+        from beltsync.sim.compiled import fast_call
         self.cases, self.prepared, self.log = cases, prepared, log
         self.method, self.step, self.stop_time = method, step, stop_time
         _, self.tableau = get_solver(method)
@@ -382,8 +382,8 @@ class _Collector:
         self.stops = np.zeros(n)
         self.final, self.low, self.high = (np.zeros((n, width)) for _ in range(3))
         self.u_of = lambda _t: u  # noqa: E731
-        self.functions = (_fast(runner.module, "signals"),
-                          _fast(runner.module, "derivatives"), token(runner._key))
+        self.functions = (fast_call(runner.module, "signals"),
+                          fast_call(runner.module, "derivatives"), token(runner._key))
 
     def add(self, start: int, outcome) -> None:
         """The cases of the chunk from `start`."""

@@ -16,10 +16,11 @@ from beltsync.numerics import get_solver
 from beltsync.sim.codegen import module_source
 from beltsync.sim.layout import Layout
 
-__all__ = ["cache_dir", "is_compiled"]
+__all__ = ["cache_dir", "is_compiled", "MODULES", "source_digest", "generated_source",
+           "in_numba_cache"]
 
 #: Generated modules imported in this process, by digest (beltsync.sim.compiled).
-_MODULES: dict = {}
+MODULES: dict = {}
 
 
 def cache_dir() -> Path:
@@ -28,12 +29,12 @@ def cache_dir() -> Path:
     return Path(root) if root else Path.home() / ".cache" / "beltsync"
 
 
-def _digest(source: str) -> str:
+def source_digest(source: str) -> str:
     """The name of the generated module of `source` in the cache: a hash of its text."""
     return hashlib.sha1(source.encode()).hexdigest()[:16]
 
 
-def _source(model, layout: Layout, method: str) -> str:
+def generated_source(model, layout: Layout, method: str) -> str:
     """The generated module's text for `model` and the fixed-step `method`."""
     _, tableau = get_solver(method)
     stop_port = None
@@ -42,7 +43,7 @@ def _source(model, layout: Layout, method: str) -> str:
     return module_source(layout, tableau, stop_port)
 
 
-def _in_numba_cache(module) -> bool:
+def in_numba_cache(module) -> bool:
     """Whether numba's disk cache holds the generated module's run loop (compiled by
     an earlier process or call), judged by its index file."""
     if module.run.signatures:            # compiled (or loaded) in this process
@@ -55,9 +56,9 @@ def is_compiled(model, layout: Layout, method: str = "ode5") -> bool:
     """Whether the fast path of `model`'s structure for `method` is compiled already:
     in this process, or in numba's disk cache (by an earlier process or ``beltsync
     compile``), so that a run costs no compile."""
-    digest = _digest(_source(model, layout, method))
-    module = _MODULES.get(digest)
+    digest = source_digest(generated_source(model, layout, method))
+    module = MODULES.get(digest)
     if module is not None:
-        return _in_numba_cache(module)
+        return in_numba_cache(module)
     path = cache_dir() / f"bs_{digest}.py"
     return path.exists() and any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))

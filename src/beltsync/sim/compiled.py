@@ -30,15 +30,15 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.numerics import get_solver
-from beltsync.sim.cache import (_MODULES, _digest, _in_numba_cache, _source, cache_dir,
-                                is_compiled)
+from beltsync.sim.cache import (MODULES, cache_dir, generated_source, in_numba_cache,
+                                is_compiled, source_digest)
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import failure_result, memory_size
 from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled"]
+__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled", "fast_call"]
 # (cache_dir and is_compiled live in beltsync.sim.cache, which needs no numba)
 
 _FAILED: set = set()
@@ -55,14 +55,14 @@ def _numba_hints_off():
 
 def _load(source: str):
     """The generated module of `source`, written to the cache folder and imported."""
-    digest = _digest(source)
-    if digest in _MODULES:
-        return _MODULES[digest]
+    digest = source_digest(source)
+    if digest in MODULES:
+        return MODULES[digest]
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     module = import_source(folder / f"bs_{digest}.py", source,
                            f"beltsync_generated_{digest}")
-    _MODULES[digest] = module
+    MODULES[digest] = module
     return module
 
 
@@ -81,7 +81,9 @@ def import_source(path: Path, text: str, name: str):
     return module
 
 
-def _fast(module, name: str) -> FastCall:
+def fast_call(module, name: str) -> FastCall:
+    """The compiled function `name` of the generated `module`, called without numba's
+    per-call dispatch (made once per module and name, kept on the module)."""
     calls = module.__dict__.setdefault("_beltsync_fast", {})
     if name not in calls:
         calls[name] = FastCall(getattr(module, name))
@@ -107,7 +109,8 @@ class _SignalsEngine:
 
     def __init__(self, module, params, key):
         self.params, self.key = params, key
-        self._signals, self._derivatives = _fast(module, "signals"), _fast(module, "derivatives")
+        self._signals = fast_call(module, "signals")
+        self._derivatives = fast_call(module, "derivatives")
 
     def signals(self, t, x, u):
         x, u = _vector(x), _vector(u)
@@ -140,7 +143,7 @@ class CompiledRunner:
                             else None)
         if self.loop_memory is not None:
             self.params = self.params + (self.loop_memory,)
-        self._run = _fast(module, "run")
+        self._run = fast_call(module, "run")
         self._compiled_keys: set = set()
         # what every run of the model's own parameters needs, made once
         self._key = type_key(self.params)
@@ -208,14 +211,14 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                           "level of an importable module); running uncompiled",
                           RuntimeWarning, stacklevel=2)
             return None
-    source = _source(model, layout, method)
+    source = generated_source(model, layout, method)
     if source in _FAILED:
         return None
     try:
         with _numba_hints_off():
             module = _load(source)
             runner = CompiledRunner(Rules(model, layout), layout, module)
-            if notify is not None and not _in_numba_cache(module):
+            if notify is not None and not in_numba_cache(module):
                 notify(f"compiling the fast path for this diagram structure (once; about "
                        f"20-40 s; cached in {cache_dir()})")
             # compile now (or load from the cache), so that failures show here; once

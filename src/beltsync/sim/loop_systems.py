@@ -51,7 +51,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from beltsync.diagram.build import _interconnect, flat_inputs
+from beltsync.diagram.build import build_interconnection, flat_inputs
 from beltsync.diagram.flatten import FlatModel
 from beltsync.diagram.loops import LoopGroup
 from beltsync.sim.layout import Layout
@@ -351,7 +351,7 @@ def flat_loop_system(flat: FlatModel, name: str, *, sources=None, inputs=None,
                    for m in range(leaf.block.n_outputs)]
         output_labels = output_labels or [
             f"{names[i]}/{flat.leaves[i].block.labels('outputs')[m]}" for i, m in outputs]
-    inner = _interconnect(systems, connections, inplist,
+    inner = build_interconnection(systems, connections, inplist,
                           [source_spec(i, m) for i, m in outputs], labels_in,
                           output_labels, f"{name}_inner")
     order = np.array(order, dtype=np.int64)

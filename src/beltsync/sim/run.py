@@ -23,7 +23,7 @@ from beltsync.sim.loops import failure_result
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["simulate", "run_engine", "MAX_STEPS"]
+__all__ = ["simulate", "run_engine", "MAX_STEPS", "run_settings", "input_vector"]
 
 MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value and step)
 
@@ -59,7 +59,7 @@ def simulate(model, *, engine: str = "auto", inputs=None,
         Its ``stop_reason`` is one of :data:`beltsync.sim.semantics.STOP_REASONS`.
     """
     settings = model.solver
-    method, step, stop_time = _settings(model, solver, step, stop_time)
+    method, step, stop_time = run_settings(model, solver, step, stop_time)
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
     if engine == "auto":
@@ -72,7 +72,7 @@ def simulate(model, *, engine: str = "auto", inputs=None,
         if is_fixed_step(method) and not callable(inputs):
             runner = compiled_runner(model, step, method, progress)
         if runner is not None:
-            return runner.run(method, step, stop_time, _input_vector(inputs, layout))
+            return runner.run(method, step, stop_time, input_vector(inputs, layout))
         engine = "python"
     if engine not in ("python", "reference"):
         raise SimulationError(f"unknown engine {engine!r}; expected auto, compiled, "
@@ -122,7 +122,7 @@ def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
         return None
 
 
-def _settings(model, solver, step, stop_time) -> tuple:
+def run_settings(model, solver, step, stop_time) -> tuple:
     """``(method, step, stop_time)`` of a run: the diagram's, or those given; checked."""
     settings = model.solver
     method, _ = get_solver(solver or settings.method)
@@ -186,7 +186,9 @@ def _cached(cache: dict, key, make):
     return cache[key]
 
 
-def _input_vector(inputs, layout: Layout) -> np.ndarray:
+def input_vector(inputs, layout: Layout) -> np.ndarray:
+    """The diagram's constant inputs as one flat vector, shape (layout.n_inputs,):
+    zeros if `inputs` is None; a SimulationError if the size is not the layout's."""
     n = layout.n_inputs
     if inputs is None:
         return np.zeros(n)
@@ -206,7 +208,7 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     if callable(inputs):
         u, u_of = np.zeros(layout.n_inputs), inputs
     else:
-        u = _input_vector(inputs, layout)
+        u = input_vector(inputs, layout)
         u_of = lambda t: u  # noqa: E731
     memory = getattr(engine, "loop_memory", None)
     if memory is not None:

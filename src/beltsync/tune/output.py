@@ -18,10 +18,11 @@ import numpy as np
 
 from beltsync.sim.results import write_atomic
 
-__all__ = ["table_text", "write_outputs", "patch_text", "history_rows"]
+__all__ = ["table_text", "write_outputs", "patch_text", "history_rows", "format_number"]
 
 
-def _number(value) -> str:
+def format_number(value) -> str:
+    """`value` in a table: 6 significant digits; ``-`` for None; ``inf``/``nan`` as is."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-" if value is None else str(value)
     return f"{value:.6g}"
@@ -36,12 +37,13 @@ def table_text(outcome) -> str:
              f"scenario(s) combined by {spec.combine}; {outcome.message}",
              f"  {'':34s} {'initial':>14s} {'tuned':>14s}"]
     for name in a.values:
-        lines.append(f"  {name:34s} {_number(a.values[name]):>14s} "
-                     f"{_number(b.values[name]):>14s}")
-    lines.append(f"  {'objective':34s} {_number(a.objective):>14s} {_number(b.objective):>14s}")
+        lines.append(f"  {name:34s} {format_number(a.values[name]):>14s} "
+                     f"{format_number(b.values[name]):>14s}")
+    lines.append(f"  {'objective':34s} {format_number(a.objective):>14s} "
+                 f"{format_number(b.objective):>14s}")
     for name in b.slacks:
-        lines.append(f"  {'slack ' + name:34s} {_number(a.slacks.get(name)):>14s} "
-                     f"{_number(b.slacks[name]):>14s}")
+        lines.append(f"  {'slack ' + name:34s} {format_number(a.slacks.get(name)):>14s} "
+                     f"{format_number(b.slacks[name]):>14s}")
     lines.append(f"  feasible: {'yes' if b.feasible else 'no'}")
     lines.extend(outcome.set_lines())
     return "\n".join(lines)
@@ -63,10 +65,10 @@ def history_rows(outcome) -> list[list]:
     constraints = [c.name for c in outcome.spec.constraints]
     rows = [["evaluation", *names, "objective", "merit", "feasible",
              *[f"slack {c}" for c in constraints], "best_objective", "failure"]]
-    from beltsync.tune.search import _better
+    from beltsync.tune.search import better
     best = None
     for ev in outcome.history:
-        if _better(ev, best):
+        if better(ev, best):
             best = ev
         rows.append([ev.index, *[repr(ev.values[n]) for n in names], repr(ev.objective),
                      repr(ev.merit), int(ev.feasible),
@@ -80,13 +82,13 @@ def _history_figure(outcome, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from beltsync.analysis.figures import save
-    from beltsync.tune.search import _better
+    from beltsync.tune.search import better
     index = [ev.index for ev in outcome.history]
     objective = [ev.objective if math.isfinite(ev.objective) else np.nan
                  for ev in outcome.history]
     best, trace = None, []
     for ev in outcome.history:
-        if _better(ev, best):
+        if better(ev, best):
             best = ev
         trace.append(best.objective if math.isfinite(best.objective) else np.nan)
     fig, ax = plt.subplots(figsize=(6.4, 3.0))

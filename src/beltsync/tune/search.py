@@ -28,7 +28,7 @@ from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.tune import measures
 from beltsync.tune.spec import TuneSpec
 
-__all__ = ["Evaluation", "TuneOutcome", "Tuning", "tune"]
+__all__ = ["Evaluation", "TuneOutcome", "Tuning", "tune", "better"]
 
 #: Penalty weight of a violation of one relative unit, times max(1, |initial objective|).
 PENALTY = 1e3
@@ -60,7 +60,7 @@ class Evaluation:
         return sum(-s for s in self.slacks.values() if s < 0)
 
 
-def _better(a: Evaluation, b: Evaluation | None) -> bool:
+def better(a: Evaluation, b: Evaluation | None) -> bool:
     """Whether `a` beats `b` by the feasibility rule."""
     if b is None:
         return True
@@ -345,7 +345,7 @@ class Tuning:
 
     def _record(self, ev: Evaluation) -> None:
         self.history.append(ev)
-        if _better(ev, self.best):
+        if better(ev, self.best):
             self.best = ev
         if self.progress is not None:
             now = clock.perf_counter()

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from beltsync.diagram.drawing.layered import (Edge, Item, LevelLayout, arrange_level,
                                               place_level, prepare_level)
-from beltsync.diagram.drawing.routing import _EPS, TRACK_PITCH, route
+from beltsync.diagram.drawing.routing import EPS, TRACK_PITCH, route
 
 __all__ = ["layout_banded", "choose_cuts", "wires_crossing"]
 
@@ -318,13 +318,13 @@ def _straighten(points: list) -> list:
     a run that doubles back on itself is cut short)."""
     out = []
     for p in points:
-        if out and abs(out[-1][0] - p[0]) < _EPS and abs(out[-1][1] - p[1]) < _EPS:
+        if out and abs(out[-1][0] - p[0]) < EPS and abs(out[-1][1] - p[1]) < EPS:
             continue
         out.append(p)
         while len(out) >= 3:
             (x0, y0), (x1, y1), (x2, y2) = out[-3:]
-            if (abs(x0 - x1) < _EPS and abs(x1 - x2) < _EPS) or \
-                    (abs(y0 - y1) < _EPS and abs(y1 - y2) < _EPS):
+            if (abs(x0 - x1) < EPS and abs(x1 - x2) < EPS) or \
+                    (abs(y0 - y1) < EPS and abs(y1 - y2) < EPS):
                 del out[-2]
             else:
                 break

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from beltsync.diagram.drawing.routing import _EPS, TRACK_PITCH, route
+from beltsync.diagram.drawing.routing import EPS, TRACK_PITCH, route
 
 __all__ = ["Item", "Edge", "LevelLayout", "layout_level", "prepare_level", "arrange_level",
            "place_level",
@@ -371,11 +371,11 @@ def _straighten(layers: list, items: dict, chains: dict) -> None:
         layer, item = layers[li], items[key]
         if i > 0:
             above = items[layer[i - 1]]
-            if above.y + above.height + _gap(above, item) > y + _EPS:
+            if above.y + above.height + _gap(above, item) > y + EPS:
                 return False
         if i + 1 < len(layer):
             below = items[layer[i + 1]]
-            if y + _gap(item, below) > below.y + _EPS:
+            if y + _gap(item, below) > below.y + EPS:
                 return False
         return True
 
@@ -412,7 +412,7 @@ def _unjog(layers: list, items: dict, links: list) -> None:
         return item.port(port, "in" if side == "in" else "out")[1]
 
     def straight(key):
-        return sum(abs(height(key, po, so) - height(n, pn, sn)) < _EPS
+        return sum(abs(height(key, po, so) - height(n, pn, sn)) < EPS
                    for po, so, n, pn, sn in mine[key])
 
     def room(key):
@@ -437,7 +437,7 @@ def _unjog(layers: list, items: dict, links: list) -> None:
                 best, best_count, y0 = item.y, straight(key), item.y
                 for po, so, n, pn, sn in mine[key]:
                     y = y0 + height(n, pn, sn) - height(key, po, so)
-                    if lo - _EPS <= y <= hi + _EPS:
+                    if lo - EPS <= y <= hi + EPS:
                         item.y = y
                         count = straight(key)
                         if count > best_count:
@@ -456,7 +456,7 @@ def _close_gaps(items: dict) -> None:
             shifts.append((top, top - reach - _BOX_GAP))
         reach = bottom if reach is None else max(reach, bottom)
     for item in items.values():
-        item.y -= sum(amount for at, amount in shifts if item.y >= at - _EPS)
+        item.y -= sum(amount for at, amount in shifts if item.y >= at - EPS)
 
 
 def prepare_level(items: list, edges: list) -> tuple:

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["route", "TRACK_PITCH"]
+__all__ = ["route", "TRACK_PITCH", "EPS"]
 
 #: Distance between two vertical tracks of a channel (pt).
 TRACK_PITCH = 5.0
 _CHANNEL_MARGIN = 6.0       # from a column's edge to the first/last track (pt)
-_EPS = 1e-6
+#: Coordinates closer than this (pt) are the same (shared by the layout modules).
+EPS = 1e-6
 
 
 @dataclass
@@ -40,7 +41,7 @@ class _Segment:
 
     @property
     def straight(self) -> bool:
-        return (self.kind == "through" and abs(self.y_left[0] - self.y_right[0]) < _EPS)
+        return (self.kind == "through" and abs(self.y_left[0] - self.y_right[0]) < EPS)
 
 
 def _tracks(segments: list) -> int:
@@ -219,7 +220,7 @@ def _simplify(points: list) -> list:
     """Drop repeated points and the middle one of three collinear points."""
     out = []
     for p in points:
-        if out and abs(out[-1][0] - p[0]) < _EPS and abs(out[-1][1] - p[1]) < _EPS:
+        if out and abs(out[-1][0] - p[0]) < EPS and abs(out[-1][1] - p[1]) < EPS:
             continue
         out.append(p)
     changed = True
@@ -227,8 +228,8 @@ def _simplify(points: list) -> list:
         changed = False
         for i in range(1, len(out) - 1):
             (x0, y0), (x1, y1), (x2, y2) = out[i - 1], out[i], out[i + 1]
-            if ((abs(x0 - x1) < _EPS and abs(x1 - x2) < _EPS and (y1 - y0) * (y2 - y1) >= 0)
-                    or (abs(y0 - y1) < _EPS and abs(y1 - y2) < _EPS
+            if ((abs(x0 - x1) < EPS and abs(x1 - x2) < EPS and (y1 - y0) * (y2 - y1) >= 0)
+                    or (abs(y0 - y1) < EPS and abs(y1 - y2) < EPS
                         and (x1 - x0) * (x2 - x1) >= 0)):
                 del out[i]
                 changed = True
