@@ -382,6 +382,19 @@ def test_no_shim_modules():
         pytest.fail("shims:\n  " + "\n  ".join(offending), pytrace=False)
 
 
+def test_one_builder_of_python_control_interconnections():
+    """``control.interconnect`` is called in one place,
+    :func:`beltsync.diagram.build.build_interconnection`; every interconnection (nested,
+    flat, with solved loops, broken for a loop transfer) is made through it."""
+    calls = []
+    for module, path in all_modules().items():
+        tree = ast.parse(path.read_text(), filename=str(path))
+        calls += [f"{module}:{node.lineno}" for node in ast.walk(tree)
+                  if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                  and node.func.attr == "interconnect"]
+    assert len(calls) == 1 and calls[0].startswith("beltsync.diagram.build:"), calls
+
+
 # -- the checker itself, on made-up graphs -------------------------------------------
 def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
     chain = {"a": [(1, "b")], "b": [(1, "c")], "c": []}

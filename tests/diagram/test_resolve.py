@@ -231,3 +231,29 @@ def test_nonpositive_parameter_names_block_param_value(write):
                                        "{type: uniform_noise, sample_time: -1}"))
     assert re.search(r"d\.yaml:6: blocks\.ref\.sample_time: block 'ref'.*'sample_time'.*-1",
                      message), message
+
+
+def test_the_flat_graph_is_computed_once_at_load(write, monkeypatch):
+    """load_model keeps the flat graph on the model; flattening it again and a run on
+    the python and reference engines reuse it (computing one would fail here), and a
+    copy of the model with other values computes its own."""
+    import dataclasses
+
+    import numpy as np
+
+    import beltsync.diagram.flatten as flatten_module
+    from beltsync.sim.run import simulate
+
+    model = load_model(write("loop.yaml", LOOP))
+    assert model.flat is not None and flatten(model) is model.flat
+    copy = dataclasses.replace(model)
+    assert copy.flat is None
+
+    def no_second_flattening(*args, **kwargs):
+        raise AssertionError("the flat graph was computed again")
+    monkeypatch.setattr(flatten_module, "_Context", no_second_flattening)
+    runs = [simulate(model, engine=engine)["plant.y"] for engine in ("python", "reference")]
+    # ODE5 at h = 1e-3 on exp(-4 t) on both engines: within 1e-9 of each other
+    np.testing.assert_allclose(runs[0], runs[1], atol=1e-9)
+    with pytest.raises(AssertionError, match="computed again"):
+        flatten(copy)

@@ -41,7 +41,7 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
-from beltsync.diagram.build import build_flat_system
+from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.model import signal_spec
 from beltsync.diagram.resolve import Model, SignalPath
@@ -184,14 +184,6 @@ def parse_break_point(model: Model, text: str) -> SignalPath:
     return signal
 
 
-def _interconnect(systems, connections, inplist, outlist, inputs, outputs, name):
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message=".*[Uu]nused.*")
-        return ct.interconnect(systems, connections=connections or False,
-                               inplist=inplist, outlist=outlist, inputs=inputs,
-                               outputs=outputs, name=name, check_unused=False)
-
-
 def _closed(model: Model, flat, signal: SignalPath):
     """The flat interconnection with the output ``v`` (the break signal's port); a
     marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
@@ -257,8 +249,9 @@ def _broken(model: Model, flat, leaf: int, element: int):
             input_labels.append(signal_spec(input_name, size, m, m + 1))
     inplist.append(cut if len(cut) != 1 else cut[0])
     outlist = [(names[leaf], flat.leaves[leaf].block.labels("outputs")[element])]
-    system = _interconnect(systems, connections, inplist, outlist,
-                           input_labels + [LOOP_IN], [LOOP_OUT], f"{model.name}_broken")
+    system = build_interconnection(systems, connections, inplist, outlist,
+                                   input_labels + [LOOP_IN], [LOOP_OUT],
+                                   f"{model.name}_broken")
     return system, cut
 
 

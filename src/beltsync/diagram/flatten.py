@@ -121,12 +121,17 @@ class _Context:
 def flatten(model: Model) -> FlatModel:
     """Flatten `model` and check it for algebraic loops.
 
+    A loaded diagram's flat graph is computed once, when it is loaded, and kept as
+    ``model.flat``: this returns it (the same object) when set.
+
     Raises
     ------
     DiagramError
         If outputs depend on themselves through feedthrough, naming every block and port
         on the loop.
     """
+    if getattr(model, "flat", None) is not None:
+        return model.flat
     leaves, contexts = [], []
     root = _Context(model, (), None, None)
 

@@ -153,7 +153,10 @@ class Model:
 
     Read-only by contract: nothing changes a model after :func:`load_model` returns
     it, and nothing is stored on it (the simulator keeps what it builds from a model
-    in caches of its own)."""
+    in caches of its own) but its flat graph, :attr:`flat`: the
+    :class:`~beltsync.diagram.flatten.FlatModel` of a loaded diagram, computed once by
+    :func:`load_model` (None for a composite's model inside it, and for a model made
+    otherwise; :func:`~beltsync.diagram.flatten.flatten` returns it when set)."""
 
     spec: ModelSpec
     params: dict
@@ -166,6 +169,9 @@ class Model:
     log: dict = field(default_factory=dict)       # label -> SignalPath
     fail_on: tuple = ()                           # SignalPaths of flags (> 0.5 ends a run)
     algebraic_loops: tuple = ()                   # TornLoops (beltsync.diagram.loops)
+    # the FlatModel, set by load_model; not an init argument, so that a copy made with
+    # dataclasses.replace (other blocks or parameters) computes its own
+    flat: object = field(default=None, init=False, repr=False, compare=False)
 
     def signal(self, path: tuple, port: str, start=None, stop=None, text="") -> SignalPath:
         """The primitive output behind ``path.port`` (through composites' outputs).

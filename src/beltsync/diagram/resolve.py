@@ -115,7 +115,9 @@ def _resolved(spec: ModelSpec, overrides: dict | None, library: list | None,
     file_folders = {spec.file: Path(folder).resolve()} if folder is not None else {}
     model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
                          file_folders=file_folders)
-    flatten(model)  # the algebraic-loop check, port by port
+    # the algebraic-loop check, port by port; the flat graph is kept for every engine
+    # and analysis (computed once per load)
+    model.flat = flatten(model)
     return model
 
 
