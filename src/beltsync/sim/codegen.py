@@ -374,14 +374,16 @@ def _hold_function(flat, layout, local_evaluation, local_vectors, copy_out, gath
             lines += hit_call(i, inputs(i))
     if reading:
         body, leaves = local_evaluation(holds=reading)
-        lines.append(f"    if {' or '.join(f'hit_{i}' for i in reading)}:")
         inner = local_vectors(leaves) + body
         inner += ["    for j in range(u.size):", "        y[N_OUT + j] = u[j]"]
         inner += copy_out(leaves)
         for i in reading:
             inner += gather(i)
             inner += hit_call(i, inputs(i))
-        lines += ["    " + line for line in inner]
+        if len(reading) < len(held):     # else one of them has a hit: checked above
+            lines.append(f"    if {' or '.join(f'hit_{i}' for i in reading)}:")
+            inner = ["    " + line for line in inner]
+        lines += inner
     for i in held:
         hs = layout.held_slice(i)
         lines += [f"    if hit_{i}:",

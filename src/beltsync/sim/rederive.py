@@ -330,7 +330,8 @@ class CaseDeriver:
     def _same_structure(self, path: str, base, block) -> None:
         if (block.inputs != base.inputs or block.outputs != base.outputs
                 or block.states != base.states or block.held_states != base.held_states
-                or block.sample_period != base.sample_period):
+                or block.sample_period != base.sample_period
+                or block.sample_offset != base.sample_offset):
             raise StructureChanged(path)
         # the numba types of the parameters, field by field (a field that is the first
         # case's object has its type)
