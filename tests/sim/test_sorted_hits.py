@@ -171,11 +171,11 @@ solver: {step: 0.1, stop_time: 1}
 
 
 def test_an_algebraic_loop_through_sampled_feedthrough_blocks_is_refused(tmp_path):
-    with pytest.raises(DiagramError, match=r"algebraic loop") as caught:
+    with pytest.raises(DiagramError, match=r"d\.yaml:4: blocks\.e: algebraic loop through "
+                       r"c, e, h: e\.y -> h\.u -> h\.y -> c\.u -> c\.y -> e\.u2 -> e\.y .*"
+                       r"a unit_delay \(the sampled blocks c, h feed through") as caught:
         load_text(tmp_path, LOOP)
     assert "\n" not in str(caught.value)
-    for name in ("'h'", "'c'"):
-        assert name in str(caught.value) or name.strip("'") in str(caught.value)
     # a strictly proper transfer function (b0 = 0) does not feed through: no loop
     load_text(tmp_path, LOOP.replace("num: [0.5]", "num: [0, 0.5]"), name="proper")
 

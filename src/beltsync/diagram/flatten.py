@@ -317,8 +317,13 @@ def _loop_error(leaves: list, cycle: list) -> DiagramError:
     text = " -> ".join(parts + [f"{leaves[i].path}.{q}"])
     blocks = sorted({leaves[n[0]].path for n, _ in cycle})
     first = leaves[i]
+    sampled = sorted({leaves[n[0]].path for n, _ in cycle if leaves[n[0]].block.n_held})
+    remedy = ("a block that has state, such as a filter or an integrator"
+              if not sampled else
+              f"a unit_delay (the sampled blocks {', '.join(sampled)} feed through at "
+              "their hits) or a block that has state")
     return DiagramError(f"algebraic loop through {', '.join(blocks)}: {text} (each input "
-                        "on it feeds straight through to the next output; break it with "
-                        "a block that has state, such as a filter or an integrator)",
+                        f"on it feeds straight through to the next output; break it with "
+                        f"{remedy})",
                         file=first.file, line=first.line,
                         field=f"blocks.{first.path.split('.')[-1]}")
