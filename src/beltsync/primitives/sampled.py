@@ -129,6 +129,12 @@ class Sampled(Primitive):
     def derive(cls, p) -> dict:
         return sampling(p, cls.uses_period)
 
+    @classmethod
+    def describe(cls) -> dict:
+        """:meth:`Primitive.describe`, naming the parameter users write
+        (``sample_time``) rather than the derived period."""
+        return {**super().describe(), "sample_time": "sample_time"}
+
     @staticmethod
     def output(t, x, u, p, y):
         """y = the output memory (the last ``y.size`` held states), shape (n_outputs,)."""
