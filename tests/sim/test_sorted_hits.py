@@ -242,3 +242,33 @@ def test_a_bad_sample_time_is_one_line_with_file_line_and_field(tmp_path, value,
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"bad.yaml:6: blocks.h.sample_time: block 'h': parameter 'sample_time': " \
            f"{message}" in err
+
+
+MARKED = """
+diagram: marked
+blocks:
+  r: {type: step, step_time: 0}
+  e: {type: sum, signs: "+-"}
+  limit: {type: rate_limiter, rising: 1, falling: -1, sample_time: 0.05}
+wires:
+  - r.y -> e.u1
+  - e.y -> limit.u
+  - limit.y -> e.u2
+algebraic_loops:
+  - signal: e.y
+solver: {method: ode4, step: 0.05, stop_time: 0.8}
+log: [limit.y]
+"""
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
+def test_a_sampled_block_on_a_solved_loop_takes_its_hit_on_the_solved_signals(tmp_path,
+                                                                              engine):
+    # y = clip(1 - y, y_h - h, y_h + h) at each hit (the rate limiter's memory is
+    # refreshed every step, its input the loop's solution there): y_n = min(t_n, 0.5)
+    result = simulate(load_text(tmp_path, MARKED), engine=engine)
+    assert result.path == engine
+    # the Newton solve's tolerance (1e-12 relative) bounds each step's error; ~16
+    # steps of values of order 1
+    np.testing.assert_allclose(result["limit.y"], np.minimum(result.time, 0.5), rtol=0,
+                               atol=1e-10, err_msg=engine)

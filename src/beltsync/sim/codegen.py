@@ -259,13 +259,14 @@ def module_body(layout: Layout, tableau, stop_port=None) -> str:
         for entry in flat.order:
             if isinstance(entry, LoopGroup):
                 if cone is None or any(node in cone for node in entry.nodes):
-                    for i, _ in entry.members:      # a loop's sampled members first
-                        if i in pending:
-                            pending.discard(i)
-                            body += local_gather(i) + hit_call(i, f"w_{i}")
+                    solve = (f"    loop_solve_{entry.index}(t, {state}, u, P, "
+                             f"{loop_vectors(entry)})")
                     body.append(f"    # {entry.describe()}")
-                    body.append(f"    loop_solve_{entry.index}(t, {state}, u, P, "
-                                f"{loop_vectors(entry)})")
+                    for i, _ in entry.members:      # a sampled member takes its hit on
+                        if i in pending:            # the loop solved before it (the
+                            pending.discard(i)      # signals take_hits evaluates)
+                            body += [solve] + local_gather(i) + hit_call(i, f"w_{i}")
+                    body.append(solve)
                     leaves += [i for i, _ in entry.members]
                 continue
             i, ports = entry
