@@ -45,16 +45,22 @@ def test_a_command_imports_only_what_it_needs(argv, needed):
     assert loaded_by(*argv) == needed
 
 
-def test_the_overlay_runs_of_a_second_process_are_this_ones():
+def test_the_overlay_runs_of_a_second_process_are_this_ones(monkeypatch):
     """The step analysis's nonlinear runs, forked beside the linear analysis, are the
     very numbers of the same runs made in this process (bit for bit: the same function
-    on the same model), and close() leaves no process behind."""
+    on the same model), and close() leaves no process behind. (The fork is forced:
+    whether a core is idle depends on the machine's load.)"""
     import numpy as np
 
     import beltsync
+    from beltsync.analysis import overlay
     from beltsync.analysis.overlay import StepRuns, step_runs
+    if sys.platform != "linux":
+        pytest.skip("the second process is forked (Linux only)")
+    monkeypatch.setattr(overlay, "_spare_core", lambda: True)
     model = beltsync.load("joint_speed_loop").resolved
     pending = StepRuns(model, "theta_dot", 0.01, 0.005)
+    assert pending._process is not None
     here = step_runs(model, "theta_dot", 0.01, 0.005)
     there = pending.result()
     assert len(there) == len(here) == 2

@@ -3,8 +3,8 @@ inputs, and the diagram's runs from rest with each input element stepped in turn
 
 Nothing here needs python-control, so that the runs can start before the linear
 analysis has imported it: :class:`StepRuns` runs them in a second process (forked) while
-this one imports python-control and linearizes, on a machine with a core to spare, and
-otherwise here when they are asked for. The runs are the same either way (the same
+this one imports python-control and linearizes, on a machine with a core to spare
+(:func:`_spare_core`), and otherwise here when they are asked for. The runs are the same either way (the same
 function on the same model: the same numbers to the last digit);
 :func:`beltsync.analysis.linear.nonlinear_steps` scales them.
 """
@@ -109,11 +109,15 @@ def step_runs(model: Model, output: str, step_size: float, stop_time: float,
 
 
 def _spare_core() -> bool:
-    """Whether a second process can run beside this one: a fork (Linux) and more than
-    one core this process may use."""
+    """Whether a second process can run beside this one: a fork (Linux), more than one
+    core this process may use, and one of them idle (the load average of the last
+    minute, this process included, below their number less one). On a busy machine
+    the second process would only queue behind other work: the runs are then made
+    here, one after the other."""
     if sys.platform != "linux" or "fork" not in multiprocessing.get_all_start_methods():
         return False
-    return len(os.sched_getaffinity(0)) > 1
+    cores = len(os.sched_getaffinity(0))
+    return cores > 1 and os.getloadavg()[0] <= cores - 1
 
 
 def _child(connection, model, output, step_size, stop_time, engine) -> None:
