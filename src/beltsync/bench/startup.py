@@ -126,8 +126,9 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
     dict
         ``repeats`` and ``figures``: per figure its ``name``, ``command``, ``seconds``
         (median wall time), ``cpu_s``, ``baseline`` (name), ``baseline_command``,
-        ``baseline_seconds``, ``baseline_cpu_s`` and ``ratio`` (seconds over
-        baseline_seconds); a baseline that cannot run here (bdsim not installed) has
+        ``baseline_seconds``, ``baseline_cpu_s``, ``ratio`` (seconds over
+        baseline_seconds) and ``cpu_ratio`` (cpu_s over baseline_cpu_s, steadier on a
+        shared machine); a baseline that cannot run here (bdsim not installed) has
         None and a ``note``.
     """
     from beltsync.analysis.linearize import linearize_model
@@ -179,7 +180,7 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
             entry = {"name": name, "command": _shown(argv), **ours, "baseline": baseline}
             if baseline_argv is None:
                 entry.update(baseline_command=None, baseline_seconds=None,
-                             baseline_cpu_s=None, ratio=None,
+                             baseline_cpu_s=None, ratio=None, cpu_ratio=None,
                              note="not installed here (not a dependency of beltsync)")
             else:
                 theirs = measured.setdefault(tuple(baseline_argv),
@@ -188,7 +189,9 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
                              baseline_seconds=theirs["seconds"],
                              baseline_cpu_s=theirs["cpu_s"],
                              ratio=(ours["seconds"] / theirs["seconds"]
-                                    if ours["seconds"] and theirs["seconds"] else None))
+                                    if ours["seconds"] and theirs["seconds"] else None),
+                             cpu_ratio=(ours["cpu_s"] / theirs["cpu_s"]
+                                        if ours["cpu_s"] and theirs["cpu_s"] else None))
             figures.append(entry)
             if progress:
                 print("  " + _line(entry), flush=True)
@@ -213,4 +216,6 @@ def _line(entry: dict) -> str:
         return f"{entry['name']}: {ours}; {entry['baseline']}: {theirs}"
     theirs = figure(entry["baseline_seconds"], entry["baseline_cpu_s"])
     ratio = f"{entry['ratio']:.2f}x" if entry["ratio"] is not None else "-"
-    return f"{entry['name']}: {ours}; {entry['baseline']}: {theirs}; ratio {ratio}"
+    cpu = f"{entry['cpu_ratio']:.2f}x" if entry["cpu_ratio"] is not None else "-"
+    return (f"{entry['name']}: {ours}; {entry['baseline']}: {theirs}; ratio {ratio} "
+            f"[CPU {cpu}]")
