@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test fuzz report bench venv clean
+.PHONY: test fuzz report bench venv clean chromium
 
 venv: $(STAMP)
 
@@ -15,9 +15,24 @@ $(STAMP): pyproject.toml setup.py
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# The view's tests (tests/view/test_browser.py) drive a headless Chromium through
+# Playwright: the distribution's package, as Playwright's own browser download may not
+# be reachable. Installed here with apt-get where it is missing (as root, or through
+# sudo); without it those tests fail, saying so (they are never skipped).
+CHROMIUM ?= /usr/bin/chromium
+chromium:
+	@if [ ! -x $(CHROMIUM) ] && command -v apt-get >/dev/null 2>&1; then \
+		echo "installing chromium (apt-get) for the browser tests"; \
+		SUDO=$$( [ "$$(id -u)" -eq 0 ] || echo sudo ); \
+		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null || { $$SUDO apt-get update -qq >/dev/null && \
+			$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null; }; \
+	fi
+
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
-test: $(STAMP)
+test: $(STAMP) chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"

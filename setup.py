@@ -16,6 +16,6 @@ setup(
     package_dir={"": "src", **{f"beltsync._data.{name}": folder
                                for name, folder in DATA.items()}},
     package_data={"beltsync": ["py.typed", "paper/data/*.csv", "paper/data/*.md",
-                               "schemas/*.json"],
+                               "schemas/*.json", "view/assets/*"],
                   **{f"beltsync._data.{name}": ["*.yaml"] for name in DATA}},
 )

@@ -18,7 +18,8 @@ rank   layer                                                  modules
 5      paper: the reproduction                                ``beltsync.paper*``
 6      sweep: bench and parameter sweeps                      ``beltsync.bench*``,
                                                               ``beltsync.sweep*``
-7      report: the PDF of a study                             ``beltsync.report*``
+7      report: the PDF of a study; the interactive view       ``beltsync.report*``,
+                                                              ``beltsync.view*``
 8      api: the package's front door                          ``beltsync`` (its
                                                               ``__init__``),
                                                               ``beltsync.api*``,
@@ -55,6 +56,7 @@ LAYERS = (
     (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")
         or _under(m, "beltsync.capture")),
     (7, "report", lambda m: _under(m, "beltsync.report")),
+    (7, "view", lambda m: _under(m, "beltsync.view")),
     (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
         or _under(m, "beltsync.schemas")),
     (9, "cli", lambda m: m == "beltsync.cli"),

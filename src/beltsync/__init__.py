@@ -24,7 +24,8 @@ from beltsync.version import __version__
 _API = {"load": "model", "Model": "model", "ENGINES": "model", "Result": "result",
         "StepAnalysis": "step", "BodeAnalysis": "bode", "Diagram": "builder",
         "block_types": "catalog",
-        "load_study": "studies", "make_report": "studies", "reproduce": "studies"}
+        "load_study": "studies", "make_report": "studies", "reproduce": "studies",
+        "View": "view", "write_view": "serving", "serve": "serving"}
 
 __all__ = ["__version__", "DiagramError", *_API]
 

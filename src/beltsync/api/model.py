@@ -452,6 +452,30 @@ class Model:
                           page=page, max_aspect=max_aspect, bands=bands)
 
 
+    # -- the interactive view, notebooks -------------------------------------------------
+    @user_errors
+    def view(self, engine: str = "auto", **simulate):
+        """Run the diagram and give its interactive view (``beltsync view``).
+
+        Parameters
+        ----------
+        engine, **simulate :
+            As :meth:`simulate` (``solver``, ``step``, ``stop_time``, ``seed``, ...).
+
+        Returns
+        -------
+        beltsync.api.view.View
+            ``.html`` is the self-contained page; ``.save("view.html")`` writes it;
+            in a notebook it shows itself in a frame.
+        """
+        return self.simulate(engine=engine, **simulate).view()
+
+    def _repr_svg_(self) -> str:
+        """The diagram drawn as SVG (Jupyter shows it for a model)."""
+        from beltsync.view.notebook import diagram_svg
+        return diagram_svg(self.resolved)
+
+
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:
     if error.file == scratch:
         error.file = shown

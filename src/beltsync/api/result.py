@@ -168,6 +168,18 @@ class Result:
         axes[-1].set_xlabel("t (s)")
         return list(axes)
 
+    def view(self):
+        """The interactive view of this run (:class:`beltsync.api.view.View`; its
+        ``.html`` is the page of ``beltsync view``)."""
+        from beltsync.api.view import view_of
+        return view_of(self)
+
+    def _repr_html_(self) -> str:
+        """The run's summary with a plot (Jupyter shows it for a result)."""
+        from beltsync.sim.results import json_ready
+        from beltsync.view.notebook import result_html
+        return result_html(self.raw, self.model.name, json_ready(self.metrics))
+
     @user_errors
     def save(self, folder, figures: bool = True) -> list[Path]:
         """Write the run as ``beltsync simulate --out`` does.

@@ -67,7 +67,7 @@ def print_scale(width: float, height: float, area: tuple) -> float:
     return min(area[0] / width, area[1] / height)
 
 
-def choose_bands(model, expand: bool = False, page: str | tuple | None = None,
+def choose_bands(model, expand=False, page: str | tuple | None = None,
                  max_aspect: float | None = None, bands: int | None = None) -> dict:
     """The bands to draw `model` in: frame key -> number (only frames with more than
     one; only the diagram's own frame, key ``""``, is ever cut). See the module

@@ -142,7 +142,7 @@ def _edge_label(name: str, start: int, stop: int, size: int) -> str:
     return f"{name}[{start}]" if n == 1 else f"{name}[{start}:{stop}]"
 
 
-def _frame(model, key: str, title: str, type_text: str, expand: bool,
+def _frame(model, key: str, title: str, type_text: str, expand,
            bands: dict) -> _Node:
     """The frame of `model` (the diagram, or a composite drawn expanded), its blocks
     laid out inside, in ``bands.get(key, 1)`` bands; the node's ``bands`` records
@@ -151,7 +151,7 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool,
     nodes = {}
     for name, node in model.nodes.items():
         path = prefix + name
-        if expand and node.is_composite:
+        if node.is_composite and _expanded(expand, path):
             nodes[name] = _frame(node.model, path, name, node.type_name, expand, bands)
         else:
             nodes[name] = _block(path, name, node.type_name + (
@@ -183,17 +183,18 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool,
             edges.append(Edge("<in>", name, node, port))
             size = exposed.port.size
             meta.append(((key, name), (prefix + node, port),
-                         _edge_label(name, 0, size, size)))
+                         _edge_label(name, 0, size, size), (0, size)))
     for c in model.connections:
         edges.append(Edge(c.source, c.source_port, c.target, c.target_port))
         meta.append(((prefix + c.source, c.source_port), (prefix + c.target, c.target_port),
                      _edge_label(c.source_port, c.source_start, c.source_stop,
-                                 c.source_size)))
+                                 c.source_size), (c.source_start, c.source_stop)))
     for name, exposed in model.outputs.items():
         edges.append(Edge(exposed.node, exposed.node_port, "<out>", name))
         size = model.nodes[exposed.node].outputs[exposed.node_port].size
         meta.append(((prefix + exposed.node, exposed.node_port), (key, name),
-                     _edge_label(exposed.node_port, exposed.start, exposed.stop, size)))
+                     _edge_label(exposed.node_port, exposed.start, exposed.stop, size),
+                     (exposed.start, exposed.stop)))
     level = layout_banded(items, edges, bands.get(key, 1))
     # the frame: a header, then the level; ports of the level's <in>/<out> on the edges
     title_text = shorten(title, _NAME_LIMIT)
@@ -228,14 +229,15 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool,
         for p, dy in (item.outputs if side == "in" else item.inputs):
             ports.append((side, p, 0.0 if side == "in" else width, oy + dy))
     wires = []
-    for e, (src, dst, label) in zip(level.edges, meta):
+    for e, (src, dst, label, elements) in zip(level.edges, meta):
         pts = [(left + x, header + y) for x, y in e.points]
         if e.source == "<in>":
             pts[0] = (0.0, pts[0][1])
         if e.target == "<out>":
             pts[-1] = (width, pts[-1][1])
         wires.append({"source": src, "target": dst, "label": label,
-                      "feedback": e.feedback, "points": pts, "level": key})
+                      "elements": list(elements), "feedback": e.feedback,
+                      "points": pts, "level": key})
     in_ports = [(p, y) for side, p, x, y in ports if side == "in"]
     out_ports = [(p, y) for side, p, x, y in ports if side == "out"]
     item = Item(key, width, height, in_ports, out_ports)
@@ -244,6 +246,15 @@ def _frame(model, key: str, title: str, type_text: str, expand: bool,
     for child, _, _ in children:
         node.bands.update(child.bands)
     return node
+
+
+def _expanded(expand, path: str) -> bool:
+    """Whether the composite at `path` is drawn expanded: `expand` is True (all),
+    False (none) or a collection of composite paths (those; a composite inside one
+    that is not expanded is not drawn at all)."""
+    if isinstance(expand, bool):
+        return expand
+    return path in expand
 
 
 # -- composing into absolute coordinates ----------------------------------------------------
@@ -337,21 +348,21 @@ def _place_labels(out: dict) -> None:
                 break
 
 
-def _root(model, expand: bool, bands: dict | None) -> _Node:
+def _root(model, expand, bands: dict | None) -> _Node:
     # the description's first sentence ("Eqs. 2-3" does not end one)
     first = re.split(r"(?<=[\w)\]])\.\s+(?=[A-Z])", " ".join(
         model.spec.description[:2000].split()))[0].strip()
     return _frame(model, "", model.name, first, expand, bands or {})
 
 
-def scene_size(model, expand: bool = False, bands: dict | None = None) -> tuple:
+def scene_size(model, expand=False, bands: dict | None = None) -> tuple:
     """(width, height) in pt of :func:`scene` ``(model, expand, bands)``, and the
     bands made (frame key -> number, where more than one), without placing labels."""
     root = _root(model, expand, bands)
     return root.item.width + 2 * _MARGIN, root.item.height + 2 * _MARGIN, root.bands
 
 
-def scene(model, expand: bool = False, bands: dict | None = None) -> dict:
+def scene(model, expand=False, bands: dict | None = None) -> dict:
     """The drawing of `model` as data (see the module docstring), each frame in
     ``bands[key]`` bands (one where not given; see
     :mod:`beltsync.diagram.drawing.banding`).
@@ -362,8 +373,10 @@ def scene(model, expand: bool = False, bands: dict | None = None) -> dict:
         ``width``, ``height`` (pt); ``boxes`` (key, kind ``"block"`` or ``"frame"``,
         parent frame, x0 y0 x1 y1); ``ports`` (box, side, name, x, y); ``texts``
         (text, role, owner, x0 y0 x1 y1); ``wires`` (source and target as
-        [box, port], label, feedback, level frame, points). The diagram's own frame
-        has key ``""``. ``bands``: frame key -> bands drawn, where more than one.
+        [box, port], label, ``elements`` [start, stop) of the source port it
+        carries, feedback, level frame, points). The diagram's own frame has key
+        ``""``. `expand`: True (every composite drawn expanded), False (none), or
+        the paths of the composites to draw expanded (``{"controller"}``). ``bands``: frame key -> bands drawn, where more than one.
     """
     root = _root(model, expand, bands)
     out = {"boxes": [], "ports": [], "texts": [], "wires": []}
@@ -384,5 +397,6 @@ def scene(model, expand: bool = False, bands: dict | None = None) -> dict:
         w["points"] = [(x, flip(y)) for x, y in w["points"]]
         w["source"] = list(w["source"])
         w["target"] = list(w["target"])
-    return {"unit": "pt", "width": width, "height": height, "expand": expand,
+    shown = expand if isinstance(expand, bool) else sorted(expand)
+    return {"unit": "pt", "width": width, "height": height, "expand": shown,
             "fonts": {k: v[0] for k, v in FONTS.items()}, "bands": root.bands, **out}
