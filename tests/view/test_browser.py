@@ -7,12 +7,13 @@ from __future__ import annotations
 
 import http.client
 import shutil
+from pathlib import Path
 import threading
 
 import numpy as np
 import pytest
 
-from conftest import DATA
+DATA = Path(__file__).parent / "data"      # the test diagram and its composites
 
 # the middle of a wire's longest segment, in the page's pixels: where a click lands
 # on the wire itself (a wire's box centre may be off it, or on a block)

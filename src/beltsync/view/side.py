@@ -118,7 +118,10 @@ def side_panel(model: Model, raw, metrics: dict, check_messages=()) -> str:
             f"<li>{escape(m)}</li>" for m in check_messages) + "</ul>")
     parts.append(f"<p>{escape(model.spec.kind)} {escape(model.name)}: "
                  f"{len(model.log)} logged signals</p><table class='log'>")
-    parts.append(_rows((label, path.text) for label, path in model.log.items()))
+    parts.append("".join(
+        f"<tr><th><button type='button' class='plot-log' data-log='{escape(label)}' "
+        f"title='plot {escape(label)}'>{escape(label)}</button></th>"
+        f"<td>{escape(path.text)}</td></tr>" for label, path in model.log.items()))
     wires = _check_lines(model)
     parts.append(f"</table><details><summary>{len(wires)} wires, each with its file and "
                  f"line</summary><table class='wires'>")

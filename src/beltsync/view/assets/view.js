@@ -352,6 +352,10 @@
     else if (e.key === "x") { selected = []; drawPlot(); }
     else if (e.key === "p") window.print();
   });
+  $("side").addEventListener("click", (e) => {        // the logged signals' list
+    const b = e.target.closest("button.plot-log");
+    if (b) toggle(entryOfLog(b.dataset.log));
+  });
   $("expand-all").addEventListener("click", () => show("*"));
   $("collapse-all").addEventListener("click", () => show(""));
   $("clear").addEventListener("click", () => { selected = []; drawPlot(); });
