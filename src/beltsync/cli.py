@@ -143,6 +143,35 @@ def _cmd_simulate(args) -> int:
     return EXIT_TROUBLE
 
 
+def _cmd_view(args) -> int:
+    from beltsync.api import write_view
+    from beltsync.diagram.scopes import parse_set_options
+    path, result = write_view(args.file, args.output, set=parse_set_options(args.set),
+                              library=args.library, engine=args.engine, progress=_tell)
+    print(f"wrote {path}: {result.message}")
+    if result.ok:
+        return EXIT_OK
+    sys.stdout.flush()
+    sys.stderr.write(f"beltsync: {one_line(result.model.file)}: the run ended with "
+                     f"{result.stop_reason}: {one_line(result.message)}\n")
+    return EXIT_TROUBLE
+
+
+def _cmd_serve(args) -> int:
+    from beltsync.api import serve
+    from beltsync.diagram.scopes import parse_set_options
+    if not 0 <= args.port <= 65535:
+        raise BeltsyncError(f"--port {args.port}: expected a whole number 0..65535")
+    overrides = parse_set_options(args.set)
+
+    def ready(server):
+        _tell(f"serving {server.url} (Ctrl-C to stop); rebuilt when "
+              f"{one_line(args.file)} is saved")
+    serve(args.file, set=overrides, library=args.library, host=args.host, port=args.port,
+          engine=args.engine, progress=_tell, ready=ready)
+    return EXIT_OK
+
+
 def _out_dir(text: str) -> Path:
     """`text` as a folder to write into: an existing folder or one that can be made."""
     out = Path(text)
@@ -279,6 +308,28 @@ def _parser() -> argparse.ArgumentParser:
     simulate.add_argument("--out", metavar="DIR", help="write CSV, NPZ, JSON and figures here")
     simulate.add_argument("--json", action="store_true", help="print one JSON object")
     simulate.set_defaults(run=_cmd_simulate)
+
+    engines = ("auto", "compiled", "python", "reference")
+    view = sub.add_parser("view", help="run a diagram and write its interactive view: "
+                          "one self-contained HTML file (docs/view.md)")
+    model_args(view)
+    view.add_argument("-o", "--output", default="view.html", metavar="FILE.html",
+                      help="the page (default view.html)")
+    view.add_argument("--engine", choices=engines, default="auto",
+                      help="as for simulate (default auto)")
+    view.set_defaults(run=_cmd_view)
+
+    serve = sub.add_parser("serve", help="serve a diagram's view on this computer, "
+                           "rebuilt whenever its file is saved (docs/view.md)")
+    model_args(serve)
+    serve.add_argument("--port", type=int, default=8765,
+                       help="the port (default 8765; 0: any free one)")
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="a loopback address to listen on (default 127.0.0.1; "
+                       "others are refused)")
+    serve.add_argument("--engine", choices=engines, default="auto",
+                       help="as for simulate (default auto)")
+    serve.set_defaults(run=_cmd_serve)
 
     step = sub.add_parser("step", help="linearize a loop at rest and show its unit "
                           "step responses (Figures 7-8)")

@@ -28,7 +28,7 @@ def write_view(source, output, set: dict | None = None, library=None,
     """
     output = Path(output)
     if output.suffix.lower() not in (".html", ".htm"):
-        raise DiagramError(f"-o {output}: expected an .html file", field="output")
+        raise DiagramError(f"-o {output}: expected an .html file")
     result = load(source, set=set, library=library).simulate(engine=engine,
                                                               progress=progress)
     return view_of(result).save(output), result
@@ -58,7 +58,7 @@ def served_build(source, set: dict | None = None, library=None, engine: str = "a
     beltsync is shown as one line too (``internal error: ...``), never a traceback."""
     from beltsync.view.page import error_page
     from beltsync.view.server import Built
-    path = os.path.abspath(os.fspath(source))
+    path = os.fspath(source)
 
     def build(version: int):
         if not os.path.isfile(path):
@@ -123,10 +123,9 @@ def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1"
     try:
         check_host(host)
     except ValueError as error:
-        raise DiagramError(str(error), field="host") from None
+        raise DiagramError(str(error)) from None
     if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
-        raise DiagramError(f"--port {port!r}: expected a whole number 0..65535",
-                           field="port")
+        raise DiagramError(f"--port {port!r}: expected a whole number 0..65535")
     path = find_diagram(source)
     if not os.path.isfile(path):
         raise DiagramError("no such file (serve watches a diagram file)", file=str(path))
@@ -136,7 +135,7 @@ def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1"
         server = ViewServer(build, host=host, port=port, poll=poll, tell=progress)
     except OSError as error:
         raise DiagramError(f"cannot listen on {host}:{port} ({error.strerror or error}); "
-                           "choose another --port", field="port") from None
+                           "choose another --port") from None
     if ready is not None:
         ready(server)
     try:

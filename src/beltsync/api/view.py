@@ -65,7 +65,7 @@ def write_text(path: Path, text: str) -> Path:
     moved into place (nothing half-written is left). DiagramError for another
     suffix."""
     if path.suffix.lower() not in (".html", ".htm"):
-        raise DiagramError(f"-o {path}: expected an .html file", field="output")
+        raise DiagramError(f"{path}: expected an .html file")
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, tmp = tempfile.mkstemp(suffix=".html", dir=path.parent)
     try:

@@ -32,7 +32,7 @@ from beltsync.diagram.drawing.scene import scene
 from beltsync.diagram.drawing.svg import scene_svg
 from beltsync.diagram.model import Model
 from beltsync.sim.semantics import TROUBLE_REASONS
-from beltsync.view.side import side_panel
+from beltsync.view.side import shown_file, side_panel
 from beltsync.view.signals import composite_paths, node_at, wire_signal
 
 __all__ = ["view_page", "view_data", "error_page", "asset", "states"]
@@ -129,7 +129,7 @@ def view_data(model: Model, raw, live: bool = False, version: int = 0) -> tuple:
     log = {label: {"path": path.text, "leaf": f"{path.leaf}.{path.port}",
                    "units": [node_at(model, path.leaf).outputs[path.port].unit]}
            for label, path in model.log.items()}
-    data = {"name": model.name, "file": model.file, "states": state_rows,
+    data = {"name": model.name, "file": shown_file(model.file), "states": state_rows,
             "signals": signals, "blocks": blocks, "log": log,
             "time": _b64(raw.time), "n_times": int(raw.time.size),
             "series": series, "stop_reason": raw.stop_reason, "message": raw.message,
@@ -144,7 +144,7 @@ def _blocks(model: Model, prefix: str, out: dict) -> None:
     for name, node in model.nodes.items():
         path = prefix + name
         out[path] = {"type": node.type_name, "composite": node.is_composite,
-                     "where": f"{model.file}:{node.spec.line or '-'}",
+                     "where": f"{shown_file(model.file)}:{node.spec.line or '-'}",
                      "params": {k: str(v) for k, v in node.spec.params.items()}}
         if node.is_composite:
             _blocks(node.model, path + ".", out)

@@ -12,7 +12,7 @@ import numpy as np
 from beltsync.diagram.model import Model
 from beltsync.sim.semantics import TROUBLE_REASONS
 
-__all__ = ["side_panel", "value_text"]
+__all__ = ["side_panel", "value_text", "shown_file"]
 
 
 def value_text(value) -> str:
@@ -55,13 +55,13 @@ def _check_lines(model: Model, prefix: str = "") -> list:
     out = []
     for name, exposed in model.inputs.items():
         targets = ", ".join(f"{prefix}{n}.{p}" for n, p, _, _ in exposed.targets)
-        out.append((f"{model.file}:{exposed.line or '-'}",
+        out.append((_where(model.file, exposed.line),
                     f"input {prefix}{name}[{exposed.port.size}] -> {targets}"))
     for c in model.connections:
-        out.append((f"{model.file}:{c.line or '-'}",
+        out.append((_where(model.file, c.line),
                     f"{prefix}{c.text().replace(' -> ', ' -> ' + prefix)}"))
     for name, exposed in model.outputs.items():
-        out.append((f"{model.file}:{exposed.line or '-'}",
+        out.append((_where(model.file, exposed.line),
                     f"output {prefix}{name}[{exposed.port.size}] <- {prefix}"
                     f"{exposed.node}.{exposed.node_port}"))
     for name, node in model.nodes.items():
@@ -70,14 +70,19 @@ def _check_lines(model: Model, prefix: str = "") -> list:
     return out
 
 
-def _near(where: str, folder: str) -> str:
-    """``FILE:LINE`` with FILE relative to the diagram's folder where that is shorter."""
-    file, _, line = where.rpartition(":")
+def shown_file(file: str) -> str:
+    """`file` as the page shows it: relative to the working folder when it is inside
+    it (as the diagram was named), else as given; a page carries no absolute paths of
+    the machine that wrote it unless the files lie outside that folder."""
     try:
-        relative = os.path.relpath(file, folder)
+        relative = os.path.relpath(os.path.abspath(file), os.getcwd())
     except ValueError:                 # another drive (Windows)
-        return where
-    return f"{relative}:{line}" if len(relative) < len(file) else where
+        return file
+    return file if relative.startswith("..") else relative
+
+
+def _where(file: str, line) -> str:
+    return f"{shown_file(file)}:{line or '-'}"
 
 
 def side_panel(model: Model, raw, metrics: dict, check_messages=()) -> str:
@@ -112,7 +117,6 @@ def side_panel(model: Model, raw, metrics: dict, check_messages=()) -> str:
     parts += ['<section class="metrics"><h2>Metrics</h2><table>',
               _rows(_metric_rows(metrics)), "</table></section>"]
     parts.append('<section class="check"><h2>Check</h2>')
-    folder = os.path.dirname(os.path.abspath(model.file))
     if check_messages:
         parts.append('<ul class="messages">' + "".join(
             f"<li>{escape(m)}</li>" for m in check_messages) + "</ul>")
@@ -125,8 +129,7 @@ def side_panel(model: Model, raw, metrics: dict, check_messages=()) -> str:
     wires = _check_lines(model)
     parts.append(f"</table><details><summary>{len(wires)} wires, each with its file and "
                  f"line</summary><table class='wires'>")
-    parts.append("".join(f"<tr><th class='where' title='{escape(where)}'>"
-                         f"{escape(_near(where, folder))}</th><td>{escape(text)}</td></tr>"
-                         for where, text in wires))
+    parts.append("".join(f"<tr><th class='where'>{escape(where)}</th>"
+                         f"<td>{escape(text)}</td></tr>" for where, text in wires))
     parts.append("</table></details></section>")
     return "".join(parts)
