@@ -104,13 +104,22 @@ def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1"
     ----------
     source : path
         A diagram file.
+    set, library :
+        As :func:`beltsync.load`.
     host : str
         A loopback address (127.0.0.1, ::1, localhost); others are refused.
     port : int
         0: any free port.
+    engine : str
+        As :meth:`beltsync.Model.simulate`.
+    progress : callable, optional
+        Called with a line of text when something slow starts (a first compile) and
+        when the view is rebuilt (or the file fails to load).
     ready : callable, optional
         Called with the :class:`beltsync.view.server.ViewServer` once it listens
         (its ``url``); the tests stop it with ``shutdown()``.
+    poll : float
+        Seconds between looks at the files (0.5).
 
     Raises
     ------
