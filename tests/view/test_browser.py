@@ -110,6 +110,15 @@ def test_composites_open_in_place(loop_page, browser_page):
     assert frame_wire.get_attribute("data-signal") == "pi.y"
     tab.keyboard.press("Escape")                      # closes the innermost
     assert tab.locator(".state:not([hidden])").get_attribute("data-state") == "plant"
+    # a click on an open composite's frame closes it only at its title's height
+    frame = '.state:not([hidden]) g.frame[data-key="plant"]'
+    title = tab.locator(frame + " text.frame").bounding_box()
+    outer = tab.locator(frame + " > rect").bounding_box()
+    tab.mouse.click(outer["x"] + 3, outer["y"] + outer["height"] - 3)     # its corner
+    assert tab.locator(".state:not([hidden])").get_attribute("data-state") == "plant"
+    tab.mouse.click(title["x"] + title["width"] / 2, title["y"] + title["height"] / 2)
+    assert tab.locator(".state:not([hidden])").get_attribute("data-state") == ""
+    tab.locator('.state:not([hidden]) g.block[data-key="plant"] rect').click()
     tab.locator("#crumbs button").first.click()       # the breadcrumb's root
     assert tab.locator(".state:not([hidden])").get_attribute("data-state") == ""
     assert browser_page.problems == []

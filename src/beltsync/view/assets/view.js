@@ -299,7 +299,14 @@
   }
 
   // -- pointer and keys ------------------------------------------------------------------
-  function activate(target) {
+  // a click at the height of an open composite's title (or Enter on its frame) closes it
+  function onTitle(frame, pointer) {
+    if (!pointer) return true;
+    const title = frame.querySelector("text");
+    return title && pointer.clientY <= title.getBoundingClientRect().bottom + 3;
+  }
+
+  function activate(target, pointer) {
     const wire = target.closest("g.wire");
     if (wire) {
       toggle(entryOfSignal(wire.dataset.signal, wire.dataset.name));
@@ -307,6 +314,7 @@
     }
     const frame = target.closest("g.frame[data-composite]");
     if (frame) {
+      if (!onTitle(frame, pointer)) return false;
       show(parentOf(frame.dataset.key));
       return true;
     }
@@ -325,7 +333,7 @@
   }
 
   const diagram = $("diagram");
-  diagram.addEventListener("click", (e) => { activate(e.target); });
+  diagram.addEventListener("click", (e) => { activate(e.target, e); });
   diagram.addEventListener("mouseover", (e) => {
     const g = e.target.closest("g.wire");
     if (g) showTip(g, e.clientX, e.clientY); else hideTip();
