@@ -213,3 +213,34 @@ def test_server_refuses_other_hosts(served):
         if status == 403:
             assert "refused" in body and "\n" == body[-1] and body.count("\n") == 1
         connection.close()
+
+
+def test_plot_zoom_pan_and_readout(loop_page, loop_result, browser_page):
+    tab = browser_page.tab
+    tab.goto(loop_page.as_uri() + "#plot=output")
+    scale = "() => [window.beltsyncView.plot().scales.x.min, window.beltsyncView.plot().scales.x.max]"
+    assert tab.evaluate(scale) == [0.0, 2.0]
+    tab.locator("#plot").focus()
+    tab.keyboard.press("+")                         # zoom in about the middle, by 0.8
+    low, high = tab.evaluate(scale)
+    assert (low, high) == pytest.approx((0.2, 1.8))
+    tab.keyboard.press("ArrowRight")                # pan by a tenth of the range
+    assert tab.evaluate(scale) == pytest.approx((0.36, 1.96))
+    box = tab.locator("#plot .u-over").bounding_box()
+    tab.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    at = tab.evaluate("() => window.beltsyncView.plot().posToVal("
+                      "window.beltsyncView.plot().cursor.left, 'x')")
+    tab.mouse.wheel(0, -100)                        # wheel: zoom in about the cursor
+    low, high = tab.evaluate(scale)
+    assert high - low == pytest.approx(1.6 * 0.8)
+    # the time under the cursor stays where it was, to a pixel or two of the plot's
+    # ~900 px (the wheel event's offsetX and uPlot's cursor position round apart)
+    assert (at - low) / (high - low) == pytest.approx((at - 0.36) / 1.6, abs=2.5e-3)
+    # the cursor readout: the legend shows the value at the cursor's time
+    readout = tab.evaluate("""() => { const u = window.beltsyncView.plot();
+      return [u.cursor.idx, document.querySelectorAll('.u-legend .u-value')[1].textContent]; }""")
+    index, text = readout
+    assert float(text) == pytest.approx(loop_result["output"][index, 0], rel=1e-5)  # 6 digits
+    tab.keyboard.press("0")
+    assert tab.evaluate(scale) == [0.0, 2.0]
+    assert browser_page.problems == []

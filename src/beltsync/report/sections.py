@@ -142,7 +142,10 @@ def diagrams(doc, outcome) -> None:
                          "the left and output ports on the right; black arrows are forward "
                          f"wires, red arrows feedback wires; {parts}the diagram's inputs and "
                          "outputs are ports on its frame. "
-                         + " ".join(model.spec.description.split()), page="landscape",
+                         + " ".join(model.spec.description.split())
+                         + f" Interactive, with a run's signals on its wires: beltsync "
+                           f"view {relative(model.file)} (docs/view.md).",
+                   page="landscape",
                    label="Figure 6" if is_paper else None,
                    # a page of its own; the first shares it with the heading
                    max_height_fraction=0.78 if k == 0 else 0.85)
