@@ -30,3 +30,6 @@ def test_the_docs_view_is_current():
     assert [s["key"] for s in data["states"]] == ["", "manipulator", "belt", "guidance",
                                                   "controller", "*"]
     assert "/work/" not in page and "/home/" not in page     # no machine's paths
+    from beltsync.view.page import asset
+    for name in ("view.js", "view.css", "uPlot.iife.min.js"):   # today's script and style
+        assert asset(name) in page, name
