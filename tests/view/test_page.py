@@ -126,3 +126,10 @@ def test_view_refuses_a_file_that_is_not_html(loop_result, tmp_path):
     with pytest.raises(beltsync.DiagramError, match=r"expected an \.html file"):
         loop_result.view().save(tmp_path / "view.png")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_text_in_the_data_cannot_end_its_script():
+    message = "d.yaml:1: k: '</script><!-- <script>' is not a number"
+    html = error_page(message, "d.yaml", 1, "k: x\n")
+    assert html.count("</script>") == 2            # the data's and errorpage.js's own
+    assert page_data(html)["error"] == message

@@ -151,8 +151,9 @@ def _blocks(model: Model, prefix: str, out: dict) -> None:
 
 
 def _json_script(data: dict) -> str:
-    # in a <script> element nothing may read as "</script>": "</" is written "<\/"
-    return json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    # in a <script> element nothing may read as a tag or a comment ("</script>",
+    # "<!--"): every "<" is written as JSON's escape \u003c
+    return json.dumps(data, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
 
 
 def view_page(model: Model, raw, metrics: dict, live: bool = False,
