@@ -244,3 +244,20 @@ def test_plot_zoom_pan_and_readout(loop_page, loop_result, browser_page):
     tab.keyboard.press("0")
     assert tab.evaluate(scale) == [0.0, 2.0]
     assert browser_page.problems == []
+
+
+def test_in_a_notebooks_frame(loop_model, loop_result, browser_page, tmp_path):
+    """Model.view()'s notebook display: the page in a sandboxed frame (no address of
+    its own) works as on its own."""
+    frame = loop_model.view(engine="python")._repr_html_()
+    path = tmp_path / "notebook.html"
+    path.write_text(f"<!DOCTYPE html><html><body>{frame}</body></html>")
+    tab = browser_page.tab
+    tab.goto(path.as_uri())
+    inner = tab.frame_locator("iframe")
+    inner.locator(visible("pi.y")).first.focus()
+    inner.locator(visible("pi.y")).first.press("Enter")
+    assert "201 points" in inner.locator("#plot-note").inner_text()
+    inner.locator('.state:not([hidden]) g.block[data-key="plant"] rect').click()
+    assert inner.locator(".state:not([hidden])").get_attribute("data-state") == "plant"
+    assert browser_page.problems == []

@@ -273,7 +273,11 @@
     const parts = [];
     if (current) parts.push("state=" + encodeURIComponent(current));
     if (selected.length) parts.push("plot=" + selected.map((e) => encodeURIComponent(e.key)).join(","));
-    history.replaceState(null, "", parts.length ? "#" + parts.join("&") : location.pathname + location.search);
+    try {
+      history.replaceState(null, "", parts.length ? "#" + parts.join("&") : location.pathname + location.search);
+    } catch (e) {
+      // a sandboxed frame (the page in a notebook) has no address of its own to keep
+    }
   }
   function readAddress() {
     const query = new URLSearchParams(location.search);
