@@ -72,8 +72,60 @@ def _sample_text(signal, step: float) -> str:
     return f"held, sampled every {held}" + (" and continuous" if None in times else "")
 
 
+def _signal_entry(signal, step: float) -> dict:
+    """What the page knows of a wire's signal (:class:`~beltsync.view.signals.WireSignal`)."""
+    return {"key": signal.key, "size": signal.size, "units": signal.units,
+            "sample": _sample_text(signal, step), "logged": signal.logged,
+            "columns": [list(c) if c else None for c in signal.columns],
+            "pieces": [p.text for p in signal.pieces]}
+
+
+def _wire_attributes(wire: dict, signal: dict) -> dict:
+    """The SVG attributes of a wire: its signal, its name (``block.port`` where it
+    starts), and how to reach it by keyboard and screen reader."""
+    source = ".".join(p for p in wire["source"] if p)
+    return {"data-signal": signal["key"], "data-name": source or wire["label"],
+            "data-label": wire["label"], "tabindex": "0", "role": "button",
+            "aria-label": f"wire {source} ({wire['label']})"
+            + ("" if signal["logged"] else ", not logged"),
+            "class": None if signal["logged"] else "unlogged"}
+
+
+def _block_attributes(model: Model, box: dict) -> dict:
+    """The SVG attributes of a block or frame (none for the diagram's own frame)."""
+    if box["parent"] is None:
+        return {}
+    node = node_at(model, box["key"])
+    attrs = {"data-type": node.type_name, "tabindex": "0",
+             "aria-label": f"{'composite' if node.is_composite else 'block'} "
+                           f"{box['key']} ({node.type_name})"}
+    if node.is_composite:
+        attrs.update({"data-composite": "1", "role": "button",
+                      "aria-expanded": "true" if box["kind"] == "frame" else "false"})
+    return attrs
+
+
+def _series(raw) -> dict:
+    """Each logged signal as rows of float64 in base64, with its number of elements."""
+    out = {}
+    for label, values in raw.signals.items():
+        values = np.asarray(values, dtype=float)
+        size = 1 if values.ndim == 1 else values.shape[1]
+        out[label] = {"size": size, "data": _b64(values.reshape(values.shape[0], size))}
+    return out
+
+
 def view_data(model: Model, raw, live: bool = False, version: int = 0) -> tuple:
     """The page's data (a JSON-ready dict) and the SVG of each state.
+
+    Parameters
+    ----------
+    model : beltsync.diagram.model.Model
+        The diagram.
+    raw : beltsync.sim.results.SimulationResult
+        Its run.
+    live, version :
+        As :func:`view_page`.
 
     Returns
     -------
@@ -83,57 +135,24 @@ def view_data(model: Model, raw, live: bool = False, version: int = 0) -> tuple:
     signals, svgs, state_rows = {}, [], []
     for key, expanded in states(model):
         drawing = scene(model, expanded, choose_bands(model, expanded))
-        wire_ids = []
+        entries = []
         for wire in drawing["wires"]:
             signal = wire_signal(model, wire)
-            if signal.key not in signals:
-                signals[signal.key] = {
-                    "key": signal.key, "size": signal.size, "units": signal.units,
-                    "sample": _sample_text(signal, raw.step), "logged": signal.logged,
-                    "columns": [list(c) if c else None for c in signal.columns],
-                    "pieces": [p.text for p in signal.pieces]}
-            wire_ids.append((signal.key, ".".join(p for p in wire["source"] if p),
-                             wire["label"]))
-
-        def wire_attributes(i, wire, ids=wire_ids):
-            key, source, label = ids[i]
-            logged = signals[key]["logged"]
-            return {"data-signal": key, "data-name": f"{source}" if source else label,
-                    "data-label": label, "tabindex": "0", "role": "button",
-                    "aria-label": f"wire {source} ({label})"
-                    + ("" if logged else ", not logged"),
-                    "class": None if logged else "unlogged"}
-
-        def block_attributes(box):
-            if box["parent"] is None:
-                return {}
-            node = node_at(model, box["key"])
-            attrs = {"data-type": node.type_name, "tabindex": "0",
-                     "aria-label": f"{'composite' if node.is_composite else 'block'} "
-                                   f"{box['key']} ({node.type_name})"}
-            if node.is_composite:
-                attrs["data-composite"] = "1"
-                attrs["role"] = "button"
-                attrs["aria-expanded"] = "true" if box["kind"] == "frame" else "false"
-            return attrs
-        svgs.append((key, scene_svg(drawing, wire_attributes, block_attributes,
-                                    element_id=f"diagram-{len(svgs)}")))
+            entries.append(signals.setdefault(signal.key, _signal_entry(signal, raw.step)))
+        svgs.append((key, scene_svg(
+            drawing, lambda i, wire, entries=entries: _wire_attributes(wire, entries[i]),
+            lambda box: _block_attributes(model, box), element_id=f"diagram-{len(svgs)}")))
         state_rows.append({"key": key, "expanded": sorted(expanded)})
     blocks = {}
     _blocks(model, "", blocks)
-    series = {}
-    for label, values in raw.signals.items():
-        values = np.asarray(values, dtype=float)
-        size = 1 if values.ndim == 1 else values.shape[1]
-        series[label] = {"size": size, "data": _b64(values.reshape(values.shape[0], size))}
     log = {label: {"path": path.text, "leaf": f"{path.leaf}.{path.port}",
                    "units": [node_at(model, path.leaf).outputs[path.port].unit]}
            for label, path in model.log.items()}
     data = {"name": model.name, "file": shown_file(model.file), "states": state_rows,
             "signals": signals, "blocks": blocks, "log": log,
             "time": _b64(raw.time), "n_times": int(raw.time.size),
-            "series": series, "stop_reason": raw.stop_reason, "message": raw.message,
-            "trouble": raw.stop_reason in TROUBLE_REASONS,
+            "series": _series(raw), "stop_reason": raw.stop_reason,
+            "message": raw.message, "trouble": raw.stop_reason in TROUBLE_REASONS,
             "live": live, "version": version,
             "truncated": len(composite_paths(model)) > MAX_STATES}
     return data, svgs
