@@ -55,6 +55,14 @@ def test_loads_without_console_messages(loop_page, browser_page):
     assert tab.locator(".state:not([hidden])").count() == 1
     assert tab.locator(".state:not([hidden]) g.block").count() == 5   # the five blocks
     assert tab.title() == "view_loop: beltsync view"
+    # the print view: no buttons or hints, the drawing, plot and side panel kept
+    tab.emulate_media(media="print")
+    assert not tab.locator("#expand-all").is_visible()
+    assert not tab.locator(".hint").first.is_visible()
+    assert tab.locator(".state:not([hidden]) svg").is_visible()
+    assert tab.locator("#side").is_visible()
+    tab.emulate_media(media="screen")
+    assert tab.locator("#expand-all").is_visible()
     assert browser_page.problems == []
 
 
