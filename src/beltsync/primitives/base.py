@@ -16,8 +16,11 @@ S-functions do (``mdlDerivatives``, ``mdlOutputs``, ``mdlUpdate``):
     Write all outputs, concatenated in declaration order, into ``y``, shape
     ``(n_outputs,)``.
 ``hold(t, x, u, p, xh)``
-    Write the new values of the *held* states at a sample hit ``t = k * sample_time``
-    into ``xh``, shape ``(n_held,)``. Only blocks with held states define it.
+    Write the new values of the *held* states at a sample hit ``t = offset + k *
+    sample_time`` into ``xh``, shape ``(n_held,)``, from the state before the hit and
+    the inputs at the hit. Only blocks with held states define it; the simulator
+    calls it at the block's hits only (sampled blocks:
+    :mod:`beltsync.primitives.sampled`).
 
 ``x`` is ``[continuous states, held states]`` and ``u`` is all inputs concatenated in
 declaration order. ``p`` is a named tuple of the block's parameters (``p.m1``), so the
@@ -47,7 +50,6 @@ from collections import namedtuple
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-import control as ct
 import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
@@ -78,8 +80,12 @@ class Primitive:
     inputs, outputs, states, held_states : tuple of Signal
     params : tuple of Parameter
     sample_time : str or None
-        Name of the parameter giving the period (s) of the sample hits at which held
-        states are updated; ``None`` if the block has none.
+        Name of the parameter (or derived value) giving the period (s) of the sample
+        hits at which held states are updated (-1: inherited, inf: constant, see
+        :mod:`beltsync.primitives.sampled`); ``None`` if the block has none.
+    sample_offset : str or None
+        Name of the parameter (or derived value) giving the time (s) of the first
+        hit; ``None``: hits from t = 0.
     derived : tuple of str
         Names of values computed once from the parameters when a block is made
         (:meth:`derive`), so that the functions called at every step need not
@@ -99,6 +105,7 @@ class Primitive:
     held_states: ClassVar[tuple[Signal, ...]] = ()
     params: ClassVar[tuple[Parameter, ...]] = ()
     sample_time: ClassVar[str | None] = None
+    sample_offset: ClassVar[str | None] = None
     derived: ClassVar[tuple[str, ...]] = ()
     analysis_params: ClassVar[tuple[str, ...]] = ()
     Params: ClassVar[type]
@@ -324,6 +331,13 @@ class Block:
             return 0.0
         return float(getattr(self.params, self.type.sample_time))
 
+    @property
+    def sample_offset(self) -> float:
+        """Time (s) of the block's first sample hit; 0.0 without an offset."""
+        if self.type.sample_offset is None or self.n_held == 0:
+            return 0.0
+        return float(getattr(self.params, self.type.sample_offset))
+
     def input_slice(self, name: str) -> slice:
         """Where input `name` sits in ``u``."""
         return _slices(self.inputs)[name]
@@ -379,14 +393,19 @@ class Block:
         """``(output, input)`` pairs with a direct path from input to output."""
         return [(s.name, i) for s in self.outputs for i in s.feedthrough]
 
-    def system(self, name: str | None = None) -> ct.InputOutputSystem:
+    def system(self, name: str | None = None):
         """The block as a python-control system with the block's signal names.
 
         Linear block types give a ``StateSpace`` system, the others a
         ``NonlinearIOSystem``. Parameters are baked in; held states have zero
         derivative (the simulator updates them at sample hits). `name` replaces the
         block's name as the system's name.
+
+        Returns
+        -------
+        control.StateSpace or control.NonlinearIOSystem
         """
+        import control as ct    # python-control: when a system is asked for, not at load
         names = dict(inputs=self.labels("inputs"), outputs=self.labels("outputs"),
                      name=name or self.name)
         if self.n_states:
