@@ -82,3 +82,21 @@ def test_sample_times_follow_the_blocks():
             else:
                 assert piece.sample_time is None
     assert held                             # the diagram has sampled blocks
+
+
+@pytest.mark.parametrize("sample_time, text", [
+    ("0.05", "held, sampled every 0.05 s"),
+    ("[0.05, 0.01]", "held, sampled every 0.05 s from t = 0.01 s"),
+    ("-1", "inherited (held at its input's sample hits)"),
+    ("inf", "constant (set at the start, never sampled again)"),
+])
+def test_sample_time_words(sample_time, text):
+    """Simulink's sample-time forms, as the zero-order hold of the test diagram is
+    given them (the wire from it to the diagram's output)."""
+    from pathlib import Path
+
+    from beltsync.view.page import _sample_text
+    model = beltsync.load(Path(__file__).parent / "data" / "view_loop.yaml",
+                          set={"sampler.sample_time": sample_time}).resolved
+    wire = next(w for w in scene(model, False)["wires"] if w["source"] == ["sampler", "y"])
+    assert _sample_text(wire_signal(model, wire), 0.01) == text

@@ -65,11 +65,21 @@ def _b64(values: np.ndarray) -> str:
 
 
 def _sample_text(signal, step: float) -> str:
-    times = signal.sample_times
-    if times == [None]:
-        return f"continuous (logged every step, {step:g} s)"
-    held = ", ".join(f"{s:g} s" for s in times if s is not None)
-    return f"held, sampled every {held}" + (" and continuous" if None in times else "")
+    """A signal's sample time in words: continuous, or held between hits every Ts
+    (from an offset), inherited (-1: its input's) or constant (inf: never sampled
+    again), as Simulink names them."""
+    words = []
+    for period, offset in signal.sample_times:
+        if period is None:
+            words.append(f"continuous (logged every step, {step:g} s)")
+        elif period == -1.0:
+            words.append("inherited (held at its input's sample hits)")
+        elif np.isinf(period):
+            words.append("constant (set at the start, never sampled again)")
+        else:
+            words.append(f"held, sampled every {period:g} s"
+                         + (f" from t = {offset:g} s" if offset else ""))
+    return "; ".join(words)
 
 
 def _signal_entry(signal, step: float) -> dict:

@@ -29,7 +29,9 @@ class Piece:
     stop: int
     size: int            # elements of the whole port
     unit: str
-    sample_time: float | None     # s; None: continuous (or a diagram input)
+    sample_time: float | None     # s; None: continuous (or a diagram input); -1
+    #                               inherited, inf constant (Simulink's sample times)
+    sample_offset: float = 0.0    # s, the first hit
 
     @property
     def text(self) -> str:
@@ -60,8 +62,9 @@ class WireSignal:
 
     @property
     def sample_times(self) -> list:
-        return sorted({p.sample_time for p in self.pieces},
-                      key=lambda s: -1.0 if s is None else s)
+        """The pieces' distinct (sample time, offset), continuous (None) first."""
+        return sorted({(p.sample_time, p.sample_offset) for p in self.pieces},
+                      key=lambda s: (-2.0, 0.0) if s[0] is None else s)
 
 
 def node_at(model: Model, path: str):
@@ -95,9 +98,10 @@ def _leaf_piece(root: Model, path: SignalPath) -> Piece:
     node = node_at(root, path.leaf)
     port = node.outputs[path.port]
     block = node.block
-    period = block.sample_period if block is not None and block.n_held else 0.0
+    sampled = block is not None and block.n_held and block.sample_period != 0.0
     return Piece(path.leaf, path.port, path.start, path.stop, port.size, port.unit,
-                 period if period > 0 else None)
+                 block.sample_period if sampled else None,
+                 block.sample_offset if sampled else 0.0)
 
 
 def _input_pieces(root: Model, path: str, port: str) -> list:
