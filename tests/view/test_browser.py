@@ -251,6 +251,17 @@ def test_plot_zoom_pan_and_readout(loop_page, loop_result, browser_page):
     assert float(text) == pytest.approx(loop_result["output"][index, 0], rel=1e-5)  # 6 digits
     tab.keyboard.press("0")
     assert tab.evaluate(scale) == [0.0, 2.0]
+    tab.keyboard.press("+")                         # 0.2 .. 1.8 again, then
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    tab.keyboard.down("Shift")                      # Shift+drag a tenth of the width
+    tab.mouse.move(x, y)
+    tab.mouse.down()
+    tab.mouse.move(x - box["width"] / 10, y, steps=4)
+    tab.mouse.up()
+    tab.keyboard.up("Shift")
+    low, high = tab.evaluate(scale)
+    # a tenth of the plot's width is a tenth of the 1.6 s shown, to a pixel
+    assert high - low == pytest.approx(1.6) and low == pytest.approx(0.36, abs=0.005)
     assert browser_page.problems == []
 
 

@@ -133,3 +133,14 @@ def test_text_in_the_data_cannot_end_its_script():
     html = error_page(message, "d.yaml", 1, "k: x\n")
     assert html.count("</script>") == 2            # the data's and errorpage.js's own
     assert page_data(html)["error"] == message
+
+
+def test_more_composites_than_drawn_states(loop_model, loop_result, monkeypatch):
+    """Past MAX_STATES composites, the first ones get a state each, Open all shows
+    every one, and the page says so."""
+    import beltsync.view.page as page
+    monkeypatch.setattr(page, "MAX_STATES", 1)
+    assert [k for k, _ in page.states(loop_model.resolved)] == ["", "plant", "*"]
+    data, svgs = page.view_data(loop_model.resolved, loop_result.raw)
+    assert data["truncated"] and [k for k, _ in svgs] == ["", "plant", "*"]
+    assert 'data-key="plant.actuator.limit"' in svgs[2][1]
