@@ -54,7 +54,7 @@ class _Parser(argparse.ArgumentParser):
 #: needs is imported when it runs.
 COMMAND_MODULES: tuple[str, ...] = tuple(f"beltsync.cli.{name}" for name in (
     "blocks", "check", "draw", "view", "serve", "simulate", "step", "bode", "reproduce",
-    "report", "bench", "schema", "sweep", "compile", "capture"))
+    "report", "bench", "schema", "sweep", "compile", "capture", "tune"))
 
 
 def _parser() -> argparse.ArgumentParser:
