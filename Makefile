@@ -18,7 +18,8 @@ $(STAMP): pyproject.toml setup.py
 # The view's tests (tests/view/test_browser.py) drive a headless Chromium through
 # Playwright: the distribution's package, as Playwright's own browser download may not
 # be reachable. Installed here with apt-get where it is missing (as root, or through
-# sudo); without it those tests fail, saying so (they are never skipped).
+# sudo); without it those tests fail, saying so (they are never skipped), and the
+# rest of the suite still runs.
 CHROMIUM ?= /usr/bin/chromium
 chromium:
 	@if [ ! -x $(CHROMIUM) ] && command -v apt-get >/dev/null 2>&1; then \
@@ -27,7 +28,8 @@ chromium:
 		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
 			>/dev/null || { $$SUDO apt-get update -qq >/dev/null && \
 			$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
-			>/dev/null; }; \
+			>/dev/null; } || \
+		echo "could not install chromium: the browser tests will fail, saying so"; \
 	fi
 
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
