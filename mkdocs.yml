@@ -14,6 +14,7 @@ theme:
 nav:
   - Home: index.md
   - Writing diagrams: diagrams.md
+  - The interactive view: view.md
   - Python API: api.md
   - The paper:
       - The paper in our words: paper.md
@@ -21,6 +22,7 @@ nav:
       - Guidance laws: guidance.md
   - Reports: reports.md
   - Sweeps and scaling: scaling.md
+  - Tuning: tuning.md
   - Developing: develop.md
   - API reference:
       - Overview: reference/index.md
@@ -29,6 +31,7 @@ nav:
       - Building diagrams: reference/builder.md
       - Analyses: reference/analyses.md
       - Studies and reports: reference/studies.md
+      - The view: reference/view.md
       - Errors: reference/errors.md
 validation:
   omitted_files: warn

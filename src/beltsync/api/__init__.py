@@ -29,6 +29,10 @@ _NAMES = {
     "load_sweep": "sweeps", "run_sweep": "sweeps", "missing_extra": "sweeps",
     "load_capture": "sweeps", "run_capture": "sweeps",
     "capture_configurations": "sweeps",
+    "load_tuning": "tuning", "run_tuning": "tuning", "write_tuning": "tuning",
+    "tuning_table_text": "tuning", "TUNE_METHODS": "tuning",
+    "MAX_TUNE_EVALUATIONS": "tuning",
+    "View": "view", "write_view": "serving", "serve": "serving",
 }
 
 __all__ = sorted(_NAMES)
