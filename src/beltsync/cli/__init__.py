@@ -53,8 +53,8 @@ class _Parser(argparse.ArgumentParser):
 #: ``beltsync.cli.options`` only, so building the parser is cheap; what a command
 #: needs is imported when it runs.
 COMMAND_MODULES: tuple[str, ...] = tuple(f"beltsync.cli.{name}" for name in (
-    "blocks", "check", "draw", "simulate", "step", "bode", "reproduce", "report", "bench",
-    "schema", "sweep", "compile", "capture"))
+    "blocks", "check", "draw", "view", "serve", "simulate", "step", "bode", "reproduce",
+    "report", "bench", "schema", "sweep", "compile", "capture", "tune"))
 
 
 def _parser() -> argparse.ArgumentParser:
