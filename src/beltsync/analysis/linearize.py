@@ -261,6 +261,12 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
         ``theta_dot[0]``, ``arm_theta[0]``).
     """
     system = _system(model, system)
+    if system.ninputs == 0 and system.nstates:
+        # python-control's StateSpace (0.10) refuses states without inputs (B of
+        # shape (n, 0) fails its shape check)
+        raise AnalysisError("a linearization needs at least one input (python-control "
+                            "cannot hold states without inputs): declare the diagram's "
+                            "inputs:", file=model.file, field="inputs")
     point = operating_point(model, system) if point is None else point
     with evaluable(model):
         linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),

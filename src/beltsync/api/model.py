@@ -11,8 +11,10 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import yaml
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 from beltsync.errors import DiagramError
 from beltsync.resources import find_diagram, user_library
@@ -36,7 +38,7 @@ def _override_text(value) -> str:
 
 
 @user_errors
-def load(source, set: dict | None = None, library=None) -> "Model":
+def load(source, set: dict | None = None, library=None, allow_paths=None) -> "Model":
     """Read, resolve and check a diagram.
 
     Parameters
@@ -52,6 +54,11 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     library : list of path, optional
         More folders of composite blocks, searched after the diagram's own folder and
         before ``BELTSYNC_LIBRARY`` and the packaged ``blocks/``.
+    allow_paths : list of path, optional
+        Folders the diagram's data files (``from_data``'s ``file``) may be in besides
+        the diagram's own folder (the working folder for text or a dict), as
+        ``--allow-path``; a name leading anywhere else is refused
+        (:mod:`beltsync.diagram.datafiles`).
 
     Returns
     -------
@@ -62,23 +69,28 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     beltsync.DiagramError
         With the one-line message ``FILE:LINE: FIELD: what is wrong``. A diagram given
         as text or dict is named ``<string>`` or ``<dict>``.
+    TypeError
+        An argument of the wrong type (`set` not a dict, `library` or `allow_paths`
+        not a list of folders), naming it.
     """
-    overrides = {str(k): _override_text(v) for k, v in (set or {}).items()}
-    folders = [str(p) for p in user_library(library)]
+    from beltsync.diagram.datafiles import allowed_folders
+    overrides = {k: _override_text(v) for k, v in arguments.mapping(set, "set").items()}
+    folders = [str(p) for p in user_library(arguments.folders(library, "library"))]
+    allowed = allowed_folders(arguments.folders(allow_paths, "allow_paths"))
     if isinstance(source, dict):
         try:
             text = yaml.safe_dump(source, sort_keys=False)
         except yaml.YAMLError as error:
             raise DiagramError(f"the dict cannot be written as YAML ({error})",
                                file="<dict>") from None
-        return Model._from_text(text, "<dict>", overrides, folders)
+        return Model._from_text(text, "<dict>", overrides, folders, allowed)
     if isinstance(source, str) and "\n" in source:
-        return Model._from_text(source, "<string>", overrides, folders)
+        return Model._from_text(source, "<string>", overrides, folders, allowed)
     if not isinstance(source, (str, os.PathLike)):
-        raise DiagramError(f"expected a file, a packaged diagram's name, YAML text or a "
-                           f"dict, got {type(source).__name__}")
+        raise TypeError(f"source must be a file, a packaged diagram's name, YAML text or "
+                        f"a dict, got {type(source).__name__}")
     path = find_diagram(source)
-    return Model._from_file(path, overrides, folders)
+    return Model._from_file(path, overrides, folders, allowed)
 
 
 class Model:
@@ -109,16 +121,18 @@ class Model:
 
     # -- construction -----------------------------------------------------------------
     @classmethod
-    def _from_file(cls, path, overrides: dict, library: list) -> "Model":
+    def _from_file(cls, path, overrides: dict, library: list, allowed: tuple = ()
+                   ) -> "Model":
         from beltsync.diagram.resolve import load_model
 
         def reload(extra: dict):
-            return load_model(path, {**overrides, **extra}, library)
+            return load_model(path, {**overrides, **extra}, library, allow_paths=allowed)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload)
 
     @classmethod
-    def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
+    def _from_text(cls, text: str, shown: str, overrides: dict, library: list,
+                   allowed: tuple = ()) -> "Model":
         """Load YAML text through a file in a scratch folder (the loader reads files);
         messages name `shown` instead of the scratch file, and composites and data files
         are found relative to the working folder (at the time of loading)."""
@@ -131,7 +145,8 @@ class Model:
                 path = Path(scratch) / "diagram.yaml"
                 path.write_text(text, encoding="utf-8")
                 try:
-                    return load_model(path, {**overrides, **extra}, folders, folder=here)
+                    return load_model(path, {**overrides, **extra}, folders, folder=here,
+                                      allow_paths=allowed)
                 except DiagramError as error:
                     raise _renamed(error, str(path), shown) from None
                 except Exception as error:
@@ -212,17 +227,12 @@ class Model:
         """
         from beltsync.api.result import Result
         from beltsync.sim.run import simulate
-        if engine not in ENGINES:
-            raise DiagramError(f"unknown engine {engine!r}; expected "
-                               f"{', '.join(ENGINES)}", field="engine")
-        if solver is not None:
-            from beltsync.numerics import get_solver
-            get_solver(solver)
+        engine, solver, step, stop_time = self._run_arguments(engine, solver, step,
+                                                              stop_time, progress)
+        seed = arguments.whole(seed, "seed")
+        inputs = self._inputs(inputs, callable_ok=True)
         resolved = self.resolved
         if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
-                                   field="seed")
             resolved = self._reload({"seed": str(seed)})
         raw = simulate(resolved, engine=engine, inputs=inputs, solver=solver, step=step,
                        stop_time=stop_time, progress=progress)
@@ -260,22 +270,45 @@ class Model:
             what :meth:`simulate` gives each case.
         """
         from beltsync.sim.batch import simulate_batch
-        if engine not in ENGINES:
-            raise DiagramError(f"unknown engine {engine!r}; expected "
-                               f"{', '.join(ENGINES)}", field="engine")
-        for seed in seeds or []:
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
-                                   field="seeds")
-        overrides = None if set is None else [
-            {str(k): _override_text(v) for k, v in (case or {}).items()} for case in set]
+        engine, solver, step, stop_time = self._run_arguments(engine, solver, step,
+                                                              stop_time, progress)
+        seeds = arguments.seeds(seeds, "seeds")
+        cases = arguments.mappings(set, "set")
+        log = arguments.flag(log, "log")
+        inputs = self._inputs(inputs, callable_ok=True)
+        if seeds is not None and cases is not None and len(seeds) != len(cases):
+            raise DiagramError(f"seeds has {len(seeds)} cases and set {len(cases)}: give "
+                               "one of each per case", field="set")
+        overrides = None if cases is None else [
+            {k: _override_text(v) for k, v in case.items()} for case in cases]
         return simulate_batch(self.resolved, seeds=seeds, overrides=overrides,
                               engine=engine, inputs=inputs, solver=solver, step=step,
                               stop_time=stop_time, log=log, loader=self._reload,
                               progress=progress)
 
+    def _run_arguments(self, engine, solver, step, stop_time, progress) -> tuple:
+        """The run arguments of :meth:`simulate` checked (types, then values)."""
+        from beltsync.numerics import get_solver
+        engine = arguments.choice(engine, "engine", ENGINES)
+        solver = arguments.optional_text(solver, "solver", "a solver's name")
+        if solver is not None:
+            get_solver(solver)
+        step = arguments.number(step, "step", positive=True)
+        stop_time = arguments.number(stop_time, "stop_time", positive=True)
+        if progress is not None and not callable(progress):
+            raise TypeError(f"progress must be a function of one text, got "
+                            f"{type(progress).__name__}")
+        return engine, solver, step, stop_time
+
+    def _inputs(self, inputs, callable_ok: bool):
+        """`inputs` checked: None, a function of t, or a vector of the diagram's input
+        elements."""
+        if inputs is None or (callable_ok and callable(inputs)):
+            return inputs
+        size = sum(self.inputs.values())
+        return arguments.vector(inputs, "inputs", size)
+
     # -- linear analysis ----------------------------------------------------------------
-    @user_errors
     @user_errors
     def system(self):
         """The diagram as python-control interconnections.
@@ -318,7 +351,22 @@ class Model:
             With the diagram's input, output and state names.
         """
         from beltsync.analysis.linear import linearize_model
-        return linearize_model(self.resolved, point)
+        from beltsync.analysis.linearize import analysis_system
+        if point is None:
+            return linearize_model(self.resolved, None)
+        if not isinstance(point, dict):
+            raise TypeError(f"point must be a dict with 'states' (and 'inputs'), as "
+                            f"operating_point() gives, got {type(point).__name__}")
+        if "states" not in point:
+            raise DiagramError("point: expected a dict with 'states' (a list, one number "
+                               "per state) and optionally 'inputs', as operating_point() "
+                               "gives", field="point")
+        system = analysis_system(self.resolved)
+        given = {"states": arguments.vector(point["states"], "point['states']",
+                                            system.nstates),
+                 "inputs": arguments.vector(point.get("inputs", [0.0] * system.ninputs),
+                                            "point['inputs']", system.ninputs)}
+        return linearize_model(self.resolved, given, system)
 
     @user_errors
     def step(self, output: str | None = None, stop_time: float | None = None,
@@ -347,6 +395,11 @@ class Model:
         """
         from beltsync.analysis.linear import step_analysis
         from beltsync.api.step import StepAnalysis
+        output = arguments.optional_text(output, "output", "an output's name")
+        stop_time = arguments.number(stop_time, "stop_time", positive=True)
+        small_step = arguments.number(small_step, "small_step", allow_none=False)
+        engine = arguments.choice(engine, "engine", ("python", "compiled", "reference"))
+        nonlinear = arguments.flag(nonlinear, "nonlinear")
         report = step_analysis(self.resolved, output=output, stop_time=stop_time,
                                small_step=small_step, engine=engine, nonlinear=nonlinear)
         return StepAnalysis(report, self.name)
@@ -378,6 +431,9 @@ class Model:
         """
         from beltsync.analysis import frequency
         from beltsync.api.bode import BodeAnalysis
+        break_at = arguments.optional_text(break_at, "break_at", "a signal path as "
+                                           "block.port[k]")
+        omega = _frequencies(omega)
         resolved = self.resolved
         response = (frequency.frequency_analysis(resolved, omega)
                     if resolved.inputs and resolved.outputs else None)
@@ -406,8 +462,9 @@ class Model:
         ``loop.margins`` of ``beltsync bode --break BREAK_AT --json``)."""
         from beltsync.analysis.frequency import loop_analysis
         if not isinstance(break_at, str):
-            raise DiagramError(f"break_at {break_at!r}: expected a signal path as "
-                               "block.port[k]", field="break_at")
+            raise TypeError(f"break_at must be a signal path as block.port[k] (a str), "
+                            f"got {type(break_at).__name__}")
+        omega = _frequencies(omega)
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
 
     @user_errors
@@ -448,8 +505,33 @@ class Model:
             `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file.
         """
         from beltsync.diagram.draw import draw_model
+        if path is not None and not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a file name (str or Path), got "
+                            f"{type(path).__name__}")
+        expand = arguments.flag(expand, "expand")
+        page = arguments.optional_text(page, "page", "a page size such as 'a4'")
+        max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
+        bands = arguments.whole(bands, "bands", minimum=1)
         return draw_model(self.resolved, None if path is None else Path(path), expand=expand,
                           page=page, max_aspect=max_aspect, bands=bands)
+
+
+def _frequencies(omega):
+    """`omega` (rad/s) checked: None, or positive finite frequencies in a list."""
+    if omega is None:
+        return None
+    if isinstance(omega, (str, bytes, dict)) or not hasattr(omega, "__len__"):
+        raise TypeError(f"omega must be a list of frequencies (rad/s), got "
+                        f"{type(omega).__name__}")
+    try:
+        array = np.asarray(omega, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("omega must be a list of frequencies (rad/s), numbers") from None
+    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)) \
+            or np.any(array <= 0):
+        raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
+                           f"list, got shape {array.shape}", field="omega")
+    return array
 
 
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:

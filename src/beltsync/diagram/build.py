@@ -150,6 +150,18 @@ def flat_inputs(flat: FlatModel, fed: dict) -> tuple[list, list]:
 
 def _interconnect(systems, connections, inplist, outlist, input_labels, output_labels,
                   name):
+    if not input_labels and all(isinstance(s, ct.StateSpace) for s in systems) \
+            and any(s.nstates for s in systems):
+        # python-control (0.10) makes an interconnection of linear systems a linear one
+        # by linearizing it at once, and a StateSpace with states but no inputs fails
+        # its shape check (B is (n, 0)): with one subsystem given as a nonlinear
+        # system of the same equations the interconnection stays a nonlinear one
+        first = next(i for i, s in enumerate(systems) if s.nstates)
+        systems = list(systems)
+        systems[first] = ct.nlsys(systems[first], name=systems[first].name,
+                                  inputs=systems[first].input_labels,
+                                  outputs=systems[first].output_labels,
+                                  states=systems[first].state_labels)
     with warnings.catch_warnings():
         # python-control warns about outputs of subsystems that nothing reads; in a
         # block diagram that is normal (a logged-only signal, an unused flag).

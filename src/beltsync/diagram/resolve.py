@@ -24,6 +24,7 @@ import difflib
 import re
 from pathlib import Path
 
+from beltsync.diagram.datafiles import FilePlaces, allowed_folders
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import resolve_loops
 from beltsync.diagram.model import (Connection, Model, Node, Port, SignalPath, Solver,
@@ -55,7 +56,8 @@ def default_library() -> list[Path]:
 
 
 def load_model(path: str | Path, overrides: dict | None = None,
-               library: list | None = None, folder: str | Path | None = None) -> Model:
+               library: list | None = None, folder: str | Path | None = None,
+               allow_paths: list | None = None) -> Model:
     """Read, resolve and check the diagram in `path`.
 
     Parameters
@@ -73,6 +75,9 @@ def load_model(path: str | Path, overrides: dict | None = None,
         ``from_data``'s) are taken from; by default the folder of `path`. (The API
         gives the working folder for a diagram given as text.) Those written in a
         composite's file are always taken from that file's folder.
+    allow_paths : list of path, optional
+        Folders data files may be in besides the folder of the file naming them
+        (``--allow-path``; :mod:`beltsync.diagram.datafiles`).
 
     Raises
     ------
@@ -81,9 +86,10 @@ def load_model(path: str | Path, overrides: dict | None = None,
     """
     user_library(library)  # each an existing folder, or --library: DIR: ...
     spec = load_spec(path, kind="diagram")
-    file_folders = {spec.file: Path(folder).resolve()} if folder is not None else {}
+    places = FilePlaces({spec.file: Path(folder).resolve()} if folder is not None else {},
+                        allowed_folders(allow_paths))
     model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
-                         file_folders=file_folders)
+                         places=places)
     flatten(model)  # the algebraic-loop check, port by port
     return model
 
@@ -92,7 +98,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                  given: dict | None = None, given_lines: dict | None = None,
                  given_file: str | None = None, stack: tuple = (),
                  given_origins: dict | None = None, path: tuple = (),
-                 tally: Tally | None = None, file_folders: dict | None = None) -> Model:
+                 tally: Tally | None = None, places: FilePlaces | None = None) -> Model:
     """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
     values from its use site, `stack` the composite files being resolved, `tally` the
     running totals of the whole model (checked against the limits as blocks are made).
@@ -100,8 +106,9 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     `given_origins` gives, for each name in `given`, ``(file, line, field)`` of the place
     its value was written (the use site, or further out when the use site only passes a
     parameter of its own on); `path` is the composite's place in the diagram
-    (``("manipulator",)``), for naming ``--set`` fields. `file_folders` maps a file
-    to the folder its relative file names are taken from, if not its own.
+    (``("manipulator",)``), for naming ``--set`` fields. `places` says where relative
+    file names are taken from and which folders files may be in
+    (:class:`~beltsync.diagram.datafiles.FilePlaces`).
     """
     own, per_block = split_overrides(overrides)
     params_spec = dict(spec.parameters)
@@ -133,7 +140,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     nodes = {}
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
-                                    library, stack, origins, path, tally, file_folders)
+                                    library, stack, origins, path, tally, places)
     model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
     resolve_wires(model)
     resolve_inputs(model)
@@ -148,7 +155,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
 def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides: dict,
                   library: list, stack: tuple, origins: dict | None = None,
                   path: tuple = (), tally: Tally | None = None,
-                  file_folders: dict | None = None) -> Node:
+                  places: FilePlaces | None = None) -> Node:
     field_prefix = f"blocks.{block_spec.name}"
     types = block_types()
     if block_spec.type in types:
@@ -161,8 +168,9 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
                                        field=f"{field_prefix}.{key}", words=False,
                                        text=domains.get(key) in TEXT_DOMAINS)
             if domains.get(key) == "file":
-                values[key] = _file_from(values[key], raw, spec.file, origins,
-                                         file_folders)
+                values[key] = _file_from(values[key], raw, spec.file, origins, places,
+                                         line=block_spec.param_lines.get(key),
+                                         field=f"{field_prefix}.{key}")
         for key, raw in overrides.items():
             if "." in key:
                 full = ".".join(path + (block_spec.name, key))
@@ -174,6 +182,10 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
                                        field=".".join(path + (block_spec.name, key)),
                                        words=False,
                                        text=domains.get(key) in TEXT_DOMAINS)
+            if domains.get(key) == "file" and isinstance(values[key], str) and values[key]:
+                values[key] = (places or FilePlaces()).place(
+                    values[key], "--set", file="--set", line=None,
+                    field=".".join(path + (block_spec.name, key)))
         try:
             check_values(kind, values)
             block = make_block(kind, block_spec.name, values)
@@ -241,27 +253,27 @@ def _resolve_node(spec: ModelSpec, block_spec: BlockSpec, scope: dict, overrides
                          given_lines=block_spec.param_lines, given_file=spec.file,
                          stack=stack + (key,), given_origins=given_origins,
                          path=path + (block_spec.name,), tally=tally,
-                         file_folders=file_folders)
+                         places=places)
     inputs = {name: e.port for name, e in inner.inputs.items()}
     outputs = {name: e.port for name, e in inner.outputs.items()}
     return Node(block_spec.name, block_spec, spec.file, inputs, outputs, model=inner)
 
 
-def _file_from(value, raw, file: str, origins: dict | None, file_folders: dict | None):
-    """A ``file`` parameter's `value` as written by `raw` in `file`: a relative name made
-    absolute from the folder of the file where it was written (`file`, or the file
-    further out that passed it in as a composite's parameter), as the composite blocks
-    a file uses are found from its folder first. Other values go to the block's own
-    checks unchanged. A name given with ``--set`` is taken from the current folder, one
-    written in a file of `file_folders` from the folder given there."""
-    if not isinstance(value, str) or not value or Path(value).is_absolute():
+def _file_from(value, raw, file: str, origins: dict | None, places: FilePlaces | None,
+               *, line: int | None, field: str):
+    """A ``file`` parameter's `value` as written by `raw` in `file`: a name taken from
+    the folder of the file where it was written (`file`, or the file further out that
+    passed it in as a composite's parameter; ``--set``: the current folder), as the
+    composite blocks a file uses are found from its folder first, and kept inside it or
+    an allowed folder (:meth:`FilePlaces.place`). Other values go to the block's own
+    checks unchanged."""
+    if not isinstance(value, str) or not value:
         return value
     origin = outside_origin(raw, origins or {}, file)
-    written_in = origin[0] if origin is not None else file
-    if written_in == "--set":
-        return str(Path(value).resolve())       # the command line's: the current folder
-    folder = (file_folders or {}).get(written_in) or Path(written_in).resolve().parent
-    return str(Path(folder) / value)
+    written_in, at = (origin[0], origin) if origin is not None else (file, None)
+    file_, line_, field_ = at if at is not None else (file, line, field)
+    return (places or FilePlaces()).place(value, written_in, file=file_, line=line_,
+                                          field=field_)
 
 
 def _one_line(message: str) -> str:

@@ -7,10 +7,16 @@ header) or an NPZ file (arrays ``timepts`` (or ``time``) and ``values``). In a
 diagram, a relative file name is taken from the folder of the YAML file that writes it
 (the loader makes it absolute, as it finds composite blocks from the using file's
 folder); given to :func:`make_block` or with ``--set``, from the current directory.
+What the loader lets a diagram read, and the limits of a file (:func:`read_series`),
+are in ``docs/diagrams.md`` ("Data files").
 """
 
 from __future__ import annotations
 
+import io
+import os
+import stat
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +25,14 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.tables import interval
 
-__all__ = ["read_series", "FromData"]
+__all__ = ["read_series", "quoted", "FromData", "MAX_DATA_FILE_BYTES", "QUOTED_CHARACTERS"]
+
+#: Bytes of one data file (CSV or NPZ; an NPZ's arrays unpacked, too): a larger file,
+#: or anything but a regular file (a device such as /dev/zero, a pipe), is refused
+#: before it is read. 50 MB: about two million rows of a CSV of two columns.
+MAX_DATA_FILE_BYTES = 50_000_000
+#: Characters of a file's token an error quotes (the rest is cut: "...").
+QUOTED_CHARACTERS = 24
 
 _DEFAULT_TIMES = (0.0,)
 _DEFAULT_VALUES = (0.0,)
@@ -37,6 +50,12 @@ class _Series(Parameter):
 def read_series(path: str) -> tuple[np.ndarray, np.ndarray]:
     """``(timepts, values)`` from a CSV or NPZ file (module docstring).
 
+    Only a regular file is read (not a device such as ``/dev/zero``, a pipe or a
+    folder), and only if it holds at most :data:`MAX_DATA_FILE_BYTES` bytes (checked
+    before reading; an NPZ's arrays, unpacked, at most as many). No error quotes more of
+    the file than one short token (:data:`QUOTED_CHARACTERS` characters), so a file a
+    diagram names never shows its content.
+
     Returns
     -------
     timepts : ndarray, shape (m,)
@@ -45,34 +64,113 @@ def read_series(path: str) -> tuple[np.ndarray, np.ndarray]:
     Raises
     ------
     ParameterError
-        One line naming the file: unreadable, no numbers, missing arrays.
+        One line naming the file: not a regular file, too large, unreadable, not
+        numbers, missing arrays.
     """
     where = f"parameter 'file' = {path!r}"
     file = Path(path)
     try:
-        if file.suffix.lower() == ".npz":
-            with np.load(file, allow_pickle=False) as archive:
-                names = set(archive.files)
-                time_name = "timepts" if "timepts" in names else "time"
-                if time_name not in names or "values" not in names:
-                    raise ParameterError(f"{where}: expected arrays 'timepts' (or 'time') "
-                                         f"and 'values', found {sorted(names)}")
-                times = np.array(archive[time_name], dtype=float)
-                values = np.array(archive["values"], dtype=float)
-        else:
-            lines = file.read_text().splitlines()
-            rows = [line for line in lines if line.strip()]
-            if rows and not _is_numbers(rows[0]):
-                rows = rows[1:]                          # a header
-            table = np.array([[float(v) for v in row.split(",")] for row in rows])
-            if table.ndim != 2 or table.shape[1] < 2:
-                raise ParameterError(f"{where}: expected rows 'time, value, ...' with at "
-                                     "least two columns")
-            times, values = table[:, 0], table[:, 1:]
-    except (OSError, ValueError) as error:
-        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+        data = _read_bytes(file, where)
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
         raise ParameterError(f"{where}: cannot read it: {reason}") from None
-    return times, values
+    if file.suffix.lower() == ".npz":
+        return _npz_series(data, where)
+    return _csv_series(data, where)
+
+
+def _read_bytes(file: Path, where: str) -> bytes:
+    """The bytes of `file`, a regular file of at most MAX_DATA_FILE_BYTES (checked on the
+    open file before reading, and by reading at most one byte more)."""
+    with open(file, "rb") as stream:
+        status = os.fstat(stream.fileno())
+        if not stat.S_ISREG(status.st_mode):
+            raise ParameterError(f"{where}: is not a regular file (a data file must be "
+                                 "one)")
+        if status.st_size > MAX_DATA_FILE_BYTES:
+            raise ParameterError(f"{where}: {status.st_size} bytes is over the limit of "
+                                 f"{MAX_DATA_FILE_BYTES} bytes of a data file")
+        data = stream.read(MAX_DATA_FILE_BYTES + 1)
+    if len(data) > MAX_DATA_FILE_BYTES:               # it grew while being read
+        raise ParameterError(f"{where}: over the limit of {MAX_DATA_FILE_BYTES} bytes of "
+                             "a data file")
+    return data
+
+
+def quoted(token: str) -> str:
+    """`token` quoted, cut to QUOTED_CHARACTERS characters (an error names what it
+    could not read, never more of a file)."""
+    token = token.strip()
+    if len(token) > QUOTED_CHARACTERS:
+        return repr(token[:QUOTED_CHARACTERS]) + "..."
+    return repr(token)
+
+
+def _csv_series(data: bytes, where: str) -> tuple[np.ndarray, np.ndarray]:
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ParameterError(f"{where}: is not a text (UTF-8) CSV file; an NPZ file "
+                             "must be named .npz") from None
+    rows = [(number, line) for number, line in enumerate(text.splitlines(), 1)
+            if line.strip()]
+    if rows and not _is_numbers(rows[0][1]):
+        rows = rows[1:]                                  # a header
+    if not rows:
+        raise ParameterError(f"{where}: no rows of numbers: expected rows 'time, value, "
+                             "...'")
+    table = []
+    for number, line in rows:
+        fields = line.split(",")
+        if len(fields) < 2:
+            raise ParameterError(f"{where}: line {number}: expected 'time, value, ...', "
+                                 "at least two columns")
+        if table and len(fields) != len(table[0]):
+            raise ParameterError(f"{where}: line {number} has {len(fields)} columns, the "
+                                 f"first row {len(table[0])}")
+        row = []
+        for column, field in enumerate(fields, 1):
+            try:
+                row.append(float(field))
+            except ValueError:
+                raise ParameterError(f"{where}: line {number}, column {column}: "
+                                     f"{quoted(field)} is not a number") from None
+        table.append(row)
+    table = np.array(table, dtype=float)
+    return table[:, 0], table[:, 1:]
+
+
+def _npz_series(data: bytes, where: str) -> tuple[np.ndarray, np.ndarray]:
+    if not data.startswith(b"PK\x03\x04"):
+        raise ParameterError(f"{where}: is not an NPZ archive (a zip of .npy arrays, as "
+                             "numpy.savez writes)")
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            unpacked = sum(member.file_size for member in archive.infolist())
+            if unpacked > MAX_DATA_FILE_BYTES:
+                raise ParameterError(f"{where}: its arrays unpack to {unpacked} bytes, "
+                                     f"over the limit of {MAX_DATA_FILE_BYTES} bytes of a "
+                                     "data file")
+        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+            names = set(archive.files)
+            time_name = "timepts" if "timepts" in names else "time"
+            if time_name not in names or "values" not in names:
+                shown = ", ".join(quoted(name) for name in sorted(names)[:8])
+                raise ParameterError(f"{where}: expected arrays 'timepts' (or 'time') "
+                                     f"and 'values', found {shown or 'none'}")
+            arrays = [archive[time_name], archive["values"]]
+    except ParameterError:
+        raise
+    except Exception as error:  # noqa: BLE001 - a damaged archive fails in many ways
+        # zipfile.BadZipFile, EOFError, ValueError (a pickled array, a bad header),
+        # OSError, zlib.error: the file is damaged; the message names the kind only
+        raise ParameterError(f"{where}: cannot read it: a damaged NPZ archive "
+                             f"({type(error).__name__})") from None
+    for name, array in zip((time_name, "values"), arrays):
+        if array.dtype.kind not in "biuf":
+            raise ParameterError(f"{where}: array {name!r} holds {array.dtype.name} "
+                                 "values: expected numbers")
+    return np.array(arrays[0], dtype=float), np.array(arrays[1], dtype=float)
 
 
 def _is_numbers(line: str) -> bool:
@@ -125,7 +223,14 @@ class FromData(Primitive):
         if times.ndim != 1:
             raise ParameterError(f"parameter 'timepts' has shape {times.shape}: expected "
                                  "one time per sample")
+        if times.size == 0:
+            raise ParameterError("parameter 'timepts': the series has no samples")
+        if values.ndim not in (1, 2):
+            raise ParameterError(f"parameter 'values' has shape {values.shape}: expected "
+                                 "one value (or one row) per time")
         values = values.reshape(-1, 1) if values.ndim == 1 else values
+        if values.shape[1] == 0:
+            raise ParameterError("parameter 'values' has rows of no elements")
         if values.shape[0] != times.size:
             raise ParameterError(f"parameter 'values' has {values.shape[0]} rows; "
                                  f"'timepts' has {times.size} times")
