@@ -39,6 +39,9 @@ def test_a_loop_without_inputs_runs_on_the_reference_engine(tmp_path, engine):
 def test_a_diverging_loop_without_inputs_ends_with_status_3(tmp_path):
     status, out, err = run_cli("simulate", diagram(tmp_path, 2000, 50), "--engine",
                                "reference")
-    # x grows by 2001 a step: past the largest float at step 94 (log10 1.8e308 / log10 2001)
+    # Euler: x_n = (1 + 0.1 * 2000)**n = 201**n, and k's output 2000 x_n passes the
+    # largest float (1.797e308) first at n = 133 (2000 * 201**n > 1.797e308 for
+    # n > log(8.99e304) / log(201) = 132.4): t = 13.3 s
     assert status == 3 and err.count("\n") == 1 and "nonfinite" in err
-    assert math.log10(1.8e308) / math.log10(2001) < 94
+    assert "at t = 13.3 s" in err
+    assert math.log(1.797e308 / 2000) / math.log(201) == pytest.approx(132.4, abs=0.05)
