@@ -12,11 +12,12 @@ import hashlib
 import os
 from pathlib import Path
 
+from beltsync.errors import BeltsyncError
 from beltsync.numerics import get_solver
 from beltsync.sim.codegen import module_source
 from beltsync.sim.layout import Layout
 
-__all__ = ["cache_dir", "is_compiled"]
+__all__ = ["cache_dir", "ready_cache_dir", "is_compiled"]
 
 #: Generated modules imported in this process, by digest (beltsync.sim.compiled).
 _MODULES: dict = {}
@@ -26,6 +27,32 @@ def cache_dir() -> Path:
     """Where generated modules and numba's machine code are kept."""
     root = os.environ.get("BELTSYNC_CACHE")
     return Path(root) if root else Path.home() / ".cache" / "beltsync"
+
+
+def ready_cache_dir() -> Path:
+    """:func:`cache_dir`, created if missing.
+
+    Raises
+    ------
+    BeltsyncError
+        One line naming ``BELTSYNC_CACHE`` (or the default folder) when the folder
+        cannot be made or written: a file of that name, no permission.
+    """
+    folder = cache_dir()
+    where = (f"BELTSYNC_CACHE={os.environ['BELTSYNC_CACHE']}"
+             if os.environ.get("BELTSYNC_CACHE") else f"the compile cache {folder}")
+    if folder.exists() and not folder.is_dir():
+        raise BeltsyncError(f"{where}: is a file, not a folder (the compile cache is a "
+                            "folder; point BELTSYNC_CACHE at one)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise BeltsyncError(f"{where}: cannot make the compile cache folder: "
+                            f"{error.strerror or type(error).__name__}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise BeltsyncError(f"{where}: the compile cache folder is not writable (point "
+                            "BELTSYNC_CACHE at a folder of your own)")
+    return folder
 
 
 def _digest(source: str) -> str:
@@ -47,8 +74,22 @@ def _in_numba_cache(module) -> bool:
     an earlier process or call), judged by its index file."""
     if module.run.signatures:            # compiled (or loaded) in this process
         return True
-    path = Path(module.__file__)
-    return any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
+    return _indexed(Path(module.__file__))
+
+
+def _indexed(path: Path) -> bool:
+    """Whether numba's cache beside the generated module `path` has a readable index of
+    its run loop (a damaged one counts as none: the run compiles, healing it)."""
+    import pickle
+    for index in (path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"):
+        try:
+            with open(index, "rb") as stream:
+                pickle.load(stream)                     # numba's version
+                pickle.loads(stream.read())             # (stamp, overloads)
+            return True
+        except Exception:  # noqa: BLE001 - any damage: not compiled
+            continue
+    return False
 
 
 def is_compiled(model, layout: Layout, method: str = "ode5") -> bool:
@@ -60,4 +101,4 @@ def is_compiled(model, layout: Layout, method: str = "ode5") -> bool:
     if module is not None:
         return _in_numba_cache(module)
     path = cache_dir() / f"bs_{digest}.py"
-    return path.exists() and any((path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"))
+    return path.exists() and _indexed(path)

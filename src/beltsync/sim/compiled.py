@@ -24,6 +24,7 @@ import contextlib
 import importlib.util
 import os
 import sys
+import uuid
 import warnings
 from pathlib import Path
 
@@ -31,10 +32,10 @@ import numpy as np
 
 from beltsync.numerics import get_solver
 from beltsync.sim.cache import (_MODULES, _digest, _in_numba_cache, _source, cache_dir,
-                                is_compiled)
+                                is_compiled, ready_cache_dir)
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import failure_result, memory_size
-from beltsync.sim.numba_support import FastCall, type_key
+from beltsync.sim.numba_support import FastCall, heal_cache, set_cache_notice, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
@@ -58,8 +59,7 @@ def _load(source: str):
     digest = _digest(source)
     if digest in _MODULES:
         return _MODULES[digest]
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = ready_cache_dir()
     module = import_source(folder / f"bs_{digest}.py", source,
                            f"beltsync_generated_{digest}")
     _MODULES[digest] = module
@@ -69,15 +69,32 @@ def _load(source: str):
 def import_source(path: Path, text: str, name: str):
     """The module `name` of source `text`, written to `path` (unless it holds that
     text already: numba's cache beside it stays valid) and imported. The file is
-    replaced atomically, so processes sharing the cache folder never read half of it."""
-    if not path.exists() or path.read_text() != text:
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(text)
-        os.replace(tmp, path)
+    replaced atomically, so processes sharing the cache folder never read half of it;
+    a file there that cannot be read as text is replaced. numba's entries of its
+    functions heal (:func:`beltsync.sim.numba_support.heal_cache`)."""
+    try:
+        current = path.read_text() if path.exists() else None
+    except (OSError, UnicodeDecodeError):
+        current = None                    # damaged: written again below
+    if current != text:
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+        try:
+            tmp.write_text(text)
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    try:
+        spec.loader.exec_module(module)
+    except (EOFError, ValueError, ImportError):
+        # Python's own compiled copy (__pycache__/*.pyc) damaged: dropped, read again
+        Path(importlib.util.cache_from_source(str(path))).unlink(missing_ok=True)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+    heal_cache(module)
     return module
 
 
@@ -214,6 +231,7 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
     try:
         with _numba_hints_off():
             module = _load(source)
+            set_cache_notice(module, notify)
             runner = CompiledRunner(Rules(model, layout), layout, module)
             if notify is not None and not _in_numba_cache(module):
                 notify(f"compiling the fast path for this diagram structure (once; about "

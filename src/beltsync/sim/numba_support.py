@@ -19,7 +19,7 @@ import inspect
 
 import numpy as np
 
-__all__ = ["kernel", "kernel_of", "prepare", "register_helpers", "unowned", "local_vector",
+__all__ = ["heal_cache", "set_cache_notice", "kernel", "kernel_of", "prepare", "register_helpers", "unowned", "local_vector",
            "FastCall", "type_key"]
 
 _REGISTERED: set = set()
@@ -200,3 +200,69 @@ class FastCall:
             entry = self.dispatcher
         self._entries[key] = entry
         return result
+
+
+def set_cache_notice(module, notify) -> None:
+    """Say a healed cache entry of `module` through `notify` (a function of one line of
+    text; None: as a RuntimeWarning)."""
+    module.__dict__["_beltsync_notice"] = notify
+
+
+def heal_cache(module) -> None:
+    """Make numba's disk cache of every function of the generated `module` heal.
+
+    numba loads a function's machine code from its cache entry (an index ``.nbi`` and
+    data ``.nbc`` files in ``__pycache__``) at the first call of a signature; an entry
+    that cannot be read (truncated by a killed process or a full disk, damaged on disk)
+    raised there on every later run (``UnpicklingError``, ``EOFError``). Wrapped, such
+    a load discards the function's entry files, says so in one line (the module's
+    notice, :func:`set_cache_notice`) and counts as a miss: numba compiles the function
+    again and writes a new entry, as it writes every entry, to a temporary file
+    renamed into place (so a killed compile leaves no half-written entry and processes
+    sharing the folder never read one). Functions without a disk cache are left
+    alone."""
+    for function in list(module.__dict__.values()):
+        cache = getattr(function, "_cache", None)
+        files = getattr(cache, "_cache_file", None)
+        if files is None or getattr(cache, "_beltsync_healing", False):
+            continue
+        cache.load_overload = _healing_load(cache, files, module,
+                                            getattr(function, "__name__", "?"))
+        cache._beltsync_healing = True
+
+
+def _healing_load(cache, files, module, name):
+    load = cache.load_overload
+
+    def load_overload(sig, target_context):
+        try:
+            return load(sig, target_context)
+        except Exception as error:  # noqa: BLE001 - any unreadable entry is a miss
+            _discard(files)
+            if module.__dict__.get("_beltsync_healed"):
+                return None                 # said once per module
+            module.__dict__["_beltsync_healed"] = True
+            line = (f"the compile cache of this diagram structure in {files._cache_path} "
+                    f"could not be read ({type(error).__name__} in {name}): its entries "
+                    "are discarded and compiled again")
+            notify = module.__dict__.get("_beltsync_notice")
+            if notify is not None:
+                notify(line)
+            else:
+                import warnings
+                warnings.warn(line, RuntimeWarning, stacklevel=2)
+            return None
+    return load_overload
+
+
+def _discard(files) -> None:
+    """Remove the index and data files of one function's cache entry (another process
+    may have removed them first)."""
+    from pathlib import Path
+    folder = Path(files._cache_path)
+    stem = Path(files._index_name).stem
+    for path in [folder / files._index_name, *folder.glob(f"{stem}.*.nbc")]:
+        try:
+            path.unlink()
+        except OSError:
+            pass
