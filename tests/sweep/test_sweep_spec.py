@@ -143,3 +143,54 @@ def test_the_shipped_example_sweep_loads():
     spec = load_sweep(ROOT / "studies" / "belt_speed_sweep.yaml")
     assert spec.size == 5 * 5 and spec.parameters == ("v_belt",)
     assert spec.seeds == (1, 2, 3, 4, 5) and Path(spec.diagram) == ROOT / "diagrams" / "engagement.yaml"
+
+
+# -- the limit on a sweep's runs (issue 25, item 3) ---------------------------------------
+HUGE = """\
+study: huge
+sweep:
+  diagram: {diagram}
+  grid:
+    v_belt: {{from: 0.5, to: 1.5, count: 100000}}
+    v_Pe: {{from: 3.0, to: 4.0, count: 100000}}
+    x_P0: {{from: -1.0, to: -0.5, count: 100000}}
+"""
+
+
+def test_three_long_axes_are_refused_before_anything_loads(tmp_path, monkeypatch):
+    """10**15 runs were accepted and started; now refused from the file, before any
+    diagram loads (the loader is never called)."""
+    import beltsync.sweep.spec as spec_module
+
+    def no_load(*args, **kwargs):
+        raise AssertionError("a diagram was loaded")
+    monkeypatch.setattr(spec_module, "_load", no_load)
+    with pytest.raises(Exception, match=r"study\.yaml:3: sweep: 1000000000000000 runs is "
+                       r"over the limit of 1000000 runs of a sweep \(say max_runs: N"):
+        load_sweep(write(tmp_path, HUGE))
+
+
+@pytest.mark.parametrize("part, field", [
+    ("  seeds: {{first: 0, count: 1000000000000}}\n", "sweep.seeds.count"),
+    ("  random: {{count: 1000000000000, ranges: {{x_P0: [-1, -0.5]}}}}\n",
+     "sweep.random.count"),
+])
+def test_a_huge_count_is_refused_before_it_is_listed(tmp_path, part, field):
+    """A seed count of 10**12 would have been listed as a tuple (memory) first."""
+    body = "study: s\nsweep:\n  diagram: {diagram}\n" + part
+    status, out, err = run("sweep", write(tmp_path, body), "--quiet")
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert f"{field}: 1000000000000 runs is over the limit of 1000000" in err
+
+
+def test_the_limit_is_raised_on_purpose(tmp_path):
+    body = ("study: s\nsweep:\n  diagram: {diagram}\n  seeds: {{first: 0, count: 12}}\n"
+            "  max_runs: 10\n")
+    with pytest.raises(Exception, match="sweep.seeds.count: 12 runs is over the limit of 10"):
+        load_sweep(write(tmp_path, body), check=False)
+    assert load_sweep(write(tmp_path, body), check=False, max_runs=12).size == 12
+    raised = body.replace("max_runs: 10", "max_runs: 2000000").replace("count: 12",
+                                                                      "count: 1500000")
+    assert load_sweep(write(tmp_path, raised), check=False).size == 1_500_000
+    with pytest.raises(Exception, match="max_runs 0: expected a whole number"):
+        load_sweep(write(tmp_path, body.replace("max_runs: 10", "max_runs: 0")))

@@ -71,22 +71,26 @@ def _as_yaml(value):
     return value
 
 
-def load_choice(choice: Choice, overrides: dict, check: bool = True):
-    """The resolved model of `choice` with `overrides` (as ``load_model`` takes them).
+def load_choice(choice: Choice, overrides: dict, check: bool = True,
+                allow_paths: tuple = ()):
+    """The resolved model of `choice` with `overrides` (as ``load_model`` takes them);
+    its data files may be in `allow_paths` (resolved folders) besides their own folder.
 
     With ``check=False`` the algebraic-loop check is left to the run (which flattens the
     model again anyway)."""
+    from beltsync.diagram.datafiles import FilePlaces
     from beltsync.diagram.flatten import flatten
     from beltsync.diagram.resolve import load_model, resolve_spec
     from beltsync.diagram.scopes import raw_overrides
+    places = FilePlaces(allowed=tuple(allow_paths))
     if not choice.blocks:
         if check:
-            return load_model(choice.file, overrides)
+            return load_model(choice.file, overrides, allow_paths=list(allow_paths))
         from beltsync.diagram.spec import load_spec
         return resolve_spec(load_spec(choice.file, kind="diagram"),
-                            raw_overrides(overrides), [])
+                            raw_overrides(overrides), [], places=places)
     model = resolve_spec(_edited_spec(choice.file, choice.blocks), raw_overrides(overrides),
-                         [])
+                         [], places=places)
     if check:
         flatten(model)
     return model

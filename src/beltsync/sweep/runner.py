@@ -38,7 +38,8 @@ def metric_set(spec: SweepSpec, model):
 
 def _models_metrics(spec: SweepSpec, name) -> object:
     from beltsync.sweep.diagrams import load_choice
-    return metric_set(spec, load_choice(spec.choice(name), dict(spec.fixed), check=False))
+    return metric_set(spec, load_choice(spec.choice(name), dict(spec.fixed), check=False,
+                                        allow_paths=spec.allow_paths))
 
 
 _METRICS: dict = {}
@@ -87,7 +88,8 @@ def run_case(spec: SweepSpec, case: Case) -> dict:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            model = load_choice(spec.choice(case.diagram), case.overrides(spec))
+            model = load_choice(spec.choice(case.diagram), case.overrides(spec),
+                                allow_paths=spec.allow_paths)
             _seed_of(row, model)
             result = simulate(model, engine="compiled", stop_time=spec.stop_time)
         row.update(stop_reason=result.stop_reason, stop_time=float(result.stop_time),
@@ -121,7 +123,7 @@ class _Refused(Exception):
     dict the batch gave the loader) and the load's error."""
 
 
-def _loader(choice):
+def _loader(choice, allowed: tuple = ()):
     """``simulate_batch``'s loader of `choice`: the case's model, resolved with its
     overrides (``load_choice`` without the loop check, which the batch's layout makes
     again), :class:`_Refused` if the load raises. Its ``batch_overrides`` (none: a
@@ -131,7 +133,7 @@ def _loader(choice):
 
     def load(overrides):
         try:
-            return load_choice(choice, overrides, check=False)
+            return load_choice(choice, overrides, check=False, allow_paths=allowed)
         except Exception as error:  # noqa: BLE001 - _run_group makes its error row
             raise _Refused(overrides, error) from error
     load.batch_overrides = {}
@@ -148,7 +150,7 @@ def _run_group(study: SweepSpec, name, cases: list) -> list:
     at most twice, and a group whose cases all load is one batch."""
     from beltsync.errors import SimulationError
     rows = [None] * len(cases)
-    load = _loader(study.choice(name))
+    load = _loader(study.choice(name), study.allow_paths)
     segments = [list(range(len(cases)))]
     while segments:
         segment = segments.pop()
@@ -240,7 +242,8 @@ def _run_loaded(study: SweepSpec, name, cases: list) -> list:
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                models.append(load_choice(choice, case.overrides(study), check=False))
+                models.append(load_choice(choice, case.overrides(study), check=False,
+                                          allow_paths=study.allow_paths))
             loaded.append(i)
         except Exception:  # noqa: BLE001 - run_case makes the error row
             rows[i] = run_case(study, case)

@@ -4,7 +4,7 @@ reads."""
 
 from __future__ import annotations
 
-from beltsync.sweep.spec import RESERVED_COLUMNS, SEED_LIMIT
+from beltsync.sweep.spec import MAX_RUNS, RESERVED_COLUMNS, SEED_LIMIT
 from beltsync.sweep.values import MAX_VALUES
 
 __all__ = ["sweep_schema"]
@@ -66,6 +66,8 @@ def sweep_schema() -> dict:
                  "properties": {"first": seed, "count": {"type": "integer", "minimum": 1}}}]},
             "stop_time": {"type": "number", "exclusiveMinimum": 0},
             "chunk": {"type": "integer", "minimum": 1},
+            "max_runs": {"type": "integer", "minimum": 1,
+                         "description": f"allow more runs than {MAX_RUNS} on purpose"},
             "metrics": {"type": "array", "minItems": 1, "items": {"oneOf": [
                 {"enum": list(SETS)}, metric,
                 {"type": "object", "minProperties": 1, "maxProperties": 1,

@@ -20,6 +20,7 @@ A study declares a sweep (paths relative to the study file)::
       seeds: [1, 2, 3]                        # or {first: 1, count: 20} (optional)
       stop_time: 2.0                          # s, overrides the diagram's (optional)
       chunk: 64                               # runs per chunk of work (optional)
+      max_runs: 2000000                       # raise the limit on the runs (optional)
       metrics: [table3, max(tip_speed), {peak_range: max(range)}]
                                               # the row's measurements (optional;
                                               # beltsync.sweep.metrics; default: signals)
@@ -38,6 +39,11 @@ part absent counts as one case); ``seeds`` sets the diagram's ``seed`` parameter
 problem is a :class:`~beltsync.errors.DiagramError` naming the study file, the line and
 the field; every parameter path and every metric is checked against each diagram (with
 the first value) before anything runs.
+
+A sweep has at most :data:`MAX_RUNS` runs unless it says ``max_runs: N`` (or the
+command ``--max-runs N``): the count is the product of the parts' sizes, checked from
+the file before any value list is made or any diagram loaded, so a mistyped count or
+three long axes cannot start 10**15 runs and fill the disk.
 """
 
 from __future__ import annotations
@@ -52,10 +58,16 @@ from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.sweep.values import choices as diagram_choices
 from beltsync.sweep.values import grid_values, is_integer, is_number
 
-__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint"]
+__all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint",
+           "MAX_RUNS"]
 
 SEED_LIMIT = 2 ** 53          # the diagram seeds' range (beltsync.primitives.sources)
-_KEYS = ("diagram", "set", "grid", "random", "seeds", "stop_time", "chunk", "metrics")
+_KEYS = ("diagram", "set", "grid", "random", "seeds", "stop_time", "chunk", "metrics",
+         "max_runs")
+#: Runs of one sweep unless the study (``max_runs:``) or the command (``--max-runs``)
+#: allows more: a million runs of the engagement take about a day on one core and
+#: write a table of about 200 MB.
+MAX_RUNS = 1_000_000
 #: Columns every table has; no parameter or metric may take these names.
 RESERVED_COLUMNS = ("index", "diagram", "seed", "stop_reason", "stop_time", "message")
 _RANDOM_KEYS = ("count", "seed", "ranges")
@@ -97,6 +109,9 @@ class SweepSpec:
         ``(column, metric)`` of each item of ``metrics:`` (a set's name, or
         ``max(SIGNAL)`` etc.; column None: named as written);
         :mod:`beltsync.sweep.metrics`.
+    allow_paths : tuple of Path
+        Folders the diagrams' data files may be in besides their own
+        (:mod:`beltsync.diagram.datafiles`).
     """
 
     name: str
@@ -112,6 +127,7 @@ class SweepSpec:
     chunk: int = DEFAULT_CHUNK
     choices: tuple = ()
     metrics: tuple = ((None, "signals"),)
+    allow_paths: tuple = ()
 
     @property
     def diagrams(self) -> tuple:
@@ -149,6 +165,7 @@ def fingerprint(spec: SweepSpec) -> str:
     for choice in spec.diagrams:
         digest.update(Path(choice.file).read_bytes())
     what = dataclasses.asdict(dataclasses.replace(spec, name="", file="", chunk=1))
+    del what["allow_paths"]               # where files may be, not what the rows hold
     digest.update(json.dumps(what, sort_keys=True, default=repr).encode())
     return digest.hexdigest()[:20]
 
@@ -208,7 +225,7 @@ def _grid(section: LineDict, file: str, base: Path) -> tuple:
     return tuple(out)
 
 
-def _random(section: LineDict, file: str) -> tuple[int, int, tuple]:
+def _random(section: LineDict, file: str, limit: int) -> tuple[int, int, tuple]:
     spec = _mapping(section, "random", file, "sweep.random")
     if spec is None:
         return 0, 0, ()
@@ -217,6 +234,8 @@ def _random(section: LineDict, file: str) -> tuple[int, int, tuple]:
     if not _is_integer(count) or count < 1:
         _fail(f"count {count!r}: expected a whole number of points >= 1", file,
               spec.line_of("count"), "sweep.random.count")
+    if count > limit:
+        _fail(_over(count, limit), file, spec.line_of("count"), "sweep.random.count")
     seed = spec.get("seed", 0)
     if not _is_integer(seed) or not 0 <= seed < SEED_LIMIT:
         _fail(f"seed {seed!r}: expected a whole number in [0, 2**53)", file,
@@ -241,7 +260,28 @@ def _random(section: LineDict, file: str) -> tuple[int, int, tuple]:
     return count, seed, tuple(out)
 
 
-def _seeds(section: LineDict, file: str) -> tuple:
+def _over(runs: int, limit: int) -> str:
+    return (f"{runs} runs is over the limit of {limit} runs of a sweep (say max_runs: N "
+            "in the sweep, or --max-runs N, to allow more on purpose)")
+
+
+def _max_runs(section: LineDict, file: str, given: int | None) -> int:
+    """The sweep's limit on its runs: `given` (``--max-runs``), else ``max_runs:``,
+    else MAX_RUNS."""
+    if given is not None:
+        if isinstance(given, bool) or not isinstance(given, int) or given < 1:
+            raise BeltsyncError(f"--max-runs {given!r}: expected a whole number >= 1")
+        return given
+    if "max_runs" not in section:
+        return MAX_RUNS
+    value = section["max_runs"]
+    if not _is_integer(value) or value < 1:
+        _fail(f"max_runs {value!r}: expected a whole number of runs >= 1", file,
+              section.line_of("max_runs"), "sweep.max_runs")
+    return int(value)
+
+
+def _seeds(section: LineDict, file: str, limit: int) -> tuple:
     if "seeds" not in section:
         return ()
     seeds, line = section["seeds"], section.line_of("seeds")
@@ -251,6 +291,8 @@ def _seeds(section: LineDict, file: str) -> tuple:
         if not _is_integer(count) or count < 1:
             _fail(f"count {count!r}: expected a whole number >= 1", file,
                   seeds.line_of("count"), "sweep.seeds.count")
+        if count > limit:                  # before the seeds are listed
+            _fail(_over(count, limit), file, seeds.line_of("count"), "sweep.seeds.count")
         if not _is_integer(first) or first < 0 or first + count > SEED_LIMIT:
             _fail(f"first {first!r}: expected a whole number, the seeds in [0, 2**53)",
                   file, seeds.line_of("first"), "sweep.seeds.first")
@@ -303,7 +345,7 @@ def _metrics(section: LineDict, file: str) -> tuple:
 
 def _load(spec: SweepSpec, choice, overrides: dict):
     from beltsync.sweep.diagrams import load_choice
-    return load_choice(choice, overrides)
+    return load_choice(choice, overrides, allow_paths=spec.allow_paths)
 
 
 def _choice_text(choice) -> str:
@@ -365,7 +407,8 @@ def _check_metrics(spec, model, choice, section, file) -> None:
                  f"{first.name!r} (their logs differ): name the signals both log")
 
 
-def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
+def load_sweep(path: str | Path, check: bool = True, max_runs: int | None = None,
+               allow_paths=None) -> SweepSpec:
     """Read the ``sweep:`` section of the study file `path`.
 
     Parameters
@@ -375,6 +418,12 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
     check : bool
         Also load each diagram with each swept parameter and check the metrics against
         its log (default), so that a bad path, value or metric fails here.
+    max_runs : int, optional
+        The limit on the sweep's runs (``--max-runs``); default the study's
+        ``max_runs:``, else :data:`MAX_RUNS`. Checked before any diagram is loaded.
+    allow_paths : list of path, optional
+        Folders the diagrams' data files may be in besides their own folders
+        (``--allow-path``; :mod:`beltsync.diagram.datafiles`).
 
     Raises
     ------
@@ -400,9 +449,10 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
         if not (_is_number(value) or (isinstance(value, str) and value.strip())):
             _fail(f"value {value!r}: expected a number or an expression", file,
                   fixed.line_of(key), f"sweep.set.{key}")
+    limit = _max_runs(section, file, max_runs)
     grid = _grid(section, file, base)
-    count, random_seed, ranges = _random(section, file)
-    seeds = _seeds(section, file)
+    count, random_seed, ranges = _random(section, file, limit)
+    seeds = _seeds(section, file, limit)
     if not (grid or count or seeds or choices):
         _fail("a sweep needs grid, random or seeds (or a choice of diagrams)", file,
               section.line, "sweep")
@@ -437,11 +487,19 @@ def load_sweep(path: str | Path, check: bool = True) -> SweepSpec:
         if column in seen:
             _fail(f"column {column!r}: a swept parameter has this name", file,
                   items.line_of(i), f"sweep.metrics[{i}]")
+    runs = max(count, 1) * max(len(seeds), 1) * max(len(choices), 1)
+    for _, values in grid:
+        runs *= len(values)
+    if runs > limit:
+        _fail(_over(runs, limit), file, section.line_of("max_runs") or section.line,
+              "sweep.max_runs" if "max_runs" in section else "sweep")
+    from beltsync.diagram.datafiles import allowed_folders
     spec = SweepSpec(name=study_name.strip(), file=file, diagram=diagram,
                      fixed={k: (float(v) if _is_number(v) else v) for k, v in fixed.items()},
                      grid=grid, random_count=count, random_seed=random_seed, ranges=ranges,
                      seeds=seeds, stop_time=None if stop_time is None else float(stop_time),
-                     chunk=chunk, choices=choices, metrics=metrics)
+                     chunk=chunk, choices=choices, metrics=metrics,
+                     allow_paths=allowed_folders(allow_paths))
     if check:
         _check_parameters(spec, section, file)
     return spec
