@@ -128,7 +128,10 @@ class _Reversed:
         return {max(futures, key=lambda f: f.order)}
 
 
-def test_writes_are_in_order_and_memory_is_a_window_of_chunks(study):
+def test_chunks_are_written_as_they_finish_and_memory_is_a_window(study):
+    """Each chunk is handed on as it finishes (a crash loses only the running ones;
+    the part files put the table in order), every run once, and no more than two
+    chunks per worker are in flight."""
     import dataclasses
     spec = dataclasses.replace(study, chunk=1)          # 8 chunks of one run
     scheduler = _Reversed()
@@ -139,7 +142,9 @@ def test_writes_are_in_order_and_memory_is_a_window_of_chunks(study):
         held.append(scheduler.submitted - (len(written) - 1))   # held before this write
 
     drive(spec, scheduler, write)
-    assert [i for chunk in written for i in chunk] == list(range(spec.size))
+    # by hand: 0..3 submitted, the last (3) finishes and 4 takes its place, which
+    # finishes next, ... up to 7; then 2, 1, 0
+    assert [i for chunk in written for i in chunk] == [3, 4, 5, 6, 7, 2, 1, 0]
     assert max(held) == 2 * scheduler.workers          # the window, never more
 
 
@@ -157,6 +162,45 @@ def test_a_chunk_whose_worker_dies_is_rows_with_an_error(study):
 
     rows = []
     drive(study, Dying(), rows.extend)
-    assert [r["index"] for r in rows] == list(range(study.size))
+    assert sorted(r["index"] for r in rows) == list(range(study.size))
     assert all(r["stop_reason"] == "error" and "worker killed" in r["message"]
                for r in rows)
+
+
+def test_a_chunk_whose_worker_was_lost_is_run_again(study):
+    """A lost worker (the local pool broken, a retry given) costs only its chunk's
+    time: the chunk is run again and its rows are the runs', not errors; a chunk that
+    keeps losing its worker is error rows after ATTEMPTS tries."""
+    import concurrent.futures
+
+    from beltsync.sweep.schedulers import ATTEMPTS
+
+    class Losing(_Reversed):
+        def __init__(self, losses):
+            super().__init__()
+            self.losses, self.tries = losses, {}
+
+        def submit(self, spec, batch):
+            first = batch[0].index
+            self.tries[first] = self.tries.get(first, 0) + 1
+            if self.tries[first] <= self.losses.get(first, 0):
+                future = concurrent.futures.Future()
+                future.set_exception(RuntimeError("lost"))
+                future.order = first
+                return future
+            return super().submit(spec, batch)
+
+        def retry(self, spec, batch, error):
+            return self.submit(spec, batch)
+
+        def wait(self, futures):
+            return set(futures)
+
+    rows = []
+    scheduler = Losing({0: 1, 3: ATTEMPTS})
+    drive(study, scheduler, rows.extend)
+    assert sorted(r["index"] for r in rows) == list(range(study.size))
+    reasons = {r["index"]: r["stop_reason"] for r in rows}
+    assert scheduler.tries[0] == 2 and reasons[0] == "fake"          # lost once: rerun
+    assert scheduler.tries[3] == ATTEMPTS and reasons[3] == "error"  # lost every time
+    assert all(reasons[i] == "fake" for i in range(study.size) if not 3 <= i < 6)

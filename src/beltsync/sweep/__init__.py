@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import json
 import time
-from collections import Counter
 from pathlib import Path
 
 from beltsync.sweep.runner import run_chunk
 from beltsync.sweep.spec import SweepSpec, fingerprint, load_sweep
 
 __all__ = ["run_sweep", "run_chunk", "load_sweep", "SweepSpec", "fingerprint",
-           "missing_extra", "read_table"]
+           "missing_extra", "read_table", "SweepInterrupted"]
 
 _EXTRA = {"pyarrow": "pyarrow", "tqdm": "tqdm", "distributed": "dask[distributed]"}
 
@@ -45,10 +44,20 @@ def missing_extra(scheduler: str = "local") -> list:
     return missing
 
 
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (or SIGTERM turned into it) stopped a sweep; ``str()`` says how many runs
+    are kept on disk and how to resume."""
+
+
 def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | None = None,
-              jobs: int = 0, progress: bool = True) -> dict:
+              jobs: int = 0, progress: bool = True, resume: bool = False) -> dict:
     """Run every case of `spec`; write ``runs.parquet``, ``runs.csv`` and
     ``summary.json`` into the folder `out`.
+
+    Each chunk's rows are committed as they finish, as a part file in ``OUT/parts/``
+    (:class:`~beltsync.sweep.writer.PartStore`: whole or not at all), so an
+    interrupted sweep keeps every finished row; the table is made from the parts once
+    every run is done, and the parts are then removed.
 
     Parameters
     ----------
@@ -65,6 +74,11 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
         Worker processes (local, or the LocalCluster's); 0: one per core.
     progress : bool
         Show a progress bar on stderr.
+    resume : bool
+        Continue the sweep whose parts are in ``OUT/parts/`` (the same sweep: its
+        fingerprint and chunk size are checked): only the runs not on disk are run,
+        and the table is the one an uninterrupted sweep writes. Without it, parts on
+        disk are refused (they are finished work).
 
     Returns
     -------
@@ -74,49 +88,86 @@ def run_sweep(spec: SweepSpec, out, scheduler: str = "local", address: str | Non
         children), workers, scheduler, stop_reasons (counts), failures (runs that ended
         in trouble, ``flag``, ``nonfinite`` or ``failed``, or raised an ``error``: each is
         a row with its message), fingerprint (:func:`~beltsync.sweep.spec.fingerprint`:
-        what the rows depend on), files.
+        what the rows depend on), resumed (runs found on disk, not run again; their
+        time is not in ``seconds``), files.
+
+    Raises
+    ------
+    BeltsyncError
+        Parts on disk without `resume`, or parts of another sweep.
+    SweepInterrupted
+        Ctrl-C: the finished chunks are kept; the message says how many and how to go
+        on.
     """
     from tqdm import tqdm
 
+    from beltsync.errors import BeltsyncError
+    from beltsync.sweep.cases import case, chunks
     from beltsync.sweep.runner import metric_columns
     from beltsync.sweep.schedulers import DaskScheduler, LocalScheduler, drive
-    from beltsync.sweep.writer import TableWriter, schema
+    from beltsync.sweep.writer import PartStore, schema, write_atomic
     out = Path(out)
-    table_schema = schema(spec, metric_columns(spec))
+    identity = {"fingerprint": fingerprint(spec), "runs": spec.size, "chunk": spec.chunk}
+    store = PartStore(out / "parts", schema(spec, metric_columns(spec)), identity)
+    if store.exists() and not resume:
+        raise BeltsyncError(f"--out {out}: holds the parts of an unfinished sweep; "
+                            "continue it with --resume, or remove the folder "
+                            f"{store.folder}")
+    if resume and not store.exists() and _finished(out, identity):
+        return json.loads((out / "summary.json").read_text())
+    done = store.open()
+    resumed = store.rows
+    todo = spec.size - resumed
+
+    def batches():
+        for start, stop in chunks(spec):
+            missing = [i for i in range(start, stop) if not done[i]]
+            if missing:
+                yield [case(spec, i) for i in missing]
+
     chosen = (DaskScheduler(address, jobs) if scheduler == "dask" else LocalScheduler(jobs))
-    reasons = Counter()
     start = time.perf_counter()
     cpu_start = _cpu_seconds()
-    with chosen as running:
-        writer = TableWriter(out, table_schema)
-        bar = tqdm(total=spec.size, unit="run", disable=not progress, dynamic_ncols=True,
-                   desc=f"sweep {spec.name} ({running.name}, {running.workers} workers)")
-
-        def write(rows):
-            writer.write(rows)
-            reasons.update(row["stop_reason"] for row in rows)
-
-        try:
-            drive(spec, running, write, bar.update)
-        except BaseException:
-            writer.abort()
-            raise
-        finally:
-            bar.close()
-        files = writer.close()
-    seconds = time.perf_counter() - start
-    cpu = _cpu_seconds() - cpu_start
+    try:
+        with chosen as running:
+            bar = tqdm(total=spec.size, initial=resumed, unit="run",
+                       disable=not progress, dynamic_ncols=True,
+                       desc=f"sweep {spec.name} ({running.name}, {running.workers} workers)")
+            try:
+                drive(spec, running, store.write, bar.update, batches=batches())
+            finally:
+                bar.close()
+        seconds = time.perf_counter() - start
+        cpu = _cpu_seconds() - cpu_start
+        files, reasons = store.merge(out)
+    except KeyboardInterrupt:
+        raise SweepInterrupted(f"{store.rows} of {spec.size} runs are kept in "
+                               f"{store.folder}; the same command with --resume runs the "
+                               "others") from None
     summary = {"study": spec.name, "runs": spec.size, "seconds": seconds,
-               "runs_per_s": spec.size / seconds if seconds > 0 else None,
-               "cpu_s_per_run": cpu / spec.size if scheduler == "local" else None,
-               "fingerprint": fingerprint(spec),
+               "runs_per_s": todo / seconds if seconds > 0 and todo else None,
+               "cpu_s_per_run": cpu / todo if scheduler == "local" and todo else None,
+               "fingerprint": identity["fingerprint"], "resumed": resumed,
                "scheduler": scheduler, "workers": running.workers,
                "stop_reasons": dict(sorted(reasons.items())),
                "failures": sum(n for reason, n in reasons.items()
                                if reason not in ("stop_time", "condition")),
                "files": {kind: str(path) for kind, path in files.items()}}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_atomic(out / "summary.json", (json.dumps(summary, indent=2) + "\n").encode())
+    store.remove()               # after the summary: a kill before it leaves the parts
     return summary
+
+
+def _finished(out: Path, identity: dict) -> bool:
+    """Whether `out` holds the finished table of the sweep `identity` (its summary's
+    fingerprint and run count, and both files)."""
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return (isinstance(summary, dict) and summary.get("fingerprint") == identity["fingerprint"]
+            and summary.get("runs") == identity["runs"]
+            and (out / "runs.parquet").exists() and (out / "runs.csv").exists())
 
 
 def _cpu_seconds() -> float:

@@ -1,24 +1,40 @@
 """Where a sweep's chunks run: processes of this machine, or a Dask cluster.
 
-Both schedulers keep a bounded window of chunks (two per worker) in flight or finished
-and waiting to be written, and write the finished chunks in index order (a chunk that
-finishes early waits for the ones before it, inside the window), so the table is the same on any scheduler and memory does not
-grow with the sweep. A chunk whose worker dies becomes rows with stop reason
-``error``: no run is lost.
+Both schedulers keep a bounded window of chunks in flight (two per worker) and hand
+each chunk's rows on as soon as it finishes (the part files of
+:class:`~beltsync.sweep.writer.PartStore` put them in index order later), so memory
+does not grow with the sweep and a crash loses only the chunks running. A worker that
+dies costs only its chunks' time: on this machine the pool is started again and the
+chunks it held are run again (:data:`ATTEMPTS` times at most); Dask runs a lost
+worker's chunks again on its own. A chunk that still fails becomes rows with stop
+reason ``error``: no run is lost. The local workers ignore Ctrl-C (the sweep's own
+process stops them), so an interrupt prints no worker's traceback.
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import signal
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
 from concurrent.futures import wait as wait_futures
+from concurrent.futures.process import BrokenProcessPool
 
 from beltsync.errors import BeltsyncError
 from beltsync.sweep.cases import cases, chunks
 from beltsync.sweep.runner import run_chunk
 
-__all__ = ["LocalScheduler", "DaskScheduler", "drive"]
+__all__ = ["LocalScheduler", "DaskScheduler", "drive", "ATTEMPTS"]
+
+#: Times a chunk is given to a worker before its runs become error rows (a chunk whose
+#: worker died is run again: the death may be another chunk's, or the machine's).
+ATTEMPTS = 3
+
+
+def _ignore_interrupts() -> None:
+    """A local worker's start: Ctrl-C is for the sweep's process, which ends the
+    workers itself (else every worker prints its KeyboardInterrupt traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class LocalScheduler:
@@ -29,15 +45,43 @@ class LocalScheduler:
     def __init__(self, jobs: int = 0):
         self.workers = jobs or os.cpu_count() or 1
 
+    def _start(self) -> None:
+        self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                         initializer=_ignore_interrupts)
+
     def __enter__(self):
-        self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        self._start()
         return self
 
-    def __exit__(self, *exc):
-        self._pool.shutdown(wait=True, cancel_futures=True)
+    def __exit__(self, kind, *exc):
+        if kind is None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        else:                 # an interrupt or an error: the running chunks are dropped
+            self._stop()
+
+    def _stop(self) -> None:
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            if process.is_alive():
+                process.kill()
+        for process in processes:
+            process.join(timeout=5)
 
     def submit(self, spec, batch):
         return self._pool.submit(run_chunk, spec, batch)
+
+    def retry(self, spec, batch, error):
+        """The future of `batch` given again after `error`, or None if `error` is not a
+        lost worker (a dead worker breaks the whole pool: it is started again)."""
+        if not isinstance(error, BrokenProcessPool):
+            return None
+        try:
+            return self.submit(spec, batch)
+        except (BrokenProcessPool, RuntimeError):
+            self._stop()
+            self._start()
+            return self.submit(spec, batch)
 
     def wait(self, futures):
         done, _ = wait_futures(futures, return_when=FIRST_COMPLETED)
@@ -80,6 +124,11 @@ class DaskScheduler:
     def submit(self, spec, batch):
         return self._client.submit(run_chunk, spec, batch, pure=False)
 
+    def retry(self, spec, batch, error):
+        """None: Dask has run a lost worker's chunk again already (up to its
+        ``distributed.scheduler.allowed-failures``); what fails after that is rows."""
+        return None
+
     def wait(self, futures):
         from distributed import wait
         return set(wait(list(futures), return_when="FIRST_COMPLETED").done)
@@ -94,36 +143,39 @@ def _failed_rows(batch, error) -> list:
             for case in batch]
 
 
-def drive(spec, scheduler, write, progress=None) -> None:
-    """Run every chunk of `spec` on `scheduler` (entered), calling ``write(rows)`` in
-    index order and ``progress(n)`` with the number of runs each finished chunk held."""
+def drive(spec, scheduler, write, progress=None, batches=None) -> None:
+    """Run `batches` (lists of cases; default every chunk of `spec`) on `scheduler`
+    (entered), calling ``write(rows)`` with each chunk's rows as it finishes and
+    ``progress(n)`` with the number of runs it held. At most two chunks per worker are
+    in flight. A chunk whose worker died is given again (``scheduler.retry``) up to
+    :data:`ATTEMPTS` times; then, as any chunk whose call fails, its runs are rows with
+    stop reason ``error`` and the failure as message."""
+    if batches is None:
+        batches = (cases(spec, start, stop) for start, stop in chunks(spec))
+    batches = iter(batches)
     window = 2 * scheduler.workers
-    pending = {}                 # future -> (start, batch)
-    finished = {}                # start -> rows, waiting for the chunks before them
-    order = chunks(spec)
-    next_start = 0
+    pending = {}                 # future -> (batch, attempts so far)
     exhausted = False
     while pending or not exhausted:
-        while not exhausted and len(pending) + len(finished) < window:
-            try:
-                start, stop = next(order)
-            except StopIteration:
+        while not exhausted and len(pending) < window:
+            batch = next(batches, None)
+            if batch is None:
                 exhausted = True
                 break
-            batch = cases(spec, start, stop)
-            pending[scheduler.submit(spec, batch)] = (start, batch)
+            pending[scheduler.submit(spec, batch)] = (batch, 1)
         if not pending:
             break
         for future in scheduler.wait(pending):
-            start, batch = pending.pop(future)
+            batch, attempts = pending.pop(future)
             try:
                 rows = future.result()
             except Exception as error:  # noqa: BLE001 - a dead worker loses no row
+                again = (scheduler.retry(spec, batch, error)
+                         if attempts < ATTEMPTS and hasattr(scheduler, "retry") else None)
+                if again is not None:
+                    pending[again] = (batch, attempts + 1)
+                    continue
                 rows = _failed_rows(batch, error)
-            finished[start] = rows
+            write(rows)
             if progress is not None:
                 progress(len(rows))
-        while next_start in finished:
-            rows = finished.pop(next_start)
-            write(rows)
-            next_start += len(rows)
