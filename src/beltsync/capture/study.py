@@ -396,8 +396,13 @@ def run_capture(study: CaptureStudy, jobs: int = 0, progress: bool = True,
         if part in tables:
             continue
         folder = study.folder(part)
+        # resume: the parts an interrupted capture left of this very sweep are kept
+        # (run_sweep checks they are of it); a rerun starts afresh
+        if rerun:
+            import shutil
+            shutil.rmtree(folder / "parts", ignore_errors=True)
         run_sweep(spec, folder, scheduler=scheduler, address=address, jobs=jobs,
-                  progress=progress)
+                  progress=progress, resume=not rerun)
         from beltsync.sweep import read_table
         tables[part] = read_table(folder)
         ran.append(part)
