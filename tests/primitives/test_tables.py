@@ -127,7 +127,7 @@ def test_from_data_reads_csv_and_npz(tmp_path):
 
 
 @pytest.mark.parametrize("params, field", [
-    ({"timepts": [0.0, 1.0, 2.0], "values": [1.0, 2.0]}, "'values' has 2 rows"),
+    ({"timepts": [0.0, 1.0, 2.0], "values": [1.0, 2.0]}, "'values' have 2 rows for 3 times"),
     ({"timepts": [0.0, 2.0, 1.0], "values": [1.0, 2.0, 3.0]}, "non-decreasing"),
     ({"file": "missing.csv"}, "cannot read"),
     ({"file": "x.csv", "timepts": [0.0, 1.0], "values": [0.0, 1.0]}, "one or the other"),

@@ -500,9 +500,12 @@ class Model:
 
         Raises
         ------
-        ValueError
+        beltsync.DiagramError
             A `page`, `max_aspect` or `bands` that is not one of the above, or a
-            `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file.
+            `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file (a ValueError, as
+            before).
+        TypeError
+            An argument of the wrong type, naming it.
         """
         from beltsync.diagram.draw import draw_model
         if path is not None and not isinstance(path, (str, os.PathLike)):
@@ -512,6 +515,16 @@ class Model:
         page = arguments.optional_text(page, "page", "a page size such as 'a4'")
         max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
         bands = arguments.whole(bands, "bands", minimum=1)
+        if page is not None:
+            from beltsync.diagram.drawing.fitting import parse_page
+            try:
+                parse_page(page)
+            except ValueError as error:
+                raise DiagramError(str(error).replace("--page", "page", 1),
+                                   field="page") from None
+        if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise DiagramError(f"path {str(path)!r}: expected a .png, .pdf or .svg file",
+                               field="path")
         return draw_model(self.resolved, None if path is None else Path(path), expand=expand,
                           page=page, max_aspect=max_aspect, bands=bands)
 

@@ -220,24 +220,28 @@ class FromData(Primitive):
             times, values = read_series(p.file)
         else:
             times, values = np.asarray(p.timepts, float), np.asarray(p.values, float)
+        # a series read from a file is named by the file (its line is the file's)
+        names = ((f"parameter 'file' = {p.file!r}: its times", f"parameter 'file' = "
+                  f"{p.file!r}: its values") if p.file else
+                 ("parameter 'timepts'", "parameter 'values'"))
         if times.ndim != 1:
-            raise ParameterError(f"parameter 'timepts' has shape {times.shape}: expected "
-                                 "one time per sample")
+            raise ParameterError(f"{names[0]} have shape {times.shape}: expected one time "
+                                 "per sample")
         if times.size == 0:
-            raise ParameterError("parameter 'timepts': the series has no samples")
+            raise ParameterError(f"{names[0]}: the series has no samples")
         if values.ndim not in (1, 2):
-            raise ParameterError(f"parameter 'values' has shape {values.shape}: expected "
-                                 "one value (or one row) per time")
+            raise ParameterError(f"{names[1]} have shape {values.shape}: expected one "
+                                 "value (or one row) per time")
         values = values.reshape(-1, 1) if values.ndim == 1 else values
         if values.shape[1] == 0:
-            raise ParameterError("parameter 'values' has rows of no elements")
+            raise ParameterError(f"{names[1]} have rows of no elements")
         if values.shape[0] != times.size:
-            raise ParameterError(f"parameter 'values' has {values.shape[0]} rows; "
-                                 f"'timepts' has {times.size} times")
+            raise ParameterError(f"{names[1]} have {values.shape[0]} rows for "
+                                 f"{times.size} times")
         if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
-            raise ParameterError("parameter 'values': the series has non-finite numbers")
+            raise ParameterError(f"{names[1]}: the series has non-finite numbers")
         if np.any(np.diff(times) < 0):
-            raise ParameterError("parameter 'timepts' must be non-decreasing")
+            raise ParameterError(f"{names[0]} must be non-decreasing")
         return times, values
 
     @classmethod
