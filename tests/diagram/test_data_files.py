@@ -237,3 +237,19 @@ def test_a_npz_of_text_arrays_is_refused_without_them(tmp_path):
     with pytest.raises(DiagramError, match="array 'timepts' holds str") as error:
         load_model(diagram)
     assert "daemon" not in str(error.value)
+
+
+def test_the_command_takes_allow_path(tmp_path):
+    series = write(tmp_path / "data" / "s.csv", SERIES)
+    diagram = write(tmp_path / "model" / "d.yaml",
+                    DIAGRAM.replace("file: series.csv", f"file: {series}"))
+    status, out, err = run_cli("simulate", diagram, "--engine", "python", "--json")
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "is outside the folder" in err and "--allow-path" in err
+    status, out, err = run_cli("simulate", diagram, "--engine", "python", "--json",
+                               "--allow-path", tmp_path / "data")
+    assert status == 0, err
+    metrics = json.loads(out)["metrics"]["src.y"]
+    assert (metrics["final"], metrics["min"], metrics["max"]) == (1.0, 0.0, 2.0)
+    status, out, err = run_cli("check", diagram, "--allow-path", tmp_path / "nope")
+    assert status == 2 and "--allow-path" in err and err.count("\n") == 1

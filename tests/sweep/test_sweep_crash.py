@@ -44,16 +44,6 @@ sweep:
   metrics: [table3]
 """
 
-SCRIPT = """
-import sys
-from beltsync.sweep import load_sweep, run_sweep
-try:
-    run_sweep(load_sweep(sys.argv[1]), sys.argv[2], jobs=1, progress=False,
-              resume=True)
-except KeyboardInterrupt as error:
-    print(f"interrupted: {error}", file=sys.stderr)
-    sys.exit(130)
-"""
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +69,9 @@ def _parts(out: Path) -> int:
 
 def _start(study, out):
     env = {**os.environ, "MPLBACKEND": "Agg"}
-    return subprocess.Popen([sys.executable, "-c", SCRIPT, str(study), str(out)],
+    command = [str(Path(sys.executable).with_name("beltsync")), "sweep", str(study),
+               "--out", str(out), "--resume", "--jobs", "1", "--quiet"]
+    return subprocess.Popen(command,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             env=env, start_new_session=True)
 
@@ -124,7 +116,8 @@ def test_a_sweep_killed_at_random_points_resumes_to_the_same_table(study, uninte
     if interrupted:                            # (else it had ended: nothing to see)
         assert process.returncode == 130, err
         assert err.count("\n") == 1 and "Traceback" not in err, err
-        assert "runs are kept in" in err and "--resume" in err
+        assert err.startswith("beltsync: interrupted: ") and "runs are kept in" in err
+        assert "--resume" in err
         assert _parts(out) >= before + 1
     process = _start(study, out)               # the rest
     _, err = process.communicate(timeout=300)
@@ -179,3 +172,12 @@ def test_a_dask_worker_killed_mid_sweep_costs_only_its_chunks(study, uninterrupt
     assert table.column("index").to_pylist() == list(range(24))
     assert "error" not in summary["stop_reasons"]
     assert table.equals(uninterrupted)
+
+
+def test_the_command_refuses_too_many_runs_and_a_bad_max_runs(study, tmp_path):
+    from cli_run import run_cli
+    status, out, err = run_cli("sweep", study, "--out", tmp_path / "o", "--max-runs", 10)
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "24 runs is over the limit of 10 runs of a sweep" in err
+    status, out, err = run_cli("sweep", study, "--max-runs", 0)
+    assert status == 2 and err == "beltsync: --max-runs 0: must be at least 1\n"

@@ -125,8 +125,10 @@ def _run(args, caught: _Warnings) -> int:
         # a file that cannot be written (--out into a file, a full disk): one line
         sys.stderr.write(f"beltsync: {one_line(str(error))}\n")
         return EXIT_INPUT
-    except KeyboardInterrupt:
-        sys.stderr.write("beltsync: interrupted\n")
+    except KeyboardInterrupt as error:
+        # a sweep says what it kept on disk (beltsync.sweep.SweepInterrupted)
+        said = one_line(str(error)) if str(error) else ""
+        sys.stderr.write(f"beltsync: interrupted{': ' + said if said else ''}\n")
         return 130
     except Exception as error:   # noqa: BLE001 - a bug: one line, never a traceback
         sys.stderr.write(_internal_error(error, caught))

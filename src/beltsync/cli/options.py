@@ -10,20 +10,29 @@ from pathlib import Path
 from beltsync import api
 from beltsync.errors import BeltsyncError
 
-__all__ = ["add_model_arguments", "parse_set_options", "load_model", "positive",
+__all__ = ["add_model_arguments", "add_allow_path", "parse_set_options", "load_model", "positive",
            "out_dir", "tell", "print_summary"]
 
 
 def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
     """The command-line options that name a diagram, for every command that loads one:
     ``file`` (a path or a packaged diagram's name, `names` giving examples), ``--set``
-    (read by :func:`parse_set_options`) and ``--library``."""
+    (read by :func:`parse_set_options`), ``--library`` and ``--allow-path``."""
     parser.add_argument("file", help=f"a diagram YAML file, or a packaged diagram's name "
                         f"({names})")
     parser.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                         help="override a parameter (repeatable)")
     parser.add_argument("--library", action="append", default=[], metavar="DIR",
                         help="another folder of composite blocks (repeatable)")
+    add_allow_path(parser)
+
+
+def add_allow_path(parser) -> None:
+    """``--allow-path DIR``: a folder data files may be in besides the folder of the
+    file naming them (repeatable)."""
+    parser.add_argument("--allow-path", action="append", default=[], metavar="DIR",
+                        help="a folder the diagram's data files (from_data) may be read "
+                        "from besides the diagram's own folder (repeatable)")
 
 
 def parse_set_options(pairs) -> dict:
@@ -45,9 +54,10 @@ def parse_set_options(pairs) -> dict:
 
 
 def load_model(args):
-    """The diagram named on the command line, with its ``--set`` and ``--library``
-    (a :class:`beltsync.Model`)."""
-    return api.load(args.file, set=parse_set_options(args.set), library=args.library)
+    """The diagram named on the command line, with its ``--set``, ``--library`` and
+    ``--allow-path`` (a :class:`beltsync.Model`)."""
+    return api.load(args.file, set=parse_set_options(args.set), library=args.library,
+                    allow_paths=args.allow_path)
 
 
 def positive(text: str, option: str) -> float:

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from beltsync import api
+from beltsync.cli.options import add_allow_path
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_command", "run"]
@@ -27,6 +28,11 @@ def add_command(subparsers) -> None:
                        "machine (0: one per core)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sweep.add_argument("--resume", action="store_true", help="continue the interrupted "
+                       "sweep in --out: run only the runs missing from OUT/parts")
+    sweep.add_argument("--max-runs", type=int, metavar="N", help="allow a sweep of up to "
+                       "N runs (default the study's max_runs:, else 1,000,000)")
+    add_allow_path(sweep)
     sweep.set_defaults(run=run)
 
 
@@ -43,20 +49,27 @@ def run(args) -> int:
     if missing:
         raise BeltsyncError(f"sweep needs the 'sweep' extra (missing: {', '.join(missing)});"
                             " install it with: pip install 'beltsync[sweep]'")
-    spec = api.load_sweep(args.study)
+    if args.max_runs is not None and args.max_runs < 1:
+        raise BeltsyncError(f"--max-runs {args.max_runs}: must be at least 1")
+    spec = api.load_sweep(args.study, max_runs=args.max_runs, allow_paths=args.allow_path)
     out = Path(args.out) if args.out else Path("sweeps") / spec.name
     if out.exists() and not out.is_dir():
         raise BeltsyncError(f"--out {out}: exists and is not a folder")
     summary = api.run_sweep(spec, out, scheduler=args.scheduler, address=args.address,
-                            jobs=args.jobs, progress=not (args.quiet or args.json))
+                            jobs=args.jobs, progress=not (args.quiet or args.json),
+                            resume=args.resume)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         reasons = ", ".join(f"{n} {r}" for r, n in summary["stop_reasons"].items())
         cpu = summary["cpu_s_per_run"]
         cpu = f"{1e3 * cpu:.1f} ms CPU a run, " if cpu is not None else ""
-        print(f"sweep {spec.name}: {summary['runs']} runs in {summary['seconds']:.2f} s "
-              f"({summary['runs_per_s']:.1f} runs/s, {cpu}{summary['workers']} workers, "
+        rate = summary["runs_per_s"]
+        rate = f"{rate:.1f} runs/s, " if rate is not None else ""
+        resumed = summary.get("resumed") or 0
+        resumed = f", {resumed} of them found on disk" if resumed else ""
+        print(f"sweep {spec.name}: {summary['runs']} runs{resumed} in "
+              f"{summary['seconds']:.2f} s ({rate}{cpu}{summary['workers']} workers, "
               f"{summary['scheduler']}): {reasons}; {summary['failures']} ended in "
               "trouble (a failed run is a row: its message column says why)")
         print(f"wrote {summary['files']['parquet']}, {summary['files']['csv']}, "
