@@ -22,11 +22,14 @@ test: $(STAMP)
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's
-# (tests/diagram/test_properties.py, 12,000) and every subcommand's
-# (tests/test_cli_properties.py, 10,488; an hour or more on a 2-core machine).
+# (tests/diagram/test_properties.py, 12,000), every subcommand's
+# (tests/test_cli_properties.py, 10,488; an hour or more on a 2-core machine) and
+# those of sweep specs, data files, lookup tables and the API's arguments
+# (tests/test_reliability_properties.py, 10,000 each).
 fuzz: $(STAMP)
 	BELTSYNC_HYPOTHESIS_PROFILE=fuzz MPLBACKEND=Agg $(BIN)/python -m pytest \
 		tests/diagram/test_properties.py tests/test_cli_properties.py \
+		tests/test_reliability_properties.py \
 		-q -s -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)

@@ -60,9 +60,9 @@ def test_a_chunk_that_loads_loads_each_diagram_once(spec, alone, monkeypatch):
     loads = []
     load_choice = sweep_diagrams.load_choice
 
-    def counted(choice, overrides, check=True):
+    def counted(choice, overrides, check=True, allow_paths=()):
         loads.append(choice.name)
-        return load_choice(choice, overrides, check=check)
+        return load_choice(choice, overrides, check=check, allow_paths=allow_paths)
     monkeypatch.setattr(sweep_diagrams, "load_choice", counted)
     reachable = [c for c, row in zip(cases(spec), alone) if row["stop_reason"] != "error"]
     assert len(reachable) == 24
