@@ -421,6 +421,7 @@ METHODS = {
     "bode": ["break_at", "omega"],
     "margins": ["break_at", "omega"],
     "draw": ["expand", "bands", "max_aspect", "page"],
+    "layout": ["expand", "bands", "max_aspect", "page"],
 }
 COMPILED = ("compiled", "auto")
 #: Values of the right type (and mostly the right range) for each argument, drawn half

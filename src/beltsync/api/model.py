@@ -512,17 +512,7 @@ class Model:
         if path is not None and not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path must be a file name (str or Path), got "
                             f"{type(path).__name__}")
-        expand = arguments.flag(expand, "expand")
-        page = arguments.optional_text(page, "page", "a page size such as 'a4'")
-        max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
-        bands = arguments.whole(bands, "bands", minimum=1)
-        if page is not None:
-            from beltsync.diagram.drawing.fitting import parse_page
-            try:
-                parse_page(page)
-            except ValueError as error:
-                raise DiagramError(str(error).replace("--page", "page", 1),
-                                   field="page") from None
+        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
         if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
             raise DiagramError(f"path {str(path)!r}: expected a .png, .pdf or .svg file",
                                field="path")
@@ -538,10 +528,11 @@ class Model:
 
         Raises
         ------
-        ValueError
+        beltsync.DiagramError, TypeError
             A `page`, `max_aspect` or `bands` that :meth:`draw` refuses.
         """
         from beltsync.diagram.draw import layout_data
+        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
         return layout_data(self.resolved, expand, page=page, max_aspect=max_aspect,
                            bands=bands)
 
@@ -597,6 +588,22 @@ class Model:
         result = simulate(self.resolved, engine="compiled", solver=info["method"],
                           step=info["step"], stop_time=2 * info["step"])
         return {**info, "seconds": time.perf_counter() - start, "path": result.path}
+
+
+def _drawing_options(expand, page, max_aspect, bands) -> tuple:
+    """The drawing options of :meth:`Model.draw` and :meth:`Model.layout`, checked."""
+    expand = arguments.flag(expand, "expand")
+    page = arguments.optional_text(page, "page", "a page size such as 'a4'")
+    max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
+    bands = arguments.whole(bands, "bands", minimum=1)
+    if page is not None:
+        from beltsync.diagram.drawing.fitting import parse_page
+        try:
+            parse_page(page)
+        except ValueError as error:
+            raise DiagramError(str(error).replace("--page", "page", 1),
+                               field="page") from None
+    return expand, page, max_aspect, bands
 
 
 def _frequencies(omega):
