@@ -105,3 +105,27 @@ def test_simulate_batch_names_a_bad_argument(loop, kwargs, kind, name):
 def test_analyses_name_a_bad_argument(loop, method, kwargs, kind, name):
     with pytest.raises(kind, match=name):
         getattr(loop, method)(**kwargs)
+
+
+LAG = """
+diagram: lag
+blocks:
+  plant: {type: transfer_function, num: [1], den: [0.5, 1]}
+inputs: {u: plant.u}
+outputs: {y: plant.y}
+solver: {method: ode1, step: 0.1, stop_time: 0.3}
+log: [plant.y]
+"""
+
+
+def test_a_step_analysis_whose_stop_time_is_off_the_step_grid():
+    """Found by make fuzz: stop_time 0.75 with a step of 0.1 s ends the nonlinear run
+    with a shorter step, and python-control's step_response refused the unequal times
+    (a ValueError from deep inside). The comparison is now made on the grid: Euler on
+    y' = (u - y) / 0.5, step 0.1, gives 1 - 0.8**n against 1 - exp(-0.2 n), farthest
+    apart at n = 5 (|0.8**5 - exp(-1)| = 0.040199; n = 4 and 6 give 0.0397, 0.0390)."""
+    import math
+    analysis = beltsync.load(LAG).step(stop_time=0.75, engine="python")
+    deviation = analysis.summary()["nonlinear"]["max_deviation"]
+    # the linear response is python-control's matrix exponential: round-off only
+    assert deviation == pytest.approx(abs(0.8 ** 5 - math.exp(-1)), abs=1e-9)

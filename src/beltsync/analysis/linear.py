@@ -230,6 +230,11 @@ def step_analysis(model: Model, *, output: str | None = None,
             report["nonlinear"].update(max_deviation=None, max_deviation_per_input=None,
                                        reason=error.message)
             return report
+        if t_nl.size > 2 and not np.isclose(t_nl[-1] - t_nl[-2], t_nl[1] - t_nl[0]):
+            # a stop time off the step grid ends the run with a shorter last step;
+            # python-control's responses take equally spaced times only: compare on
+            # the grid (found by make fuzz: stop_time 0.75 with a step of 0.1 s)
+            t_nl, y_nl = t_nl[:-1], y_nl[..., :-1]
         at = ct.step_response(channels, t_nl).outputs.reshape(size, size, -1)
         report["nonlinear"].update(max_deviation=float(np.max(np.abs(y_nl - at))),
                                    max_deviation_per_input=np.max(np.abs(y_nl - at),
