@@ -219,8 +219,8 @@ def heal_cache(module) -> None:
     notice, :func:`set_cache_notice`) and counts as a miss: numba compiles the function
     again and writes a new entry, as it writes every entry, to a temporary file
     renamed into place (so a killed compile leaves no half-written entry and processes
-    sharing the folder never read one). Functions without a disk cache are left
-    alone."""
+    sharing the folder never read one); a save that fails leaves the function compiled
+    in memory only. Functions without a disk cache are left alone."""
     for function in list(module.__dict__.values()):
         cache = getattr(function, "_cache", None)
         files = getattr(cache, "_cache_file", None)
@@ -228,6 +228,7 @@ def heal_cache(module) -> None:
             continue
         cache.load_overload = _healing_load(cache, files, module,
                                             getattr(function, "__name__", "?"))
+        cache.save_overload = _tolerant_save(cache)
         cache._beltsync_healing = True
 
 
@@ -242,7 +243,8 @@ def _healing_load(cache, files, module, name):
             if module.__dict__.get("_beltsync_healed"):
                 return None                 # said once per module
             module.__dict__["_beltsync_healed"] = True
-            line = (f"the compile cache of this diagram structure in {files._cache_path} "
+            line = (f"the compile cache of this diagram structure in "
+                    f"{getattr(files, '_cache_path', 'the cache folder')} "
                     f"could not be read ({type(error).__name__} in {name}): its entries "
                     "are discarded and compiled again")
             notify = module.__dict__.get("_beltsync_notice")
@@ -255,12 +257,30 @@ def _healing_load(cache, files, module, name):
     return load_overload
 
 
+def _tolerant_save(cache):
+    """numba's save of a compiled function, whose failure (a damaged index it could not
+    remove, a folder that became read-only) leaves the function compiled in memory, not
+    cached, instead of failing the run."""
+    save = cache.save_overload
+
+    def save_overload(sig, data):
+        try:
+            save(sig, data)
+        except Exception:  # noqa: BLE001 - not cached this time; the run goes on
+            pass
+    return save_overload
+
+
 def _discard(files) -> None:
     """Remove the index and data files of one function's cache entry (another process
-    may have removed them first)."""
+    may have removed them first; numba's internals changed: nothing is removed, and
+    numba overwrites the entry when it saves the new compile)."""
     from pathlib import Path
-    folder = Path(files._cache_path)
-    stem = Path(files._index_name).stem
+    try:
+        folder = Path(files._cache_path)
+        stem = Path(files._index_name).stem
+    except (AttributeError, TypeError):
+        return
     for path in [folder / files._index_name, *folder.glob(f"{stem}.*.nbc")]:
         try:
             path.unlink()
