@@ -25,10 +25,14 @@ _NAMES = {
     "json_schema": "catalog",
     "load_study": "studies", "make_report": "studies", "reproduce": "studies",
     "reproduce_table_text": "studies", "paper_study": "studies",
-    "run_bench": "bench",
+    "run_bench": "bench", "startup_bench": "bench",
     "load_sweep": "sweeps", "run_sweep": "sweeps", "missing_extra": "sweeps",
     "load_capture": "sweeps", "run_capture": "sweeps",
     "capture_configurations": "sweeps",
+    "load_tuning": "tuning", "run_tuning": "tuning", "write_tuning": "tuning",
+    "tuning_table_text": "tuning", "TUNE_METHODS": "tuning",
+    "MAX_TUNE_EVALUATIONS": "tuning",
+    "View": "view", "write_view": "serving", "serve": "serving",
 }
 
 __all__ = sorted(_NAMES)

@@ -394,15 +394,35 @@ class Model:
         StepAnalysis
             Its :meth:`~StepAnalysis.summary` is what ``beltsync step --json`` prints.
         """
-        from beltsync.analysis.linear import step_analysis
+        from beltsync.analysis.overlay import StepRuns, tracking_output
         from beltsync.api.step import StepAnalysis
         output = arguments.optional_text(output, "output", "an output's name")
         stop_time = arguments.number(stop_time, "stop_time", positive=True)
         small_step = arguments.number(small_step, "small_step", allow_none=False)
         engine = arguments.choice(engine, "engine", ("python", "compiled", "reference"))
         nonlinear = arguments.flag(nonlinear, "nonlinear")
-        report = step_analysis(self.resolved, output=output, stop_time=stop_time,
-                               small_step=small_step, engine=engine, nonlinear=nonlinear)
+        runs = None
+        if nonlinear:
+            # the overlay's runs need no python-control: started first, they run in a
+            # second process (where a core is spare) while this one imports it
+            chosen = tracking_output(self.resolved, output)
+            try:
+                end = float(stop_time if stop_time is not None
+                            else self.resolved.solver.stop_time)
+                ready = (small_step > 0 and math.isfinite(small_step) and end > 0
+                         and math.isfinite(end))
+            except (TypeError, ValueError):
+                ready = False           # step_analysis refuses them, in its order
+            if ready:
+                runs = StepRuns(self.resolved, chosen, small_step, end, engine)
+        try:
+            from beltsync.analysis.linear import step_analysis
+            report = step_analysis(self.resolved, output=output, stop_time=stop_time,
+                                   small_step=small_step, engine=engine,
+                                   nonlinear=nonlinear, runs=runs)
+        finally:
+            if runs is not None:
+                runs.close()
         return StepAnalysis(report, self.name)
 
     @user_errors
@@ -467,6 +487,50 @@ class Model:
                             f"got {type(break_at).__name__}")
         omega = _frequencies(omega)
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
+
+    @user_errors
+    def tune(self, parameters: dict, objective, constraints=None, robust=None,
+             optimizer=None, progress=None, out=None):
+        """Tune parameters of this diagram (``beltsync tune``; docs/tuning.md).
+
+        Parameters
+        ----------
+        parameters : dict
+            ``{name: {"initial": x, "lower": a, "upper": b, "scale": "log" or step}}``,
+            names as ``set`` takes them.
+        objective : dict or list of dict
+            Terms, as a tuning study's ``objective:`` (``{"integral": "ise", "signal":
+            "speed", "target": 1}``, ``{"metric": "settling_time", "signal": "speed"}``,
+            ``{"metric": "phase_margin", "break_at": "motor.y"}``, ...).
+        constraints, robust, optimizer : optional
+            As a tuning study's ``constraints:``, ``robust:`` and ``optimizer:``.
+        progress : callable, optional
+            Called with a line (evaluations, best so far, time left) as it goes.
+        out : path, optional
+            A folder: the outputs of ``beltsync tune`` are written there.
+
+        Returns
+        -------
+        beltsync.tune.TuneOutcome
+            ``best.values`` (the tuned values), ``best.objective``, ``best.slacks``,
+            ``history``, ``status``; ``summary()`` is ``beltsync tune --json``'s object.
+        """
+        from beltsync.tune import tune, tuning_from_dict
+        if str(self.file).startswith("<"):
+            raise DiagramError("tuning reloads the diagram for every case: load it from "
+                               "a file", file=self.file)
+        data = {"tune": self.name, "parameters": parameters, "objective": objective,
+                "set": dict(getattr(self._reload, "batch_overrides", {}) or {})}
+        for key, value in (("constraints", constraints), ("robust", robust),
+                           ("optimizer", optimizer)):
+            if value is not None:
+                data[key] = value
+        spec = tuning_from_dict(data, file="Model.tune", diagram=Path(self.file))
+        outcome = tune(spec, progress=progress)
+        if out is not None:
+            from beltsync.tune.output import write_outputs
+            write_outputs(outcome, out)
+        return outcome
 
     @user_errors
     def draw(self, path=None, expand: bool = False, *, page: str | None = None,
@@ -588,6 +652,29 @@ class Model:
         result = simulate(self.resolved, engine="compiled", solver=info["method"],
                           step=info["step"], stop_time=2 * info["step"])
         return {**info, "seconds": time.perf_counter() - start, "path": result.path}
+
+    # -- the interactive view, notebooks -------------------------------------------------
+    @user_errors
+    def view(self, engine: str = "auto", **simulate):
+        """Run the diagram and give its interactive view (``beltsync view``).
+
+        Parameters
+        ----------
+        engine, **simulate :
+            As :meth:`simulate` (``solver``, ``step``, ``stop_time``, ``seed``, ...).
+
+        Returns
+        -------
+        beltsync.api.view.View
+            ``.html`` is the self-contained page; ``.save("view.html")`` writes it;
+            in a notebook it shows itself in a frame.
+        """
+        return self.simulate(engine=engine, **simulate).view()
+
+    def _repr_svg_(self) -> str:
+        """The diagram drawn as SVG (Jupyter shows it for a model)."""
+        from beltsync.view.notebook import diagram_svg
+        return diagram_svg(self.resolved)
 
 
 def _drawing_options(expand, page, max_aspect, bands) -> tuple:
