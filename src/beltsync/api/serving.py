@@ -17,7 +17,7 @@ __all__ = ["write_view", "serve", "served_build"]
 
 @user_errors
 def write_view(source, output, set: dict | None = None, library=None,
-               engine: str = "auto", progress=None):
+               engine: str = "auto", progress=None, allow_paths=None):
     """``beltsync view``: load and run `source`, write its page to `output`.
 
     Returns
@@ -29,8 +29,8 @@ def write_view(source, output, set: dict | None = None, library=None,
     output = Path(output)
     if output.suffix.lower() not in (".html", ".htm"):
         raise DiagramError(f"-o {output}: expected an .html file")
-    result = load(source, set=set, library=library).simulate(engine=engine,
-                                                              progress=progress)
+    result = load(source, set=set, library=library,
+                  allow_paths=allow_paths).simulate(engine=engine, progress=progress)
     return view_of(result).save(output), result
 
 
@@ -51,7 +51,7 @@ def _read(path) -> str | None:
 
 
 def served_build(source, set: dict | None = None, library=None, engine: str = "auto",
-                 progress=None):
+                 progress=None, allow_paths=None):
     """The build function of :class:`beltsync.view.server.ViewServer` for the diagram
     file `source`: ``build(version)`` loads and runs it and gives the view, or the
     error page with the one-line message at its line. It never raises: a bug of
@@ -67,8 +67,9 @@ def served_build(source, set: dict | None = None, library=None, engine: str = "a
             return Built(error_page(message, path, None, None, version), [path],
                          error=message)
         try:
-            result = load(path, set=set, library=library).simulate(engine=engine,
-                                                                    progress=progress)
+            result = load(path, set=set, library=library,
+                          allow_paths=allow_paths).simulate(engine=engine,
+                                                            progress=progress)
             view = view_of(result, live=True, version=version)
         except BeltsyncError as error:
             message = str(error)
@@ -95,7 +96,7 @@ def served_build(source, set: dict | None = None, library=None, engine: str = "a
 @user_errors
 def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1",
           port: int = 8765, engine: str = "auto", progress=None, ready=None,
-          poll: float = 0.5):
+          poll: float = 0.5, allow_paths=None):
     """``beltsync serve``: serve the view of the diagram file `source` on this
     computer until interrupted, rebuilt whenever the file (or a composite's file) is
     saved.
@@ -104,7 +105,7 @@ def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1"
     ----------
     source : path
         A diagram file.
-    set, library :
+    set, library, allow_paths :
         As :func:`beltsync.load`.
     host : str
         A loopback address (127.0.0.1, ::1, localhost); others are refused.
@@ -139,7 +140,7 @@ def serve(source, set: dict | None = None, library=None, host: str = "127.0.0.1"
     if not os.path.isfile(path):
         raise DiagramError("no such file (serve watches a diagram file)", file=str(path))
     build = served_build(path, set=set, library=library, engine=engine,
-                         progress=progress)
+                         progress=progress, allow_paths=allow_paths)
     try:
         server = ViewServer(build, host=host, port=port, poll=poll, tell=progress)
     except OSError as error:

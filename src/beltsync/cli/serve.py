@@ -38,5 +38,6 @@ def run(args) -> int:
         tell(f"serving {server.url} (Ctrl-C to stop); rebuilt when "
              f"{one_line(args.file)} is saved")
     api.serve(args.file, set=overrides, library=args.library, host=args.host,
-              port=args.port, engine=args.engine, progress=tell, ready=ready)
+              port=args.port, engine=args.engine, progress=tell, ready=ready,
+              allow_paths=args.allow_path)
     return 0

@@ -34,7 +34,8 @@ def run(args) -> int:
     """Write the view of the diagram of `args`; returns 0, or 3 for a run that ended
     in trouble (the page, which says so, is written all the same)."""
     path, result = api.write_view(args.file, args.output, set=parse_set_options(args.set),
-                                  library=args.library, engine=args.engine, progress=tell)
+                                  library=args.library, engine=args.engine, progress=tell,
+                                  allow_paths=args.allow_path)
     print(f"wrote {path}: {result.message}")
     if result.ok:
         return 0
