@@ -194,3 +194,19 @@ def test_the_limit_is_raised_on_purpose(tmp_path):
     assert load_sweep(write(tmp_path, raised), check=False).size == 1_500_000
     with pytest.raises(Exception, match="max_runs 0: expected a whole number"):
         load_sweep(write(tmp_path, body.replace("max_runs: 10", "max_runs: 0")))
+
+
+def test_a_packaged_study_is_named_without_a_path(tmp_path, monkeypatch):
+    """As `beltsync report paper`: `beltsync sweep belt_speed_sweep` from any folder
+    finds the packaged study (it said 'no such file' outside the repository)."""
+    from beltsync import api
+    monkeypatch.chdir(tmp_path)
+    spec = api.load_sweep("belt_speed_sweep")
+    assert spec.name == "belt_speed_sweep" and len(cases(spec)) == 25
+
+
+def test_an_unknown_study_name_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    status, out, err = run("sweep", "no_such_study")
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert "no study file 'no_such_study'" in err and "belt_speed_sweep" in err

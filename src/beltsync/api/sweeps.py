@@ -26,10 +26,11 @@ def load_sweep(study, max_runs: int | None = None, allow_paths=None):
     lowers) the limit on its runs (``--max-runs``), `allow_paths` are folders its
     diagrams' data files may be in (``--allow-path``)."""
     from beltsync.api import arguments
+    from beltsync.resources import find_study
     from beltsync.sweep import load_sweep as load
     max_runs = arguments.whole(max_runs, "max_runs", minimum=1)
     allow_paths = arguments.folders(allow_paths, "allow_paths")
-    return load(study, max_runs=max_runs, allow_paths=allow_paths)
+    return load(find_study(study), max_runs=max_runs, allow_paths=allow_paths)
 
 
 @user_errors
