@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test fuzz report bench docs venv clean
+.PHONY: test fuzz report bench docs venv clean chromium
 
 venv: $(STAMP)
 
@@ -15,18 +15,38 @@ $(STAMP): pyproject.toml setup.py
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# The view's tests (tests/view/test_browser.py) drive a headless Chromium through
+# Playwright: the distribution's package, as Playwright's own browser download may not
+# be reachable. Installed here with apt-get where it is missing (as root, or through
+# sudo); without it those tests fail, saying so (they are never skipped), and the
+# rest of the suite still runs.
+CHROMIUM ?= /usr/bin/chromium
+chromium:
+	@if [ ! -x $(CHROMIUM) ] && command -v apt-get >/dev/null 2>&1; then \
+		echo "installing chromium (apt-get) for the browser tests"; \
+		SUDO=$$( [ "$$(id -u)" -eq 0 ] || echo sudo ); \
+		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null || { $$SUDO apt-get update -qq >/dev/null && \
+			$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null; } || \
+		echo "could not install chromium: the browser tests will fail, saying so"; \
+	fi
+
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
-test: $(STAMP)
+test: $(STAMP) chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's
-# (tests/diagram/test_properties.py, 12,000) and every subcommand's
-# (tests/test_cli_properties.py, 10,488; an hour or more on a 2-core machine).
+# (tests/diagram/test_properties.py, 12,000), every subcommand's
+# (tests/test_cli_properties.py, 10,488; an hour or more on a 2-core machine) and
+# those of sweep specs, data files, lookup tables and the API's arguments
+# (tests/test_reliability_properties.py, 10,000 each).
 fuzz: $(STAMP)
 	BELTSYNC_HYPOTHESIS_PROFILE=fuzz MPLBACKEND=Agg $(BIN)/python -m pytest \
 		tests/diagram/test_properties.py tests/test_cli_properties.py \
+		tests/test_reliability_properties.py \
 		-q -s -p no:cacheprovider --hypothesis-show-statistics
 
 report: $(STAMP)

@@ -14,6 +14,7 @@ theme:
 nav:
   - Home: index.md
   - Writing diagrams: diagrams.md
+  - The interactive view: view.md
   - Python API: api.md
   - The paper:
       - The paper in our words: paper.md
@@ -30,6 +31,7 @@ nav:
       - Building diagrams: reference/builder.md
       - Analyses: reference/analyses.md
       - Studies and reports: reference/studies.md
+      - The view: reference/view.md
       - Errors: reference/errors.md
 validation:
   omitted_files: warn

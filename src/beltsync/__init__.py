@@ -23,7 +23,8 @@ from beltsync.version import __version__
 # ``import beltsync`` (and the command line's start) does not import python-control,
 # numba or matplotlib.
 _API = ("load", "Model", "ENGINES", "Result", "StepAnalysis", "BodeAnalysis", "Diagram",
-        "block_types", "load_study", "make_report", "reproduce")
+        "block_types", "load_study", "make_report", "reproduce", "View", "write_view",
+        "serve")
 
 __all__ = ["__version__", "DiagramError", *_API]
 

@@ -32,6 +32,7 @@ _NAMES = {
     "load_tuning": "tuning", "run_tuning": "tuning", "write_tuning": "tuning",
     "tuning_table_text": "tuning", "TUNE_METHODS": "tuning",
     "MAX_TUNE_EVALUATIONS": "tuning",
+    "View": "view", "write_view": "serving", "serve": "serving",
 }
 
 __all__ = sorted(_NAMES)
