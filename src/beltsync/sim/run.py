@@ -19,7 +19,7 @@ from beltsync.numerics import get_solver, is_fixed_step
 from beltsync.sim import steploop
 from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
-from beltsync.sim.loops import failure_result
+from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure, failure_result
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
@@ -218,13 +218,42 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     _, tableau = get_solver(method)
     n_last, final_hit = step_count(stop_time, step)
     n_hold = n_last + 1 if final_hit else n_last       # steps whose start is a hit
-    loop_functions = engine.loop_functions()
-    if functions is not None:
-        loop_functions = functions(loop_functions)
-    loop = steploop.bind(loop_functions, tableau, layout.n_signals)
+    arguments = (u, n_last, n_hold, step, stop_time)
     with quiet():
-        outcome = loop(layout.initial_state(), u, n_last, n_hold, step, stop_time, (),
-                       *rules.loop_arguments())
+        outcome = None
+        if type(engine) is PythonEngine and engine.inputs is None:
+            outcome = _generated_run(rules, layout, engine, tableau, arguments, functions)
+        if outcome is None:
+            loop_functions = engine.loop_functions()
+            if functions is not None:
+                loop_functions = functions(loop_functions)
+            loop = steploop.bind(loop_functions, tableau, layout.n_signals)
+            outcome = loop(layout.initial_state(), *arguments, (), *rules.loop_arguments())
         return failure_result(finish(rules, layout, engine, tableau, outcome, u_of,
                                      method=method, step=step, stop_time=stop_time),
                               layout.flat, memory)
+
+
+def _generated_run(rules: Rules, layout: Layout, engine, tableau, arguments: tuple,
+                   functions=None):
+    """The python engine's fixed-step run on the model's generated code run as Python
+    (:mod:`beltsync.sim.python_code`): the outcome of the step loop, or None if a block
+    function failed on arithmetic (which the generated code does not catch: the run is
+    then made again on the block objects, which give NaN there, and ends the same).
+
+    `arguments` are the step loop's ``(u, n_last, n_hold, step, stop_time)``."""
+    from beltsync.sim import python_code
+    loop_functions, n_work = python_code.loop_functions(layout, tableau, rules.stop_port)
+    if functions is not None:
+        loop_functions = functions(loop_functions)
+    loop = steploop.bind(loop_functions, tableau, layout.n_signals, n_work)
+    params = tuple(leaf.block.params for leaf in layout.flat.leaves)
+    if engine.loop_memory is not None:        # the loops' memory, as compiled code has it
+        params += (engine.loop_memory,)
+    try:
+        return loop(layout.initial_state(), *arguments, params, *rules.loop_arguments())
+    except ARITHMETIC_ERRORS as error:
+        if not arithmetic_failure(error):
+            raise
+        engine.reset_loops()
+        return None

@@ -120,6 +120,8 @@ class Rules:
     ----------
     stop_index : int
         Index into the signal vector of the stop signal, -1 without a condition.
+    stop_port : tuple or None
+        ``(leaf index, output port)`` of the stop signal, None without a condition.
     sign, threshold, after : float
         The condition holds when ``sign * (y[stop_index] - threshold) <= 0`` and
         ``t >= after`` (s).
@@ -139,8 +141,10 @@ class Rules:
         stop = model.stop
         self.stop_index, self.sign, self.threshold, self.after = -1, 1.0, 0.0, 0.0
         self.text = ""
+        self.stop_port = None
         if stop is not None:
             self.stop_index = int(layout.signal_index(stop.signal)[0])
+            self.stop_port = (layout.flat.index(stop.signal.leaf), stop.signal.port)
             self.sign = 1.0 if stop.direction == "below" else -1.0
             self.threshold, self.after = float(stop.threshold), float(stop.after)
             self.text = (f"{stop.signal.text} {'<' if stop.direction == 'below' else '>'}"

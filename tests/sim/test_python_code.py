@@ -1,0 +1,138 @@
+"""Tests of beltsync.sim.python_code: the python engine's fixed-step runs on the
+generated code run as Python are those on the block objects, bit for bit.
+
+The independent side is :class:`beltsync.sim.engines.PythonEngine`'s own evaluation
+(a plan of block objects walked at every call), bound into the same step loop; both
+call the same block functions on the same numbers in the same order, so every logged
+value, the last state, the stages and the loop memory must be equal, not close.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from beltsync.diagram.resolve import load_model
+from beltsync.numerics import get_solver
+from beltsync.primitives.base import Primitive, Signal, register
+from beltsync.sim import python_code, steploop
+from beltsync.sim.engines import PythonEngine, quiet
+from beltsync.sim.layout import make_layout
+from beltsync.sim.run import _generated_run, simulate
+from beltsync.sim.semantics import Rules, step_count
+
+ROOT = Path(__file__).resolve().parents[2]
+DIAGRAMS = sorted((ROOT / "diagrams" / "examples").glob("*.yaml")) + [
+    ROOT / "diagrams" / name for name in ("engagement.yaml", "joint_speed_loop.yaml")
+] + sorted((ROOT / "diagrams" / "variants").glob("*.yaml"))
+
+
+def both_runs(model, steps: int):
+    """The step loop's outcome over the first `steps` steps of `model` on the block
+    objects and on the generated code, and each engine's loop memory after; the
+    diagram inputs, if any, held at 1 (a step at t = 0)."""
+    step = model.solver.step
+    stop_time = min(model.solver.stop_time, steps * step)
+    layout = make_layout(model, step)
+    _, tableau = get_solver(model.solver.method)
+    rules = Rules(model, layout)
+    n_last, final_hit = step_count(stop_time, step)
+    arguments = (np.ones(layout.n_inputs), n_last, n_last + 1 if final_hit else n_last,
+                 step, stop_time)
+    objects, generated = PythonEngine(layout), PythonEngine(layout)
+    loop = steploop.bind(objects.loop_functions(), tableau, layout.n_signals)
+    with quiet():
+        by_objects = loop(layout.initial_state(), *arguments, (), *rules.loop_arguments())
+        by_code = _generated_run(rules, layout, generated, tableau, arguments)
+    return by_objects, by_code, objects.loop_memory, generated.loop_memory
+
+
+@pytest.mark.parametrize("path", DIAGRAMS, ids=[p.stem for p in DIAGRAMS])
+def test_every_shipped_diagram_runs_bit_for_bit_as_on_the_block_objects(path):
+    model = load_model(path)
+    if not model.solver.method.startswith("ode"):
+        pytest.skip("variable-step: the generated code serves fixed-step runs only")
+    by_objects, by_code, memory_objects, memory_code = both_runs(model, 300)
+    assert by_code is not None
+    status, rows = by_objects[0], by_objects[1]
+    assert (by_code[0], by_code[1]) == (status, rows)
+    assert rows > 1
+    for a, b in zip(by_objects[2:], by_code[2:]):     # times, table, x, x_new, k, t, hh
+        a, b = np.asarray(a), np.asarray(b)
+        if a.ndim and a.shape[0] > rows and a.shape[0] == by_objects[2].shape[0]:
+            a, b = a[:rows], b[:rows]                 # the logged rows only
+        np.testing.assert_array_equal(a, b)
+    table = by_objects[3][:rows]
+    assert np.ptp(table, axis=0).max() > 1e-6          # something moves
+    if memory_objects is not None:
+        np.testing.assert_array_equal(memory_objects, memory_code)
+
+
+def test_the_local_vectors_are_made_once_per_run_and_not_shared_between_runs():
+    model = load_model(ROOT / "diagrams" / "examples" / "dc_motor.yaml")
+    layout = make_layout(model, model.solver.step)
+    _, tableau = get_solver(model.solver.method)
+    first, n_work = python_code.loop_functions(layout, tableau)
+    second, _ = python_code.loop_functions(layout, tableau)
+    assert n_work == sum(leaf.block.n_inputs for leaf in layout.flat.leaves)
+    assert first["signals_into"].__globals__ is not second["signals_into"].__globals__
+    assert first["signals_into"].__code__ is second["signals_into"].__code__  # compiled once
+    text = python_code._hoisted("def f():\n    y_0 = local_vector(3)\n    w_0 = local_vector(0)\n")
+    assert text == ("_LV0 = _vector(3)\n_LV1 = _vector(0)\ndef f():\n    y_0 = _LV0\n"
+                    "    w_0 = _LV1\n")
+    assert python_code._vector(0).shape == (1,)        # as compiled: at least one element
+
+
+class ReciprocalOfInput(Primitive):
+    """y = 1 / u in Python floats: ZeroDivisionError at u = 0 (numpy would give inf)."""
+
+    type_name = "test_reciprocal_of_input"
+    inputs = (Signal("u"),)
+    outputs = (Signal("y", feedthrough=("u",)),)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        y[0] = 1.0 / float(u[0])
+
+
+RECIPROCAL = """\
+diagram: reciprocal
+blocks:
+  clock: {type: ramp, slope: -1, start_time: 0, initial: 0.0105}
+  flip: {type: test_reciprocal_of_input}
+  total: {type: integrator}
+wires:
+  - clock.y -> flip.u
+  - flip.y -> total.u
+solver: {method: ode4, step: 1.0e-3, stop_time: 0.02}
+log: [flip.y, total.y]
+"""
+
+
+@pytest.fixture
+def reciprocal_block():
+    """The block type registered for one test only (the registry is global)."""
+    import beltsync.primitives.base as base
+    register(ReciprocalOfInput)
+    yield ReciprocalOfInput
+    del base._REGISTRY[ReciprocalOfInput.type_name]
+
+
+def test_a_block_failing_on_arithmetic_runs_again_on_the_block_objects(tmp_path,
+                                                                        reciprocal_block):
+    """The ramp 0.0105 - t is 0 at t = 0.0105 s: the stage at t + h/2 of the step from
+    0.010 s divides by zero. The generated code raises (the outcome is None: no NaN is
+    made up there), and simulate's result is the block objects' (NaN there: the state
+    goes non-finite, the run ends as nonfinite at the next step start, 0.011 s)."""
+    path = tmp_path / "reciprocal.yaml"
+    path.write_text(RECIPROCAL)
+    model = load_model(path)
+    by_objects, by_code, _, _ = both_runs(model, 20)
+    assert by_code is None
+    assert by_objects[0] == steploop.NONFINITE
+    result = simulate(model, engine="python")
+    assert result.stop_reason == "nonfinite"
+    assert math.isclose(result.stop_time, 0.011, rel_tol=0, abs_tol=1e-15)
+    assert result.time.size == by_objects[1]
+    np.testing.assert_array_equal(result["flip.y"], by_objects[3][:by_objects[1], 0])
