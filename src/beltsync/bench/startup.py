@@ -14,7 +14,17 @@ the same runs beside it, children included):
   PI loop of ``diagrams/examples/dc_motor.yaml``, 10 s at 1 ms, the engine a structure
   that is not compiled yet runs on) against python-control's
   ``input_output_response`` of the same loop written with python-control's own blocks,
-  and against bdsim's run of it where bdsim is installed (it is not a dependency).
+  and against bdsim's run of it where bdsim is installed (it is not a dependency);
+- the first run of that never-seen structure alone, in a fresh process (the python
+  engine's ``simulate`` call, timed inside the process, model loaded before) against
+  bdsim's ``run`` of the same loop timed the same way, where bdsim is installed;
+- the same two figures (whole process, run alone) for a 20-block diagram, a cascade of
+  four such loops (:mod:`beltsync.bench.first_run`), against bdsim's run of it.
+
+bdsim is looked for in this interpreter, or in the one named by the environment
+variable ``BELTSYNC_BENCH_BDSIM_PYTHON`` (a Python with bdsim installed, such as a
+virtual environment made for it: ``python -m venv /tmp/bdsim && /tmp/bdsim/bin/pip
+install bdsim``).
 
 Each ratio is the beltsync figure over its baseline's, both from this run. Nothing is
 asserted; the figures are this machine's, now.
@@ -34,7 +44,10 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["startup_bench", "STEP_BASELINE", "DC_MOTOR_CONTROL", "DC_MOTOR_BDSIM"]
+from beltsync.bench.first_run import FIRST_RUN, cascade_bdsim, cascade_first_run, cascade_yaml
+
+__all__ = ["startup_bench", "STEP_BASELINE", "DC_MOTOR_CONTROL", "DC_MOTOR_BDSIM",
+           "bdsim_python"]
 
 #: python-control's step response of a state-space system whose matrices are in the
 #: ``.npz`` file named by ``sys.argv[1]`` (A, B, C, D and the stop time T).
@@ -68,6 +81,7 @@ DC_MOTOR_CONTROL = textwrap.dedent("""
 
 #: The same loop in bdsim (run only where bdsim is installed).
 DC_MOTOR_BDSIM = textwrap.dedent("""
+    import time
     import numpy as np
     import bdsim
     J, b, K, R, L, kp, ki, v_max = 0.01, 0.1, 0.01, 1.0, 0.5, 100.0, 200.0, 24.0
@@ -86,9 +100,12 @@ DC_MOTOR_BDSIM = textwrap.dedent("""
     bd.connect(pi, amplifier)
     bd.connect(amplifier, motor)
     bd.compile(report=False)
+    wall, cpu = time.perf_counter(), time.process_time()
     out = sim.run(bd, 10, dt=1e-3)
     print(out.t[-1])
+    print(time.perf_counter() - wall, time.process_time() - cpu)
 """)
+
 
 
 def _timed(argv: list[str], repeats: int, env: dict) -> dict:
@@ -112,9 +129,32 @@ def _timed(argv: list[str], repeats: int, env: dict) -> dict:
             "status": 0}
 
 
-def _has(module: str) -> bool:
+def _timed_inside(argv: list[str], repeats: int, env: dict) -> dict:
+    """:func:`_timed` for a script that times its own run and prints ``wall cpu``
+    (seconds) as its last line: the medians of what it printed."""
+    walls, cpus = [], []
+    for k in range(repeats + 1):
+        done = subprocess.run(argv, capture_output=True, env=env, text=True)
+        lines = done.stdout.strip().splitlines()
+        if done.returncode or not lines:
+            return {"seconds": None, "cpu_s": None, "status": done.returncode or 1,
+                    "error": done.stderr.strip().splitlines()[-1:]}
+        if k:                        # the first run warms the disk caches
+            wall, cpu = (float(v) for v in lines[-1].split())
+            walls.append(wall)
+            cpus.append(cpu)
+    return {"seconds": statistics.median(walls), "cpu_s": statistics.median(cpus),
+            "status": 0}
+
+
+def bdsim_python() -> str | None:
+    """The interpreter that runs bdsim: ``BELTSYNC_BENCH_BDSIM_PYTHON`` if set, else this
+    one if bdsim is installed here, else None."""
+    named = os.environ.get("BELTSYNC_BENCH_BDSIM_PYTHON")
+    if named:
+        return named
     import importlib.util
-    return importlib.util.find_spec(module) is not None
+    return sys.executable if importlib.util.find_spec("bdsim") is not None else None
 
 
 def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
@@ -136,6 +176,7 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
     python = sys.executable
     env = {**os.environ, "MPLBACKEND": "Agg"}
     command = [python, "-m", "beltsync.cli"]
+    bdsim = bdsim_python()
     with tempfile.TemporaryDirectory(prefix="beltsync-bench-") as scratch:
         loop = load_model(find_diagram("joint_speed_loop"))
         linear = linearize_model(loop)
@@ -143,8 +184,12 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
         np.savez(matrices, A=linear.A, B=linear.B, C=linear.C, D=linear.D,
                  T=loop.solver.stop_time)
         scripts = {}
+        cascade = Path(scratch) / "motor_cascade.yaml"
+        cascade.write_text(cascade_yaml())
         for name, text in (("step", STEP_BASELINE), ("dc_control", DC_MOTOR_CONTROL),
-                           ("dc_bdsim", DC_MOTOR_BDSIM)):
+                           ("dc_bdsim", DC_MOTOR_BDSIM), ("first_run", FIRST_RUN),
+                           ("cascade_run", cascade_first_run(str(cascade))),
+                           ("cascade_bdsim", cascade_bdsim())):
             scripts[name] = Path(scratch) / f"{name}.py"
             scripts[name].write_text(text)
         numpy_baseline = ("python -c 'import numpy'", [python, "-c", "import numpy"])
@@ -164,17 +209,31 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
             ("beltsync simulate dc_motor (10 s, python engine)",
              [*command, "simulate", "dc_motor", "--stop-time", "10", "--engine", "python",
               "--json"],
-             ("bdsim, same loop", [python, str(scripts["dc_bdsim"])]
-              if _has("bdsim") else None)),
+             ("bdsim, same loop", [bdsim, str(scripts["dc_bdsim"])] if bdsim else None)),
+            ("first run of dc_motor alone (10 s, python engine, in-process)",
+             [python, str(scripts["first_run"])],
+             ("bdsim run alone, same loop",
+              [bdsim, str(scripts["dc_bdsim"])] if bdsim else None)),
+            ("beltsync simulate motor_cascade (20 blocks, 10 s, python engine)",
+             [*command, "simulate", str(cascade), "--engine", "python", "--json"],
+             ("bdsim, same 20 blocks", [bdsim, str(scripts["cascade_bdsim"])]
+              if bdsim else None)),
+            ("first run of motor_cascade alone (20 blocks, python engine, in-process)",
+             [python, str(scripts["cascade_run"])],
+             ("bdsim run alone, same 20 blocks",
+              [bdsim, str(scripts["cascade_bdsim"])] if bdsim else None)),
         ]
+        inside = {"first run of dc_motor alone (10 s, python engine, in-process)",
+                  "first run of motor_cascade alone (20 blocks, python engine, in-process)"}
         if progress:
             print(f"beltsync bench --startup: fresh processes, median of {repeats} "
                   "(wall s; CPU s in brackets)", flush=True)
         figures, measured = [], {}
         for name, argv, (baseline, baseline_argv) in cases:
-            key = tuple(argv)
+            timer = _timed_inside if name in inside else _timed
+            key = (timer.__name__, *argv)
             if key not in measured:
-                measured[key] = _timed(argv, repeats, env)
+                measured[key] = timer(argv, repeats, env)
             ours = measured[key]
             entry = {"name": name, "command": _shown(argv), **ours, "baseline": baseline}
             if baseline_argv is None:
@@ -182,8 +241,10 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
                              baseline_cpu_s=None, ratio=None,
                              note="not installed here (not a dependency of beltsync)")
             else:
-                theirs = measured.setdefault(tuple(baseline_argv),
-                                             _timed(baseline_argv, repeats, env))
+                key = (timer.__name__, *baseline_argv)
+                if key not in measured:
+                    measured[key] = timer(baseline_argv, repeats, env)
+                theirs = measured[key]
                 entry.update(baseline_command=_shown(baseline_argv),
                              baseline_seconds=theirs["seconds"],
                              baseline_cpu_s=theirs["cpu_s"],
