@@ -8,6 +8,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from beltsync.diagram.limits import MAX_FILE_BYTES
 from beltsync.report.document import Document
 from beltsync.report.sections import relative
 
@@ -15,10 +16,13 @@ __all__ = ["is_tuning_study", "tune_report"]
 
 
 def is_tuning_study(path) -> bool:
-    """Whether the YAML file `path` is a tuning study (its first key is ``tune:``)."""
+    """Whether the YAML file `path` is a tuning study (its first key is ``tune:``).
+    Reads at most :data:`~beltsync.diagram.limits.MAX_FILE_BYTES` + 1 characters: a
+    larger file (``/dev/zero``) is then refused by the study's loader, in one line."""
     try:
-        with open(path, encoding="utf-8") as handle:
-            for line in handle:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            head = handle.read(MAX_FILE_BYTES + 1)
+            for line in head.splitlines():
                 stripped = line.strip()
                 if stripped and not stripped.startswith("#"):
                     return stripped.split(":", 1)[0].strip() == "tune"
