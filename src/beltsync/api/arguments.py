@@ -10,12 +10,10 @@ import math
 import numbers
 import os
 
-import numpy as np
-
 from beltsync.errors import DiagramError
 
 __all__ = ["mapping", "folders", "choice", "number", "whole", "optional_text", "flag",
-           "vector", "mappings", "seeds"]
+           "vector", "mappings", "seeds", "drawing_options", "frequencies"]
 
 
 def _kind(value) -> str:
@@ -87,6 +85,7 @@ def optional_text(value, name: str, what: str):
 
 def flag(value, name: str) -> bool:
     """`value`, a bool."""
+    import numpy as np
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{name} must be True or False, got {_kind(value)}")
     return bool(value)
@@ -94,6 +93,7 @@ def flag(value, name: str) -> bool:
 
 def number(value, name: str, *, positive: bool = False, allow_none: bool = True):
     """`value` as a finite float (positive if asked), or None where allowed."""
+    import numpy as np
     if value is None and allow_none:
         return None
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
@@ -108,6 +108,7 @@ def number(value, name: str, *, positive: bool = False, allow_none: bool = True)
 
 def whole(value, name: str, minimum: int = 0, allow_none: bool = True):
     """`value` as an int >= `minimum`, or None where allowed."""
+    import numpy as np
     if value is None and allow_none:
         return None
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
@@ -130,6 +131,7 @@ def seeds(value, name: str):
 
 def vector(value, name: str, size: int) -> np.ndarray:
     """`value` as a finite float vector of `size` elements."""
+    import numpy as np
     if isinstance(value, (str, bytes, dict)):
         raise TypeError(f"{name} must be a list of {size} numbers, got {_kind(value)}")
     try:
@@ -143,3 +145,38 @@ def vector(value, name: str, size: int) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise DiagramError(f"{name}: expected finite numbers", field=name)
     return array.reshape(size)
+
+
+def drawing_options(expand, page, max_aspect, bands) -> tuple:
+    """The drawing options of ``Model.draw`` and ``Model.layout``, checked."""
+    expand = flag(expand, "expand")
+    page = optional_text(page, "page", "a page size such as 'a4'")
+    max_aspect = number(max_aspect, "max_aspect", positive=True)
+    bands = whole(bands, "bands", minimum=1)
+    if page is not None:
+        from beltsync.diagram.drawing.fitting import parse_page
+        try:
+            parse_page(page)
+        except ValueError as error:
+            raise DiagramError(str(error).replace("--page", "page", 1),
+                               field="page") from None
+    return expand, page, max_aspect, bands
+
+
+def frequencies(omega):
+    """`omega` (rad/s) checked: None, or positive finite frequencies in a list."""
+    import numpy as np
+    if omega is None:
+        return None
+    if isinstance(omega, (str, bytes, dict)) or not hasattr(omega, "__len__"):
+        raise TypeError(f"omega must be a list of frequencies (rad/s), got "
+                        f"{type(omega).__name__}")
+    try:
+        array = np.asarray(omega, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("omega must be a list of frequencies (rad/s), numbers") from None
+    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)) \
+            or np.any(array <= 0):
+        raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
+                           f"list, got shape {array.shape}", field="omega")
+    return array

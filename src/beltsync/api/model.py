@@ -12,7 +12,6 @@ import os
 import tempfile
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from beltsync.api import arguments
@@ -454,7 +453,7 @@ class Model:
         from beltsync.api.bode import BodeAnalysis
         break_at = arguments.optional_text(break_at, "break_at", "a signal path as "
                                            "block.port[k]")
-        omega = _frequencies(omega)
+        omega = arguments.frequencies(omega)
         resolved = self.resolved
         response = (frequency.frequency_analysis(resolved, omega)
                     if resolved.inputs and resolved.outputs else None)
@@ -485,7 +484,7 @@ class Model:
         if not isinstance(break_at, str):
             raise TypeError(f"break_at must be a signal path as block.port[k] (a str), "
                             f"got {type(break_at).__name__}")
-        omega = _frequencies(omega)
+        omega = arguments.frequencies(omega)
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
 
     @user_errors
@@ -576,7 +575,7 @@ class Model:
         if path is not None and not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path must be a file name (str or Path), got "
                             f"{type(path).__name__}")
-        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
+        expand, page, max_aspect, bands = arguments.drawing_options(expand, page, max_aspect, bands)
         if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
             raise DiagramError(f"path {str(path)!r}: expected a .png, .pdf or .svg file",
                                field="path")
@@ -596,7 +595,7 @@ class Model:
             A `page`, `max_aspect` or `bands` that :meth:`draw` refuses.
         """
         from beltsync.diagram.draw import layout_data
-        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
+        expand, page, max_aspect, bands = arguments.drawing_options(expand, page, max_aspect, bands)
         return layout_data(self.resolved, expand, page=page, max_aspect=max_aspect,
                            bands=bands)
 
@@ -675,40 +674,6 @@ class Model:
         """The diagram drawn as SVG (Jupyter shows it for a model)."""
         from beltsync.view.notebook import diagram_svg
         return diagram_svg(self.resolved)
-
-
-def _drawing_options(expand, page, max_aspect, bands) -> tuple:
-    """The drawing options of :meth:`Model.draw` and :meth:`Model.layout`, checked."""
-    expand = arguments.flag(expand, "expand")
-    page = arguments.optional_text(page, "page", "a page size such as 'a4'")
-    max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
-    bands = arguments.whole(bands, "bands", minimum=1)
-    if page is not None:
-        from beltsync.diagram.drawing.fitting import parse_page
-        try:
-            parse_page(page)
-        except ValueError as error:
-            raise DiagramError(str(error).replace("--page", "page", 1),
-                               field="page") from None
-    return expand, page, max_aspect, bands
-
-
-def _frequencies(omega):
-    """`omega` (rad/s) checked: None, or positive finite frequencies in a list."""
-    if omega is None:
-        return None
-    if isinstance(omega, (str, bytes, dict)) or not hasattr(omega, "__len__"):
-        raise TypeError(f"omega must be a list of frequencies (rad/s), got "
-                        f"{type(omega).__name__}")
-    try:
-        array = np.asarray(omega, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("omega must be a list of frequencies (rad/s), numbers") from None
-    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)) \
-            or np.any(array <= 0):
-        raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
-                           f"list, got shape {array.shape}", field="omega")
-    return array
 
 
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:
