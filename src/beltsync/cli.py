@@ -62,6 +62,8 @@ def _cmd_blocks(args) -> int:
             default = p["default"]
             print(f"    param  {p['name']} = {default!r} ({p['unit']}, {p['domain']})"
                   f"  {p['description']}")
+        if d.get("zero_crossings"):
+            print(f"    zero crossings  {d['zero_crossings']}")
         print()
     return 0
 

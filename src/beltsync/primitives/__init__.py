@@ -16,6 +16,8 @@ from beltsync.primitives import (  # noqa: F401  (each module registers its type
     functions,
     guidance,
     guidance_laws,
+    hit_crossing,
+    integrator,
     linear,
     math,
     nonlinear,

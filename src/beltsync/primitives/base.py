@@ -30,6 +30,16 @@ allocation that costs more than a block's arithmetic, and the fast path calls ev
 block several times per step; written into the simulator's own signal vector, a call
 allocates nothing. :class:`Block` wraps the three as functions that return new arrays.
 
+Zero crossings (Simulink's): a block whose output or mode has a discontinuity declares
+functions of ``(t, x, u)`` whose sign changes where it happens, ``crossings(t, x, u,
+p, z)`` writing :meth:`Primitive.crossing_count` values into ``z``. A variable-step run
+(:mod:`beltsync.sim.crossings`) locates each sign change, takes a major step there (the
+block's ``hold``, if it has held states) and restarts. A block may also give
+``mode_output(t, x, u, p, s, y)``: its output with the mode held, ``s`` the signs (+1,
+0, -1) of its crossing functions at the latest major step, so that the solver sees a
+smooth right-hand side within a step (Simulink's modes). Fixed-step runs locate no
+crossing and call ``output``.
+
 Held states are Simulink's discrete states: they change only at sample hits, where the
 simulator calls ``hold``; between hits their derivative is zero. A python-control
 simulation that does not know about sample hits sees them as constants.
@@ -89,6 +99,12 @@ class Primitive:
         Parameters that choose which linear system an analysis of a diagram with this
         block sees (a term switched on or off, a filter pole); a linear analysis
         reports their values with its results.
+    crossing_text : str
+        One line saying where the block's zero-crossing functions change sign (for
+        ``beltsync blocks``); ``""`` for a block without them.
+    mode_output : staticmethod or None
+        ``mode_output(t, x, u, p, s, y)``: the output with the mode held (module
+        docstring), or None (``output`` is used with or without modes).
     """
 
     type_name: ClassVar[str] = ""
@@ -101,6 +117,8 @@ class Primitive:
     sample_time: ClassVar[str | None] = None
     derived: ClassVar[tuple[str, ...]] = ()
     analysis_params: ClassVar[tuple[str, ...]] = ()
+    crossing_text: ClassVar[str] = ""
+    mode_output: ClassVar[Any] = None
     Params: ClassVar[type]
 
     def __init_subclass__(cls, **kwargs):
@@ -169,6 +187,24 @@ class Primitive:
         """``(A, B, C, D)`` for linear block types; ``None`` for nonlinear ones."""
         return None
 
+    # -- zero crossings and major steps (module docstring) -----------------------------
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        """Number of zero-crossing functions for parameters `p` (default none)."""
+        return 0
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """Write the zero-crossing functions' values into `z`, shape
+        ``(crossing_count(p),)``; blocks without crossings need not define it."""
+
+    @classmethod
+    def held_every_step(cls, p) -> bool:
+        """Whether the held states are refreshed at every major step (every solver
+        step of a fixed-step run; every located crossing and every segment start of a
+        variable-step run) rather than at the hits of a sample time (default False)."""
+        return False
+
     # -- the maths (pure) ---------------------------------------------------------
     @staticmethod
     def update(t, x, u, p, dx):
@@ -216,6 +252,7 @@ class Primitive:
             + sigs(cls.held_signals, cls.held_states),
             "params": [par.describe() for par in cls.params],
             "sample_time": cls.sample_time,
+            "zero_crossings": cls.crossing_text,
         }
 
 
@@ -316,6 +353,22 @@ class Block:
     @property
     def n_states(self) -> int:
         return self.n_continuous + self.n_held
+
+    @property
+    def n_crossings(self) -> int:
+        """Number of zero-crossing functions (:meth:`Primitive.crossing_count`)."""
+        return int(self.type.crossing_count(self.params))
+
+    @property
+    def every_step(self) -> bool:
+        """Whether the held states are refreshed at every major step
+        (:meth:`Primitive.held_every_step`)."""
+        return bool(self.n_held) and bool(self.type.held_every_step(self.params))
+
+    def crossings(self, t: float, x, u) -> np.ndarray:
+        """The zero-crossing functions' values, shape ``(n_crossings,)``."""
+        x, u = self._check(x, u)
+        return call_into(self.type.crossings, self.params, t, x, u, self.n_crossings)
 
     @property
     def sample_period(self) -> float:

@@ -85,6 +85,9 @@ class Parameter:
         vector of any length, ``("*", "*")`` for a matrix of any shape.
     choices : tuple of str
         Allowed values when ``domain == "choice"``.
+    infinite : bool
+        Whether ``inf`` and ``-inf`` are allowed (a limit that is not there); NaN
+        never is.
     """
 
     name: str
@@ -94,6 +97,7 @@ class Parameter:
     domain: str = "real"
     shape: tuple = ()
     choices: tuple[str, ...] = ()
+    infinite: bool = False
 
     def __post_init__(self):
         if self.domain not in _DOMAINS:
@@ -134,7 +138,9 @@ class Parameter:
             raise ParameterError(f"{where}: expected a number or a list of numbers, "
                                  f"got {value!r}") from None
         self._check_shape(array, where)
-        if not np.all(np.isfinite(array)):
+        if self.infinite and np.any(np.isnan(array)):
+            raise ParameterError(f"{where}: expected numbers or +-inf, got {value!r}")
+        if not self.infinite and not np.all(np.isfinite(array)):
             raise ParameterError(f"{where}: expected finite numbers, got {value!r}")
         self._check_domain(array, where, value)
         if self.shape == ():
@@ -177,10 +183,14 @@ class Parameter:
             default = default.tolist()
         elif isinstance(default, tuple):
             default = list(default)
+        if isinstance(default, float) and default in (float("inf"), -float("inf")):
+            default = "inf" if default > 0 else "-inf"     # JSON has no infinity
         out = {"name": self.name, "default": default, "unit": self.unit,
                "description": self.description, "domain": self.domain}
         if self.shape != ():
             out["shape"] = list(self.shape)
         if self.choices:
             out["choices"] = list(self.choices)
+        if self.infinite:
+            out["infinite"] = True
         return out

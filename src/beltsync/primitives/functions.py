@@ -95,6 +95,24 @@ class Abs(Elementwise):
         for i in range(y.size):
             y[i] = abs(u[i])
 
+    crossing_text = "u at 0"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u."""
+        for i in range(u.size):
+            z[i] = u[i]
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """u or -u as the sign `s` says."""
+        for i in range(u.size):
+            y[i] = -u[i] if s[i] < 0 else u[i]
+
 
 @register
 class Sign(Elementwise):
@@ -111,6 +129,24 @@ class Sign(Elementwise):
         for i in range(y.size):
             v = u[i]
             y[i] = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else (0.0 if v == 0.0 else v))
+
+    crossing_text = "u at 0"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u."""
+        for i in range(u.size):
+            z[i] = u[i]
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """The sign `s` (a NaN input stays NaN)."""
+        for i in range(u.size):
+            y[i] = s[i] if u[i] == u[i] else u[i]
 
 
 @register
@@ -163,6 +199,55 @@ class MinMax(Primitive):
                 elif p.sign * v > p.sign * best:
                     best = v
             y[i] = best
+
+    crossing_text = "each pair of the compared values at equality"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        count = p.size if p.inputs == 1 else p.inputs
+        n = 1 if p.inputs == 1 else p.size
+        return n * count * (count - 1) // 2
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u_j - u_k for each pair j < k of compared values, element after element."""
+        n = 1 if p.inputs == 1 else u.size // p.inputs
+        count = u.size // n
+        m = 0
+        for i in range(n):
+            for j in range(count):
+                for k in range(j + 1, count):
+                    z[m] = u[j * n + i] - u[k * n + i]
+                    m += 1
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """The value that the pairs' signs `s` say wins (NaN stays NaN)."""
+        n = y.size
+        count = u.size // n
+        m0 = 0
+        pairs = count * (count - 1) // 2
+        for i in range(n):
+            winner = 0
+            for j in range(count):
+                wins = True
+                m = m0
+                for a in range(count):
+                    for b in range(a + 1, count):
+                        if a == j and p.sign * s[m] < 0:
+                            wins = False
+                        if b == j and p.sign * s[m] > 0:
+                            wins = False
+                        m += 1
+                if wins:
+                    winner = j
+                    break
+            best = u[winner * n + i]
+            for j in range(count):
+                if u[j * n + i] != u[j * n + i]:
+                    best = np.nan
+            y[i] = best
+            m0 += pairs
 
 
 @register

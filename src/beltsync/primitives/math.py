@@ -1,4 +1,5 @@
-"""Generic maths blocks: saturation, gain, sum, product, filtered derivative, integrator.
+"""Generic maths blocks: saturation, gain, sum, product, filtered derivative (the
+integrator is in :mod:`beltsync.primitives.integrator`).
 
 Element counts
 --------------
@@ -28,7 +29,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
-    "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator",
+    "Saturation", "Gain", "Sum", "Product", "Derivative",
 ]
 
 
@@ -190,6 +191,32 @@ class Saturation(Elementwise):
         for i in range(y.size):
             lower, upper, value = element(p.lower, i), element(p.upper, i), u[i]
             y[i] = lower if value < lower else (upper if value > upper else value)
+
+    crossing_text = "u at upper and at lower"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return 2 * cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u - upper (n), then u - lower (n)."""
+        n = u.size
+        for i in range(n):
+            z[i] = u[i] - element(p.upper, i)
+            z[n + i] = u[i] - element(p.lower, i)
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """The limit the signs `s` of the crossings say, else u."""
+        n = u.size
+        for i in range(n):
+            if s[i] > 0:
+                y[i] = element(p.upper, i)
+            elif s[n + i] < 0:
+                y[i] = element(p.lower, i)
+            else:
+                y[i] = u[i]
 
 
 # -- gain ----------------------------------------------------------------------------
@@ -432,38 +459,3 @@ class Derivative(Elementwise):
         """y = (u - filter) / tau, shape (n,)."""
         for i in range(y.size):
             y[i] = (u[i] - x[i]) / element(p.time_constant, i)
-
-
-# -- integrator ----------------------------------------------------------------------
-@register
-class Integrator(Elementwise):
-    """Integrate each element: dx/dt = u, y = x, x(0) = initial."""
-
-    type_name = "integrator"
-    inputs = (Signal("u", description="integrand"),)
-    outputs = (Signal("y", description="integral of u (unit of u times s)"),)
-    states = (Signal("x", description="integral of u (unit of u times s)", initial="initial"),)
-    params = (
-        BroadcastParameter("initial", 0.0, description="x at t = 0 (unit of u times s)",
-                           shape=("*",)),
-        _SIZE,
-    )
-
-    _VALUES = ("initial",)
-
-    @classmethod
-    def linear_matrices(cls, p):
-        n = cls.size(p)
-        return np.zeros((n, n)), np.eye(n), np.eye(n), np.zeros((n, n))
-
-    @staticmethod
-    def update(t, x, u, p, dx):
-        """dx/dt = u, shape (n,)."""
-        for i in range(dx.size):
-            dx[i] = u[i]
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = x, shape (n,)."""
-        for i in range(y.size):
-            y[i] = x[i]

@@ -87,6 +87,32 @@ class DeadZone(Elementwise):
             start, end, v = element(p.start, i), element(p.end, i), u[i]
             y[i] = v - end if v > end else (v - start if v < start else 0.0)
 
+    crossing_text = "u at end and at start"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return 2 * cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u - end (n), then u - start (n)."""
+        n = u.size
+        for i in range(n):
+            z[i] = u[i] - element(p.end, i)
+            z[n + i] = u[i] - element(p.start, i)
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """The region's formula, the region from the signs `s`."""
+        n = u.size
+        for i in range(n):
+            if s[i] > 0:
+                y[i] = u[i] - element(p.end, i)
+            elif s[n + i] < 0:
+                y[i] = u[i] - element(p.start, i)
+            else:
+                y[i] = 0.0
+
 
 @register
 class Quantizer(Elementwise):
@@ -106,6 +132,18 @@ class Quantizer(Elementwise):
         for i in range(y.size):
             q = element(p.interval, i)
             y[i] = q * round_half_away(u[i] / q)
+
+    crossing_text = "u at each step, (k + 1/2) q: cos(pi u / q)"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """cos(pi u / q): zero exactly at the steps (k + 1/2) q."""
+        for i in range(u.size):
+            z[i] = np.cos(np.pi * u[i] / element(p.interval, i))
 
 
 # -- with memory ---------------------------------------------------------------------------
@@ -169,6 +207,21 @@ class RateLimiter(Elementwise):
             y[i] = _rate_limited(u[i], x[i], t - x[n + i], element(p.rising, i),
                                  element(p.falling, i))
 
+    crossing_text = "u at the rising and at the falling bound"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return 2 * cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u - (y_h + rising (t - t_h)) (n), then u - (y_h + falling (t - t_h)) (n)."""
+        n = u.size
+        for i in range(n):
+            elapsed = t - x[n + i]
+            z[i] = u[i] - (x[i] + element(p.rising, i) * elapsed)
+            z[n + i] = u[i] - (x[i] + element(p.falling, i) * elapsed)
+
 
 def _backlash(v, last, half):
     """The output of a backlash of half width `half` driven to `v` from `last`."""
@@ -212,6 +265,21 @@ class Backlash(Elementwise):
         """y, shape (n,)."""
         for i in range(u.size):
             y[i] = _backlash(u[i], x[i], 0.5 * element(p.width, i))
+
+    crossing_text = "u at y_h + w/2 and at y_h - w/2 (engaging either side)"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return 2 * cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u - (y_h + w/2) (n), then u - (y_h - w/2) (n)."""
+        n = u.size
+        for i in range(n):
+            half = 0.5 * element(p.width, i)
+            z[i] = u[i] - (x[i] + half)
+            z[n + i] = u[i] - (x[i] - half)
 
 
 def _relay_state(v, last, on_point, off_point) -> float:
@@ -271,3 +339,23 @@ class Relay(Elementwise):
         for i in range(u.size):
             on = _relay_state(u[i], x[i], element(p.on_point, i), element(p.off_point, i))
             y[i] = element(p.on_value, i) if on > 0.5 else element(p.off_value, i)
+
+    crossing_text = "u at off_point when on, at on_point when off"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return cls.size(p)
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u - off_point when on, u - on_point when off (Simulink's relay: the one
+        switch point the state can leave by), shape (n,)."""
+        for i in range(u.size):
+            point = p.off_point if x[i] > 0.5 else p.on_point
+            z[i] = u[i] - element(point, i)
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """on_value or off_value from the held state alone (switched at crossings)."""
+        for i in range(u.size):
+            y[i] = element(p.on_value, i) if x[i] > 0.5 else element(p.off_value, i)

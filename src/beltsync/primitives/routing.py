@@ -73,6 +73,35 @@ class Switch(Primitive):
                 passed = c != 0.0
             y[i] = u[i] if passed else u[n + controls + i]
 
+    crossing_text = "u2 at threshold (nonzero: at 0)"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return p.size if p.elementwise else 1
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """u2 - threshold (criterion nonzero: u2), one per control element."""
+        controls = z.size
+        n = (u.size - controls) // 2
+        for j in range(controls):
+            z[j] = u[n + j] - (0.0 if p.code == 2 else p.threshold)
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """u1 or u3 as the signs `s` of the control's crossing say."""
+        n = y.size
+        controls = u.size - 2 * n
+        for i in range(n):
+            sign = s[i if controls > 1 else 0]
+            if p.code == 0:
+                passed = sign >= 0
+            elif p.code == 1:
+                passed = sign > 0
+            else:
+                passed = sign != 0
+            y[i] = u[i] if passed else u[n + controls + i]
+
 
 def _sizes(p) -> list[int]:
     sizes = [int(s) for s in np.atleast_1d(p.sizes)]

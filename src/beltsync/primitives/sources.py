@@ -72,6 +72,23 @@ class Step(Elementwise):
         for i in range(y.size):
             y[i] = element(p.final, i) if t >= p.step_time else element(p.initial, i)
 
+    crossing_text = "t at step_time"
+
+    @classmethod
+    def crossing_count(cls, p) -> int:
+        return 1
+
+    @staticmethod
+    def crossings(t, x, u, p, z):
+        """t - step_time."""
+        z[0] = t - p.step_time
+
+    @staticmethod
+    def mode_output(t, x, u, p, s, y):
+        """final from the crossing of step_time on (its sign `s`), else initial."""
+        for i in range(y.size):
+            y[i] = element(p.final, i) if s[0] >= 0 else element(p.initial, i)
+
 
 @register
 class Ramp(Elementwise):

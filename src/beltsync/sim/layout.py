@@ -29,10 +29,13 @@ __all__ = ["Layout", "HeldBlock", "make_layout"]
 
 @dataclass(frozen=True)
 class HeldBlock:
-    """A leaf with held states, updated every `period_steps` steps."""
+    """A leaf with held states, updated every `period_steps` steps; `every_step`:
+    refreshed at every major step (:meth:`beltsync.primitives.base.Primitive.
+    held_every_step`), not at the hits of a sample time."""
 
     leaf: int
     period_steps: int
+    every_step: bool = False
 
 
 @dataclass
@@ -117,6 +120,9 @@ def make_layout(model: Model, step: float, flat: FlatModel | None = None) -> Lay
         gathers.append(np.array(index, dtype=np.int64))
     held = []
     for i, leaf in enumerate(leaves):
+        if leaf.block.every_step:      # refreshed at every major step: every step
+            held.append(HeldBlock(i, 1, every_step=True))
+            continue
         period = leaf.block.sample_period
         if leaf.block.n_held == 0 or period == 0.0:
             continue
