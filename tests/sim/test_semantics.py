@@ -83,7 +83,8 @@ def test_the_loop_ends_on_a_nonfinite_state_and_on_a_flag():
 
 def test_one_vocabulary_of_stop_reasons():
     assert list(semantics.STOP_REASONS) == ["stop_time", "condition", "flag", "nonfinite",
-                                            "failed"]
+                                            "failed", "chattering"]
+    assert semantics.TROUBLE_REASONS == {"flag", "nonfinite", "failed", "chattering"}
 
 
 CHAIN = """\

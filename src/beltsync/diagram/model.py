@@ -127,13 +127,15 @@ class SignalPath:
 
 @dataclass(frozen=True)
 class Solver:
-    """Evaluated solver settings: `method`, `step` (s), `stop_time` (s), tolerances."""
+    """Evaluated solver settings: `method`, `step` (s), `stop_time` (s), tolerances,
+    and whether variable-step runs locate zero crossings."""
 
     method: str
     step: float
     stop_time: float
     rtol: float
     atol: float
+    zero_crossing: bool = True
 
 
 @dataclass(frozen=True)

@@ -83,7 +83,11 @@ def _definitions() -> dict:
                         {"type": "string", "maxLength": MAX_TEXT_LENGTH}]}
     solver = {"type": ["object", "null"], "additionalProperties": False,
               "properties": {key: ({"type": "string"} if key == "method" else number)
-                             for key in SOLVER_KEYS}}
+                             for key in SOLVER_KEYS if key != "zero_crossing"}}
+    solver["properties"]["zero_crossing"] = {
+        "description": "variable-step solvers: locate zero crossings (on, the "
+                       "default) or not (off); fixed-step solvers never do",
+        "oneOf": [{"enum": ["on", "off"]}, {"type": "boolean"}]}
     stop_properties = {key: number for key in STOP_KEYS}
     stop_properties["signal"] = {"$ref": "#/$defs/reference"}
     stop = {"oneOf": [{"type": "null"},

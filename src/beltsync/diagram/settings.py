@@ -95,7 +95,9 @@ def resolve_run_settings(model: Model) -> None:
                            f"{steps_of(stop_time, step):.3g} steps, over the limit of "
                            f"{MAX_STEPS:.0e}", file=file, line=lines.get("stop_time")
                            or lines.get("step"), field="solver.stop_time")
-    model.solver = Solver(method, step, stop_time, rtol, atol)
+    zero_crossing = _on_off(solver_spec.zero_crossing, file, lines.get("zero_crossing"),
+                            "solver.zero_crossing")
+    model.solver = Solver(method, step, stop_time, rtol, atol, zero_crossing)
     _check_sample_times(model, step, lines.get("step"))
     if spec.stop is not None:
         stop = spec.stop
@@ -121,6 +123,16 @@ def resolve_run_settings(model: Model) -> None:
                                file=file, line=ref.line, field=f"fail_on[{i}]")
         flags.append(signal)
     model.fail_on = tuple(flags)
+
+
+def _on_off(raw, file, line, field_name) -> bool:
+    """``on``/``off`` (YAML may read them, and ``true``/``false``, as booleans)."""
+    if isinstance(raw, (bool, np.bool_)):
+        return bool(raw)
+    if isinstance(raw, str) and raw.strip().lower() in ("on", "off"):
+        return raw.strip().lower() == "on"
+    raise DiagramError(f"expected on or off, got {brief(raw)}", file=file, line=line,
+                       field=field_name)
 
 
 def _period_sources(kind) -> tuple[str, ...]:

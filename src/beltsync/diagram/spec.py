@@ -41,7 +41,7 @@ _RESERVED = set(RESERVED)
 DIAGRAM_KEYS = ("diagram", "description", "parameters", "blocks", "wires", "inputs",
                 "outputs", "solver", "stop", "fail_on", "log", "seed", "algebraic_loops")
 BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs")
-SOLVER_KEYS = ("method", "step", "stop_time", "rtol", "atol")
+SOLVER_KEYS = ("method", "step", "stop_time", "rtol", "atol", "zero_crossing")
 STOP_KEYS = ("signal", "below", "above", "after")
 #: Keys of one entry of ``algebraic_loops:`` (see :mod:`beltsync.diagram.loops`).
 LOOP_KEYS = ("signal", "tolerance", "max_iterations")
@@ -101,6 +101,7 @@ class SolverSpec:
     stop_time: Any = 1.0
     rtol: Any = 1e-6
     atol: Any = 1e-9
+    zero_crossing: Any = "on"
     lines: dict = field(default_factory=dict)
 
 

@@ -57,6 +57,13 @@ class SimulationResult:
         (``"reference"``, ``"python"`` or ``"compiled"``).
     final_state : ndarray
         The state at `stop_time`.
+    events : int
+        Zero crossings located (variable-step runs with ``zero_crossing: on``;
+        :mod:`beltsync.sim.crossings`); 0 for every other run.
+    event_times : ndarray, shape (events,)
+        When each was located (s): the end of its bracket.
+    event_blocks : list of str
+        Which block's crossing function changed sign there (its path).
     """
 
     time: np.ndarray
@@ -69,6 +76,9 @@ class SimulationResult:
     seed: int | None = None
     path: str = ""
     final_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    events: int = 0
+    event_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    event_blocks: list = field(default_factory=list)
 
     def __getitem__(self, label: str) -> np.ndarray:
         return self.signals[label]
@@ -94,7 +104,8 @@ class SimulationResult:
         """JSON-ready facts of the run (not the time series)."""
         return {"stop_reason": self.stop_reason, "stop_time": self.stop_time,
                 "message": self.message, "solver": self.solver, "step": self.step,
-                "seed": self.seed, "path": self.path, "n_times": int(self.time.size)}
+                "seed": self.seed, "path": self.path, "n_times": int(self.time.size),
+                "events": int(self.events)}
 
     def to_time_response(self):
         """The logged signals as a python-control ``TimeResponseData``."""
@@ -122,6 +133,8 @@ class SimulationResult:
         """Write the summary and every logged signal as standard JSON (a NaN or
         infinity, as in the last row of a run that ended on one, is written null)."""
         data = dict(self.summary())
+        data["event_times"] = np.asarray(self.event_times, dtype=float).tolist()
+        data["event_blocks"] = list(self.event_blocks)
         data["time"] = self.time.tolist()
         data["signals"] = {k: v.tolist() for k, v in self.signals.items()}
         data = json_ready(data)

@@ -43,7 +43,12 @@ and solver:
     an algebraic loop's Newton solve gave up (:mod:`beltsync.sim.loops`), or
     a variable-step solver gave up (its step size underflowed, it needed more than
     :data:`MAX_EVALUATIONS_PER_STEP` evaluations of the derivative to advance by one
-    step, or the run took more than :data:`MAX_SECONDS` seconds).
+    step, or the run took more than :data:`MAX_SECONDS` seconds);
+``chattering``
+    a variable-step run with zero crossings located more than
+    :data:`beltsync.sim.crossings.ZENO_LIMIT` consecutive crossings, each within
+    :data:`beltsync.sim.crossings.ZENO_SPACING` of the one before (a Zeno or
+    chattering model: a bouncing ball coming to rest, a relay without hysteresis).
 """
 
 from __future__ import annotations
@@ -69,11 +74,12 @@ STOP_REASONS = {
     "flag": "a fail_on flag was raised",
     "nonfinite": "a NaN or Inf in the state or a signal",
     "failed": "a variable-step solver or an algebraic loop's solve gave up",
+    "chattering": "too many consecutive zero crossings too close together (Zeno)",
 }
 
 #: The stop reasons of a run that ended in trouble (``beltsync simulate`` exits with
 #: status 3 after one line naming the block, signal and time; README "What is promised").
-TROUBLE_REASONS = frozenset({"flag", "nonfinite", "failed"})
+TROUBLE_REASONS = frozenset({"flag", "nonfinite", "failed", "chattering"})
 
 #: Absolute tolerance (s) to which a crossing is located inside its step.
 EVENT_XTOL = 1e-14
@@ -117,6 +123,9 @@ class Rules:
         Label -> its columns in the logged table.
     seed : int or None
         The diagram's seed.
+    zero_crossing : bool
+        Whether a variable-step run locates zero crossings (the solver block's
+        ``zero_crossing``; :mod:`beltsync.sim.crossings`).
     """
 
     def __init__(self, model, layout: Layout):
@@ -137,6 +146,7 @@ class Rules:
         for label, (_, size) in layout.log.items():
             self.columns[label] = (np.arange(start, start + size), size)
             start += size
+        self.zero_crossing = bool(getattr(model.solver, "zero_crossing", True))
         seed = model.params.get("seed")
         self.seed = int(seed) if isinstance(seed, float) else seed
 

@@ -1,5 +1,7 @@
 """Variable-step runs (``RK45``, ``DOP853``, ``LSODA``) with the fixed-step rules.
 
+Zero crossings declared by blocks are located by :mod:`beltsync.sim.crossings` (this
+module's loop is the one without them, or with ``zero_crossing: off``). Otherwise
 scipy integrates between sample hits (segments of the greatest common divisor of the
 sample periods, so that every hit starts a segment; :data:`SEGMENT_STEPS` steps
 without held states) and the run is logged on the same
@@ -29,7 +31,7 @@ from beltsync.sim import semantics
 from beltsync.sim.engines import quiet
 from beltsync.sim.semantics import Rules, make_result, step_count
 
-__all__ = ["run_variable", "SEGMENT_STEPS"]
+__all__ = ["run_variable", "largest_state", "SEGMENT_STEPS"]
 
 #: Steps per scipy call when no block has held states (a solver that gives up ends
 #: its segment: the rows logged so far in that segment are lost with it).
@@ -48,10 +50,17 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
                  stop_time: float, u_of, rtol: float, atol: float):
     """Run `engine` with scipy's `method` (see the module docstring).
 
+    A model with zero-crossing functions (and ``zero_crossing`` on, the default) runs
+    with them located (:func:`beltsync.sim.crossings.run_crossings`).
+
     Returns
     -------
     SimulationResult
     """
+    from beltsync.sim.crossings import has_crossings, run_crossings
+    if getattr(rules, "zero_crossing", True) and has_crossings(layout):
+        return run_crossings(rules, layout, engine, method, step, stop_time, u_of, rtol,
+                             atol)
     periods = [h.period_steps for h in layout.held]
     # every hit starts a segment; without hits, segments of SEGMENT_STEPS, so that a
     # solver giving up loses at most one segment's rows
@@ -122,7 +131,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
             except _GiveUp as stop:
                 reason, t_end = "failed", float(stop.t)
                 message = (f"{method} gave up at t = {stop.t:.10g} s after {stop.why}"
-                           f"{_largest(layout, budget['state'])}")
+                           f"{largest_state(layout, budget['state'])}")
                 break
             ended = False
             for k, t in enumerate(sol.t):
@@ -139,7 +148,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
                 t_fail = float(budget["t"])
                 reason, t_end = "failed", t_fail
                 message = (f"{method} gave up at t = {t_fail:.10g} s: "
-                           f"{sol.message.rstrip('.')}{_largest(layout, budget['state'])}")
+                           f"{sol.message.rstrip('.')}{largest_state(layout, budget['state'])}")
                 break
             if sol.status == 1 and sol.t_events[0].size:
                 t_hit = float(sol.t_events[0][0])
@@ -154,7 +163,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
                        engine.name)
 
 
-def _largest(layout, state) -> str:
+def largest_state(layout, state) -> str:
     """``"; largest state ... in block ..."``: where a diverging run was heading."""
     state = np.asarray(state, dtype=float)
     if state.size == 0:
