@@ -78,9 +78,12 @@ def test_zero_crossing_off_locates_nothing(tmp_path):
     assert result.events == 0 and result.stop_reason == "stop_time"
     # without location the integrators act at the major steps of the grid (every
     # 0.01 s, as they are refreshed at every major step): the ball passes the floor at
-    # t1 = 1.4278 s, is held there from 1.43 s and bounces at 1.44 s
+    # t1 = 1.4278 s; the major step at 1.43 s holds it on the floor and (the hits in
+    # data order) resets the velocity to -e times its value there, -g 1.43 m/s
     velocity = result["velocity"]
-    assert velocity[143] < 0 < velocity[150]
+    assert velocity[142] < 0
+    # v = -g t is integrated exactly but for round-off
+    assert velocity[143] == pytest.approx(E * G * 1.43, rel=1e-12)
     assert result["height"][143] == 0.0
 
 

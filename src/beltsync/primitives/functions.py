@@ -4,8 +4,9 @@ All act element by element and have direct feedthrough. Outside a function's dom
 the result is what numpy gives (NaN for sqrt(-1) and log(-1), -inf for log(0), inf on
 overflow), never an exception, in compiled and Python code alike: a run then ends
 with a non-finite value naming the block. Corners (abs and sign at 0, min and max where
-the inputs cross) are evaluated at every solver stage, without zero-crossing
-detection (see :mod:`beltsync.primitives.nonlinear`).
+the inputs cross) are evaluated at every solver stage of a fixed-step solver, without
+their zero crossings located (the variable-step solvers locate them,
+:mod:`beltsync.sim.crossings`; see :mod:`beltsync.primitives.nonlinear`).
 """
 
 from __future__ import annotations

@@ -2,12 +2,14 @@
 
 Discontinuities and zero crossings
 ----------------------------------
-beltsync's solvers are fixed-step (or scipy's, between sample hits) without
-zero-crossing detection: every block here is evaluated at each solver stage, exactly
-as written, and a switch inside a step is not located. This is Simulink with zero
-crossing detection off. An ODE5 step across a corner (dead zone, quantizer step, relay
-switch) is therefore only first-order accurate at that step; a smaller step (or a
-sampled design, see :mod:`beltsync.primitives.discrete`) makes the error smaller.
+On the fixed-step solvers every block here is evaluated at each solver stage, exactly
+as written, and a switch inside a step is not located: Simulink with zero-crossing
+detection off. An ODE5 step across a corner (dead zone, quantizer step, relay switch)
+is therefore only first-order accurate at that step; a smaller step (or a sampled
+design, see :mod:`beltsync.primitives.discrete`) makes the error smaller. Each block
+also declares its zero-crossing functions (``crossings``; the relay and dead zone
+their mode-held outputs, ``mode_output``), which the variable-step solvers locate
+(:mod:`beltsync.sim.crossings`).
 
 Blocks with memory
 ------------------

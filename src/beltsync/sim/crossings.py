@@ -196,7 +196,8 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     event_leaves = [i for i, _ in crossing.entries if leaves[i].block.n_held]
     every_step = [h.leaf for h in layout.held if h.every_step]
     periodic = [h for h in layout.held if not h.every_step]
-    segment = math.gcd(*[h.period_steps for h in periodic]) if periodic else 100
+    spans = [steps for h in periodic for steps in (h.period_steps, h.offset_steps) if steps]
+    segment = math.gcd(*spans) if spans else 100
     n_last, final_hit = step_count(stop_time, step)
     times, rows = [], []
     event_times, event_blocks = [], []
@@ -281,7 +282,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     n, t = 0, 0.0
     with quiet():
         try:
-            x = major(0.0, x, [h.leaf for h in periodic if 0 % h.period_steps == 0])
+            x = major(0.0, x, [h.leaf for h in periodic if h.hit(0)])
             log(0.0, x)
             while n < n_last:
                 n_next = min(n_last, n + segment)
@@ -355,7 +356,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
                         x = solver.y
                         break
                 n, t = n_next, t_segment
-                hits = ([h.leaf for h in periodic if n % h.period_steps == 0]
+                hits = ([h.leaf for h in periodic if h.hit(n)]
                         if n < n_last or final_hit else [])
                 x = major(t, x, hits)
                 log(t, x)

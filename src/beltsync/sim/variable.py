@@ -3,7 +3,9 @@
 Zero crossings declared by blocks are located by :mod:`beltsync.sim.crossings` (this
 module's loop is the one without them, or with ``zero_crossing: off``). Otherwise
 scipy integrates between sample hits (segments of the greatest common divisor of the
-sample periods, so that every hit starts a segment; :data:`SEGMENT_STEPS` steps
+sample periods and offsets, in steps, so that every hit starts a segment; the hits
+themselves are taken in data order by the rule of the fixed-step loop,
+:func:`beltsync.sim.semantics.take_hits`; :data:`SEGMENT_STEPS` steps
 without held states) and the run is logged on the same
 grid of ``step`` seconds as a fixed-step run. At every logged time the checks of a
 step start (:meth:`beltsync.sim.semantics.Rules.verdict`: non-finite values, flags,
@@ -61,7 +63,8 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     if getattr(rules, "zero_crossing", True) and has_crossings(layout):
         return run_crossings(rules, layout, engine, method, step, stop_time, u_of, rtol,
                              atol)
-    periods = [h.period_steps for h in layout.held]
+    periods = [steps for h in layout.held for steps in (h.period_steps, h.offset_steps)
+               if steps]
     # every hit starts a segment; without hits, segments of SEGMENT_STEPS, so that a
     # solver giving up loses at most one segment's rows
     segment = math.gcd(*periods) if periods else SEGMENT_STEPS
