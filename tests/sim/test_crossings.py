@@ -130,8 +130,9 @@ log: {hit: hit.y, area: area.y}
 """
 
 
-def test_hit_crossing_time(tmp_path):
-    result = simulate(load_text(tmp_path, HIT), engine="python")
+@pytest.mark.parametrize("engine", ["python", "reference"])
+def test_hit_crossing_time(tmp_path, engine):
+    result = simulate(load_text(tmp_path, HIT), engine=engine)
     assert result.event_blocks == ["hit"]
     # t^2 / 2 = 0.3 at sqrt(0.6); LSODA with rtol 1e-10 on a polynomial: ~1e-10 s
     assert result.event_times[0] == pytest.approx(math.sqrt(0.6), abs=1e-8)
@@ -191,3 +192,71 @@ def test_bad_zero_crossing_is_one_line(tmp_path, value, message):
     with pytest.raises(DiagramError) as error:
         load_text(tmp_path, text)
     assert str(error.value).endswith(f"d.yaml:7: solver.zero_crossing: {message}")
+
+
+BAD_HEAD = """diagram: bad
+blocks:
+  one: {type: constant, value: 1}
+"""
+
+
+@pytest.mark.parametrize("text, where", [
+    (BAD_HEAD + "  acc: {type: integrator, reset: sideways}\nwires: [one.y -> acc.u]\n",
+     ":4: blocks.acc.reset: "),
+    (BAD_HEAD + "  hit: {type: hit_crossing, direction: up}\nwires: [one.y -> hit.u]\n",
+     ":4: blocks.hit.direction: "),
+    (BAD_HEAD + "  hit: {type: hit_crossing}\nwires: [one.y -> hit.u]\n"
+     "solver: {method: RK45, zero_crossing: sometimes}\n",
+     ":6: solver.zero_crossing: expected on or off"),
+])
+def test_check_refuses_bad_names_in_one_line(tmp_path, text, where):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    done = subprocess.run([sys.executable, "-m", "beltsync.cli", "check", str(path)],
+                          capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"{path}{where}" in lines[0], lines
+    assert "Traceback" not in done.stderr and done.stdout == ""
+
+
+def _crossing_types():
+    from beltsync.primitives.base import block_types
+    return [kind for kind in block_types().values() if kind.mode_output is not None]
+
+
+@pytest.mark.parametrize("kind", _crossing_types(), ids=lambda kind: kind.type_name)
+def test_mode_output_is_the_output_in_its_mode(kind):
+    # the mode-held output with the signs of the crossings at (t, x, u) itself must be
+    # the block's output there (the mode is then the one the input is in): random
+    # inputs, seeded, past the sample hit that refreshes any held state
+    from beltsync.primitives.base import call_into, make_block
+    params = {"sample_time": 0.1} if "sample_time" in {p.name for p in kind.params} else {}
+    block = make_block(kind, **params)
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        u = rng.uniform(-2, 2, block.n_inputs)
+        t = float(rng.uniform(0, 2))
+        x = block.initial_state()
+        if block.n_held:
+            x[block.n_continuous:] = block.hold(t, x, u)
+        signs = np.sign(block.crossings(t, x, u))
+        moded = call_into(lambda t_, x_, u_, p_, y_: kind.mode_output(t_, x_, u_, p_,
+                                                                      signs, y_),
+                          block.params, t, x, u, block.n_outputs)
+        np.testing.assert_array_equal(moded, block.output(t, x, u))
+
+
+def test_min_max_of_three_inputs_in_its_mode():
+    from beltsync.primitives.base import call_into, make_block
+    block = make_block("min_max", function="max", inputs=3, size=2)
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        u = rng.uniform(-1, 1, 6)
+        signs = np.sign(block.crossings(0.0, [], u))
+        moded = call_into(lambda t, x, u_, p, y: block.type.mode_output(t, x, u_, p,
+                                                                        signs, y),
+                          block.params, 0.0, np.zeros(0), u, 2)
+        # max over u1, u2, u3 element by element (numpy, independently)
+        np.testing.assert_array_equal(moded, u.reshape(3, 2).max(axis=0))
