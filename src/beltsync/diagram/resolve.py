@@ -35,6 +35,7 @@ from beltsync.diagram.scopes import (Raw, evaluate_with_overrides, is_word_defau
 from beltsync.diagram.settings import check_seed, resolve_run_settings
 from beltsync.diagram.sizes import Tally, check_block, check_values
 from beltsync.diagram.spec import BlockSpec, ModelSpec, load_spec
+from beltsync.diagram.conditions import expose_gates, gate_nodes
 from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_outputs,
                                      resolve_wires)
 from beltsync.errors import BeltsyncError, DiagramError
@@ -134,9 +135,13 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
     for name, block_spec in spec.blocks.items():
         nodes[name] = _resolve_node(spec, block_spec, scope, per_block.get(name, {}),
                                     library, stack, origins, path, tally, file_folders)
+    if spec.conditions:
+        nodes = gate_nodes(spec, nodes)
     model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
     resolve_wires(model)
     resolve_inputs(model)
+    if spec.conditions:
+        expose_gates(model)
     resolve_outputs(model)
     check_coverage(model)
     if spec.kind == "diagram":

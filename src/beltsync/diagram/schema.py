@@ -19,7 +19,7 @@ import re
 from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
                                      MAX_TEXT_LENGTH, SEED_LIMIT)
 from beltsync.diagram.loops import MAX_LOOP_ITERATIONS, MIN_TOLERANCE
-from beltsync.diagram.spec import (BLOCK_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PATTERN,
+from beltsync.diagram.spec import (BLOCK_KEYS, CONDITION_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PATTERN,
                                    LOOP_KEYS, NAME_PATTERN, REFERENCE_PATTERN, RESERVED,
                                    SOLVER_KEYS, STOP_KEYS)
 
@@ -121,6 +121,13 @@ def _definitions() -> dict:
         "inputs": {"oneOf": [{"type": "null"}, _mapping(ports)]},
         "outputs": {"oneOf": [{"type": "null"}, _mapping({"$ref": "#/$defs/port"})]},
         "solver": solver,
+        **{key: {"description": f"{key}d subsystem (docs/diagrams.md, 'Enabled and "
+                                "triggered subsystems'): adds the input port "
+                                f"'{key}' (one element)",
+                 "type": ["object", "null"], "additionalProperties": False,
+                 "properties": {name: {"enum": list(choices)}
+                                for name, choices in allowed.items()}}
+           for key, allowed in CONDITION_KEYS.items()},
         "stop": stop,
         "fail_on": {"type": ["array", "null"], "items": {"$ref": "#/$defs/reference"}},
         "log": {"oneOf": [{"type": "null"},

@@ -17,7 +17,7 @@ from typing import Any
 from beltsync.diagram.limits import (MAX_NAME_LENGTH, MAX_REFERENCE_LENGTH,
                                      MAX_TEXT_LENGTH, over)
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
-from beltsync.errors import DiagramError
+from beltsync.errors import DiagramError, brief
 
 __all__ = ["PortRef", "BlockSpec", "WireSpec", "SolverSpec", "StopSpec", "LoopSpec",
            "ModelSpec", "load_spec", "parse_port_ref"]
@@ -40,7 +40,12 @@ RESERVED = ("t", "time")
 _RESERVED = set(RESERVED)
 DIAGRAM_KEYS = ("diagram", "description", "parameters", "blocks", "wires", "inputs",
                 "outputs", "solver", "stop", "fail_on", "log", "seed", "algebraic_loops")
-BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs")
+BLOCK_KEYS = ("block", "description", "parameters", "blocks", "wires", "inputs", "outputs",
+              "enable", "trigger")
+#: Keys of a composite's ``enable:`` and ``trigger:`` (enabled and triggered
+#: subsystems, :mod:`beltsync.primitives.conditional`), with their allowed values.
+CONDITION_KEYS = {"enable": {"states": ("held", "reset"), "outputs": ("held", "reset")},
+                  "trigger": {"edge": ("rising", "falling", "either")}}
 SOLVER_KEYS = ("method", "step", "stop_time", "rtol", "atol", "zero_crossing")
 STOP_KEYS = ("signal", "below", "above", "after")
 #: Keys of one entry of ``algebraic_loops:`` (see :mod:`beltsync.diagram.loops`).
@@ -152,6 +157,7 @@ class ModelSpec:
     seed: Any = None
     lines: dict = field(default_factory=dict)
     algebraic_loops: tuple = ()                  # LoopSpecs of loops to solve
+    conditions: dict = field(default_factory=dict)   # "enable"/"trigger" -> settings
 
 
 def parse_port_ref(text: Any, *, file: str, line: int | None, field_name: str,
@@ -244,6 +250,8 @@ def _load_spec(path: str | Path, kind: str | None) -> ModelSpec:
                 description=_text(data, "description", file),
                 parameters=parameters, parameter_lines=parameter_lines, blocks=blocks,
                 wires=wires, inputs=inputs, outputs=outputs, lines=dict(data.lines))
+    if kind == "block":
+        spec.update(conditions=_conditions(data, file))
     if kind == "diagram":
         spec.update(solver=_solver(data, file), stop=_stop(data, file),
                     log=_log(data, file), fail_on=_fail_on(data, file),
@@ -307,6 +315,27 @@ def _mapping(data: LineDict, key: str, file: str, field_name: str | None = None)
         raise DiagramError(f"expected a mapping, got {type(value).__name__}",
                            file=file, line=data.line_of(key), field=field_name or key)
     return value
+
+
+def _conditions(data, file) -> dict:
+    """A composite's ``enable:`` and ``trigger:`` settings (each a mapping, possibly
+    empty, of CONDITION_KEYS), with their defaults filled in and their line."""
+    out = {}
+    for key, allowed in CONDITION_KEYS.items():
+        if key not in data:
+            continue
+        mapping = _mapping(data, key, file)
+        check_keys(mapping, tuple(allowed), file, f"{key}.")
+        settings = {"line": data.line_of(key)}
+        for name, choices in allowed.items():
+            value = mapping.get(name, choices[0])
+            if value not in choices:
+                raise DiagramError(f"expected {' or '.join(choices)}, got {brief(value)}",
+                                   file=file, line=mapping.line_of(name) or data.line_of(key),
+                                   field=f"{key}.{name}")
+            settings[name] = value
+        out[key] = settings
+    return out
 
 
 def _parameters(data, file):

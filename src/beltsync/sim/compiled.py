@@ -201,6 +201,11 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
         return None
     _, tableau = get_solver(method)
     for kind in {leaf.block.type for leaf in layout.flat.leaves}:
+        if getattr(kind, "compilable", True) is False:
+            warnings.warn(f"the fast path cannot compile this diagram ({kind.type_name} "
+                          "blocks: an enabled or triggered subsystem); running "
+                          "uncompiled", RuntimeWarning, stacklevel=2)
+            return None
         if not _importable(kind):
             warnings.warn(f"the fast path cannot compile this diagram (block type "
                           f"{kind.type_name!r} is {kind.__module__}.{kind.__qualname__}, "

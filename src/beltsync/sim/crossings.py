@@ -55,7 +55,7 @@ from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure
 from beltsync.sim.semantics import Rules, make_result, step_count
 
-__all__ = ["run_crossings", "has_crossings", "ModalEngine", "CrossingLayout",
+__all__ = ["run_crossings", "has_crossings", "largest_state", "ModalEngine", "CrossingLayout",
            "tolerance", "ZENO_LIMIT", "ZENO_SPACING", "MAX_EVENT_ITERATIONS"]
 
 #: Consecutive crossings, each within ZENO_SPACING of the one before, that end a run.
@@ -187,13 +187,14 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     SimulationResult
         With ``events``, ``event_times`` and ``event_blocks``.
     """
-    from beltsync.sim.variable import largest_state
     crossing = CrossingLayout(layout)
     if type(engine) is PythonEngine:
         engine = ModalEngine(layout, crossing, engine.inputs)
     signs = getattr(engine, "signs", np.zeros(crossing.size))
     leaves = layout.flat.leaves
-    event_leaves = [i for i, _ in crossing.entries if leaves[i].block.n_held]
+    # in data order (the layout's held blocks are), the order of sample hits
+    with_crossings = {i for i, _ in crossing.entries}
+    event_leaves = [h.leaf for h in layout.held if h.leaf in with_crossings]
     every_step = [h.leaf for h in layout.held if h.every_step]
     periodic = [h for h in layout.held if not h.every_step]
     spans = [steps for h in periodic for steps in (h.period_steps, h.offset_steps) if steps]
@@ -372,3 +373,15 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     result.event_times = np.asarray(event_times, dtype=float)
     result.event_blocks = event_blocks
     return result
+
+
+def largest_state(layout, state) -> str:
+    """``"; largest state ... in block ..."``: where a diverging run was heading."""
+    state = np.asarray(state, dtype=float)
+    if state.size == 0:
+        return ""
+    magnitude = np.where(np.isfinite(state), np.abs(state), np.inf)
+    where = int(np.argmax(magnitude))
+    leaf = int(np.searchsorted(layout.x_offsets, where, side="right")) - 1
+    return (f"; largest state {state[where]:.6g} in block "
+            f"{layout.flat.leaves[leaf].path!r}")

@@ -30,6 +30,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from beltsync.sim import semantics
+from beltsync.sim.crossings import has_crossings, largest_state, run_crossings
 from beltsync.sim.engines import quiet
 from beltsync.sim.semantics import Rules, make_result, step_count
 
@@ -59,7 +60,6 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     -------
     SimulationResult
     """
-    from beltsync.sim.crossings import has_crossings, run_crossings
     if getattr(rules, "zero_crossing", True) and has_crossings(layout):
         return run_crossings(rules, layout, engine, method, step, stop_time, u_of, rtol,
                              atol)
@@ -164,15 +164,3 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
             n = n_next
     return make_result(rules, times, rows, reason, t_end, message, method, step, x,
                        engine.name)
-
-
-def largest_state(layout, state) -> str:
-    """``"; largest state ... in block ..."``: where a diverging run was heading."""
-    state = np.asarray(state, dtype=float)
-    if state.size == 0:
-        return ""
-    magnitude = np.where(np.isfinite(state), np.abs(state), np.inf)
-    where = int(np.argmax(magnitude))
-    leaf = int(np.searchsorted(layout.x_offsets, where, side="right")) - 1
-    return (f"; largest state {state[where]:.6g} in block "
-            f"{layout.flat.leaves[leaf].path!r}")
