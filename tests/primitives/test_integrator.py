@@ -137,3 +137,26 @@ def test_linearization_in_a_limit_has_zero_derivative():
 def test_bad_parameters(params, match):
     with pytest.raises(BeltsyncError, match=match):
         make_block("integrator", **params)
+
+
+LINEAR = """
+diagram: lin
+inputs: {r: [acc.u]}
+outputs: {y: acc.y}
+blocks:
+  acc: {type: integrator, upper: 1, initial: INITIAL}
+"""
+
+
+@pytest.mark.parametrize("initial, integrating", [(0.5, True), (1.0, False)])
+def test_diagram_linearization_takes_the_operating_points_mode(tmp_path, initial,
+                                                                integrating):
+    from beltsync.analysis.linearize import linearize_model
+    model = load_text(tmp_path, LINEAR.replace("INITIAL", str(initial)))
+    linear = linearize_model(model)
+    x = linear.state_labels.index(next(s for s in linear.state_labels if s.endswith("_x")))
+    # inside the limit: 1/s (dx/dt = r, y = x); started in the limit (mode +1): the
+    # integrator is held, dx/dt = 0 and y = 1 whatever x and r (forward differences
+    # of eps = 1e-6 on linear pieces: exact to ~1e-10)
+    assert linear.B[x, 0] == pytest.approx(1.0 if integrating else 0.0, abs=1e-9)
+    assert linear.C[0, x] == pytest.approx(1.0 if integrating else 0.0, abs=1e-9)

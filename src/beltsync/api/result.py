@@ -24,11 +24,14 @@ class Result:
         The logged signals' labels, in the diagram's order.
     stop_reason : str
         ``stop_time``, ``condition`` (the diagram's stop condition held), ``flag`` (a
-        ``fail_on`` flag), ``nonfinite`` (a NaN or Inf, named by block) or ``failed``
-        (a variable-step solver gave up).
+        ``fail_on`` flag), ``nonfinite`` (a NaN or Inf, named by block), ``failed``
+        (a variable-step solver gave up) or ``chattering`` (too many zero crossings
+        too close together: a Zeno model).
     ok : bool
-        False if the run ended in trouble (``flag``, ``nonfinite``, ``failed``): the
-        case where ``beltsync simulate`` exits with status 3.
+        False if the run ended in trouble (``flag``, ``nonfinite``, ``failed``,
+        ``chattering``): the case where ``beltsync simulate`` exits with status 3.
+    events, event_times, event_blocks :
+        The zero crossings a variable-step run located: how many, when (s), whose.
     stop_time : float
         When the run ended (s).
     message : str
@@ -53,6 +56,9 @@ class Result:
     step = property(lambda self: self.raw.step)
     seed = property(lambda self: self.raw.seed)
     engine = property(lambda self: self.raw.path)
+    events = property(lambda self: self.raw.events)
+    event_times = property(lambda self: self.raw.event_times)
+    event_blocks = property(lambda self: self.raw.event_blocks)
 
     @property
     def ok(self) -> bool:
