@@ -163,7 +163,8 @@ class Rules:
         for label, (_, size) in layout.log.items():
             self.columns[label] = (np.arange(start, start + size), size)
             start += size
-        self.zero_crossing = bool(getattr(model.solver, "zero_crossing", True))
+        self.zero_crossing = bool(getattr(getattr(model, "solver", None), "zero_crossing",
+                                          True))
         seed = model.params.get("seed")
         self.seed = int(seed) if isinstance(seed, float) else seed
 
