@@ -25,6 +25,7 @@ from beltsync.sim import codegen, steploop
 from beltsync.sim.layout import make_layout
 from beltsync.sim.loops import memory_size
 from beltsync.sim.run import simulate
+from beltsync.numerics import is_fixed_step
 from beltsync.sim.semantics import Rules, step_count
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -55,7 +56,10 @@ def test_the_generated_code_run_as_python_is_the_python_engine(path):
     step = model.solver.step
     stop_time = min(model.solver.stop_time, 300 * step)
     layout = make_layout(model, step)
-    _, tableau = get_solver(model.solver.method)
+    # the generated code is the fixed-step loop: a variable-step example (the
+    # bouncing ball) runs it with ode5 at its step
+    method = model.solver.method if is_fixed_step(model.solver.method) else "ode5"
+    _, tableau = get_solver(method)
     stop_port = None
     if model.stop is not None:
         stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
@@ -70,7 +74,7 @@ def test_the_generated_code_run_as_python_is_the_python_engine(path):
             layout.initial_state(), np.zeros(layout.n_inputs), n_last,
             n_last + 1 if final_hit else n_last, step, stop_time, params,
             *rules.loop_arguments())
-    python = simulate(model, engine="python", stop_time=stop_time)
+    python = simulate(model, engine="python", stop_time=stop_time, solver=method)
     assert status == steploop.STOP_TIME and python.stop_reason == "stop_time"
     assert np.array_equal(times[:rows], python.time)
     logged = np.column_stack([python[label].reshape(rows, -1) for label in layout.log])

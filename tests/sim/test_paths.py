@@ -35,6 +35,7 @@ import pytest
 import yaml
 
 from beltsync.diagram.resolve import load_model
+from beltsync.numerics import is_fixed_step
 from beltsync.sim.run import simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -66,6 +67,13 @@ def test_the_diagrams_are_found():
             "parallel_paths"} <= names
     for path in DIAGRAMS:
         assert "diagram" in top_keys(path), f"{path}: neither a diagram nor scenarios"
+
+
+def fixed_step(model) -> str:
+    """The diagram's solver, or ode5 for a variable-step example (the bouncing ball):
+    what is compared here is the fixed-step engines."""
+    method = model.solver.method
+    return method if is_fixed_step(method) else "ode5"
 
 
 def inputs_of(model) -> np.ndarray | None:
@@ -114,7 +122,8 @@ def test_reference_python_and_compiled_agree(path, overrides):
     # a diagram with marked algebraic loops too: the reference engine solves them from
     # z = 0 at every evaluation, the others from their last solution, each within the
     # loop's tolerance 1e-12 (1 + |z|) of the root, well inside the bound
-    runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u)
+    runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u,
+                             solver=fixed_step(model))
             for engine in ("reference", "python", "compiled")}
     assert [r.path for r in runs.values()] == ["reference", "python", "compiled"]
     assert_not_trivial(runs["reference"])
@@ -127,8 +136,10 @@ def test_compiled_and_python_agree_over_the_run(path, overrides):
     model = load_model(path, overrides)
     stop_time = min(model.solver.stop_time, LONG_STEPS * model.solver.step)
     u = inputs_of(model)
-    compiled = simulate(model, engine="compiled", stop_time=stop_time, inputs=u)
-    python = simulate(model, engine="python", stop_time=stop_time, inputs=u)
+    compiled = simulate(model, engine="compiled", stop_time=stop_time, inputs=u,
+                        solver=fixed_step(model))
+    python = simulate(model, engine="python", stop_time=stop_time, inputs=u,
+                      solver=fixed_step(model))
     assert compiled.path == "compiled"          # not a silent fall-back to python
     assert_not_trivial(compiled)
     assert_agree(compiled, python, f"{path.name}: compiled vs python")

@@ -130,6 +130,9 @@ class ModalEngine(PythonEngine):
     def __init__(self, layout, crossing_layout: CrossingLayout, inputs=None):
         super().__init__(layout, inputs)
         self.signs = np.zeros(crossing_layout.size)
+        #: False: the blocks' outputs as written (no mode yet: before the first
+        #: major step)
+        self.holding = True
         where = dict(crossing_layout.entries)
         order = [entry[0] for entry in layout.flat.order if not isinstance(entry, LoopGroup)]
         for k, i in enumerate(order):
@@ -137,7 +140,7 @@ class ModalEngine(PythonEngine):
             if kind.mode_output is None or i not in where:
                 continue
             old = self._steps[k]
-            moded = _moded(kind.mode_output, self.signs, where[i])
+            moded = _moded(kind.mode_output, old[0], self, where[i])
             self._steps[k] = (moded, *old[1:])
             self._plan = [self._steps[k] if step is old else step for step in self._plan]
 
@@ -157,9 +160,12 @@ def _leaving_signs(z_of, t_old: float, t_new: float) -> np.ndarray:
     return signs
 
 
-def _moded(mode_output, signs, where):
+def _moded(mode_output, plain, engine, where):
     def output(t, x, u, p, y):
-        mode_output(t, x, u, p, signs[where], y)
+        if engine.holding:
+            mode_output(t, x, u, p, engine.signs[where], y)
+        else:
+            plain(t, x, u, p, y)
     return output
 
 
@@ -236,10 +242,17 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
             raise _Ended(*verdict, float(t))
 
     def major(t, state, hits):
-        """The major step at `t`: sample hits of `hits`, then the event iteration."""
-        u = u_of(t)
+        """The major step at `t`: the modes there (the event iteration), then the
+        sample hits of `hits` and the event iteration again."""
+        state = iterate(t, state)
         if hits:
-            state = engine.hold(t, state, u, hits)
+            state = iterate(t, engine.hold(t, state, u_of(t), hits))
+        return state
+
+    def iterate(t, state):
+        """The event iteration at `t`: holds of the blocks with crossings and the
+        modes read again, until neither changes."""
+        u = u_of(t)
         for _ in range(MAX_EVENT_ITERATIONS):
             y = engine.signals(t, state, u)
             new_signs = np.sign(crossing.values(layout, t, state, y))
@@ -282,6 +295,12 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     consecutive, last_event = 0, -math.inf
     n, t = 0, 0.0
     with quiet():
+        # the first modes: the signs of the crossings with the blocks as written
+        if hasattr(engine, "holding"):
+            engine.holding = False
+            y0 = engine.signals(0.0, x, u_of(0.0))
+            signs[:] = np.sign(crossing.values(layout, 0.0, x, y0))
+            engine.holding = True
         try:
             x = major(0.0, x, [h.leaf for h in periodic if h.hit(0)])
             log(0.0, x)
