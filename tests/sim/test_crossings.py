@@ -67,6 +67,7 @@ def test_bouncing_ball_ends_with_status_3_and_one_line(tmp_path):
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "chattering" in lines[0] and "'height'" in lines[0]
     assert "Traceback" not in done.stderr
+    assert "zero crossings located, the first at t = 1.42784312" in done.stdout
 
 
 def test_zero_crossing_off_locates_nothing(tmp_path):

@@ -54,6 +54,10 @@ def summary_text(result: SimulationResult, name: str) -> str:
     lines = [f"{name}: {result.message}",
              f"  solver {result.solver}, step {result.step:g} s, {result.time.size} points, "
              f"seed {result.seed}, {result.path} path"]
+    events = getattr(result, "events", 0)
+    if events:
+        lines.append(f"  {events} zero crossing{'s' if events != 1 else ''} located, the "
+                     f"first at t = {result.event_times[0]:.10g} s ({result.event_blocks[0]})")
     metrics = run_metrics(result)
     if is_engagement(result):
         if metrics["caught"]:
