@@ -12,8 +12,10 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import yaml
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 from beltsync.errors import DiagramError
 from beltsync.resources import find_diagram, user_library
@@ -37,7 +39,7 @@ def _override_text(value) -> str:
 
 
 @user_errors
-def load(source, set: dict | None = None, library=None) -> "Model":
+def load(source, set: dict | None = None, library=None, allow_paths=None) -> "Model":
     """Read, resolve and check a diagram.
 
     Parameters
@@ -53,6 +55,11 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     library : list of path, optional
         More folders of composite blocks, searched after the diagram's own folder and
         before ``BELTSYNC_LIBRARY`` and the packaged ``blocks/``.
+    allow_paths : list of path, optional
+        Folders the diagram's data files (``from_data``'s ``file``) may be in besides
+        the diagram's own folder (the working folder for text or a dict), as
+        ``--allow-path``; a name leading anywhere else is refused
+        (:mod:`beltsync.diagram.datafiles`).
 
     Returns
     -------
@@ -63,23 +70,28 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     beltsync.DiagramError
         With the one-line message ``FILE:LINE: FIELD: what is wrong``. A diagram given
         as text or dict is named ``<string>`` or ``<dict>``.
+    TypeError
+        An argument of the wrong type (`set` not a dict, `library` or `allow_paths`
+        not a list of folders), naming it.
     """
-    overrides = {str(k): _override_text(v) for k, v in (set or {}).items()}
-    folders = [str(p) for p in user_library(library)]
+    from beltsync.diagram.datafiles import allowed_folders
+    overrides = {k: _override_text(v) for k, v in arguments.mapping(set, "set").items()}
+    folders = [str(p) for p in user_library(arguments.folders(library, "library"))]
+    allowed = allowed_folders(arguments.folders(allow_paths, "allow_paths"))
     if isinstance(source, dict):
         try:
             text = yaml.safe_dump(source, sort_keys=False)
         except yaml.YAMLError as error:
             raise DiagramError(f"the dict cannot be written as YAML ({error})",
                                file="<dict>") from None
-        return Model._from_text(text, "<dict>", overrides, folders)
+        return Model._from_text(text, "<dict>", overrides, folders, allowed)
     if isinstance(source, str) and "\n" in source:
-        return Model._from_text(source, "<string>", overrides, folders)
+        return Model._from_text(source, "<string>", overrides, folders, allowed)
     if not isinstance(source, (str, os.PathLike)):
-        raise DiagramError(f"expected a file, a packaged diagram's name, YAML text or a "
-                           f"dict, got {type(source).__name__}")
+        raise TypeError(f"source must be a file, a packaged diagram's name, YAML text or "
+                        f"a dict, got {type(source).__name__}")
     path = find_diagram(source)
-    return Model._from_file(path, overrides, folders)
+    return Model._from_file(path, overrides, folders, allowed)
 
 
 class Model:
@@ -110,16 +122,18 @@ class Model:
 
     # -- construction -----------------------------------------------------------------
     @classmethod
-    def _from_file(cls, path, overrides: dict, library: list) -> "Model":
+    def _from_file(cls, path, overrides: dict, library: list, allowed: tuple = ()
+                   ) -> "Model":
         from beltsync.diagram.resolve import load_model
 
         def reload(extra: dict):
-            return load_model(path, {**overrides, **extra}, library)
+            return load_model(path, {**overrides, **extra}, library, allow_paths=allowed)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload)
 
     @classmethod
-    def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
+    def _from_text(cls, text: str, shown: str, overrides: dict, library: list,
+                   allowed: tuple = ()) -> "Model":
         """Load YAML text through a file in a scratch folder (the loader reads files);
         messages name `shown` instead of the scratch file, and composites and data files
         are found relative to the working folder (at the time of loading)."""
@@ -132,7 +146,8 @@ class Model:
                 path = Path(scratch) / "diagram.yaml"
                 path.write_text(text, encoding="utf-8")
                 try:
-                    return load_model(path, {**overrides, **extra}, folders, folder=here)
+                    return load_model(path, {**overrides, **extra}, folders, folder=here,
+                                      allow_paths=allowed)
                 except DiagramError as error:
                     raise _renamed(error, str(path), shown) from None
                 except Exception as error:
@@ -213,17 +228,12 @@ class Model:
         """
         from beltsync.api.result import Result
         from beltsync.sim.run import simulate
-        if engine not in ENGINES:
-            raise DiagramError(f"unknown engine {engine!r}; expected "
-                               f"{', '.join(ENGINES)}", field="engine")
-        if solver is not None:
-            from beltsync.numerics import get_solver
-            get_solver(solver)
+        engine, solver, step, stop_time = self._run_arguments(engine, solver, step,
+                                                              stop_time, progress)
+        seed = arguments.whole(seed, "seed")
+        inputs = self._inputs(inputs, callable_ok=True)
         resolved = self.resolved
         if seed is not None:
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
-                                   field="seed")
             resolved = self._reload({"seed": str(seed)})
         raw = simulate(resolved, engine=engine, inputs=inputs, solver=solver, step=step,
                        stop_time=stop_time, progress=progress)
@@ -261,22 +271,45 @@ class Model:
             what :meth:`simulate` gives each case.
         """
         from beltsync.sim.batch import simulate_batch
-        if engine not in ENGINES:
-            raise DiagramError(f"unknown engine {engine!r}; expected "
-                               f"{', '.join(ENGINES)}", field="engine")
-        for seed in seeds or []:
-            if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-                raise DiagramError(f"seed {seed!r}: expected a whole number >= 0",
-                                   field="seeds")
-        overrides = None if set is None else [
-            {str(k): _override_text(v) for k, v in (case or {}).items()} for case in set]
+        engine, solver, step, stop_time = self._run_arguments(engine, solver, step,
+                                                              stop_time, progress)
+        seeds = arguments.seeds(seeds, "seeds")
+        cases = arguments.mappings(set, "set")
+        log = arguments.flag(log, "log")
+        inputs = self._inputs(inputs, callable_ok=True)
+        if seeds is not None and cases is not None and len(seeds) != len(cases):
+            raise DiagramError(f"seeds has {len(seeds)} cases and set {len(cases)}: give "
+                               "one of each per case", field="set")
+        overrides = None if cases is None else [
+            {k: _override_text(v) for k, v in case.items()} for case in cases]
         return simulate_batch(self.resolved, seeds=seeds, overrides=overrides,
                               engine=engine, inputs=inputs, solver=solver, step=step,
                               stop_time=stop_time, log=log, loader=self._reload,
                               progress=progress)
 
+    def _run_arguments(self, engine, solver, step, stop_time, progress) -> tuple:
+        """The run arguments of :meth:`simulate` checked (types, then values)."""
+        from beltsync.numerics import get_solver
+        engine = arguments.choice(engine, "engine", ENGINES)
+        solver = arguments.optional_text(solver, "solver", "a solver's name")
+        if solver is not None:
+            get_solver(solver)
+        step = arguments.number(step, "step", positive=True)
+        stop_time = arguments.number(stop_time, "stop_time", positive=True)
+        if progress is not None and not callable(progress):
+            raise TypeError(f"progress must be a function of one text, got "
+                            f"{type(progress).__name__}")
+        return engine, solver, step, stop_time
+
+    def _inputs(self, inputs, callable_ok: bool):
+        """`inputs` checked: None, a function of t, or a vector of the diagram's input
+        elements."""
+        if inputs is None or (callable_ok and callable(inputs)):
+            return inputs
+        size = sum(self.inputs.values())
+        return arguments.vector(inputs, "inputs", size)
+
     # -- linear analysis ----------------------------------------------------------------
-    @user_errors
     @user_errors
     def system(self):
         """The diagram as python-control interconnections.
@@ -319,7 +352,22 @@ class Model:
             With the diagram's input, output and state names.
         """
         from beltsync.analysis.linear import linearize_model
-        return linearize_model(self.resolved, point)
+        from beltsync.analysis.linearize import analysis_system
+        if point is None:
+            return linearize_model(self.resolved, None)
+        if not isinstance(point, dict):
+            raise TypeError(f"point must be a dict with 'states' (and 'inputs'), as "
+                            f"operating_point() gives, got {type(point).__name__}")
+        if "states" not in point:
+            raise DiagramError("point: expected a dict with 'states' (a list, one number "
+                               "per state) and optionally 'inputs', as operating_point() "
+                               "gives", field="point")
+        system = analysis_system(self.resolved)
+        given = {"states": arguments.vector(point["states"], "point['states']",
+                                            system.nstates),
+                 "inputs": arguments.vector(point.get("inputs", [0.0] * system.ninputs),
+                                            "point['inputs']", system.ninputs)}
+        return linearize_model(self.resolved, given, system)
 
     @user_errors
     def step(self, output: str | None = None, stop_time: float | None = None,
@@ -346,10 +394,35 @@ class Model:
         StepAnalysis
             Its :meth:`~StepAnalysis.summary` is what ``beltsync step --json`` prints.
         """
-        from beltsync.analysis.linear import step_analysis
+        from beltsync.analysis.overlay import StepRuns, tracking_output
         from beltsync.api.step import StepAnalysis
-        report = step_analysis(self.resolved, output=output, stop_time=stop_time,
-                               small_step=small_step, engine=engine, nonlinear=nonlinear)
+        output = arguments.optional_text(output, "output", "an output's name")
+        stop_time = arguments.number(stop_time, "stop_time", positive=True)
+        small_step = arguments.number(small_step, "small_step", allow_none=False)
+        engine = arguments.choice(engine, "engine", ("python", "compiled", "reference"))
+        nonlinear = arguments.flag(nonlinear, "nonlinear")
+        runs = None
+        if nonlinear:
+            # the overlay's runs need no python-control: started first, they run in a
+            # second process (where a core is spare) while this one imports it
+            chosen = tracking_output(self.resolved, output)
+            try:
+                end = float(stop_time if stop_time is not None
+                            else self.resolved.solver.stop_time)
+                ready = (small_step > 0 and math.isfinite(small_step) and end > 0
+                         and math.isfinite(end))
+            except (TypeError, ValueError):
+                ready = False           # step_analysis refuses them, in its order
+            if ready:
+                runs = StepRuns(self.resolved, chosen, small_step, end, engine)
+        try:
+            from beltsync.analysis.linear import step_analysis
+            report = step_analysis(self.resolved, output=output, stop_time=stop_time,
+                                   small_step=small_step, engine=engine,
+                                   nonlinear=nonlinear, runs=runs)
+        finally:
+            if runs is not None:
+                runs.close()
         return StepAnalysis(report, self.name)
 
     @user_errors
@@ -379,6 +452,9 @@ class Model:
         """
         from beltsync.analysis import frequency
         from beltsync.api.bode import BodeAnalysis
+        break_at = arguments.optional_text(break_at, "break_at", "a signal path as "
+                                           "block.port[k]")
+        omega = _frequencies(omega)
         resolved = self.resolved
         response = (frequency.frequency_analysis(resolved, omega)
                     if resolved.inputs and resolved.outputs else None)
@@ -407,9 +483,54 @@ class Model:
         ``loop.margins`` of ``beltsync bode --break BREAK_AT --json``)."""
         from beltsync.analysis.frequency import loop_analysis
         if not isinstance(break_at, str):
-            raise DiagramError(f"break_at {break_at!r}: expected a signal path as "
-                               "block.port[k]", field="break_at")
+            raise TypeError(f"break_at must be a signal path as block.port[k] (a str), "
+                            f"got {type(break_at).__name__}")
+        omega = _frequencies(omega)
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
+
+    @user_errors
+    def tune(self, parameters: dict, objective, constraints=None, robust=None,
+             optimizer=None, progress=None, out=None):
+        """Tune parameters of this diagram (``beltsync tune``; docs/tuning.md).
+
+        Parameters
+        ----------
+        parameters : dict
+            ``{name: {"initial": x, "lower": a, "upper": b, "scale": "log" or step}}``,
+            names as ``set`` takes them.
+        objective : dict or list of dict
+            Terms, as a tuning study's ``objective:`` (``{"integral": "ise", "signal":
+            "speed", "target": 1}``, ``{"metric": "settling_time", "signal": "speed"}``,
+            ``{"metric": "phase_margin", "break_at": "motor.y"}``, ...).
+        constraints, robust, optimizer : optional
+            As a tuning study's ``constraints:``, ``robust:`` and ``optimizer:``.
+        progress : callable, optional
+            Called with a line (evaluations, best so far, time left) as it goes.
+        out : path, optional
+            A folder: the outputs of ``beltsync tune`` are written there.
+
+        Returns
+        -------
+        beltsync.tune.TuneOutcome
+            ``best.values`` (the tuned values), ``best.objective``, ``best.slacks``,
+            ``history``, ``status``; ``summary()`` is ``beltsync tune --json``'s object.
+        """
+        from beltsync.tune import tune, tuning_from_dict
+        if str(self.file).startswith("<"):
+            raise DiagramError("tuning reloads the diagram for every case: load it from "
+                               "a file", file=self.file)
+        data = {"tune": self.name, "parameters": parameters, "objective": objective,
+                "set": dict(getattr(self._reload, "batch_overrides", {}) or {})}
+        for key, value in (("constraints", constraints), ("robust", robust),
+                           ("optimizer", optimizer)):
+            if value is not None:
+                data[key] = value
+        spec = tuning_from_dict(data, file="Model.tune", diagram=Path(self.file))
+        outcome = tune(spec, progress=progress)
+        if out is not None:
+            from beltsync.tune.output import write_outputs
+            write_outputs(outcome, out)
+        return outcome
 
     @user_errors
     def draw(self, path=None, expand: bool = False, *, page: str | None = None,
@@ -444,11 +565,21 @@ class Model:
 
         Raises
         ------
-        ValueError
+        beltsync.DiagramError
             A `page`, `max_aspect` or `bands` that is not one of the above, or a
-            `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file.
+            `path` that is not a ``.png``, ``.pdf`` or ``.svg`` file (a ValueError, as
+            before).
+        TypeError
+            An argument of the wrong type, naming it.
         """
         from beltsync.diagram.draw import draw_model
+        if path is not None and not isinstance(path, (str, os.PathLike)):
+            raise TypeError(f"path must be a file name (str or Path), got "
+                            f"{type(path).__name__}")
+        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
+        if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
+            raise DiagramError(f"path {str(path)!r}: expected a .png, .pdf or .svg file",
+                               field="path")
         return draw_model(self.resolved, None if path is None else Path(path), expand=expand,
                           page=page, max_aspect=max_aspect, bands=bands)
 
@@ -461,10 +592,11 @@ class Model:
 
         Raises
         ------
-        ValueError
+        beltsync.DiagramError, TypeError
             A `page`, `max_aspect` or `bands` that :meth:`draw` refuses.
         """
         from beltsync.diagram.draw import layout_data
+        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
         return layout_data(self.resolved, expand, page=page, max_aspect=max_aspect,
                            bands=bands)
 
@@ -520,6 +652,63 @@ class Model:
         result = simulate(self.resolved, engine="compiled", solver=info["method"],
                           step=info["step"], stop_time=2 * info["step"])
         return {**info, "seconds": time.perf_counter() - start, "path": result.path}
+
+    # -- the interactive view, notebooks -------------------------------------------------
+    @user_errors
+    def view(self, engine: str = "auto", **simulate):
+        """Run the diagram and give its interactive view (``beltsync view``).
+
+        Parameters
+        ----------
+        engine, **simulate :
+            As :meth:`simulate` (``solver``, ``step``, ``stop_time``, ``seed``, ...).
+
+        Returns
+        -------
+        beltsync.api.view.View
+            ``.html`` is the self-contained page; ``.save("view.html")`` writes it;
+            in a notebook it shows itself in a frame.
+        """
+        return self.simulate(engine=engine, **simulate).view()
+
+    def _repr_svg_(self) -> str:
+        """The diagram drawn as SVG (Jupyter shows it for a model)."""
+        from beltsync.view.notebook import diagram_svg
+        return diagram_svg(self.resolved)
+
+
+def _drawing_options(expand, page, max_aspect, bands) -> tuple:
+    """The drawing options of :meth:`Model.draw` and :meth:`Model.layout`, checked."""
+    expand = arguments.flag(expand, "expand")
+    page = arguments.optional_text(page, "page", "a page size such as 'a4'")
+    max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
+    bands = arguments.whole(bands, "bands", minimum=1)
+    if page is not None:
+        from beltsync.diagram.drawing.fitting import parse_page
+        try:
+            parse_page(page)
+        except ValueError as error:
+            raise DiagramError(str(error).replace("--page", "page", 1),
+                               field="page") from None
+    return expand, page, max_aspect, bands
+
+
+def _frequencies(omega):
+    """`omega` (rad/s) checked: None, or positive finite frequencies in a list."""
+    if omega is None:
+        return None
+    if isinstance(omega, (str, bytes, dict)) or not hasattr(omega, "__len__"):
+        raise TypeError(f"omega must be a list of frequencies (rad/s), got "
+                        f"{type(omega).__name__}")
+    try:
+        array = np.asarray(omega, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError("omega must be a list of frequencies (rad/s), numbers") from None
+    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)) \
+            or np.any(array <= 0):
+        raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
+                           f"list, got shape {array.shape}", field="omega")
+    return array
 
 
 def _renamed(error: DiagramError, scratch: str, shown: str) -> DiagramError:

@@ -1,0 +1,59 @@
+"""Tuning studies in the public API: read one, run its search, write its outputs
+(``beltsync tune``; docs/tuning.md). ``Model.tune`` tunes a loaded model directly."""
+
+from __future__ import annotations
+
+from beltsync.api.errors import user_errors
+
+__all__ = ["load_tuning", "run_tuning", "write_tuning", "tuning_table_text",
+           "TUNE_METHODS", "MAX_TUNE_EVALUATIONS"]
+
+#: The optimizers of a tuning study (docs/tuning.md, "optimizer").
+TUNE_METHODS = ("nelder-mead", "powell", "differential-evolution", "gradient")
+#: The largest evaluation budget a study may ask for.
+MAX_TUNE_EVALUATIONS = 100_000
+
+
+@user_errors
+def load_tuning(path):
+    """Read and check a tuning study (a file, or a packaged study's name:
+    ``"dc_motor_tuning"``); returns its :class:`beltsync.tune.TuneSpec`.
+
+    Raises
+    ------
+    beltsync.DiagramError
+        With the file, line and field of the first problem.
+    """
+    from beltsync.tune import load_tuning as load
+    return load(path)
+
+
+@user_errors
+def run_tuning(spec, progress=None, on_evaluation=None):
+    """Run the search of `spec` (from :func:`load_tuning`); returns the
+    :class:`beltsync.tune.TuneOutcome` (also when interrupted: its ``status`` says so).
+
+    Parameters
+    ----------
+    spec : beltsync.tune.TuneSpec
+        The study.
+    progress : callable, optional
+        Called with one line (evaluations, best so far, time left) as it goes.
+    on_evaluation : callable, optional
+        Called with each evaluation.
+    """
+    from beltsync.tune import tune
+    return tune(spec, progress=progress, on_evaluation=on_evaluation)
+
+
+def write_tuning(outcome, folder) -> dict:
+    """Write the outputs of `outcome` into `folder` (docs/tuning.md, "Outputs");
+    returns ``{kind: path}``."""
+    from beltsync.tune.output import write_outputs
+    return write_outputs(outcome, folder)
+
+
+def tuning_table_text(outcome) -> str:
+    """The before/after table ``beltsync tune`` prints."""
+    from beltsync.tune.output import table_text
+    return table_text(outcome)
