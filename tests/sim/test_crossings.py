@@ -57,10 +57,9 @@ def test_bouncing_ball_bounce_times_and_zeno_end(ball, method):
     assert np.all(result["height"] >= 0.0)                    # never below the floor
 
 
-def test_bouncing_ball_ends_with_status_3_and_one_line(tmp_path):
-    out = tmp_path / "out"
+def test_bouncing_ball_ends_with_status_3_and_one_line():
     done = subprocess.run([sys.executable, "-m", "beltsync.cli", "simulate", str(BALL),
-                           "--engine", "python", "--out", str(out)],
+                           "--engine", "python"],
                           capture_output=True, text=True, timeout=300,
                           env={**os.environ, "MPLBACKEND": "Agg"})
     assert done.returncode == 3, done.stderr
