@@ -31,11 +31,14 @@ __all__ = ["Layout", "HeldBlock", "make_layout", "hit_order", "held_blocks", "in
 class HeldBlock:
     """A leaf with held states: its hits are the steps ``n = offset_steps + k *
     period_steps``, k = 0, 1, ...; ``period_steps == 0`` is a constant sample time
-    (one hit, at step ``offset_steps`` = 0)."""
+    (one hit, at step ``offset_steps`` = 0). `every_step`: refreshed at every major
+    step (:meth:`beltsync.primitives.base.Primitive.held_every_step`; hits at every
+    step), not at the hits of a sample time."""
 
     leaf: int
     period_steps: int
     offset_steps: int = 0
+    every_step: bool = False
 
     def hit(self, n: int) -> bool:
         """Whether step `n` is one of the block's hits."""
@@ -151,6 +154,9 @@ def held_blocks(flat: FlatModel, step: float, file: str | None = None) -> list:
     own, inherited = {}, []
     for i in hit_order(flat):
         block = flat.leaves[i].block
+        if block.every_step:         # refreshed at every major step: every step
+            own[i] = HeldBlock(i, 1, 0, every_step=True)
+            continue
         period = block.sample_period
         if period == 0.0:
             continue
