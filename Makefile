@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test fuzz report bench venv clean
+.PHONY: test test-fast fuzz report bench venv clean
 
 venv: $(STAMP)
 
@@ -15,10 +15,19 @@ $(STAMP): pyproject.toml setup.py
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
+# pytest-xdist: one worker per core (-n auto), each test file on one worker
+# (--dist loadfile: a module's fixtures and compiled structures are made once)
+PARALLEL := -n auto --dist loadfile
+
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
 test: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL)
+
+# the edit loop: every test but those marked slow (tests/conftest.py: compiled-engine
+# runs, subprocesses, long reference runs, PDFs); `make test` still runs them all
+test-fast: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL) -m "not slow"
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's
