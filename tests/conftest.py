@@ -10,6 +10,9 @@ second or more on a quiet 2-core machine). docs/develop.md "Tests" says how to w
 fast test.
 """
 
+import resource
+import time
+
 import pytest
 
 #: Tests (``file::function``, all of their parameters) measured at a second or more,
@@ -67,6 +70,7 @@ tests/sweep/test_sweep_metrics.py::test_batched_rows_equal_single_runs
 tests/sweep/test_sweep_metrics.py::test_final_min_max_against_the_closed_form
 tests/sweep/test_sweep_run.py::test_dask_gives_the_same_table
 tests/system/test_headline_results.py::test_fast_path_agrees_with_the_reference_on_configuration_1
+tests/test_cli.py::test_bench_json_has_the_issues_keys_and_consistent_figures
 tests/test_cli.py::test_real_blocks_json_lists_every_type
 tests/test_cli_properties.py::test_check_simulate_and_draw_keep_the_promise
 tests/test_cli_properties.py::test_mutated_shipped_files_keep_the_promise
@@ -79,6 +83,59 @@ tests/test_docs.py::test_the_block_type_example_runs_compiled
 tests/test_wheel.py::test_every_command_runs_from_another_folder
 tests/test_wheel.py::test_the_wheel_holds_the_data_and_imports_from_itself
 """.split())
+
+
+def pytest_addoption(parser):
+    parser.addoption("--cpu-durations", type=int, default=None, metavar="N",
+                     help="list the N tests of most CPU time (this process's and its "
+                          "subprocesses', setup and teardown included; 0: all): on a "
+                          "shared machine wall times mislead, CPU times much less")
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process (every thread) and of its finished subprocesses (s)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    if item.config.getoption("cpu_durations") is None:
+        yield
+        return
+    started = _cpu_seconds()
+    item.user_properties.append(("cpu_started", started))
+    yield
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    if item.config.getoption("cpu_durations") is None or call.when != "teardown":
+        return
+    started = dict(item.user_properties).get("cpu_started")
+    if started is not None:        # sent to the controller with the report under xdist
+        outcome.get_result().user_properties.append(("cpu_s", _cpu_seconds() - started))
+
+
+_CPU: dict = {}
+
+
+def pytest_runtest_logreport(report):
+    cpu = dict(report.user_properties).get("cpu_s")
+    if report.when == "teardown" and cpu is not None:
+        _CPU[report.nodeid] = cpu
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    count = config.getoption("cpu_durations")
+    if count is None or not _CPU:
+        return
+    ranked = sorted(_CPU.items(), key=lambda kv: -kv[1])
+    terminalreporter.write_sep("=", f"CPU time of the tests: {sum(_CPU.values()):.1f} s "
+                                    f"in all, {len(_CPU)} tests")
+    for nodeid, cpu in ranked[:count or None]:
+        terminalreporter.write_line(f"{cpu:8.2f}s  {nodeid}")
 
 
 def pytest_configure(config):
