@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-fast fuzz report bench venv clean
+.PHONY: test test-fast fuzz report bench docs venv clean chromium
 
 venv: $(STAMP)
 
@@ -19,14 +19,31 @@ $(STAMP): pyproject.toml setup.py
 # (--dist loadfile: a module's fixtures and compiled structures are made once)
 PARALLEL := -n auto --dist loadfile
 
+# The view's tests (tests/view/test_browser.py) drive a headless Chromium through
+# Playwright: the distribution's package, as Playwright's own browser download may not
+# be reachable. Installed here with apt-get where it is missing (as root, or through
+# sudo); without it those tests fail, saying so (they are never skipped), and the
+# rest of the suite still runs.
+CHROMIUM ?= /usr/bin/chromium
+chromium:
+	@if [ ! -x $(CHROMIUM) ] && command -v apt-get >/dev/null 2>&1; then \
+		echo "installing chromium (apt-get) for the browser tests"; \
+		SUDO=$$( [ "$$(id -u)" -eq 0 ] || echo sudo ); \
+		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null || { $$SUDO apt-get update -qq >/dev/null && \
+			$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+			>/dev/null; } || \
+		echo "could not install chromium: the browser tests will fail, saying so"; \
+	fi
+
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
-test: $(STAMP)
+test: $(STAMP) chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL)
 
 # the edit loop: every test but those marked slow (tests/conftest.py: compiled-engine
-# runs, subprocesses, long reference runs, PDFs); `make test` still runs them all
-test-fast: $(STAMP)
+# runs, subprocesses, long reference runs, PDFs, the browser); `make test` runs them all
+test-fast: $(STAMP) chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL) -m "not slow"
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
@@ -41,8 +58,13 @@ fuzz: $(STAMP)
 report: $(STAMP)
 	$(BIN)/beltsync report -o reports/beltsync-report.pdf
 
+# The documentation site (mkdocs.yml): docs/ and the API reference from the docstrings,
+# into site/; strict, so a broken link or reference fails (tests/test_docs.py too)
+docs: $(STAMP)
+	$(BIN)/mkdocs build --strict --site-dir site
+
 bench: $(STAMP)
 	$(BIN)/beltsync bench
 
 clean:
-	rm -rf $(VENV) build dist src/*.egg-info .pytest_cache
+	rm -rf $(VENV) build dist site src/*.egg-info .pytest_cache

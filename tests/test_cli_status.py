@@ -51,6 +51,11 @@ def diagram(tmp_path, value="1.0", extra="", name="d.yaml"):
 
 
 def one_line(err: str) -> str:
+    """The one line of a failure; a compile's progress line before it is allowed (README:
+    progress lines only), and is there or not by whether an earlier test compiled the
+    same structure into the cache."""
+    err = "".join(line for line in err.splitlines(keepends=True)
+                  if not line.startswith("beltsync: compiling"))
     assert err.endswith("\n") and err.count("\n") == 1, repr(err)
     return err
 
@@ -222,8 +227,8 @@ def test_a_command_module_that_fails_to_import_is_one_line(monkeypatch):
 
     def broken(subparsers):
         raise ImportError("no module named 'pyarrow'\n(more)")
-    monkeypatch.setattr("beltsync.sweep.cli.add_command", broken)
+    monkeypatch.setattr("beltsync.cli.sweep.add_command", broken)
     status, out, err = run("blocks")
     assert status == EXIT_INTERNAL and out == ""
     assert one_line(err).startswith("beltsync: internal error: ImportError: no module")
-    assert "beltsync.sweep.cli" in cli.COMMAND_MODULES      # the module patched above
+    assert "beltsync.cli.sweep" in cli.COMMAND_MODULES      # the module patched above

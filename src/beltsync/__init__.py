@@ -19,12 +19,12 @@ message the command line prints.
 
 from beltsync.version import __version__
 
-# The names below load their modules on first use, so that ``import beltsync`` (and the
-# command line's start) does not import python-control, numba or matplotlib.
-_API = {"load": "model", "Model": "model", "ENGINES": "model", "Result": "result",
-        "StepAnalysis": "step", "BodeAnalysis": "bode", "Diagram": "builder",
-        "block_types": "catalog",
-        "load_study": "studies", "make_report": "studies", "reproduce": "studies"}
+# The names below are beltsync.api's, which loads their modules on first use, so that
+# ``import beltsync`` (and the command line's start) does not import python-control,
+# numba or matplotlib.
+_API = ("load", "Model", "ENGINES", "Result", "StepAnalysis", "BodeAnalysis", "Diagram",
+        "block_types", "load_study", "make_report", "reproduce", "View", "write_view",
+        "serve")
 
 __all__ = ["__version__", "DiagramError", *_API]
 
@@ -34,7 +34,7 @@ from beltsync.errors import DiagramError  # noqa: E402  (light: no third-party i
 def __getattr__(name):
     if name in _API:
         import importlib
-        value = getattr(importlib.import_module(f"beltsync.api.{_API[name]}"), name)
+        value = getattr(importlib.import_module("beltsync.api"), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'beltsync' has no attribute {name!r}")

@@ -20,9 +20,10 @@ run as ``nonfinite`` naming the block, the same on every engine. Numpy's own war
 are silenced where the engines call blocks (:func:`quiet`): the run's stop reason says
 what went wrong.
 
-:class:`ReferenceEngine` asks python-control (the flat interconnection of
-:func:`beltsync.diagram.build.build_flat_system`) for outputs and derivatives: slow,
-but python-control is the ground truth. :class:`PythonEngine` calls the blocks' own
+:class:`beltsync.sim.reference.ReferenceEngine` asks python-control (the flat
+interconnection of :func:`beltsync.diagram.build.build_flat_system`) for outputs and
+derivatives: slow, but python-control is the ground truth (it lives in its own module,
+so that a run on the other engines does not import python-control). :class:`PythonEngine` calls the blocks' own
 functions once per evaluation group in feedthrough order (a marked algebraic loop by
 Newton's method, :mod:`beltsync.sim.loops`); it runs any block written in Python.
 python-control cannot solve an algebraic loop itself: for a diagram that marks loops,
@@ -36,44 +37,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from beltsync.diagram.build import build_flat_system
 from beltsync.diagram.loops import LoopGroup
-from beltsync.errors import SimulationError
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import ARITHMETIC_ERRORS, PythonLoop, group_offsets, memory_size
 from beltsync.sim.loops import arithmetic_failure as _arithmetic
 from beltsync.sim.loops import call_block as _call
+from beltsync.sim.semantics import take_hits
 
-__all__ = ["ReferenceEngine", "PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
+__all__ = ["PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
 
-# python-control's interconnection repeats its output evaluation until the values stop
-# changing; a NaN never equals itself, so a NaN ends that as "algebraic loop detected".
-_NAN_IN_LOOP = (*ARITHMETIC_ERRORS, RuntimeError)
-
-
-def _reference_failure(error: Exception) -> bool:
-    """Whether python-control's `error` may come from a non-finite value (or is a
-    marked loop's failed solve, :class:`beltsync.sim.loop_systems.LoopSolveFailed`,
-    whose message starts "algebraic loop torn at")."""
-    if isinstance(error, RuntimeError):
-        return "algebraic loop" in str(error)
-    return _arithmetic(error)
-
-
-def _not_evaluable(file: str, t: float, error=None) -> SimulationError:
-    """python-control's interconnection gave up ("algebraic loop detected") where the
-    blocks' own functions give finite values: its fixed-point iteration starts from
-    zero inputs, and a block that is not finite at zero (``1/u``, ``log u``) leaves a
-    NaN it never recovers from; or a marked loop's solve from ``z = 0`` failed where
-    the python engine's, from its last solution, did not. One line, naming the way
-    out."""
-    why = ("its iteration over the feedthrough blocks starts from zero inputs, where a "
-           "block is not finite")
-    if error is not None and str(error).startswith("algebraic loop torn at"):
-        why = f"it solves each algebraic loop from zero, and the {error}"
-    return SimulationError(f"the reference engine (python-control's interconnection) "
-                           f"cannot evaluate this diagram at t = {t:.10g} s: {why}; use "
-                           "--engine python or compiled", file=file)
+def _as_slice(index: np.ndarray):
+    """`index` (a leaf's gather of its inputs from the signals) as a slice where it is
+    a contiguous run, so that ``y[index]`` is a view, not a copy (the same values: a
+    block never writes its inputs); else `index` itself."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 def quiet():
@@ -109,8 +88,11 @@ class PythonEngine:
             i, ports = entry
             block = leaves[i].block
             slices = [(block.output_slice(p), layout.output_slice(i, p)) for p in ports]
+            # one output buffer per evaluation, filled with NaN before each call (what
+            # a block leaves unwritten shows as NaN), copied into y right after
             self._steps.append((block.type.output, block.params, layout.state_slice(i),
-                                layout.gathers[i], slices, block.n_outputs))
+                                _as_slice(layout.gathers[i]), slices,
+                                np.empty(block.n_outputs)))
             self._plan.append(self._steps[-1])
         #: the loop memory of :mod:`beltsync.sim.loops` (failure record, last
         #: solutions); None without loops
@@ -118,7 +100,7 @@ class PythonEngine:
                             else None)
         self._updates = [(leaves[i].block.type.update, leaves[i].block.params,
                           layout.state_slice(i), layout.continuous_slice(i),
-                          layout.gathers[i])
+                          _as_slice(layout.gathers[i]))
                          for i in range(len(leaves)) if leaves[i].block.n_continuous]
         self._n_out = int(layout.y_offsets[-1])
 
@@ -139,11 +121,11 @@ class PythonEngine:
         return dx
 
     def hold(self, t: float, x: np.ndarray, u: np.ndarray, leaves: list) -> np.ndarray:
-        x = np.array(x, dtype=float)
+        """The state after the sample hits of `leaves` (in data order) at `t`: the
+        rule of :func:`beltsync.sim.semantics.take_hits`, on this engine's signals."""
         with quiet():
-            y = self.signals(t, x, u)
-            self._hold_leaves(t, x, y, leaves)
-        return x
+            return take_hits(t, x, u, leaves, self.signals, self._hold_block,
+                             self._reads_signals)
 
     # -- in place: what the step loop calls -------------------------------------------
 
@@ -157,8 +139,8 @@ class PythonEngine:
             self._signals_with_loops_into(t, x, u, y)
             return
         y[self._n_out:] = u
-        for output, params, xs, gather, slices, n_outputs in self._steps:
-            out = np.full(n_outputs, np.nan)
+        for output, params, xs, gather, slices, out in self._steps:
+            out.fill(np.nan)
             try:
                 output(t, x[xs], y[gather], params, out)
             except ARITHMETIC_ERRORS as error:
@@ -176,8 +158,8 @@ class PythonEngine:
             if isinstance(step, PythonLoop):
                 step.solve(t, x, y, self.loop_memory)
                 continue
-            output, params, xs, gather, slices, n_outputs = step
-            out = np.full(n_outputs, np.nan)
+            output, params, xs, gather, slices, out = step
+            out.fill(np.nan)
             _call(output, t, x[xs], y[gather], params, out)
             for local, where in slices:
                 y[where] = out[local]
@@ -192,23 +174,23 @@ class PythonEngine:
                     raise
                 dx[cs] = np.nan
 
-    def _hold_leaves(self, t, x, y, leaves) -> None:
-        """Replace the held states of `leaves` in `x`, all from the signals `y`."""
+    def _reads_signals(self, i: int) -> bool:
+        return self.layout.flat.leaves[i].block.n_inputs > 0
+
+    def _hold_block(self, i: int, t: float, x, y, x_new) -> None:
+        """Leaf `i`'s ``hold`` from its state in `x` and its inputs in `y` (None for a
+        leaf without inputs) into its held states in `x_new`."""
         layout = self.layout
-        new = []
-        for i in leaves:
-            block = layout.flat.leaves[i].block
-            held = np.full(block.n_held, np.nan)
-            try:
-                block.type.hold(t, x[layout.state_slice(i)], y[layout.gathers[i]],
-                                block.params, held)
-            except ARITHMETIC_ERRORS as error:
-                if not _arithmetic(error):
-                    raise
-                held[:] = np.nan
-            new.append((layout.held_slice(i), held))
-        for where, held in new:
-            x[where] = held
+        block = layout.flat.leaves[i].block
+        held = np.full(block.n_held, np.nan)
+        u = y[layout.gathers[i]] if y is not None else np.zeros(0)
+        try:
+            block.type.hold(t, x[layout.state_slice(i)], u, block.params, held)
+        except ARITHMETIC_ERRORS as error:
+            if not _arithmetic(error):
+                raise
+            held[:] = np.nan
+        x_new[layout.held_slice(i)] = held
 
     def _u(self, t, u):
         return u if self.inputs is None else self.inputs(t)
@@ -221,8 +203,7 @@ class PythonEngine:
             hits = [h.leaf for h in layout.hits(n)]
             if not hits:
                 return False
-            self.signals_into(t, x, u, P, y, w)
-            self._hold_leaves(t, x, y, hits)
+            x[:] = self.hold(t, x, self._u(t, u), hits)
             return True
 
         def updates_into(t, x, u, P, y, w, dx):
@@ -235,74 +216,3 @@ class PythonEngine:
     def signals_into(self, t, x, u, P, y, w) -> None:
         """Every signal at ``(t, x)`` into `y` (the step loop's call shape)."""
         self._signals_into(t, x, self._u(t, u), y)
-
-
-class ReferenceEngine(PythonEngine):
-    """The flat python-control interconnection: python-control computes every output
-    and derivative; only the sample-hit updates use the blocks' ``hold`` functions.
-    Where python-control's evaluation fails on arithmetic, the blocks' own functions
-    give the values (NaN where a block failed), as on the python engine. A marked loop
-    is solved inside the interconnection (:mod:`beltsync.sim.loop_systems`); where a
-    solve fails at python-control's last pass, the blocks' own functions evaluate the
-    diagram (the python engine's solve then records the failure in the loop memory and
-    the run ends ``failed``)."""
-
-    name = "reference"
-
-    def __init__(self, layout: Layout, model, inputs=None):
-        super().__init__(layout, inputs)
-        self.file = model.file
-        self._loops = None
-        if layout.flat.loops:
-            from beltsync.sim.loop_systems import flat_loop_system
-            self._loops = flat_loop_system(layout.flat, model.name)
-            self.system = self._loops.system
-        else:
-            self.system = build_flat_system(model, flat=layout.flat)
-
-    def signals(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        y = np.zeros(self.layout.n_signals)
-        with quiet():
-            self._reference_signals_into(t, np.asarray(x, dtype=float), u, y)
-        return y
-
-    def derivatives(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        x = np.asarray(x, dtype=float)
-        with quiet():
-            try:
-                return np.asarray(self.system.dynamics(t, x, u), dtype=float).reshape(-1)
-            except _NAN_IN_LOOP as error:
-                if not _reference_failure(error):
-                    raise
-                dx = super().derivatives(t, x, u)
-                if isinstance(error, RuntimeError) and np.isfinite(dx).all():
-                    raise _not_evaluable(self.file, t, error) from None
-                return dx
-
-    def _reference_signals_into(self, t, x, u, y) -> None:
-        try:
-            out = np.asarray(self.system.output(t, x, u), dtype=float).reshape(-1)
-        except _NAN_IN_LOOP as error:
-            if not _reference_failure(error):
-                raise
-            self._signals_into(t, x, u, y)
-            if isinstance(error, RuntimeError) and np.isfinite(y).all():
-                raise _not_evaluable(self.file, t, error) from None
-            return
-        y[:out.size] = out
-        y[out.size:] = np.asarray(u, dtype=float).reshape(-1)
-
-    def signals_into(self, t, x, u, P, y, w) -> None:
-        self._reference_signals_into(t, x, self._u(t, u), y)
-
-    def loop_functions(self) -> dict:
-        functions = super().loop_functions()
-
-        def updates_into(t, x, u, P, y, w, dx):
-            dx[:] = self.derivatives(t, x, self._u(t, u))
-
-        def nothing(t, x, u, P, y, w):
-            """The derivative asks python-control for the signals it needs itself."""
-
-        functions.update(updates_into=updates_into, stage_signals_into=nothing)
-        return functions
