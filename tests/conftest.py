@@ -15,11 +15,13 @@ import time
 
 import pytest
 
-#: Tests (``file::function``, all of their parameters) measured at a second or more,
-#: their fixtures' setup included, in a full run on a quiet 2-core machine with an empty
-#: numba cache; most compile a structure, run the reference engine for long, start
-#: subprocesses or write a PDF.
+#: Tests (``file::function``, all of their parameters; or a whole ``file``) measured at
+#: a second or more, their fixtures' setup included, in a full run on a quiet 2-core
+#: machine with an empty numba cache; most compile a structure, run the reference
+#: engine for long, start subprocesses (the docs site's build, a browser) or write a PDF.
 SLOW = frozenset("""
+tests/test_docs_site.py
+tests/view/test_browser.py
 tests/analysis/test_linear_analysis.py::test_operating_point_is_configuration_1_at_rest
 tests/api/test_api_examples.py::test_example_runs
 tests/bench/test_fused_engagement.py::test_same_catch_time_as_the_diagram
@@ -155,5 +157,5 @@ def _compiled_parameter(item) -> bool:
 def pytest_collection_modifyitems(config, items):
     for item in items:
         name = item.nodeid.split("[", 1)[0]
-        if name in SLOW or _compiled_parameter(item):
+        if name in SLOW or name.split("::", 1)[0] in SLOW or _compiled_parameter(item):
             item.add_marker(pytest.mark.slow)
