@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test fuzz report bench docs venv clean chromium
+.PHONY: test test-fast fuzz report bench docs venv clean chromium
 
 venv: $(STAMP)
 
@@ -14,6 +14,10 @@ $(STAMP): pyproject.toml setup.py
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
+
+# pytest-xdist: one worker per core (-n auto), each test file on one worker
+# (--dist loadfile: a module's fixtures and compiled structures are made once)
+PARALLEL := -n auto --dist loadfile
 
 # The view's tests (tests/view/test_browser.py) drive a headless Chromium through
 # Playwright: the distribution's package, as Playwright's own browser download may not
@@ -35,7 +39,12 @@ chromium:
 # headless: the figure tests, examples/ (tests/api/test_examples.py) and the installed
 # wheel's commands (tests/test_wheel.py, offline from this environment) run under it
 test: $(STAMP) chromium
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL)
+
+# the edit loop: every test but those marked slow (tests/conftest.py: compiled-engine
+# runs, subprocesses, long reference runs, PDFs, the browser); `make test` runs them all
+test-fast: $(STAMP) chromium
+	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL) -m "not slow"
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's

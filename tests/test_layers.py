@@ -356,6 +356,7 @@ KNOWN_RE_EXPORTS = {
     "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels"},
     "beltsync.sim.compiled": {"cache_dir", "is_compiled"},
     "beltsync.sim.engines": {"ARITHMETIC_ERRORS"},
+    "beltsync.sim.variable": {"largest_state"},
 }
 
 

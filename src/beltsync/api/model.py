@@ -440,7 +440,7 @@ class Model:
         from beltsync.api.bode import BodeAnalysis
         break_at = arguments.optional_text(break_at, "break_at", "a signal path as "
                                            "block.port[k]")
-        omega = _frequencies(omega)
+        omega = arguments.frequencies(omega)
         resolved = self.resolved
         response = (frequency.frequency_analysis(resolved, omega)
                     if resolved.inputs and resolved.outputs else None)
@@ -471,7 +471,7 @@ class Model:
         if not isinstance(break_at, str):
             raise TypeError(f"break_at must be a signal path as block.port[k] (a str), "
                             f"got {type(break_at).__name__}")
-        omega = _frequencies(omega)
+        omega = arguments.frequencies(omega)
         return dict(loop_analysis(self.resolved, break_at, omega)["margins"])
 
     @user_errors
@@ -562,7 +562,7 @@ class Model:
         if path is not None and not isinstance(path, (str, os.PathLike)):
             raise TypeError(f"path must be a file name (str or Path), got "
                             f"{type(path).__name__}")
-        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
+        expand, page, max_aspect, bands = arguments.drawing_options(expand, page, max_aspect, bands)
         if path is not None and Path(path).suffix.lower() not in (".png", ".pdf", ".svg"):
             raise DiagramError(f"path {str(path)!r}: expected a .png, .pdf or .svg file",
                                field="path")
@@ -582,7 +582,7 @@ class Model:
             A `page`, `max_aspect` or `bands` that :meth:`draw` refuses.
         """
         from beltsync.diagram.draw import layout_data
-        expand, page, max_aspect, bands = _drawing_options(expand, page, max_aspect, bands)
+        expand, page, max_aspect, bands = arguments.drawing_options(expand, page, max_aspect, bands)
         return layout_data(self.resolved, expand, page=page, max_aspect=max_aspect,
                            bands=bands)
 
