@@ -22,6 +22,7 @@ nav:
       - Guidance laws: guidance.md
   - Reports: reports.md
   - Sweeps and scaling: scaling.md
+  - Measured: measured.md
   - Tuning: tuning.md
   - Developing: develop.md
   - API reference:
