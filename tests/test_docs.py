@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import beltsync.primitives.base as base
 from beltsync.primitives.base import make_block
+from beltsync.primitives.registry import unregister
 
 DEVELOP = Path(__file__).resolve().parents[1] / "docs" / "develop.md"
 
@@ -25,7 +25,7 @@ def example_block_type(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(tmp_path))
     module = importlib.import_module("develop_example")
     yield module.RateLimitedLag
-    del base._REGISTRY["rate_limited_lag"]
+    unregister("rate_limited_lag")
     sys.modules.pop("develop_example", None)
 
 

@@ -26,6 +26,7 @@ from beltsync.sim.layout import make_layout
 from beltsync.sim.loops import memory_size
 from beltsync.sim.run import simulate
 from beltsync.sim.semantics import Rules, step_count
+from beltsync.primitives.registry import unregister
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = sorted((ROOT / "diagrams" / "examples").glob("*.yaml"))
@@ -131,7 +132,6 @@ def helper_package(tmp_path):
 
 
 def test_kernel_modules_and_the_fingerprint_cover_a_helper(helper_package, monkeypatch):
-    import beltsync.primitives.base as base
     monkeypatch.syspath_prepend(str(helper_package))
     try:
         block = importlib.import_module("fp_block_mod")
@@ -143,7 +143,7 @@ def test_kernel_modules_and_the_fingerprint_cover_a_helper(helper_package, monke
         codegen._FINGERPRINTS.clear()           # a new process computes it afresh
         assert codegen.fingerprint(kinds) != before
     finally:
-        base._REGISTRY.pop("test_fp_scaled", None)
+        unregister("test_fp_scaled")
         for name in ("fp_block_mod", "fp_helper_mod"):
             sys.modules.pop(name, None)
         codegen._FINGERPRINTS.clear()

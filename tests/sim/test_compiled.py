@@ -84,9 +84,9 @@ def test_type_key_tells_apart_what_numba_compiles_apart():
 from fractions import Fraction  # noqa: E402
 
 from beltsync.diagram.resolve import load_model  # noqa: E402
-import beltsync.primitives.base as base  # noqa: E402
 from beltsync.primitives.base import Parameter, Primitive, Signal, register  # noqa: E402
 from beltsync.sim.run import simulate  # noqa: E402
+from beltsync.primitives.registry import unregister  # noqa: E402
 
 
 class _FractionGain(Primitive):
@@ -123,7 +123,7 @@ def fraction_gain():
     """The block type registered for one test only (the registry is global)."""
     register(_FractionGain)
     yield _FractionGain
-    del base._REGISTRY[_FractionGain.type_name]
+    unregister(_FractionGain.type_name)
 
 
 def test_a_block_numba_cannot_compile_runs_uncompiled_with_a_warning(tmp_path, fraction_gain):
@@ -190,7 +190,7 @@ def test_a_block_type_defined_inside_a_function_runs_uncompiled(tmp_path):
         with pytest.warns(RuntimeWarning, match="cannot import by name"):
             result = simulate(load_model(path), engine="compiled")
     finally:
-        del base._REGISTRY["test_local_gain"]
+        unregister("test_local_gain")
     assert result.path == "python"
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
 

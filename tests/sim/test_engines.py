@@ -17,6 +17,7 @@ from beltsync.sim.layout import make_layout
 from beltsync.sim.run import simulate
 
 from test_layout import TINY  # noqa: E402  (tests/sim is on the path under pytest)
+from beltsync.primitives.registry import unregister  # noqa: E402
 
 
 @pytest.fixture
@@ -101,10 +102,9 @@ log: [exp.y, total.y]
 @pytest.fixture
 def exp_block():
     """The block type registered for one test only (the registry is global)."""
-    import beltsync.primitives.base as base
     register(ExpOfInput)
     yield ExpOfInput
-    del base._REGISTRY[ExpOfInput.type_name]
+    unregister(ExpOfInput.type_name)
 
 
 def test_an_overflow_ends_every_engine_the_same_way(tmp_path, exp_block):

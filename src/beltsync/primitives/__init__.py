@@ -1,29 +1,18 @@
 """Primitive block types, one module per subject.
 
-Importing this package registers every built-in block type (see
-:func:`beltsync.primitives.base.block_types`).
+Importing this package imports every module in its folder (listed, not kept by hand:
+:func:`beltsync.primitives.registry.import_modules`), so every built-in block type is
+registered; installed block libraries (entry point group ``beltsync.blocks``) are
+loaded the first time the registry is asked (:func:`block_types`, :func:`get_type`).
 """
 
-from beltsync.primitives import (  # noqa: F401  (each module registers its types)
-    arm,
-    belt,
-    control,
-    data,
-    differences,
-    discrete,
-    discrete_pid,
-    engagement,
-    functions,
-    guidance,
-    guidance_laws,
-    linear,
-    math,
-    nonlinear,
-    routing,
-    sources,
-    tables,
-)
-from beltsync.primitives.base import (  # noqa: F401
+import sys as _sys
+
+from beltsync.primitives.registry import import_modules as _import_modules
+
+_import_modules(_sys.modules[__name__])
+
+from beltsync.primitives.base import (  # noqa: E402,F401
     Block,
     Parameter,
     Primitive,

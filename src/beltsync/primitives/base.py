@@ -52,6 +52,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
 from beltsync.primitives.declarations import Parameter, Signal, signal_labels
+from beltsync.primitives.registry import block_types, get_type, register
 
 __all__ = [
     "Signal", "Parameter", "Primitive", "Block", "register", "get_type",
@@ -112,6 +113,10 @@ class Primitive:
         if unknown or set(cls.analysis_params) & {"path", "type", "units"}:
             raise TypeError(f"{cls.__name__}: analysis_params must name parameters other "
                             "than path, type and units")
+        for signal in cls.inputs + cls.outputs + cls.states + cls.held_states:
+            if isinstance(signal.size, str) and signal.size not in names:
+                raise TypeError(f"{cls.__name__}: signal {signal.name!r} is sized by "
+                                f"{signal.size!r}, which is no parameter or derived value")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes
@@ -122,23 +127,27 @@ class Primitive:
     # -- signals, possibly sized by the parameters ---------------------------------
     @classmethod
     def input_signals(cls, p) -> tuple[Signal, ...]:
-        """Input signals for parameters `p` (default: the class attribute)."""
-        return cls.inputs
+        """Input signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.inputs)
 
     @classmethod
     def output_signals(cls, p) -> tuple[Signal, ...]:
-        """Output signals for parameters `p` (default: the class attribute)."""
-        return cls.outputs
+        """Output signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.outputs)
 
     @classmethod
     def state_signals(cls, p) -> tuple[Signal, ...]:
-        """Continuous state signals for parameters `p` (default: the class attribute)."""
-        return cls.states
+        """Continuous state signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.states)
 
     @classmethod
     def held_signals(cls, p) -> tuple[Signal, ...]:
-        """Held (sampled) state signals for parameters `p` (default: class attribute)."""
-        return cls.held_states
+        """Held (sampled) state signals for parameters `p` (default: the class attribute,
+        sizes named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.held_states)
 
     @classmethod
     def check(cls, p) -> None:
@@ -237,46 +246,6 @@ def _initial_values(signals, p) -> np.ndarray:
             values.append(np.broadcast_to(np.asarray(getattr(p, s.initial), float),
                                           (s.size,)))
     return np.concatenate(values) if values else np.zeros(0)
-
-
-# -- registry ---------------------------------------------------------------------
-_REGISTRY: dict[str, type[Primitive]] = {}
-
-
-def register(cls: type[Primitive]) -> type[Primitive]:
-    """Class decorator: make a block type known to diagrams by its ``type_name``."""
-    if not cls.type_name:
-        raise TypeError(f"{cls.__name__} has no type_name")
-    if cls.type_name in _REGISTRY and _REGISTRY[cls.type_name] is not cls:
-        raise TypeError(f"block type {cls.type_name!r} registered twice")
-    _REGISTRY[cls.type_name] = cls
-    return cls
-
-
-def block_types() -> dict[str, type[Primitive]]:
-    """All registered block types by name, sorted.
-
-    The built-in types are always among them: importing this module (or any module of
-    :mod:`beltsync.primitives`) first runs the package's ``__init__``, which imports
-    every built-in module, and each registers its types.
-    """
-    return dict(sorted(_REGISTRY.items()))
-
-
-def get_type(type_name: str) -> type[Primitive]:
-    """The block type called `type_name`.
-
-    Raises
-    ------
-    ParameterError
-        If there is none, suggesting the closest names.
-    """
-    types = block_types()
-    if type_name not in types:
-        close = difflib.get_close_matches(str(type_name), list(types), n=3, cutoff=0.5)
-        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-        raise ParameterError(f"unknown block type {type_name!r}{hint}")
-    return types[type_name]
 
 
 # -- blocks -------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,8 +25,13 @@ class Signal:
     ----------
     name : str
         Port name, unique among the block's inputs (or outputs, or states).
-    size : int
-        Number of elements; a signal of size 1 is a scalar.
+    size : int or str
+        Number of elements; a signal of size 1 is a scalar. A text names the
+        parameter (or derived value) that sizes the signal: ``Signal("u",
+        size="n")`` has ``p.n`` elements, resolved when a block is made
+        (:meth:`sized_for`), so a block type whose sizes follow its parameters
+        declares that on the signal instead of overriding ``input_signals`` and its
+        siblings.
     unit : str
         Physical unit of every element (``"rad/s"``, ``"N*m"``, ``"-"``).
     description : str
@@ -38,11 +44,18 @@ class Signal:
     """
 
     name: str
-    size: int = 1
+    size: int | str = 1
     unit: str = "-"
     description: str = ""
     feedthrough: tuple[str, ...] = ()
     initial: str | None = None
+
+    def sized_for(self, p) -> "Signal":
+        """This signal with its size resolved for parameters `p`: itself if the size
+        is a number, else a copy of ``int(getattr(p, size))`` elements."""
+        if not isinstance(self.size, str):
+            return self
+        return dataclasses.replace(self, size=int(getattr(p, self.size)))
 
     def labels(self) -> list[str]:
         """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""

@@ -31,7 +31,11 @@ class Switch(Primitive):
     """
 
     type_name = "switch"
-    outputs = (Signal("y", description="u1 or u3", feedthrough=("u1", "u2", "u3")),)
+    inputs = (Signal("u1", "size", description="passed when u2 passes"),
+              Signal("u2", "controls", description="control"),
+              Signal("u3", "size", description="passed otherwise"))
+    outputs = (Signal("y", "size", description="u1 or u3",
+                      feedthrough=("u1", "u2", "u3")),)
     params = (
         Parameter("criterion", "greater_equal", description="how u2 chooses u1",
                   domain="choice", choices=CRITERIA),
@@ -41,22 +45,12 @@ class Switch(Primitive):
         Parameter("size", 1, description="number of elements of u1, u3 and y",
                   domain="positive_integer"),
     )
-    derived = ("code",)
+    derived = ("code", "controls")    # the criterion's index; the elements of u2
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {"code": CRITERIA.index(p.criterion)}
-
-    @classmethod
-    def input_signals(cls, p):
-        return (Signal("u1", p.size, description="passed when u2 passes"),
-                Signal("u2", p.size if p.elementwise else 1, description="control"),
-                Signal("u3", p.size, description="passed otherwise"))
-
-    @classmethod
-    def output_signals(cls, p):
-        return (Signal("y", p.size, description="u1 or u3",
-                       feedthrough=("u1", "u2", "u3")),)
+        return {"code": CRITERIA.index(p.criterion),
+                "controls": p.size if p.elementwise else 1}
 
     @staticmethod
     def output(t, x, u, p, y):
