@@ -70,7 +70,8 @@ def _load(args):
     """The diagram named on the command line, with its --set and --library."""
     from beltsync.api import load
     from beltsync.diagram.scopes import parse_set_options
-    return load(args.file, set=parse_set_options(args.set), library=args.library)
+    return load(args.file, set=parse_set_options(args.set), library=args.library,
+                allow_python=args.allow_python)
 
 
 def _cmd_check(args) -> int:
@@ -398,7 +399,8 @@ def _run(args, caught: _Warnings) -> int:
         return 1
     except BeltsyncError as error:
         sys.stderr.write(f"beltsync: {error}\n")
-        return EXIT_INPUT
+        # bad input, or (a user's callable failing in a run) trouble in a run
+        return getattr(error, "exit_status", EXIT_INPUT)
     except OSError as error:
         # a file that cannot be written (--out into a file, a full disk): one line
         sys.stderr.write(f"beltsync: {one_line(str(error))}\n")

@@ -52,6 +52,9 @@ NEEDED = {
     "lookup_1d": {"breakpoints": [0.0, 0.3, 1.0], "table": [1.0, -1.0, 2.0], "size": 2},
     "lookup_2d": {"row_breakpoints": [0.0, 0.5], "column_breakpoints": [0.0, 0.3, 1.0],
                   "table": [[1.0, 2.0, 3.0], [0.0, -1.0, 4.0]], "size": 2},
+    "python_function": {"output": lambda t, x, u: np.array([u[0] + t, 2.0 * u[1] * x[0]]),
+                        "update": lambda t, x, u: np.array([-x[0] + u[0]]),
+                        "inputs": 2, "outputs": 2, "states": 1},
     "from_data": {"timepts": [0.0, 0.2, 0.4], "values": [[1.0, 0.0], [2.0, 1.0],
                                                          [0.0, 3.0]]},
 }
@@ -83,7 +86,7 @@ def test_every_element_is_written(block):
 @pytest.mark.parametrize("block", blocks(), ids=lambda b: b.type.type_name)
 def test_compiled_functions_write_the_same_numbers(block):
     pytest.importorskip("numba")
-    from beltsync.sim.numba_support import kernel, prepare
+    from beltsync.sim.numba_support import kernel, kernel_function, prepare
     prepare([block.type])
     t, x, u = arguments(block)
     cases = [("output", block.n_outputs, block.output(t, x, u))]
@@ -93,7 +96,7 @@ def test_compiled_functions_write_the_same_numbers(block):
         cases.append(("hold", block.n_held, block.hold(t, x, u)))
     for which, n, expected in cases:
         out = np.full(n, np.nan)
-        kernel(getattr(block.type, which))(t, x, u, block.params, out)
+        kernel(kernel_function(block.type, which))(t, x, u, block.params, out)
         # same operations in the same order; libm's transcendental functions may
         # differ from numba's by an ulp or so
         np.testing.assert_allclose(out, expected, rtol=1e-14, atol=1e-300, err_msg=which)

@@ -99,7 +99,8 @@ def main(args) -> int:
     from beltsync.diagram.resolve import load_model
     from beltsync.resources import find_diagram
     omega = _omega(args)
-    model = load_model(find_diagram(args.file), _overrides(args.set), args.library)
+    model = load_model(find_diagram(args.file), _overrides(args.set), args.library,
+                       allow_python=args.allow_python)
     response = (frequency.frequency_analysis(model, omega)
                 if model.inputs and model.outputs else None)
     loop = frequency.loop_analysis(model, args.break_at, omega) if args.break_at else None

@@ -10,11 +10,17 @@ from pathlib import Path
 
 import yaml
 
+from beltsync.primitives.callables import callable_name
+
 __all__ = ["Diagram"]
 
 
 def _plain(value):
-    """`value` with numpy arrays and scalars turned into lists and floats (YAML)."""
+    """`value` with numpy arrays and scalars turned into lists and floats (YAML), and
+    callables (a python_function's) into the names they are recorded under in this
+    process (:func:`beltsync.primitives.callables.callable_name`)."""
+    if callable(value):
+        return callable_name(value)
     if hasattr(value, "tolist"):
         return value.tolist()
     if isinstance(value, (list, tuple)):
@@ -167,7 +173,7 @@ class Diagram:
         path.write_text(self.to_yaml(), encoding="utf-8")
         return path
 
-    def load(self, set: dict | None = None, library=None):
+    def load(self, set: dict | None = None, library=None, allow_python: bool = False):
         """The diagram resolved and checked: ``beltsync.load(self.to_yaml(), ...)``."""
         from beltsync.api.model import load
-        return load(self.to_yaml(), set=set, library=library)
+        return load(self.to_yaml(), set=set, library=library, allow_python=allow_python)

@@ -23,6 +23,8 @@ def as_diagram_error(error: BeltsyncError) -> DiagramError:
     converted = DiagramError(error.message, file=error.file, line=error.line,
                              field=error.field)
     converted.__cause__ = error
+    if hasattr(error, "exit_status"):       # trouble in a run (a user's callable)
+        converted.exit_status = error.exit_status
     return converted
 
 

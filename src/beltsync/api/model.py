@@ -36,7 +36,8 @@ def _override_text(value) -> str:
 
 
 @user_errors
-def load(source, set: dict | None = None, library=None) -> "Model":
+def load(source, set: dict | None = None, library=None,
+         allow_python: bool = False) -> "Model":
     """Read, resolve and check a diagram.
 
     Parameters
@@ -52,6 +53,11 @@ def load(source, set: dict | None = None, library=None) -> "Model":
     library : list of path, optional
         More folders of composite blocks, searched after the diagram's own folder and
         before ``BELTSYNC_LIBRARY`` and the packaged ``blocks/``.
+    allow_python : bool
+        Let the diagram name Python functions to import (``module:function`` in a
+        ``python_function`` block); refused otherwise (loading never runs code by
+        itself). Callables passed from Python (``Diagram.add(..., output=f)``) need
+        no permission.
 
     Returns
     -------
@@ -71,14 +77,14 @@ def load(source, set: dict | None = None, library=None) -> "Model":
         except yaml.YAMLError as error:
             raise DiagramError(f"the dict cannot be written as YAML ({error})",
                                file="<dict>") from None
-        return Model._from_text(text, "<dict>", overrides, folders)
+        return Model._from_text(text, "<dict>", overrides, folders, allow_python)
     if isinstance(source, str) and "\n" in source:
-        return Model._from_text(source, "<string>", overrides, folders)
+        return Model._from_text(source, "<string>", overrides, folders, allow_python)
     if not isinstance(source, (str, os.PathLike)):
         raise DiagramError(f"expected a file, a packaged diagram's name, YAML text or a "
                            f"dict, got {type(source).__name__}")
     path = find_diagram(source)
-    return Model._from_file(path, overrides, folders)
+    return Model._from_file(path, overrides, folders, allow_python)
 
 
 class Model:
@@ -109,16 +115,19 @@ class Model:
 
     # -- construction -----------------------------------------------------------------
     @classmethod
-    def _from_file(cls, path, overrides: dict, library: list) -> "Model":
+    def _from_file(cls, path, overrides: dict, library: list,
+                   allow_python: bool = False) -> "Model":
         from beltsync.diagram.resolve import load_model
 
         def reload(extra: dict):
-            return load_model(path, {**overrides, **extra}, library)
+            return load_model(path, {**overrides, **extra}, library,
+                              allow_python=allow_python)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload)
 
     @classmethod
-    def _from_text(cls, text: str, shown: str, overrides: dict, library: list) -> "Model":
+    def _from_text(cls, text: str, shown: str, overrides: dict, library: list,
+                   allow_python: bool = False) -> "Model":
         """Load YAML text through a file in a scratch folder (the loader reads files);
         messages name `shown` instead of the scratch file, and composites and data files
         are found relative to the working folder (at the time of loading)."""
@@ -131,7 +140,8 @@ class Model:
                 path = Path(scratch) / "diagram.yaml"
                 path.write_text(text, encoding="utf-8")
                 try:
-                    return load_model(path, {**overrides, **extra}, folders, folder=here)
+                    return load_model(path, {**overrides, **extra}, folders, folder=here,
+                                      allow_python=allow_python)
                 except DiagramError as error:
                     raise _renamed(error, str(path), shown) from None
                 except Exception as error:

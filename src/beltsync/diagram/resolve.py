@@ -39,11 +39,12 @@ from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_out
                                      resolve_wires)
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import block_types, make_block
+from beltsync.primitives.callables import allowed
 from beltsync.resources import library_path, user_library
 
 #: Parameter domains whose values are text (a string is taken as written unless it
 #: names a parameter in scope).
-TEXT_DOMAINS = ("choice", "text", "file")
+TEXT_DOMAINS = ("choice", "text", "file", "callable")
 
 __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
            "load_model", "resolve_spec", "default_library", "split_overrides"]
@@ -55,7 +56,8 @@ def default_library() -> list[Path]:
 
 
 def load_model(path: str | Path, overrides: dict | None = None,
-               library: list | None = None, folder: str | Path | None = None) -> Model:
+               library: list | None = None, folder: str | Path | None = None,
+               allow_python: bool = False) -> Model:
     """Read, resolve and check the diagram in `path`.
 
     Parameters
@@ -73,6 +75,10 @@ def load_model(path: str | Path, overrides: dict | None = None,
         ``from_data``'s) are taken from; by default the folder of `path`. (The API
         gives the working folder for a diagram given as text.) Those written in a
         composite's file are always taken from that file's folder.
+    allow_python : bool
+        Whether the diagram may name Python functions to import (``module:function``
+        parameters of ``python_function`` blocks); refused otherwise, so that loading
+        a diagram never runs code by itself (:mod:`beltsync.primitives.callables`).
 
     Raises
     ------
@@ -82,8 +88,9 @@ def load_model(path: str | Path, overrides: dict | None = None,
     user_library(library)  # each an existing folder, or --library: DIR: ...
     spec = load_spec(path, kind="diagram")
     file_folders = {spec.file: Path(folder).resolve()} if folder is not None else {}
-    model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
-                         file_folders=file_folders)
+    with allowed(allow_python):
+        model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
+                             file_folders=file_folders)
     flatten(model)  # the algebraic-loop check, port by port
     return model
 

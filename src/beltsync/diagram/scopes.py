@@ -22,13 +22,16 @@ __all__ = ["add_model_arguments", "parse_set_options", "Raw", "raw_overrides", "
 def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
     """The command-line options that name a diagram, for every command that loads one:
     ``file`` (a path or a packaged diagram's name, `names` giving examples), ``--set``
-    (read by :func:`parse_set_options`) and ``--library``."""
+    (read by :func:`parse_set_options`), ``--library`` and ``--allow-python``."""
     parser.add_argument("file", help=f"a diagram YAML file, or a packaged diagram's name "
                         f"({names})")
     parser.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                         help="override a parameter (repeatable)")
     parser.add_argument("--library", action="append", default=[], metavar="DIR",
                         help="another folder of composite blocks (repeatable)")
+    parser.add_argument("--allow-python", action="store_true",
+                        help="let the diagram name Python functions to import and run "
+                        "(python_function's module:function); refused otherwise")
 
 
 def parse_set_options(pairs) -> dict:

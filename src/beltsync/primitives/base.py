@@ -455,6 +455,10 @@ def make_block(type_name: str | type[Primitive], name: str | None = None,
             error.message = f"block {name!r} ({kind.type_name}): {error.message}"
             error.args = (error.message,)
         raise
+    specialize = getattr(kind, "specialize", None)
+    if specialize is not None:          # a block type of its own (python_function)
+        kind = specialize(p, name)
+        p = kind.Params(*p)
     return Block(name=name, type=kind, params=p,
                  inputs=tuple(kind.input_signals(p)), outputs=tuple(kind.output_signals(p)),
                  states=tuple(kind.state_signals(p)), held_states=tuple(kind.held_signals(p)))

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from beltsync.errors import ParameterError
+from beltsync.primitives.callables import callable_name
 
 __all__ = ["Signal", "Parameter", "signal_labels"]
 
@@ -70,7 +71,7 @@ def signal_labels(name: str, size: int) -> list[str]:
 
 
 _DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
-            "bool", "choice", "text", "file")
+            "bool", "choice", "text", "file", "callable")
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,9 @@ class Parameter:
         One of ``real``, ``positive`` (> 0), ``nonnegative`` (>= 0), ``integer``,
         ``positive_integer``, ``bool``, ``choice`` (one of `choices`), ``text``,
         ``file`` (text naming a file: in a diagram, a relative name is taken from the
-        folder of the file that writes it).
+        folder of the file that writes it), ``callable`` (a Python callable, kept as
+        its recorded name, or text ``module:function``:
+        :mod:`beltsync.primitives.callables`).
         Applies to every element of an array parameter.
     shape : tuple
         ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
@@ -126,6 +129,13 @@ class Parameter:
         where = f"block {block!r}: parameter {self.name!r}"
         if value is None:
             raise ParameterError(f"{where} is required ({self.description or self.unit})")
+        if self.domain == "callable" and callable(value):
+            return callable_name(value)
+        if self.domain == "callable" and not isinstance(value, str):
+            raise ParameterError(f"{where}: expected a callable or 'module:function', "
+                                 f"got {value!r}")
+        if self.domain == "callable":
+            return value
         if self.domain in ("choice", "text", "file"):
             if not isinstance(value, str):
                 raise ParameterError(f"{where}: expected a string, got {value!r}")

@@ -62,6 +62,8 @@ def kernel_modules(kinds) -> set:
         if module is None:
             continue
         names.add(module.__name__)
+        extra = getattr(kind, "source_modules", None)      # python_function's callables
+        names.update(m for m in (extra() if extra else ()) if m in sys.modules)
         for obj in list(vars(module).values()):
             owner = getattr(obj, "__module__", None)
             if inspect.isfunction(obj) and owner in sys.modules and owner != "builtins":

@@ -37,7 +37,8 @@ def main(args) -> int:
     from beltsync.sim.layout import make_layout
     from beltsync.sim.run import simulate
     path = find_diagram(args.file)
-    model = load_model(path, parse_set_options(args.set), args.library)
+    model = load_model(path, parse_set_options(args.set), args.library,
+                       allow_python=args.allow_python)
     method, _ = get_solver(args.solver or model.solver.method)
     if not is_fixed_step(method):
         raise BeltsyncError(f"--solver {method}: only fixed-step solvers (ode1..ode5) are "

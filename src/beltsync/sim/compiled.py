@@ -38,7 +38,8 @@ from beltsync.sim.numba_support import FastCall, type_key
 from beltsync.sim.results import SimulationResult
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled"]
+__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled",
+           "fast_path_refusal"]
 # (cache_dir and is_compiled live in beltsync.sim.cache, which needs no numba)
 
 _FAILED: set = set()
@@ -190,6 +191,25 @@ class CompiledRunner:
                                      stop_time=stop_time), layout.flat, memory)
 
 
+def fast_path_refusal(layout: Layout) -> str | None:
+    """Why the fast path cannot run a block of `layout` (a block type may say so with
+    ``fast_path_refusal(p)``, as python_function does for a callable numba cannot
+    compile), or None; asked once per block type."""
+    for leaf in layout.flat.leaves:
+        refusal = getattr(leaf.block.type, "fast_path_refusal", None)
+        if refusal is None:
+            continue
+        key = leaf.block.type
+        if key not in _REFUSALS:
+            _REFUSALS[key] = refusal(leaf.block.params)
+        if _REFUSALS[key] is not None:
+            return _REFUSALS[key]
+    return None
+
+
+_REFUSALS: dict = {}
+
+
 def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                     ) -> CompiledRunner | None:
     """The compiled runner of `model` for the fixed-step `method`, or None if numba is
@@ -208,6 +228,13 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                           "level of an importable module); running uncompiled",
                           RuntimeWarning, stacklevel=2)
             return None
+    reason = fast_path_refusal(layout)
+    if reason is not None:
+        warnings.warn(f"the fast path cannot compile this diagram ({reason}); running "
+                      "uncompiled", RuntimeWarning, stacklevel=2)
+        if notify is not None:
+            notify(f"running on the python engine: {reason}")
+        return None
     source = _source(model, layout, method)
     if source in _FAILED:
         return None
@@ -228,4 +255,6 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
             warnings.warn(f"the fast path cannot compile this diagram ({str(error).splitlines()[0]});"
                           " running uncompiled", RuntimeWarning, stacklevel=2)
             return None
+        if any(hasattr(leaf.block.type, "fast_path_refusal") for leaf in layout.flat.leaves):
+            return None     # a user's callable failed: the python engine says where
         raise

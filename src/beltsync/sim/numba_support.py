@@ -19,10 +19,11 @@ import inspect
 
 import numpy as np
 
-__all__ = ["kernel", "kernel_of", "prepare", "register_helpers", "unowned", "local_vector",
+__all__ = ["kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
            "FastCall", "type_key"]
 
 _REGISTERED: set = set()
+_REGISTERED_FUNCTIONS: dict = {}
 _KERNELS: dict = {}
 
 
@@ -47,10 +48,17 @@ def register_helpers(module) -> None:
 def prepare(kinds) -> None:
     """Register the helpers of each block type's module, and of the modules it takes
     functions from (:func:`beltsync.sim.codegen.kernel_modules`, the same modules the
-    compiled cache's fingerprint covers), before its kernels are compiled."""
+    compiled cache's fingerprint covers), and the callables a type holds in its
+    ``functions`` (python_function's), before its kernels are compiled."""
     from beltsync.sim.codegen import kernel_modules
     for name in sorted(kernel_modules(kinds)):
         register_helpers(importlib.import_module(name))
+    for kind in kinds:          # functions a type calls that are no module's helpers
+        for function in getattr(kind, "functions", {}).values():
+            if id(function) not in _REGISTERED_FUNCTIONS:
+                from numba.extending import register_jitable
+                register_jitable(function)
+                _REGISTERED_FUNCTIONS[id(function)] = function      # kept alive
 
 
 def kernel_of(qualified: str, which: str):
@@ -61,7 +69,15 @@ def kernel_of(qualified: str, which: str):
     for part in class_name.split("."):
         kind = getattr(kind, part)
     prepare([kind])
-    return kernel(getattr(kind, which))
+    return kernel(kernel_function(kind, which))
+
+
+def kernel_function(kind, which: str):
+    """The function of block type `kind` that the fast path compiles for ``which``
+    (``output``, ``update``, ``hold``): its ``<which>_kernel`` if it has one (a form
+    for numba of a function whose Python form does more, as python_function's), else
+    the function itself."""
+    return getattr(kind, f"{which}_kernel", None) or getattr(kind, which)
 
 
 def kernel(function):

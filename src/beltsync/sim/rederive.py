@@ -50,7 +50,7 @@ __all__ = ["CaseDeriver", "DerivedCase", "NeedsResolution", "StructureChanged",
            "names_in", "rules_for"]
 
 #: Parameter domains whose values are text (as ``resolve.TEXT_DOMAINS``).
-_TEXT_DOMAINS = ("choice", "text", "file")
+_TEXT_DOMAINS = ("choice", "text", "file", "callable")
 
 
 class NeedsResolution(Exception):

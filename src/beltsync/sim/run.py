@@ -73,7 +73,14 @@ def simulate(model, *, engine: str = "auto", inputs=None,
         if is_fixed_step(method) and not callable(inputs):
             runner = compiled_runner(model, step, method, progress)
         if runner is not None:
-            return runner.run(method, step, stop_time, _input_vector(inputs, layout))
+            try:
+                return runner.run(method, step, stop_time, _input_vector(inputs, layout))
+            except Exception:
+                # a user's callable (python_function) that fails raises inside the
+                # compiled loop, where nothing says which block or when: the same run
+                # on the python engine stops there with one line naming both
+                if not _calls_python(layout):
+                    raise
         engine = "python"
     if engine not in ("python", "reference"):
         raise SimulationError(f"unknown engine {engine!r}; expected auto, compiled, "
@@ -102,6 +109,14 @@ def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
         return run_engine(rules, layout, PythonEngine(layout), method, step, end, inputs,
                           rtol=settings.rtol, atol=settings.atol, functions=functions)
 
+    if _calls_python(layout):
+        from beltsync.sim.compiled import fast_path_refusal
+        reason = fast_path_refusal(layout)
+        if reason is not None:
+            if progress is not None:
+                progress(f"running on the python engine: {reason}")
+            return python_run(stop_time)
+
     choice, budget = auto.choose(model, layout, method, step, stop_time,
                                  lambda n: python_run(min(stop_time, n * step)))
     if choice != "python":
@@ -119,6 +134,11 @@ def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
         if progress is not None:
             progress(f"the python engine passed {budget:.0f} s: compiling instead")
         return None
+
+
+def _calls_python(layout) -> bool:
+    """Whether a block of `layout` calls a user's Python callables (python_function)."""
+    return any(hasattr(leaf.block.type, "fast_path_refusal") for leaf in layout.flat.leaves)
 
 
 def _settings(model, solver, step, stop_time) -> tuple:
