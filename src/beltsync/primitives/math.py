@@ -28,7 +28,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
-    "Saturation", "Gain", "Sum", "Product", "Derivative", "Integrator",
+    "Saturation", "Gain", "Bias", "Sum", "Product", "Derivative", "Integrator",
 ]
 
 
@@ -254,6 +254,25 @@ class Gain(Primitive):
             for column in range(columns):
                 acc += K[row * columns + column] * u[column]
             y[row] = acc
+
+
+# -- bias ----------------------------------------------------------------------------
+@register
+class Bias(Elementwise):
+    """Add a bias: y = u + bias (Simulink's Bias). Linear: D = I."""
+
+    type_name = "bias"
+    inputs = (Signal("u", description="input"),)
+    outputs = (Signal("y", description="u + bias", feedthrough=("u",)),)
+    params = (BroadcastParameter("bias", 0.0, description="offset added (unit of u)",
+                                 shape=("*",)), _SIZE)
+    _VALUES = ("bias",)
+
+    @staticmethod
+    def output(t, x, u, p, y):
+        """y = u + bias, shape (n,)."""
+        for i in range(y.size):
+            y[i] = u[i] + element(p.bias, i)
 
 
 # -- sum and product -----------------------------------------------------------------

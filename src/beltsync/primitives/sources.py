@@ -20,7 +20,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register, sam
 from beltsync.primitives.math import BroadcastParameter, Elementwise, element, sized
 
 __all__ = [
-    "mix64", "uniform_unit", "uniform_unit_into", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
+    "mix64", "uniform_unit", "uniform_unit_into", "uniform_element", "Constant", "Step", "Ramp", "Clock", "UniformNoise",
     "ZeroOrderHold",
 ]
 
@@ -175,6 +175,28 @@ def uniform_unit_into(seed: int, k: int, out: np.ndarray) -> None:
     out[:] = uniform_unit(seed, out.size, k)
 
 
+_MASK = (1 << 64) - 1
+
+
+def _mix_int(z: int) -> int:
+    """:func:`mix64` on a Python int (exact: Python ints do not wrap, so mask)."""
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK
+    return z ^ (z >> 31)
+
+
+def uniform_element(seed: int, i: int, k: int) -> float:
+    """Sample `k` of element `i` of the uniform stream `seed`, in [0, 1): the value
+    ``uniform_unit(seed, n, k)[i]`` for any n > i, one number at a time (for kernels
+    that need several numbers per element, as the Gaussian sources). Compiled, numba's
+    implementation from :func:`numba_overloads` (uint64 scalars) runs instead."""
+    golden = 0x9E3779B97F4A7C15
+    h = _mix_int((int(seed) + golden) & _MASK)
+    h = _mix_int((h + (int(i) + 1) * golden) & _MASK)
+    h = _mix_int((h + (int(k) + 1) * golden) & _MASK)
+    return float(h >> 11) * _UNIT
+
+
 def numba_overloads() -> set:
     """Register numba's implementation of :func:`uniform_unit_into`; returns the names
     of the functions so implemented (``beltsync.sim.compiled`` calls this before
@@ -196,7 +218,16 @@ def numba_overloads() -> set:
                 h = mix(mix(first + np.uint64(i + 1) * _GOLDEN) + step)
                 out[i] = np.float64(h >> _MANTISSA_SHIFT) * _UNIT
         return implementation
-    return {"uniform_unit_into"}
+
+    @overload(uniform_element)
+    def _uniform_element(seed, i, k):
+        def implementation(seed, i, k):
+            h = mix(np.uint64(seed) + _GOLDEN)
+            h = mix(h + np.uint64(i + 1) * _GOLDEN)
+            h = mix(h + np.uint64(k + 1) * _GOLDEN)
+            return np.float64(h >> _MANTISSA_SHIFT) * _UNIT
+        return implementation
+    return {"uniform_unit_into", "uniform_element", "_mix_int"}
 
 
 @register
