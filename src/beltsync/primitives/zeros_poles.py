@@ -21,9 +21,9 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Signal, register
-from beltsync.primitives.discrete import (SAMPLING_DERIVED, SAMPLING_PARAMS,
-                                          DiscreteTransferFunction, Sampled, is_hit,
-                                          keep_held, sampling)
+from beltsync.primitives.discrete import DiscreteTransferFunction, feeding_through
+from beltsync.primitives.sampled import (SAMPLING_DERIVED, SAMPLING_PARAMS,
+                                         SampledElementwise, sampling)
 from beltsync.primitives.linear import TransferFunction, controllable_canonical
 from beltsync.primitives.math import BroadcastParameter, sized
 
@@ -140,6 +140,10 @@ class DiscreteZeroPole(DiscreteTransferFunction):
         return {**sampling(p), "b": _frozen(b / den[0]), "a": _frozen(den / den[0])}
 
     @classmethod
+    def output_signals(cls, p):
+        return (feeding_through(cls.outputs[0], p.b[0] != 0.0),)
+
+    @classmethod
     def held_signals(cls, p):
         order = p.b.size - 1
         w = (sized(cls.held_states[0], order),) if order else ()
@@ -147,12 +151,13 @@ class DiscreteZeroPole(DiscreteTransferFunction):
 
 
 @register
-class DiscreteFilter(Sampled):
+class DiscreteFilter(SampledElementwise):
     """Discrete filter of each element, in powers of z^-1 (Simulink's Discrete Filter):
     Y(z) = (b0 + b1 z^-1 + ...) / (a0 + a1 z^-1 + ...) U(z); FIR with ``den: [1]``.
 
     Per element the difference equation of ``scipy.signal.lfilter``, transposed direct
-    form II, starting at rest; the output holds y_k between hits.
+    form II, starting at rest; the output holds y_k between hits and feeds through the
+    input at a hit when ``b0 != 0``.
     """
 
     type_name = "discrete_filter"
@@ -183,6 +188,10 @@ class DiscreteFilter(Sampled):
                 "order": n - 1}
 
     @classmethod
+    def output_signals(cls, p):
+        return (feeding_through(sized(cls.outputs[0], p.size), p.num[0] != 0.0),)
+
+    @classmethod
     def held_signals(cls, p):
         w = (Signal("w", p.order * p.size, description="transposed direct form II "
                     "states, order per element"),) if p.order else ()
@@ -191,9 +200,6 @@ class DiscreteFilter(Sampled):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[w (order per element), y_k] after hit k, shape ((order + 1) n,)."""
-        if not is_hit(t, p):
-            keep_held(x, 0, xh)
-            return
         n, order = u.size, p.order
         for i in range(n):
             base = i * order
@@ -203,10 +209,3 @@ class DiscreteFilter(Sampled):
                 later = x[base + j + 1] if j + 1 < order else 0.0
                 xh[base + j] = p.b[j + 1] * u[i] - p.a[j + 1] * yk + later
             xh[order * n + i] = yk
-
-    @staticmethod
-    def output(t, x, u, p, y):
-        """y = y_k, shape (n,)."""
-        start = p.order * y.size
-        for i in range(y.size):
-            y[i] = x[start + i]
