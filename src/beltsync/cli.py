@@ -44,6 +44,10 @@ class _Parser(argparse.ArgumentParser):
 
 def _cmd_blocks(args) -> int:
     from beltsync.api import block_types
+    if args.markdown:
+        from beltsync.api.catalog import block_reference
+        print(block_reference())
+        return 0
     described = block_types()
     if args.json:
         print(json.dumps(described, indent=2))
@@ -249,7 +253,10 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     blocks = sub.add_parser("blocks", help="list every block type")
-    blocks.add_argument("--json", action="store_true", help="print JSON")
+    shown = blocks.add_mutually_exclusive_group()
+    shown.add_argument("--json", action="store_true", help="print JSON")
+    shown.add_argument("--markdown", action="store_true",
+                       help="print the block reference as Markdown (docs/blocks.md)")
     blocks.set_defaults(run=_cmd_blocks)
 
     from beltsync.diagram.scopes import add_model_arguments

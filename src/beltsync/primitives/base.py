@@ -186,6 +186,28 @@ class Primitive:
         """``(A, B, C, D)`` for linear block types; ``None`` for nonlinear ones."""
         return None
 
+    @classmethod
+    def jacobian(cls, t, x, u, p):
+        """``(A, B, C, D)``: the exact derivatives of ``update`` (continuous states
+        only) and ``output`` with respect to ``x`` and ``u`` at the point ``(t, x, u)``;
+        ``None`` (the default) where a block type gives none, and then
+        :meth:`Block.jacobian` takes forward differences (python-control's
+        ``linearize`` step). Shapes ``(n_continuous, n_continuous)``,
+        ``(n_continuous, n_inputs)``, ``(n_outputs, n_continuous)``,
+        ``(n_outputs, n_inputs)``."""
+        return None
+
+    @classmethod
+    def linearization(cls) -> str:
+        """How the type is linearized: ``"linear"`` (its matrices), ``"jacobian"`` (an
+        exact Jacobian at the operating point) or ``"differences"`` (forward
+        differences of its functions)."""
+        if cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__:
+            return "linear"
+        if cls.jacobian.__func__ is not Primitive.jacobian.__func__:
+            return "jacobian"
+        return "differences"
+
     # -- the maths (pure) ---------------------------------------------------------
     @staticmethod
     def update(t, x, u, p, dx):
@@ -227,6 +249,7 @@ class Primitive:
             "summary": cls.summary(),
             "equations": cls.equations,
             "linear": cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__,
+            "linearization": cls.linearization(),
             "inputs": sigs(cls.input_signals, cls.inputs),
             "outputs": sigs(cls.output_signals, cls.outputs),
             "states": sigs(cls.state_signals, cls.states)
@@ -358,6 +381,37 @@ class Block:
         """New held-state values at the sample hit at time `t`, shape ``(n_held,)``."""
         x, u = self._check(x, u)
         return call_into(self.type.hold, self.params, t, x, u, self.n_held)
+
+    def jacobian(self, t: float, x, u, eps: float = 1e-6) -> tuple:
+        """``(A, B, C, D)`` of the block at ``(t, x, u)`` over its continuous states:
+        the type's exact :meth:`Primitive.jacobian`, its matrices if it is linear, else
+        forward differences of step `eps` (as ``control.linearize``)."""
+        x, u = self._check(x, u)
+        nc = self.n_continuous
+        exact = self.type.jacobian(t, x, u, self.params)
+        if exact is None and self.type.linear_matrices(self.params) is not None:
+            A, B, C, D = (np.atleast_2d(np.asarray(m, float))
+                          for m in self.type.linear_matrices(self.params))
+            exact = (A.reshape(self.n_states, self.n_states)[:nc, :nc],
+                     B.reshape(self.n_states, self.n_inputs)[:nc],
+                     C.reshape(self.n_outputs, self.n_states)[:, :nc],
+                     D.reshape(self.n_outputs, self.n_inputs))
+        if exact is not None:
+            return tuple(np.asarray(m, float) for m in exact)
+        dx0, y0 = self.update(t, x, u)[:nc], self.output(t, x, u)
+        A, C = np.zeros((nc, nc)), np.zeros((self.n_outputs, nc))
+        B, D = np.zeros((nc, self.n_inputs)), np.zeros((self.n_outputs, self.n_inputs))
+        for j in range(nc):
+            shifted = x.copy()
+            shifted[j] += eps
+            A[:, j] = (self.update(t, shifted, u)[:nc] - dx0) / eps
+            C[:, j] = (self.output(t, shifted, u) - y0) / eps
+        for j in range(self.n_inputs):
+            shifted = u.copy()
+            shifted[j] += eps
+            B[:, j] = (self.update(t, x, shifted)[:nc] - dx0) / eps
+            D[:, j] = (self.output(t, x, shifted) - y0) / eps
+        return A, B, C, D
 
     def feedthrough_pairs(self) -> list[tuple[str, str]]:
         """``(output, input)`` pairs with a direct path from input to output."""
