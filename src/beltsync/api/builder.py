@@ -11,6 +11,7 @@ from pathlib import Path
 import yaml
 
 from beltsync.primitives.callables import callable_name
+from beltsync.primitives.lti import lti_params
 
 __all__ = ["Diagram"]
 
@@ -77,7 +78,11 @@ class Diagram:
 
     def add(self, name: str, type: str, **params) -> "Diagram":
         """Add a block of `type` (a primitive, or a composite on the library path)
-        with its parameters (numbers, lists, arrays or expressions)."""
+        with its parameters (numbers, lists, arrays or expressions; callables for a
+        ``python_function``; ``system=`` a python-control LTI object for an ``lti``,
+        written as its state-space data)."""
+        if type == "lti" and "system" in params:
+            params = {**lti_params(params.pop("system")), **params}
         self.blocks[name] = {"type": type, **params}
         return self
 
