@@ -121,3 +121,29 @@ def test_a_block_file_may_not_have_run_settings(tmp_path):
     with pytest.raises(DiagramError, match="unknown key 'solver'"):
         load_spec(path, kind="block")
     assert list(validator("block").iter_errors(load_yaml(path)))
+
+
+def test_a_primitive_takes_only_its_parameters_in_the_schema(tmp_path):
+    """Each built-in block type's entry: its parameter names pass, a misspelt one fails
+    (as the loader refuses it); a composite's type is not constrained."""
+    body = ("diagram: d\nblocks:\n  wave: {type: sine_wave, %s: 2.0}\n"
+            "log: [wave.y]\n")
+    good, bad = tmp_path / "good.yaml", tmp_path / "bad.yaml"
+    good.write_text(body % "amplitude")
+    bad.write_text(body % "amplitdue")
+    load_model(good)
+    assert not list(validator("diagram").iter_errors(load_yaml(good)))
+    with pytest.raises(DiagramError, match="unknown parameter 'amplitdue'"):
+        load_model(bad)
+    errors = list(validator("diagram").iter_errors(load_yaml(bad)))
+    assert any("amplitdue" in error.message for error in errors)
+    composite = {"diagram": "d", "blocks": {"m": {"type": "my_composite", "anything": 1}}}
+    assert not list(validator("diagram").iter_errors(composite))
+
+
+def test_every_built_in_type_has_an_entry():
+    from beltsync.diagram.schema import block_type_entries
+    from beltsync.primitives.base import block_types
+    named = {e["if"]["properties"]["type"]["const"] for e in block_type_entries()}
+    assert named == {n for n, k in block_types().items()
+                     if k.__module__.startswith("beltsync.")}

@@ -4,8 +4,12 @@ Built from the definitions the loader checks files with: the keys of each sectio
 (:data:`~beltsync.diagram.spec.DIAGRAM_KEYS` and friends), the patterns of names and
 signal references (:data:`~beltsync.diagram.spec.NAME_PATTERN`,
 :data:`~beltsync.diagram.spec.REFERENCE_PATTERN`), the reserved names and the limits of
-:mod:`beltsync.diagram.limits`. It describes the *shape* of a file; what needs the block
-types (does the port exist, does the size fit) is checked by the loader only.
+:mod:`beltsync.diagram.limits`, and one entry per built-in block type
+(:func:`block_type_entries`: the parameter names it takes, each described with its unit
+and domain, so an editor completes and explains them and flags a misspelt one). It
+describes the *shape* of a file; what needs more than a parameter's name (does the
+port exist, does the size fit, is the value in its domain) is checked by the loader
+only.
 
 An editor with the YAML language server validates a file that starts with::
 
@@ -23,7 +27,7 @@ from beltsync.diagram.spec import (BLOCK_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PAT
                                    LOOP_KEYS, NAME_PATTERN, REFERENCE_PATTERN, RESERVED,
                                    SOLVER_KEYS, STOP_KEYS)
 
-__all__ = ["json_schema", "KINDS"]
+__all__ = ["json_schema", "KINDS", "block_type_entries"]
 
 KINDS = ("diagram", "block")
 
@@ -59,6 +63,31 @@ def _mapping(values: dict, names: dict | None = None, **extra) -> dict:
     return out
 
 
+def block_type_entries() -> list:
+    """One ``if``/``then`` entry per built-in block type (those of beltsync itself, not
+    of installed block libraries, so the shipped files do not depend on what is
+    installed): a block whose ``type`` is the type's name takes only its parameters
+    (and ``type``, ``description``), each described by its unit, domain and text."""
+    from beltsync.primitives.base import block_types
+    entries = []
+    for name, kind in block_types().items():
+        if not kind.__module__.startswith("beltsync."):
+            continue
+        properties = {}
+        for par in kind.params:
+            described = f"{par.description} ({par.unit}; {par.domain})"
+            if par.choices:
+                described += ": " + ", ".join(par.choices)
+            properties[par.name] = {"allOf": [_VALUE], "description": described}
+        entries.append({
+            "if": {"properties": {"type": {"const": name}}, "required": ["type"]},
+            "then": {"description": kind.summary(), "properties": properties,
+                     "propertyNames": {"enum": ["type", "description",
+                                                *(p.name for p in kind.params)]}},
+        })
+    return entries
+
+
 def _definitions() -> dict:
     non_reserved = {"allOf": [{"$ref": "#/$defs/name"}, {"not": {"enum": list(RESERVED)}}]}
     block_body = {
@@ -68,6 +97,7 @@ def _definitions() -> dict:
                        "description": {"$ref": "#/$defs/text"}},
         "additionalProperties": _VALUE,
         "propertyNames": {"$ref": "#/$defs/name"},
+        "allOf": block_type_entries(),
     }
     wire = {"oneOf": [
         {"$ref": "#/$defs/wire_text"},
