@@ -186,3 +186,25 @@ def test_sources_in_a_diagram_are_their_definitions(source_runs):
     gauss = np.array([[1.0 + 2.0 * standard_normal(11, i, j) for i in (0, 1)] for j in k])
     # compiled: numba's log, sqrt and cos against the C library's, within a few ulps
     np.testing.assert_allclose(r["gauss.y"], gauss, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("block, expected", [
+    ("{type: repeating_sequence, timepts: [0.0, 1.0], values: [0.0, 1.0, 2.0]}",
+     "blocks.seq.values: block 'seq' (repeating_sequence): parameter 'values' has 3 rows"),
+    ("{type: repeating_sequence, timepts: [0.0, 1.0], values: [[[1.0]]]}",
+     "expected a list of numbers or a list of rows, got shape (1, 1, 1)"),
+    ("{type: selector, indices: [0, 5], input_size: 3}",
+     "index 5 is outside 0 .. 2"),
+], ids=["sequence rows", "sequence shape", "selector index"])
+def test_a_table_of_the_wrong_shape_is_one_line_exit_2(tmp_path, block, expected):
+    from cli_run import run_cli
+    path = tmp_path / "bad.yaml"
+    source = "" if "selector" not in block else \
+        "  src: {type: constant, value: [1.0, 2.0, 3.0]}\n"
+    wire = "wires:\n  - src.y -> seq.u\n" if source else ""
+    path.write_text(f"diagram: bad\nblocks:\n{source}  seq: {block}\n{wire}"
+                    "solver: {method: ode4, step: 0.01, stop_time: 0.1}\nlog: [seq.y]\n")
+    status, out, err = run_cli("simulate", path, "--out", tmp_path / "out")
+    assert status == 2 and out == "" and err.count("\n") == 1
+    assert expected in err and str(path) in err
+    assert not (tmp_path / "out").exists()           # nothing written
