@@ -62,6 +62,7 @@ def library(tmp_path, monkeypatch):
     install(tmp_path, "beltsync_test_library", "testlib = beltsync_test_blocks",
             "beltsync_test_blocks", LIBRARY.format(name="library_integrator"))
     monkeypatch.syspath_prepend(str(tmp_path))
+    registry.load_libraries(rescan=True)
     yield tmp_path
     registry.unregister("library_integrator")
     registry._LOADED.pop("testlib", None)
@@ -119,6 +120,7 @@ def test_a_library_given_as_a_callable(tmp_path, monkeypatch):
             "beltsync_test_call", source)
     monkeypatch.syspath_prepend(str(tmp_path))
     try:
+        registry.load_libraries(rescan=True)
         assert "callable_integrator" in registry.block_types()
     finally:
         registry.unregister("callable_integrator")
@@ -138,6 +140,7 @@ def test_a_broken_library_is_one_line_exit_2(tmp_path, monkeypatch, entry, sourc
     install(tmp_path, "beltsync_test_broken", entry, module, source or "")
     monkeypatch.syspath_prepend(str(tmp_path))
     name = entry.split(" =")[0]
+    monkeypatch.setattr(registry, "_SCANNED", False)    # as a new process: list again
     try:
         for _ in range(2):              # and again: never silently missing afterwards
             status, out, err = run_cli("blocks")
@@ -145,7 +148,7 @@ def test_a_broken_library_is_one_line_exit_2(tmp_path, monkeypatch, entry, sourc
             assert err.count("\n") == 1 and expected in err
             assert f"block library {name!r}" in err
     finally:
-        registry._FAILED.pop(name, None)
+        registry._FAILED.pop(name, None)     # and _SCANNED back to True (monkeypatch)
         if module:
             sys.modules.pop(module, None)
 

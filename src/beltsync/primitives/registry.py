@@ -46,6 +46,7 @@ ENTRY_POINT_GROUP = "beltsync.blocks"
 _REGISTRY: dict = {}
 _LOADED: dict = {}          # entry point name -> its value, once loaded
 _FAILED: dict = {}          # entry point name -> the one line of its failure
+_SCANNED = False            # whether the installed distributions were listed
 
 
 class LibraryError(BeltsyncError):
@@ -98,9 +99,14 @@ def _entry_points():
     return importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
 
 
-def load_libraries() -> list[str]:
+def load_libraries(rescan: bool = False) -> list[str]:
     """Load every installed block library not yet loaded (entry point group
     :data:`ENTRY_POINT_GROUP`); returns the names of the entry points loaded now.
+
+    The installed distributions are listed once per process (listing them reads
+    every distribution's metadata: milliseconds, too slow for each block a diagram
+    makes); `rescan` lists them again, for a library installed while the process
+    runs.
 
     Raises
     ------
@@ -108,6 +114,10 @@ def load_libraries() -> list[str]:
         If an entry point cannot be imported, its callable raises or returns something
         other than block types, or a name is taken (one line naming the entry point).
     """
+    global _SCANNED
+    if _SCANNED and not rescan and not _FAILED:
+        return []
+    _SCANNED = True
     done = []
     for point in sorted(_entry_points(), key=lambda e: e.name):
         if point.name in _LOADED:
