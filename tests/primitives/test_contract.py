@@ -71,6 +71,8 @@ NEEDED = {
     "logical_operator": {"operator": "xor", "inputs": 3, "size": 2},
     "polynomial": {"coefficients": [1.0, -2.0, 0.5], "size": 2},
     "limited_integrator": {"lower": -0.1, "upper": 0.2, "size": 2},
+    "transport_delay": {"delay": 0.1, "size": 2, "sample_time": 0.05},
+    "variable_transport_delay": {"max_delay": 0.2, "sample_time": 0.05},
     "from_data": {"timepts": [0.0, 0.2, 0.4], "values": [[1.0, 0.0], [2.0, 1.0],
                                                          [0.0, 3.0]]},
 }

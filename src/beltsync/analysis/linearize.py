@@ -4,7 +4,9 @@ The reference path (:func:`beltsync.diagram.build.build_system`, the nested
 python-control interconnect) is linearized about an operating point found with
 ``control.find_operating_point`` from the diagram's initial state with zero inputs.
 Which signals are the inputs and outputs is the diagram's declaration (``inputs:``,
-``outputs:``); nothing here knows a block type.
+``outputs:``); nothing here knows a block type. A block type may give the system a
+linear analysis sees in its place (``analysis_matrices``: a transport delay's Pade
+approximation; ``Block.analysis_system``), with states of its own.
 
 A diagram that marks algebraic loops (``algebraic_loops:``) is linearized through the
 flat interconnection of :mod:`beltsync.sim.loop_systems` instead (each cluster of loop
@@ -97,13 +99,18 @@ def _system(model: Model, system):
     return system
 
 
-def initial_state(model: Model) -> np.ndarray:
-    """The diagram's initial state in the state order of :func:`build_system`.
+def initial_state(model: Model, approximated: bool | None = None) -> np.ndarray:
+    """The diagram's initial state in the state order of :func:`analysis_system`.
 
     Parameters
     ----------
     model : Model
         A resolved diagram.
+    approximated : bool, optional
+        Whether blocks that a linear analysis sees through an approximation (a
+        transport delay's Pade approximation, ``Block.analysis_system``) count with
+        its states; by default they do unless the diagram marks algebraic loops (whose
+        flat system keeps every block's own states).
 
     Returns
     -------
@@ -111,10 +118,14 @@ def initial_state(model: Model) -> np.ndarray:
         Each block's ``[continuous, held]`` initial values, blocks in file order,
         composites expanded in place (as ``control.interconnect`` orders them).
     """
+    if approximated is None:
+        approximated = not getattr(model, "algebraic_loops", ())
     parts = []
     for node in model.nodes.values():
         if node.is_composite:
-            parts.append(initial_state(node.model))
+            parts.append(initial_state(node.model, approximated))
+        elif approximated:
+            parts.append(node.block.analysis_initial_state())
         else:
             parts.append(node.block.initial_state())
     return np.concatenate(parts) if parts else np.zeros(0)

@@ -48,6 +48,8 @@ def block_reference(builtin_only: bool = False) -> str:
     how = {"linear": "exact (its matrices)",
            "jacobian": "exact Jacobian from `Block.jacobian`; in a diagram's "
                        "linearization, forward differences of its functions",
+           "approximation": "as the linear system of its `analysis_matrices` (a "
+                            "delay: its Pade approximation)",
            "differences": "forward differences of its functions (python-control's "
                           "linearize, step 1e-6)"}
     lines = [f"{len(kinds)} block types.", ""]

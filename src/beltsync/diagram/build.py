@@ -48,7 +48,7 @@ def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSyst
         if node.is_composite:
             systems.append(build_system(node.model, name=node_name))
         else:
-            systems.append(node.block.system())
+            systems.append(node.block.analysis_system())
     connections = []
     for c in model.connections:
         target = model.nodes[c.target]

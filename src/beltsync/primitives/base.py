@@ -200,12 +200,16 @@ class Primitive:
     @classmethod
     def linearization(cls) -> str:
         """How the type is linearized: ``"linear"`` (its matrices), ``"jacobian"`` (an
-        exact Jacobian at the operating point) or ``"differences"`` (forward
-        differences of its functions)."""
+        exact Jacobian at the operating point), ``"approximation"`` (a linear system
+        of its own in a linear analysis, ``analysis_matrices(p)``: a delay's Pade
+        approximation) or ``"differences"`` (forward differences of its
+        functions)."""
         if cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__:
             return "linear"
         if cls.jacobian.__func__ is not Primitive.jacobian.__func__:
             return "jacobian"
+        if hasattr(cls, "analysis_matrices"):
+            return "approximation"
         return "differences"
 
     # -- the maths (pure) ---------------------------------------------------------
@@ -412,6 +416,26 @@ class Block:
             B[:, j] = (self.update(t, x, shifted)[:nc] - dx0) / eps
             D[:, j] = (self.output(t, x, shifted) - y0) / eps
         return A, B, C, D
+
+    def analysis_system(self, name: str | None = None) -> ct.InputOutputSystem:
+        """The block as a linear analysis sees it: the type's ``analysis_matrices(p)``
+        (a delay's Pade approximation) as a state-space system if it has them, else
+        :meth:`system`."""
+        matrices = getattr(self.type, "analysis_matrices", None)
+        if matrices is None:
+            return self.system(name)
+        A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in matrices(self.params))
+        states = [f"approximation[{i}]" for i in range(A.shape[0])]
+        return ct.ss(A, B, C, D, inputs=self.labels("inputs"),
+                     outputs=self.labels("outputs"), states=states,
+                     name=name or self.name)
+
+    def analysis_initial_state(self) -> np.ndarray:
+        """The initial state of :meth:`analysis_system` (zeros for an approximation)."""
+        matrices = getattr(self.type, "analysis_matrices", None)
+        if matrices is None:
+            return self.initial_state()
+        return np.zeros(np.atleast_2d(matrices(self.params)[0]).shape[0])
 
     def feedthrough_pairs(self) -> list[tuple[str, str]]:
         """``(output, input)`` pairs with a direct path from input to output."""
