@@ -53,8 +53,8 @@ class _Parser(argparse.ArgumentParser):
 #: ``beltsync.cli.options`` only, so building the parser is cheap; what a command
 #: needs is imported when it runs.
 COMMAND_MODULES: tuple[str, ...] = tuple(f"beltsync.cli.{name}" for name in (
-    "blocks", "check", "draw", "simulate", "step", "bode", "reproduce", "report", "bench",
-    "schema", "sweep", "compile", "capture"))
+    "blocks", "check", "draw", "view", "serve", "simulate", "step", "bode", "reproduce",
+    "report", "bench", "schema", "sweep", "compile", "capture", "tune"))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -126,8 +126,10 @@ def _run(args, caught: _Warnings) -> int:
         # a file that cannot be written (--out into a file, a full disk): one line
         sys.stderr.write(f"beltsync: {one_line(str(error))}\n")
         return EXIT_INPUT
-    except KeyboardInterrupt:
-        sys.stderr.write("beltsync: interrupted\n")
+    except KeyboardInterrupt as error:
+        # a sweep says what it kept on disk (beltsync.sweep.SweepInterrupted)
+        said = one_line(str(error)) if str(error) else ""
+        sys.stderr.write(f"beltsync: interrupted{': ' + said if said else ''}\n")
         return 130
     except Exception as error:   # noqa: BLE001 - a bug: one line, never a traceback
         sys.stderr.write(_internal_error(error, caught))

@@ -10,14 +10,15 @@ from pathlib import Path
 from beltsync import api
 from beltsync.errors import BeltsyncError
 
-__all__ = ["add_model_arguments", "parse_set_options", "load_model", "positive",
+__all__ = ["add_model_arguments", "add_allow_path", "parse_set_options", "load_model", "positive",
            "out_dir", "tell", "print_summary"]
 
 
 def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
     """The command-line options that name a diagram, for every command that loads one:
     ``file`` (a path or a packaged diagram's name, `names` giving examples), ``--set``
-    (read by :func:`parse_set_options`), ``--library`` and ``--allow-python``."""
+    (read by :func:`parse_set_options`), ``--library``, ``--allow-path`` and
+    ``--allow-python``."""
     parser.add_argument("file", help=f"a diagram YAML file, or a packaged diagram's name "
                         f"({names})")
     parser.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
@@ -27,6 +28,15 @@ def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
     parser.add_argument("--allow-python", action="store_true",
                         help="let the diagram name Python functions to import and run "
                         "(python_function's module:function); refused otherwise")
+    add_allow_path(parser)
+
+
+def add_allow_path(parser) -> None:
+    """``--allow-path DIR``: a folder data files may be in besides the folder of the
+    file naming them (repeatable)."""
+    parser.add_argument("--allow-path", action="append", default=[], metavar="DIR",
+                        help="a folder the diagram's data files (from_data) may be read "
+                        "from besides the diagram's own folder (repeatable)")
 
 
 def parse_set_options(pairs) -> dict:
@@ -49,9 +59,9 @@ def parse_set_options(pairs) -> dict:
 
 def load_model(args):
     """The diagram named on the command line, with its ``--set``, ``--library`` and
-    ``--allow-python`` (a :class:`beltsync.Model`)."""
+    ``--allow-path`` and ``--allow-python`` (a :class:`beltsync.Model`)."""
     return api.load(args.file, set=parse_set_options(args.set), library=args.library,
-                    allow_python=args.allow_python)
+                    allow_paths=args.allow_path, allow_python=args.allow_python)
 
 
 def positive(text: str, option: str) -> float:

@@ -50,7 +50,6 @@ from collections import namedtuple
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-import control as ct
 import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
@@ -417,13 +416,14 @@ class Block:
             D[:, j] = (self.output(t, x, shifted) - y0) / eps
         return A, B, C, D
 
-    def analysis_system(self, name: str | None = None) -> ct.InputOutputSystem:
+    def analysis_system(self, name: str | None = None):
         """The block as a linear analysis sees it: the type's ``analysis_matrices(p)``
         (a delay's Pade approximation) as a state-space system if it has them, else
         :meth:`system`."""
         matrices = getattr(self.type, "analysis_matrices", None)
         if matrices is None:
             return self.system(name)
+        import control as ct    # python-control: when a system is asked for, not at load
         A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in matrices(self.params))
         states = [f"approximation[{i}]" for i in range(A.shape[0])]
         return ct.ss(A, B, C, D, inputs=self.labels("inputs"),
@@ -441,14 +441,19 @@ class Block:
         """``(output, input)`` pairs with a direct path from input to output."""
         return [(s.name, i) for s in self.outputs for i in s.feedthrough]
 
-    def system(self, name: str | None = None) -> ct.InputOutputSystem:
+    def system(self, name: str | None = None):
         """The block as a python-control system with the block's signal names.
 
         Linear block types give a ``StateSpace`` system, the others a
         ``NonlinearIOSystem``. Parameters are baked in; held states have zero
         derivative (the simulator updates them at sample hits). `name` replaces the
         block's name as the system's name.
+
+        Returns
+        -------
+        control.StateSpace or control.NonlinearIOSystem
         """
+        import control as ct    # python-control: when a system is asked for, not at load
         names = dict(inputs=self.labels("inputs"), outputs=self.labels("outputs"),
                      name=name or self.name)
         if self.n_states:

@@ -19,7 +19,7 @@ import inspect
 
 import numpy as np
 
-__all__ = ["kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
+__all__ = ["heal_cache", "set_cache_notice", "kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
            "FastCall", "type_key"]
 
 _REGISTERED: set = set()
@@ -216,3 +216,89 @@ class FastCall:
             entry = self.dispatcher
         self._entries[key] = entry
         return result
+
+
+def set_cache_notice(module, notify) -> None:
+    """Say a healed cache entry of `module` through `notify` (a function of one line of
+    text; None: as a RuntimeWarning)."""
+    module.__dict__["_beltsync_notice"] = notify
+
+
+def heal_cache(module) -> None:
+    """Make numba's disk cache of every function of the generated `module` heal.
+
+    numba loads a function's machine code from its cache entry (an index ``.nbi`` and
+    data ``.nbc`` files in ``__pycache__``) at the first call of a signature; an entry
+    that cannot be read (truncated by a killed process or a full disk, damaged on disk)
+    raised there on every later run (``UnpicklingError``, ``EOFError``). Wrapped, such
+    a load discards the function's entry files, says so in one line (the module's
+    notice, :func:`set_cache_notice`) and counts as a miss: numba compiles the function
+    again and writes a new entry, as it writes every entry, to a temporary file
+    renamed into place (so a killed compile leaves no half-written entry and processes
+    sharing the folder never read one); a save that fails leaves the function compiled
+    in memory only. Functions without a disk cache are left alone."""
+    for function in list(module.__dict__.values()):
+        cache = getattr(function, "_cache", None)
+        files = getattr(cache, "_cache_file", None)
+        if files is None or getattr(cache, "_beltsync_healing", False):
+            continue
+        cache.load_overload = _healing_load(cache, files, module,
+                                            getattr(function, "__name__", "?"))
+        cache.save_overload = _tolerant_save(cache)
+        cache._beltsync_healing = True
+
+
+def _healing_load(cache, files, module, name):
+    load = cache.load_overload
+
+    def load_overload(sig, target_context):
+        try:
+            return load(sig, target_context)
+        except Exception as error:  # noqa: BLE001 - any unreadable entry is a miss
+            _discard(files)
+            if module.__dict__.get("_beltsync_healed"):
+                return None                 # said once per module
+            module.__dict__["_beltsync_healed"] = True
+            line = (f"the compile cache of this diagram structure in "
+                    f"{getattr(files, '_cache_path', 'the cache folder')} "
+                    f"could not be read ({type(error).__name__} in {name}): its entries "
+                    "are discarded and compiled again")
+            notify = module.__dict__.get("_beltsync_notice")
+            if notify is not None:
+                notify(line)
+            else:
+                import warnings
+                warnings.warn(line, RuntimeWarning, stacklevel=2)
+            return None
+    return load_overload
+
+
+def _tolerant_save(cache):
+    """numba's save of a compiled function, whose failure (a damaged index it could not
+    remove, a folder that became read-only) leaves the function compiled in memory, not
+    cached, instead of failing the run."""
+    save = cache.save_overload
+
+    def save_overload(sig, data):
+        try:
+            save(sig, data)
+        except Exception:  # noqa: BLE001 - not cached this time; the run goes on
+            pass
+    return save_overload
+
+
+def _discard(files) -> None:
+    """Remove the index and data files of one function's cache entry (another process
+    may have removed them first; numba's internals changed: nothing is removed, and
+    numba overwrites the entry when it saves the new compile)."""
+    from pathlib import Path
+    try:
+        folder = Path(files._cache_path)
+        stem = Path(files._index_name).stem
+    except (AttributeError, TypeError):
+        return
+    for path in [folder / files._index_name, *folder.glob(f"{stem}.*.nbc")]:
+        try:
+            path.unlink()
+        except OSError:
+            pass
