@@ -14,6 +14,7 @@ theme:
 nav:
   - Home: index.md
   - Writing diagrams: diagrams.md
+  - Blocks (writing them, the reference): blocks.md
   - The interactive view: view.md
   - Python API: api.md
   - The paper:

@@ -52,6 +52,27 @@ NEEDED = {
     "lookup_1d": {"breakpoints": [0.0, 0.3, 1.0], "table": [1.0, -1.0, 2.0], "size": 2},
     "lookup_2d": {"row_breakpoints": [0.0, 0.5], "column_breakpoints": [0.0, 0.3, 1.0],
                   "table": [[1.0, 2.0, 3.0], [0.0, -1.0, 4.0]], "size": 2},
+    "python_function": {"output": lambda t, x, u: np.array([u[0] + t, 2.0 * u[1] * x[0]]),
+                        "update": lambda t, x, u: np.array([-x[0] + u[0]]),
+                        "inputs": 2, "outputs": 2, "states": 1},
+    # round 2 (t = 0.25 is a hit of each sampled one)
+    "random_number": {"mean": [1.0, -1.0], "variance": 0.5, "seed": 3, "sample_time": 0.05},
+    "band_limited_white_noise": {"noise_power": [0.1, 0.2], "sample_time": 0.05, "seed": 9},
+    "signal_generator": {"waveform": "random", "sample_time": 0.05, "amplitude": [1.0, 2.0]},
+    "sine_wave": {"amplitude": [1.0, 2.0], "phase": 0.3, "sample_time": 0.1},
+    "repeating_sequence": {"timepts": [0.0, 0.1, 0.1, 0.3], "values": [[0.0, 1.0], [1.0, 0.0],
+                                                                      [2.0, 2.0], [0.0, 1.0]]},
+    "zero_pole": {"zeros": [-2.0], "poles": [[-1.0, 2.0], [-3.0, 0.0]], "gain": 2.0},
+    "discrete_zero_pole": {"zeros": [0.5], "poles": [[0.3, 0.4]], "sample_time": 0.05},
+    "discrete_filter": {"num": [0.5, 0.3], "den": [1.0, -0.4, 0.1], "size": 2,
+                        "sample_time": 0.05},
+    "first_order_hold": {"size": 2, "sample_time": 0.1},
+    "selector": {"indices": [2, 0, 2], "input_size": 3},
+    "logical_operator": {"operator": "xor", "inputs": 3, "size": 2},
+    "polynomial": {"coefficients": [1.0, -2.0, 0.5], "size": 2},
+    "limited_integrator": {"lower": -0.1, "upper": 0.2, "size": 2},
+    "transport_delay": {"delay": 0.1, "size": 2, "sample_time": 0.05},
+    "variable_transport_delay": {"max_delay": 0.2, "sample_time": 0.05},
     "from_data": {"timepts": [0.0, 0.2, 0.4], "values": [[1.0, 0.0], [2.0, 1.0],
                                                          [0.0, 3.0]]},
 }
@@ -83,7 +104,7 @@ def test_every_element_is_written(block):
 @pytest.mark.parametrize("block", blocks(), ids=lambda b: b.type.type_name)
 def test_compiled_functions_write_the_same_numbers(block):
     pytest.importorskip("numba")
-    from beltsync.sim.numba_support import kernel, prepare
+    from beltsync.sim.numba_support import kernel, kernel_function, prepare
     prepare([block.type])
     t, x, u = arguments(block)
     cases = [("output", block.n_outputs, block.output(t, x, u))]
@@ -93,7 +114,7 @@ def test_compiled_functions_write_the_same_numbers(block):
         cases.append(("hold", block.n_held, block.hold(t, x, u)))
     for which, n, expected in cases:
         out = np.full(n, np.nan)
-        kernel(getattr(block.type, which))(t, x, u, block.params, out)
+        kernel(kernel_function(block.type, which))(t, x, u, block.params, out)
         # same operations in the same order; libm's transcendental functions may
         # differ from numba's by an ulp or so
         np.testing.assert_allclose(out, expected, rtol=1e-14, atol=1e-300, err_msg=which)

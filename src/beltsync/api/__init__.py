@@ -21,7 +21,7 @@ _NAMES = {
     "Result": "result", "StepAnalysis": "step",
     "BodeAnalysis": "bode", "frequency_grid": "bode",
     "Diagram": "builder",
-    "block_types": "catalog", "check_solver": "catalog", "check_page": "catalog",
+    "block_types": "catalog", "block_reference": "catalog", "check_solver": "catalog", "check_page": "catalog",
     "json_schema": "catalog",
     "load_study": "studies", "make_report": "studies", "reproduce": "studies",
     "reproduce_table_text": "studies", "paper_study": "studies",

@@ -11,11 +11,18 @@ from pathlib import Path
 
 import yaml
 
+from beltsync.primitives.callables import callable_name
+from beltsync.primitives.lti import lti_params
+
 __all__ = ["Diagram"]
 
 
 def _plain(value):
-    """`value` with numpy arrays and scalars turned into lists and floats (YAML)."""
+    """`value` with numpy arrays and scalars turned into lists and floats (YAML), and
+    callables (a python_function's) into the names they are recorded under in this
+    process (:func:`beltsync.primitives.callables.callable_name`)."""
+    if callable(value):
+        return callable_name(value)
     if hasattr(value, "tolist"):
         return value.tolist()
     if isinstance(value, (list, tuple)):
@@ -72,7 +79,11 @@ class Diagram:
 
     def add(self, name: str, type: str, **params) -> "Diagram":
         """Add a block of `type` (a primitive, or a composite on the library path)
-        with its parameters (numbers, lists, arrays or expressions)."""
+        with its parameters (numbers, lists, arrays or expressions; callables for a
+        ``python_function``; ``system=`` a python-control LTI object for an ``lti``,
+        written as its state-space data)."""
+        if type == "lti" and "system" in params:
+            params = {**lti_params(params.pop("system")), **params}
         self.blocks[name] = {"type": type, **params}
         return self
 
@@ -168,8 +179,8 @@ class Diagram:
         path.write_text(self.to_yaml(), encoding="utf-8")
         return path
 
-    def load(self, set: dict | None = None, library=None):
+    def load(self, set: dict | None = None, library=None, allow_python: bool = False):
         """The diagram resolved and checked: ``beltsync.load(self.to_dict(), ...)`` (no
         file is written; a mistake is reported as ``<dict>: FIELD: ...``)."""
         from beltsync.api.model import load
-        return load(self.to_dict(), set=set, library=library)
+        return load(self.to_dict(), set=set, library=library, allow_python=allow_python)

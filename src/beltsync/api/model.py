@@ -38,7 +38,8 @@ def _override_text(value) -> str:
 
 
 @user_errors
-def load(source, set: dict | None = None, library=None, allow_paths=None) -> "Model":
+def load(source, set: dict | None = None, library=None, allow_paths=None,
+         allow_python: bool = False) -> "Model":
     """Read, resolve and check a diagram.
 
     Parameters
@@ -59,6 +60,11 @@ def load(source, set: dict | None = None, library=None, allow_paths=None) -> "Mo
         the diagram's own folder (the working folder for text or a dict), as
         ``--allow-path``; a name leading anywhere else is refused
         (:mod:`beltsync.diagram.datafiles`).
+    allow_python : bool
+        Let the diagram name Python functions to import (``module:function`` in a
+        ``python_function`` block); refused otherwise (loading never runs code by
+        itself). Callables passed from Python (``Diagram.add(..., output=f)``) need
+        no permission.
 
     Returns
     -------
@@ -79,15 +85,15 @@ def load(source, set: dict | None = None, library=None, allow_paths=None) -> "Mo
     allowed = allowed_folders(arguments.folders(allow_paths, "allow_paths"))
     if isinstance(source, dict):
         return Model._from_data(from_plain(source, "<dict>"), "<dict>", overrides,
-                                folders, allowed)
+                                folders, allowed, allow_python)
     if isinstance(source, str) and "\n" in source:
         return Model._from_data(load_yaml(text=source), "<string>", overrides, folders,
-                                allowed)
+                                allowed, allow_python)
     if not isinstance(source, (str, os.PathLike)):
         raise TypeError(f"source must be a file, a packaged diagram's name, YAML text or "
                         f"a dict, got {type(source).__name__}")
     path = find_diagram(source)
-    return Model._from_file(path, overrides, folders, allowed)
+    return Model._from_file(path, overrides, folders, allowed, allow_python)
 
 
 class Model:
@@ -118,18 +124,19 @@ class Model:
 
     # -- construction -----------------------------------------------------------------
     @classmethod
-    def _from_file(cls, path, overrides: dict, library: list, allowed: tuple = ()
-                   ) -> "Model":
+    def _from_file(cls, path, overrides: dict, library: list, allowed: tuple = (),
+                   allow_python: bool = False) -> "Model":
         from beltsync.diagram.resolve import load_model
 
         def reload(extra: dict):
-            return load_model(path, {**overrides, **extra}, library, allow_paths=allowed)
+            return load_model(path, {**overrides, **extra}, library, allow_paths=allowed,
+                              allow_python=allow_python)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload)
 
     @classmethod
     def _from_data(cls, data, shown: str, overrides: dict, library: list,
-                   allowed: tuple = ()) -> "Model":
+                   allowed: tuple = (), allow_python: bool = False) -> "Model":
         """Load a diagram read into memory (`data`, from YAML text or a dict; no file is
         written); messages name `shown`, and composites and data files are found
         relative to the working folder (at the time of loading)."""
@@ -139,7 +146,8 @@ class Model:
 
         def reload(extra: dict):
             return load_model_data(data, shown, {**overrides, **extra}, folders,
-                                   folder=here, allow_paths=allowed)
+                                   folder=here, allow_paths=allowed,
+                                   allow_python=allow_python)
         reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
         return cls(reload({}), reload, shown)
 

@@ -120,7 +120,8 @@ def _run(args, caught: _Warnings) -> int:
         return 1
     except BeltsyncError as error:
         sys.stderr.write(f"beltsync: {error}\n")
-        return EXIT_INPUT
+        # bad input, or (a user's callable failing in a run) trouble in a run
+        return getattr(error, "exit_status", EXIT_INPUT)
     except OSError as error:
         # a file that cannot be written (--out into a file, a full disk): one line
         sys.stderr.write(f"beltsync: {one_line(str(error))}\n")

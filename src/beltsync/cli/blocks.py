@@ -12,12 +12,19 @@ __all__ = ["add_command", "run"]
 def add_command(subparsers) -> None:
     """Register ``blocks`` on the command's `subparsers`."""
     blocks = subparsers.add_parser("blocks", help="list every block type")
-    blocks.add_argument("--json", action="store_true", help="print JSON")
+    shown = blocks.add_mutually_exclusive_group()
+    shown.add_argument("--json", action="store_true", help="print JSON")
+    shown.add_argument("--markdown", action="store_true",
+                       help="print the block reference as Markdown (docs/blocks.md)")
     blocks.set_defaults(run=run)
 
 
 def run(args) -> int:
-    """Print every block type (one JSON list with ``--json``); returns 0."""
+    """Print every block type (one JSON list with ``--json``, the Markdown reference
+    with ``--markdown``); returns 0."""
+    if args.markdown:
+        print(api.block_reference())
+        return 0
     described = api.block_types()
     if args.json:
         print(json.dumps(described, indent=2))

@@ -17,13 +17,17 @@ __all__ = ["add_model_arguments", "add_allow_path", "parse_set_options", "load_m
 def add_model_arguments(parser, names: str = "joint_speed_loop, ...") -> None:
     """The command-line options that name a diagram, for every command that loads one:
     ``file`` (a path or a packaged diagram's name, `names` giving examples), ``--set``
-    (read by :func:`parse_set_options`), ``--library`` and ``--allow-path``."""
+    (read by :func:`parse_set_options`), ``--library``, ``--allow-path`` and
+    ``--allow-python``."""
     parser.add_argument("file", help=f"a diagram YAML file, or a packaged diagram's name "
                         f"({names})")
     parser.add_argument("--set", action="append", metavar="BLOCK.PARAM=VALUE",
                         help="override a parameter (repeatable)")
     parser.add_argument("--library", action="append", default=[], metavar="DIR",
                         help="another folder of composite blocks (repeatable)")
+    parser.add_argument("--allow-python", action="store_true",
+                        help="let the diagram name Python functions to import and run "
+                        "(python_function's module:function); refused otherwise")
     add_allow_path(parser)
 
 
@@ -55,9 +59,9 @@ def parse_set_options(pairs) -> dict:
 
 def load_model(args):
     """The diagram named on the command line, with its ``--set``, ``--library`` and
-    ``--allow-path`` (a :class:`beltsync.Model`)."""
+    ``--allow-path`` and ``--allow-python`` (a :class:`beltsync.Model`)."""
     return api.load(args.file, set=parse_set_options(args.set), library=args.library,
-                    allow_paths=args.allow_path)
+                    allow_paths=args.allow_path, allow_python=args.allow_python)
 
 
 def positive(text: str, option: str) -> float:

@@ -42,11 +42,12 @@ from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_out
 from beltsync.diagram.yamlio import LineDict, LineList, from_plain
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.base import block_types, make_block
+from beltsync.primitives.callables import allowed
 from beltsync.resources import library_path, user_library
 
 #: Parameter domains whose values are text (a string is taken as written unless it
 #: names a parameter in scope).
-TEXT_DOMAINS = ("choice", "text", "file")
+TEXT_DOMAINS = ("choice", "text", "file", "callable")
 
 __all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
            "load_model", "load_model_data", "resolve_spec", "default_library", "split_overrides"]
@@ -59,7 +60,7 @@ def default_library() -> list[Path]:
 
 def load_model(path: str | Path, overrides: dict | None = None,
                library: list | None = None, folder: str | Path | None = None,
-               allow_paths: list | None = None) -> Model:
+               allow_paths: list | None = None, allow_python: bool = False) -> Model:
     """Read, resolve and check the diagram in `path`.
 
     Parameters
@@ -80,6 +81,10 @@ def load_model(path: str | Path, overrides: dict | None = None,
     allow_paths : list of path, optional
         Folders data files may be in besides the folder of the file naming them
         (``--allow-path``; :mod:`beltsync.diagram.datafiles`).
+    allow_python : bool
+        Whether the diagram may name Python functions to import (``module:function``
+        parameters of ``python_function`` blocks); refused otherwise, so that loading
+        a diagram never runs code by itself (:mod:`beltsync.primitives.callables`).
 
     Raises
     ------
@@ -88,12 +93,12 @@ def load_model(path: str | Path, overrides: dict | None = None,
     """
     user_library(library)  # each an existing folder, or --library: DIR: ...
     return _resolved(load_spec(path, kind="diagram"), overrides, library, folder,
-                     allow_paths)
+                     allow_paths, allow_python)
 
 
 def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
                     library: list | None = None, folder: str | Path | None = None,
-                    allow_paths: list | None = None) -> Model:
+                    allow_paths: list | None = None, allow_python: bool = False) -> Model:
     """Resolve and check a diagram already in memory: no file is read or written.
 
     Parameters
@@ -105,7 +110,7 @@ def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
         :func:`~beltsync.diagram.yamlio.load_yaml` (errors name its lines).
     file : str
         What errors call the source (``<dict>``, ``<string>``).
-    overrides, library, folder, allow_paths
+    overrides, library, folder, allow_paths, allow_python
         As :func:`load_model`; composite blocks are found in the `library` folders
         (there is no file whose folder comes first), relative file names from `folder`
         (by default the working folder).
@@ -115,16 +120,18 @@ def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
         data = from_plain(data, file)
     spec = spec_from_data(data, file, kind="diagram")
     return _resolved(spec, overrides, library, Path.cwd() if folder is None else folder,
-                     allow_paths)
+                     allow_paths, allow_python)
 
 
 def _resolved(spec: ModelSpec, overrides: dict | None, library: list | None,
-              folder: str | Path | None, allow_paths: list | None) -> Model:
+              folder: str | Path | None, allow_paths: list | None,
+              allow_python: bool = False) -> Model:
     """The model of a diagram's `spec`, checked (:func:`load_model`)."""
     places = FilePlaces({spec.file: Path(folder).resolve()} if folder is not None else {},
                         allowed_folders(allow_paths))
-    model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
-                         places=places)
+    with allowed(allow_python):
+        model = resolve_spec(spec, raw_overrides(overrides or {}), library or [],
+                             places=places)
     # the algebraic-loop check, port by port; the flat graph is kept for every engine
     # and analysis (computed once per load)
     model.flat = flatten(model)

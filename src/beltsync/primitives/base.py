@@ -64,6 +64,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError, SignalError
 from beltsync.primitives.declarations import Parameter, Signal, signal_labels
+from beltsync.primitives.registry import block_types, get_type, register
 
 __all__ = [
     "Signal", "Parameter", "Primitive", "Block", "register", "get_type",
@@ -137,6 +138,10 @@ class Primitive:
         if unknown or set(cls.analysis_params) & {"path", "type", "units"}:
             raise TypeError(f"{cls.__name__}: analysis_params must name parameters other "
                             "than path, type and units")
+        for signal in cls.inputs + cls.outputs + cls.states + cls.held_states:
+            if isinstance(signal.size, str) and signal.size not in names:
+                raise TypeError(f"{cls.__name__}: signal {signal.name!r} is sized by "
+                                f"{signal.size!r}, which is no parameter or derived value")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes
@@ -147,23 +152,27 @@ class Primitive:
     # -- signals, possibly sized by the parameters ---------------------------------
     @classmethod
     def input_signals(cls, p) -> tuple[Signal, ...]:
-        """Input signals for parameters `p` (default: the class attribute)."""
-        return cls.inputs
+        """Input signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.inputs)
 
     @classmethod
     def output_signals(cls, p) -> tuple[Signal, ...]:
-        """Output signals for parameters `p` (default: the class attribute)."""
-        return cls.outputs
+        """Output signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.outputs)
 
     @classmethod
     def state_signals(cls, p) -> tuple[Signal, ...]:
-        """Continuous state signals for parameters `p` (default: the class attribute)."""
-        return cls.states
+        """Continuous state signals for parameters `p` (default: the class attribute, sizes
+        named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.states)
 
     @classmethod
     def held_signals(cls, p) -> tuple[Signal, ...]:
-        """Held (sampled) state signals for parameters `p` (default: class attribute)."""
-        return cls.held_states
+        """Held (sampled) state signals for parameters `p` (default: the class attribute,
+        sizes named by parameters resolved)."""
+        return tuple(s.sized_for(p) for s in cls.held_states)
 
     @classmethod
     def check(cls, p) -> None:
@@ -212,6 +221,32 @@ class Primitive:
         variable-step run) rather than at the hits of a sample time (default False)."""
         return False
 
+    @classmethod
+    def jacobian(cls, t, x, u, p):
+        """``(A, B, C, D)``: the exact derivatives of ``update`` (continuous states
+        only) and ``output`` with respect to ``x`` and ``u`` at the point ``(t, x, u)``;
+        ``None`` (the default) where a block type gives none, and then
+        :meth:`Block.jacobian` takes forward differences (python-control's
+        ``linearize`` step). Shapes ``(n_continuous, n_continuous)``,
+        ``(n_continuous, n_inputs)``, ``(n_outputs, n_continuous)``,
+        ``(n_outputs, n_inputs)``."""
+        return None
+
+    @classmethod
+    def linearization(cls) -> str:
+        """How the type is linearized: ``"linear"`` (its matrices), ``"jacobian"`` (an
+        exact Jacobian at the operating point), ``"approximation"`` (a linear system
+        of its own in a linear analysis, ``analysis_matrices(p)``: a delay's Pade
+        approximation) or ``"differences"`` (forward differences of its
+        functions)."""
+        if cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__:
+            return "linear"
+        if cls.jacobian.__func__ is not Primitive.jacobian.__func__:
+            return "jacobian"
+        if hasattr(cls, "analysis_matrices"):
+            return "approximation"
+        return "differences"
+
     # -- the maths (pure) ---------------------------------------------------------
     @staticmethod
     def update(t, x, u, p, dx):
@@ -253,6 +288,7 @@ class Primitive:
             "summary": cls.summary(),
             "equations": cls.equations,
             "linear": cls.linear_matrices.__func__ is not Primitive.linear_matrices.__func__,
+            "linearization": cls.linearization(),
             "inputs": sigs(cls.input_signals, cls.inputs),
             "outputs": sigs(cls.output_signals, cls.outputs),
             "states": sigs(cls.state_signals, cls.states)
@@ -281,46 +317,6 @@ def _initial_values(signals, p) -> np.ndarray:
             values.append(np.broadcast_to(np.asarray(getattr(p, s.initial), float),
                                           (s.size,)))
     return np.concatenate(values) if values else np.zeros(0)
-
-
-# -- registry ---------------------------------------------------------------------
-_REGISTRY: dict[str, type[Primitive]] = {}
-
-
-def register(cls: type[Primitive]) -> type[Primitive]:
-    """Class decorator: make a block type known to diagrams by its ``type_name``."""
-    if not cls.type_name:
-        raise TypeError(f"{cls.__name__} has no type_name")
-    if cls.type_name in _REGISTRY and _REGISTRY[cls.type_name] is not cls:
-        raise TypeError(f"block type {cls.type_name!r} registered twice")
-    _REGISTRY[cls.type_name] = cls
-    return cls
-
-
-def block_types() -> dict[str, type[Primitive]]:
-    """All registered block types by name, sorted.
-
-    The built-in types are always among them: importing this module (or any module of
-    :mod:`beltsync.primitives`) first runs the package's ``__init__``, which imports
-    every built-in module, and each registers its types.
-    """
-    return dict(sorted(_REGISTRY.items()))
-
-
-def get_type(type_name: str) -> type[Primitive]:
-    """The block type called `type_name`.
-
-    Raises
-    ------
-    ParameterError
-        If there is none, suggesting the closest names.
-    """
-    types = block_types()
-    if type_name not in types:
-        close = difflib.get_close_matches(str(type_name), list(types), n=3, cutoff=0.5)
-        hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
-        raise ParameterError(f"unknown block type {type_name!r}{hint}")
-    return types[type_name]
 
 
 # -- blocks -------------------------------------------------------------------------
@@ -442,6 +438,58 @@ class Block:
         x, u = self._check(x, u)
         return call_into(self.type.hold, self.params, t, x, u, self.n_held)
 
+    def jacobian(self, t: float, x, u, eps: float = 1e-6) -> tuple:
+        """``(A, B, C, D)`` of the block at ``(t, x, u)`` over its continuous states:
+        the type's exact :meth:`Primitive.jacobian`, its matrices if it is linear, else
+        forward differences of step `eps` (as ``control.linearize``)."""
+        x, u = self._check(x, u)
+        nc = self.n_continuous
+        exact = self.type.jacobian(t, x, u, self.params)
+        if exact is None and self.type.linear_matrices(self.params) is not None:
+            A, B, C, D = (np.atleast_2d(np.asarray(m, float))
+                          for m in self.type.linear_matrices(self.params))
+            exact = (A.reshape(self.n_states, self.n_states)[:nc, :nc],
+                     B.reshape(self.n_states, self.n_inputs)[:nc],
+                     C.reshape(self.n_outputs, self.n_states)[:, :nc],
+                     D.reshape(self.n_outputs, self.n_inputs))
+        if exact is not None:
+            return tuple(np.asarray(m, float) for m in exact)
+        dx0, y0 = self.update(t, x, u)[:nc], self.output(t, x, u)
+        A, C = np.zeros((nc, nc)), np.zeros((self.n_outputs, nc))
+        B, D = np.zeros((nc, self.n_inputs)), np.zeros((self.n_outputs, self.n_inputs))
+        for j in range(nc):
+            shifted = x.copy()
+            shifted[j] += eps
+            A[:, j] = (self.update(t, shifted, u)[:nc] - dx0) / eps
+            C[:, j] = (self.output(t, shifted, u) - y0) / eps
+        for j in range(self.n_inputs):
+            shifted = u.copy()
+            shifted[j] += eps
+            B[:, j] = (self.update(t, x, shifted)[:nc] - dx0) / eps
+            D[:, j] = (self.output(t, x, shifted) - y0) / eps
+        return A, B, C, D
+
+    def analysis_system(self, name: str | None = None):
+        """The block as a linear analysis sees it: the type's ``analysis_matrices(p)``
+        (a delay's Pade approximation) as a state-space system if it has them, else
+        :meth:`system`."""
+        matrices = getattr(self.type, "analysis_matrices", None)
+        if matrices is None:
+            return self.system(name)
+        import control as ct    # python-control: when a system is asked for, not at load
+        A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in matrices(self.params))
+        states = [f"approximation[{i}]" for i in range(A.shape[0])]
+        return ct.ss(A, B, C, D, inputs=self.labels("inputs"),
+                     outputs=self.labels("outputs"), states=states,
+                     name=name or self.name)
+
+    def analysis_initial_state(self) -> np.ndarray:
+        """The initial state of :meth:`analysis_system` (zeros for an approximation)."""
+        matrices = getattr(self.type, "analysis_matrices", None)
+        if matrices is None:
+            return self.initial_state()
+        return np.zeros(np.atleast_2d(matrices(self.params)[0]).shape[0])
+
     def feedthrough_pairs(self) -> list[tuple[str, str]]:
         """``(output, input)`` pairs with a direct path from input to output."""
         return [(s.name, i) for s in self.outputs for i in s.feedthrough]
@@ -558,6 +606,10 @@ def make_block(type_name: str | type[Primitive], name: str | None = None,
             error.message = f"block {name!r} ({kind.type_name}): {error.message}"
             error.args = (error.message,)
         raise
+    specialize = getattr(kind, "specialize", None)
+    if specialize is not None:          # a block type of its own (python_function)
+        kind = specialize(p, name)
+        p = kind.Params(*p)
     return Block(name=name, type=kind, params=p,
                  inputs=tuple(kind.input_signals(p)), outputs=tuple(kind.output_signals(p)),
                  states=tuple(kind.state_signals(p)), held_states=tuple(kind.held_signals(p)))

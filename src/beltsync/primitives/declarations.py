@@ -6,12 +6,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from beltsync.errors import ParameterError
+from beltsync.primitives.callables import callable_name
 
 __all__ = ["Signal", "Parameter", "signal_labels"]
 
@@ -24,8 +26,13 @@ class Signal:
     ----------
     name : str
         Port name, unique among the block's inputs (or outputs, or states).
-    size : int
-        Number of elements; a signal of size 1 is a scalar.
+    size : int or str
+        Number of elements; a signal of size 1 is a scalar. A text names the
+        parameter (or derived value) that sizes the signal: ``Signal("u",
+        size="n")`` has ``p.n`` elements, resolved when a block is made
+        (:meth:`sized_for`), so a block type whose sizes follow its parameters
+        declares that on the signal instead of overriding ``input_signals`` and its
+        siblings.
     unit : str
         Physical unit of every element (``"rad/s"``, ``"N*m"``, ``"-"``).
     description : str
@@ -38,11 +45,18 @@ class Signal:
     """
 
     name: str
-    size: int = 1
+    size: int | str = 1
     unit: str = "-"
     description: str = ""
     feedthrough: tuple[str, ...] = ()
     initial: str | None = None
+
+    def sized_for(self, p) -> "Signal":
+        """This signal with its size resolved for parameters `p`: itself if the size
+        is a number, else a copy of ``int(getattr(p, size))`` elements."""
+        if not isinstance(self.size, str):
+            return self
+        return dataclasses.replace(self, size=int(getattr(p, self.size)))
 
     def labels(self) -> list[str]:
         """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""
@@ -57,7 +71,7 @@ def signal_labels(name: str, size: int) -> list[str]:
 
 
 _DOMAINS = ("real", "positive", "nonnegative", "integer", "positive_integer",
-            "bool", "choice", "text", "file", "sample_time")
+            "bool", "choice", "text", "file", "sample_time", "callable")
 
 
 @dataclass(frozen=True)
@@ -80,7 +94,9 @@ class Parameter:
         ``file`` (text naming a file: in a diagram, a relative name is taken from the
         folder of the file that writes it), ``sample_time`` (a positive number Ts, a
         pair ``[Ts, offset]`` with ``0 <= offset < Ts``, -1 for inherited or inf for
-        constant; always a read-only pair ``[Ts, offset]`` once coerced).
+        constant; always a read-only pair ``[Ts, offset]`` once coerced), ``callable``
+        (a Python callable, kept as its recorded name, or text ``module:function``:
+        :mod:`beltsync.primitives.callables`).
         Applies to every element of an array parameter.
     shape : tuple
         ``()`` for a scalar, ``(n,)`` for a vector of fixed length, ``("*",)`` for a
@@ -119,6 +135,13 @@ class Parameter:
         where = f"block {block!r}: parameter {self.name!r}"
         if value is None:
             raise ParameterError(f"{where} is required ({self.description or self.unit})")
+        if self.domain == "callable" and callable(value):
+            return callable_name(value)
+        if self.domain == "callable" and not isinstance(value, str):
+            raise ParameterError(f"{where}: expected a callable or 'module:function', "
+                                 f"got {value!r}")
+        if self.domain == "callable":
+            return value
         if self.domain in ("choice", "text", "file"):
             if not isinstance(value, str):
                 raise ParameterError(f"{where}: expected a string, got {value!r}")
