@@ -353,7 +353,10 @@ KNOWN_RE_EXPORTS = {
     "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
     "beltsync.diagram.resolve": {"Port", "Node", "Connection", "Model", "SignalPath",
                                  "Solver", "Stop", "split_overrides"},
-    "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels"},
+    # base is where a block type is written: Signal, Parameter and the registration
+    # call (beltsync.primitives.registry) at hand in one import
+    "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels", "register",
+                                 "block_types", "get_type"},
     "beltsync.sim.compiled": {"cache_dir", "is_compiled"},
     "beltsync.sim.engines": {"ARITHMETIC_ERRORS"},
     "beltsync.sim.variable": {"largest_state"},
