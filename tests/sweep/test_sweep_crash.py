@@ -113,15 +113,19 @@ def test_a_sweep_killed_at_random_points_resumes_to_the_same_table(study, uninte
     process = _start(study, out)               # Ctrl-C: exit 130, one line, rows kept
     interrupted = _kill_after(process, out, before + 1, signal.SIGINT)
     _, err = process.communicate(timeout=300)
-    if interrupted:                            # (else it had ended: nothing to see)
+    # a Ctrl-C that lands while the last chunks finish and the table is written may
+    # find the sweep done (exit 0, the whole table there): nothing was lost either way
+    finished = process.returncode == 0 and (out / "runs.parquet").exists()
+    if interrupted and not finished:           # (else it had ended: nothing to see)
         assert process.returncode == 130, err
         assert err.count("\n") == 1 and "Traceback" not in err, err
         assert err.startswith("beltsync: interrupted: ") and "runs are kept in" in err
         assert "--resume" in err
         assert _parts(out) >= before + 1
-    process = _start(study, out)               # the rest
-    _, err = process.communicate(timeout=300)
-    assert process.returncode == 0, err
+    if not finished:
+        process = _start(study, out)           # the rest
+        _, err = process.communicate(timeout=300)
+        assert process.returncode == 0, err
     table = pq.read_table(out / "runs.parquet")
     assert table.column("index").to_pylist() == list(range(24)), seed
     assert table.equals(uninterrupted), seed

@@ -91,5 +91,7 @@ def test_serve_serves_until_interrupted(tmp_path):
         assert '"live":true' in page and "view_loop.yaml:16" in page   # relative paths
     finally:
         process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=20)
+        # it stops in under a second alone; 60 s leaves room for a loaded CI machine
+        # (20 s once ran out in a parallel suite beside other work)
+        out, err = process.communicate(timeout=60)
     assert process.returncode == 0 and "Traceback" not in err

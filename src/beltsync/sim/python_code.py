@@ -124,8 +124,17 @@ def loop_functions(layout: Layout, tableau, stop_port=None) -> tuple[dict, int]:
         (then the loop memory, for a diagram with algebraic loops).
     n_work : int
     """
+    # the layout's own block types first: one defined inside a function (no importable
+    # name) runs here all the same; any other name is imported as the compiled path does
+    kinds = {f"{leaf.block.type.__module__}:{leaf.block.type.__qualname__}":
+             leaf.block.type for leaf in layout.flat.leaves}
+
+    def kernel_of(qualified: str, which: str):
+        kind = kinds.get(qualified)
+        return getattr(kind, which) if kind is not None else python_kernel(qualified, which)
+
     namespace = {"np": np, "njit": steploop.njit, "prange": steploop.prange,
                  "unowned": steploop.unowned, "local_vector": _vector,
-                 "_vector": _vector, "kernel_of": python_kernel}
+                 "_vector": _vector, "kernel_of": kernel_of}
     exec(_code(layout, tableau, stop_port), namespace)
     return {name: namespace[name] for name in FUNCTIONS}, int(namespace["N_WORK"])
