@@ -113,10 +113,10 @@ log: [flip.y, total.y]
 @pytest.fixture
 def reciprocal_block():
     """The block type registered for one test only (the registry is global)."""
-    import beltsync.primitives.base as base
+    from beltsync.primitives.registry import unregister
     register(ReciprocalOfInput)
     yield ReciprocalOfInput
-    del base._REGISTRY[ReciprocalOfInput.type_name]
+    unregister(ReciprocalOfInput.type_name)
 
 
 def test_a_block_failing_on_arithmetic_runs_again_on_the_block_objects(tmp_path,

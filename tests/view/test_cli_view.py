@@ -72,6 +72,15 @@ def test_bad_input_is_one_line_and_status_2(tmp_path, argv, message):
     assert not (tmp_path / "v.html").exists() and not (tmp_path / "v.png").exists()
 
 
+def _interruptible() -> None:
+    """The server's process as a shell starts it: SIGINT delivered and not ignored.
+    A test process may have it blocked or ignored after earlier tests in the same
+    worker (a Dask cluster's threads, a process pool's workers), and a child inherits
+    both; the server would then never see the Ctrl-C this test sends."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_serve_serves_until_interrupted(tmp_path):
     for name in ("view_loop.yaml", "view_plant.yaml", "view_actuator.yaml"):
         shutil.copy(DATA / name, tmp_path / name)
@@ -79,7 +88,7 @@ def test_serve_serves_until_interrupted(tmp_path):
     process = subprocess.Popen(
         [sys.executable, "-m", "beltsync.cli", "serve", "view_loop.yaml", "--port", "0",
          "--engine", "python"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE, text=True)
+        stderr=subprocess.PIPE, text=True, preexec_fn=_interruptible)
     try:
         line = process.stderr.readline()
         assert line.startswith("beltsync: serving http://127.0.0.1:"), line

@@ -243,7 +243,10 @@ def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
     arguments = (u, n_last, n_hold, step, stop_time)
     with quiet():
         outcome = None
-        if type(engine) is PythonEngine and engine.inputs is None:
+        # the generated code as Python; not for a user's callables (python_function),
+        # whose failure the block objects' path reports at the stage that met it
+        if (type(engine) is PythonEngine and engine.inputs is None
+                and not _calls_python(layout)):
             outcome = _generated_run(rules, layout, engine, tableau, arguments, functions)
         if outcome is None:
             loop_functions = engine.loop_functions()
