@@ -11,7 +11,6 @@ import math
 import os
 from pathlib import Path
 
-import numpy as np
 
 from beltsync.api import arguments
 from beltsync.api.errors import user_errors
@@ -669,38 +668,4 @@ class Model:
         """The diagram drawn as SVG (Jupyter shows it for a model)."""
         from beltsync.view.notebook import diagram_svg
         return diagram_svg(self.resolved)
-
-
-def _drawing_options(expand, page, max_aspect, bands) -> tuple:
-    """The drawing options of :meth:`Model.draw` and :meth:`Model.layout`, checked."""
-    expand = arguments.flag(expand, "expand")
-    page = arguments.optional_text(page, "page", "a page size such as 'a4'")
-    max_aspect = arguments.number(max_aspect, "max_aspect", positive=True)
-    bands = arguments.whole(bands, "bands", minimum=1)
-    if page is not None:
-        from beltsync.diagram.drawing.fitting import parse_page
-        try:
-            parse_page(page)
-        except ValueError as error:
-            raise DiagramError(str(error).replace("--page", "page", 1),
-                               field="page") from None
-    return expand, page, max_aspect, bands
-
-
-def _frequencies(omega):
-    """`omega` (rad/s) checked: None, or positive finite frequencies in a list."""
-    if omega is None:
-        return None
-    if isinstance(omega, (str, bytes, dict)) or not hasattr(omega, "__len__"):
-        raise TypeError(f"omega must be a list of frequencies (rad/s), got "
-                        f"{type(omega).__name__}")
-    try:
-        array = np.asarray(omega, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError("omega must be a list of frequencies (rad/s), numbers") from None
-    if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)) \
-            or np.any(array <= 0):
-        raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
-                           f"list, got shape {array.shape}", field="omega")
-    return array
 
