@@ -11,7 +11,6 @@ import math
 import os
 from pathlib import Path
 
-
 from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 from beltsync.diagram.yamlio import from_plain, load_yaml
