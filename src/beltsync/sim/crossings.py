@@ -56,6 +56,7 @@ from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure
 from beltsync.sim.semantics import Rules, make_result, step_count
 
 __all__ = ["run_crossings", "has_crossings", "largest_state", "ModalEngine", "CrossingLayout",
+           "GiveUp", "budgeted_derivative",
            "tolerance", "ZENO_LIMIT", "ZENO_SPACING", "MAX_EVENT_ITERATIONS"]
 
 #: Consecutive crossings, each within ZENO_SPACING of the one before, that end a run.
@@ -169,10 +170,39 @@ def _moded(mode_output, plain, engine, where):
     return output
 
 
-class _GiveUp(Exception):
+class GiveUp(Exception):
+    """Raised inside the derivative when a run exceeds its budget of steps or time."""
+
     def __init__(self, t: float, why: str):
         super().__init__(why)
         self.t, self.why = t, why
+
+
+def budgeted_derivative(engine, u_of, step: float, initial_state) -> tuple:
+    """The derivative a variable-step solver calls, ``fun(t, state)``, under the run's
+    budget, and the budget (a dict whose ``t`` and ``state`` are the last evaluation's,
+    for the message of a run that gives up): at most
+    :data:`~beltsync.sim.semantics.MAX_EVALUATIONS_PER_STEP` evaluations since the
+    solver last advanced by a whole `step`, and :data:`~beltsync.sim.semantics.MAX_SECONDS`
+    of wall clock (LSODA spends its evaluations inside single steps, so the check is in
+    the derivative itself); over either, :class:`GiveUp`."""
+    started = clock.monotonic()
+    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0, "state": initial_state}
+    limit = semantics.MAX_EVALUATIONS_PER_STEP
+
+    def fun(t, state):
+        if t >= budget["anchor"] + step:
+            budget["anchor"], budget["count"] = t, 0
+        budget["count"] += 1
+        budget["total"] += 1
+        budget["t"], budget["state"] = t, state
+        if budget["count"] > limit:
+            raise GiveUp(t, f"more than {limit} evaluations of the derivative within "
+                            f"one step of {step:g} s")
+        if budget["total"] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
+            raise GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
+        return engine.derivatives(t, state, u_of(t))
+    return fun, budget
 
 
 class _Ended(Exception):
@@ -208,23 +238,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
     n_last, final_hit = step_count(stop_time, step)
     times, rows = [], []
     event_times, event_blocks = [], []
-    started = clock.monotonic()
-    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0,
-              "state": layout.initial_state()}
-    limit = semantics.MAX_EVALUATIONS_PER_STEP
-
-    def fun(t, state):
-        if t >= budget["anchor"] + step:
-            budget["anchor"], budget["count"] = t, 0
-        budget["count"] += 1
-        budget["total"] += 1
-        budget["t"], budget["state"] = t, state
-        if budget["count"] > limit:
-            raise _GiveUp(t, f"more than {limit} evaluations of the derivative within "
-                             f"one step of {step:g} s")
-        if budget["total"] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
-            raise _GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
-        return engine.derivatives(t, state, u_of(t))
+    fun, budget = budgeted_derivative(engine, u_of, step, layout.initial_state())
 
     def values(t, state):
         """(signals, crossing functions, stop condition's value) at (t, state)."""
@@ -380,7 +394,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
                         if n < n_last or final_hit else [])
                 x = major(t, x, hits)
                 log(t, x)
-        except _GiveUp as stop:
+        except GiveUp as stop:
             reason, t_end = "failed", float(stop.t)
             message = (f"{method} gave up at t = {stop.t:.10g} s after {stop.why}"
                        f"{largest_state(layout, budget['state'])}")

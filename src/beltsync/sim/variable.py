@@ -24,13 +24,11 @@ a diverging loop otherwise takes ever smaller steps for minutes).
 from __future__ import annotations
 
 import math
-import time as clock
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
-from beltsync.sim import semantics
-from beltsync.sim.crossings import has_crossings, largest_state, run_crossings
+from beltsync.sim.crossings import (GiveUp, budgeted_derivative, has_crossings,
+                                    largest_state, run_crossings)
 from beltsync.sim.engines import quiet
 from beltsync.sim.semantics import Rules, make_result, step_count
 
@@ -39,14 +37,6 @@ __all__ = ["run_variable", "largest_state", "SEGMENT_STEPS"]
 #: Steps per scipy call when no block has held states (a solver that gives up ends
 #: its segment: the rows logged so far in that segment are lost with it).
 SEGMENT_STEPS = 100
-
-
-class _GiveUp(Exception):
-    """Raised inside the derivative when a run exceeds its budget of steps or time."""
-
-    def __init__(self, t: float, why: str):
-        super().__init__(why)
-        self.t, self.why = t, why
 
 
 def run_variable(rules: Rules, layout, engine, method: str, step: float,
@@ -73,25 +63,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
     times, rows = [], []
     reason, message, t_end = ("stop_time", f"reached the stop time t = {stop_time:.10g} s",
                               stop_time)
-    started = clock.monotonic()
-    # the budget: evaluations since the solver last advanced by a whole step, and the
-    # wall clock (LSODA spends its evaluations inside single steps, so the check is
-    # in the derivative itself)
-    budget = {"anchor": 0.0, "count": 0, "total": 0, "t": 0.0, "state": x}
-    limit = semantics.MAX_EVALUATIONS_PER_STEP
-
-    def fun(t, state):
-        if t >= budget["anchor"] + step:
-            budget["anchor"], budget["count"] = t, 0
-        budget["count"] += 1
-        budget["total"] += 1
-        budget["t"], budget["state"] = t, state
-        if budget["count"] > limit:
-            raise _GiveUp(t, f"more than {limit} evaluations of the derivative within "
-                             f"one step of {step:g} s")
-        if budget["total"] % 1000 == 0 and clock.monotonic() - started > semantics.MAX_SECONDS:
-            raise _GiveUp(t, f"more than {semantics.MAX_SECONDS:g} s of computing")
-        return engine.derivatives(t, state, u_of(t))
+    fun, budget = budgeted_derivative(engine, u_of, step, x)
 
     def log(t, state):
         y = engine.signals(t, state, u_of(t))
@@ -131,7 +103,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
             try:
                 sol = solve_ivp(fun, (t0, t1), x, method=method, t_eval=grid, rtol=rtol,
                                 atol=atol, events=events, dense_output=True)
-            except _GiveUp as stop:
+            except GiveUp as stop:
                 reason, t_end = "failed", float(stop.t)
                 message = (f"{method} gave up at t = {stop.t:.10g} s after {stop.why}"
                            f"{largest_state(layout, budget['state'])}")
