@@ -184,6 +184,29 @@ class CompiledRunner:
         _, tableau = get_solver(method)
         n_last, final_hit = step_count(stop_time, step)
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
+        params, key, memory, x0, inputs, call_key = self._arguments(params, x0, inputs)
+        arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
+                     params, *rules.loop_arguments())
+        outcome = self._call_run(call_key, arguments)
+        return failure_result(finish(rules, layout, self.engine(params, key), tableau,
+                                     outcome, lambda _t: inputs, method=method, step=step,
+                                     stop_time=stop_time), layout.flat, memory)
+
+    def prime(self, step: float, n_inputs: int) -> None:
+        """Compile the step loop (or load it from numba's cache) for the argument types
+        of a run of the model's own parameters and initial state, by a run of no step
+        (the signals at ``t = 0`` evaluated, nothing returned): a block numba cannot
+        compile fails here. The loop's ``signals`` and ``derivatives`` entry points
+        compile only when a run needs them (a crossing inside a step, a message)."""
+        params, _, _, x0, inputs, call_key = self._arguments(None, None, np.zeros(n_inputs))
+        self._call_run(call_key, (x0, inputs, 0, 1, float(step), float(step), params,
+                                  *self.rules.loop_arguments()))
+
+    def _arguments(self, params, x0, inputs):
+        """``(params, key, memory, x0, inputs, call_key)`` of a run (see :meth:`run`):
+        the loop memory appended to `params` and reset to zero, the vectors made
+        C-contiguous floats, and the key of the run loop's compiled signature."""
+        layout = self.layout
         memory = self.loop_memory
         if params is None:
             params, key = self.params, self._key
@@ -197,18 +220,16 @@ class CompiledRunner:
             memory[:] = 0.0            # a run's loops start from zero, failure-free
         x0 = self._x0 if x0 is None else _vector(x0)
         inputs = _vector(inputs)
-        call_key = ("run", key, type_key(x0), type_key(inputs))
-        arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
-                     params, *rules.loop_arguments())
+        return params, key, memory, x0, inputs, ("run", key, type_key(x0), type_key(inputs))
+
+    def _call_run(self, call_key, arguments):
+        """The run loop's outcome for `arguments`, compiled for `call_key` if new."""
         if call_key in self._compiled_keys:
+            return self._run(call_key, *arguments)
+        with _numba_hints_off():             # may compile: numba's hints stay local
             outcome = self._run(call_key, *arguments)
-        else:                            # may compile: numba's hints stay local
-            with _numba_hints_off():
-                outcome = self._run(call_key, *arguments)
-            self._compiled_keys.add(call_key)
-        return failure_result(finish(rules, layout, self.engine(params, key), tableau,
-                                     outcome, lambda _t: inputs, method=method, step=step,
-                                     stop_time=stop_time), layout.flat, memory)
+        self._compiled_keys.add(call_key)
+        return outcome
 
 
 def fast_path_refusal(layout: Layout) -> str | None:
@@ -271,9 +292,9 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
             if notify is not None and not in_numba_cache(module):
                 notify(f"compiling the fast path for this diagram structure (once; about "
                        f"20-40 s; cached in {cache_dir()})")
-            # compile now (or load from the cache), so that failures show here; once
-            # per structure and parameter types, then a cheap call
-            runner.engine().signals(0.0, layout.initial_state(), np.zeros(layout.n_inputs))
+            # compile the run loop now (or load it from the cache), so that failures
+            # show here; once per structure and parameter types, then a cheap call
+            runner.prime(layout.step, layout.n_inputs)
         return runner
     except Exception as error:  # numba's errors have no common base class
         if type(error).__module__.startswith("numba") or "numba" in type(error).__name__.lower():
