@@ -166,7 +166,7 @@ def test_a_second_process_loads_the_compiled_code_from_the_cache():
         from beltsync.sim.layout import make_layout
         model = load_model({str(path)!r})
         runner = compiled_engine(model, make_layout(model, model.solver.step), "ode5")
-        stats = runner.module.signals.stats
+        stats = runner.module.run_into.stats     # the run loop compiled_engine loads
         print(len(stats.cache_hits), len(stats.cache_misses))
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,

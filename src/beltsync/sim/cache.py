@@ -71,9 +71,9 @@ def generated_source(model, layout: Layout, method: str) -> str:
 
 
 def in_numba_cache(module) -> bool:
-    """Whether numba's disk cache holds the generated module's run loop (compiled by
-    an earlier process or call), judged by its index file."""
-    if module.run.signatures:            # compiled (or loaded) in this process
+    """Whether numba's disk cache holds the generated module's run loop ``run_into``
+    (compiled by an earlier process or call), judged by its index file."""
+    if module.run_into.signatures:       # compiled (or loaded) in this process
         return True
     return _indexed(Path(module.__file__))
 
@@ -82,7 +82,7 @@ def _indexed(path: Path) -> bool:
     """Whether numba's cache beside the generated module `path` has a readable index of
     its run loop (a damaged one counts as none: the run compiles, healing it)."""
     import pickle
-    for index in (path.parent / "__pycache__").glob(f"{path.stem}.run-*.nbi"):
+    for index in (path.parent / "__pycache__").glob(f"{path.stem}.run_into-*.nbi"):
         try:
             with open(index, "rb") as stream:
                 pickle.load(stream)                     # numba's version

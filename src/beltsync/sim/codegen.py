@@ -106,11 +106,14 @@ def fingerprint(kinds) -> str:
     return _FINGERPRINTS[modules]
 
 
-#: The decorator of the evaluation functions the step loop calls: compiled into it
-#: (each has one call site there), so that the block functions, already inlined into
-#: them, share the loop's registers instead of being passed the parameter tuples
-#: element by element on every call.
-INLINED = "@njit(cache=True, forceinline=True)"
+#: The decorator of the evaluation functions the step loop calls: numba inlines each
+#: into its caller's IR before typing (each has one call site in the loop), so that the
+#: block functions, inlined into them, share the loop's registers instead of being
+#: passed the parameter tuples element by element on every call. They are not compiled
+#: on their own: as separate functions (``forceinline``, inlined by LLVM) each was typed,
+#: optimised and linked into its caller, which optimised it all again - about 40 % of
+#: the compile of a new structure, for the same machine code (`beltsync bench`).
+INLINED = "@njit(inline=\"always\")"
 
 
 def module_source(layout: Layout, tableau, stop_port=None) -> str:

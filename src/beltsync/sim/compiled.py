@@ -161,7 +161,9 @@ class CompiledRunner:
                             else None)
         if self.loop_memory is not None:
             self.params = self.params + (self.loop_memory,)
-        self._run = fast_call(module, "run")
+        # the loop's run_into called straight (run() would only allocate the log, and
+        # compiling it costs a second optimisation of the whole loop)
+        self._run = fast_call(module, "run_into")
         self._compiled_keys: set = set()
         # what every run of the model's own parameters needs, made once
         self._key = type_key(self.params)
@@ -223,7 +225,12 @@ class CompiledRunner:
         return params, key, memory, x0, inputs, ("run", key, type_key(x0), type_key(inputs))
 
     def _call_run(self, call_key, arguments):
-        """The run loop's outcome for `arguments`, compiled for `call_key` if new."""
+        """The outcome of :func:`beltsync.sim.steploop.run` for its `arguments` (run by
+        ``run_into``, every row logged into arrays made here), compiled for `call_key`
+        if new."""
+        n_rows = arguments[2] + 1
+        arguments = (np.empty(n_rows), np.empty((n_rows, self.rules.log_index.size)),
+                     np.empty((2, 0)), True, *arguments)
         if call_key in self._compiled_keys:
             return self._run(call_key, *arguments)
         with _numba_hints_off():             # may compile: numba's hints stay local
