@@ -129,13 +129,14 @@ def _step_loop_text() -> list:
     """The lines of :mod:`beltsync.sim.steploop` after its marker line, then
     ``run_batch_serial``: ``run_batch`` compiled without numba's threads (what a worker
     process runs: numba's thread pool does not survive a fork of a process that
-    started it)."""
+    started it), inlined by numba into the one function that calls it
+    (:mod:`beltsync.sim.batch_threads`), so it is not compiled and optimised apart."""
     lines = Path(steploop.__file__).read_text().splitlines()
     lines = lines[lines.index(steploop.COMPILED_FROM_HERE) + 1:]
     start = lines.index("@njit(cache=True, parallel=True)")
     end = next((i for i in range(start + 2, len(lines))
                 if lines[i] and not lines[i][0].isspace()), len(lines))
-    serial = ["@njit(cache=True)"] + [
+    serial = ["@njit(inline=\"always\")"] + [
         line.replace("def run_batch(", "def run_batch_serial(") for line in lines[start + 1:end]]
     return lines + ["", ""] + serial
 
