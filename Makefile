@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test test-fast fuzz report bench docs venv clean chromium
+.PHONY: test test-fast readme fuzz report bench docs venv clean chromium
 
 venv: $(STAMP)
 
@@ -45,6 +45,12 @@ test: $(STAMP) chromium
 # runs, subprocesses, long reference runs, PDFs, the browser); `make test` runs them all
 test-fast: $(STAMP) chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest $(PARALLEL) -m "not slow"
+
+# README's commands as written, from the wheel installed into a fresh environment with
+# an empty compile cache, from an empty folder (tests/test_readme_commands.py): a few
+# minutes, so `make test` leaves it out and .ci/run calls it after `make test`
+readme: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest --readme tests/test_readme_commands.py -q
 
 # The property-based tests with at least 10,000 generated cases each (the "fuzz"
 # Hypothesis profile) instead of the few hundred of `make test`: the loader's

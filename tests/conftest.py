@@ -92,6 +92,9 @@ def pytest_addoption(parser):
                      help="list the N tests of most CPU time (this process's and its "
                           "subprocesses', setup and teardown included; 0: all): on a "
                           "shared machine wall times mislead, CPU times much less")
+    parser.addoption("--readme", action="store_true",
+                     help="run the tests marked readme (README's commands as written, "
+                          "from the installed wheel: minutes); `make readme`")
 
 
 def _cpu_seconds() -> float:
@@ -144,6 +147,9 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: compiles a structure or runs for a second or more; "
                    "`make test-fast` (-m 'not slow') leaves it out, `make test` runs it")
+    config.addinivalue_line(
+        "markers", "readme: runs the README's commands from the installed wheel; only "
+                   "with --readme (`make readme`, which .ci/run calls after `make test`)")
 
 
 def _compiled_parameter(item) -> bool:
@@ -155,6 +161,11 @@ def _compiled_parameter(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
+    if not config.getoption("readme"):
+        left_out = [item for item in items if item.get_closest_marker("readme")]
+        if left_out:
+            config.hook.pytest_deselected(items=left_out)
+            items[:] = [item for item in items if not item.get_closest_marker("readme")]
     for item in items:
         name = item.nodeid.split("[", 1)[0]
         if name in SLOW or name.split("::", 1)[0] in SLOW or _compiled_parameter(item):

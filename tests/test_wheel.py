@@ -1,70 +1,27 @@
 """The wheel works anywhere: built from this checkout, installed into a fresh virtual
-environment, every command runs from a folder that is not the checkout.
-
-Offline: the wheel is built without build isolation (setuptools from the test
-environment, the ``test`` extra) and installed with ``--no-index --no-deps``; its
-dependencies are the test environment's own packages, seen through a ``.pth`` file (a
-plain path entry: the test environment's own ``.pth`` files, such as an editable
-install of beltsync, are not run, so only the wheel's beltsync is importable).
+environment (:func:`wheel_env.install_wheel`), every command runs from a folder that is
+not the checkout. (tests/test_readme_commands.py runs the README's commands as written
+in the same kind of environment: ``make readme``.)
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import subprocess
-import sys
-import sysconfig
-import venv
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from wheel_env import clean_env as _env
+from wheel_env import install_wheel
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ("pyproject.toml", "setup.py", "README.md", "src", "blocks", "diagrams",
-           "studies")
-
-
-def _env(**extra) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "BELTSYNC_LIBRARY")}
-    env.update(MPLBACKEND="Agg", PYTHONNOUSERSITE="1", **extra)
-    return env
 
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """(bin folder, working folder) of a fresh environment holding the built wheel."""
-    base = tmp_path_factory.mktemp("wheel")
-    source = base / "source"
-    source.mkdir()
-    for name in SHIPPED:
-        item = ROOT / name
-        if item.is_dir():
-            shutil.copytree(item, source / name, ignore=shutil.ignore_patterns(
-                "__pycache__", "*.egg-info", "*.pyc"))
-        else:
-            shutil.copy2(item, source / name)
-    dist = base / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-build-isolation",
-                    "--no-deps", "--no-index", "--wheel-dir", str(dist), str(source)],
-                   check=True, env=_env(), capture_output=True, text=True)
-    (wheel,) = dist.glob("beltsync-*.whl")
-    target = base / "venv"
-    venv.EnvBuilder(with_pip=False).create(target)
-    python = target / ("Scripts" if os.name == "nt" else "bin") / "python"
-    site = Path(subprocess.run([str(python), "-c",
-                                "import sysconfig; print(sysconfig.get_path('purelib'))"],
-                               check=True, capture_output=True, text=True).stdout.strip())
-    ours = {sysconfig.get_path("purelib"), sysconfig.get_path("platlib")}
-    (site / "test-environment.pth").write_text("".join(f"{p}\n" for p in sorted(ours)))
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
-                    "--quiet", "--no-index", "--no-deps", str(wheel)],
-                   check=True, env=_env(), capture_output=True, text=True)
-    work = base / "elsewhere"
-    work.mkdir()
-    return python.parent, work
+    return install_wheel(tmp_path_factory.mktemp("wheel"))
 
 
 def _short_scenarios(bin_dir: Path, work: Path) -> Path:

@@ -247,3 +247,22 @@ def test_configurations_option_prints_the_five_configurations(capsys, tmp_path):
     assert main([str(bad), "--configurations"]) == 2
     assert capsys.readouterr().err == (f"beltsync: {bad}:1: guidance: expected a study "
                                        "file with a 'guidance:' section\n")
+
+
+def test_the_packaged_study_is_found_by_name_and_writes_under_the_current_folder(
+        tmp_path, monkeypatch):
+    """``beltsync capture`` with no argument reads the packaged ``studies/capture.yaml``
+    from any folder, and its ``out: ../reports/capture`` (relative to the packaged
+    ``studies/``) lands in ``reports/capture`` of the current folder, never inside the
+    package; an unknown name is one line, exit 2."""
+    from beltsync import api
+    from beltsync.resources import data_folder
+    from cli_run import run_cli
+    monkeypatch.chdir(tmp_path)
+    study = api.load_capture()
+    assert Path(study.file).resolve() == (data_folder("studies") / "capture.yaml").resolve()
+    assert study.out == (tmp_path / "reports" / "capture").resolve()
+    assert api.load_capture("capture").out == study.out
+    status, out, err = run_cli("capture", "no_such_study", "--configurations")
+    assert status == 2 and out == "" and len(err.splitlines()) == 1
+    assert err.startswith("beltsync: ") and "no_such_study" in err

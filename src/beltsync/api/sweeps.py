@@ -46,11 +46,27 @@ def run_sweep(spec, out, scheduler: str = "local", address: str | None = None,
 
 
 @user_errors
-def load_capture(path):
-    """A capture study file (``studies/capture.yaml``), read and checked
-    (:class:`beltsync.capture.study.CaptureStudy`)."""
+def load_capture(path="capture"):
+    """A capture study, read and checked (:class:`beltsync.capture.study.CaptureStudy`):
+    a study file, or a packaged study's name (default ``capture``:
+    ``studies/capture.yaml``). A packaged study's output folder (its ``out:``, relative
+    to the packaged ``studies/``) is taken relative to the current folder instead, so
+    that an installed package is never written into: ``../reports/capture`` becomes
+    ``./reports/capture``."""
+    import dataclasses
+    import os
+    from pathlib import Path
+
     from beltsync.capture.study import load_capture as load
-    return load(path)
+    from beltsync.resources import data_folder, find_study
+    file = find_study(path)
+    study = load(file)
+    packaged = data_folder("studies")
+    if file.resolve().parent == packaged.resolve():
+        relative = os.path.relpath(study.out, packaged.resolve().parent)
+        if not relative.startswith(".."):
+            study = dataclasses.replace(study, out=(Path.cwd() / relative).resolve())
+    return study
 
 
 @user_errors
@@ -74,17 +90,16 @@ def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
 
 
 @user_errors
-def capture_configurations(path) -> str:
+def capture_configurations(path="capture") -> str:
     """The paper's five configurations under each law of the ``guidance:`` section of
-    study file `path`, run in this process, as the table the comparison report opens
-    with (``beltsync capture STUDY --configurations``)."""
-    from pathlib import Path
-
+    study file `path` (or the packaged study of that name), run in this process, as the
+    table the comparison report opens with (``beltsync capture STUDY --configurations``)."""
     from beltsync.capture.report import parse_guidance
     from beltsync.capture.runs import configuration_rows, configuration_text
     from beltsync.diagram.yamlio import LineDict, load_yaml
     from beltsync.errors import BeltsyncError
-    path = Path(path)
+    from beltsync.resources import find_study
+    path = find_study(path)
     top = load_yaml(path)
     if not isinstance(top, LineDict) or "guidance" not in top:
         raise BeltsyncError(f"{path}:1: guidance: expected a study file with a "

@@ -15,8 +15,9 @@ __all__ = ["add_command", "run"]
 def add_command(subparsers) -> None:
     """Register ``capture`` on the command's `subparsers`."""
     parser = subparsers.add_parser("capture", help="run a capture study "
-                                   "(studies/capture.yaml)")
-    parser.add_argument("study", nargs="?", default="studies/capture.yaml")
+                                   "(default: the packaged studies/capture.yaml)")
+    parser.add_argument("study", nargs="?", default="capture",
+                        help="a study file or a packaged study's name (default capture)")
     parser.add_argument("--scheduler", choices=("local", "dask"), default="local",
                         help="where the sweeps run (as beltsync sweep)")
     parser.add_argument("--address", help="a running Dask scheduler (with --scheduler dask)")
