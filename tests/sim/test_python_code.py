@@ -28,6 +28,21 @@ DIAGRAMS = sorted((ROOT / "diagrams" / "examples").glob("*.yaml")) + [
 ] + sorted((ROOT / "diagrams" / "variants").glob("*.yaml"))
 
 
+def same_bits(a, b) -> bool:
+    """Whether `a` and `b` hold the same numbers bit for bit (signed zeros told apart),
+    NaN where the other has NaN: which NaN an operation on two NaNs gives (its sign
+    and payload) depends on the order the C compiler put the operands in, and means
+    nothing."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    if a.dtype.kind != "f":
+        return a.tobytes() == b.tobytes()
+    nan = np.isnan(a)
+    return (np.array_equal(nan, np.isnan(b))
+            and np.where(nan, 0.0, a).tobytes() == np.where(nan, 0.0, b).tobytes())
+
+
 def both_runs(model, steps: int):
     """The step loop's outcome over the first `steps` steps of `model` on the block
     objects and on the generated code, and each engine's loop memory after; the
@@ -41,7 +56,10 @@ def both_runs(model, steps: int):
     arguments = (np.ones(layout.n_inputs), n_last, n_last + 1 if final_hit else n_last,
                  step, stop_time)
     objects, generated = PythonEngine(layout), PythonEngine(layout)
-    loop = steploop.bind(objects.loop_functions(), tableau, layout.n_signals)
+    # the block objects' run with the stage sums as the compiled loop writes them
+    # (element loops run as Python), the generated code's with those in Python floats
+    loop = steploop.bind(objects.loop_functions(), tableau, layout.n_signals,
+                         python_sums=False)
     with quiet():
         by_objects = loop(layout.initial_state(), *arguments, (), *rules.loop_arguments())
         by_code = _generated_run(rules, layout, generated, tableau, arguments)
@@ -63,6 +81,7 @@ def test_every_shipped_diagram_runs_bit_for_bit_as_on_the_block_objects(path):
         if a.ndim and a.shape[0] > rows and a.shape[0] == by_objects[2].shape[0]:
             a, b = a[:rows], b[:rows]                 # the logged rows only
         np.testing.assert_array_equal(a, b)
+        assert same_bits(a, b)
     table = by_objects[3][:rows]
     assert np.ptp(table, axis=0).max() > 1e-6          # something moves
     if memory_objects is not None:
@@ -136,3 +155,99 @@ def test_a_block_failing_on_arithmetic_runs_again_on_the_block_objects(tmp_path,
     assert math.isclose(result.stop_time, 0.011, rel_tol=0, abs_tol=1e-15)
     assert result.time.size == by_objects[1]
     np.testing.assert_array_equal(result["flip.y"], by_objects[3][:by_objects[1], 0])
+
+
+@pytest.mark.parametrize("method", ["ode1", "ode2", "ode3", "ode4", "ode5"])
+def test_the_stage_sums_in_python_floats_are_the_element_loops_bit_for_bit(method):
+    """The stage and step states of bind's Python sums against the compiled loop's
+    element loops (run as Python) on stages that hold signed zeros, infinities, NaN,
+    huge, tiny and random numbers: the same bits."""
+    _, tableau = get_solver(method)
+    unused = {"derivative_into": None}
+    python = steploop.bind(unused, tableau, 1, name="run_into")
+    loops = steploop.bind(unused, tableau, 1, name="run_into", python_sums=False)
+    rng = np.random.default_rng(5)
+    special = [0.0, -0.0, np.inf, -np.inf, np.nan, 1e308, -1e308, 5e-324, 1.0, -1.0]
+    for n in (0, 1, 4, 17):
+        for trial in range(20):
+            k = rng.standard_normal((tableau.n_stages, n)) * 10.0 ** rng.integers(-5, 5)
+            if trial % 2:
+                k.flat[rng.integers(0, max(k.size, 1), size=k.size // 3)] = \
+                    rng.choice(special, size=k.size // 3)
+            x = rng.standard_normal(n) * (0.0 if trial % 3 == 0 else 1.0)
+            hh = float(rng.choice([1e-4, 1e-3, 0.1, 1.0]))
+            for s in range(1, tableau.n_stages):
+                a, b = np.full(n, 7.0), np.full(n, 7.0)
+                with np.errstate(all="ignore"):         # inf - inf, as it comes
+                    python.__globals__["stage_state"](a, x, hh, k, s)
+                    loops.__globals__["stage_state"](b, x, hh, k, s)
+                assert same_bits(a, b)
+            a, b = np.full(n, 7.0), np.full(n, 7.0)
+            with np.errstate(all="ignore"):
+                python.__globals__["step_state"](a, x, hh, k)
+                loops.__globals__["step_state"](b, x, hh, k)
+            assert same_bits(a, b)
+
+
+def kernels_with_python_floats():
+    """Every registered block type that gives functions in Python floats."""
+    from beltsync.primitives.registry import block_types, get_type
+    return sorted(name for name in block_types() if "python_kernels" in vars(get_type(name)))
+
+
+# each type's parameter sets: sizes, broadcasts, matrices, feedthrough
+PYTHON_FLOAT_CASES = {
+    "state_space": [dict(A=[[-1.0, 2.0], [-3.0, -4.0]], B=[[0.0], [1.5]], C=[[1.0, 0.5]],
+                         D=0.0),
+                    dict(A=[[-1.0, 0.3, 0.0], [0.1, -2.0, 1.0], [0.0, 0.0, -0.5]],
+                         B=[[1.0, 0.0], [0.0, 2.0], [1.0, -1.0]],
+                         C=[[1.0, 0.0, 1.0], [0.0, 3.0, 0.0]], D=[[0.1, 0.0], [0.0, -2.0]]),
+                    dict(A=[[0.0]], B=[[1.0]], C=[[1.0]], D=[[0.7]])],
+    "transfer_function": [dict(num=[1.0], den=[1.0, 2.0, 5.0]),
+                          dict(num=[2.0, 3.0, 1.0], den=[1.0, 4.0, 3.0]),
+                          dict(num=[0.0, 1.0, 7.0], den=[2.0, 1.0, 0.3, 0.01])],
+    "pid": [dict(kp=100.0, ki=200.0, kd=0.0), dict(kp=[1.0, 2.0], ki=0.5, kd=[0.1, 0.3],
+                                                   tf=[0.01, 0.02]),
+            dict(kp=3.0, ki=1.0, kd=0.2, tf=0.05, size=3)],
+    "saturation": [dict(lower=-24.0, upper=24.0), dict(lower=[-1.0, 0.0], upper=[1.0, 0.0]),
+                   dict(lower=-0.5, upper=0.5, size=3)],
+    "gain": [dict(K=2.5), dict(K=-1.0, size=3), dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]]),
+             dict(K=[[0.3]])],
+    "sum": [dict(signs="+-"), dict(signs="++-", size=2), dict(signs="-")],
+    "step": [dict(step_time=0.5, initial=0.0, final=1.0),
+             dict(step_time=0.0, initial=[1.0, -2.0], final=[3.0, 4.0])],
+}
+
+
+def test_every_type_with_python_floats_has_cases_here():
+    assert kernels_with_python_floats() == sorted(PYTHON_FLOAT_CASES)
+
+
+@pytest.mark.parametrize("type_name", sorted(PYTHON_FLOAT_CASES))
+def test_the_functions_in_python_floats_are_the_blocks_own_bit_for_bit(type_name):
+    """Each function of ``python_kernels`` against the block's own on random states,
+    inputs and times, special values among them: the same bits written."""
+    from beltsync.primitives.base import make_block
+    rng = np.random.default_rng(11)
+    special = [0.0, -0.0, np.inf, -np.inf, np.nan, 1e300, 1e-310]
+    for params in PYTHON_FLOAT_CASES[type_name]:
+        block = make_block(type_name, params=params)
+        kernels = python_code.python_floats(block)
+        assert kernels
+        n_states, n_inputs, n_outputs = (block.n_states, block.n_inputs,
+                                         block.n_outputs)
+        for trial in range(40):
+            x = rng.standard_normal(n_states) * 10.0 ** rng.integers(-3, 3)
+            u = rng.standard_normal(n_inputs) * 10.0 ** rng.integers(-3, 3)
+            if trial % 2:
+                for v in (x, u):
+                    if v.size:
+                        v[rng.integers(0, v.size)] = rng.choice(special)
+            t = float(rng.choice([0.0, 0.25, 0.5, 0.75, 1.0]))
+            for which, function in kernels.items():
+                size = n_states if which == "update" else n_outputs
+                ours, theirs = np.full(size, 7.0), np.full(size, 7.0)
+                with np.errstate(all="ignore"):
+                    function(t, x, u, block.params, ours)
+                    getattr(block.type, which)(t, x, u, block.params, theirs)
+                assert same_bits(ours, theirs), (which, params, x, u)

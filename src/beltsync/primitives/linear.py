@@ -13,6 +13,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
+from beltsync.primitives.floats import mat_vec, values
 from beltsync.primitives.math import (
     BroadcastParameter,
     broadcast_size,
@@ -169,6 +170,27 @@ class TransferFunction(Primitive):
             acc += p.c[j] * x[j]
         y[0] = acc + p.d * u[0]
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`update` and :meth:`output` in Python floats (:mod:`beltsync.
+        primitives.floats`): the same sums in the same order."""
+        a, c, d = p.a.tolist(), p.c.tolist(), float(p.d)
+
+        def update(t, x, u, p, dx):
+            if a:
+                state = x.tolist()
+                acc = 0.0
+                for coefficient, value in zip(a, state):
+                    acc += coefficient * value
+                dx[:] = [float(u[0]) - acc, *state[:len(a) - 1]]
+
+        def output(t, x, u, p, y):
+            acc = 0.0
+            for coefficient, value in zip(c, x.tolist()):
+                acc += coefficient * value
+            y[0] = acc + d * float(u[0])
+        return {"update": update, "output": output}
+
 
 # -- state space ---------------------------------------------------------------------
 @register
@@ -248,6 +270,21 @@ class StateSpace(Primitive):
         """y = C x + D u, shape (p,)."""
         _mat_vec_into(y, p.C, x[:p.A.shape[0]], False)
         _mat_vec_into(y, p.D_full, u, True)
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`update` and :meth:`output` in Python floats (:mod:`beltsync.
+        primitives.floats`): the same sums in the same order."""
+        n = p.A.shape[0]
+        A, B, C, D = (np.asarray(m, dtype=np.float64).tolist()
+                      for m in (p.A, p.B, p.C, p.D_full))
+
+        def update(t, x, u, p, dx):
+            dx[:] = mat_vec(A, x[:n].tolist(), B, u.tolist())
+
+        def output(t, x, u, p, y):
+            y[:] = mat_vec(C, x[:n].tolist(), D, u.tolist())
+        return {"update": update, "output": output}
 
 
 # -- PID -----------------------------------------------------------------------------
@@ -332,3 +369,20 @@ class PID(Primitive):
         for i in range(n):
             y[i] = (element(p.kp, i) * u[i] + element(p.ki, i) * x[i]
                     + element(p.kd, i) * (u[i] - x[n + i]) / element(p.tf, i))
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`update` and :meth:`output` in Python floats (:mod:`beltsync.
+        primitives.floats`): the same operations in the same order."""
+        n = broadcast_size(p, cls._VALUES)
+        kp, ki, kd, tf = (values(getattr(p, name), n) for name in ("kp", "ki", "kd", "tf"))
+
+        def update(t, x, u, p, dx):
+            error, state = u.tolist(), x.tolist()
+            dx[:] = error + [(e - f) / tau for e, f, tau in zip(error, state[n:], tf)]
+
+        def output(t, x, u, p, y):
+            error, state = u.tolist(), x.tolist()
+            y[:] = [P * e + I * integral + D * (e - f) / tau for P, I, D, tau, e, integral, f
+                    in zip(kp, ki, kd, tf, error, state, state[n:])]
+        return {"update": update, "output": output}

@@ -192,6 +192,18 @@ class Saturation(Elementwise):
             lower, upper, value = element(p.lower, i), element(p.upper, i), u[i]
             y[i] = lower if value < lower else (upper if value > upper else value)
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` in Python floats (:mod:`beltsync.primitives.floats`)."""
+        from beltsync.primitives.floats import values
+        n = cls.size(p)
+        lows, highs = values(p.lower, n), values(p.upper, n)
+
+        def output(t, x, u, p, y):
+            y[:] = [lower if value < lower else (upper if value > upper else value)
+                    for lower, upper, value in zip(lows, highs, u.tolist())]
+        return {"output": output}
+
     crossing_text = "u at upper and at lower"
 
     @classmethod
@@ -282,6 +294,25 @@ class Gain(Primitive):
                 acc += K[row * columns + column] * u[column]
             y[row] = acc
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` in Python floats (:mod:`beltsync.primitives.floats`): the
+        same products and sums in the same order."""
+        gains = np.asarray(p.K, dtype=np.float64).reshape(-1).tolist()
+        if len(gains) == 1:
+            gain = gains[0]
+
+            def output(t, x, u, p, y):
+                y[:] = [gain * value for value in u.tolist()]
+            return {"output": output}
+        from beltsync.primitives.floats import mat_vec
+        rows = np.asarray(p.K, dtype=np.float64).reshape(cls.shape(p)).tolist()
+        no_terms = [[]] * len(rows)
+
+        def output(t, x, u, p, y):
+            y[:] = mat_vec(rows, u.tolist(), no_terms, [])
+        return {"output": output}
+
 
 # -- bias ----------------------------------------------------------------------------
 @register
@@ -370,6 +401,23 @@ class Sum(Primitive):
             for j in range(p.factors.size):
                 acc += p.factors[j] * u[j * n + i]
             y[i] = acc
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` in Python floats (:mod:`beltsync.primitives.floats`): the
+        same products and sums in the same order."""
+        factors, n = np.asarray(p.factors, dtype=np.float64).tolist(), p.size
+
+        def output(t, x, u, p, y):
+            inputs = u.tolist()
+            out = []
+            for i in range(n):
+                acc = 0.0
+                for j, factor in enumerate(factors):
+                    acc += factor * inputs[j * n + i]
+                out.append(acc)
+            y[:] = out
+        return {"output": output}
 
 
 @register

@@ -73,6 +73,17 @@ class Step(Elementwise):
         for i in range(y.size):
             y[i] = element(p.final, i) if t >= p.step_time else element(p.initial, i)
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` in Python floats (:mod:`beltsync.primitives.floats`)."""
+        from beltsync.primitives.floats import values
+        n = cls.size(p)
+        step_time, initial, final = float(p.step_time), values(p.initial, n), values(p.final, n)
+
+        def output(t, x, u, p, y):
+            y[:] = final if t >= step_time else initial
+        return {"output": output}
+
     crossing_text = "t at step_time"
 
     @classmethod

@@ -137,4 +137,24 @@ def loop_functions(layout: Layout, tableau, stop_port=None) -> tuple[dict, int]:
                  "unowned": steploop.unowned, "local_vector": _vector,
                  "_vector": _vector, "kernel_of": kernel_of}
     exec(_code(layout, tableau, stop_port), namespace)
+    for i, leaf in enumerate(layout.flat.leaves):
+        for which, function in python_floats(leaf.block).items():
+            namespace[f"{_KERNEL_NAMES[which]}_{i}"] = function
     return {name: namespace[name] for name in FUNCTIONS}, int(namespace["N_WORK"])
+
+
+#: The generated module's name of each leaf's kernel, by what it computes
+#: (``OUT_<i>``, ``UPD_<i>``, ``HOLD_<i>`` of :func:`beltsync.sim.codegen.module_body`).
+_KERNEL_NAMES = {"output": "OUT", "update": "UPD", "hold": "HOLD"}
+
+
+def python_floats(block) -> dict:
+    """The block's functions in Python floats (``python_kernels`` of its type, see
+    :mod:`beltsync.primitives.floats`) by what they compute: only a type's own (a
+    subclass that does not define them, whose ``output`` or ``update`` may differ,
+    runs its own functions); empty for the others."""
+    kind = block.type
+    make = vars(kind).get("python_kernels")
+    if make is None:
+        return {}
+    return make.__func__(kind, block.params)

@@ -73,7 +73,8 @@ FSAL = False
 A = B = C = np.zeros(1)
 
 
-def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = "run"):
+def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = "run",
+         python_sums: bool = True):
     """``run`` with the model's functions (the five names of the module docstring, as
     Python callables) and `tableau` as its globals: the loop of every uncompiled engine.
 
@@ -89,6 +90,11 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = 
         Sizes of the signal and work vectors.
     name : {"run", "run_into", "run_batch"}
         The loop function returned.
+    python_sums : bool
+        Whether the stage sums (:func:`stage_state`, :func:`step_state`) are those
+        written for Python (in Python floats) or the element
+        loops the compiled loop runs, run as Python; the same numbers either way
+        (tests/sim/test_python_code.py compares them bit for bit).
     """
     names = dict(globals())
     names["all_finite"] = _all_finite
@@ -103,11 +109,44 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = 
     names.update(N_SIGNALS=n_signals, N_WORK=n_work, N_STAGES=tableau.n_stages,
                  FSAL=bool(tableau.fsal), A=np.asarray(tableau.A), B=np.asarray(tableau.B),
                  C=np.asarray(tableau.C))
+    # the stage sums in Python floats (the same operations in the same order as the
+    # element loops the compiled loop runs, without a numpy scalar for every term)
+    names["A_ROWS"] = [[float(a) for a in row[:s]] for s, row in enumerate(names["A"])]
+    names["B_ROW"] = [float(b) for b in names["B"]]
+    for name in ("stage_state", "step_state"):
+        written = globals()[("_python_" if python_sums else "") + name]
+        names[name] = types.FunctionType(written.__code__, names, name)
     for name in ("run_into", "run_batch", "run"):
         function = globals()[name]
         names[name] = types.FunctionType(function.__code__, names, name,
                                          function.__defaults__)
     return names[name]
+
+
+def _python_stage_state(xs, x, hh, k, s):
+    """:func:`stage_state` for Python callers (bound by :func:`bind`): the same sums,
+    term by term from 0.0 in the order of ``j``, in Python floats (IEEE doubles, as
+    numpy's: the same numbers to the last bit)."""
+    row = A_ROWS[s]                                          # noqa: F821 - bound
+    out = []
+    for start, column in zip(x.tolist(), zip(*k[:s].tolist())):
+        acc = 0.0
+        for weight, term in zip(row, column):
+            acc += weight * term
+        out.append(start + hh * acc)
+    xs[:] = out
+
+
+def _python_step_state(x_new, x, hh, k):
+    """:func:`step_state` for Python callers (bound by :func:`bind`), as
+    :func:`_python_stage_state`."""
+    out = []
+    for start, column in zip(x.tolist(), zip(*k.tolist())):
+        acc = 0.0
+        for weight, term in zip(B_ROW, column):              # noqa: F821 - bound
+            acc += weight * term
+        out.append(start + hh * acc)
+    x_new[:] = out
 
 
 def _all_finite(a) -> bool:
@@ -157,6 +196,28 @@ def fold_extremes(extremes, rows, n):
             value = row[j]
             low[j] = value if (value < low[j] or value != value) else low[j]
             high[j] = value if (value > high[j] or value != value) else high[j]
+
+
+@njit(cache=True, forceinline=True)
+def stage_state(xs, x, hh, k, s):
+    """The state at stage `s` of a step of length `hh` from `x`: ``xs[m] = x[m] + hh *
+    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`."""
+    for m in range(x.size):
+        acc = 0.0
+        for j in range(s):
+            acc += A[s, j] * k[j, m]
+        xs[m] = x[m] + hh * acc
+
+
+@njit(cache=True, forceinline=True)
+def step_state(x_new, x, hh, k):
+    """The state at the end of the step: ``x_new[m] = x[m] + hh * sum_s B[s] k[s, m]``,
+    each sum from 0.0 in the order of `s`."""
+    for m in range(x.size):
+        acc = 0.0
+        for s in range(N_STAGES):
+            acc += B[s] * k[s, m]
+        x_new[m] = x[m] + hh * acc
 
 
 @njit(cache=True)
@@ -240,20 +301,12 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
         if not have_k0:
             updates_into(t, x, u, P, y, w, k[0])     # y: the signals at (t, x), just done
         for s in range(1, N_STAGES):
-            for m in range(x.size):
-                acc = 0.0
-                for j in range(s):
-                    acc += A[s, j] * k[j, m]
-                xs[m] = x[m] + hh * acc
+            stage_state(xs, x, hh, k, s)
             derivative_into(t + C[s] * hh, xs, u, P, y, w, k[s])
         if FSAL:
             x_new[:] = xs
         else:
-            for m in range(x.size):
-                acc = 0.0
-                for s in range(N_STAGES):
-                    acc += B[s] * k[s, m]
-                x_new[m] = x[m] + hh * acc
+            step_state(x_new, x, hh, k)
         # 4. the stop condition at the step's end
         if stop_index >= 0 and t + hh >= after:
             stop_signal_into(t + hh, x_new, u, P, y, w)
