@@ -47,6 +47,7 @@ from beltsync.analysis.response import (
     metrics_timepts,
     pole_table,
     step_metrics,
+    step_outputs,
 )
 from beltsync.diagram.resolve import Model
 
@@ -182,8 +183,7 @@ def step_analysis(model: Model, *, output: str | None = None,
     size = model.outputs[output].port.size
     channels, dropped = channel_system(linear, output, size)
     timepts = metrics_timepts(channels, stop_time)
-    response = ct.step_response(channels, timepts)
-    y = response.outputs.reshape(channels.noutputs, channels.ninputs, -1)
+    y = step_outputs(channels, timepts)
     with warnings.catch_warnings():     # a pole at zero: an infinite gain, given as None
         warnings.simplefilter("ignore")
         dc = np.atleast_2d(np.asarray(ct.dcgain(channels), dtype=float))
@@ -230,7 +230,7 @@ def step_analysis(model: Model, *, output: str | None = None,
             # python-control's responses take equally spaced times only: compare on
             # the grid (found by make fuzz: stop_time 0.75 with a step of 0.1 s)
             t_nl, y_nl = t_nl[:-1], y_nl[..., :-1]
-        at = ct.step_response(channels, t_nl).outputs.reshape(size, size, -1)
+        at = step_outputs(channels, t_nl)
         report["nonlinear"].update(max_deviation=float(np.max(np.abs(y_nl - at))),
                                    max_deviation_per_input=np.max(np.abs(y_nl - at),
                                                                   axis=(0, 2)).tolist())

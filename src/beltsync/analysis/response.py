@@ -15,8 +15,8 @@ import warnings
 import control as ct
 import numpy as np
 
-__all__ = ["pole_table", "metrics_timepts", "step_metrics", "channel_bandwidths",
-           "ZERO_DC_REASON"]
+__all__ = ["pole_table", "metrics_timepts", "step_outputs", "step_metrics",
+           "channel_bandwidths", "ZERO_DC_REASON"]
 
 #: Why a channel with no DC gain (an off-diagonal channel of a decoupled loop) has no
 #: rise, settling or overshoot.
@@ -102,6 +102,56 @@ def metrics_timepts(channels: ct.StateSpace, stop_time: float) -> np.ndarray:
     return np.linspace(0.0, stop_time, n)
 
 
+def step_outputs(system: ct.StateSpace, timepts: np.ndarray) -> np.ndarray:
+    """Unit step responses from rest of each input in turn:
+    ``control.step_response(system, timepts).outputs``, every input in one recursion.
+
+    python-control's ``forced_response`` steps a continuous system from one of the
+    equally spaced `timepts` to the next exactly, the input linear in between (the
+    exponential of the block matrix ``[[A dt, B dt, 0], [0, 0, I], [0, 0, 0]]``), one
+    input at a time with a Python loop over the time points. A step holds the input at
+    1 on every sample, so here the states of all the inputs' responses are one matrix
+    and each time point one matrix product: the same recursion, up to the round-off of
+    a matrix product taken as a whole instead of column by column
+    (tests/analysis/test_response.py compares the two). A discrete-time system is
+    handed to python-control.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        Continuous (``dt = 0``).
+    timepts : ndarray, shape (n,)
+        Equally spaced times (s); the step is on at ``timepts[0]``.
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, n_inputs, n)
+    """
+    from scipy.linalg import expm
+    timepts = np.asarray(timepts, dtype=float)
+    if system.dt != 0:
+        return np.asarray(ct.step_response(system, timepts).outputs).reshape(
+            system.noutputs, system.ninputs, -1)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C,
+                                                        system.D))
+    n_states, n_inputs = B.shape
+    n = timepts.size
+    dt = (timepts[-1] - timepts[0]) / (n - 1)
+    block = np.zeros((n_states + 2 * n_inputs, n_states + 2 * n_inputs))
+    block[:n_states, :n_states] = A * dt
+    block[:n_states, n_states:n_states + n_inputs] = B * dt
+    block[n_states:n_states + n_inputs, n_states + n_inputs:] = np.identity(n_inputs)
+    exponential = expm(block)
+    Ad = exponential[:n_states, :n_states]
+    Bd1 = exponential[:n_states, n_states + n_inputs:]
+    Bd0 = exponential[:n_states, n_states:n_states + n_inputs] - Bd1
+    states = np.zeros((n, n_states, n_inputs))
+    for i in range(1, n):            # x_i = Ad x_(i-1) + Bd0 u_(i-1) + Bd1 u_i, u = 1
+        states[i] = Ad @ states[i - 1] + Bd0 + Bd1
+    outputs = np.einsum("ok,nki->oin", C, states) + D[:, :, None]
+    return outputs
+
+
 def _finite(value):
     value = float(value)
     return value if math.isfinite(value) else None
@@ -173,7 +223,7 @@ def step_metrics(channels: ct.StateSpace, timepts: np.ndarray,
     unstable = (float(np.max(poles.real)) if poles.size
                 and np.max(poles.real) > _UNSTABLE_REAL else None)
     if response is None:
-        response = ct.step_response(channels, timepts).outputs
+        response = step_outputs(channels, timepts)
     y = np.asarray(response).reshape(channels.noutputs, channels.ninputs, -1)
     rows = []
     for i in range(channels.noutputs):
