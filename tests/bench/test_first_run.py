@@ -34,3 +34,10 @@ def test_the_scripts_are_python(tmp_path):
     text = cascade_first_run(str(tmp_path / "motor_cascade.yaml"))
     compile(text, "cascade_run.py", "exec")
     assert repr(str(tmp_path / "motor_cascade.yaml")) in text
+
+
+def test_the_same_steps_script_is_bdsims_with_its_steps_held_to_1_ms():
+    from beltsync.bench.startup import DC_MOTOR_BDSIM, DC_MOTOR_BDSIM_SAME_STEPS
+    compile(DC_MOTOR_BDSIM_SAME_STEPS, "dc_bdsim_steps.py", "exec")
+    assert DC_MOTOR_BDSIM_SAME_STEPS.count("max_step=1e-3") == 1
+    assert DC_MOTOR_BDSIM_SAME_STEPS.replace(", max_step=1e-3", "") == DC_MOTOR_BDSIM

@@ -19,7 +19,14 @@ the same runs beside it, children included):
   engine's ``simulate`` call, timed inside the process, model loaded before) against
   bdsim's ``run`` of the same loop timed the same way, where bdsim is installed;
 - the same two figures (whole process, run alone) for a 20-block diagram, a cascade of
-  four such loops (:mod:`beltsync.bench.first_run`), against bdsim's run of it.
+  four such loops (:mod:`beltsync.bench.first_run`), against bdsim's run of it;
+- the DC motor run alone also against bdsim's run with its steps held to at most 1 ms
+  (``max_step=1e-3``): the same work as beltsync's ODE5 at 1 ms (10,000 steps, six
+  derivative evaluations each). Left to itself bdsim's solver (scipy's RK45, relative
+  tolerance 1e-3, ``max_step`` a hundredth of the stop time) takes far fewer, longer
+  steps on these smooth loops (for the DC motor loop 680 derivative evaluations
+  against 60,000): the first comparison is of two jobs, this one of two
+  implementations of one.
 
 bdsim is looked for in this interpreter, or in the one named by the environment
 variable ``BELTSYNC_BENCH_BDSIM_PYTHON`` (a Python with bdsim installed, such as a
@@ -47,7 +54,7 @@ import numpy as np
 from beltsync.bench.first_run import FIRST_RUN, cascade_bdsim, cascade_first_run, cascade_yaml
 
 __all__ = ["startup_bench", "STEP_BASELINE", "DC_MOTOR_CONTROL", "DC_MOTOR_BDSIM",
-           "bdsim_python"]
+           "DC_MOTOR_BDSIM_SAME_STEPS", "bdsim_python"]
 
 #: python-control's step response of a state-space system whose matrices are in the
 #: ``.npz`` file named by ``sys.argv[1]`` (A, B, C, D and the stop time T).
@@ -106,6 +113,9 @@ DC_MOTOR_BDSIM = textwrap.dedent("""
     print(time.perf_counter() - wall, time.process_time() - cpu)
 """)
 
+
+#: The same, bdsim's steps held to at most 1 ms (the work of beltsync's fixed 1 ms).
+DC_MOTOR_BDSIM_SAME_STEPS = DC_MOTOR_BDSIM.replace("dt=1e-3)", "dt=1e-3, max_step=1e-3)")
 
 
 def _timed(argv: list[str], repeats: int, env: dict) -> dict:
@@ -190,7 +200,8 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
         for name, text in (("step", STEP_BASELINE), ("dc_control", DC_MOTOR_CONTROL),
                            ("dc_bdsim", DC_MOTOR_BDSIM), ("first_run", FIRST_RUN),
                            ("cascade_run", cascade_first_run(str(cascade))),
-                           ("cascade_bdsim", cascade_bdsim())):
+                           ("cascade_bdsim", cascade_bdsim()),
+                           ("dc_bdsim_steps", DC_MOTOR_BDSIM_SAME_STEPS)):
             scripts[name] = Path(scratch) / f"{name}.py"
             scripts[name].write_text(text)
         numpy_baseline = ("python -c 'import numpy'", [python, "-c", "import numpy"])
@@ -223,6 +234,10 @@ def startup_bench(repeats: int = 3, progress: bool = True) -> dict:
              [python, str(scripts["cascade_run"])],
              ("bdsim run alone, same 20 blocks",
               [bdsim, str(scripts["cascade_bdsim"])] if bdsim else None)),
+            ("first run of dc_motor alone (10 s, python engine, in-process)",
+             [python, str(scripts["first_run"])],
+             ("bdsim run alone, same loop, steps of at most 1 ms",
+              [bdsim, str(scripts["dc_bdsim_steps"])] if bdsim else None)),
         ]
         inside = {"first run of dc_motor alone (10 s, python engine, in-process)",
                   "first run of motor_cascade alone (20 blocks, python engine, in-process)"}
