@@ -139,9 +139,11 @@ class Primitive:
             raise TypeError(f"{cls.__name__}: analysis_params must name parameters other "
                             "than path, type and units")
         for signal in cls.inputs + cls.outputs + cls.states + cls.held_states:
-            if isinstance(signal.size, str) and signal.size not in names:
-                raise TypeError(f"{cls.__name__}: signal {signal.name!r} is sized by "
-                                f"{signal.size!r}, which is no parameter or derived value")
+            for field in ("size", "count", "direct_if"):
+                value = getattr(signal, field)
+                if isinstance(value, str) and value not in names:
+                    raise TypeError(f"{cls.__name__}: signal {signal.name!r}: its {field} "
+                                    f"{value!r} is no parameter or derived value")
         cls.Params = namedtuple(f"{cls.__name__}Params", names)
         # a name pickle can find (module.Kind.Params): numba's disk cache looks compiled
         # code up by the pickled argument types, and a class pickled by value comes
@@ -152,27 +154,36 @@ class Primitive:
     # -- signals, possibly sized by the parameters ---------------------------------
     @classmethod
     def input_signals(cls, p) -> tuple[Signal, ...]:
-        """Input signals for parameters `p` (default: the class attribute, sizes
-        named by parameters resolved)."""
-        return tuple(s.sized_for(p) for s in cls.inputs)
+        """Input signals for parameters `p` (default: the class attribute, sizes and
+        numbered ports resolved: :meth:`Signal.ports_for`)."""
+        return cls.ports(cls.inputs, p)
 
     @classmethod
     def output_signals(cls, p) -> tuple[Signal, ...]:
-        """Output signals for parameters `p` (default: the class attribute, sizes
-        named by parameters resolved)."""
-        return tuple(s.sized_for(p) for s in cls.outputs)
+        """Output signals for parameters `p` (default: the class attribute, sizes,
+        numbered ports and feedthrough resolved; a feedthrough naming a numbered
+        input feeds through every port of it)."""
+        numbered = {s.name: s.port_names(p) for s in cls.inputs if s.count is not None}
+        return cls.ports(cls.outputs, p, numbered)
 
     @classmethod
     def state_signals(cls, p) -> tuple[Signal, ...]:
-        """Continuous state signals for parameters `p` (default: the class attribute, sizes
-        named by parameters resolved)."""
-        return tuple(s.sized_for(p) for s in cls.states)
+        """Continuous state signals for parameters `p` (default: the class attribute,
+        sizes resolved)."""
+        return cls.ports(cls.states, p)
 
     @classmethod
     def held_signals(cls, p) -> tuple[Signal, ...]:
-        """Held (sampled) state signals for parameters `p` (default: the class attribute,
-        sizes named by parameters resolved)."""
-        return tuple(s.sized_for(p) for s in cls.held_states)
+        """Held (sampled) state signals for parameters `p` (default: the class
+        attribute, sizes resolved)."""
+        return cls.ports(cls.held_states, p)
+
+    @classmethod
+    def ports(cls, signals, p, numbered: dict | None = None) -> tuple[Signal, ...]:
+        """The ports of the declarations `signals` for parameters `p`
+        (:meth:`Signal.ports_for`); the one place a base class changes how every
+        signal is sized (:class:`beltsync.primitives.math.Elementwise`)."""
+        return tuple(port for s in signals for port in s.ports_for(p, numbered))
 
     @classmethod
     def check(cls, p) -> None:

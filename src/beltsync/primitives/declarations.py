@@ -42,6 +42,19 @@ class Signal:
         (not through a state). Used to find algebraic loops port by port.
     initial : str, optional
         States only: the parameter holding the initial value (same size).
+    count : int or str, optional
+        Numbered ports: the signal stands for ports ``name1``, ``name2``, ...,
+        ``name<count>`` (a text names the parameter or derived value giving the
+        count), each of `size` elements; a size that resolves to a sequence gives
+        each port its own (``Signal("u", size="sizes", count="ports")``: a mux).
+        ``None``: one port called `name`.
+    direct_if : str, optional
+        Outputs only: a parameter or derived value that says whether the
+        `feedthrough` is there (a gain whose K is zero feeds nothing through); an
+        output whose value is false declares none.
+
+    An output's `feedthrough` may name a numbered input: it then feeds through every
+    port of it. :meth:`ports_for` resolves all of this for a block's parameters.
     """
 
     name: str
@@ -50,6 +63,8 @@ class Signal:
     description: str = ""
     feedthrough: tuple[str, ...] = ()
     initial: str | None = None
+    count: int | str | None = None
+    direct_if: str | None = None
 
     def sized_for(self, p) -> "Signal":
         """This signal with its size resolved for parameters `p`: itself if the size
@@ -58,9 +73,47 @@ class Signal:
             return self
         return dataclasses.replace(self, size=int(getattr(p, self.size)))
 
+    def port_names(self, p) -> tuple[str, ...]:
+        """The names of the ports this signal stands for, for parameters `p`."""
+        if self.count is None:
+            return (self.name,)
+        return tuple(f"{self.name}{j + 1}" for j in range(_value(p, self.count)))
+
+    def ports_for(self, p, numbered: dict | None = None) -> tuple["Signal", ...]:
+        """The ports this declaration stands for with parameters `p`: sizes, counts
+        and feedthrough resolved.
+
+        Parameters
+        ----------
+        p : namedtuple
+            The block's parameters (and derived values).
+        numbered : dict, optional
+            ``{input name: port names}`` of the block's numbered inputs, so that a
+            feedthrough naming one expands to its ports.
+        """
+        feeds = tuple(port for name in self.feedthrough
+                      for port in (numbered or {}).get(name, (name,)))
+        if self.direct_if is not None and not getattr(p, self.direct_if):
+            feeds = ()
+        size = getattr(p, self.size) if isinstance(self.size, str) else self.size
+        fields = dict(feedthrough=feeds, count=None, direct_if=None)
+        if self.count is None:
+            return (dataclasses.replace(self, size=int(size), **fields),)
+        names = self.port_names(p)
+        sizes = np.broadcast_to(np.asarray(size, dtype=int).reshape(-1), (len(names),))
+        return tuple(dataclasses.replace(self, name=name, size=int(n),
+                                         description=f"{self.description} {j + 1}".strip(),
+                                         **fields)
+                     for j, (name, n) in enumerate(zip(names, sizes)))
+
     def labels(self) -> list[str]:
         """python-control signal labels: ``[name]`` or ``[name[0], ..., name[n-1]]``."""
         return signal_labels(self.name, self.size)
+
+
+def _value(p, value) -> int:
+    """`value`, or the parameter or derived value of `p` it names."""
+    return int(getattr(p, value)) if isinstance(value, str) else int(value)
 
 
 def signal_labels(name: str, size: int) -> list[str]:

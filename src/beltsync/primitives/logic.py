@@ -132,7 +132,9 @@ class LogicalOperator(Elementwise):
     number true), not (of u1 alone), nand, nor; y = 1.0 or 0.0."""
 
     type_name = "logical_operator"
-    outputs = (Signal("y", description="1 if the operator's result is true, else 0"),)
+    inputs = (Signal("u", description="operand", count="inputs"),)
+    outputs = (Signal("y", description="1 if the operator's result is true, else 0",
+                      feedthrough=("u",)),)
     params = (
         Parameter("operator", "and", description="and, or, xor, not, nand or nor",
                   domain="choice", choices=LOGIC),
@@ -151,16 +153,6 @@ class LogicalOperator(Elementwise):
     @classmethod
     def derive(cls, p) -> dict:
         return {"code": LOGIC.index(p.operator)}
-
-    @classmethod
-    def input_signals(cls, p):
-        return tuple(Signal(f"u{j + 1}", p.size, description=f"operand {j + 1}")
-                     for j in range(p.inputs))
-
-    @classmethod
-    def output_signals(cls, p):
-        return (Signal("y", p.size, description=cls.outputs[0].description,
-                       feedthrough=tuple(f"u{j + 1}" for j in range(p.inputs))),)
 
     @staticmethod
     def output(t, x, u, p, y):

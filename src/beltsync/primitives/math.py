@@ -29,7 +29,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
-    "Saturation", "Gain", "Bias", "Sum", "Product", "Derivative", "divide",
+    "Saturation", "Gain", "GainParameter", "MULTIPLY", "Bias", "Sum", "Product", "Derivative", "divide",
 ]
 
 
@@ -126,7 +126,8 @@ class Elementwise(Primitive):
 
     The size is the broadcast of the ``size`` parameter and the lengths of the value
     parameters named in ``_VALUES`` (:func:`broadcast_size`); every declared input,
-    output, state and held state gets that many elements. Subclasses with more rules
+    output, state and held state gets that many elements (:meth:`ports`; numbered
+    ports and feedthrough as declared). Subclasses with more rules
     for their parameters extend :meth:`check` (calling this one first).
     """
 
@@ -142,20 +143,10 @@ class Elementwise(Primitive):
         cls.size(p)
 
     @classmethod
-    def input_signals(cls, p):
-        return tuple(sized(s, cls.size(p)) for s in cls.inputs)
-
-    @classmethod
-    def output_signals(cls, p):
-        return tuple(sized(s, cls.size(p)) for s in cls.outputs)
-
-    @classmethod
-    def state_signals(cls, p):
-        return tuple(sized(s, cls.size(p)) for s in cls.states)
-
-    @classmethod
-    def held_signals(cls, p):
-        return tuple(sized(s, cls.size(p)) for s in cls.held_states)
+    def ports(cls, signals, p, numbered=None):
+        """Every port with :meth:`size` elements."""
+        n = cls.size(p)
+        return tuple(sized(s, n) for s in super().ports(signals, p, numbered))
 
 
 # -- saturation ----------------------------------------------------------------------
@@ -220,66 +211,111 @@ class Saturation(Elementwise):
 
 
 # -- gain ----------------------------------------------------------------------------
+#: How a gain multiplies (Simulink's "Multiplication"): element by element (K .* u),
+#: the matrix product K u, or u as a row times K (u K).
+MULTIPLY = ("element", "matrix", "row")
+
+
+@dataclasses.dataclass(frozen=True)
+class GainParameter(BroadcastParameter):
+    """The gain K: a number, a list of numbers (element by element) or a matrix."""
+
+    def _check_shape(self, array: np.ndarray, where: str) -> None:
+        if array.ndim == 1:
+            if array.size == 0:
+                raise ParameterError(f"{where}: expected at least one number, got an "
+                                     "empty list")
+            return
+        super()._check_shape(array, where)
+
+
 @register
 class Gain(Primitive):
-    """Multiply by a gain: y = K u.
+    """Multiply by a gain: y = K .* u, K u or u K (``multiply``).
 
-    A number ``K`` multiplies every element (``u`` and ``y`` have ``size`` elements);
-    a matrix ``K`` of shape (rows, columns) takes ``u`` of ``columns`` elements to ``y``
-    of ``rows`` elements (``size`` must then be 1 or ``columns``).
+    ``multiply``, as Simulink's Gain: ``matrix`` (the default), y = K u: a matrix
+    ``K`` of shape (rows, columns) takes ``u`` of ``columns`` elements to ``y`` of
+    ``rows``; ``row``, y = u K with ``u`` a row of ``rows`` elements and ``y`` of
+    ``columns``; ``element``, y_i = K_i u_i, ``K`` a number or a list (a matrix is
+    read row after row), ``u`` and ``y`` of its length. A number ``K`` multiplies
+    every element of ``u`` and ``y`` of ``size`` elements whatever ``multiply`` says;
+    ``size`` must otherwise be 1 or the length ``u`` gets from ``K``.
     """
 
     type_name = "gain"
-    inputs = (Signal("u", description="input"),)
-    outputs = (Signal("y", description="K u", feedthrough=("u",)),)
+    inputs = (Signal("u", "n_in", description="input"),)
+    outputs = (Signal("y", "n_out", description="K .* u, K u or u K", feedthrough=("u",),
+                      direct_if="direct"),)
     params = (
-        BroadcastParameter("K", 1.0, description="gain: a number or a matrix",
-                           shape=("*", "*")),
+        GainParameter("K", 1.0, description="gain: a number, a list (element by "
+                      "element) or a matrix", shape=("*", "*")),
         _SIZE,
+        Parameter("multiply", "matrix", description="element (K .* u), matrix (K u) or "
+                  "row (u K)", domain="choice", choices=MULTIPLY),
     )
+    #: input and output sizes; whether K has a non-zero element (feedthrough); the
+    #: gains as the kernel reads them: one per element (``elementwise``) or the
+    #: matrix of y = weights u
+    derived = ("n_in", "n_out", "direct", "elementwise", "weights")
+
+    @classmethod
+    def check(cls, p) -> None:
+        K = p.K
+        if K.ndim == 1 and p.multiply != "element":
+            raise ParameterError(f"parameter 'K' = {K.tolist()!r} is a list: multiply: "
+                                 f"{p.multiply} needs a number or a matrix (a list of "
+                                 "rows); a list multiplies with multiply: element")
+        if K.ndim == 0:
+            return
+        length = {"element": K.size, "matrix": K.shape[-1], "row": K.shape[0]}[p.multiply]
+        if p.size not in (1, length):
+            what = {"element": "elements", "matrix": "columns", "row": "rows"}[p.multiply]
+            raise ParameterError(f"parameter 'size' = {p.size} differs from the "
+                                 f"{length} {what} of parameter 'K' (multiply: "
+                                 f"{p.multiply})")
+
+    @classmethod
+    def derive(cls, p) -> dict:
+        K = np.asarray(p.K, dtype=float)
+        if K.ndim == 0 or p.multiply == "element":
+            n = p.size if K.ndim == 0 else K.size
+            weights, elementwise = np.ascontiguousarray(K.reshape(-1)), True
+            n_in = n_out = n
+        else:
+            weights = np.ascontiguousarray(K if p.multiply == "matrix" else K.T)
+            n_out, n_in = weights.shape
+            elementwise = False
+        weights.setflags(write=False)
+        return {"n_in": int(n_in), "n_out": int(n_out), "direct": bool(np.any(K != 0)),
+                "elementwise": elementwise, "weights": weights}
 
     @classmethod
     def shape(cls, p) -> tuple[int, int]:
         """``(n_outputs, n_inputs)`` of the block for parameters `p`."""
-        if p.K.ndim == 0:
-            return p.size, p.size
-        return p.K.shape
-
-    @classmethod
-    def check(cls, p) -> None:
-        if p.K.ndim == 2 and p.size not in (1, p.K.shape[1]):
-            raise ParameterError(f"parameter 'size' = {p.size} differs from the "
-                                 f"{p.K.shape[1]} columns of parameter 'K'")
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], cls.shape(p)[1]),)
-
-    @classmethod
-    def output_signals(cls, p):
-        D = cls.linear_matrices(p)[3]
-        return (sized(cls.outputs[0], cls.shape(p)[0], feedthrough=feedthrough_if(D, ("u",))),)
+        return p.n_out, p.n_in
 
     @classmethod
     def linear_matrices(cls, p):
-        n_outputs, n_inputs = cls.shape(p)
-        D = p.K * np.eye(p.size) if p.K.ndim == 0 else np.array(p.K)
-        return (*_no_states(n_inputs, n_outputs), D)
+        if p.elementwise:
+            D = np.diag(np.broadcast_to(p.weights, (p.n_in,)).astype(float))
+        else:
+            D = np.array(p.weights)
+        return (*_no_states(p.n_in, p.n_out), D)
 
     @staticmethod
     def output(t, x, u, p, y):
-        """y = K u, shape (rows of K,) or (size,)."""
-        # one code path for a number and a matrix (row-major), so that numba compiles it
-        K = p.K.flat                  # a view: no copy, also compiled
-        if p.K.size == 1:
+        """y = K .* u (shape (n,)), or y = weights u (shape (rows of weights,))."""
+        W = p.weights.flat            # a view: no copy, also compiled
+        if p.elementwise:
+            one = p.weights.size == 1
             for i in range(y.size):
-                y[i] = K[0] * u[i]
+                y[i] = (W[0] if one else W[i]) * u[i]
             return
         columns = u.size
         for row in range(y.size):
             acc = 0.0
             for column in range(columns):
-                acc += K[row * columns + column] * u[column]
+                acc += W[row * columns + column] * u[column]
             y[row] = acc
 
 
@@ -317,11 +353,6 @@ def _factors(text: str, negative: str) -> np.ndarray:
     return factors
 
 
-def _numbered_inputs(text: str, size: int, description: str) -> tuple[Signal, ...]:
-    return tuple(Signal(f"u{j + 1}", size, description=f"{description} {c!r}")
-                 for j, c in enumerate(text))
-
-
 @register
 class Sum(Primitive):
     """Add and subtract inputs: y = s1 u1 + s2 u2 + ..., one input per sign.
@@ -331,12 +362,14 @@ class Sum(Primitive):
     """
 
     type_name = "sum"
-    outputs = (Signal("y", description="signed sum of the inputs"),)
+    inputs = (Signal("u", "size", description="term", count="terms"),)
+    outputs = (Signal("y", "size", description="signed sum of the inputs",
+                      feedthrough=("u",)),)
     params = (
         Parameter("signs", "++", description="one '+' or '-' per input", domain="text"),
         _SIZE,
     )
-    derived = ("factors",)       # the signs as +-1.0, one per input
+    derived = ("factors", "terms")       # the signs as +-1.0, one per input; how many
 
     @classmethod
     def check(cls, p) -> None:
@@ -344,16 +377,7 @@ class Sum(Primitive):
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {"factors": _factors(p.signs, "-")}
-
-    @classmethod
-    def input_signals(cls, p):
-        return _numbered_inputs(p.signs, p.size, "term with sign")
-
-    @classmethod
-    def output_signals(cls, p):
-        names = tuple(f"u{j + 1}" for j in range(len(p.signs)))
-        return (sized(cls.outputs[0], p.size, feedthrough=names),)
+        return {"factors": _factors(p.signs, "-"), "terms": len(p.signs)}
 
     @classmethod
     def linear_matrices(cls, p):
@@ -383,12 +407,15 @@ class Product(Primitive):
     """
 
     type_name = "product"
-    outputs = (Signal("y", description="element-wise product / quotient of the inputs"),)
+    inputs = (Signal("u", "size", description="factor", count="factors"),)
+    outputs = (Signal("y", "size", description="element-wise product / quotient of the "
+                      "inputs", feedthrough=("u",)),)
     params = (
         Parameter("ops", "**", description="one '*' or '/' per input", domain="text"),
         _SIZE,
     )
-    derived = ("exponents",)     # the operators as powers: 1.0 for '*', -1.0 for '/'
+    #: the operators as powers (1.0 for '*', -1.0 for '/'); how many
+    derived = ("exponents", "factors")
 
     @classmethod
     def check(cls, p) -> None:
@@ -396,16 +423,7 @@ class Product(Primitive):
 
     @classmethod
     def derive(cls, p) -> dict:
-        return {"exponents": _factors(p.ops, "/")}
-
-    @classmethod
-    def input_signals(cls, p):
-        return _numbered_inputs(p.ops, p.size, "factor with operator")
-
-    @classmethod
-    def output_signals(cls, p):
-        names = tuple(f"u{j + 1}" for j in range(len(p.ops)))
-        return (sized(cls.outputs[0], p.size, feedthrough=names),)
+        return {"exponents": _factors(p.ops, "/"), "factors": len(p.ops)}
 
     @staticmethod
     def output(t, x, u, p, y):

@@ -104,6 +104,15 @@ def _sizes(p) -> list[int]:
     return sizes
 
 
+def _derive_sizes(p) -> dict:
+    """The number of ports and the sum of their sizes."""
+    sizes = _sizes(p)
+    return {"ports": len(sizes), "total": sum(sizes)}
+
+
+#: derived values of a mux and a demux: the number of ports, the sum of their sizes
+_SIZES_DERIVED = ("ports", "total")
+
 _SIZES = Parameter("sizes", (1, 1), description="number of elements of each port, in "
                    "order", domain="positive_integer", shape=("*",))
 
@@ -113,27 +122,19 @@ class Mux(Primitive):
     """Concatenate inputs u1, u2, ... (of ``sizes`` elements) into y."""
 
     type_name = "mux"
-    outputs = (Signal("y", description="u1, u2, ... one after the other"),)
+    inputs = (Signal("u", "sizes", description="part", count="ports"),)
+    outputs = (Signal("y", "total", description="u1, u2, ... one after the other",
+                      feedthrough=("u",)),)
     params = (_SIZES,)
+    derived = _SIZES_DERIVED
 
     @classmethod
-    def check(cls, p) -> None:
-        _sizes(p)
-
-    @classmethod
-    def input_signals(cls, p):
-        return tuple(Signal(f"u{j + 1}", size, description=f"part {j + 1}")
-                     for j, size in enumerate(_sizes(p)))
-
-    @classmethod
-    def output_signals(cls, p):
-        sizes = _sizes(p)
-        return (Signal("y", sum(sizes), description="u1, u2, ... one after the other",
-                       feedthrough=tuple(f"u{j + 1}" for j in range(len(sizes)))),)
+    def derive(cls, p) -> dict:
+        return _derive_sizes(p)
 
     @classmethod
     def linear_matrices(cls, p):
-        n = sum(_sizes(p))
+        n = p.total
         return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)), np.eye(n)
 
     @staticmethod
@@ -148,25 +149,19 @@ class Demux(Primitive):
     """Split u into outputs y1, y2, ... of ``sizes`` elements."""
 
     type_name = "demux"
-    inputs = (Signal("u", description="vector to split"),)
+    inputs = (Signal("u", "total", description="vector to split"),)
+    outputs = (Signal("y", "sizes", description="part", feedthrough=("u",),
+                      count="ports"),)
     params = (_SIZES,)
+    derived = _SIZES_DERIVED
 
     @classmethod
-    def check(cls, p) -> None:
-        _sizes(p)
-
-    @classmethod
-    def input_signals(cls, p):
-        return (Signal("u", sum(_sizes(p)), description="vector to split"),)
-
-    @classmethod
-    def output_signals(cls, p):
-        return tuple(Signal(f"y{j + 1}", size, description=f"part {j + 1} of u",
-                            feedthrough=("u",)) for j, size in enumerate(_sizes(p)))
+    def derive(cls, p) -> dict:
+        return _derive_sizes(p)
 
     @classmethod
     def linear_matrices(cls, p):
-        n = sum(_sizes(p))
+        n = p.total
         return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)), np.eye(n)
 
     @staticmethod

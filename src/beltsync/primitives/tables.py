@@ -109,7 +109,9 @@ class Lookup2D(Primitive):
     """
 
     type_name = "lookup_2d"
-    outputs = (Signal("y", description="table value at (u1, u2)",
+    inputs = (Signal("u1", "size", description="row input"),
+              Signal("u2", "size", description="column input"))
+    outputs = (Signal("y", "size", description="table value at (u1, u2)",
                       feedthrough=("u1", "u2")),)
     params = (
         Parameter("row_breakpoints", (0.0, 1.0), description="values of u1 (one per "
@@ -136,16 +138,6 @@ class Lookup2D(Primitive):
     @classmethod
     def derive(cls, p) -> dict:
         return {"clip": p.extrapolation == "clip"}
-
-    @classmethod
-    def input_signals(cls, p):
-        return (Signal("u1", p.size, description="row input"),
-                Signal("u2", p.size, description="column input"))
-
-    @classmethod
-    def output_signals(cls, p):
-        return (Signal("y", p.size, description="table value at (u1, u2)",
-                       feedthrough=("u1", "u2")),)
 
     @staticmethod
     def output(t, x, u, p, y):
