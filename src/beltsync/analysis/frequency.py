@@ -41,6 +41,7 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
+from beltsync.analysis.linearize import refuse_approximations_in_loops
 from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.model import signal_spec
@@ -189,7 +190,7 @@ def _closed(model: Model, flat, signal: SignalPath):
     marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
     if not flat.loops:
         return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)},
-                                 flat=flat)
+                                 flat=flat, analysis=True)
     from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
     from beltsync.sim.loop_systems import flat_loop_system
     leaf = flat.index(signal.leaf)
@@ -228,7 +229,8 @@ def _broken(model: Model, flat, leaf: int, element: int):
     if flat.loops:
         return _broken_with_loops(model, flat, leaf, element)
     names = [item.path.replace(".", "/") for item in flat.leaves]
-    systems = [item.block.system(name=name) for item, name in zip(flat.leaves, names)]
+    systems = [item.block.analysis_system(name)            # a delay: its Pade form
+               for item, name in zip(flat.leaves, names)]
     connections, fed, cut = [], {}, []
     for i, item in enumerate(flat.leaves):
         labels = item.block.labels("inputs")
@@ -309,8 +311,10 @@ def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     block = flat.leaves[leaf].block
     element = block.output_slice(signal.port).start + signal.start
     closed = _closed(model, flat, signal)
-    x0 = np.concatenate([item.block.initial_state() for item in flat.leaves]
-                        or [np.zeros(0)])
+    refuse_approximations_in_loops(model, flat)
+    x0 = np.concatenate([(item.block.initial_state() if flat.loops
+                          else item.block.analysis_initial_state())
+                         for item in flat.leaves] or [np.zeros(0)])
     u0 = np.zeros(closed.ninputs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

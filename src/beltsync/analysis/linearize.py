@@ -30,6 +30,7 @@ import warnings
 import control as ct
 import numpy as np
 
+from beltsync.analysis.jacobians import assembled, exact
 from beltsync.analysis.overlay import AnalysisError, input_labels, tracking_output
 from beltsync.diagram.build import build_system
 from beltsync.diagram.model import signal_spec
@@ -40,7 +41,8 @@ from beltsync.primitives.base import signal_labels
 
 __all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
            "operating_point", "linearize_model", "drop_unread_states", "channel_system",
-           "analysis_system", "LINEARIZATION_TOLERANCE"]
+           "analysis_system", "LINEARIZATION_TOLERANCE", "output_elements",
+           "is_assembled", "refuse_approximations_in_loops"]
 
 #: The tolerance of the algebraic loops' solves during a linearization (the smallest a
 #: diagram may ask for; see the module docstring for the error it bounds).
@@ -70,6 +72,36 @@ def analysis_system(model: Model):
         return build_system(model)
     from beltsync.sim.loop_systems import flat_loop_system
     flat = flatten(model)
+    refuse_approximations_in_loops(model, flat)
+    outputs, output_names = output_elements(model, flat)
+    # the nested interconnection's names (python-control's "system_state" at every
+    # level), written out: python-control cannot build it for a loop of linear blocks
+    states = [f"{leaf.path.replace('.', '_')}_{label}" for leaf in flat.leaves
+              for label in leaf.block.labels("states")]
+    return flat_loop_system(flat, model.name, outputs=outputs, output_labels=output_names,
+                            input_labels=input_labels(model), states=states,
+                            tolerance=LINEARIZATION_TOLERANCE).system
+
+
+def refuse_approximations_in_loops(model: Model, flat) -> None:
+    """Raise AnalysisError if a diagram with marked algebraic loops has a block that
+    a linear analysis sees through an approximation (a transport delay's Pade form):
+    the loops' solve evaluates every block as simulated, so the approximation would
+    be silently left out."""
+    if not flat.loops:
+        return
+    for leaf in flat.leaves:
+        if leaf.block.type.linearization() == "approximation":
+            raise AnalysisError(
+                f"block {leaf.path!r} ({leaf.block.type.type_name}) is linearized as an "
+                "approximation (its Pade form), which a diagram with marked algebraic "
+                "loops cannot use: the loops' solve runs the blocks as simulated",
+                file=model.file)
+
+
+def output_elements(model: Model, flat) -> tuple[list, list]:
+    """``(leaf, element of its output vector)`` of every element of the diagram's
+    outputs, and their labels."""
     outputs, output_names = [], []
     for name, exposed in model.outputs.items():
         signal = model.signal((exposed.node,), exposed.node_port, exposed.start,
@@ -78,13 +110,7 @@ def analysis_system(model: Model):
         base = flat.leaves[i].block.output_slice(signal.port).start
         outputs += [(i, base + k) for k in range(signal.start, signal.stop)]
         output_names += signal_labels(name, exposed.port.size)
-    # the nested interconnection's names (python-control's "system_state" at every
-    # level), written out: python-control cannot build it for a loop of linear blocks
-    states = [f"{leaf.path.replace('.', '_')}_{label}" for leaf in flat.leaves
-              for label in leaf.block.labels("states")]
-    return flat_loop_system(flat, model.name, outputs=outputs, output_labels=output_names,
-                            input_labels=input_labels(model), states=states,
-                            tolerance=LINEARIZATION_TOLERANCE).system
+    return outputs, output_names
 
 
 def _system(model: Model, system):
@@ -231,13 +257,46 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
                             "cannot hold states without inputs): declare the diagram's "
                             "inputs:", file=model.file, field="inputs")
     point = operating_point(model, system) if point is None else point
-    with evaluable(model):
-        linear = ct.linearize(system, np.array(point["states"]), np.array(point["inputs"]),
-                              copy_names=True, name=f"{model.name}_linear")
+    linear = _assembled(model, system, point)
+    if linear is None:
+        with evaluable(model):
+            linear = ct.linearize(system, np.array(point["states"]),
+                                  np.array(point["inputs"]), copy_names=True,
+                                  name=f"{model.name}_linear")
     if not all(np.isfinite(m).all() for m in (linear.A, linear.B, linear.C, linear.D)):
         raise AnalysisError("the linearization is not finite (a value overflows near the "
                             "operating point)", file=model.file)
     return linear
+
+
+def _assembled(model: Model, system, point: dict):
+    """The linearization from the blocks' own linear models
+    (:func:`beltsync.analysis.jacobians.assembled`), named as ``control.linearize``
+    names it, or None where a block has none, a loop is marked, or the flat graph
+    does not line up with `system`."""
+    if getattr(model, "algebraic_loops", ()):
+        return None
+    flat = flatten(model)
+    outputs, _ = output_elements(model, flat)
+    if sum(flat.inputs.values()) != system.ninputs or len(outputs) != system.noutputs:
+        return None
+    with np.errstate(all="ignore"):
+        matrices = assembled(flat, point["states"], point["inputs"], outputs)
+    if matrices is None or matrices[0].shape[0] != system.nstates:
+        return None
+    return ct.ss(*matrices, inputs=list(system.input_labels),
+                 outputs=list(system.output_labels), states=list(system.state_labels),
+                 name=f"{model.name}_linear")
+
+
+def is_assembled(model: Model) -> bool:
+    """Whether :func:`linearize_model` assembles `model`'s linearization from its
+    blocks' exact linear models (no marked loop, every block ``linear``,
+    ``jacobian``, ``approximation`` or a source:
+    :func:`beltsync.analysis.jacobians.exact`) rather than taking differences."""
+    if getattr(model, "algebraic_loops", ()):
+        return False
+    return all(exact(leaf.block) for leaf in flatten(model).leaves)
 
 
 def drop_unread_states(sys: ct.StateSpace) -> tuple[ct.StateSpace, list[str]]:

@@ -46,8 +46,9 @@ def block_reference(builtin_only: bool = False) -> str:
     kinds = [kind for kind in registry().values()
              if not builtin_only or kind.__module__.startswith("beltsync.")]
     how = {"linear": "exact (its matrices)",
-           "jacobian": "exact Jacobian from `Block.jacobian`; in a diagram's "
-                       "linearization, forward differences of its functions",
+           "jacobian": "its exact Jacobian (`jacobian`), in a diagram's "
+                       "linearization too when every block has an exact linear model "
+                       "(else forward differences of the whole diagram)",
            "approximation": "as the linear system of its `analysis_matrices` (a "
                             "delay: its Pade approximation)",
            "differences": "forward differences of its functions (python-control's "

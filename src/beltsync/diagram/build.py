@@ -83,7 +83,8 @@ def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSyst
 
 
 def build_flat_system(model: Model, outputs: dict | None = None,
-                      flat: FlatModel | None = None) -> ct.InterconnectedSystem:
+                      flat: FlatModel | None = None,
+                      analysis: bool = False) -> ct.InterconnectedSystem:
     """Every primitive of `model` interconnected at one level.
 
     Parameters
@@ -97,6 +98,9 @@ def build_flat_system(model: Model, outputs: dict | None = None,
         path's dots as ``/``.
     flat : FlatModel, optional
         The flattened model, if already computed.
+    analysis : bool
+        Each primitive as a linear analysis sees it (``Block.analysis_system``: a
+        transport delay's Pade approximation) rather than as simulated.
 
     Returns
     -------
@@ -106,7 +110,8 @@ def build_flat_system(model: Model, outputs: dict | None = None,
     """
     flat = flat or flatten(model)
     names = [leaf.path.replace(".", "/") for leaf in flat.leaves]
-    systems = [leaf.block.system(name=name) for leaf, name in zip(flat.leaves, names)]
+    systems = [(leaf.block.analysis_system(name) if analysis else leaf.block.system(name))
+               for leaf, name in zip(flat.leaves, names)]
     connections, inputs_fed = [], {}
     for i, leaf in enumerate(flat.leaves):
         labels = leaf.block.labels("inputs")

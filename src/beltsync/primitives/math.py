@@ -438,6 +438,25 @@ class Product(Primitive):
                     acc = divide(acc, u[j * n + i])
             y[i] = acc
 
+    @classmethod
+    def jacobian(cls, t, x, u, p):
+        """D: dy_i/du_j,i = e_j y_i / u_j,i, computed as the product of the other
+        factors (exact also where an input is zero): -y_i / u_j,i for a divisor."""
+        n, count = p.size, p.exponents.size
+        factors = np.asarray(u, dtype=float).reshape(count, n)
+        D = np.zeros((n, count * n))
+        for j in range(count):
+            others = np.ones(n)
+            for k in range(count):
+                if k != j:
+                    others = others * factors[k] ** p.exponents[k]
+            if p.exponents[j] > 0:
+                slope = others
+            else:
+                slope = -others / factors[j] ** 2
+            D[:, j * n:(j + 1) * n] = np.diag(slope)
+        return np.zeros((0, 0)), np.zeros((0, count * n)), np.zeros((n, 0)), D
+
 
 def divide(a: float, b: float) -> float:
     """a / b with numpy's rules for b = 0: +-inf, or nan for 0 / 0 (no exception)."""

@@ -16,9 +16,8 @@ class Polynomial(Elementwise):
     """Polynomial: y = c0 u^n + c1 u^(n-1) + ... + cn, coefficients highest power first
     (Simulink's Polynomial, numpy's ``polyval``), Horner's rule, each element.
 
-    Its exact Jacobian is the derivative polynomial, dy/du = n c0 u^(n-1) + ...;
-    python-control's forward differences approximate it (see
-    :mod:`beltsync.analysis.linearize`).
+    Its exact Jacobian is the derivative polynomial, dy/du = n c0 u^(n-1) + ...
+    (:meth:`jacobian`, which a diagram's linearization uses).
     """
 
     type_name = "polynomial"
@@ -49,3 +48,10 @@ class Polynomial(Elementwise):
     def derivative(cls, p, u) -> np.ndarray:
         """dy/du at `u` (shape (n,)): the derivative polynomial (for tests and users)."""
         return np.polyval(np.polyder(np.asarray(p.coefficients)), np.asarray(u, float))
+
+    @classmethod
+    def jacobian(cls, t, x, u, p):
+        """D = diag(dy/du) (no states)."""
+        n = np.asarray(u).size
+        D = np.diag(cls.derivative(p, u).reshape(n))
+        return np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)), D

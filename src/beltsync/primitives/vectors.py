@@ -21,8 +21,7 @@ __all__ = ["DotProduct", "Selector", "CartesianToPolar", "PolarToCartesian"]
 class DotProduct(Primitive):
     """Dot product: y = sum_i u1_i u2_i of two vectors of ``size`` elements.
 
-    Exact Jacobian: dy/du1 = u2^T, dy/du2 = u1^T (python-control's differences of a
-    bilinear function are exact up to round-off).
+    Exact Jacobian (:meth:`jacobian`): dy/du1 = u2^T, dy/du2 = u1^T.
     """
 
     type_name = "dot_product"
@@ -40,6 +39,14 @@ class DotProduct(Primitive):
         for i in range(n):
             acc += u[i] * u[n + i]
         y[0] = acc
+
+    @classmethod
+    def jacobian(cls, t, x, u, p):
+        """D = [u2^T, u1^T] (no states)."""
+        n = p.size
+        u = np.asarray(u, dtype=float)
+        D = np.concatenate([u[n:], u[:n]]).reshape(1, 2 * n)
+        return np.zeros((0, 0)), np.zeros((0, 2 * n)), np.zeros((1, 0)), D
 
 
 @register
