@@ -482,7 +482,8 @@ class Model:
 
     @user_errors
     def tune(self, parameters: dict, objective, constraints=None, robust=None,
-             optimizer=None, progress=None, out=None):
+             optimizer=None, progress=None, out=None, scheduler: str = "local",
+             address: str | None = None, jobs: int = 0):
         """Tune parameters of this diagram (``beltsync tune``; docs/tuning.md).
 
         Parameters
@@ -500,6 +501,10 @@ class Model:
             Called with a line (evaluations, best so far, time left) as it goes.
         out : path, optional
             A folder: the outputs of ``beltsync tune`` are written there.
+        scheduler, address, jobs : optional
+            Where the candidates' runs are, as ``beltsync tune --scheduler``:
+            ``"local"`` (this process) or ``"dask"`` (the scheduler at `address`, else
+            a LocalCluster of `jobs` workers); the same outcome.
 
         Returns
         -------
@@ -518,7 +523,8 @@ class Model:
             if value is not None:
                 data[key] = value
         spec = tuning_from_dict(data, file="Model.tune", diagram=Path(self.file))
-        outcome = tune(spec, progress=progress)
+        outcome = tune(spec, progress=progress, scheduler=scheduler, address=address,
+                       jobs=jobs)
         if out is not None:
             from beltsync.tune.output import write_outputs
             write_outputs(outcome, out)

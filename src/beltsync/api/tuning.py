@@ -29,7 +29,8 @@ def load_tuning(path):
 
 
 @user_errors
-def run_tuning(spec, progress=None, on_evaluation=None):
+def run_tuning(spec, progress=None, on_evaluation=None, scheduler: str = "local",
+               address: str | None = None, jobs: int = 0):
     """Run the search of `spec` (from :func:`load_tuning`); returns the
     :class:`beltsync.tune.TuneOutcome` (also when interrupted: its ``status`` says so).
 
@@ -41,9 +42,18 @@ def run_tuning(spec, progress=None, on_evaluation=None):
         Called with one line (evaluations, best so far, time left) as it goes.
     on_evaluation : callable, optional
         Called with each evaluation.
+    scheduler : {"local", "dask"}
+        Where the candidates' runs are: this process, or chunks on Dask distributed
+        workers (the same outcome, bit for bit; docs/tuning.md, "On Dask").
+    address : str, optional
+        A running Dask scheduler (``tcp://host:8786``); without it ``dask`` starts a
+        ``LocalCluster`` on this machine.
+    jobs : int
+        The LocalCluster's worker processes (0: one per core).
     """
     from beltsync.tune import tune
-    return tune(spec, progress=progress, on_evaluation=on_evaluation)
+    return tune(spec, progress=progress, on_evaluation=on_evaluation,
+                scheduler=scheduler, address=address, jobs=jobs)
 
 
 def write_tuning(outcome, folder) -> dict:

@@ -3,6 +3,7 @@ the summary as JSON) and write its outputs (docs/tuning.md)."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import sys
 from pathlib import Path
@@ -25,6 +26,13 @@ def add_command(subparsers) -> None:
     command.add_argument("--method", help="override the study's optimizer method")
     command.add_argument("--max-evaluations", type=int, metavar="N",
                          help="override the study's evaluation budget")
+    command.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                         help="where the candidates' runs are: this process (default) "
+                         "or chunks on Dask distributed workers (the same result)")
+    command.add_argument("--address", metavar="ADDR", help="a running Dask scheduler, "
+                         "e.g. tcp://10.0.0.5:8786 (default: start a LocalCluster)")
+    command.add_argument("--jobs", type=int, default=0, help="worker processes of the "
+                         "LocalCluster (0: one per core)")
     command.add_argument("--quiet", action="store_true", help="no progress lines")
     command.add_argument("--json", action="store_true", help="print the summary as one "
                          "JSON object: parameters, objective, constraints (slacks), "
@@ -36,6 +44,13 @@ def run(args) -> int:
     """Run ``beltsync tune``; returns 0 when the search ended (converged or out of
     budget; the summary says which), 130 when it was interrupted (after writing what
     it found). Problems the user can fix raise :class:`BeltsyncError` (status 2)."""
+    if args.jobs < 0:
+        raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
+    if args.address and args.scheduler != "dask":
+        raise BeltsyncError("--address needs --scheduler dask")
+    if args.scheduler == "dask" and importlib.util.find_spec("distributed") is None:
+        raise BeltsyncError("tune --scheduler dask needs dask[distributed]; install it "
+                            "with: pip install 'beltsync[sweep]'")
     spec = api.load_tuning(args.study)
     if args.method is not None:
         if args.method not in api.TUNE_METHODS:
@@ -60,7 +75,9 @@ def run(args) -> int:
         said.append(True)
 
     try:
-        outcome = api.run_tuning(spec, progress=None if quiet else say)
+        outcome = api.run_tuning(spec, progress=None if quiet else say,
+                                 scheduler=args.scheduler, address=args.address,
+                                 jobs=args.jobs)
     finally:
         if said:                             # end the progress line, whatever happens
             sys.stderr.write("\n")

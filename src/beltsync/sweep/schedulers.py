@@ -112,6 +112,7 @@ class DaskScheduler:
                                          dashboard_address=None,
                                          silence_logs=logging.ERROR)
             self._client = Client(self._cluster)
+        self.client = self._client         # for other work on the same cluster (tune)
         threads = sum(self._client.nthreads().values())
         self.workers = max(threads, 1)
         return self

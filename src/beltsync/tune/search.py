@@ -1,8 +1,9 @@
 """The search of a tuning study: candidates evaluated as batched runs, an optimizer over
 them, the history, and what an interrupted or failed run leaves.
 
-Each evaluation of a set of candidates is one :func:`beltsync.sim.batch.simulate_batch`
-call over every (candidate, scenario) pair. A candidate's objective is the weighted sum
+Each evaluation of a set of candidates measures every (candidate, scenario) pair: one
+:func:`beltsync.sim.batch.simulate_batch` call in this process, or one per chunk on
+Dask workers (:mod:`beltsync.tune.evaluate`; the same numbers). A candidate's objective is the weighted sum
 of its terms per scenario, combined over the scenarios (mean or worst); a constraint's
 slack is its worst over the scenarios (>= 0: met). The optimizer minimizes the merit,
 the objective plus a quadratic penalty on each constraint's violation relative to its
@@ -36,8 +37,6 @@ PENALTY = 1e3
 FAILED = 1e9
 #: Forward-difference step of the gradient method, in scaled coordinates.
 GRADIENT_STEP = 1e-5
-#: Stop reasons that end a case as failed.
-_TROUBLE = ("flag", "nonfinite", "failed")
 
 
 @dataclass
@@ -139,6 +138,9 @@ class Tuning:
     on_evaluation : callable, optional
         Called with each :class:`Evaluation` (a raised ``KeyboardInterrupt`` ends the
         search as an interruption does).
+    evaluator : optional
+        Where the cases are measured (:mod:`beltsync.tune.evaluate`, entered); default
+        a :class:`~beltsync.tune.evaluate.LocalEvaluator` (this process).
 
     Raises
     ------
@@ -147,8 +149,10 @@ class Tuning:
         study's file and line).
     """
 
-    def __init__(self, spec: TuneSpec, progress=None, on_evaluation=None):
+    def __init__(self, spec: TuneSpec, progress=None, on_evaluation=None,
+                 evaluator=None):
         from beltsync.diagram.resolve import load_model
+        from beltsync.tune.evaluate import LocalEvaluator, base_overrides
         self.spec = spec
         self.progress = progress
         self.on_evaluation = on_evaluation
@@ -159,8 +163,7 @@ class Tuning:
         self._started = clock.perf_counter()
         self._said = 0.0
         self._seen: dict = {}            # scaled point -> its Evaluation
-        self._models: dict = {}          # overrides -> the model a margin is taken on
-        base = {**spec.overrides, **spec.scenarios[0].overrides}
+        base = base_overrides(spec)
         try:
             self.model = load_model(spec.diagram, base)
         except BeltsyncError as error:
@@ -201,6 +204,7 @@ class Tuning:
         self.lower = np.array([self._to_z(p, p.lower) for p in spec.parameters])
         self.upper = np.array([self._to_z(p, p.upper) for p in spec.parameters])
         self.z0 = np.array([self._to_z(p, p.initial) for p in spec.parameters])
+        self.evaluator = evaluator or LocalEvaluator(spec, self.model)
 
     # -- coordinates -----------------------------------------------------------------
     @staticmethod
@@ -220,28 +224,10 @@ class Tuning:
         return out
 
     # -- evaluation ------------------------------------------------------------------
-    def _runs(self, cases: list[dict]) -> list:
-        """One batched run of `cases` (overrides); a list of SimulationResult, or the
-        message of a case that could not be loaded or run."""
-        from beltsync.sim.batch import simulate_batch
-        spec = self.spec
-        try:
-            batch = simulate_batch(self.model, overrides=cases, engine=spec.engine,
-                                   step=spec.step, stop_time=spec.stop_time, log=True)
-            return list(batch.results)
-        except BeltsyncError:
-            if len(cases) == 1:
-                raise
-        out = []                               # find the case(s) at fault, one by one
-        for case in cases:
-            try:
-                out.extend(self._runs([case]))
-            except BeltsyncError as error:
-                out.append(str(error))
-        return out
-
     def evaluate(self, points) -> list[Evaluation]:
-        """Evaluate scaled points (each shape ``(n_parameters,)``) as one batch."""
+        """Evaluate scaled points (each shape ``(n_parameters,)``): every (candidate,
+        scenario) case measured by the evaluator (one batch here, or chunks on Dask
+        workers: :mod:`beltsync.tune.evaluate`)."""
         spec = self.spec
         if self.best is not None and len(self.history) >= spec.max_evaluations:
             raise _Budget
@@ -257,44 +243,30 @@ class Tuning:
                 if s.seed is not None:
                     case["seed"] = str(s.seed)
                 cases.append(case)
-        try:
-            results = self._runs(cases)
-        except BeltsyncError as error:
-            results = [str(error)] * len(cases)
+        measured = self.evaluator.measure(cases)
         out = []
         n = len(spec.scenarios)
         for k, values in enumerate(candidates):
-            ev = self._candidate(values, results[k * n:(k + 1) * n], cases[k * n:(k + 1) * n])
+            ev = self._candidate(values, measured[k * n:(k + 1) * n])
             out.append(ev)
             self._seen[keys[k]] = ev
             self._record(ev)
         return out
 
-    def _candidate(self, values, results, cases) -> Evaluation:
+    def _candidate(self, values, measured) -> Evaluation:
+        """The candidate of `values` from its scenarios' measures (``(objective,
+        slacks)`` or a failure's message): the objective combined (mean or worst),
+        each slack its worst."""
         spec = self.spec
         index = len(self.history)
         objectives, slacks = [], {c.name: math.inf for c in spec.constraints}
-        for result, case in zip(results, cases):
-            if isinstance(result, str):
-                return self._failed(index, values, result)
-            if result.stop_reason in _TROUBLE:
-                return self._failed(index, values, result.message)
-            models = {}
-            for item in [*spec.objective, *spec.constraints]:
-                if item.kind == "margin" and item.overrides not in models:
-                    try:
-                        models[item.overrides] = self._analysis_model(case, item.overrides)
-                    except BeltsyncError as error:
-                        return self._failed(index, values, str(error))
-            try:
-                objectives.append(sum(t.weight * self._term(t, result,
-                                                            models.get(t.overrides))
-                                      for t in spec.objective))
-                for c in spec.constraints:
-                    slacks[c.name] = min(slacks[c.name], measures.slack(
-                        c, result, models.get(c.overrides)))
-            except BeltsyncError as error:
-                return self._failed(index, values, str(error))
+        for item in measured:
+            if isinstance(item, str):
+                return self._failed(index, values, item)
+            objective, case_slacks = item
+            objectives.append(objective)
+            for c in spec.constraints:
+                slacks[c.name] = min(slacks[c.name], case_slacks[c.name])
         objective = (float(np.mean(objectives)) if spec.combine == "mean"
                      else float(np.max(objectives)))
         if not math.isfinite(objective):
@@ -308,40 +280,11 @@ class Tuning:
         ev.merit = self._merit_of(ev)
         return ev
 
-    def _analysis_model(self, case: dict, overrides: tuple):
-        """The model a margin is computed on: the case's overrides without its seed (a
-        linearization has no noise) and the margin's own; one load per distinct set
-        (the seeds of a scenario share it)."""
-        from beltsync.diagram.resolve import load_model
-        full = {**{k: v for k, v in case.items() if k != "seed"}, **dict(overrides)}
-        key = tuple(sorted(full.items()))
-        if key not in self._models:
-            if len(self._models) > 64:         # the last candidate's cases suffice
-                self._models.clear()
-            self._models[key] = load_model(self.spec.diagram, full)
-        return self._models[key]
-
     def _failed(self, index, values, message, slacks=None, objective=math.inf):
         self.failures += 1
         slacks = slacks or {c.name: -math.inf for c in self.spec.constraints}
         return Evaluation(index, values, objective, slacks, FAILED * self._scale,
                           failure=message)
-
-    @staticmethod
-    def _term(term, result, model) -> float:
-        if term.kind == "integral":
-            return measures.integral(result, term.what, term.signal, term.target,
-                                     term.window)
-        if term.kind == "step":
-            return measures.step_metric(result, term.what, term.signal, term.target)
-        if term.kind == "margin":
-            return measures.margin_metric(model, term.what, term.signal)
-        if term.kind == "engagement":
-            return measures.engagement_metric(result, term.what)
-        if term.kind == "peak":
-            return measures.peak(result, term.signal, term.window)
-        values = np.asarray(result[term.signal], dtype=float)
-        return float(np.sum(values[-1]))                      # final
 
     def _record(self, ev: Evaluation) -> None:
         self.history.append(ev)
@@ -477,6 +420,14 @@ class Tuning:
         return merits[0], gradient
 
 
-def tune(spec: TuneSpec, progress=None, on_evaluation=None) -> TuneOutcome:
-    """Run the tuning study `spec` (see :class:`Tuning`)."""
-    return Tuning(spec, progress=progress, on_evaluation=on_evaluation).run()
+def tune(spec: TuneSpec, progress=None, on_evaluation=None, scheduler: str = "local",
+         address: str | None = None, jobs: int = 0) -> TuneOutcome:
+    """Run the tuning study `spec` (see :class:`Tuning`): its cases in this process
+    (`scheduler` ``"local"``) or as chunks on Dask workers (``"dask"``: the scheduler
+    at `address`, else a ``LocalCluster`` of `jobs` worker processes, 0: one per
+    core); the same outcome on both. The study is checked before a cluster starts."""
+    from beltsync.tune.evaluate import evaluator_for
+    tuning = Tuning(spec, progress=progress, on_evaluation=on_evaluation)
+    with evaluator_for(spec, tuning.model, scheduler, address, jobs) as evaluator:
+        tuning.evaluator = evaluator
+        return tuning.run()
