@@ -108,6 +108,20 @@ def test_model_tune_on_dask_is_the_local_search(cluster):
     assert trace(there) == trace(here) and here.evaluations >= 4
 
 
+def test_an_interrupted_search_on_dask_keeps_what_it_found(local, cluster, tmp_path):
+    from beltsync.tune.output import write_outputs
+
+    def stop_after_nine(evaluation):
+        if evaluation.index == 8:
+            raise KeyboardInterrupt
+    outcome = tune(study("gradient", 16), on_evaluation=stop_after_nine,
+                   scheduler="dask", address=cluster.scheduler_address)
+    assert outcome.status == "interrupted" and outcome.evaluations == 9
+    assert trace(outcome)[:9] == trace(local["gradient"])[:9]      # the same nine
+    files = write_outputs(outcome, tmp_path)
+    assert len(files["history"].read_text().splitlines()) == 10          # header + 9
+
+
 @pytest.mark.parametrize("options, message", [
     (["--address", "tcp://127.0.0.1:1"], "--address needs --scheduler dask"),
     (["--scheduler", "dask", "--jobs", "-1"], "--jobs -1: must be at least 0"),

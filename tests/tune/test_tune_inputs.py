@@ -182,6 +182,15 @@ def test_tune_json_has_the_issue_fields(tmp_path):
         assert (tmp_path / "out" / name).is_file(), name
     assert json.loads((tmp_path / "out" / "tune.json").read_text())["parameters"] == \
         data["parameters"]
+    # the YAML patch and the --set lines hold the same values, exactly (repr)
+    import yaml
+    patch = yaml.safe_load((tmp_path / "out" / "tuned.yaml").read_text())
+    assert patch == {"set": data["parameters"]}
+    assert (tmp_path / "out" / "tuned.set").read_text().split() == [
+        word for name, value in data["parameters"].items()
+        for word in ("--set", f"{name}={value!r}")]
+    rows = (tmp_path / "out" / "history.csv").read_text().splitlines()
+    assert len(rows) == data["evaluations"] + 1                    # header + each one
 
 
 def test_report_of_a_tuning_study(tmp_path):
@@ -199,6 +208,33 @@ def test_report_of_a_tuning_study(tmp_path):
     assert "As --set options: --set kp=" in flat
     summary = tune(load_tuning(path)).summary()      # the same search: the same numbers
     assert f"--set kp={summary['parameters']['kp']!r}" in flat
+
+
+def test_the_joint_speed_study_is_table_1_over_five_configurations_and_ten_seeds():
+    """The shipped retune of the paper's joint-speed loops (its search, 50 engagements
+    a candidate, is docs/reproduction.md's): it starts from Table 1's gains and every
+    candidate is run on the five configurations times ten seeds."""
+    spec = load_tuning("joint_speed_loop_tuning")
+    assert {p.name: p.initial for p in spec.parameters} == {
+        "controller.omega_c": pytest.approx(2 * math.pi * 10, rel=1e-15),
+        "controller.zeta_c": 0.707}
+    configurations = {tuple(sorted(s.overrides.items())) for s in spec.scenarios}
+    assert len(configurations) == 5 and len(spec.scenarios) == 50
+    assert sorted({s.seed for s in spec.scenarios}) == list(range(1, 11))
+    assert spec.combine == "worst" and [c.kind for c in spec.constraints] == ["engagement"]
+    assert [(t.kind, t.signal) for t in spec.objective] == [("peak", "tau")]
+
+
+def test_a_peak_objective_draws_its_signal(tmp_path):
+    # the joint-speed study measures only a peak (of tau) and an engagement metric:
+    # its before/after figure is the peaked signal's
+    spec = tuning_from_dict({
+        "tune": "peak", "diagram": str(DC_MOTOR),
+        "parameters": {"kp": {"initial": 100, "lower": 1, "upper": 2000, "scale": "log"}},
+        "objective": {"peak": "voltage"},
+        "optimizer": {"max_evaluations": 3, "stop_time": 0.5}})
+    files = write_outputs(tune(spec), tmp_path)
+    assert files["responses"].is_file() and files["responses"].stat().st_size > 0
 
 
 def test_sampled_parameter_sets_and_seeds_make_the_scenarios():

@@ -124,7 +124,8 @@ def _responses_figure(outcome, path: Path) -> Path | None:
     spec = outcome.spec
     signals = []
     for item in [*spec.objective, *spec.constraints]:
-        if item.kind in ("integral", "step", "signal", "final") and item.signal not in signals:
+        if (item.kind in ("integral", "step", "signal", "final", "peak")
+                and item.signal not in signals):
             signals.append(item.signal)
     if not signals:
         return None
