@@ -34,12 +34,14 @@ the catch times agree to about 1e-14 s.
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
 
 from beltsync.bench.fused_model import FusedParameters, parameters_from_model
 from beltsync.numerics.tableaus import DormandPrince
+from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
 __all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused",
            "STATUS", "GOLDEN", "S11", "UNIT", "mix", "sample_index"]
@@ -448,3 +450,6 @@ def run_fused(p: FusedParameters) -> dict:
                             "dtheta2_max_rad_s"), out[9:13]):
         result[name] = float(value)
     return result
+
+
+heal_cache(sys.modules[__name__], OWN_KERNELS)   # a stale cache entry is compiled again

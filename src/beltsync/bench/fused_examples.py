@@ -18,11 +18,14 @@ check 1e-9).
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numba import njit
 
 from beltsync.bench.fused_engagement import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
+from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
 __all__ = ["fused_dc_motor", "fused_mass_spring_damper", "dc_motor_parameters",
            "mass_spring_damper_parameters", "run_example"]
@@ -222,3 +225,6 @@ def run_example(name: str, model):
     if name == "mass_spring_damper":
         return fused_mass_spring_damper(mass_spring_damper_parameters(model))
     raise ValueError(f"no fused kernel for {name!r}")
+
+
+heal_cache(sys.modules[__name__], OWN_KERNELS)   # a stale cache entry is compiled again

@@ -19,13 +19,14 @@ in one call of ``run_batch``, so the results are those of a single run, bit for 
 from __future__ import annotations
 
 import queue
+import sys
 import threading
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from beltsync.sim.numba_support import FastCall, type_key
+from beltsync.sim.numba_support import OWN_KERNELS, FastCall, heal_function, type_key
 from beltsync.sim.semantics import step_count
 
 __all__ = ["nogil_batch", "ChunkRuns", "token", "typed_params"]
@@ -98,6 +99,8 @@ def typed_params(params: list):
         @numba.njit(cache=True)
         def append(items, value):
             items.append(value)
+        for function in (start, append):      # a stale entry is compiled again
+            heal_function(function, sys.modules[__name__], OWN_KERNELS)
         _LIST.update(start=FastCall(start), append=FastCall(append))
     start, append = _LIST["start"], _LIST["append"]
     key = token(type_key(params[0]))

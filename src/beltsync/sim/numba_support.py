@@ -19,8 +19,12 @@ import inspect
 
 import numpy as np
 
-__all__ = ["heal_cache", "set_cache_notice", "kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
-           "FastCall", "type_key"]
+__all__ = ["heal_cache", "heal_function", "set_cache_notice", "kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
+           "FastCall", "type_key", "OWN_KERNELS"]
+
+#: What the notice of a healed entry of the package's own ``cache=True`` kernels calls
+#: their cache (:func:`heal_cache`'s `what`).
+OWN_KERNELS = "beltsync's own compiled kernels"
 
 _REGISTERED: set = set()
 _REGISTERED_FUNCTIONS: dict = {}
@@ -224,12 +228,15 @@ def set_cache_notice(module, notify) -> None:
     module.__dict__["_beltsync_notice"] = notify
 
 
-def heal_cache(module) -> None:
-    """Make numba's disk cache of every function of the generated `module` heal.
+def heal_cache(module, what: str = "this diagram structure") -> None:
+    """Make numba's disk cache of every function of `module` heal (a generated module,
+    or one of the package's own modules of ``cache=True`` kernels: `what` names whose
+    cache it is in the notice).
 
     numba loads a function's machine code from its cache entry (an index ``.nbi`` and
     data ``.nbc`` files in ``__pycache__``) at the first call of a signature; an entry
-    that cannot be read (truncated by a killed process or a full disk, damaged on disk)
+    that cannot be read (truncated by a killed process or a full disk, damaged on disk,
+    or stale: pickled with a class the package has since moved, an AttributeError)
     raised there on every later run (``UnpicklingError``, ``EOFError``). Wrapped, such
     a load discards the function's entry files, says so in one line (the module's
     notice, :func:`set_cache_notice`) and counts as a miss: numba compiles the function
@@ -238,17 +245,23 @@ def heal_cache(module) -> None:
     sharing the folder never read one); a save that fails leaves the function compiled
     in memory only. Functions without a disk cache are left alone."""
     for function in list(module.__dict__.values()):
-        cache = getattr(function, "_cache", None)
-        files = getattr(cache, "_cache_file", None)
-        if files is None or getattr(cache, "_beltsync_healing", False):
-            continue
-        cache.load_overload = _healing_load(cache, files, module,
-                                            getattr(function, "__name__", "?"))
-        cache.save_overload = _tolerant_save(cache)
-        cache._beltsync_healing = True
+        heal_function(function, module, what)
 
 
-def _healing_load(cache, files, module, name):
+def heal_function(function, module, what: str = "this diagram structure") -> None:
+    """:func:`heal_cache` for one numba dispatcher `function` of `module` (a function
+    compiled inside another, not a module attribute); anything else is left alone."""
+    cache = getattr(function, "_cache", None)
+    files = getattr(cache, "_cache_file", None)
+    if files is None or getattr(cache, "_beltsync_healing", False):
+        return
+    cache.load_overload = _healing_load(cache, files, module,
+                                        getattr(function, "__name__", "?"), what)
+    cache.save_overload = _tolerant_save(cache)
+    cache._beltsync_healing = True
+
+
+def _healing_load(cache, files, module, name, what):
     load = cache.load_overload
 
     def load_overload(sig, target_context):
@@ -259,7 +272,7 @@ def _healing_load(cache, files, module, name):
             if module.__dict__.get("_beltsync_healed"):
                 return None                 # said once per module
             module.__dict__["_beltsync_healed"] = True
-            line = (f"the compile cache of this diagram structure in "
+            line = (f"the compile cache of {what} in "
                     f"{getattr(files, '_cache_path', 'the cache folder')} "
                     f"could not be read ({type(error).__name__} in {name}): its entries "
                     "are discarded and compiled again")
