@@ -12,7 +12,7 @@ import os
 
 from beltsync.errors import DiagramError
 
-__all__ = ["mapping", "folders", "choice", "number", "whole", "optional_text", "flag",
+__all__ = ["mapping", "folders", "allowing", "choice", "number", "whole", "optional_text", "flag",
            "vector", "mappings", "seeds", "drawing_options", "frequencies"]
 
 
@@ -180,3 +180,11 @@ def frequencies(omega):
         raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
                            f"list, got shape {array.shape}", field="omega")
     return array
+
+
+def allowing(value, name: str = "allow_paths"):
+    """A context in which the folders `value` (:func:`folders`'s) are allowed to every
+    diagram load (``--allow-path`` of the commands that run studies:
+    :func:`beltsync.diagram.datafiles.allowing`)."""
+    from beltsync.diagram.datafiles import allowing as allow
+    return allow(folders(value, name))

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_study", "make_report", "reproduce", "reproduce_table_text", "paper_study"]
@@ -31,7 +32,8 @@ def load_study(source=None):
 
 @user_errors
 def make_report(study=None, output=None, seeds: int | None = None,
-                progress: bool = False, jobs: int = 0, on_trouble=None) -> tuple[Path, int]:
+                progress: bool = False, jobs: int = 0, on_trouble=None,
+                allow_paths=None) -> tuple[Path, int]:
     """Run a study and write its PDF report (``beltsync report``).
 
     Parameters
@@ -52,6 +54,9 @@ def make_report(study=None, output=None, seeds: int | None = None,
         Called as ``on_trouble(run_name, stop_reason, message)`` for each of the study's
         runs that ended in trouble (``flag``, ``nonfinite``, ``failed``: see
         :attr:`Result.ok`); the PDF is written all the same.
+    allow_paths : list of path, optional
+        Folders the study's diagrams' data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -67,17 +72,19 @@ def make_report(study=None, output=None, seeds: int | None = None,
     if output is not None and Path(output).suffix.lower() != ".pdf":
         from beltsync.errors import DiagramError
         raise DiagramError(f"-o {output}: expected a .pdf file")
-    if not isinstance(study, Study):
-        from beltsync.report.tune_report import is_tuning_study
-        from beltsync.resources import find_study
-        if not is_tuning_study(find_study(study)):      # a tuning study: build runs it
-            study = load_study(study)
-    return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
-                 on_trouble=on_trouble)
+    with arguments.allowing(allow_paths):
+        if not isinstance(study, Study):
+            from beltsync.report.tune_report import is_tuning_study
+            from beltsync.resources import find_study
+            if not is_tuning_study(find_study(study)):  # a tuning study: build runs it
+                study = load_study(study)
+        return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
+                     on_trouble=on_trouble)
 
 
 @user_errors
-def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False) -> dict:
+def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False,
+              allow_paths=None) -> dict:
     """The paper's Table 3 (configurations 1-5, seed 1 and `seeds` more realisations)
     beside the paper's, and Figures 9-15 if `out` is given (``beltsync reproduce``).
 
@@ -91,6 +98,9 @@ def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False)
         Folder for the figures and ``reproduce.json``.
     progress : bool
         Progress lines on stdout.
+    allow_paths : list of path, optional
+        Folders the scenarios' diagram's data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -105,12 +115,29 @@ def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False)
     from beltsync.sim.results import write_atomic
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
         raise DiagramError(f"--seeds {seeds}: expected a whole number >= 0")
-    report = run(load_scenarios(scenarios), seeds=seeds,
-                 out=None if out is None else Path(out), progress=progress)
+    with arguments.allowing(allow_paths):
+        loaded = load_scenarios(scenarios)
+        _check_logged(loaded.diagram)
+        report = run(loaded, seeds=seeds, out=None if out is None else Path(out),
+                     progress=progress)
     if out is not None:
         write_atomic(Path(out) / "reproduce.json",
                      lambda handle: json.dump(report, handle, indent=2), text=True)
     return report
+
+
+def _check_logged(diagram) -> None:
+    """The scenarios' `diagram` logs the signals Table 3 is measured on (else a worker's
+    KeyError, not a line naming the diagram)."""
+    from beltsync.analysis.engagement import ENGAGEMENT_SIGNALS
+    from beltsync.diagram.resolve import load_model
+    from beltsync.errors import DiagramError
+    logged = load_model(diagram).log
+    missing = [name for name in ENGAGEMENT_SIGNALS if name not in logged]
+    if missing:
+        raise DiagramError(f"reproduce measures Table 3 on the logged signals "
+                           f"{', '.join(ENGAGEMENT_SIGNALS)}; the diagram does not log "
+                           f"{', '.join(missing)}", file=str(diagram), field="log")
 
 
 def reproduce_table_text(report: dict) -> str:
@@ -123,7 +150,7 @@ def reproduce_table_text(report: dict) -> str:
 
 @user_errors
 def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = True,
-                out=None) -> tuple[dict, str]:
+                out=None, allow_paths=None) -> tuple[dict, str]:
     """Run a study behind Table 2 (``beltsync reproduce --study NAME``; minutes).
 
     Parameters
@@ -138,6 +165,9 @@ def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = Tru
         Progress lines.
     out : path, optional
         Folder for the study's files.
+    allow_paths : list of path, optional
+        Folders the scenarios' diagram's data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -146,5 +176,6 @@ def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = Tru
     """
     from beltsync.paper.scenarios import load_scenarios
     from beltsync.paper.studies import run_study
-    return run_study(name, load_scenarios(scenarios), seeds=seeds, progress=progress,
-                     out=out)
+    with arguments.allowing(allow_paths):
+        return run_study(name, load_scenarios(scenarios), seeds=seeds,
+                         progress=progress, out=out)

@@ -6,6 +6,7 @@ scheduler): :func:`missing_extra` says what of it is missing.
 
 from __future__ import annotations
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_sweep", "run_sweep", "missing_extra", "load_capture", "run_capture",
@@ -46,20 +47,23 @@ def run_sweep(spec, out, scheduler: str = "local", address: str | None = None,
 
 
 @user_errors
-def load_capture(path):
+def load_capture(path, allow_paths=None):
     """A capture study file (``studies/capture.yaml``), read and checked
-    (:class:`beltsync.capture.study.CaptureStudy`)."""
+    (:class:`beltsync.capture.study.CaptureStudy`); `allow_paths` are folders its
+    diagrams' data files may be in (``--allow-path``; its sweeps keep them)."""
     from beltsync.capture.study import load_capture as load
-    return load(path)
+    with arguments.allowing(allow_paths):
+        return load(path)
 
 
 @user_errors
 def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
                 figures: bool = True, rerun: bool = False, scheduler: str = "local",
-                address: str | None = None) -> dict:
+                address: str | None = None, allow_paths=None) -> dict:
     """Run the sweeps of capture `study` (from :func:`load_capture`) that have no stored
     table (all with `rerun`), then write its tables, figures (unless not `figures`) and
-    summary into `out` (default the study's ``out:``). Returns
+    summary into `out` (default the study's ``out:``); `allow_paths` as
+    :func:`load_capture`'s, for the figures' and configurations' runs. Returns
     :func:`beltsync.capture.study.run_capture`'s outcome (``text``: the summary) with
     ``out``, the folder written."""
     import dataclasses
@@ -68,16 +72,18 @@ def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
     from beltsync.capture.study import run_capture as run
     if out is not None:
         study = dataclasses.replace(study, out=Path(out).resolve())
-    outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
-                  scheduler=scheduler, address=address)
+    with arguments.allowing(allow_paths):
+        outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
+                      scheduler=scheduler, address=address)
     return {**outcome, "out": study.out}
 
 
 @user_errors
-def capture_configurations(path) -> str:
+def capture_configurations(path, allow_paths=None) -> str:
     """The paper's five configurations under each law of the ``guidance:`` section of
     study file `path`, run in this process, as the table the comparison report opens
-    with (``beltsync capture STUDY --configurations``)."""
+    with (``beltsync capture STUDY --configurations``); `allow_paths` as
+    :func:`load_capture`'s."""
     from pathlib import Path
 
     from beltsync.capture.report import parse_guidance
@@ -89,7 +95,9 @@ def capture_configurations(path) -> str:
     if not isinstance(top, LineDict) or "guidance" not in top:
         raise BeltsyncError(f"{path}:1: guidance: expected a study file with a "
                             "'guidance:' section")
-    spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
-                          str(top.get("study", "")))
-    rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations, spec.laws)
+    with arguments.allowing(allow_paths):
+        spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
+                              str(top.get("study", "")))
+        rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations,
+                                  spec.laws)
     return configuration_text(rows)

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_tuning", "run_tuning", "write_tuning", "tuning_table_text",
@@ -15,9 +16,10 @@ MAX_TUNE_EVALUATIONS = 100_000
 
 
 @user_errors
-def load_tuning(path):
+def load_tuning(path, allow_paths=None):
     """Read and check a tuning study (a file, or a packaged study's name:
-    ``"dc_motor_tuning"``); returns its :class:`beltsync.tune.TuneSpec`.
+    ``"dc_motor_tuning"``); returns its :class:`beltsync.tune.TuneSpec`. `allow_paths`
+    are folders its diagram's data files may be in (``--allow-path``).
 
     Raises
     ------
@@ -25,12 +27,13 @@ def load_tuning(path):
         With the file, line and field of the first problem.
     """
     from beltsync.tune import load_tuning as load
-    return load(path)
+    with arguments.allowing(allow_paths):
+        return load(path)
 
 
 @user_errors
 def run_tuning(spec, progress=None, on_evaluation=None, scheduler: str = "local",
-               address: str | None = None, jobs: int = 0):
+               address: str | None = None, jobs: int = 0, allow_paths=None):
     """Run the search of `spec` (from :func:`load_tuning`); returns the
     :class:`beltsync.tune.TuneOutcome` (also when interrupted: its ``status`` says so).
 
@@ -50,17 +53,24 @@ def run_tuning(spec, progress=None, on_evaluation=None, scheduler: str = "local"
         ``LocalCluster`` on this machine.
     jobs : int
         The LocalCluster's worker processes (0: one per core).
+    allow_paths : list of path, optional
+        Folders the diagram's data files may be in besides its own (``--allow-path``),
+        for every load of the search (in the LocalCluster's workers too; workers of a
+        scheduler at `address` are started elsewhere and do not have them).
     """
     from beltsync.tune import tune
-    return tune(spec, progress=progress, on_evaluation=on_evaluation,
-                scheduler=scheduler, address=address, jobs=jobs)
+    with arguments.allowing(allow_paths):
+        return tune(spec, progress=progress, on_evaluation=on_evaluation,
+                    scheduler=scheduler, address=address, jobs=jobs)
 
 
-def write_tuning(outcome, folder) -> dict:
+def write_tuning(outcome, folder, allow_paths=None) -> dict:
     """Write the outputs of `outcome` into `folder` (docs/tuning.md, "Outputs");
-    returns ``{kind: path}``."""
+    returns ``{kind: path}``; `allow_paths` as :func:`run_tuning`'s (the figure's
+    runs)."""
     from beltsync.tune.output import write_outputs
-    return write_outputs(outcome, folder)
+    with arguments.allowing(allow_paths):
+        return write_outputs(outcome, folder)
 
 
 def tuning_table_text(outcome) -> str:

@@ -7,6 +7,7 @@ same command.)"""
 from __future__ import annotations
 
 from beltsync import api
+from beltsync.cli.options import add_allow_path
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_command", "run"]
@@ -30,13 +31,14 @@ def add_command(subparsers) -> None:
     parser.add_argument("--configurations", action="store_true", help="only print the "
                         "paper's five configurations under each law of the study "
                         "(its guidance: laws: and configurations:), run in this process")
+    add_allow_path(parser)
     parser.set_defaults(run=run)
 
 
 def run(args) -> int:
     """Run the capture study of `args` (or print its configurations); returns 0."""
     if args.configurations:
-        print(api.capture_configurations(args.study))
+        print(api.capture_configurations(args.study, allow_paths=args.allow_path))
         return 0
     if args.jobs < 0:
         raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
@@ -44,11 +46,11 @@ def run(args) -> int:
     if missing:
         raise BeltsyncError(f"capture sweeps need the 'sweep' extra (missing: "
                             f"{', '.join(missing)})")
-    study = api.load_capture(args.study)
+    study = api.load_capture(args.study, allow_paths=args.allow_path)
     outcome = api.run_capture(study, out=args.out, jobs=args.jobs,
                               progress=not args.quiet, figures=not args.no_figures,
                               rerun=args.rerun, scheduler=args.scheduler,
-                              address=args.address)
+                              address=args.address, allow_paths=args.allow_path)
     print(outcome["text"])
     print(f"written to {outcome['out']}")
     return 0

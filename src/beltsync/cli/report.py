@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from beltsync import api
+from beltsync.cli.options import add_allow_path
 from beltsync.errors import one_line
 
 __all__ = ["add_command", "run"]
@@ -25,6 +26,7 @@ def add_command(subparsers) -> None:
     report.add_argument("--seeds", type=int, help="noise realisations per paper "
                         "configuration (default: the study's)")
     report.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_allow_path(report)
     report.set_defaults(run=run)
 
 
@@ -33,7 +35,8 @@ def run(args) -> int:
     troubled = []
     path, pages = api.make_report(args.study, args.output, seeds=args.seeds,
                                   progress=not args.quiet,
-                                  on_trouble=lambda *run: troubled.append(run))
+                                  on_trouble=lambda *run: troubled.append(run),
+                                  allow_paths=args.allow_path)
     print(f"wrote {path} ({pages} pages)")
     if not troubled:
         return 0

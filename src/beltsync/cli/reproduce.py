@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 
 from beltsync import api
-from beltsync.cli.options import out_dir
+from beltsync.cli.options import add_allow_path, out_dir
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_command", "run"]
@@ -23,6 +23,7 @@ def add_command(subparsers) -> None:
     repro.add_argument("--study",
                        choices=("select", "sensitivity", "elbow", "fold", "feedforward"),
                        help="run a study behind Table 2 (docs/reproduction.md; minutes)")
+    add_allow_path(repro)
     repro.set_defaults(run=run)
 
 
@@ -33,12 +34,13 @@ def run(args) -> int:
     if args.study:
         data, text = api.paper_study(args.study, args.scenarios, seeds=args.seeds,
                                      progress=not args.json,
-                                     out=out_dir(args.out) if args.out else None)
+                                     out=out_dir(args.out) if args.out else None,
+                                     allow_paths=args.allow_path)
         print(json.dumps(data, indent=1) if args.json else text)
         return 0
     out = out_dir(args.out) if args.out else None
     report = api.reproduce(args.scenarios, seeds=args.seeds, out=out,
-                           progress=not args.json)
+                           progress=not args.json, allow_paths=args.allow_path)
     if args.json:
         print(json.dumps(report, indent=2))
     else:

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from beltsync import api
+from beltsync.cli.options import add_allow_path
 from beltsync.errors import BeltsyncError
 
 __all__ = ["add_command", "run"]
@@ -37,6 +38,7 @@ def add_command(subparsers) -> None:
     command.add_argument("--json", action="store_true", help="print the summary as one "
                          "JSON object: parameters, objective, constraints (slacks), "
                          "evaluations")
+    add_allow_path(command)
     command.set_defaults(run=run)
 
 
@@ -51,7 +53,7 @@ def run(args) -> int:
     if args.scheduler == "dask" and importlib.util.find_spec("distributed") is None:
         raise BeltsyncError("tune --scheduler dask needs dask[distributed]; install it "
                             "with: pip install 'beltsync[sweep]'")
-    spec = api.load_tuning(args.study)
+    spec = api.load_tuning(args.study, allow_paths=args.allow_path)
     if args.method is not None:
         if args.method not in api.TUNE_METHODS:
             raise BeltsyncError(f"--method {args.method}: expected one of "
@@ -77,11 +79,11 @@ def run(args) -> int:
     try:
         outcome = api.run_tuning(spec, progress=None if quiet else say,
                                  scheduler=args.scheduler, address=args.address,
-                                 jobs=args.jobs)
+                                 jobs=args.jobs, allow_paths=args.allow_path)
     finally:
         if said:                             # end the progress line, whatever happens
             sys.stderr.write("\n")
-    files = api.write_tuning(outcome, out)
+    files = api.write_tuning(outcome, out, allow_paths=args.allow_path)
     if args.json:
         print(json.dumps({**outcome.summary(),
                           "files": {k: str(v) for k, v in files.items()}}, indent=1))

@@ -10,20 +10,38 @@ or inside a folder the user allowed (``--allow-path DIR``, the API's ``allow_pat
 an absolute name or ``..`` leading outside is refused, naming the option that allows
 it. What is read of an accepted file, and its size limit, is
 :func:`beltsync.primitives.data.read_series`'s.
+
+The commands that run studies (``report``, ``reproduce``, ``capture``) load their
+diagrams in many places, in this process and in the worker processes they start: their
+``--allow-path`` folders hold for the whole command through :func:`allowing` (the
+environment variable :data:`ALLOWED_ENV`, which the workers inherit), and every load
+made meanwhile allows them as if given to it.
 """
 
 from __future__ import annotations
 
+import os
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["FilePlaces", "allowed_folders"]
+__all__ = ["FilePlaces", "allowed_folders", "allowing", "ALLOWED_ENV"]
+
+#: The folders :func:`allowing` allows for its duration (absolute, os.pathsep between).
+ALLOWED_ENV = "BELTSYNC_ALLOWED_FOLDERS"
+
+
+def _allowed_now() -> tuple:
+    """The folders :func:`allowing` allows at the moment (none outside it)."""
+    text = os.environ.get(ALLOWED_ENV, "")
+    return tuple(Path(folder) for folder in text.split(os.pathsep) if folder)
 
 
 def allowed_folders(folders) -> tuple:
     """`folders` (paths, or None) as resolved folders; each must be an existing folder.
+    Those :func:`allowing` allows at the moment follow them.
 
     Raises
     ------
@@ -33,7 +51,7 @@ def allowed_folders(folders) -> tuple:
         `folders` is not a list of paths (a single text is taken as one folder).
     """
     if folders is None:
-        return ()
+        return _allowed_now()
     if isinstance(folders, (str, Path)):
         folders = [folders]
     try:
@@ -50,7 +68,32 @@ def allowed_folders(folders) -> tuple:
         if not path.is_dir():
             raise BeltsyncError(f"--allow-path {folder}: not a folder")
         out.append(path.resolve())
-    return tuple(out)
+    return tuple(out) + _allowed_now()
+
+
+@contextmanager
+def allowing(folders):
+    """Allow `folders` (``--allow-path``) to every diagram load made in this process,
+    and in the processes it starts, until the block ends (see the module docstring).
+
+    Raises
+    ------
+    BeltsyncError
+        ``--allow-path DIR: not a folder`` (:func:`allowed_folders`).
+    """
+    added = [str(f) for f in allowed_folders(folders) if f not in _allowed_now()]
+    if not added:
+        yield
+        return
+    before = os.environ.get(ALLOWED_ENV)
+    os.environ[ALLOWED_ENV] = os.pathsep.join([*filter(None, [before]), *added])
+    try:
+        yield
+    finally:
+        if before is None:
+            os.environ.pop(ALLOWED_ENV, None)
+        else:
+            os.environ[ALLOWED_ENV] = before
 
 
 @dataclass
@@ -64,11 +107,12 @@ class FilePlaces:
         ``{file: folder}``: a file whose relative names are taken from another folder
         than its own (a diagram given as text).
     allowed : tuple of Path
-        Folders the user allowed besides each file's own (resolved).
+        Folders the user allowed besides each file's own (resolved; default those
+        :func:`allowing` allows at the moment).
     """
 
     folders: dict = field(default_factory=dict)
-    allowed: tuple = ()
+    allowed: tuple = field(default_factory=_allowed_now)
 
     def folder_of(self, written_in: str) -> Path:
         """The folder the relative names written in `written_in` are taken from
