@@ -6,6 +6,7 @@ scheduler): :func:`missing_extra` says what of it is missing.
 
 from __future__ import annotations
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_sweep", "run_sweep", "missing_extra", "load_capture", "run_capture",
@@ -46,20 +47,39 @@ def run_sweep(spec, out, scheduler: str = "local", address: str | None = None,
 
 
 @user_errors
-def load_capture(path):
-    """A capture study file (``studies/capture.yaml``), read and checked
-    (:class:`beltsync.capture.study.CaptureStudy`)."""
+def load_capture(path="capture", allow_paths=None):
+    """A capture study, read and checked (:class:`beltsync.capture.study.CaptureStudy`):
+    a study file, or a packaged study's name (default ``capture``:
+    ``studies/capture.yaml``). A packaged study's output folder (its ``out:``, relative
+    to the packaged ``studies/``) is taken relative to the current folder instead, so
+    that an installed package is never written into: ``../reports/capture`` becomes
+    ``./reports/capture``. `allow_paths` are folders its diagrams' data files may be in
+    (``--allow-path``; its sweeps keep them)."""
+    import dataclasses
+    import os
+    from pathlib import Path
+
     from beltsync.capture.study import load_capture as load
-    return load(path)
+    from beltsync.resources import data_folder, find_study
+    file = find_study(path)
+    with arguments.allowing(allow_paths):
+        study = load(file)
+    packaged = data_folder("studies")
+    if file.resolve().parent == packaged.resolve():
+        relative = os.path.relpath(study.out, packaged.resolve().parent)
+        if not relative.startswith(".."):
+            study = dataclasses.replace(study, out=(Path.cwd() / relative).resolve())
+    return study
 
 
 @user_errors
 def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
                 figures: bool = True, rerun: bool = False, scheduler: str = "local",
-                address: str | None = None) -> dict:
+                address: str | None = None, allow_paths=None) -> dict:
     """Run the sweeps of capture `study` (from :func:`load_capture`) that have no stored
     table (all with `rerun`), then write its tables, figures (unless not `figures`) and
-    summary into `out` (default the study's ``out:``). Returns
+    summary into `out` (default the study's ``out:``); `allow_paths` as
+    :func:`load_capture`'s, for the figures' and configurations' runs. Returns
     :func:`beltsync.capture.study.run_capture`'s outcome (``text``: the summary) with
     ``out``, the folder written."""
     import dataclasses
@@ -68,28 +88,31 @@ def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
     from beltsync.capture.study import run_capture as run
     if out is not None:
         study = dataclasses.replace(study, out=Path(out).resolve())
-    outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
-                  scheduler=scheduler, address=address)
+    with arguments.allowing(allow_paths):
+        outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
+                      scheduler=scheduler, address=address)
     return {**outcome, "out": study.out}
 
 
 @user_errors
-def capture_configurations(path) -> str:
+def capture_configurations(path="capture", allow_paths=None) -> str:
     """The paper's five configurations under each law of the ``guidance:`` section of
-    study file `path`, run in this process, as the table the comparison report opens
-    with (``beltsync capture STUDY --configurations``)."""
-    from pathlib import Path
-
+    study file `path` (or the packaged study of that name), run in this process, as the
+    table the comparison report opens with (``beltsync capture STUDY --configurations``);
+    `allow_paths` as :func:`load_capture`'s."""
     from beltsync.capture.report import parse_guidance
     from beltsync.capture.runs import configuration_rows, configuration_text
     from beltsync.diagram.yamlio import LineDict, load_yaml
     from beltsync.errors import BeltsyncError
-    path = Path(path)
+    from beltsync.resources import find_study
+    path = find_study(path)
     top = load_yaml(path)
     if not isinstance(top, LineDict) or "guidance" not in top:
         raise BeltsyncError(f"{path}:1: guidance: expected a study file with a "
                             "'guidance:' section")
-    spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
-                          str(top.get("study", "")))
-    rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations, spec.laws)
+    with arguments.allowing(allow_paths):
+        spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
+                              str(top.get("study", "")))
+        rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations,
+                                  spec.laws)
     return configuration_text(rows)
