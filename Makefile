@@ -16,8 +16,10 @@ $(STAMP): pyproject.toml setup.py
 	touch $(STAMP)
 
 # pytest-xdist: one worker per core (-n auto), each test file on one worker
-# (--dist loadfile: a module's fixtures and compiled structures are made once)
-PARALLEL := -n auto --dist loadfile
+# (--dist loadfile: a module's fixtures and compiled structures are made once), the
+# files in the order tests/conftest.py gives (most slow tests first), not xdist's
+# (most tests first)
+PARALLEL := -n auto --dist loadfile --no-loadscope-reorder
 
 # The view's tests (tests/view/test_browser.py) drive a headless Chromium through
 # Playwright: the distribution's package, as Playwright's own browser download may not

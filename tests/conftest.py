@@ -166,7 +166,18 @@ def pytest_collection_modifyitems(config, items):
         if left_out:
             config.hook.pytest_deselected(items=left_out)
             items[:] = [item for item in items if not item.get_closest_marker("readme")]
+    slow_in_file: dict = {}
     for item in items:
         name = item.nodeid.split("[", 1)[0]
-        if name in SLOW or name.split("::", 1)[0] in SLOW or _compiled_parameter(item):
+        file = name.split("::", 1)[0]
+        slow_in_file.setdefault(file, 0)
+        if name in SLOW or file in SLOW or _compiled_parameter(item):
             item.add_marker(pytest.mark.slow)
+        if item.get_closest_marker("slow") is not None:
+            slow_in_file[file] += 1
+    # The files with the most slow tests first (the order is otherwise kept): with each
+    # file on one worker (`--dist loadfile --no-loadscope-reorder`, the Makefile), the
+    # long files start first and the many short ones fill in at the end, instead of
+    # one worker finishing a long file alone.
+    order = {file: (-count, rank) for rank, (file, count) in enumerate(slow_in_file.items())}
+    items.sort(key=lambda item: order[item.nodeid.split("::", 1)[0]])
