@@ -98,8 +98,11 @@ def test_the_local_vectors_are_made_once_per_run_and_not_shared_between_runs():
     assert first["signals_into"].__globals__ is not second["signals_into"].__globals__
     assert first["signals_into"].__code__ is second["signals_into"].__code__  # compiled once
     text = python_code._hoisted("def f():\n    y_0 = local_vector(3)\n    w_0 = local_vector(0)\n")
-    assert text == ("_LV0 = _vector(3)\n_LV1 = _vector(0)\ndef f():\n    y_0 = _LV0\n"
-                    "    w_0 = _LV1\n")
+    assert text == ("_NONE = np.zeros(0)\n_LV0 = _vector(3)\n_LV1 = _vector(0)\n"
+                    "def f():\n    y_0 = _LV0\n    w_0 = _LV1\n")
+    call = python_code._hoisted("    OUT_1(t, x[3:3], w_1, P[1], y_1)\n    F(x[2:4], dx[4:4])\n")
+    assert call.splitlines()[1:] == ["    OUT_1(t, _NONE, w_1, P[1], y_1)",
+                                     "    F(x[2:4], _NONE)"]
     assert python_code._vector(0).shape == (1,)        # as compiled: at least one element
 
 

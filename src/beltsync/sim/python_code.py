@@ -70,17 +70,26 @@ def python_kernel(qualified: str, which: str):
     return getattr(kind, which)
 
 
+#: An empty slice handed to a block function (``x[3:3]``: the states of a block that
+#: has none).
+_EMPTY_SLICE = re.compile(r"(?<=[(\s])\w+\[(\d+):\1\](?=[,)])")
+
+
 def _hoisted(text: str) -> str:
     """`text` with each local vector made once, at module level, as
-    ``_LV<k> = _vector(n)``, and its line in the function body ``name = _LV<k>``."""
-    head, body = [], []
+    ``_LV<k> = _vector(n)``, and its line in the function body ``name = _LV<k>``;
+    each empty slice handed to a block function one empty array made once
+    (``_NONE``: nothing is read from it or written to it, and a slice costs as much
+    as a small block's arithmetic)."""
+    text = _EMPTY_SLICE.sub("_NONE", text)
+    head, body = ["_NONE = np.zeros(0)"], []
     for line in text.splitlines():
         match = _LOCAL_VECTOR.match(line)
         if match is None:
             body.append(line)
             continue
         indent, name, size = match.groups()
-        slot = f"_LV{len(head)}"
+        slot = f"_LV{len(head) - 1}"
         head.append(f"{slot} = _vector({int(size)})")
         body.append(f"{indent}{name} = {slot}")
     return "\n".join(head + body) + "\n"
