@@ -109,6 +109,8 @@ def assembled(flat, x, u, outputs, t: float = 0.0):
         The diagram's inputs, in the order of ``flat.inputs``, element by element.
     outputs : list of (int, int)
         ``(leaf, element of its output vector)`` of each output of the result.
+    t : float
+        The time (s) the blocks' linear models are taken at.
 
     Returns
     -------
