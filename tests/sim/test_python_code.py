@@ -219,6 +219,9 @@ PYTHON_FLOAT_CASES = {
              dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]], multiply="row"),
              dict(K=[[1.0, 2.0], [3.0, 4.0]], multiply="element")],
     "sum": [dict(signs="+-"), dict(signs="++-", size=2), dict(signs="-")],
+    "two_link_arm": [dict(), dict(friction="physical", b1=0.3, b2=0.2)],
+    "computed_torque_pi": [dict(), dict(feedforward=False), dict(derivative="input"),
+                           dict(gain_update_period=0.01, friction="physical")],
     "step": [dict(step_time=0.5, initial=0.0, final=1.0),
              dict(step_time=0.0, initial=[1.0, -2.0], final=[3.0, 4.0])],
 }
@@ -251,8 +254,22 @@ def test_the_functions_in_python_floats_are_the_blocks_own_bit_for_bit(type_name
             t = float(rng.choice([0.0, 0.25, 0.5, 0.75, 1.0]))
             for which, function in kernels.items():
                 size = n_states if which == "update" else n_outputs
-                ours, theirs = np.full(size, 7.0), np.full(size, 7.0)
-                with np.errstate(all="ignore"):
-                    function(t, x, u, block.params, ours)
-                    getattr(block.type, which)(t, x, u, block.params, theirs)
-                assert same_bits(ours, theirs), (which, params, x, u)
+                ours = written(function, t, x, u, block.params, size)
+                theirs = written(getattr(block.type, which), t, x, u, block.params, size)
+                if isinstance(theirs, type):            # math.cos(inf): both fail alike
+                    assert ours is theirs, (which, params, x, u)
+                else:
+                    assert same_bits(ours, theirs), (which, params, x, u)
+
+
+def written(function, t, x, u, p, size):
+    """What `function` writes into a vector of `size` elements, or the type of the
+    arithmetic error it raises (the generated code's run then goes again on the
+    block objects, :func:`test_a_block_failing_on_arithmetic_runs_again_on_the_block_objects`)."""
+    out = np.full(size, 7.0)
+    try:
+        with np.errstate(all="ignore"):
+            function(t, x, u, p, out)
+    except (ArithmeticError, ValueError) as error:
+        return type(error)
+    return out

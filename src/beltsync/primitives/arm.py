@@ -118,6 +118,13 @@ class TwoLinkArm(Primitive):
         y[0], y[1], y[2], y[3] = theta[0], theta[1], theta_dot[0], theta_dot[1]
         y[4], y[5] = theta_ddot[0], theta_ddot[1]
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`update` and :meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: they index and slice only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(update=cls.update, output=cls.output)
+
 
 @register
 class TipKinematics(Primitive):

@@ -263,6 +263,13 @@ class ComputedTorquePI(Primitive):
         y[1] = computed[1] + proportional[1] + integral[1]
         y[2], y[3] = error[0], error[1]
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`update` and :meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: they index and slice only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(update=cls.update, output=cls.output)
+
     @staticmethod
     def hold(t, x, u, p, xh):
         for i in range(xh.size):                      # [theta, theta_dot] now (or none)

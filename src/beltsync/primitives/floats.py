@@ -10,14 +10,17 @@ float is an IEEE double like a numpy float64, so the results are the same to the
 bit (tests/sim/test_python_code.py runs every shipped diagram both ways and compares
 the bits). :mod:`beltsync.sim.python_code` puts them in place of the block's own.
 
-The helpers here are what those kernels share.
+The helpers here are what those kernels share. A type whose functions only index and
+slice their states and inputs (the arm's and the controller's, which work on tuples of
+the two joints' values) needs no second text of them: :func:`on_lists` hands them the
+states and inputs as lists, and the same code then runs on Python floats.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["mat_vec", "values"]
+__all__ = ["mat_vec", "values", "on_lists"]
 
 
 def mat_vec(first: list, v: list, second: list, w: list) -> list:
@@ -52,3 +55,17 @@ def values(a, n: int) -> list:
     elements (what ``element(a, i)`` reads for ``i < n``)."""
     flat = np.asarray(a, dtype=np.float64).reshape(-1).tolist()
     return flat * n if len(flat) == 1 else flat[:n]
+
+
+def on_lists(**functions) -> dict:
+    """Each block function ``f(t, x, u, p, out)`` of `functions` (``output=...``,
+    ``update=...``) as one that hands `f` its states `x` and inputs `u` as lists of
+    Python floats (``x.tolist()``, ``u.tolist()``); `f` writes `out` as before.
+
+    For functions that read `x` and `u` by index and slice only (no array method,
+    no numpy function of them): the same operations on the same numbers."""
+    def listed(function):
+        def on_floats(t, x, u, p, out):
+            function(t, x.tolist(), u.tolist(), p, out)
+        return on_floats
+    return {which: listed(function) for which, function in functions.items()}
