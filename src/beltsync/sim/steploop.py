@@ -198,10 +198,12 @@ def fold_extremes(extremes, rows, n):
             high[j] = value if (value > high[j] or value != value) else high[j]
 
 
-@njit(cache=True, forceinline=True)
+@njit(inline="always")
 def stage_state(xs, x, hh, k, s):
     """The state at stage `s` of a step of length `hh` from `x`: ``xs[m] = x[m] + hh *
-    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`."""
+    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`.
+    Compiled, numba inlines it into the loop before typing (no function of its own to
+    compile, as :data:`beltsync.sim.codegen.INLINED`)."""
     for m in range(x.size):
         acc = 0.0
         for j in range(s):
@@ -209,7 +211,7 @@ def stage_state(xs, x, hh, k, s):
         xs[m] = x[m] + hh * acc
 
 
-@njit(cache=True, forceinline=True)
+@njit(inline="always")
 def step_state(x_new, x, hh, k):
     """The state at the end of the step: ``x_new[m] = x[m] + hh * sum_s B[s] k[s, m]``,
     each sum from 0.0 in the order of `s`."""
