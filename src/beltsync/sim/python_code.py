@@ -12,6 +12,11 @@ through the same loop text as before, and give the same numbers to the last digi
 test_python_code.py checks every shipped diagram bit for bit against the block-object
 evaluation).
 
+Where a block type gives them (``python_kernels``, :mod:`beltsync.primitives.floats`),
+its functions in Python floats take the place of its own in the module's namespace
+(:func:`python_floats`): the same operations on the same numbers without a numpy
+scalar for each element, so the same results.
+
 Two things differ from the text numba compiles:
 
 - each local vector (``y_i = local_vector(n)``, a block's outputs or inputs in one
