@@ -222,6 +222,10 @@ PYTHON_FLOAT_CASES = {
     "two_link_arm": [dict(), dict(friction="physical", b1=0.3, b2=0.2)],
     "computed_torque_pi": [dict(), dict(feedforward=False), dict(derivative="input"),
                            dict(gain_update_period=0.01, friction="physical")],
+    "tip_kinematics": [dict(), dict(a1=1.0, a2=0.5)],
+    "engagement_geometry": [dict()],
+    "lhg_guidance": [dict()],
+    "startup_ramp": [dict(), dict(ramp_time=0.5)],
     "step": [dict(step_time=0.5, initial=0.0, final=1.0),
              dict(step_time=0.0, initial=[1.0, -2.0], final=[3.0, 4.0])],
 }

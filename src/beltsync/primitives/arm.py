@@ -153,3 +153,10 @@ class TipKinematics(Primitive):
         v_P = tip_velocity_tuple(theta, theta_dot, p)                         # Eq. 4
         y[0], y[1], y[2], y[3] = p_P[0], p_P[1], v_P[0], v_P[1]
         y[4] = math.hypot(v_P[0], v_P[1])                                     # Eq. 23
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: it indexes and slices only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(output=cls.output)

@@ -98,3 +98,10 @@ class EngagementGeometry(Primitive):
     def output(t, x, u, p, y):
         """``[range, los_angle, range_rate, los_rate]``."""
         y[0], y[1], y[2], y[3] = engagement(u[0:2], u[2:4], u[4:6], u[6:8], p.zero_range)
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: it indexes and slices only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(output=cls.output)

@@ -181,6 +181,13 @@ class LhgGuidance(Primitive):
         y[0], y[1], y[2] = heading_cmd, velocity_cmd[0], velocity_cmd[1]
         y[3], y[4], y[5] = theta_dot_cmd[0], theta_dot_cmd[1], flag
 
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: it indexes and slices only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(output=cls.output)
+
 
 @register
 class StartupRamp(Primitive):
@@ -221,3 +228,10 @@ class StartupRamp(Primitive):
         else:
             fraction = t / p.ramp_time if t > 0.0 else 0.0
             y[0], y[1], y[2] = p.v_Pe, fraction * u[1], fraction * u[2]
+
+    @classmethod
+    def python_kernels(cls, p) -> dict:
+        """:meth:`output` on lists of Python floats
+        (:func:`beltsync.primitives.floats.on_lists`: it indexes and slices only)."""
+        from beltsync.primitives.floats import on_lists
+        return on_lists(output=cls.output)
