@@ -277,3 +277,15 @@ def written(function, t, x, u, p, size):
     except (ArithmeticError, ValueError) as error:
         return type(error)
     return out
+
+
+@pytest.mark.parametrize("size", [0, 1, 5, 64, 65, 300])
+def test_the_python_finite_check_is_numpys(size):
+    """A NaN or an infinity anywhere, or none, in vectors on both sides of the size at
+    which the check changes from Python floats to one numpy call."""
+    rng = np.random.default_rng(size)
+    for trial in range(30):
+        a = rng.standard_normal(size) * 10.0 ** rng.integers(-300, 300)
+        if size and trial % 3:
+            a[rng.integers(0, size)] = rng.choice([np.nan, np.inf, -np.inf, 1e308])
+        assert steploop._all_finite(a) is bool(np.isfinite(a).all())

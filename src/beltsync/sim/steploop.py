@@ -34,6 +34,7 @@ The definitions above the marker are the stand-ins that make this a plain module
 
 from __future__ import annotations
 
+import math
 import types
 
 import numpy as np
@@ -149,8 +150,16 @@ def _python_step_state(x_new, x, hh, k):
     x_new[:] = out
 
 
+#: Up to this many elements :func:`_all_finite` tests them as Python floats: a numpy
+#: call and its temporary array cost more than that many ``math.isfinite``.
+_FEW = 64
+
+
 def _all_finite(a) -> bool:
-    """:func:`all_finite` for Python callers (the same rule, in one numpy call)."""
+    """:func:`all_finite` for Python callers (the same rule: no NaN, no infinity), in
+    Python floats for a few elements, else in one numpy call."""
+    if a.size <= _FEW:
+        return all(map(math.isfinite, a.tolist()))
     return bool(np.isfinite(a).all())
 
 
