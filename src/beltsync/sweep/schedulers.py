@@ -37,6 +37,15 @@ def _ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def _quiet_interrupts(dask_worker=None) -> None:
+    """A LocalCluster worker's Ctrl-C ignored (the sweep's or search's process closes
+    the cluster itself, else each worker prints its KeyboardInterrupt traceback); run
+    on every worker, in its main thread."""
+    import threading
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 class LocalScheduler:
     """Chunks in `jobs` processes of this machine (0: one per core)."""
 
@@ -112,6 +121,7 @@ class DaskScheduler:
                                          dashboard_address=None,
                                          silence_logs=logging.ERROR)
             self._client = Client(self._cluster)
+            self._client.run(_quiet_interrupts)
         self.client = self._client         # for other work on the same cluster (tune)
         threads = sum(self._client.nthreads().values())
         self.workers = max(threads, 1)
