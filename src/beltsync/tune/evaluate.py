@@ -39,13 +39,14 @@ def _text(value: float) -> str:
     return repr(float(value))
 
 
-def _runs(spec, model, cases: list[dict]) -> list:
-    """One batched run of `cases` (overrides) of `model`; a list of SimulationResult,
-    or the message of a case that could not be loaded or run."""
+def _runs(spec, model, cases: list[dict], threads: int | None = None) -> list:
+    """One batched run of `cases` (overrides) of `model` on `threads` threads
+    (``simulate_batch``'s); a list of SimulationResult, or the message of a case that
+    could not be loaded or run."""
     from beltsync.sim.batch import simulate_batch
     try:
         batch = simulate_batch(model, overrides=cases, engine=spec.engine, step=spec.step,
-                               stop_time=spec.stop_time, log=True)
+                               stop_time=spec.stop_time, log=True, threads=threads)
         return list(batch.results)
     except BeltsyncError:
         if len(cases) == 1:
@@ -53,7 +54,7 @@ def _runs(spec, model, cases: list[dict]) -> list:
     out = []                               # find the case(s) at fault, one by one
     for case in cases:
         try:
-            out.extend(_runs(spec, model, [case]))
+            out.extend(_runs(spec, model, [case], threads))
         except BeltsyncError as error:
             out.append(str(error))
     return out
@@ -116,11 +117,13 @@ def _measure_one(spec, result, case: dict):
     return objective, slacks
 
 
-def measure(spec, model, cases: list[dict]) -> list:
+def measure(spec, model, cases: list[dict], threads: int | None = None) -> list:
     """The measures of `cases` (overrides of `model`, a resolved diagram of `spec`'s),
-    run as one batch: per case ``(objective, slacks)`` or a failure's message."""
+    run as one batch (on `threads` threads, default every core): per case
+    ``(objective, slacks)`` or a failure's message. A case's numbers do not depend on
+    the threads or on the other cases of the batch."""
     try:
-        results = _runs(spec, model, cases)
+        results = _runs(spec, model, cases, threads)
     except BeltsyncError as error:
         results = [str(error)] * len(cases)
     return [_measure_one(spec, result, case) for result, case in zip(results, cases)]
@@ -136,14 +139,15 @@ def base_overrides(spec) -> dict:
 
 
 def measure_chunk(spec, cases: list[dict]) -> list:
-    """:func:`measure` on a worker: the base model loaded once per process."""
+    """:func:`measure` on a worker: the base model loaded once per process, one thread
+    (a worker per core runs one chunk at a time, as the sweeps' workers do)."""
     from beltsync.diagram.resolve import load_model
     base = base_overrides(spec)
     key = (str(spec.diagram), tuple(sorted(base.items())))
     if key not in _MODELS:
         _MODELS.clear()                    # one study at a time per worker
         _MODELS[key] = load_model(spec.diagram, base)
-    return measure(spec, _MODELS[key], cases)
+    return measure(spec, _MODELS[key], cases, threads=1)
 
 
 class LocalEvaluator:
