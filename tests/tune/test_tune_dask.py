@@ -133,6 +133,26 @@ def test_bad_scheduler_options_are_one_line_exit_2(tmp_path, options, message):
     assert not (tmp_path / "out").exists()
 
 
+def test_a_run_that_fails_on_a_worker_is_the_same_failed_candidate(cluster):
+    """A case the diagram refuses to load (pi.tf < 0) fails its candidate on a worker
+    as here: the same message; the other candidate of the batch is measured."""
+    import numpy as np
+
+    from beltsync.tune import Tuning
+    spec = tuning_from_dict({
+        "tune": "fails", "diagram": str(DC_MOTOR),
+        "parameters": {"pi.tf": {"initial": 0.01, "lower": -1, "upper": 1, "scale": 0.01}},
+        "objective": {"integral": "iae", "signal": "speed", "target": 1},
+        "optimizer": {"stop_time": 0.5}})
+    points = [np.array([-5.0]), np.array([2.0])]
+    here = Tuning(spec).evaluate(points)
+    with DaskEvaluator(spec, cluster.scheduler_address) as evaluator:
+        there = Tuning(spec, evaluator=evaluator).evaluate(points)
+    assert here[0].failure and "tf" in here[0].failure and here[1].failure is None
+    assert [(e.failure, e.objective, e.merit) for e in there] == \
+        [(e.failure, e.objective, e.merit) for e in here]
+
+
 def test_a_chunk_that_keeps_failing_makes_its_candidates_failed():
     """A chunk Dask gave up on (its workers lost ``allowed-failures`` times) is failed
     cases, each with the worker's error; the other chunks are measured."""
