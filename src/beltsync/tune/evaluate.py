@@ -142,8 +142,11 @@ def measure_chunk(spec, cases: list[dict]) -> list:
     """:func:`measure` on a worker: the base model loaded once per process, one thread
     (a worker per core runs one chunk at a time, as the sweeps' workers do)."""
     from beltsync.diagram.resolve import load_model
+    from pathlib import Path
     base = base_overrides(spec)
-    key = (str(spec.diagram), tuple(sorted(base.items())))
+    # the file's time too: a worker that outlives a search may serve an edited diagram
+    key = (str(spec.diagram), Path(spec.diagram).stat().st_mtime_ns,
+           tuple(sorted(base.items())))
     if key not in _MODELS:
         _MODELS.clear()                    # one study at a time per worker
         _MODELS[key] = load_model(spec.diagram, base)
@@ -166,6 +169,7 @@ class LocalEvaluator:
         return None
 
     def measure(self, cases: list[dict]) -> list:
+        """:func:`measure` of `cases` (overrides), in order."""
         return measure(self.spec, self.model, cases)
 
 
@@ -193,6 +197,8 @@ class DaskEvaluator:
         self._cluster.__exit__(*exc)
 
     def measure(self, cases: list[dict]) -> list:
+        """:func:`measure` of `cases` (overrides), in order: a chunk per worker, the
+        cases of a chunk that failed for good each its failure's message."""
         size = math.ceil(len(cases) / self.workers)
         chunks = [cases[i:i + size] for i in range(0, len(cases), size)]
         # the study goes with each chunk (small; a scattered copy would be lost with
