@@ -57,7 +57,7 @@ def trace(outcome) -> list:
 @pytest.fixture(scope="module")
 def cluster():
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None,
+                                  dashboard_address=":0",   # None: 8787, maybe taken
                                   silence_logs=logging.ERROR) as running:
         yield running
 

@@ -118,7 +118,9 @@ class DaskScheduler:
         else:
             self._cluster = LocalCluster(n_workers=self.jobs or os.cpu_count() or 1,
                                          threads_per_worker=1, processes=True,
-                                         dashboard_address=None,
+                                         # a free port: None means 8787,
+                                         # whose being taken is a UserWarning
+                                         dashboard_address=":0",
                                          silence_logs=logging.ERROR)
             self._client = Client(self._cluster)
             self._client.run(_quiet_interrupts)
