@@ -109,6 +109,9 @@ def assembled(flat, x, u, outputs, t: float = 0.0):
         The diagram's inputs, in the order of ``flat.inputs``, element by element.
     outputs : list of (int, int)
         ``(leaf, element of its output vector)`` of each output of the result.
+    t : float, optional
+        The time of the operating point (s); time-varying blocks' models are taken
+        there.
 
     Returns
     -------
