@@ -50,22 +50,32 @@ EXACT_KINDS = ("linear", "jacobian", "approximation")
 _EPS = 1e-6     # forward-difference step of the held-state columns (control.linearize's)
 
 
+def _kind(block) -> str:
+    """The block's linearization; ``differences`` for a type whose matrices depend on
+    its parameters and are not there for these (an integrator with limits)."""
+    kind = block.type.linearization()
+    if kind == "linear" and block.type.linear_matrices(block.params) is None:
+        return "differences"
+    return kind
+
+
 def exact(block) -> bool:
     """Whether `block` has a linear model of its own (module docstring)."""
-    return (block.type.linearization() in EXACT_KINDS
-            or (block.n_continuous == 0 and block.n_inputs == 0))
+    return _kind(block) in EXACT_KINDS or (block.n_continuous == 0 and block.n_inputs == 0)
 
 
 def block_matrices(block, t: float, x, u) -> tuple:
     """``(A, B, C, D)`` of `block` at ``(t, x, u)`` over the states a linear analysis
     gives it (``Block.analysis_system``'s: every state, or an approximation's).
 
+    Returns None if the type's ``jacobian`` gives none at this point.
+
     Raises
     ------
     ValueError
-        If the block's type has no linear model of its own (``differences``).
+        If the block has no linear model of its own (:func:`exact`).
     """
-    kind = block.type.linearization()
+    kind = _kind(block)
     if kind == "approximation":
         return tuple(np.atleast_2d(np.asarray(m, float))
                      for m in block.type.analysis_matrices(block.params))
@@ -79,7 +89,10 @@ def block_matrices(block, t: float, x, u) -> tuple:
                          "Jacobian")
     x, u = np.asarray(x, float), np.asarray(u, float)
     if kind == "jacobian":
-        Ac, Bc, Cc, D = (np.asarray(m, float) for m in block.jacobian(t, x, u))
+        given = block.type.jacobian(t, x, u, block.params)
+        if given is None:
+            return None
+        Ac, Bc, Cc, D = (np.asarray(m, float) for m in given)
     else:                           # a source: nothing but held states
         Ac, Bc, Cc, D = np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((no, 0)), np.zeros((no, 0))
     A, B, C = np.zeros((n, n)), np.zeros((n, ni)), np.zeros((no, n))
@@ -141,7 +154,10 @@ def assembled(flat, x, u, outputs, t: float = 0.0):
     for i, block in enumerate(leaves):
         xs, ys, us = (slice(starts[i], starts[i + 1]), slice(y_starts[i], y_starts[i + 1]),
                       slice(u_starts[i], u_starts[i + 1]))
-        Ai, Bi, Ci, Di = block_matrices(block, t, x[xs], block_u[us])
+        matrices = block_matrices(block, t, x[xs], block_u[us])
+        if matrices is None:
+            return None
+        Ai, Bi, Ci, Di = matrices
         A[xs, xs], B[xs, us], C[ys, xs], D[ys, us] = Ai, Bi, Ci, Di
     L = np.linalg.inv(np.eye(n_y) - D @ M)
     Cy, Dy = L @ C, L @ D @ N
@@ -161,7 +177,7 @@ def _signals(leaves, x, u, M, N, starts, y_starts, t):
         new = y.copy()
         for i, block in enumerate(leaves):
             xi, ui = x[starts[i]:starts[i + 1]], block_u[u_starts[i]:u_starts[i + 1]]
-            if block.type.linearization() == "approximation":
+            if _kind(block) == "approximation":
                 _, _, Ci, Di = (np.atleast_2d(np.asarray(m_, float)) for m_ in
                                 block.type.analysis_matrices(block.params))
                 new[y_starts[i]:y_starts[i + 1]] = Ci @ xi + Di @ ui
