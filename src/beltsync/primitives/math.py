@@ -334,15 +334,19 @@ class Gain(Primitive):
     def python_kernels(cls, p) -> dict:
         """:meth:`output` in Python floats (:mod:`beltsync.primitives.floats`): the
         same products and sums in the same order."""
-        gains = np.asarray(p.K, dtype=np.float64).reshape(-1).tolist()
-        if len(gains) == 1:
+        gains = np.asarray(p.weights, dtype=np.float64).reshape(-1).tolist()
+        if p.elementwise and len(gains) == 1:
             gain = gains[0]
 
             def output(t, x, u, p, y):
                 y[:] = [gain * value for value in u.tolist()]
             return {"output": output}
+        if p.elementwise:
+            def output(t, x, u, p, y):
+                y[:] = [gain * value for gain, value in zip(gains, u.tolist())]
+            return {"output": output}
         from beltsync.primitives.floats import mat_vec
-        rows = np.asarray(p.K, dtype=np.float64).reshape(cls.shape(p)).tolist()
+        rows = np.asarray(p.weights, dtype=np.float64).tolist()
         no_terms = [[]] * len(rows)
 
         def output(t, x, u, p, y):
