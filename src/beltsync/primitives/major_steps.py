@@ -41,8 +41,6 @@ point (its Jacobian).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from beltsync.errors import ParameterError
@@ -112,8 +110,9 @@ class Merge(Primitive):
     """
 
     type_name = "merge"
+    inputs = (Signal("u", "n", description="candidate", count="inputs"),)
     outputs = (Signal("y", "n", description="the input computed most recently (initial "
-                      "before any)"),)
+                      "before any)", feedthrough=("u",)),)
     held_states = (
         Signal("active", 1, description="number of the chosen input, 0: initial"),
         Signal("last", "stored", description="every input at the latest major step"),
@@ -138,16 +137,6 @@ class Merge(Primitive):
     def derive(cls, p) -> dict:
         n = broadcast_size(p, ("initial",))
         return {"n": n, "stored": n * p.inputs}
-
-    @classmethod
-    def input_signals(cls, p):
-        return tuple(Signal(f"u{j + 1}", p.n, description=f"candidate {j + 1}")
-                     for j in range(p.inputs))
-
-    @classmethod
-    def output_signals(cls, p):
-        feeds = tuple(f"u{j + 1}" for j in range(p.inputs))
-        return (dataclasses.replace(cls.outputs[0], size=p.n, feedthrough=feeds),)
 
     @classmethod
     def initial_held(cls, p) -> np.ndarray:
