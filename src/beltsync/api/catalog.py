@@ -27,6 +27,14 @@ def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def _feeds(signal: dict) -> str:
+    """The feeds-through cell: the inputs, ``(if direct)`` when the parameters decide."""
+    feeds = ", ".join(signal.get("feedthrough", ())) or "-"
+    if signal.get("direct_if") and feeds != "-":
+        feeds += f" (if {signal['direct_if']})"
+    return feeds
+
+
 def block_reference(builtin_only: bool = False) -> str:
     """The block reference as Markdown: what ``beltsync blocks --markdown`` prints.
 
@@ -69,7 +77,7 @@ def block_reference(builtin_only: bool = False) -> str:
             lines += ["| signal | name | size | unit | feeds through | description |",
                       "| --- | --- | --- | --- | --- | --- |"]
             lines += [f"| {k} | `{s['name']}` | {s['size']} | {_cell(s['unit'])} | "
-                      f"{', '.join(s.get('feedthrough', ())) or '-'} | "
+                      f"{_feeds(s)} | "
                       f"{_cell(s['description'])} |" for k, s in signals]
             lines.append("")
         if d["params"]:

@@ -314,6 +314,10 @@ def _describe_signal(s: Signal) -> dict:
     out = {"name": s.name, "size": s.size, "unit": s.unit, "description": s.description}
     if s.feedthrough:
         out["feedthrough"] = list(s.feedthrough)
+    if s.count is not None:             # not resolved: no parameters to resolve with
+        out["count"] = s.count
+    if s.direct_if is not None:
+        out["direct_if"] = s.direct_if
     if s.initial:
         out["initial"] = s.initial
     return out

@@ -170,14 +170,16 @@ class DiscreteStateSpace(Sampled):
     """
 
     type_name = "discrete_state_space"
-    inputs = (Signal("u", description="input u_k"),)
-    outputs = (Signal("y", description="output y_k, held between hits"),)
+    inputs = (Signal("u", "n_in", description="input u_k"),)
+    outputs = (Signal("y", "n_out", description="output y_k, held between hits",
+                      feedthrough=("u",), direct_if="direct"),)
     held_states = (
-        Signal("next", description="the state x_(k+1) of the next hit", initial="initial"),
-        Signal("y_held", description="output y_k"),
+        Signal("next", "n_states", description="the state x_(k+1) of the next hit",
+               initial="initial"),
+        Signal("y_held", "n_out", description="output y_k"),
     )
     params = StateSpace.params + SAMPLING_PARAMS
-    derived = SAMPLING_DERIVED + ("D_full",)
+    derived = SAMPLING_DERIVED + StateSpace.derived
 
     @classmethod
     def check(cls, p) -> None:
@@ -186,20 +188,6 @@ class DiscreteStateSpace(Sampled):
     @classmethod
     def derive(cls, p) -> dict:
         return {**super().derive(p), **StateSpace.derive(p)}
-
-    @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], p.B.shape[1]),)
-
-    @classmethod
-    def output_signals(cls, p):
-        direct = bool(np.any(StateSpace.derive(p)["D_full"] != 0.0))
-        return (feeding_through(sized(cls.outputs[0], p.C.shape[0]), direct),)
-
-    @classmethod
-    def held_signals(cls, p):
-        return (sized(cls.held_states[0], p.A.shape[0]),
-                sized(cls.held_states[1], p.C.shape[0]))
 
     @classmethod
     def initial_held(cls, p) -> np.ndarray:

@@ -14,13 +14,7 @@ import numpy as np
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.floats import mat_vec, values
-from beltsync.primitives.math import (
-    BroadcastParameter,
-    broadcast_size,
-    element,
-    feedthrough_if,
-    sized,
-)
+from beltsync.primitives.math import BroadcastParameter, broadcast_size, element
 
 __all__ = ["controllable_canonical", "TransferFunction", "StateSpace", "PID"]
 
@@ -103,8 +97,9 @@ class TransferFunction(Primitive):
 
     type_name = "transfer_function"
     inputs = (Signal("u", description="input"),)
-    outputs = (Signal("y", description="output"),)
-    states = (Signal("x", description="controllable canonical states", initial="initial"),)
+    outputs = (Signal("y", description="output", feedthrough=("u",), direct_if="direct"),)
+    states = (Signal("x", "order", description="controllable canonical states",
+                     initial="initial"),)
     params = (
         Parameter("num", (1.0,), description="numerator, highest power of s first",
                   shape=("*",)),
@@ -112,7 +107,8 @@ class TransferFunction(Primitive):
                   shape=("*",)),
         BroadcastParameter("initial", 0.0, description="x at t = 0", shape=("*",)),
     )
-    derived = ("a", "c", "d")    # den[1:] / den[0]; C and D of the realisation
+    #: den[1:] / den[0]; C and D of the realisation; the number of states; D != 0
+    derived = ("a", "c", "d", "order", "direct")
 
     @classmethod
     def check(cls, p) -> None:
@@ -132,19 +128,11 @@ class TransferFunction(Primitive):
                                  f"{n_states} states")
 
     @classmethod
-    def state_signals(cls, p):
-        return (sized(cls.states[0], p.den.size - 1),)
-
-    @classmethod
-    def output_signals(cls, p):
-        D = cls.linear_matrices(p)[3]
-        return (sized(cls.outputs[0], 1, feedthrough=feedthrough_if(D, ("u",))),)
-
-    @classmethod
     def derive(cls, p) -> dict:
         a, _ = _normalised(p.num, p.den)
         _, _, C, D = controllable_canonical(p.num, p.den)
-        return {"a": _frozen(a), "c": _frozen(C.ravel()), "d": float(D[0, 0])}
+        return {"a": _frozen(a), "c": _frozen(C.ravel()), "d": float(D[0, 0]),
+                "order": p.den.size - 1, "direct": bool(D[0, 0] != 0.0)}
 
     @classmethod
     def linear_matrices(cls, p):
@@ -193,6 +181,11 @@ class TransferFunction(Primitive):
 
 
 # -- state space ---------------------------------------------------------------------
+#: Derived sizes of a state-space block (its signals are declared with them): states,
+#: inputs, outputs, and whether D has a non-zero element (feedthrough)
+MATRIX_SIZES = ("n_states", "n_in", "n_out", "direct")
+
+
 @register
 class StateSpace(Primitive):
     """Linear state-space system: dx/dt = A x + B u, y = C x + D u, x(0) = initial.
@@ -203,9 +196,10 @@ class StateSpace(Primitive):
     """
 
     type_name = "state_space"
-    inputs = (Signal("u", description="input"),)
-    outputs = (Signal("y", description="output"),)
-    states = (Signal("x", description="state", initial="initial"),)
+    inputs = (Signal("u", "n_in", description="input"),)
+    outputs = (Signal("y", "n_out", description="output", feedthrough=("u",),
+                      direct_if="direct"),)
+    states = (Signal("x", "n_states", description="state", initial="initial"),)
     params = (
         Parameter("A", None, description="state matrix (n, n)", shape=("*", "*")),
         Parameter("B", None, description="input matrix (n, m)", shape=("*", "*")),
@@ -215,7 +209,8 @@ class StateSpace(Primitive):
         BroadcastParameter("initial", 0.0, description="x at t = 0: n numbers or one",
                            shape=("*",)),
     )
-    derived = ("D_full",)        # D broadcast to (rows of C, columns of B)
+    #: D broadcast to (rows of C, columns of B); the sizes; whether D has a non-zero
+    derived = ("D_full",) + MATRIX_SIZES
 
     @classmethod
     def check(cls, p) -> None:
@@ -238,21 +233,10 @@ class StateSpace(Primitive):
                                  f"{p.initial.size} elements; A has {n} states")
 
     @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], p.B.shape[1]),)
-
-    @classmethod
-    def output_signals(cls, p):
-        D = cls.linear_matrices(p)[3]
-        return (sized(cls.outputs[0], p.C.shape[0], feedthrough=feedthrough_if(D, ("u",))),)
-
-    @classmethod
-    def state_signals(cls, p):
-        return (sized(cls.states[0], p.A.shape[0]),)
-
-    @classmethod
     def derive(cls, p) -> dict:
-        return {"D_full": _frozen(np.broadcast_to(p.D, (p.C.shape[0], p.B.shape[1])))}
+        D = _frozen(np.broadcast_to(p.D, (p.C.shape[0], p.B.shape[1])))
+        return {"D_full": D, "n_states": p.A.shape[0], "n_in": p.B.shape[1],
+                "n_out": p.C.shape[0], "direct": bool(np.any(D != 0.0))}
 
     @classmethod
     def linear_matrices(cls, p):
@@ -300,11 +284,12 @@ class PID(Primitive):
     """
 
     type_name = "pid"
-    inputs = (Signal("u", description="error (setpoint minus measurement)"),)
-    outputs = (Signal("y", description="controller output"),)
+    inputs = (Signal("u", "n", description="error (setpoint minus measurement)"),)
+    outputs = (Signal("y", "n", description="controller output", feedthrough=("u",),
+                      direct_if="direct"),)
     states = (
-        Signal("integral", description="integral of u", initial="initial_integral"),
-        Signal("filter", description="u low-pass filtered by 1/(tf s + 1)",
+        Signal("integral", "n", description="integral of u", initial="initial_integral"),
+        Signal("filter", "n", description="u low-pass filtered by 1/(tf s + 1)",
                initial="initial_filter"),
     )
     params = (
@@ -321,25 +306,16 @@ class PID(Primitive):
                   domain="positive_integer"),
     )
     _VALUES = ("kp", "ki", "kd", "tf", "initial_integral", "initial_filter")
+    derived = ("n", "direct")     # elements; whether kp + kd / tf has a non-zero
 
     @classmethod
     def check(cls, p) -> None:
         broadcast_size(p, cls._VALUES)
 
     @classmethod
-    def input_signals(cls, p):
-        return (sized(cls.inputs[0], broadcast_size(p, cls._VALUES)),)
-
-    @classmethod
-    def output_signals(cls, p):
-        D = cls.linear_matrices(p)[3]
-        return (sized(cls.outputs[0], broadcast_size(p, cls._VALUES),
-                      feedthrough=feedthrough_if(D, ("u",))),)
-
-    @classmethod
-    def state_signals(cls, p):
-        n = broadcast_size(p, cls._VALUES)
-        return tuple(sized(s, n) for s in cls.states)
+    def derive(cls, p) -> dict:
+        direct = np.asarray(p.kp) + np.asarray(p.kd) / np.asarray(p.tf)
+        return {"n": broadcast_size(p, cls._VALUES), "direct": bool(np.any(direct != 0.0))}
 
     @classmethod
     def linear_matrices(cls, p):

@@ -28,7 +28,7 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 
 __all__ = [
-    "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
+    "BroadcastParameter", "broadcast_size", "element", "sized",
     "Saturation", "Gain", "GainParameter", "MULTIPLY", "Bias", "Sum", "Product", "Derivative", "divide",
 ]
 
@@ -105,11 +105,6 @@ def element(a, i: int) -> float:
 def sized(signal: Signal, size: int, **changes) -> Signal:
     """`signal` with `size` elements (and any other field `changes`)."""
     return dataclasses.replace(signal, size=size, **changes)
-
-
-def feedthrough_if(D, inputs: tuple[str, ...]) -> tuple[str, ...]:
-    """`inputs` if the feedthrough matrix `D` has a non-zero element, else ``()``."""
-    return tuple(inputs) if np.any(np.asarray(D) != 0) else ()
 
 
 def _no_states(n_inputs: int, n_outputs: int):

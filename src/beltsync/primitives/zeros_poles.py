@@ -95,7 +95,7 @@ class ZeroPole(TransferFunction):
     type_name = "zero_pole"
     params = _ROOT_PARAMS + (
         BroadcastParameter("initial", 0.0, description="x at t = 0", shape=("*",)),)
-    derived = ("num", "den", "a", "c", "d")
+    derived = ("num", "den") + TransferFunction.derived
 
     @classmethod
     def check(cls, p) -> None:
