@@ -23,7 +23,7 @@ ORDER = 3          # its Pade order
 NONLINEAR = f"""
 diagram: nonlinear
 inputs: {{r: [drive.u1]}}
-outputs: {{x: lag.y, square: square.y, dot: dot.y, late: late.y}}
+outputs: {{x: lag.y, square: square.y, dot: dot.y, late: late.y, held: held.y}}
 blocks:
   one: {{type: constant, value: 1.0}}
   drive: {{type: sum, signs: "++-"}}
@@ -32,11 +32,12 @@ blocks:
   square: {{type: product, ops: "**"}}
   pair: {{type: mux, sizes: [1, 1]}}
   dot: {{type: dot_product, size: 2}}
+  held: {{type: memory}}
   late: {{type: transport_delay, delay: {TAU}, pade_order: {ORDER}, sample_time: 0.01}}
 wires: [one.y -> drive.u2, cubic.y -> drive.u3, drive.y -> lag.u, lag.y -> cubic.u,
         lag.y -> square.u1, lag.y -> square.u2,
         lag.y -> pair.u1, square.y -> pair.u2, pair.y -> dot.u1, pair.y -> dot.u2,
-        lag.y -> late.u]
+        lag.y -> late.u, lag.y -> held.u]
 solver: {{method: ode4, step: 0.01, stop_time: 0.1}}
 """
 
@@ -75,6 +76,13 @@ def test_assembled_is_the_analytic_linearization(nonlinear):
     for name, slope in expected.items():
         np.testing.assert_allclose(linear.C[rows[name], index], slope, rtol=0, atol=1e-9)
     assert not linear.D.any()
+    # the memory: its output is its held state y_held (a constant in a linear analysis,
+    # zero derivative), read through the held-state columns
+    held = list(linear.state_labels).index(
+        next(s for s in linear.state_labels if s.startswith("held") and "y_held" in s))
+    assert linear.C[list(linear.output_labels).index("held")].tolist() == [
+        1.0 if k == held else 0.0 for k in range(linear.nstates)]
+    assert not linear.A[held].any()
 
 
 def test_assembled_agrees_with_control_linearize(nonlinear):

@@ -142,35 +142,68 @@ outputs: {{y: k.y}}
 BEHIND_GATES = """
 diagram: behind_gates
 blocks:
-  up: {type: ramp, slope: 1.0, initial: 1.0}
+  up: {type: integrator, initial: 1.0}      # 1 + t, a state for RK45 to integrate
   switch: {type: step, step_time: 0.45}
   first_on: {type: sum, signs: "+-"}
   one: {type: constant, value: 1.0}
   doubled: {type: doubler}
   tripled: {type: tripler}
   latest: {type: merge}
-wires: [one.y -> first_on.u1, switch.y -> first_on.u2, first_on.y -> doubled.enable,
+  remembered: {type: memory}
+wires: [up.y -> remembered.u, one.y -> up.u, one.y -> first_on.u1, switch.y -> first_on.u2, first_on.y -> doubled.enable,
         switch.y -> tripled.enable, up.y -> doubled.u, up.y -> tripled.u,
         doubled.y -> latest.u1, tripled.y -> latest.u2]
 solver: {method: ode4, step: 0.1, stop_time: 1.0}
-log: {y: latest.y}
+log: {y: latest.y, remembered: remembered.y}
 """
 
 
-@pytest.mark.parametrize("engine", ["python", "reference"])
-def test_merge_of_enabled_subsystems(tmp_path, engine):
+@pytest.mark.parametrize("engine, solver", [("python", None), ("reference", None),
+                                            ("python", "RK45")])
+def test_merge_of_enabled_subsystems(tmp_path, engine, solver):
     for name, K in (("doubler", 2.0), ("tripler", -3.0)):
         (tmp_path / f"{name}.yaml").write_text(
             textwrap.dedent(GATED.format(name=name, K=K)).lstrip())
     model = load_text(tmp_path, BEHIND_GATES)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        result = simulate(model, engine=engine)
+        result = simulate(model, engine=engine, **({"solver": solver} if solver else {}))
     t = result.time
     # major steps every 0.1 s see the enables at their start: `doubled` runs at 0 ..
-    # 0.4 (2 (1 + t)), `tripled` from 0.5 (-3 (1 + t)); the one that ran is merged
+    # 0.4 (2 (1 + t)), `tripled` from 0.5 (-3 (1 + t)); the one that ran is merged.
+    # On RK45 the switch at 0.45 s is located and is a major step of its own: the log
+    # (every 0.1 s) shows the same
     expected = np.where(t < 0.45, 2.0 * (1.0 + t), -3.0 * (1.0 + t))
-    np.testing.assert_allclose(result["y"], expected, rtol=0, atol=1e-12)   # round-off
+    if solver:
+        np.testing.assert_allclose(result.event_times, [0.45], rtol=0, atol=1e-11)
+    # round-off; RK45 integrates constants and ramps exactly but for round-off
+    np.testing.assert_allclose(result["y"], expected, rtol=0, atol=1e-12)
+    remembered = result["remembered"].ravel()
+    assert remembered[0] == 0.0                     # initial over the first step
+    if not solver:
+        # fixed step: u at the previous step, 1 + (n - 1) h
+        np.testing.assert_allclose(remembered[1:], 1.0 + t[:-1], rtol=0, atol=1e-12)
+    else:
+        # RK45: u at the major step before the latest (accepted steps and the located
+        # switch, chosen by the solver): earlier than t, never going back
+        assert np.all(remembered[1:] < 1.0 + t[1:]) and np.all(np.diff(remembered) >= 0)
+
+
+def test_memory_on_a_variable_step_run_without_crossings(tmp_path):
+    model = load_text(tmp_path, """
+    diagram: remembered
+    blocks:
+      now: {type: clock}
+      remembered: {type: memory, initial: -1.0}
+    wires: [now.y -> remembered.u]
+    solver: {method: RK45, step: 0.1, stop_time: 0.5}
+    log: [remembered.y]
+    """)
+    result = simulate(model, engine="python")
+    # without zero crossings the variable-step run's major steps are the grid's points
+    # (every 0.1 s): the memory delays by one grid step, as on a fixed-step run
+    np.testing.assert_allclose(result["remembered.y"].ravel(),
+                               [-1.0, 0.0, 0.1, 0.2, 0.3, 0.4], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("params, message", [

@@ -2,8 +2,10 @@
 Merge).
 
 A *major step* is where the simulator accepts a solution and takes the sample hits:
-every solver step of a fixed-step run (``t_n = n h``), and every accepted step and
-every located zero crossing of a variable-step run (:mod:`beltsync.sim.crossings`).
+every solver step of a fixed-step run (``t_n = n h``); on a variable-step run, every
+point of the logging grid (``step``) when the diagram has no zero crossings
+(:mod:`beltsync.sim.variable`), and with them also every accepted solver step and
+every located crossing (:mod:`beltsync.sim.crossings`).
 Both blocks keep held states refreshed at every major step
 (:meth:`~beltsync.primitives.base.Primitive.held_every_step`), so between two major
 steps, through the stages of a Runge-Kutta step (ODE5's six), they see no minor-step
@@ -14,9 +16,9 @@ memory
     previous major step; ``y = initial`` over the first step. It has no feedthrough
     (``y`` at ``t_n`` does not depend on ``u(t_n)``), so it breaks an algebraic loop,
     as Simulink's Memory does. On a fixed-step run it is a unit delay of one solver
-    step (``h``); on a variable-step run the delay is the length of the previous
-    accepted step, which the solver chooses, so the results depend on the solver's
-    tolerances (as in Simulink). Held states: ``next`` (``u`` at the latest major
+    step (``h``), and so on a variable-step run of a diagram without zero crossings
+    (one grid step); with crossings the delay is the previous accepted step, which
+    the solver chooses, so the results depend on its tolerances (as in Simulink). Held states: ``next`` (``u`` at the latest major
     step) and ``y_held``.
 merge
     ``y`` is the input computed most recently. An input counts as computed at a major

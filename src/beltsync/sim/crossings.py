@@ -255,12 +255,23 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
         if verdict is not None:
             raise _Ended(*verdict, float(t))
 
+    # blocks refreshed at every major step that have no crossings of their own (a
+    # memory, a merge): the event iteration does not hold them, each major step does
+    # (once per major step: a memory held twice at one time would pass its input on)
+    plain_every = {i for i in every_step if i not in with_crossings}
+    held_at = [None]        # the time of their latest hold
+
     def major(t, state, hits):
         """The major step at `t`: the modes there (the event iteration), then the
-        sample hits of `hits` and the event iteration again."""
+        sample hits of `hits` and of the blocks refreshed at every major step without
+        crossings of their own (unless already held at `t`), and the event iteration
+        again."""
         state = iterate(t, state)
-        if hits:
-            state = iterate(t, engine.hold(t, state, u_of(t), hits))
+        chosen = set(hits) | (plain_every if held_at[0] != t else set())
+        held_at[0] = t
+        ordered = [h.leaf for h in layout.held if h.leaf in chosen]     # data order
+        if ordered:
+            state = iterate(t, engine.hold(t, state, u_of(t), ordered))
         return state
 
     def iterate(t, state):
@@ -380,6 +391,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
                         # every accepted step is a major step of the blocks refreshed
                         # at every major step; the solver restarts if one changed
                         held = engine.hold(t_new, x_new, u_of(t_new), every_step)
+                        held_at[0] = t_new
                         if not np.array_equal(held, x_new, equal_nan=True):
                             x, t = major(t_new, held, []), float(t_new)
                             solver = _METHODS[method](fun, t, x, t_segment, rtol=rtol,
