@@ -22,8 +22,10 @@ sample hits, checks and budget):
   there;
 - the blocks whose held states are refreshed at every major step
   (:meth:`~beltsync.primitives.base.Primitive.held_every_step`: the integrator with
-  options, the hit crossing) take one after every accepted solver step too; where
-  that changes their held states the solver restarts there;
+  options, the hit crossing, the memory, the merge) take one after every accepted
+  solver step too; where that changes their held states the solver restarts there.
+  Those without crossings of their own (memory, merge) take one at every other major
+  step as well (the start, a located crossing, a segment's end), once per time;
 - the stop condition is a crossing function too: it ends the run where located.
 
 Every located crossing counts (``SimulationResult.events``, with its time and block).
