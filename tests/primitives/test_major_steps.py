@@ -1,6 +1,7 @@
-"""memory and merge (blocks acting at every major step) and the gain's ``multiply``,
-against hand-stepped tables and numpy, in one diagram on every engine (one compile);
-merge behind enabled subsystems on the python and reference engines; bad input."""
+"""memory and merge (blocks acting at every major step) and the gain's ``multiply``:
+matrices and Jacobians against numpy and by hand; merge behind enabled subsystems and
+memory on the python and reference engines and on RK45; bad input. (Their runs on
+every engine, compiled included, share the diagram of test_static_blocks.py.)"""
 
 from __future__ import annotations
 
@@ -14,93 +15,8 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.base import make_block
 from beltsync.sim.run import simulate
 
-from block_runs import assert_engines_agree, load_text, run_engines
+from block_runs import load_text
 from cli_run import run_cli
-
-H = 0.1         # the solver step of the diagrams below (s)
-STEPS = 12      # stop_time / H: enough hits of both sample times to see them alternate
-
-STEPPED = """
-diagram: stepped
-blocks:
-  now: {type: clock}
-  one: {type: constant, value: 1.0}
-  remembered: {type: memory, initial: -1.0}
-  integral: {type: integrator}
-  loop: {type: sum, signs: "++"}
-  half: {type: gain, K: 0.5}
-  delayed: {type: memory, initial: 4.0}
-  up: {type: ramp, slope: 1.0, initial: 1.0}
-  down: {type: ramp, slope: -1.0, initial: -1.0}
-  even: {type: zero_order_hold, sample_time: 0.2}
-  odd: {type: zero_order_hold, sample_time: [0.2, 0.1]}
-  latest: {type: merge}
-  pair: {type: mux, sizes: [1, 1]}
-  row: {type: gain, K: [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], multiply: row}
-  each: {type: gain, K: [2.0, -3.0], multiply: element}
-wires:
-  - now.y -> remembered.u
-  - remembered.y -> integral.u
-  - one.y -> loop.u1
-  - half.y -> loop.u2
-  - loop.y -> delayed.u
-  - delayed.y -> half.u
-  - up.y -> even.u
-  - down.y -> odd.u
-  - even.y -> latest.u1
-  - odd.y -> latest.u2
-  - up.y -> pair.u1
-  - down.y -> pair.u2
-  - pair.y -> row.u
-  - pair.y -> each.u
-solver: {method: ode5, step: 0.1, stop_time: 1.2}
-log: [remembered.y, integral.y, loop.y, latest.y, pair.y, row.y, each.y]
-"""
-
-
-@pytest.fixture(scope="module")
-def stepped_runs(tmp_path_factory):
-    return run_engines(load_text(tmp_path_factory.mktemp("stepped"), STEPPED))
-
-
-def test_stepped_blocks_agree_on_every_engine(stepped_runs):
-    assert_engines_agree(stepped_runs)
-
-
-def test_memory_is_the_previous_major_step(stepped_runs):
-    r = stepped_runs["compiled"]
-    n = np.arange(STEPS + 1)
-    # hand-stepped: y_n = t_(n-1) = (n - 1) h, y_0 = initial = -1
-    np.testing.assert_allclose(r["remembered.y"].ravel(), np.where(n == 0, -1.0, (n - 1) * H),
-                               rtol=0, atol=1e-12)     # (n - 1) * 0.1 against n * 0.1 - 0.1
-    # ODE5's six stages see the memory's output held over the step (the input of the
-    # previous major step, not the stages' times), so the integral is the sum of the
-    # held values times h: x_n = h (-1 + sum_(k=1)^(n-1) (k - 1) h)
-    held = np.where(n == 0, -1.0, (n - 1) * H)
-    expected = np.concatenate([[0.0], np.cumsum(held[:-1]) * H])
-    np.testing.assert_allclose(r["integral.y"].ravel(), expected, rtol=0, atol=1e-12)
-    # the memory breaks the loop y = 1 + y_prev / 2: y_n = 1 + y_(n-1) / 2 with the
-    # memory's initial 4 standing for y_(-1): y_n = 2 + (3 - 2) / 2^n
-    np.testing.assert_allclose(r["loop.y"].ravel(), 2.0 + 1.0 / 2.0 ** n, rtol=0,
-                               atol=1e-14)
-
-
-def test_merge_is_the_latest_sampled_input(stepped_runs):
-    r = stepped_runs["compiled"]
-    t = np.arange(STEPS + 1) * H
-    n = np.arange(STEPS + 1)
-    # `even` samples 1 + t at 0, 0.2, ...; `odd` samples -(1 + t) at 0.1, 0.3, ...:
-    # the merge follows whichever took the latest hit (hand-stepped)
-    expected = np.where(n % 2 == 0, 1.0 + t, -(1.0 + t))
-    np.testing.assert_allclose(r["latest.y"].ravel(), expected, rtol=0, atol=1e-12)
-
-
-def test_gain_multiplications_are_numpys(stepped_runs):
-    r = stepped_runs["compiled"]
-    K = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
-    exact = dict(rtol=0, atol=1e-12)       # sums of three products: round-off
-    np.testing.assert_allclose(r["row.y"], r["pair.y"] @ K, **exact)        # u K
-    np.testing.assert_allclose(r["each.y"], r["pair.y"] * [2.0, -3.0], **exact)
 
 
 def test_gain_matrices_and_sizes():

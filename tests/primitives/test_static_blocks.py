@@ -1,7 +1,8 @@
 """The static blocks of round 2 (friction, polynomial, vectors, logic, rounding,
-angle wrap, bias, dynamic saturation) and the limited integrator, against numpy's
-definitions and an analytic clipped integral, in one diagram on every engine (one
-compile)."""
+angle wrap, bias, dynamic saturation), the limited integrator, memory, merge and the
+gain's multiplications, against numpy's definitions, an analytic clipped integral and
+hand-stepped tables, in one diagram on every engine (one compile; the rest of memory
+and merge is in test_major_steps.py)."""
 
 from __future__ import annotations
 
@@ -101,6 +102,21 @@ blocks:
   lower: {type: constant, value: -1.0}
   limited: {type: saturation_dynamic}
   integral: {type: limited_integrator, lower: -0.5, upper: 1.0}
+  now: {type: clock}
+  one: {type: constant, value: 1.0}
+  remembered: {type: memory, initial: -1.0}
+  remembered_integral: {type: integrator}
+  loop: {type: sum, signs: "++"}
+  half: {type: gain, K: 0.5}
+  delayed: {type: memory, initial: 4.0}
+  up: {type: ramp, slope: 1.0, initial: 1.0}
+  down: {type: ramp, slope: -1.0, initial: -1.0}
+  even: {type: zero_order_hold, sample_time: 0.2}
+  odd: {type: zero_order_hold, sample_time: [0.2, 0.1]}
+  latest: {type: merge}
+  pair: {type: mux, sizes: [1, 1]}
+  row: {type: gain, K: [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]], multiply: row}
+  each: {type: gain, K: [2.0, -3.0], multiply: element}
 wires:
   - wave.y -> friction.u
   - wave.y -> poly.u
@@ -125,10 +141,25 @@ wires:
   - wave.y -> limited.u
   - lower.y -> limited.lower
   - wave.y -> integral.u
+  - now.y -> remembered.u
+  - remembered.y -> remembered_integral.u
+  - one.y -> loop.u1
+  - half.y -> loop.u2
+  - loop.y -> delayed.u
+  - delayed.y -> half.u
+  - up.y -> even.u
+  - down.y -> odd.u
+  - even.y -> latest.u1
+  - odd.y -> latest.u2
+  - up.y -> pair.u1
+  - down.y -> pair.u2
+  - pair.y -> row.u
+  - pair.y -> each.u
 solver: {method: ode5, step: 0.001, stop_time: 2.0}
 log: [wave.y, cosine.y, vector.y, ramp3.y, fast.y, friction.y, poly.y, dot.y, pick.y,
       polar.radius, polar.angle, back.x, back.y, greater.y, over_one.y, inside.y,
-      either.y, rounded.y, wrapped.y, biased.y, limited.y, integral.y]
+      either.y, rounded.y, wrapped.y, biased.y, limited.y, integral.y,
+      remembered.y, remembered_integral.y, loop.y, latest.y, pair.y, row.y, each.y]
 """
 
 
@@ -188,3 +219,44 @@ def test_limited_integrator_is_the_clipped_integral(static_runs):
     np.testing.assert_allclose(r["integral.y"].ravel(), clipped_integral(r.time), rtol=0,
                                atol=4e-3)
     assert r["integral.y"].max() == 1.0 and r["integral.y"].min() >= -0.5
+
+
+H = 0.001       # the diagram's solver step (s)
+
+
+def test_memory_is_the_previous_major_step(static_runs):
+    r = static_runs["compiled"]
+    n = np.arange(r.time.size)
+    # hand-stepped: y_n = t_(n-1) = (n - 1) h, y_0 = initial = -1
+    held = np.where(n == 0, -1.0, (n - 1) * H)
+    np.testing.assert_allclose(r["remembered.y"].ravel(), held, rtol=0,
+                               atol=1e-12)     # (n - 1) * h against n * h - h
+    # ODE5's six stages see the memory's output held over the step (the input of the
+    # previous major step, not the stages' times), so the integral is the sum of the
+    # held values times h; 1e-10: 2000 steps' round-off on values up to 2
+    expected = np.concatenate([[0.0], np.cumsum(held[:-1]) * H])
+    np.testing.assert_allclose(r["remembered_integral.y"].ravel(), expected, rtol=0,
+                               atol=1e-10)
+    # the memory breaks the loop y = 1 + y_prev / 2: y_n = 1 + y_(n-1) / 2 with the
+    # memory's initial 4 standing for y_(-1): y_n = 2 + (3 - 2) / 2^n
+    np.testing.assert_allclose(r["loop.y"].ravel(), 2.0 + np.ldexp(1.0, -n), rtol=0,
+                               atol=1e-14)
+
+
+def test_merge_is_the_latest_sampled_input(static_runs):
+    r = static_runs["compiled"]
+    n = np.arange(r.time.size)
+    # `even` samples 1 + t at 0, 0.2, ...; `odd` samples -(1 + t) at 0.1, 0.3, ...:
+    # the merge follows whichever took the latest hit, k = n // 100 (hand-stepped)
+    k = n // 100
+    expected = np.where(k % 2 == 0, 1.0, -1.0) * (1.0 + k * 0.1)
+    np.testing.assert_allclose(r["latest.y"].ravel(), expected, rtol=0, atol=1e-12)
+
+
+def test_gain_multiplications_are_numpys(static_runs):
+    r = static_runs["compiled"]
+    K = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    exact = dict(rtol=0, atol=1e-12)       # sums of three products: round-off
+    np.testing.assert_allclose(r["row.y"], r["pair.y"] @ K, **exact)        # u K
+    np.testing.assert_allclose(r["each.y"], r["pair.y"] * [2.0, -3.0], **exact)
+
