@@ -216,6 +216,7 @@ PYTHON_FLOAT_CASES = {
                    dict(lower=-0.5, upper=0.5, size=3)],
     "gain": [dict(K=2.5), dict(K=-1.0, size=3), dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]]),
              dict(K=[[0.3]]), dict(K=[2.0, -0.5, 3.0], multiply="element"),
+             dict(K=[2.0, -3.0], multiply="element"),
              dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]], multiply="row"),
              dict(K=[[1.0, 2.0], [3.0, 4.0]], multiply="element")],
     "sum": [dict(signs="+-"), dict(signs="++-", size=2), dict(signs="-")],
