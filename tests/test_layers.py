@@ -351,8 +351,6 @@ KNOWN_RE_EXPORTS = {
     "beltsync.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
     "beltsync.diagram.build": {"signal_spec"},
     "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
-    "beltsync.diagram.resolve": {"Port", "Node", "Connection", "Model", "SignalPath",
-                                 "Solver", "Stop", "split_overrides"},
     # base is where a block type is written: Signal, Parameter and the registration
     # call (beltsync.primitives.registry) at hand in one import
     "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels", "register",

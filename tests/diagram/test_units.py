@@ -9,7 +9,7 @@ import pytest
 
 from beltsync.diagram.build import build_system
 from beltsync.diagram.flatten import flatten
-from beltsync.diagram.model import signal_spec
+from beltsync.diagram.tree import signal_spec
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.resolve import load_model
 from beltsync.diagram.spec import load_spec, parse_port_ref

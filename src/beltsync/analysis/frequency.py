@@ -43,8 +43,8 @@ import numpy as np
 from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
 from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
-from beltsync.diagram.model import signal_spec
-from beltsync.diagram.resolve import Model, SignalPath
+from beltsync.diagram.tree import signal_spec
+from beltsync.diagram.tree import SignalPath, Subsystem
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
            "loop_analysis", "json_summary", "summary_text", "bode_figure",
@@ -96,16 +96,16 @@ def _response(system: ct.LTI, omega: np.ndarray):
     return magnitude, db, phase
 
 
-def _sampled_blocks(model: Model) -> list[str]:
+def _sampled_blocks(model: Subsystem) -> list[str]:
     return [".".join(path) for path, block in model.leaves() if block.n_held]
 
 
-def frequency_analysis(model: Model, omega=None) -> dict:
+def frequency_analysis(model: Subsystem, omega=None) -> dict:
     """Frequency response from the diagram's inputs to its outputs, linearized.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram with ``inputs:`` and ``outputs:``.
     omega : array_like, optional
         Frequencies (rad/s); default :func:`default_omega` of the linearization.
@@ -157,7 +157,7 @@ def frequency_analysis(model: Model, omega=None) -> dict:
 _BREAK = re.compile(r"([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)+)(?:\[(\d+)\])?")
 
 
-def parse_break_point(model: Model, text: str) -> SignalPath:
+def parse_break_point(model: Subsystem, text: str) -> SignalPath:
     """The one-element signal named by `text` (``block.port``, ``block.port[k]``,
     ``composite.output``), found through composites.
 
@@ -184,7 +184,7 @@ def parse_break_point(model: Model, text: str) -> SignalPath:
     return signal
 
 
-def _closed(model: Model, flat, signal: SignalPath):
+def _closed(model: Subsystem, flat, signal: SignalPath):
     """The flat interconnection with the output ``v`` (the break signal's port); a
     marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
     if not flat.loops:
@@ -199,7 +199,7 @@ def _closed(model: Model, flat, signal: SignalPath):
                             tolerance=LINEARIZATION_TOLERANCE).system
 
 
-def _broken_with_loops(model: Model, flat, leaf: int, element: int):
+def _broken_with_loops(model: Subsystem, flat, leaf: int, element: int):
     """:func:`_broken` for a diagram with marked algebraic loops: the cut inputs read
     the new input ``loop_in`` (inside a loop's cluster too; a loop the break cuts is
     then solved in one Newton step, its residual no longer depending on the guess)."""
@@ -222,7 +222,7 @@ def _broken_with_loops(model: Model, flat, leaf: int, element: int):
     return system, cut
 
 
-def _broken(model: Model, flat, leaf: int, element: int):
+def _broken(model: Subsystem, flat, leaf: int, element: int):
     """The flat interconnection with the wires from output element `element` of leaf
     `leaf` cut: their targets fed by ``loop_in``, the element shown as ``loop_out``."""
     if flat.loops:
@@ -274,7 +274,7 @@ def _connected_states(A, B, C) -> np.ndarray:
     return np.flatnonzero(driven & seen)
 
 
-def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
+def loop_system(model: Subsystem, break_at: str) -> tuple[ct.StateSpace, dict]:
     """The loop transfer function ``L = -loop_out / loop_in`` at `break_at`.
 
     Returns
@@ -302,7 +302,7 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
                                 file=model.file) from None
 
 
-def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
+def _loop_system(model: Subsystem, break_at: str) -> tuple[ct.StateSpace, dict]:
     signal = parse_break_point(model, break_at)
     flat = flatten(model)
     leaf = flat.index(signal.leaf)
@@ -336,7 +336,7 @@ def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
                "residual": float(np.max(np.abs(residual))) if residual.size else 0.0}
 
 
-def loop_analysis(model: Model, break_at: str, omega=None) -> dict:
+def loop_analysis(model: Subsystem, break_at: str, omega=None) -> dict:
     """Gain and phase margins, and the frequency response, of the loop at `break_at`.
 
     Returns

@@ -48,7 +48,7 @@ from beltsync.analysis.response import (
     pole_table,
     step_metrics,
 )
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.tree import Subsystem
 
 __all__ = ["AnalysisError", "DEFAULT_SMALL_STEP", "analysis_settings", "nonlinear_steps",
            "step_analysis", "json_summary", "summary_text"]
@@ -65,7 +65,7 @@ DEFAULT_SMALL_STEP = 0.01
 #: 1e-302 s) loses its precision and makes the responses' arithmetic overflow.
 MIN_STEP_STOP_TIME = 1e-284
 
-def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: float,
+def nonlinear_steps(model: Subsystem, output: str, step_size: float, stop_time: float,
                     engine: str = "python", baseline=None,
                     runs: list | None = None) -> tuple[np.ndarray, np.ndarray]:
     """The nonlinear diagram's response to a step of `step_size` in each input.
@@ -75,7 +75,7 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram with inputs.
     output : str
         The diagram output to watch.
@@ -126,7 +126,7 @@ def nonlinear_steps(model: Model, output: str, step_size: float, stop_time: floa
     return time, outputs
 
 
-def step_analysis(model: Model, *, output: str | None = None,
+def step_analysis(model: Subsystem, *, output: str | None = None,
                   stop_time: float | None = None, small_step: float = DEFAULT_SMALL_STEP,
                   engine: str = "python", nonlinear: bool = True,
                   runs=None) -> dict:
@@ -134,7 +134,7 @@ def step_analysis(model: Model, *, output: str | None = None,
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram with inputs and outputs (``joint_speed_loop``).
     output : str, optional
         The output whose elements pair with the inputs (see :func:`tracking_output`).
@@ -238,7 +238,7 @@ def step_analysis(model: Model, *, output: str | None = None,
     return report
 
 
-def analysis_settings(model: Model) -> list[dict]:
+def analysis_settings(model: Subsystem) -> list[dict]:
     """The parameters that choose which linear system an analysis sees, per block.
 
     Every leaf block whose type declares ``analysis_params`` (the parameters that

@@ -32,10 +32,10 @@ import numpy as np
 
 from beltsync.analysis.overlay import AnalysisError, input_labels, tracking_output
 from beltsync.diagram.build import build_system
-from beltsync.diagram.model import signal_spec
+from beltsync.diagram.tree import signal_spec
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import MIN_TOLERANCE
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.tree import Subsystem
 from beltsync.primitives.base import signal_labels
 
 __all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
@@ -55,7 +55,7 @@ _UNREAD_RTOL = 1e-9
 
 
 # -- operating point and linearization ------------------------------------------------
-def analysis_system(model: Model):
+def analysis_system(model: Subsystem):
     """The system the analyses evaluate: :func:`build_system` (nested), or for a diagram
     that marks algebraic loops the flat interconnection with the loops solved
     (:func:`beltsync.sim.loop_systems.flat_loop_system`, solves to
@@ -87,7 +87,7 @@ def analysis_system(model: Model):
                             tolerance=LINEARIZATION_TOLERANCE).system
 
 
-def _system(model: Model, system):
+def _system(model: Subsystem, system):
     """`system`, or :func:`analysis_system` if none is given or it is the nested
     interconnection of a diagram with marked loops (which cannot evaluate them)."""
     from beltsync.sim.loop_systems import SolvedLoopsSystem
@@ -97,12 +97,12 @@ def _system(model: Model, system):
     return system
 
 
-def initial_state(model: Model, approximated: bool | None = None) -> np.ndarray:
+def initial_state(model: Subsystem, approximated: bool | None = None) -> np.ndarray:
     """The diagram's initial state in the state order of :func:`analysis_system`.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     approximated : bool, optional
         Whether blocks that a linear analysis sees through an approximation (a
@@ -130,7 +130,7 @@ def initial_state(model: Model, approximated: bool | None = None) -> np.ndarray:
 
 
 @contextlib.contextmanager
-def evaluable(model: Model):
+def evaluable(model: Subsystem):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
     NaN that never settles; or a marked algebraic loop whose solve fails, named) as
@@ -150,7 +150,7 @@ def evaluable(model: Model):
                             "the state is not)", file=model.file) from None
 
 
-def operating_point(model: Model, system=None) -> dict:
+def operating_point(model: Subsystem, system=None) -> dict:
     """The equilibrium with zero inputs nearest the diagram's initial state.
 
     ``control.find_operating_point`` solves ``f(x, 0) = 0`` starting from the initial
@@ -159,7 +159,7 @@ def operating_point(model: Model, system=None) -> dict:
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     system : control.InterconnectedSystem, optional
         :func:`analysis_system`, if already built.
@@ -181,7 +181,7 @@ def operating_point(model: Model, system=None) -> dict:
         return _operating_point(model, system)
 
 
-def _operating_point(model: Model, system) -> dict:
+def _operating_point(model: Subsystem, system) -> dict:
     x0 = initial_state(model)
     u0 = np.zeros(system.ninputs)
     if system.nstates == 0:
@@ -205,12 +205,12 @@ def _operating_point(model: Model, system) -> dict:
             "shift": float(np.max(np.abs(x_eq - x0))) if x0.size else 0.0}
 
 
-def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.StateSpace:
+def linearize_model(model: Subsystem, point: dict | None = None, system=None) -> ct.StateSpace:
     """The diagram linearized about `point`, with the diagram's signal names.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     point : dict, optional
         From :func:`operating_point` (found if not given).

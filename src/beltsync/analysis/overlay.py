@@ -18,8 +18,8 @@ import sys
 
 import numpy as np
 
-from beltsync.diagram.model import signal_spec
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.tree import signal_spec
+from beltsync.diagram.tree import Subsystem
 from beltsync.errors import BeltsyncError
 
 __all__ = ["AnalysisError", "input_labels", "tracking_output", "step_runs", "StepRuns"]
@@ -29,18 +29,18 @@ class AnalysisError(BeltsyncError):
     """The diagram cannot be analysed as asked (no inputs, no equilibrium, ...)."""
 
 
-def input_labels(model: Model) -> list[str]:
+def input_labels(model: Subsystem) -> list[str]:
     """Labels of the diagram's input elements (``theta_dot_cmd[0]``, ...), in order."""
     return [signal_spec(name, p.port.size, k, k + 1)
             for name, p in model.inputs.items() for k in range(p.port.size)]
 
 
-def tracking_output(model: Model, output: str | None = None) -> str:
+def tracking_output(model: Subsystem, output: str | None = None) -> str:
     """The diagram output whose elements answer the inputs one to one.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram with ``inputs:`` and ``outputs:``.
     output : str, optional
         An output port name; default: the first output with as many elements as the
@@ -75,7 +75,7 @@ def tracking_output(model: Model, output: str | None = None) -> str:
     return output
 
 
-def _with_logged(model: Model, output: str) -> Model:
+def _with_logged(model: Subsystem, output: str) -> Subsystem:
     """`model` logging its `output` port under the label ``output`` (a shallow copy)."""
     exposed = model.outputs[output]
     path = model.signal((exposed.node,), exposed.node_port, exposed.start, exposed.stop,
@@ -83,7 +83,7 @@ def _with_logged(model: Model, output: str) -> Model:
     return dataclasses.replace(model, log={output: path})
 
 
-def step_runs(model: Model, output: str, step_size: float, stop_time: float,
+def step_runs(model: Subsystem, output: str, step_size: float, stop_time: float,
               engine: str = "python") -> list[tuple]:
     """The diagram's runs with each input element in turn stepped from zero to
     `step_size` at t = 0 (the others zero), from its initial state, with its solver,
@@ -140,7 +140,7 @@ class StepRuns:
         As :func:`step_runs`.
     """
 
-    def __init__(self, model: Model, output: str, step_size: float, stop_time: float,
+    def __init__(self, model: Subsystem, output: str, step_size: float, stop_time: float,
                  engine: str = "python"):
         self._arguments = (model, output, step_size, stop_time, engine)
         self._process = self._connection = None

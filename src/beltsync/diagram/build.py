@@ -21,18 +21,18 @@ import warnings
 import control as ct
 
 from beltsync.diagram.flatten import FlatModel, flatten
-from beltsync.diagram.model import Model, signal_spec
+from beltsync.diagram.tree import Subsystem, signal_spec
 from beltsync.primitives.base import signal_labels
 
 __all__ = ["build_system", "build_flat_system", "signal_spec", "build_interconnection"]
 
 
-def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSystem:
+def build_system(model: Subsystem, name: str | None = None) -> ct.InterconnectedSystem:
     """The model as nested python-control interconnections.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram or composite.
     name : str, optional
         Name of the system (default: the model's name).
@@ -82,13 +82,13 @@ def build_system(model: Model, name: str | None = None) -> ct.InterconnectedSyst
                          output_labels, name or model.name)
 
 
-def build_flat_system(model: Model, outputs: dict | None = None,
+def build_flat_system(model: Subsystem, outputs: dict | None = None,
                       flat: FlatModel | None = None) -> ct.InterconnectedSystem:
     """Every primitive of `model` interconnected at one level.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     outputs : dict, optional
         ``{label: (leaf path, port)}``: the signals to make outputs, each labelled

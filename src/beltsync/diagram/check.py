@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import LoopGroup
-from beltsync.diagram.model import Model
+from beltsync.diagram.tree import Subsystem
 
 __all__ = ["connection_table"]
 
 
-def connection_table(model: Model) -> str:
+def connection_table(model: Subsystem) -> str:
     """A readable summary of a resolved model: blocks, wires (per level), inputs,
     outputs, and the flat evaluation order. Also runs the algebraic-loop check."""
     flat = flatten(model)
@@ -31,7 +31,7 @@ def connection_table(model: Model) -> str:
     return "\n".join(lines)
 
 
-def _level(model: Model, prefix: str, lines: list) -> None:
+def _level(model: Subsystem, prefix: str, lines: list) -> None:
     lines.append("")
     title = prefix.rstrip(".") or model.name
     lines.append(f"[{title}] blocks:")

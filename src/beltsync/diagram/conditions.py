@@ -8,7 +8,7 @@ python-control systems, every engine) sees ordinary blocks and wires.
 
 from __future__ import annotations
 
-from beltsync.diagram.model import ExposedInput, Model, Node, Port
+from beltsync.diagram.tree import ExposedInput, Subsystem, Node, Port
 from beltsync.diagram.spec import ModelSpec
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.primitives.conditional import GATE_PORTS, gated
@@ -53,7 +53,7 @@ def gate_nodes(spec: ModelSpec, nodes: dict) -> dict:
     return out
 
 
-def expose_gates(model: Model) -> None:
+def expose_gates(model: Subsystem) -> None:
     """Add the composite's ``enable`` and ``trigger`` inputs (one element), each
     feeding that port of every block inside."""
     for name in GATE_PORTS:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from beltsync.diagram.drawing.fitting import choose_bands, parse_page
 from beltsync.diagram.drawing.scene import scene
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.tree import Subsystem
 
 __all__ = ["draw_model", "layout_data", "FORMATS"]
 
@@ -29,7 +29,7 @@ FORMATS = (".png", ".svg", ".pdf")
 PNG_DPI = 200
 
 
-def layout_data(model: Model, expand: bool = False, page: str | None = None,
+def layout_data(model: Subsystem, expand: bool = False, page: str | None = None,
                 max_aspect: float | None = None, bands: int | None = None) -> dict:
     """The drawing of `model` as data (figure coordinates, pt from the bottom left):
     boxes, ports, text boxes, wire polylines. See
@@ -38,7 +38,7 @@ def layout_data(model: Model, expand: bool = False, page: str | None = None,
     return scene(model, expand, choose_bands(model, expand, page, max_aspect, bands))
 
 
-def draw_model(model: Model, path: str | Path | None = None, expand: bool = False,
+def draw_model(model: Subsystem, path: str | Path | None = None, expand: bool = False,
                dpi: int = PNG_DPI, page: str | None = None,
                max_aspect: float | None = None, bands: int | None = None):
     """Draw `model`; write it to `path` (.png, .svg or .pdf) if given. `page`,

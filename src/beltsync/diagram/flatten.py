@@ -16,7 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from beltsync.diagram.loops import MAX_TORN_ELEMENTS, LoopGroup, loop_groups
-from beltsync.diagram.model import Model
+from beltsync.diagram.tree import Subsystem
 from beltsync.errors import DiagramError
 from beltsync.primitives.base import Block
 
@@ -97,7 +97,7 @@ class FlatModel:
 
 
 class _Context:
-    def __init__(self, model: Model, prefix: tuple, parent: "_Context | None",
+    def __init__(self, model: Subsystem, prefix: tuple, parent: "_Context | None",
                  node_name: str | None):
         self.model, self.prefix, self.parent, self.node_name = model, prefix, parent, node_name
         self.drivers = {}
@@ -118,7 +118,7 @@ class _Context:
         return self.children[name]
 
 
-def flatten(model: Model) -> FlatModel:
+def flatten(model: Subsystem) -> FlatModel:
     """Flatten `model` and check it for algebraic loops.
 
     A loaded diagram's flat graph is computed once, when it is loaded, and kept as

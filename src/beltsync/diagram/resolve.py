@@ -5,15 +5,15 @@ checked element by element.
 primitive, or a composite ``NAME.yaml`` on the library path), evaluates parameters with
 the ``--set`` overrides, resolves composites recursively, and checks every wire: ports
 exist, sizes agree, each input element is driven exactly once. The result is a tree of
-:class:`Model` and :class:`Node` objects, which :mod:`beltsync.diagram.build` turns into
+:class:`Subsystem` and :class:`Node` objects, which :mod:`beltsync.diagram.build` turns into
 python-control systems and :mod:`beltsync.diagram.flatten` into one flat graph.
 
 Library path for composite types, first match wins: the folder of the file that uses the
 type, the folders given with ``library=`` (``--library``), those of ``BELTSYNC_LIBRARY``,
 then beltsync's own ``blocks/`` folder (:func:`beltsync.resources.library_path`).
 
-The pieces live in modules of their own: :mod:`~beltsync.diagram.model` (the resolved
-data classes, re-exported here), :mod:`~beltsync.diagram.scopes` (parameters and
+The pieces live in modules of their own: :mod:`~beltsync.diagram.tree` (the resolved
+data classes), :mod:`~beltsync.diagram.scopes` (parameters and
 overrides), :mod:`~beltsync.diagram.wiring` (wires, exposed ports, coverage) and
 :mod:`~beltsync.diagram.settings` (solver, stop, log, flags).
 """
@@ -27,8 +27,6 @@ from pathlib import Path
 from beltsync.diagram.datafiles import FilePlaces, allowed_folders
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import resolve_loops
-from beltsync.diagram.model import (Connection, Model, Node, Port, SignalPath, Solver,
-                                    Stop)
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import (Raw, evaluate_with_overrides, is_word_default,
                                      origins_of, outside_origin, raw_overrides,
@@ -36,6 +34,7 @@ from beltsync.diagram.scopes import (Raw, evaluate_with_overrides, is_word_defau
 from beltsync.diagram.settings import check_seed, resolve_run_settings
 from beltsync.diagram.sizes import Tally, check_block, check_values
 from beltsync.diagram.spec import BlockSpec, ModelSpec, load_spec, spec_from_data
+from beltsync.diagram.tree import Node, Port, Subsystem
 from beltsync.diagram.conditions import expose_gates, gate_nodes
 from beltsync.diagram.wiring import (check_coverage, resolve_inputs, resolve_outputs,
                                      resolve_wires)
@@ -49,8 +48,7 @@ from beltsync.resources import library_path, user_library
 #: names a parameter in scope).
 TEXT_DOMAINS = ("choice", "text", "file", "callable")
 
-__all__ = ["Port", "Node", "Connection", "Model", "SignalPath", "Solver", "Stop",
-           "load_model", "load_model_data", "resolve_spec", "default_library", "split_overrides"]
+__all__ = ["load_model", "load_model_data", "resolve_spec", "default_library"]
 
 
 def default_library() -> list[Path]:
@@ -60,7 +58,7 @@ def default_library() -> list[Path]:
 
 def load_model(path: str | Path, overrides: dict | None = None,
                library: list | None = None, folder: str | Path | None = None,
-               allow_paths: list | None = None, allow_python: bool = False) -> Model:
+               allow_paths: list | None = None, allow_python: bool = False) -> Subsystem:
     """Read, resolve and check the diagram in `path`.
 
     Parameters
@@ -98,7 +96,7 @@ def load_model(path: str | Path, overrides: dict | None = None,
 
 def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
                     library: list | None = None, folder: str | Path | None = None,
-                    allow_paths: list | None = None, allow_python: bool = False) -> Model:
+                    allow_paths: list | None = None, allow_python: bool = False) -> Subsystem:
     """Resolve and check a diagram already in memory: no file is read or written.
 
     Parameters
@@ -125,7 +123,7 @@ def load_model_data(data, file: str = "<dict>", overrides: dict | None = None,
 
 def _resolved(spec: ModelSpec, overrides: dict | None, library: list | None,
               folder: str | Path | None, allow_paths: list | None,
-              allow_python: bool = False) -> Model:
+              allow_python: bool = False) -> Subsystem:
     """The model of a diagram's `spec`, checked (:func:`load_model`)."""
     places = FilePlaces({spec.file: Path(folder).resolve()} if folder is not None else {},
                         allowed_folders(allow_paths))
@@ -142,7 +140,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                  given: dict | None = None, given_lines: dict | None = None,
                  given_file: str | None = None, stack: tuple = (),
                  given_origins: dict | None = None, path: tuple = (),
-                 tally: Tally | None = None, places: FilePlaces | None = None) -> Model:
+                 tally: Tally | None = None, places: FilePlaces | None = None) -> Subsystem:
     """Resolve `spec` (see :func:`load_model`); `given` are a composite's parameter
     values from its use site, `stack` the composite files being resolved, `tally` the
     running totals of the whole model (checked against the limits as blocks are made).
@@ -187,7 +185,7 @@ def resolve_spec(spec: ModelSpec, overrides: dict, library: list,
                                     library, stack, origins, path, tally, places)
     if spec.conditions:
         nodes = gate_nodes(spec, nodes)
-    model = Model(spec=spec, params=scope, nodes=nodes, connections=[])
+    model = Subsystem(spec=spec, params=scope, nodes=nodes, connections=[])
     resolve_wires(model)
     resolve_inputs(model)
     if spec.conditions:

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from beltsync.diagram.limits import MAX_STEPS, SEED_LIMIT, over
-from beltsync.diagram.model import Model, SignalPath, Solver, Stop
+from beltsync.diagram.tree import Subsystem, SignalPath, Solver, Stop
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.spec import PortRef
 from beltsync.errors import BeltsyncError, DiagramError, brief
@@ -63,7 +63,7 @@ def steps_of(stop_time: float, step: float) -> float:
     return stop_time / step
 
 
-def _signal_path(model: Model, ref: PortRef, field_name: str) -> SignalPath:
+def _signal_path(model: Subsystem, ref: PortRef, field_name: str) -> SignalPath:
     try:
         return model.signal(ref.path, ref.port, ref.start, ref.stop, str(ref))
     except KeyError as error:
@@ -71,7 +71,7 @@ def _signal_path(model: Model, ref: PortRef, field_name: str) -> SignalPath:
                            field=field_name) from None
 
 
-def resolve_run_settings(model: Model) -> None:
+def resolve_run_settings(model: Subsystem) -> None:
     """Evaluate and check the diagram's solver, stop condition and logged signals."""
     spec, scope, file = model.spec, model.params, model.file
     solver_spec = spec.solver
@@ -155,7 +155,7 @@ def _written(raw) -> str:
         return f"{raw.strip()} = "
 
 
-def _check_sample_times(model: Model, step: float, step_line: int | None) -> None:
+def _check_sample_times(model: Subsystem, step: float, step_line: int | None) -> None:
     """Every block with held states samples at a whole number (>= 1) of steps, its
     first hit (the offset) at a whole number (>= 0) of them; -1 (inherited) and inf
     (constant) sample times take no grid of their own."""

@@ -7,14 +7,14 @@ from __future__ import annotations
 
 import difflib
 
-from beltsync.diagram.model import Connection, ExposedInput, ExposedOutput, Model, Port
+from beltsync.diagram.tree import Connection, ExposedInput, ExposedOutput, Subsystem, Port
 from beltsync.diagram.spec import PortRef
 from beltsync.errors import DiagramError
 
 __all__ = ["resolve_wires", "resolve_inputs", "resolve_outputs", "check_coverage"]
 
 
-def _port(model: Model, ref: PortRef, direction: str, field_name: str) -> tuple:
+def _port(model: Subsystem, ref: PortRef, direction: str, field_name: str) -> tuple:
     """``(node, Port, start, stop)`` for `ref`, checked."""
     spec = model.spec
     if ref.block not in model.nodes:
@@ -47,7 +47,7 @@ def _port(model: Model, ref: PortRef, direction: str, field_name: str) -> tuple:
     return node, port, start, stop
 
 
-def resolve_wires(model: Model) -> None:
+def resolve_wires(model: Subsystem) -> None:
     for i, wire in enumerate(model.spec.wires):
         where = f"wires[{i}]"
         src, src_port, s0, s1 = _port(model, wire.source, "output", where)
@@ -61,7 +61,7 @@ def resolve_wires(model: Model) -> None:
                                             src_port.size, dst_port.size))
 
 
-def resolve_inputs(model: Model) -> None:
+def resolve_inputs(model: Subsystem) -> None:
     for name, refs in model.spec.inputs.items():
         targets, size, unit = [], None, "-"
         for ref in refs:
@@ -75,7 +75,7 @@ def resolve_inputs(model: Model) -> None:
         model.inputs[name] = ExposedInput(Port(name, size, unit), targets, refs[0].line)
 
 
-def resolve_outputs(model: Model) -> None:
+def resolve_outputs(model: Subsystem) -> None:
     for name, ref in model.spec.outputs.items():
         node, port, start, stop = _port(model, ref, "output", f"outputs.{name}")
         model.outputs[name] = ExposedOutput(Port(name, stop - start, port.unit,
@@ -87,7 +87,7 @@ def resolve_outputs(model: Model) -> None:
                             exposed.port.description, frozenset(feedthrough[name]))
 
 
-def _composite_feedthrough(model: Model) -> dict:
+def _composite_feedthrough(model: Subsystem) -> dict:
     """For each exposed output, the exposed inputs with a direct path to it."""
     drivers: dict = {}
     for c in model.connections:
@@ -113,7 +113,7 @@ def _composite_feedthrough(model: Model) -> dict:
     return out
 
 
-def check_coverage(model: Model) -> None:
+def check_coverage(model: Subsystem) -> None:
     driven: dict = {}
     for c in model.connections:
         for k in range(c.target_start, c.target_stop):

@@ -164,14 +164,14 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         A resolved diagram (:func:`beltsync.diagram.resolve.load_model`): the structure,
         solver settings and file of every case.
     seeds : sequence of int, optional
         Each case's diagram seed.
     overrides : sequence of dict, optional
         Each case's overrides, as ``load_model`` takes them (``{"v_belt": "1.0"}``).
-    models : sequence of Model, optional
+    models : sequence of beltsync.diagram.tree.Subsystem, optional
         Each case's model, loaded already (instead of `seeds` and `overrides`).
     engine : {"compiled", "auto", "python", "reference"}
         ``compiled`` and ``auto``: all cases in one compiled call (or case by case on
@@ -185,7 +185,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         Keep every run's logged rows (``BatchResult.results``); memory then grows with
         the number of cases times the steps.
     loader : callable, optional
-        ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
+        ``loader(overrides) -> Subsystem`` for a case; default: ``load_model`` of the
         model's file with the case's overrides. A loader with an attribute
         ``batch_overrides`` (a dict: the overrides it adds to each case's, a case's
         own winning) lets the compiled batch derive the cases after the first from

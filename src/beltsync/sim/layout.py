@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from beltsync.diagram.flatten import FlatModel, flatten
-from beltsync.diagram.resolve import Model, SignalPath
+from beltsync.diagram.tree import SignalPath, Subsystem
 from beltsync.errors import SimulationError
 
 __all__ = ["Layout", "HeldBlock", "make_layout", "hit_order", "held_blocks", "inherited_from"]
@@ -218,7 +218,7 @@ def inherited_from(flat: FlatModel, i: int) -> set:
     return found
 
 
-def make_layout(model: Model, step: float, flat: FlatModel | None = None) -> Layout:
+def make_layout(model: Subsystem, step: float, flat: FlatModel | None = None) -> Layout:
     """The layout of `model` for fixed steps of `step` seconds.
 
     Raises

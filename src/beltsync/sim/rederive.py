@@ -132,7 +132,7 @@ class CaseDeriver:
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         The first case, resolved (a diagram).
     overrides : dict
         The overrides it was resolved with (``load_model``'s, raw text values).
@@ -362,7 +362,7 @@ def rules_for(base_rules, case: DerivedCase, model, layout):
         rules = copy.copy(base_rules)
         rules.seed = int(seed) if isinstance(seed, float) else seed
         return rules
-    from beltsync.diagram.model import Stop
+    from beltsync.diagram.tree import Stop
     from beltsync.sim.semantics import Rules
     stop = model.stop
     return Rules(_RulesSource(Stop(stop.signal, case.threshold, stop.direction, case.after),

@@ -35,7 +35,7 @@ def simulate(model, *, engine: str = "auto", inputs=None,
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         From :func:`beltsync.diagram.resolve.load_model`.
     engine : {"auto", "compiled", "python", "reference"}
         ``auto`` (default): the fast path if this structure is compiled already, else

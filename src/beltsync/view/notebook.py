@@ -13,7 +13,7 @@ import numpy as np
 
 from beltsync.diagram.draw import layout_data
 from beltsync.diagram.drawing.svg import scene_svg
-from beltsync.diagram.model import Model
+from beltsync.diagram.tree import Subsystem
 from beltsync.view.side import value_text
 
 __all__ = ["diagram_svg", "result_html", "iframe_html", "PLOTTED_SIGNALS"]
@@ -22,7 +22,7 @@ __all__ = ["diagram_svg", "result_html", "iframe_html", "PLOTTED_SIGNALS"]
 PLOTTED_SIGNALS = 6
 
 
-def diagram_svg(model: Model, expand: bool = False) -> str:
+def diagram_svg(model: Subsystem, expand: bool = False) -> str:
     """The diagram drawn as SVG (the layout of ``beltsync draw``)."""
     return scene_svg(layout_data(model, expand))
 

@@ -30,7 +30,7 @@ import numpy as np
 from beltsync.diagram.drawing.fitting import choose_bands
 from beltsync.diagram.drawing.scene import scene
 from beltsync.diagram.drawing.svg import scene_svg
-from beltsync.diagram.model import Model
+from beltsync.diagram.tree import Subsystem
 from beltsync.sim.semantics import TROUBLE_REASONS
 from beltsync.view.side import shown_file, side_panel
 from beltsync.view.signals import composite_paths, node_at, wire_signal
@@ -47,7 +47,7 @@ def asset(name: str) -> str:
     return resources.files("beltsync.view").joinpath("assets", name).read_text("utf-8")
 
 
-def states(model: Model) -> list:
+def states(model: Subsystem) -> list:
     """The drawn states: (key, expanded composite paths). ``""`` none, each composite's
     path (it and the composites it is inside), ``"*"`` all."""
     paths = composite_paths(model)[:MAX_STATES]
@@ -101,7 +101,7 @@ def _wire_attributes(wire: dict, signal: dict) -> dict:
             "class": None if signal["logged"] else "unlogged"}
 
 
-def _block_attributes(model: Model, box: dict) -> dict:
+def _block_attributes(model: Subsystem, box: dict) -> dict:
     """The SVG attributes of a block or frame (none for the diagram's own frame)."""
     if box["parent"] is None:
         return {}
@@ -125,12 +125,12 @@ def _series(raw) -> dict:
     return out
 
 
-def view_data(model: Model, raw, live: bool = False, version: int = 0) -> tuple:
+def view_data(model: Subsystem, raw, live: bool = False, version: int = 0) -> tuple:
     """The page's data (a JSON-ready dict) and the SVG of each state.
 
     Parameters
     ----------
-    model : beltsync.diagram.model.Model
+    model : beltsync.diagram.tree.Subsystem
         The diagram.
     raw : beltsync.sim.results.SimulationResult
         Its run.
@@ -168,7 +168,7 @@ def view_data(model: Model, raw, live: bool = False, version: int = 0) -> tuple:
     return data, svgs
 
 
-def _blocks(model: Model, prefix: str, out: dict) -> None:
+def _blocks(model: Subsystem, prefix: str, out: dict) -> None:
     """Per block path: its type, where it is written, its parameters as written."""
     for name, node in model.nodes.items():
         path = prefix + name
@@ -185,13 +185,13 @@ def _json_script(data: dict) -> str:
     return json.dumps(data, separators=(",", ":"), allow_nan=False).replace("<", "\\u003c")
 
 
-def view_page(model: Model, raw, metrics: dict, live: bool = False,
+def view_page(model: Subsystem, raw, metrics: dict, live: bool = False,
               version: int = 0) -> str:
     """The whole page (see the module docstring).
 
     Parameters
     ----------
-    model : beltsync.diagram.model.Model
+    model : beltsync.diagram.tree.Subsystem
         The diagram.
     raw : beltsync.sim.results.SimulationResult
         Its run.

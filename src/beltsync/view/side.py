@@ -9,7 +9,7 @@ from html import escape
 
 import numpy as np
 
-from beltsync.diagram.model import Model
+from beltsync.diagram.tree import Subsystem
 from beltsync.sim.semantics import TROUBLE_REASONS
 
 __all__ = ["side_panel", "value_text", "shown_file"]
@@ -49,7 +49,7 @@ def _metric_rows(metrics: dict, prefix: str = "") -> list:
     return out
 
 
-def _check_lines(model: Model, prefix: str = "") -> list:
+def _check_lines(model: Subsystem, prefix: str = "") -> list:
     """(file:line, text) of every wire, level by level; composites' wires name their
     own file."""
     out = []
@@ -85,12 +85,12 @@ def _where(file: str, line) -> str:
     return f"{shown_file(file)}:{line or '-'}"
 
 
-def side_panel(model: Model, raw, metrics: dict, check_messages=()) -> str:
+def side_panel(model: Subsystem, raw, metrics: dict, check_messages=()) -> str:
     """The side panel's HTML.
 
     Parameters
     ----------
-    model : beltsync.diagram.model.Model
+    model : beltsync.diagram.tree.Subsystem
         The diagram.
     raw : beltsync.sim.results.SimulationResult
         Its run.

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from beltsync.diagram.model import Model, SignalPath, signal_spec
+from beltsync.diagram.tree import Subsystem, SignalPath, signal_spec
 
 __all__ = ["Piece", "WireSignal", "wire_signal", "composite_paths", "node_at"]
 
@@ -67,7 +67,7 @@ class WireSignal:
                       key=lambda s: (-2.0, 0.0) if s[0] is None else s)
 
 
-def node_at(model: Model, path: str):
+def node_at(model: Subsystem, path: str):
     """The node at dotted `path` of `model` (KeyError naming the missing part)."""
     parts = path.split(".")
     node = None
@@ -79,11 +79,11 @@ def node_at(model: Model, path: str):
     return node
 
 
-def _model_at(model: Model, path: str) -> Model:
+def _model_at(model: Subsystem, path: str) -> Subsystem:
     return model if not path else node_at(model, path).model
 
 
-def composite_paths(model: Model, prefix: str = "") -> list:
+def composite_paths(model: Subsystem, prefix: str = "") -> list:
     """Dotted paths of every composite in `model`, each before those inside it."""
     out = []
     for name, node in model.nodes.items():
@@ -94,7 +94,7 @@ def composite_paths(model: Model, prefix: str = "") -> list:
     return out
 
 
-def _leaf_piece(root: Model, path: SignalPath) -> Piece:
+def _leaf_piece(root: Subsystem, path: SignalPath) -> Piece:
     node = node_at(root, path.leaf)
     port = node.outputs[path.port]
     block = node.block
@@ -104,7 +104,7 @@ def _leaf_piece(root: Model, path: SignalPath) -> Piece:
                  block.sample_offset if sampled else 0.0)
 
 
-def _input_pieces(root: Model, path: str, port: str) -> list:
+def _input_pieces(root: Subsystem, path: str, port: str) -> list:
     """The pieces driving input `port` of the composite at dotted `path` (``""``: the
     diagram, whose inputs drive themselves), in element order."""
     if not path:
@@ -128,7 +128,7 @@ def _input_pieces(root: Model, path: str, port: str) -> list:
     return [p for _, pieces in drivers for p in pieces]
 
 
-def _columns(root: Model, pieces: list) -> tuple:
+def _columns(root: Subsystem, pieces: list) -> tuple:
     """Per element of `pieces`, the logged ``(label, column)`` holding it, or None."""
     out = []
     for p in pieces:
@@ -143,13 +143,13 @@ def _columns(root: Model, pieces: list) -> tuple:
     return tuple(out)
 
 
-def wire_signal(root: Model, wire: dict) -> WireSignal:
+def wire_signal(root: Subsystem, wire: dict) -> WireSignal:
     """The signal a wire of :func:`~beltsync.diagram.drawing.scene.scene` ``(root,
     ...)`` carries.
 
     Parameters
     ----------
-    root : beltsync.diagram.model.Model
+    root : beltsync.diagram.tree.Subsystem
         The diagram the scene was drawn from.
     wire : dict
         One of the scene's ``wires``.

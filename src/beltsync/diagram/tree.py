@@ -1,7 +1,7 @@
 """The resolved model: the data :func:`beltsync.diagram.resolve.load_model` returns.
 
-A :class:`Model` is a tree: its :class:`Node` objects are primitives (a
-:class:`~beltsync.primitives.base.Block`) or composites (a nested :class:`Model`),
+A :class:`Subsystem` is a tree: its :class:`Node` objects are primitives (a
+:class:`~beltsync.primitives.base.Block`) or composites (a nested :class:`Subsystem`),
 joined by checked :class:`Connection` objects. Every class here is plain data; the
 module also holds the one formatter of element ranges, :func:`signal_spec`.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from beltsync.diagram.spec import BlockSpec, ModelSpec
 from beltsync.primitives.base import Block
 
-__all__ = ["Port", "Node", "Connection", "ExposedInput", "ExposedOutput", "Model",
+__all__ = ["Port", "Node", "Connection", "ExposedInput", "ExposedOutput", "Subsystem",
            "SignalPath", "Solver", "Stop", "signal_spec"]
 
 
@@ -48,7 +48,7 @@ class Node:
     inputs: dict
     outputs: dict
     block: Block | None = None
-    model: "Model | None" = None
+    model: "Subsystem | None" = None
 
     @property
     def is_composite(self) -> bool:
@@ -150,7 +150,7 @@ class Stop:
 
 
 @dataclass
-class Model:
+class Subsystem:
     """A resolved diagram or composite block.
 
     Read-only by contract: nothing changes a model after :func:`load_model` returns
