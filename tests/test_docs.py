@@ -55,7 +55,7 @@ log:
   y: lag.y
 """)
     result = simulate(load_model(path), engine="compiled")
-    assert result.path == "compiled"
+    assert result.engine == "compiled"
     t = result.time
     exact = np.where(t <= 0.8, t, 1.0 - 0.2 * np.exp(-(t - 0.8) / 0.2))
     # the limit releases at t = 0.8 s, a step boundary at 1e-3 s, so what is left is

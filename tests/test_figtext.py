@@ -43,7 +43,7 @@ def test_literal_text_is_drawn_as_written(text):
 
 
 class _Result:
-    """What the figure functions read of a SimulationResult."""
+    """What the figure functions read of a Run."""
 
     def __init__(self, signals):
         self.time = np.linspace(0.0, 1.0, 11)

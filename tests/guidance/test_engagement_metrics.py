@@ -8,7 +8,7 @@ import pytest
 
 from beltsync.analysis.engagement import engagement_metrics
 from beltsync.analysis.engagement_metrics import design_metrics
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 H = 1e-3        # s, the synthetic runs' sample step
 
@@ -33,7 +33,7 @@ def synthetic(stop_reason="condition", t_end=1.0, flag=None, command=None):
         "theta_dot_cmd": (np.zeros((t.size, 2)) if command is None else command(t)),
         "no_solution": np.zeros(t.size) if flag is None else flag(t),
     }
-    return SimulationResult(t, signals, stop_reason, float(t[-1]), "made up", "ode5", H)
+    return Run(t, signals, stop_reason, float(t[-1]), "made up", "ode5", H)
 
 
 def test_energy_path_and_impact_speed_of_a_known_run():
@@ -78,10 +78,9 @@ def test_simulate_json_metrics_of_the_paper_s_configuration_1():
     import beltsync
     result = beltsync.load("engagement").simulate(stop_time=0.05)   # the start-up only
     m = result.metrics
-    raw = result.raw
     # independent: energy from the logged arrays by the rectangle rule over 500 steps
-    power = np.abs(np.sum(raw["tau"] * raw["theta_dot"], axis=1))
-    assert m["energy_J"] == pytest.approx(np.sum(power[:-1] * np.diff(raw.time)),
+    power = np.abs(np.sum(result["tau"] * result["theta_dot"], axis=1))
+    assert m["energy_J"] == pytest.approx(np.sum(power[:-1] * np.diff(result.time)),
                                           rel=0.02)   # trapezoid vs rectangle, 500 steps
     assert m["outcome"] == "time_out" and m["impact_speed_m_s"] is None
-    assert set(engagement_metrics(raw)) >= {"energy_J", "peak_torque_N_m", "outcome"}
+    assert set(engagement_metrics(result)) >= {"energy_J", "peak_torque_N_m", "outcome"}

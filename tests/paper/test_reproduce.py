@@ -14,7 +14,7 @@ from beltsync.cli import main
 from beltsync.paper.reproduce import reproduce, table_text
 from beltsync.paper.scenarios import load_scenarios
 from beltsync.paper.table3 import COLUMNS, paper_table3, score, tolerance, within
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 
 @pytest.fixture(scope="module")
@@ -134,7 +134,7 @@ def _result(theta_deg, caught=True, stop=0.3):
     n = len(theta_deg)
     t = np.linspace(0, stop, n)
     theta = np.radians(np.column_stack([theta_deg, np.full(n, -120.0)]))
-    return SimulationResult(t, {"theta": theta, "theta_dot": np.ones((n, 2)),
+    return Run(t, {"theta": theta, "theta_dot": np.ones((n, 2)),
                                 "tip_speed": np.linspace(0, 3, n),
                                 "range": np.linspace(2, 0.01, n)},
                             "condition" if caught else "stop_time", stop, "", "ode5", 1e-4)

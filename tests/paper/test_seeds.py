@@ -12,7 +12,7 @@ from beltsync.paper.reproduce import reproduce, table_text
 from beltsync.paper.seeds import choose, noise_seeds, seed_scores
 from beltsync.paper.sensitivity import extreme_phases, summarise
 from beltsync.paper.table3 import COLUMNS, paper_table3
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 # the tolerances of the agreement score, written out here rather than read from
 # beltsync.paper.table3, so that the count below is an independent recomputation
@@ -146,7 +146,7 @@ def test_extreme_phases_of_a_made_up_run():
     speed = np.column_stack([np.sin(20 * t), -np.ones_like(t)])
     speed[280, 1] = -5.0                     # dtheta2 minimum at 0.28 s: final approach
     tip = 10 * t
-    result = SimulationResult(time=t, signals={"theta": theta, "theta_dot": speed,
+    result = Run(time=t, signals={"theta": theta, "theta_dot": speed,
                                                "tip_speed": tip},
                               stop_reason="condition", stop_time=0.3, message="",
                               solver="ode5", step=1e-3)

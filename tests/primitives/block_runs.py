@@ -20,11 +20,11 @@ def load_text(tmp_path, text: str, name: str = "d"):
 
 
 def run_engines(model, engines=ENGINES, **options) -> dict:
-    """``{engine: SimulationResult}``; the compiled run must not fall back."""
+    """``{engine: Run}``; the compiled run must not fall back."""
     results = {}
     for engine in engines:
         results[engine] = simulate(model, engine=engine, **options)
-        assert results[engine].path == engine      # a compiled run that fell back: python
+        assert results[engine].engine == engine      # a compiled run that fell back: python
     return results
 
 

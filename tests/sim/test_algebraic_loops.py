@@ -108,7 +108,7 @@ def write(tmp_path):
 @pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
 def test_linear_loop_is_u_over_one_plus_k(write, engine):
     result = simulate(load_model(write("d.yaml", LINEAR)), engine=engine)
-    assert result.stop_reason == "stop_time" and result.path == engine
+    assert result.stop_reason == "stop_time" and result.engine == engine
     u, y = result.signals["u.y"], result.signals["s.y"]
     assert np.all(np.abs(y - u / 4) <= TOL * (1 + np.abs(y)))
 
@@ -154,7 +154,7 @@ def test_two_loops_reference(write):
     model = load_model(write("d.yaml", TWO_LOOPS))
     reference = simulate(model, engine="reference")
     python = simulate(model, engine="python")
-    assert reference.path == "reference" and reference.stop_reason == "stop_time"
+    assert reference.engine == "reference" and reference.stop_reason == "stop_time"
     _check_two_loops(reference)
     for label in python.signals:
         a, b = reference.signals[label], python.signals[label]
@@ -164,7 +164,7 @@ def test_two_loops_reference(write):
 def test_two_loops_compiled_agrees_with_python(write):
     model = load_model(write("d.yaml", TWO_LOOPS))
     python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
-    assert compiled.path == "compiled"
+    assert compiled.engine == "compiled"
     _check_two_loops(compiled)
     for label in python.signals:
         # without states the compiled engine solves these loops at step starts only,
@@ -180,7 +180,7 @@ def test_example_compiled_equals_python():
     warm starts, with the same arithmetic: the results agree to round-off."""
     model = load_model(EXAMPLE)
     python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
-    assert compiled.path == "compiled"
+    assert compiled.engine == "compiled"
     for label in python.signals:
         np.testing.assert_allclose(compiled.signals[label], python.signals[label],
                                    rtol=0, atol=1e-15)
@@ -210,7 +210,7 @@ def test_example_with_a_state_is_the_closed_form(engine):
     stop = 2.0 if engine == "reference" else 8.0
     result = simulate(load_model(EXAMPLE), engine=engine, stop_time=stop)
     t, x, e = result.time, result.signals["plant.y"], result.signals["error.y"]
-    assert result.stop_reason == "stop_time" and t[-1] == stop and result.path == engine
+    assert result.stop_reason == "stop_time" and t[-1] == stop and result.engine == engine
     # ODE5 at h/tau = 2.5e-4: local error ~ (h/tau)^6, far below the loop's tolerance;
     # e's error: the loop's, <= 1e-12 (1 + e) / (1 + a), with x's error below it
     assert np.max(np.abs(x - (1 - np.exp(-t / 4)))) < 1e-12
@@ -228,7 +228,7 @@ def test_no_solution_ends_the_run_as_failed(write, engine, read):
     passes settle with the NaN in the loop's outputs only."""
     text = NO_SOLUTION.replace("one.y -> x.u]", "s.y -> x.u]") if read else NO_SOLUTION
     result = simulate(load_model(write("d.yaml", text)), engine=engine)
-    assert result.stop_reason == "failed" and result.path == engine
+    assert result.stop_reason == "failed" and result.engine == engine
     assert result.message == ("algebraic loop torn at s.y (blocks g, n, s) did not "
                               "converge within 50 Newton iterations (tolerance 1e-12; "
                               "largest residual 4) at t = 0 s")
@@ -403,7 +403,7 @@ def test_a_block_evaluated_in_and_after_its_loop(write):
     assert flatten_order(model)[-1] == ("ctl", ("tau",))           # after the loop
     python, compiled = simulate(model, engine="python"), simulate(model, engine="compiled")
     reference = simulate(model, engine="reference")
-    assert compiled.path == "compiled" and reference.path == "reference"
+    assert compiled.engine == "compiled" and reference.engine == "reference"
     exact = (np.array([3.0, 5.0]) - [1.0, 2.0]) / 1.5
     assert np.all(np.abs(python.signals["ctl.error"] - exact) <= TOL * (1 + exact))
     # theta_dot_cmd = c - 0.5 error, to the loop's tolerance

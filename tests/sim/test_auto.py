@@ -33,13 +33,13 @@ def test_auto_runs_python_first_then_compiled_from_the_cache(tmp_path, monkeypat
     first = simulate(load_model(path), progress=told.append)
     # 500 steps of two blocks: well under a second on the python engine, against a
     # compile estimate of several seconds
-    assert first.path == "python"
+    assert first.engine == "python"
     assert len(told) == 1 and "python engine" in told[0] and "beltsync compile" in told[0]
     assert cli.main(["compile", str(path)]) == 0
     assert "compiled the fast path" in capsys.readouterr().err
     assert list((tmp_path / "cache").glob("bs_*.py"))
     second = simulate(load_model(path))
-    assert second.path == "compiled"
+    assert second.engine == "compiled"
     # the same run on both engines (same blocks and loop; ode4 sums alike)
     assert abs(second["y"][-1] - first["y"][-1]) <= 1e-12
     assert cli.main(["compile", str(path)]) == 0
@@ -51,7 +51,7 @@ def test_a_structure_run_again_and_again_is_compiled(tmp_path, monkeypatch):
     monkeypatch.setattr(auto, "_PYTHON_RUNS", {})
     path = tmp_path / "auto_decay.yaml"
     path.write_text(DIAGRAM.replace("ode4", "ode3"))
-    paths = [simulate(load_model(path, {"rate": str(r)})).path for r in (1, 2, 3)]
+    paths = [simulate(load_model(path, {"rate": str(r)})).engine for r in (1, 2, 3)]
     assert paths == ["python"] * auto.REPEATS + ["compiled"]
 
 

@@ -164,7 +164,7 @@ def test_editing_a_helper_recompiles(helper_package, tmp_path):
         from beltsync.diagram.resolve import load_model
         from beltsync.sim.run import simulate
         result = simulate(load_model({str(tmp_path / 'fingerprint.yaml')!r}), engine='compiled')
-        print(result.path, repr(float(result['total.y'][-1])))
+        print(result.engine, repr(float(result['total.y'][-1])))
     """)
     env = {**__import__("os").environ, "BELTSYNC_CACHE": str(tmp_path / "cache")}
 

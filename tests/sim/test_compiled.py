@@ -132,7 +132,7 @@ def test_a_block_numba_cannot_compile_runs_uncompiled_with_a_warning(tmp_path, f
     model = load_model(path)
     with pytest.warns(RuntimeWarning, match="cannot compile"):
         result = simulate(model, engine="compiled")
-    assert result.path == "python"
+    assert result.engine == "python"
     # integral of 2 * 1.5 from 0: 3 t, which ODE5 integrates exactly (to round-off)
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
 
@@ -191,7 +191,7 @@ def test_a_block_type_defined_inside_a_function_runs_uncompiled(tmp_path):
             result = simulate(load_model(path), engine="compiled")
     finally:
         unregister("test_local_gain")
-    assert result.path == "python"
+    assert result.engine == "python"
     np.testing.assert_allclose(result["total"], 3.0 * result.time, rtol=0, atol=1e-12)
 
 

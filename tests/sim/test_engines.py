@@ -118,7 +118,7 @@ def test_an_overflow_ends_every_engine_the_same_way(tmp_path, exp_block):
     runs = {engine: simulate(model, engine=engine)
             for engine in ("python", "reference", "compiled")}
     for engine, result in runs.items():
-        assert result.path == engine
+        assert result.engine == engine
         assert result.stop_reason == "nonfinite", (engine, result.message)
         assert result.stop_time == 71 * 1e-3, engine        # n * step, exactly
         assert "'total'" in result.message or "'exp'" in result.message, result.message

@@ -125,7 +125,7 @@ def test_reference_python_and_compiled_agree(path, overrides):
     runs = {engine: simulate(model, engine=engine, stop_time=stop_time, inputs=u,
                              solver=fixed_step(model))
             for engine in ("reference", "python", "compiled")}
-    assert [r.path for r in runs.values()] == ["reference", "python", "compiled"]
+    assert [r.engine for r in runs.values()] == ["reference", "python", "compiled"]
     assert_not_trivial(runs["reference"])
     assert_agree(runs["reference"], runs["python"], f"{path.name}: reference vs python")
     assert_agree(runs["reference"], runs["compiled"], f"{path.name}: reference vs compiled")
@@ -140,7 +140,7 @@ def test_compiled_and_python_agree_over_the_run(path, overrides):
                         solver=fixed_step(model))
     python = simulate(model, engine="python", stop_time=stop_time, inputs=u,
                       solver=fixed_step(model))
-    assert compiled.path == "compiled"          # not a silent fall-back to python
+    assert compiled.engine == "compiled"          # not a silent fall-back to python
     assert_not_trivial(compiled)
     assert_agree(compiled, python, f"{path.name}: compiled vs python")
     assert np.array_equal(compiled.final_state.shape, python.final_state.shape)

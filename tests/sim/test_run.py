@@ -33,7 +33,7 @@ import pytest
 from beltsync.diagram.resolve import load_model
 from beltsync.errors import DiagramError, SimulationError
 from beltsync.primitives.sources import uniform_unit
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 from beltsync.sim.run import simulate
 from cli_run import run_cli
 
@@ -387,7 +387,7 @@ def test_csv_npz_json_round_trip_exactly(result, tmp_path):
 
 
 def test_time_response_data_has_the_labels(result):
-    response = result.to_time_response()
+    response = result.to_response()
     assert isinstance(response, ct.TimeResponseData)
     assert response.output_labels == result.column_names()[1:]
     assert np.array_equal(response.time, result.time)
@@ -438,7 +438,7 @@ def test_a_read_only_or_impossible_folder_works_or_leaves_nothing(result, tmp_pa
 def test_summary_is_json_ready(result):
     summary = result.summary()
     assert json.loads(json.dumps(summary)) == summary
-    assert isinstance(result, SimulationResult) and summary["path"] == "python"
+    assert isinstance(result, Run) and summary["path"] == "python"
 
 
 # ---------------------------------------------------------------------------------------

@@ -124,7 +124,7 @@ def chain(tmp_path_factory):
 @pytest.mark.parametrize("solver", list(ORDERS))
 def test_polynomials_up_to_the_order_are_exact_and_beyond_are_not(chain, engine, solver):
     result = simulate(chain, engine=engine, solver=solver, step=0.25)
-    assert result.path == engine
+    assert result.engine == engine
     order = ORDERS[solver]
     for k in range(1, 7):
         error = abs(result[f"i{k}.y"][-1] - 1 / math.factorial(k))

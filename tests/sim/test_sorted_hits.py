@@ -138,7 +138,7 @@ def model(tmp_path_factory):
 @pytest.mark.parametrize("engine", ["python", "compiled", "reference"])
 def test_sorted_hits_by_hand_on_every_engine(model, engine):
     result = simulate(model, engine=engine)
-    assert result.path == engine
+    assert result.engine == engine
     np.testing.assert_allclose(result.time, T, rtol=0, atol=1e-15)
     for label, expected in EXPECTED.items():
         np.testing.assert_allclose(result[label], np.asarray(expected, float), rtol=0,
@@ -267,7 +267,7 @@ def test_a_sampled_block_on_a_solved_loop_takes_its_hit_on_the_solved_signals(tm
     # y = clip(1 - y, y_h - h, y_h + h) at each hit (the rate limiter's memory is
     # refreshed every step, its input the loop's solution there): y_n = min(t_n, 0.5)
     result = simulate(load_text(tmp_path, MARKED), engine=engine)
-    assert result.path == engine
+    assert result.engine == engine
     # the Newton solve's tolerance (1e-12 relative) bounds each step's error; ~16
     # steps of values of order 1
     np.testing.assert_allclose(result["limit.y"], np.minimum(result.time, 0.5), rtol=0,

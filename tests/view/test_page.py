@@ -141,6 +141,6 @@ def test_more_composites_than_drawn_states(loop_model, loop_result, monkeypatch)
     import beltsync.view.page as page
     monkeypatch.setattr(page, "MAX_STATES", 1)
     assert [k for k, _ in page.states(loop_model.resolved)] == ["", "plant", "*"]
-    data, svgs = page.view_data(loop_model.resolved, loop_result.raw)
+    data, svgs = page.view_data(loop_model.resolved, loop_result)
     assert data["truncated"] and [k for k, _ in svgs] == ["", "plant", "*"]
     assert 'data-key="plant.actuator.limit"' in svgs[2][1]

@@ -19,14 +19,14 @@ from __future__ import annotations
 import numpy as np
 
 from beltsync.analysis.engagement_metrics import DESIGN_SIGNALS, design_metrics
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 __all__ = ["ENGAGEMENT_SIGNALS", "is_engagement", "engagement_metrics", "wrap_degrees"]
 
 ENGAGEMENT_SIGNALS = ("theta", "theta_dot", "tip_speed", "range")
 
 
-def is_engagement(result: SimulationResult) -> bool:
+def is_engagement(result: Run) -> bool:
     """Whether `result` logs the signals engagement metrics need."""
     return all(label in result.signals for label in ENGAGEMENT_SIGNALS)
 
@@ -37,12 +37,12 @@ def wrap_degrees(angle_deg: np.ndarray) -> np.ndarray:
     return np.where(wrapped == -180.0, 180.0, wrapped)
 
 
-def engagement_metrics(result: SimulationResult, wrapped: bool = False) -> dict:
+def engagement_metrics(result: Run, wrapped: bool = False) -> dict:
     """Table 3's columns and more, from one run.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : Run
         A run that logs :data:`ENGAGEMENT_SIGNALS`.
     wrapped : bool
         Report joint angles wrapped to (-180, 180] instead of unwrapped.
@@ -58,15 +58,15 @@ def engagement_metrics(result: SimulationResult, wrapped: bool = False) -> dict:
         20 rad/s).
     """
     caught = result.stop_reason == "condition"
-    theta = np.degrees(np.asarray(result["theta"]))
+    theta = np.degrees(np.asarray(result.signals["theta"]))
     if wrapped:
         theta = wrap_degrees(theta)
-    speed = np.asarray(result["theta_dot"])
-    tip_speed = np.asarray(result["tip_speed"])
+    speed = np.asarray(result.signals["theta_dot"])
+    tip_speed = np.asarray(result.signals["tip_speed"])
     metrics = {
         "caught": bool(caught),
         "engagement_time_s": float(result.stop_time) if caught else None,
-        "miss_distance_m": float(np.min(result["range"])),
+        "miss_distance_m": float(np.min(result.signals["range"])),
         "vP_max_m_s": float(np.max(tip_speed)),
         "theta1_min_deg": float(theta[:, 0].min()), "theta1_max_deg": float(theta[:, 0].max()),
         "theta2_min_deg": float(theta[:, 1].min()), "theta2_max_deg": float(theta[:, 1].max()),

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 __all__ = ["DESIGN_SIGNALS", "OUTCOMES", "design_metrics", "miss_reason"]
 
@@ -40,9 +40,9 @@ OUTCOMES = ("catch", "no_solution", "joint_limit", "time_out", "error")
 _AT_LIMIT = 1e-9
 
 
-def _columns(result: SimulationResult, label: str) -> np.ndarray:
+def _columns(result: Run, label: str) -> np.ndarray:
     """A logged signal as an array of shape ``(n, size)``."""
-    values = np.asarray(result[label], float)
+    values = np.asarray(result.signals[label], float)
     return values.reshape(values.shape[0], -1)
 
 
@@ -55,7 +55,7 @@ def _time_where(time: np.ndarray, on: np.ndarray) -> float:
     return float(np.sum(widths[on[:-1]]))
 
 
-def miss_reason(result: SimulationResult, no_solution_time: float, joint_limit_time: float,
+def miss_reason(result: Run, no_solution_time: float, joint_limit_time: float,
                 after: float = 0.1) -> str:
     """Why an engagement that did not catch missed.
 
@@ -76,13 +76,13 @@ def miss_reason(result: SimulationResult, no_solution_time: float, joint_limit_t
     return "time_out"
 
 
-def design_metrics(result: SimulationResult, max_joint_speed: float = 20.0,
+def design_metrics(result: Run, max_joint_speed: float = 20.0,
                    ramp_time: float = 0.1) -> dict:
     """The metrics listed in the module docstring, from one engagement run.
 
     Parameters
     ----------
-    result : SimulationResult
+    result : Run
         A run logging :data:`DESIGN_SIGNALS`.
     max_joint_speed : float
         The joint speed limit (rad/s; the paper's motors: 20).

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from beltsync.figtext import literal  # noqa: E402
-from beltsync.sim.results import SimulationResult, write_atomic  # noqa: E402
+from beltsync.sim.results import Run, write_atomic  # noqa: E402
 
 __all__ = ["belt_outline", "engagement_figures", "signal_figures", "save"]
 
@@ -41,7 +41,7 @@ def belt_outline(L: float = 2.0, rho: float = 0.5, d: float = 1.5, n: int = 200)
     return np.vstack([x, y])
 
 
-def engagement_figures(result: SimulationResult, folder: Path, prefix: str = "",
+def engagement_figures(result: Run, folder: Path, prefix: str = "",
                        title: str = "", belt: dict | None = None) -> list[Path]:
     """The paper's Figures 9-13 for one engagement: geometry (belt, slot path, tip path),
     tip speed, joint angles, joint speeds, joint accelerations. Returns the files."""
@@ -53,9 +53,9 @@ def engagement_figures(result: SimulationResult, folder: Path, prefix: str = "",
     outline = belt_outline(**(belt or {}))
     ax.plot(outline[0], outline[1], color="0.6", lw=6, alpha=0.35, label="belt")
     if "slot_position" in result.signals:
-        slot = result["slot_position"]
+        slot = result.signals["slot_position"]
         ax.plot(slot[:, 0], slot[:, 1], color="#b0413e", lw=1.5, label="slot S")
-    tip = result["tip_position"]
+    tip = result.signals["tip_position"]
     ax.plot(tip[:, 0], tip[:, 1], color="#1f3b73", lw=1.5, label="tip P")
     ax.plot([0], [0], "ko", ms=4)
     ax.annotate("O", (0, 0), textcoords="offset points", xytext=(4, 4))
@@ -75,7 +75,7 @@ def engagement_figures(result: SimulationResult, folder: Path, prefix: str = "",
     for label, ylabel, transform, name in panels:
         if label not in result.signals:
             continue
-        values = result[label]
+        values = result.signals[label]
         values = transform(values) if transform else values
         fig, ax = plt.subplots(figsize=(6, 3.6))
         if values.ndim == 1:
@@ -92,7 +92,7 @@ def engagement_figures(result: SimulationResult, folder: Path, prefix: str = "",
     return files
 
 
-def signal_figures(result: SimulationResult, folder: Path) -> list[Path]:
+def signal_figures(result: Run, folder: Path) -> list[Path]:
     """One figure per logged signal (all its elements against time)."""
     files = []
     for label, values in result.signals.items():

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from beltsync.analysis.engagement import engagement_metrics, is_engagement
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 __all__ = ["run_metrics", "summary_text"]
 
 
-def run_metrics(result: SimulationResult) -> dict:
+def run_metrics(result: Run) -> dict:
     """Engagement metrics (Table 3's columns, both angle conventions) for an engagement;
     otherwise the final value of every logged signal element and the minimum and
     maximum of its finite values (None if it has none)."""
@@ -49,11 +49,11 @@ def _design_lines(metrics: dict) -> list:
     ]
 
 
-def summary_text(result: SimulationResult, name: str) -> str:
+def summary_text(result: Run, name: str) -> str:
     """A readable summary of one run."""
     lines = [f"{name}: {result.message}",
              f"  solver {result.solver}, step {result.step:g} s, {result.time.size} points, "
-             f"seed {result.seed}, {result.path} path"]
+             f"seed {result.seed}, {result.engine} path"]
     events = getattr(result, "events", 0)
     if events:
         lines.append(f"  {events} zero crossing{'s' if events != 1 else ''} located, the "

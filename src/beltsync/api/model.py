@@ -227,10 +227,10 @@ class Model:
         resolved = self.resolved
         if seed is not None:
             resolved = self._reload({"seed": str(seed)})
-        raw = simulate(resolved, engine=engine, inputs=inputs, solver=solver, step=step,
+        run = simulate(resolved, engine=engine, inputs=inputs, solver=solver, step=step,
                        stop_time=stop_time, progress=progress)
-        return Result(raw, self if resolved is self.resolved else
-                      Model(resolved, self._reload, self._shown_file))
+        return Result.of(run, self if resolved is self.resolved else
+                         Model(resolved, self._reload, self._shown_file))
 
     @user_errors
     def simulate_batch(self, seeds=None, set=None, engine: str = "auto",
@@ -643,7 +643,7 @@ class Model:
         start = time.perf_counter()
         result = simulate(self.resolved, engine="compiled", solver=info["method"],
                           step=info["step"], stop_time=2 * info["step"])
-        return {**info, "seconds": time.perf_counter() - start, "path": result.path}
+        return {**info, "seconds": time.perf_counter() - start, "path": result.engine}
 
     # -- the interactive view, notebooks -------------------------------------------------
     @user_errors

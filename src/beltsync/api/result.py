@@ -3,18 +3,32 @@ python-control ``TimeResponseData``, with the files ``beltsync simulate --out`` 
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
 
+from beltsync.analysis.engagement import is_engagement
+from beltsync.analysis.summary import run_metrics, summary_text
 from beltsync.api.errors import user_errors
 from beltsync.api.outputs import unique_names
+from beltsync.sim.results import Run, json_ready
+from beltsync.sim.semantics import TROUBLE_REASONS
 
 __all__ = ["Result"]
 
 
-class Result:
-    """The outcome of :meth:`beltsync.Model.simulate`.
+@dataclass(eq=False, repr=False)
+class Result(Run):
+    """The outcome of :meth:`beltsync.Model.simulate`: a run of the model.
+
+    A :class:`~beltsync.sim.results.Run` (what every engine returns: ``time``,
+    ``signals``, ``stop_reason``, ``stop_time``, ``message``, ``solver``, ``step``,
+    ``seed``, ``engine``, ``final_state``, ``events``, ``event_times``,
+    ``event_blocks``, the files of :meth:`to_csv`, :meth:`to_npz`, :meth:`to_json`)
+    with the model that ran, so that signals are found by block path too, and with what
+    the upper layers make of a run: :attr:`metrics`, :meth:`summary`,
+    :meth:`summary_text`, :meth:`plot`, :meth:`save`, :meth:`view`.
 
     Attributes
     ----------
@@ -40,34 +54,20 @@ class Result:
         Solver name, step (s), the diagram's seed and the engine that ran.
     model : beltsync.Model
         The model that ran (with the run's seed).
-    raw : beltsync.sim.results.SimulationResult
-        The simulator's own result.
     """
 
-    def __init__(self, raw, model):
-        self.raw = raw
-        self.model = model
+    model: object = None
 
-    time = property(lambda self: self.raw.time)
-    stop_reason = property(lambda self: self.raw.stop_reason)
-    stop_time = property(lambda self: self.raw.stop_time)
-    message = property(lambda self: self.raw.message)
-    solver = property(lambda self: self.raw.solver)
-    step = property(lambda self: self.raw.step)
-    seed = property(lambda self: self.raw.seed)
-    engine = property(lambda self: self.raw.path)
-    events = property(lambda self: self.raw.events)
-    event_times = property(lambda self: self.raw.event_times)
-    event_blocks = property(lambda self: self.raw.event_blocks)
+    @classmethod
+    def of(cls, run: Run, model) -> "Result":
+        """The result of `run` (a :class:`~beltsync.sim.results.Run`, its arrays
+        shared, not copied) of `model` (a :class:`beltsync.Model`)."""
+        return cls(**{item.name: getattr(run, item.name) for item in fields(Run)},
+                   model=model)
 
     @property
     def ok(self) -> bool:
-        from beltsync.sim.semantics import TROUBLE_REASONS
-        return self.raw.stop_reason not in TROUBLE_REASONS
-
-    @property
-    def labels(self) -> list[str]:
-        return list(self.raw.signals)
+        return self.stop_reason not in TROUBLE_REASONS
 
     def __repr__(self) -> str:
         return (f"<beltsync.Result {self.model.name!r}: {self.stop_reason} at "
@@ -75,10 +75,10 @@ class Result:
                 f"{', '.join(self.labels)}>")
 
     def _label(self, key: str) -> str:
-        if key in self.raw.signals:
+        if key in self.signals:
             return key
         for label, path in self.model.resolved.log.items():
-            if key in (path.text, f"{path.leaf}.{path.port}") and label in self.raw.signals:
+            if key in (path.text, f"{path.leaf}.{path.port}") and label in self.signals:
                 return label
         raise KeyError(f"no logged signal {key!r} (logged: {', '.join(self.labels)})")
 
@@ -95,7 +95,7 @@ class Result:
         KeyError
             For a signal that was not logged.
         """
-        values = self.raw.signals[self._label(key)]
+        values = self.signals[self._label(key)]
         return values[:, None] if values.ndim == 1 else values
 
     def __contains__(self, key: str) -> bool:
@@ -109,36 +109,25 @@ class Result:
     def metrics(self) -> dict:
         """Metrics of the run, as ``beltsync simulate --json`` prints them: Table 3's
         columns for an engagement, else final value, minimum and maximum per element."""
-        from beltsync.analysis.summary import run_metrics
-        return run_metrics(self.raw)
+        return run_metrics(self)
 
     def summary(self) -> dict:
         """The facts of the run: stop reason and time, message, solver, step, seed,
         engine (``path``), number of rows, the diagram's name and the metrics; what
         ``beltsync simulate --json`` prints (less the files), NaN as None."""
-        from beltsync.sim.results import json_ready
-        data = dict(self.raw.summary())
+        data = dict(super().summary())
         data["diagram"] = self.model.name
         data["metrics"] = self.metrics
         return json_ready(data)
 
     def summary_text(self) -> str:
         """The readable summary ``beltsync simulate`` prints."""
-        from beltsync.analysis.summary import summary_text
-        return summary_text(self.raw, self.model.name)
+        return summary_text(self, self.model.name)
 
-    def to_response(self):
-        """The logged signals as a python-control time response.
-
-        Returns
-        -------
-        control.TimeResponseData
-            Outputs named ``label`` (one element) or ``label[k]``, in the order of
-            :attr:`labels`; ``outputs`` has shape (n_outputs, n).
-        """
-        response = self.raw.to_time_response()
-        response.title = f"{self.model.name}: {self.solver} run"
-        return response
+    def to_response(self, title: str | None = None):
+        """The logged signals as a python-control time response (:meth:`Run.to_response
+        <beltsync.sim.results.Run.to_response>`), titled ``"NAME: SOLVER run"``."""
+        return super().to_response(title or f"{self.model.name}: {self.solver} run")
 
     def plot(self, signals=None, axes=None):
         """Plot logged signals against time, one panel each.
@@ -182,9 +171,8 @@ class Result:
 
     def _repr_html_(self) -> str:
         """The run's summary with a plot (Jupyter shows it for a result)."""
-        from beltsync.sim.results import json_ready
         from beltsync.view.notebook import result_html
-        return result_html(self.raw, self.model.name, json_ready(self.metrics))
+        return result_html(self, self.model.name, json_ready(self.metrics))
 
     @user_errors
     def save(self, folder, figures: bool = True) -> list[Path]:
@@ -211,20 +199,20 @@ class Result:
             If two log labels would be written to the same figure file (``a.b`` and
             ``a_b``); nothing is written then.
         """
-        from beltsync.analysis.engagement import is_engagement
         out = Path(folder)
         name = self.model.name
-        engagement = is_engagement(self.raw)
+        engagement = is_engagement(self)
         if figures and not engagement:
             unique_names(self.labels, file=self.model.file)   # before writing anything
-        files = [self.raw.to_csv(out / f"{name}.csv"), self.raw.to_npz(out / f"{name}.npz"),
-                 self.raw.to_json(out / f"{name}.json")]
+        files = [self.to_csv(out / f"{name}.csv"), self.to_npz(out / f"{name}.npz"),
+                 self.to_json(out / f"{name}.json")]
         if figures:
             if engagement:
                 from beltsync.paper.belt import engagement_files
-                files += engagement_files(self.raw, self.model.resolved, out,
+                files += engagement_files(self, self.model.resolved, out,
                                           prefix=f"{name}_")
             else:
+                # deferred: the figures' module imports matplotlib (heavy)
                 from beltsync.analysis.figures import signal_figures
-                files += signal_figures(self.raw, out)
+                files += signal_figures(self, out)
         return files

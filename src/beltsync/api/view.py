@@ -55,7 +55,7 @@ def view_of(result, live: bool = False, version: int = 0) -> View:
     """The :class:`View` of `result` (a :class:`beltsync.Result`)."""
     from beltsync.sim.results import json_ready
     from beltsync.view.page import view_page
-    html = view_page(result.model.resolved, result.raw, json_ready(result.metrics),
+    html = view_page(result.model.resolved, result, json_ready(result.metrics),
                      live=live, version=version)
     return View(html, result)
 

@@ -22,7 +22,7 @@ def belt_geometry(model) -> dict | None:
 
 
 def engagement_files(result, model, folder: Path, prefix: str = "") -> list[Path]:
-    """Write Figures 9-13 of an engagement run (`result` a SimulationResult of the
+    """Write Figures 9-13 of an engagement run (`result` a Run of the
     resolved `model`) into `folder`; returns the files."""
     from beltsync.analysis.figures import engagement_figures
     return engagement_figures(result, Path(folder), prefix=prefix, belt=belt_geometry(model))

@@ -88,14 +88,14 @@ def fold_profile(result, a1: float, a2: float) -> dict:
     (m), ``r_dot`` (m/s, :func:`radial_speed`), ``lever`` (m), ``theta1_dot`` (rad/s),
     ``tip_speed`` (m/s), each shape ``(n,)``."""
     time = np.asarray(result.time, dtype=float)
-    theta = np.asarray(result["theta"], dtype=float)
-    p = np.asarray(result["tip_position"], dtype=float)
+    theta = np.asarray(result.signals["theta"], dtype=float)
+    p = np.asarray(result.signals["tip_position"], dtype=float)
     return {"time": time, "theta2": theta[:, 1],
-            "theta2_dot": np.asarray(result["theta_dot"], dtype=float)[:, 1],
-            "theta1_dot": np.asarray(result["theta_dot"], dtype=float)[:, 0],
+            "theta2_dot": np.asarray(result.signals["theta_dot"], dtype=float)[:, 1],
+            "theta1_dot": np.asarray(result.signals["theta_dot"], dtype=float)[:, 0],
             "r": np.hypot(p[:, 0], p[:, 1]), "r_dot": radial_speed(time, p),
             "lever": lever(theta[:, 1], a1, a2),
-            "tip_speed": np.asarray(result["tip_speed"], dtype=float).reshape(-1)}
+            "tip_speed": np.asarray(result.signals["tip_speed"], dtype=float).reshape(-1)}
 
 
 def fold_point(profile: dict, end: float | None = None) -> dict:
@@ -263,7 +263,7 @@ def fold_study(scenarios=None, seeds: int = 20, progress: bool = True,
         row["identity_error"] = float(np.max(error[inner]))
         row["identity_error_fold"] = float(np.max(error[2:][profile["time"][2:]
                                                              <= row["fold_end"]]))
-        measured = np.asarray(result["theta_measured"], dtype=float)
+        measured = np.asarray(result.signals["theta_measured"], dtype=float)
         row["estimator"] = {}
         for tau in ESTIMATOR_TAUS:
             est = [filtered_derivative(result.time, measured[:, j], tau) for j in (0, 1)]

@@ -153,9 +153,9 @@ def extreme_phases(result, ramp_time: float = 0.1, final: float = FINAL_APPROACH
     from beltsync.analysis.engagement import wrap_degrees
     t = np.asarray(result.time)
     end = float(t[-1])
-    theta = wrap_degrees(np.degrees(np.asarray(result["theta"])))
-    speed = np.asarray(result["theta_dot"])
-    series = {"vP_max_m_s": (np.asarray(result["tip_speed"]).ravel(), np.argmax),
+    theta = wrap_degrees(np.degrees(np.asarray(result.signals["theta"])))
+    speed = np.asarray(result.signals["theta_dot"])
+    series = {"vP_max_m_s": (np.asarray(result.signals["tip_speed"]).ravel(), np.argmax),
               "theta1_min_deg": (theta[:, 0], np.argmin),
               "theta1_max_deg": (theta[:, 0], np.argmax),
               "theta2_min_deg": (theta[:, 1], np.argmin),

@@ -5,7 +5,7 @@ fixed-step run; every located crossing and every solver step of a variable-step 
 :mod:`beltsync.sim.crossings`), the side of the offset the input was on (+1, 0, -1)
 and whether that major step saw a crossing in the chosen direction. On a variable-step
 solver the crossing is located (to :func:`beltsync.sim.crossings.tolerance`), so the
-major step is at its time: ``SimulationResult.event_times`` and ``event_blocks`` say
+major step is at its time: ``Run.event_times`` and ``event_blocks`` say
 when. On a fixed-step solver it is the first step start past the crossing.
 """
 

@@ -57,7 +57,7 @@ def signal_figure(runs: list, label: str, unit: str, path: Path) -> Path:
 
     Parameters
     ----------
-    runs : list of (name, SimulationResult)
+    runs : list of (name, Run)
         The runs that log `label`.
     label : str
         The logged signal.

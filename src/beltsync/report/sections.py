@@ -78,7 +78,7 @@ def front(doc, outcome, command: str) -> None:
         rows.append([f"run '{run.entry.name}'",
                      f"{relative(run.entry.diagram)}; solver {r.solver}, step "
                      f"{number(r.step)} s, stop time {number(run.entry.model.solver.stop_time)}"
-                     f" s; seed {r.seed if r.seed is not None else 'none'}; {r.path} engine"
+                     f" s; seed {r.seed if r.seed is not None else 'none'}; {r.engine} engine"
                      + (f"; set {_overrides_text(run.entry.overrides)}"
                         if run.entry.overrides else "")])
     for s in outcome.steps:
@@ -269,7 +269,7 @@ def metrics(doc, outcome) -> None:
     for run in outcome.runs:
         r = run.result
         rows.append([run.entry.name, r.stop_reason, number(r.stop_time), str(r.time.size),
-                     str(r.seed) if r.seed is not None else "-", r.path,
+                     str(r.seed) if r.seed is not None else "-", r.engine,
                      f"{run.seconds:.2f}"])
     doc.table(rows, "How each run ended: the stop reason (stop_time, condition, flag, "
                     "nonfinite or error), when (s), the number of logged points, the seed, "

@@ -35,7 +35,7 @@ from beltsync.numerics import get_solver, is_fixed_step
 from beltsync.sim.batch_threads import token, typed_params
 from beltsync.sim.layout import make_layout
 from beltsync.sim.numba_support import type_key
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, ending, finish
 
 __all__ = ["simulate_batch", "BatchResult", "batch_cases"]
@@ -52,7 +52,7 @@ class BatchResult:
     seed : list
         Each case's diagram seed (or None).
     stop_reason : list of str
-        As :attr:`SimulationResult.stop_reason`.
+        As :attr:`Run.stop_reason`.
     stop_time : ndarray, shape (n_cases,)
         When each run ended (s).
     message : list of str
@@ -61,7 +61,7 @@ class BatchResult:
         Per logged signal label: its last logged value, smallest and largest over the
         run (the rows a single run logs, the located crossing included), shape
         ``(n_cases,)`` or ``(n_cases, size)``.
-    results : list of SimulationResult or None
+    results : list of Run or None
         With ``log=True``: each case's whole result, as ``simulate`` gives it.
     engine : str
         ``"compiled"`` (one call for every case) or the engine run case by case.
@@ -455,7 +455,7 @@ def _extreme(function, current, row):
     return function(current, row)
 
 
-def _logged_table(rules: Rules, result: SimulationResult) -> np.ndarray:
+def _logged_table(rules: Rules, result: Run) -> np.ndarray:
     """A result's logged signals as one table, the columns of ``rules.columns``."""
     parts = [np.asarray(result.signals[label], dtype=float).reshape(result.time.size, -1)
              for label in rules.columns]

@@ -36,7 +36,7 @@ from beltsync.sim.cache import (MODULES, cache_dir, generated_source, in_numba_c
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import failure_result, memory_size
 from beltsync.sim.numba_support import FastCall, heal_cache, set_cache_notice, type_key
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, finish, step_count
 
 __all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled", "fast_call",
@@ -176,7 +176,7 @@ class CompiledRunner:
 
     def run(self, method: str, step: float, stop_time: float, inputs: np.ndarray,
             params: tuple | None = None, x0: np.ndarray | None = None
-            ) -> SimulationResult:
+            ) -> Run:
         """Run the fixed-step loop; `params` replaces the blocks' parameter tuples
         (same structure), e.g. another seed, and `x0` the initial state (default: the
         model's)."""

@@ -26,7 +26,7 @@ sample hits, checks and budget):
   that changes their held states the solver restarts there;
 - the stop condition is a crossing function too: it ends the run where located.
 
-Every located crossing counts (``SimulationResult.events``, with its time and block).
+Every located crossing counts (``Run.events``, with its time and block).
 A model that keeps crossing faster and faster (a bouncing ball coming to rest: Zeno;
 a relay without hysteresis in a loop: chattering) is ended after :data:`ZENO_LIMIT`
 consecutive crossings each within :data:`ZENO_SPACING` of the one before, as
@@ -220,7 +220,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
 
     Returns
     -------
-    SimulationResult
+    Run
         With ``events``, ``event_times`` and ``event_blocks``.
     """
     crossing = CrossingLayout(layout)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SimulationResult", "write_atomic", "json_ready"]
+__all__ = ["Run", "write_atomic", "json_ready"]
 
 
 def json_ready(value):
@@ -31,9 +31,14 @@ def json_ready(value):
     return value
 
 
-@dataclass
-class SimulationResult:
-    """What a run computed, and why it ended.
+@dataclass(eq=False)
+class Run:
+    """What a run computed, and why it ended: what every engine returns.
+
+    The public :class:`beltsync.Result` (:meth:`beltsync.Model.simulate`) is a
+    :class:`Run` with the model that ran and what the upper layers add (metrics,
+    figures, the view); :class:`Run` itself is what the simulator, batches and studies
+    pass around.
 
     Attributes
     ----------
@@ -46,14 +51,15 @@ class SimulationResult:
     stop_reason : str
         ``"stop_time"``, ``"condition"`` (the diagram's stop condition held),
         ``"flag"`` (a ``fail_on`` flag was raised), ``"nonfinite"`` (a NaN or Inf in the
-        state or a signal) or ``"failed"`` (a variable-step solver, or an algebraic
-        loop's solve, gave up); see :data:`beltsync.sim.semantics.STOP_REASONS`.
+        state or a signal), ``"failed"`` (a variable-step solver, or an algebraic
+        loop's solve, gave up) or ``"chattering"`` (too many zero crossings too close
+        together: a Zeno model); see :data:`beltsync.sim.semantics.STOP_REASONS`.
     stop_time : float
         When the run ended (s).
     message : str
         One line: why, when, and for a failure which block and values.
-    solver, step, seed, path : 
-        Solver name, step (s), the diagram's seed (or None) and the engine
+    solver, step, seed, engine :
+        Solver name, step (s), the diagram's seed (or None) and the engine that ran
         (``"reference"``, ``"python"`` or ``"compiled"``).
     final_state : ndarray
         The state at `stop_time`.
@@ -74,14 +80,21 @@ class SimulationResult:
     solver: str
     step: float
     seed: int | None = None
-    path: str = ""
+    engine: str = ""
     final_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
     events: int = 0
     event_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     event_blocks: list = field(default_factory=list)
 
     def __getitem__(self, label: str) -> np.ndarray:
+        """The logged signal `label` as stored: shape ``(n_times,)`` for one element,
+        ``(n_times, size)`` for more."""
         return self.signals[label]
+
+    @property
+    def labels(self) -> list[str]:
+        """The logged signals' labels, in the diagram's order."""
+        return list(self.signals)
 
     def column_names(self) -> list[str]:
         """CSV column names: ``time`` then ``label`` or ``label[k]``."""
@@ -104,16 +117,24 @@ class SimulationResult:
         """JSON-ready facts of the run (not the time series)."""
         return {"stop_reason": self.stop_reason, "stop_time": self.stop_time,
                 "message": self.message, "solver": self.solver, "step": self.step,
-                "seed": self.seed, "path": self.path, "n_times": int(self.time.size),
+                "seed": self.seed, "path": self.engine, "n_times": int(self.time.size),
                 "events": int(self.events)}
 
-    def to_time_response(self):
-        """The logged signals as a python-control ``TimeResponseData``."""
-        import control as ct
+    def to_response(self, title: str | None = None):
+        """The logged signals as a python-control time response.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Outputs named ``label`` (one element) or ``label[k]``, in the order of
+            :attr:`labels`; ``outputs`` has shape (n_outputs, n_times). `title`
+            defaults to ``"SOLVER run"``.
+        """
+        import control as ct      # deferred: python-control is a heavy import
         table = self.table()
         return ct.TimeResponseData(self.time, table[:, 1:].T,
                                    output_labels=self.column_names()[1:],
-                                   title=f"{self.solver} run", issiso=False)
+                                   title=title or f"{self.solver} run", issiso=False)
 
     def to_csv(self, path: str | Path) -> Path:
         """Write ``time`` and every logged signal as CSV (written atomically)."""
@@ -132,7 +153,7 @@ class SimulationResult:
     def to_json(self, path: str | Path) -> Path:
         """Write the summary and every logged signal as standard JSON (a NaN or
         infinity, as in the last row of a run that ended on one, is written null)."""
-        data = dict(self.summary())
+        data = dict(Run.summary(self))   # the run's own facts (also for a Result)
         data["event_times"] = np.asarray(self.event_times, dtype=float).tolist()
         data["event_blocks"] = list(self.event_blocks)
         data["time"] = self.time.tolist()

@@ -20,7 +20,7 @@ from beltsync.sim import steploop
 from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
 from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure, failure_result
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, finish, step_count
 
 __all__ = ["simulate", "run_engine", "MAX_STEPS", "run_settings", "input_vector"]
@@ -30,7 +30,7 @@ MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value 
 
 def simulate(model, *, engine: str = "auto", inputs=None,
              solver: str | None = None, step: float | None = None,
-             stop_time: float | None = None, progress=None) -> SimulationResult:
+             stop_time: float | None = None, progress=None) -> Run:
     """Run `model` (a resolved diagram).
 
     Parameters
@@ -55,7 +55,7 @@ def simulate(model, *, engine: str = "auto", inputs=None,
 
     Returns
     -------
-    SimulationResult
+    Run
         Its ``stop_reason`` is one of :data:`beltsync.sim.semantics.STOP_REASONS`.
     """
     settings = model.solver
@@ -220,7 +220,7 @@ def input_vector(inputs, layout: Layout) -> np.ndarray:
 
 def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
                stop_time: float, inputs=None, *, rtol: float = 1e-3,
-               atol: float = 1e-6, functions=None) -> SimulationResult:
+               atol: float = 1e-6, functions=None) -> Run:
     """Run an uncompiled engine of :mod:`beltsync.sim.engines`: the fixed-step loop of
     :mod:`beltsync.sim.steploop` as Python, or a variable-step run
     (:mod:`beltsync.sim.variable`); `rtol` and `atol` are the variable-step solvers'

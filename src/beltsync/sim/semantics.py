@@ -44,7 +44,7 @@ end of a run (:func:`finish`: the stop reason, its one-line message, the crossin
 Variable-step solvers (:mod:`beltsync.sim.variable`) keep the same rules on the same
 grid of steps and use :meth:`Rules.verdict` for the checks of 2.
 
-Stop reasons (:attr:`SimulationResult.stop_reason`), one vocabulary for every engine
+Stop reasons (:attr:`Run.stop_reason`), one vocabulary for every engine
 and solver:
 
 ``stop_time``
@@ -77,7 +77,7 @@ import numpy as np
 from beltsync.numerics import dense_output
 from beltsync.sim import steploop
 from beltsync.sim.layout import Layout
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 
 __all__ = ["STOP_REASONS", "TROUBLE_REASONS", "EVENT_XTOL", "MAX_EVALUATIONS_PER_STEP",
            "MAX_SECONDS", "Rules", "step_count", "trouble_message", "locate_crossing",
@@ -301,7 +301,7 @@ def locate_crossing(rules: Rules, engine, tableau, t: float, x: np.ndarray, h: f
 
 
 def finish(rules: Rules, layout: Layout, engine, tableau, outcome, u_of, *, method: str,
-           step: float, stop_time: float) -> SimulationResult:
+           step: float, stop_time: float) -> Run:
     """The result of :func:`beltsync.sim.steploop.run`'s `outcome`: the stop reason,
     its message, and for a crossing inside the last step its located row.
 
@@ -353,14 +353,14 @@ def ending(rules: Rules, layout: Layout, engine, tableau, status: int, x, x_new,
 
 
 def make_result(rules: Rules, times, table, reason: str, t_end: float, message: str,
-                method: str, step: float, x, path: str) -> SimulationResult:
-    """A :class:`SimulationResult` from the logged `table` (shape ``(n_times,
+                method: str, step: float, x, engine: str) -> Run:
+    """A :class:`Run` from the logged `table` (shape ``(n_times,
     n_logged_columns)``, the columns of ``rules.columns``) at `times`."""
     table = np.asarray(table, dtype=float).reshape(len(times), rules.log_index.size)
     signals = {}
     for label, (columns, size) in rules.columns.items():
         values = table[:, columns]
         signals[label] = values[:, 0] if size == 1 else values
-    return SimulationResult(np.asarray(times, dtype=float), signals, reason, float(t_end),
-                            message, method, step, rules.seed, path,
+    return Run(np.asarray(times, dtype=float), signals, reason, float(t_end),
+                            message, method, step, rules.seed, engine,
                             np.asarray(x, dtype=float))

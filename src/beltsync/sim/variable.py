@@ -48,7 +48,7 @@ def run_variable(rules: Rules, layout, engine, method: str, step: float,
 
     Returns
     -------
-    SimulationResult
+    Run
     """
     if getattr(rules, "zero_crossing", True) and has_crossings(layout):
         return run_crossings(rules, layout, engine, method, step, stop_time, u_of, rtol,

@@ -160,7 +160,7 @@ class MetricSet:
 
     def from_result(self, result) -> dict:
         """Every metric column of one whole run (a
-        :class:`~beltsync.sim.results.SimulationResult`)."""
+        :class:`~beltsync.sim.results.Run`)."""
         final, low, high = {}, {}, {}
         for label, values in result.signals.items():
             values = np.asarray(values, dtype=float)

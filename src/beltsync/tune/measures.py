@@ -1,7 +1,7 @@
 """What a tuning study measures on one run: integrals of logged signals, step metrics
 against a reference, loop margins, engagement metrics, and the constraints' slack.
 
-Every function takes a :class:`beltsync.sim.results.SimulationResult` (and, for the
+Every function takes a :class:`beltsync.sim.results.Run` (and, for the
 loop metrics, the resolved model of the same case) and returns a float; ``inf`` (or
 ``-inf`` for a quantity that should be large) where the quantity is undefined: a step
 that never reaches 90 % has an infinite rise time, a loop without a gain crossover an

@@ -221,7 +221,7 @@ class Tuning:
 
     # -- evaluation ------------------------------------------------------------------
     def _runs(self, cases: list[dict]) -> list:
-        """One batched run of `cases` (overrides); a list of SimulationResult, or the
+        """One batched run of `cases` (overrides); a list of Run, or the
         message of a case that could not be loaded or run."""
         from beltsync.sim.batch import simulate_batch
         spec = self.spec

@@ -56,7 +56,7 @@ def result_html(raw, name: str, metrics: dict) -> str:
     of the first :data:`PLOTTED_SIGNALS` logged signals."""
     rows = [("stop reason", raw.stop_reason), ("solver", raw.solver),
             ("step (s)", raw.step), ("points", raw.time.size), ("seed", raw.seed),
-            ("engine", raw.path)]
+            ("engine", raw.engine)]
     flat = []
     for key, value in metrics.items():
         if isinstance(value, dict):

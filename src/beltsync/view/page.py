@@ -132,7 +132,7 @@ def view_data(model: Subsystem, raw, live: bool = False, version: int = 0) -> tu
     ----------
     model : beltsync.diagram.tree.Subsystem
         The diagram.
-    raw : beltsync.sim.results.SimulationResult
+    raw : beltsync.sim.results.Run
         Its run.
     live, version :
         As :func:`view_page`.
@@ -193,7 +193,7 @@ def view_page(model: Subsystem, raw, metrics: dict, live: bool = False,
     ----------
     model : beltsync.diagram.tree.Subsystem
         The diagram.
-    raw : beltsync.sim.results.SimulationResult
+    raw : beltsync.sim.results.Run
         Its run.
     metrics : dict
         :func:`beltsync.analysis.summary.run_metrics` of the run (JSON-ready).

@@ -92,7 +92,7 @@ def side_panel(model: Subsystem, raw, metrics: dict, check_messages=()) -> str:
     ----------
     model : beltsync.diagram.tree.Subsystem
         The diagram.
-    raw : beltsync.sim.results.SimulationResult
+    raw : beltsync.sim.results.Run
         Its run.
     metrics : dict
         :func:`beltsync.analysis.summary.run_metrics` of the run.
@@ -106,7 +106,7 @@ def side_panel(model: Subsystem, raw, metrics: dict, check_messages=()) -> str:
              f'{escape(raw.message)}</p><table>',
              _rows([("stop reason", raw.stop_reason), ("stop time (s)", raw.stop_time),
                     ("solver", raw.solver), ("step (s)", raw.step),
-                    ("points", raw.time.size), ("seed", raw.seed), ("engine", raw.path)]
+                    ("points", raw.time.size), ("seed", raw.seed), ("engine", raw.engine)]
                    + ([("rtol", solver.rtol), ("atol", solver.atol)]
                       if solver is not None and raw.solver not in
                       ("ode1", "ode2", "ode3", "ode4", "ode5") else [])),
