@@ -455,3 +455,22 @@ def test_a_shim_is_found(tmp_path):
     imported, own, listed = _module_level(shim)
     assert imported == {"get_solver": "beltsync.numerics.registry"} and not own
     assert listed == ["get_solver"]
+
+
+# -- one of each ---------------------------------------------------------------------
+def classes_named(name: str) -> list[str]:
+    """``module:line`` of every class `name` defined in the package."""
+    return [f"{module}:{node.lineno}" for module, path in all_modules().items()
+            for node in ast.walk(ast.parse(path.read_text(), filename=str(path)))
+            if isinstance(node, ast.ClassDef) and node.name == name]
+
+
+@pytest.mark.parametrize("name, where", [("Model", "beltsync.api.model"),
+                                         ("Result", "beltsync.api.result")])
+def test_one_model_and_one_result(name, where):
+    """A newcomer meets one Model (:class:`beltsync.Model`, which holds the resolved
+    tree, a :class:`beltsync.diagram.tree.Subsystem`) and one Result
+    (:class:`beltsync.Result`, a :class:`beltsync.sim.results.Run` with its model);
+    docs/develop.md, "One model, one result"."""
+    found = classes_named(name)
+    assert len(found) == 1 and found[0].startswith(where + ":"), found

@@ -17,7 +17,7 @@ import importlib
 
 #: Public name -> the module of ``beltsync.api`` that defines it.
 _NAMES = {
-    "load": "model", "Model": "model", "ENGINES": "model",
+    "load": "loading", "Model": "model", "ENGINES": "model",
     "Result": "result", "StepAnalysis": "step",
     "BodeAnalysis": "bode", "frequency_grid": "bode",
     "Diagram": "builder",

@@ -13,7 +13,8 @@ import os
 from beltsync.errors import DiagramError
 
 __all__ = ["mapping", "folders", "choice", "number", "whole", "optional_text", "flag",
-           "vector", "mappings", "seeds", "drawing_options", "frequencies"]
+           "vector", "mappings", "seeds", "drawing_options", "frequencies",
+           "override_text"]
 
 
 def _kind(value) -> str:
@@ -180,3 +181,13 @@ def frequencies(omega):
         raise DiagramError(f"omega: expected positive finite frequencies (rad/s) in a "
                            f"list, got shape {array.shape}", field="omega")
     return array
+
+
+def override_text(value) -> str:
+    """An override as the text ``--set`` would give: strings are expressions, numbers
+    and lists are written as YAML/Python literals."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value.tolist() if hasattr(value, "tolist") else value)

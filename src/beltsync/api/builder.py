@@ -182,5 +182,5 @@ class Diagram:
     def load(self, set: dict | None = None, library=None, allow_python: bool = False):
         """The diagram resolved and checked: ``beltsync.load(self.to_dict(), ...)`` (no
         file is written; a mistake is reported as ``<dict>: FIELD: ...``)."""
-        from beltsync.api.model import load
+        from beltsync.api.loading import load
         return load(self.to_dict(), set=set, library=library, allow_python=allow_python)

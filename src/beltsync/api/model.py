@@ -1,8 +1,10 @@
-"""``beltsync.load`` and :class:`Model`: a diagram ready to simulate, linearize or draw.
+""":class:`Model`: a diagram ready to simulate, linearize or draw.
 
-A :class:`Model` wraps the resolved tree of :func:`beltsync.diagram.resolve.load_model`
-and remembers how it was loaded, so that a run with another ``seed`` reloads it with that
-override (the seed is a diagram parameter that blocks' values may depend on).
+A :class:`Model` (made by :func:`beltsync.load`, :mod:`beltsync.api.loading`) holds the
+resolved tree of :func:`beltsync.diagram.resolve.load_model`, a
+:class:`~beltsync.diagram.tree.Subsystem` with its flat graph, and remembers how it was
+loaded, so that a run with another ``seed`` reloads it with that override (the seed is
+a diagram parameter that blocks' values may depend on).
 """
 
 from __future__ import annotations
@@ -13,85 +15,14 @@ from pathlib import Path
 
 from beltsync.api import arguments
 from beltsync.api.errors import user_errors
-from beltsync.diagram.yamlio import from_plain, load_yaml
 from beltsync.errors import DiagramError
-from beltsync.resources import find_diagram, user_library
 
-__all__ = ["load", "Model", "ENGINES"]
+__all__ = ["Model", "ENGINES"]
 
 #: Engines of :meth:`Model.simulate`. ``auto``: the compiled fast path if the structure
 #: is compiled already, else whichever of compiling and the python engine gives this
 #: run's result sooner (``beltsync.sim.auto``).
 ENGINES = ("auto", "compiled", "python", "reference")
-
-
-def _override_text(value) -> str:
-    """An override as the text ``--set`` would give: strings are expressions, numbers
-    and lists are written as YAML/Python literals."""
-    if isinstance(value, str):
-        return value
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return repr(value.tolist() if hasattr(value, "tolist") else value)
-
-
-@user_errors
-def load(source, set: dict | None = None, library=None, allow_paths=None,
-         allow_python: bool = False) -> "Model":
-    """Read, resolve and check a diagram.
-
-    Parameters
-    ----------
-    source : str, path or dict
-        A diagram file; the name of a packaged diagram (``"engagement"``,
-        ``"joint_speed_loop"``, ``"dc_motor"``); YAML text (a string with a newline,
-        as :meth:`beltsync.Diagram.to_yaml` gives); or a dict with the structure of the
-        YAML file.
-    set : dict, optional
-        Overrides, as ``beltsync --set``: ``{"v_belt": 1.0, "controller.feedforward":
-        False}``. Strings are expressions evaluated in the diagram's parameter scope.
-    library : list of path, optional
-        More folders of composite blocks, searched after the diagram's own folder and
-        before ``BELTSYNC_LIBRARY`` and the packaged ``blocks/``.
-    allow_paths : list of path, optional
-        Folders the diagram's data files (``from_data``'s ``file``) may be in besides
-        the diagram's own folder (the working folder for text or a dict), as
-        ``--allow-path``; a name leading anywhere else is refused
-        (:mod:`beltsync.diagram.datafiles`).
-    allow_python : bool
-        Let the diagram name Python functions to import (``module:function`` in a
-        ``python_function`` block); refused otherwise (loading never runs code by
-        itself). Callables passed from Python (``Diagram.add(..., output=f)``) need
-        no permission.
-
-    Returns
-    -------
-    Model
-
-    Raises
-    ------
-    beltsync.DiagramError
-        With the one-line message ``FILE:LINE: FIELD: what is wrong``. A diagram given
-        as text or dict is named ``<string>`` or ``<dict>``.
-    TypeError
-        An argument of the wrong type (`set` not a dict, `library` or `allow_paths`
-        not a list of folders), naming it.
-    """
-    from beltsync.diagram.datafiles import allowed_folders
-    overrides = {k: _override_text(v) for k, v in arguments.mapping(set, "set").items()}
-    folders = [str(p) for p in user_library(arguments.folders(library, "library"))]
-    allowed = allowed_folders(arguments.folders(allow_paths, "allow_paths"))
-    if isinstance(source, dict):
-        return Model._from_data(from_plain(source, "<dict>"), "<dict>", overrides,
-                                folders, allowed, allow_python)
-    if isinstance(source, str) and "\n" in source:
-        return Model._from_data(load_yaml(text=source), "<string>", overrides, folders,
-                                allowed, allow_python)
-    if not isinstance(source, (str, os.PathLike)):
-        raise TypeError(f"source must be a file, a packaged diagram's name, YAML text or "
-                        f"a dict, got {type(source).__name__}")
-    path = find_diagram(source)
-    return Model._from_file(path, overrides, folders, allowed, allow_python)
 
 
 class Model:
@@ -119,35 +50,6 @@ class Model:
         self.resolved = resolved
         self._reload = reload
         self._shown_file = shown_file
-
-    # -- construction -----------------------------------------------------------------
-    @classmethod
-    def _from_file(cls, path, overrides: dict, library: list, allowed: tuple = (),
-                   allow_python: bool = False) -> "Model":
-        from beltsync.diagram.resolve import load_model
-
-        def reload(extra: dict):
-            return load_model(path, {**overrides, **extra}, library, allow_paths=allowed,
-                              allow_python=allow_python)
-        reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
-        return cls(reload({}), reload)
-
-    @classmethod
-    def _from_data(cls, data, shown: str, overrides: dict, library: list,
-                   allowed: tuple = (), allow_python: bool = False) -> "Model":
-        """Load a diagram read into memory (`data`, from YAML text or a dict; no file is
-        written); messages name `shown`, and composites and data files are found
-        relative to the working folder (at the time of loading)."""
-        from beltsync.diagram.resolve import load_model_data
-        here = os.getcwd()
-        folders = [*library, here]
-
-        def reload(extra: dict):
-            return load_model_data(data, shown, {**overrides, **extra}, folders,
-                                   folder=here, allow_paths=allowed,
-                                   allow_python=allow_python)
-        reload.batch_overrides = dict(overrides)    # simulate_batch derives cases from it
-        return cls(reload({}), reload, shown)
 
     # -- what it is ---------------------------------------------------------------------
     @property
@@ -273,7 +175,7 @@ class Model:
             raise DiagramError(f"seeds has {len(seeds)} cases and set {len(cases)}: give "
                                "one of each per case", field="set")
         overrides = None if cases is None else [
-            {k: _override_text(v) for k, v in case.items()} for case in cases]
+            {k: arguments.override_text(v) for k, v in case.items()} for case in cases]
         return simulate_batch(self.resolved, seeds=seeds, overrides=overrides,
                               engine=engine, inputs=inputs, solver=solver, step=step,
                               stop_time=stop_time, log=log, loader=self._reload,

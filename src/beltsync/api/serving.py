@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from beltsync.api.errors import user_errors
-from beltsync.api.model import load
+from beltsync.api.loading import load
 from beltsync.api.view import view_of
 from beltsync.errors import BeltsyncError, DiagramError
 
