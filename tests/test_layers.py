@@ -346,18 +346,11 @@ def _module_level(path: Path):
 #: module (issue 23: to go, callers importing from the defining module). The test fails
 #: when an entry is no longer true, so that the list only shrinks.
 KNOWN_RE_EXPORTS = {
-    "beltsync.analysis.linear": {"AnalysisError"},
-    "beltsync.analysis.linearize": {"AnalysisError", "input_labels", "tracking_output"},
     "beltsync.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
-    "beltsync.diagram.build": {"signal_spec"},
-    "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
     # base is where a block type is written: Signal, Parameter and the registration
     # call (beltsync.primitives.registry) at hand in one import
     "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels", "register",
                                  "block_types", "get_type"},
-    "beltsync.sim.compiled": {"cache_dir", "is_compiled"},
-    "beltsync.sim.engines": {"ARITHMETIC_ERRORS"},
-    "beltsync.sim.variable": {"largest_state"},
 }
 
 

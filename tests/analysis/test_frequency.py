@@ -12,7 +12,7 @@ import pytest
 
 from beltsync.analysis.frequency import (frequency_analysis, loop_analysis,
                                          loop_system, parse_break_point)
-from beltsync.analysis.linear import AnalysisError
+from beltsync.analysis.overlay import AnalysisError
 from beltsync.cli import main
 from beltsync.diagram.resolve import load_model
 

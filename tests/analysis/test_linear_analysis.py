@@ -23,7 +23,8 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from beltsync.analysis.linear import json_summary, step_analysis
-from beltsync.analysis.linearize import drop_unread_states, initial_state, tracking_output
+from beltsync.analysis.linearize import drop_unread_states, initial_state
+from beltsync.analysis.overlay import tracking_output
 from beltsync.cli import main
 from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError

@@ -25,8 +25,8 @@ import pytest
 
 import beltsync
 from beltsync.analysis.frequency import loop_system
-from beltsync.analysis.linearize import (LINEARIZATION_TOLERANCE, AnalysisError,
-                                        linearize_model)
+from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE, linearize_model
+from beltsync.analysis.overlay import AnalysisError
 from beltsync.diagram.resolve import load_model
 from cli_run import run_cli
 

@@ -40,11 +40,11 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
+from beltsync.analysis.linearize import linearize_model, operating_point
+from beltsync.analysis.overlay import AnalysisError
 from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
-from beltsync.diagram.tree import signal_spec
-from beltsync.diagram.tree import SignalPath, Subsystem
+from beltsync.diagram.tree import SignalPath, Subsystem, signal_spec
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
            "loop_analysis", "json_summary", "summary_text", "bode_figure",

@@ -33,14 +33,12 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.linearize import (
-    AnalysisError,
     analysis_system,
     channel_system,
     linearize_model,
     operating_point,
-    tracking_output,
 )
-from beltsync.analysis.overlay import step_runs
+from beltsync.analysis.overlay import AnalysisError, step_runs, tracking_output
 from beltsync.analysis.response import (
     ZERO_DC_REASON,
     channel_bandwidths,
@@ -50,7 +48,7 @@ from beltsync.analysis.response import (
 )
 from beltsync.diagram.tree import Subsystem
 
-__all__ = ["AnalysisError", "DEFAULT_SMALL_STEP", "analysis_settings", "nonlinear_steps",
+__all__ = ["DEFAULT_SMALL_STEP", "analysis_settings", "nonlinear_steps",
            "step_analysis", "json_summary", "summary_text"]
 
 #: Size of the step (in the input's unit, rad/s for the joint-speed loop) given to the

@@ -30,16 +30,14 @@ import warnings
 import control as ct
 import numpy as np
 
-from beltsync.analysis.overlay import AnalysisError, input_labels, tracking_output
+from beltsync.analysis.overlay import AnalysisError, input_labels
 from beltsync.diagram.build import build_system
-from beltsync.diagram.tree import signal_spec
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import MIN_TOLERANCE
-from beltsync.diagram.tree import Subsystem
+from beltsync.diagram.tree import Subsystem, signal_spec
 from beltsync.primitives.base import signal_labels
 
-__all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
-           "operating_point", "linearize_model", "drop_unread_states", "channel_system",
+__all__ = ["initial_state", "operating_point", "linearize_model", "drop_unread_states", "channel_system",
            "analysis_system", "LINEARIZATION_TOLERANCE"]
 
 #: The tolerance of the algebraic loops' solves during a linearization (the smallest a

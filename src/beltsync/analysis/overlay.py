@@ -18,8 +18,7 @@ import sys
 
 import numpy as np
 
-from beltsync.diagram.tree import signal_spec
-from beltsync.diagram.tree import Subsystem
+from beltsync.diagram.tree import Subsystem, signal_spec
 from beltsync.errors import BeltsyncError
 
 __all__ = ["AnalysisError", "input_labels", "tracking_output", "step_runs", "StepRuns"]

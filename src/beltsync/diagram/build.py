@@ -24,7 +24,7 @@ from beltsync.diagram.flatten import FlatModel, flatten
 from beltsync.diagram.tree import Subsystem, signal_spec
 from beltsync.primitives.base import signal_labels
 
-__all__ = ["build_system", "build_flat_system", "signal_spec", "build_interconnection"]
+__all__ = ["build_system", "build_flat_system", "build_interconnection"]
 
 
 def build_system(model: Subsystem, name: str | None = None) -> ct.InterconnectedSystem:

@@ -32,16 +32,14 @@ import numpy as np
 
 from beltsync.numerics import get_solver
 from beltsync.sim.cache import (MODULES, cache_dir, generated_source, in_numba_cache,
-                                is_compiled, ready_cache_dir, source_digest)
+                                ready_cache_dir, source_digest)
 from beltsync.sim.layout import Layout
 from beltsync.sim.loops import failure_result, memory_size
 from beltsync.sim.numba_support import FastCall, heal_cache, set_cache_notice, type_key
 from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, finish, step_count
 
-__all__ = ["compiled_engine", "CompiledRunner", "cache_dir", "is_compiled", "fast_call",
-           "fast_path_refusal"]
-# (cache_dir and is_compiled live in beltsync.sim.cache, which needs no numba)
+__all__ = ["compiled_engine", "CompiledRunner", "fast_call", "fast_path_refusal"]
 
 _FAILED: set = set()
 

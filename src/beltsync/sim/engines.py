@@ -44,7 +44,7 @@ from beltsync.sim.loops import arithmetic_failure as _arithmetic
 from beltsync.sim.loops import call_block as _call
 from beltsync.sim.semantics import take_hits
 
-__all__ = ["PythonEngine", "ARITHMETIC_ERRORS", "quiet"]
+__all__ = ["PythonEngine", "quiet"]
 
 def _as_slice(index: np.ndarray):
     """`index` (a leaf's gather of its inputs from the signals) as a slice where it is

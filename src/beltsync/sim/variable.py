@@ -32,7 +32,7 @@ from beltsync.sim.crossings import (GiveUp, budgeted_derivative, has_crossings,
 from beltsync.sim.engines import quiet
 from beltsync.sim.semantics import Rules, make_result, step_count
 
-__all__ = ["run_variable", "largest_state", "SEGMENT_STEPS"]
+__all__ = ["run_variable", "SEGMENT_STEPS"]
 
 #: Steps per scipy call when no block has held states (a solver that gives up ends
 #: its segment: the rows logged so far in that segment are lost with it).

@@ -32,8 +32,7 @@ from dataclasses import dataclass, field
 from beltsync.diagram.drawing.routing import EPS, TRACK_PITCH, route
 
 __all__ = ["Item", "Edge", "LevelLayout", "layout_level", "prepare_level", "arrange_level",
-           "place_level",
-           "TRACK_PITCH"]
+           "place_level"]
 
 _BOX_GAP = 16.0             # vertical gap between two blocks of a column (pt)
 _DUMMY_GAP = 11.0           # vertical gap next to a wire passing a column (pt)
