@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.errors import BeltsyncError
+from beltsync.sim.results import write_atomic
 
 __all__ = ["summary_of", "write_files", "out_folder"]
 
@@ -25,6 +26,7 @@ def out_folder(text, what: str = "--out") -> Path:
 
 def summary_of(name: str, response: dict | None, loop: dict | None) -> dict:
     """What ``--json`` prints (less ``files``): the reports without their arrays."""
+    # deferred: it imports matplotlib, python-control, scipy (heavy)
     from beltsync.analysis import frequency
     summary = {"diagram": name}
     if response is not None:
@@ -37,8 +39,8 @@ def summary_of(name: str, response: dict | None, loop: dict | None) -> dict:
 def write_files(name: str, response: dict | None, loop: dict | None, out: Path) -> list:
     """Write the figures, ``NAME_bode.json`` and ``NAME_bode.npz`` into folder `out`
     (which exists); returns their paths."""
+    # deferred: it imports matplotlib, python-control, scipy (heavy)
     from beltsync.analysis import frequency
-    from beltsync.sim.results import write_atomic
     summary = summary_of(name, response, loop)
     files, arrays = [], {}
     if response is not None:

@@ -40,11 +40,14 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from beltsync.analysis.linearize import linearize_model, operating_point
+from beltsync.analysis.figures import save
+from beltsync.analysis.linearize import (LINEARIZATION_TOLERANCE, evaluable,
+                                         linearize_model, operating_point)
 from beltsync.analysis.overlay import AnalysisError
 from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.tree import SignalPath, Subsystem, signal_spec
+from beltsync.sim.loop_systems import LoopSolveFailed, flat_loop_system
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
            "loop_analysis", "json_summary", "summary_text", "bode_figure",
@@ -190,8 +193,6 @@ def _closed(model: Subsystem, flat, signal: SignalPath):
     if not flat.loops:
         return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)},
                                  flat=flat)
-    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
-    from beltsync.sim.loop_systems import flat_loop_system
     leaf = flat.index(signal.leaf)
     port = flat.leaves[leaf].block.output_slice(signal.port)
     return flat_loop_system(flat, model.name, outputs=[(leaf, m) for m in
@@ -203,8 +204,6 @@ def _broken_with_loops(model: Subsystem, flat, leaf: int, element: int):
     """:func:`_broken` for a diagram with marked algebraic loops: the cut inputs read
     the new input ``loop_in`` (inside a loop's cluster too; a loop the break cuts is
     then solved in one Newton step, its residual no longer depending on the guess)."""
-    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
-    from beltsync.sim.loop_systems import flat_loop_system
     sources, cut = [], []
     for i, item in enumerate(flat.leaves):
         labels = item.block.labels("inputs")
@@ -292,8 +291,6 @@ def loop_system(model: Subsystem, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
-    from beltsync.analysis.linearize import evaluable
-    from beltsync.sim.loop_systems import LoopSolveFailed
     with evaluable(model):            # python-control's evaluation failing: one line
         try:
             return _loop_system(model, break_at)
@@ -437,7 +434,6 @@ def bode_figure(report: dict, path: str | Path, title: str | None = None) -> Pat
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from beltsync.analysis.figures import save
     series = report["series"]
     omega, db, phase = series["omega"], series["magnitude_db"], series["phase_deg"]
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.0))

@@ -26,6 +26,7 @@ from beltsync.diagram.loops import MAX_LOOP_ITERATIONS, MIN_TOLERANCE
 from beltsync.diagram.spec import (BLOCK_KEYS, CONDITION_KEYS, DIAGRAM_KEYS, LOCAL_REFERENCE_PATTERN,
                                    LOOP_KEYS, NAME_PATTERN, REFERENCE_PATTERN, RESERVED,
                                    SOLVER_KEYS, STOP_KEYS)
+from beltsync.primitives.base import block_types
 
 __all__ = ["json_schema", "KINDS", "block_type_entries"]
 
@@ -68,7 +69,6 @@ def block_type_entries() -> list:
     of installed block libraries, so the shipped files do not depend on what is
     installed): a block whose ``type`` is the type's name takes only its parameters
     (and ``type``, ``description``), each described by its unit, domain and text."""
-    from beltsync.primitives.base import block_types
     entries = []
     for name, kind in block_types().items():
         if not kind.__module__.startswith("beltsync."):

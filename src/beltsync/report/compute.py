@@ -16,7 +16,9 @@ from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
+from beltsync.analysis.summary import run_metrics
 from beltsync.report.study import Study
+from beltsync.sim.run import simulate
 
 __all__ = ["RunOutcome", "StepOutcome", "LoopOutcome", "Outcome", "compute", "versions"]
 
@@ -117,8 +119,6 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
     -------
     Outcome
     """
-    from beltsync.analysis.summary import run_metrics
-    from beltsync.sim.run import simulate
     start = time.perf_counter()
     outcome = Outcome(study, Path(scratch), datetime.now(timezone.utc), versions=versions())
     need_runs = any(study.includes(s) for s in ("parameters", "signals", "metrics"))
@@ -133,7 +133,9 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
             outcome.runs.append(RunOutcome(entry, result, run_metrics(result),
                                            time.perf_counter() - t0))
     if study.includes("step"):
+        # deferred: it imports matplotlib, python-control, scipy (heavy)
         from beltsync.analysis.linear import step_analysis
+        # deferred: it imports matplotlib (heavy)
         from beltsync.analysis.step_figures import step_figures
         for k, entry in enumerate(study.steps):
             _say(progress, f"linear analysis {k + 1}/{len(study.steps)}: {entry.name}")
@@ -144,6 +146,7 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
             folder = outcome.scratch / f"step{k}"
             outcome.steps.append(StepOutcome(entry, analysis, step_figures(analysis, folder)))
     if study.includes("bode"):
+        # deferred: it imports matplotlib, python-control, scipy (heavy)
         from beltsync.analysis.frequency import bode_figure, loop_analysis
         for k, entry in enumerate(e for e in study.steps if e.break_at):
             _say(progress, f"loop {k + 1}: {entry.name} broken at {entry.break_at}")

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from beltsync.analysis.figures import save  # noqa: E402
+from beltsync.diagram.draw import draw_model  # noqa: E402
 from beltsync.figtext import literal  # noqa: E402
 
 __all__ = ["diagram_figure", "signal_figure", "signal_unit", "DIAGRAM_DPI"]
@@ -31,7 +32,6 @@ def diagram_figure(model, path: Path, expand: bool = False, bands: int | None = 
     its frame; its own inputs and outputs as ports on the frame; in `bands` bands, or
     as :func:`beltsync.diagram.draw.draw_model` decides) to the PNG file `path` at
     :data:`DIAGRAM_DPI`; returns it."""
-    from beltsync.diagram.draw import draw_model
     draw_model(model, Path(path), dpi=DIAGRAM_DPI, expand=expand, bands=bands)
     return Path(path)
 

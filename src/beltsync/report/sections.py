@@ -14,7 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.drawing.fitting import choose_bands
+from beltsync.diagram.resolve import load_model
 from beltsync.report.plots import diagram_figure, signal_figure, signal_unit
+from beltsync.report.study import parameter_value
 
 __all__ = ["number", "value_text", "relative", "front", "diagrams", "composites",
            "parameters", "signals", "metrics", "step", "diagram_models",
@@ -111,7 +114,6 @@ def _overrides_text(overrides: dict) -> str:
 def diagram_models(outcome) -> list:
     """``(model, is_paper)`` of every distinct diagram the study runs (the paper's
     engagement diagram first), with the first run's overrides."""
-    from beltsync.diagram.resolve import load_model
     study = outcome.study
     out, seen = [], set()
     if study.paper is not None:
@@ -156,7 +158,6 @@ def diagrams(doc, outcome) -> None:
 def _expanded(doc, outcome, model, k: int) -> None:
     """`model` with its composites drawn inside, on a landscape page: in bands where
     that prints it larger there (beltsync draw --page with the page's figure area)."""
-    from beltsync.diagram.drawing.fitting import choose_bands
     area = doc.figure_area("landscape", _EXPANDED_HEIGHT)
     bands = choose_bands(model, True, page=area).get("", 1)
     path = diagram_figure(model, outcome.scratch / f"diagram{k}-expanded.png", expand=True,
@@ -210,7 +211,6 @@ def _composite_nodes(model, prefix=()):
 # -- runs -----------------------------------------------------------------------------
 def parameters(doc, outcome) -> None:
     """The diagram parameters of every run side by side; overridden values in bold."""
-    from beltsync.report.study import parameter_value
     doc.heading("Parameters", 1)
     runs = outcome.runs
     by_diagram: dict = {}

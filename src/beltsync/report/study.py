@@ -47,9 +47,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from beltsync.diagram.limits import MAX_TEXT_LENGTH
+from beltsync.diagram.resolve import load_model
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.resources import find_study
 
 __all__ = ["SECTIONS", "STUDY_KEYS", "ENTRY_KEYS", "PAPER_KEYS", "CHOICE_KEYS",
            "ENGINES", "Entry", "Choice", "PaperSpec", "Study", "load_study",
@@ -154,7 +156,6 @@ class Study:
 
 def default_study() -> Path:
     """``studies/paper.yaml``: the paper's study."""
-    from beltsync.resources import find_study
     return find_study("paper")
 
 
@@ -192,7 +193,6 @@ def _load_entry_model(path: Path, overrides: dict, set_lines: LineDict | None, f
                       line, where: str):
     """The diagram with its overrides; an override the diagram refuses is reported at
     its line in the study file."""
-    from beltsync.diagram.resolve import load_model
     try:
         return load_model(path, overrides)
     except BeltsyncError as error:
@@ -265,6 +265,7 @@ def _entries(data: LineDict, kind: str, base: Path, file: str) -> tuple:
 
 def _break_point(item: LineDict, model, file: str, where: str) -> str | None:
     """A step entry's ``break:``, checked against its diagram (a one-element signal)."""
+    # deferred: it imports matplotlib, python-control, scipy (heavy)
     from beltsync.analysis.frequency import parse_break_point
     raw = item.get("break")
     if raw is None:
@@ -344,7 +345,6 @@ def parameter_value(model, dotted: str):
 
 
 def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
-    from beltsync.diagram.resolve import load_model
     items = data.get("choices")
     if items is None:
         return ()
@@ -396,7 +396,6 @@ def load_study(path: str | Path | None = None) -> Study:
         Naming the file, line and field of the first problem (or the diagram's own
         error, with its file and line, for a diagram that does not load).
     """
-    from beltsync.resources import find_study
     path = find_study(path)
     file = str(path)
     data = load_yaml(path)

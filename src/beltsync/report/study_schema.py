@@ -9,6 +9,7 @@ a parameter that does not exist) is for the loader.
 from __future__ import annotations
 
 from beltsync.report import study
+from beltsync.sweep.schema import sweep_schema
 
 __all__ = ["study_schema"]
 
@@ -41,7 +42,6 @@ def study_schema() -> dict:
     choice_properties = {"choice": _TEXT, "why": _TEXT, "param": _TEXT, "value": _TEXT,
                          "unit": _TEXT, "diagram": {"type": "string", "minLength": 1}}
     from beltsync.capture.laws import LAWS
-    from beltsync.sweep.schema import sweep_schema
     properties = {
         "study": {"type": "string", "pattern": study.NAME_PATTERN,
                   "description": "the study's name (the report's file name)"},

@@ -9,8 +9,11 @@ import tempfile
 from pathlib import Path
 
 from beltsync.diagram.limits import MAX_FILE_BYTES
+from beltsync.report.compute import versions
 from beltsync.report.document import Document
 from beltsync.report.sections import relative
+from beltsync.tune import load_tuning, tune
+from beltsync.tune.output import write_outputs
 
 __all__ = ["is_tuning_study", "tune_report"]
 
@@ -41,9 +44,6 @@ def tune_report(path, output=None, progress: bool = True) -> tuple[Path, int]:
     ``reports/<name>.pdf``); returns the PDF and its number of pages."""
     from datetime import datetime, timezone
 
-    from beltsync.report.compute import versions
-    from beltsync.tune import load_tuning, tune
-    from beltsync.tune.output import write_outputs
     spec = load_tuning(path)
     output = Path(output) if output is not None else Path("reports") / f"{spec.name}.pdf"
     started = datetime.now(timezone.utc)

@@ -28,6 +28,8 @@ scales both sides alike.
 from __future__ import annotations
 
 import time
+from beltsync.sim.cache import generated_source, is_compiled, source_digest
+from beltsync.sim.semantics import step_count
 
 __all__ = ["choose", "compile_estimate", "PROBE_STEPS", "OverBudget", "budgeted"]
 
@@ -71,7 +73,6 @@ def choose(model, layout, method: str, step: float, stop_time: float, probe) -> 
     module docstring); `probe(n)` runs the first `n` steps on the python engine.
     ``budget`` is None for a run expected to finish within the compile's estimate, or
     the seconds after which to give up on the python engine."""
-    from beltsync.sim.cache import source_digest, generated_source, is_compiled
     if is_compiled(model, layout, method):
         return "compiled", None
     digest = source_digest(generated_source(model, layout, method))
@@ -84,7 +85,6 @@ def choose(model, layout, method: str, step: float, stop_time: float, probe) -> 
 
 
 def _choose(model, layout, step, stop_time, probe) -> tuple:
-    from beltsync.sim.semantics import step_count
     n_last, _ = step_count(stop_time, step)
     compile_s = compile_estimate(len(layout.flat.leaves))
     if n_last <= 4 * PROBE_STEPS:

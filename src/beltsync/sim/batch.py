@@ -30,12 +30,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beltsync.diagram.resolve import resolve_spec
+from beltsync.diagram.scopes import raw_overrides
+from beltsync.diagram.spec import load_spec
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
-from beltsync.sim.batch_threads import token, typed_params
+from beltsync.sim.batch_threads import ChunkRuns, token, typed_params
+from beltsync.sim.compiled import fast_call
 from beltsync.sim.layout import make_layout
 from beltsync.sim.numba_support import type_key
 from beltsync.sim.results import Run
+from beltsync.sim.run import compiled_runner, input_vector, run_settings, simulate
 from beltsync.sim.semantics import Rules, ending, finish
 
 __all__ = ["simulate_batch", "BatchResult", "batch_cases"]
@@ -131,9 +136,6 @@ def _default_loader(model):
     errors), so the check would flatten every case twice. The loader's
     ``batch_overrides`` (none) are what it adds to a case's own: a batch derives the
     cases after the first from it (:mod:`beltsync.sim.rederive`)."""
-    from beltsync.diagram.resolve import resolve_spec
-    from beltsync.diagram.scopes import raw_overrides
-    from beltsync.diagram.spec import load_spec
     path = getattr(model.spec, "file", None)
     if not path or str(path).startswith("<"):
         raise SimulationError("this model was not loaded from a file: pass loader= "
@@ -208,7 +210,6 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     SimulationError
         For a case whose structure differs from the first's, or bad settings.
     """
-    from beltsync.sim.run import run_settings
     if models is not None:
         models = list(models)
         if not models:
@@ -228,7 +229,6 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
         models = models or [first] + [load(case) for case in cases[1:]]
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
-    from beltsync.sim.run import compiled_runner
     runner = compiled_runner(first, step, method, progress)
     if runner is None:
         models = models or [first] + [load(case) for case in cases[1:]]
@@ -239,13 +239,11 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     if base is not None and len(cases) > 1:
         from beltsync.sim.rederive import CaseDeriver
         deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
-    from beltsync.sim.run import input_vector
     u = input_vector(inputs, runner.layout)
     n = len(cases)
     n_threads = _threads(threads)
     chunk = max(1, min(_CHUNK, n // (4 * n_threads))) if n_threads > 1 else n
     collect = _Collector(runner, cases, prepared, u, method, step, stop_time, log)
-    from beltsync.sim.batch_threads import ChunkRuns
     with ChunkRuns(runner, step, stop_time, u, log, n_threads) as runs:
         given, taken = [], 0        # chunk starts given to the runs, and collected
         for i in range(1, n + 1):
@@ -372,7 +370,6 @@ class _Collector:
     as a single run is (:func:`ending`, or :func:`finish` with `log`)."""
 
     def __init__(self, runner, cases, prepared, u, method, step, stop_time, log):
-        from beltsync.sim.compiled import fast_call
         self.cases, self.prepared, self.log = cases, prepared, log
         self.method, self.step, self.stop_time = method, step, stop_time
         _, self.tableau = get_solver(method)
@@ -475,7 +472,6 @@ def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log,
                 keep_engine=False):
     """Each case through :func:`beltsync.sim.run.simulate` (what a batch does when the
     compiled engine cannot run it; with `keep_engine`, on the engine asked for)."""
-    from beltsync.sim.run import simulate
     if not keep_engine:
         engine = "python" if engine in ("compiled", "auto") else engine
     n = len(models)

@@ -18,6 +18,7 @@ import importlib
 import inspect
 
 import numpy as np
+from beltsync.sim.codegen import kernel_modules
 
 __all__ = ["heal_cache", "set_cache_notice", "kernel", "kernel_of", "kernel_function", "prepare", "register_helpers", "unowned", "local_vector",
            "FastCall", "type_key"]
@@ -50,7 +51,6 @@ def prepare(kinds) -> None:
     functions from (:func:`beltsync.sim.codegen.kernel_modules`, the same modules the
     compiled cache's fingerprint covers), and the callables a type holds in its
     ``functions`` (python_function's), before its kernels are compiled."""
-    from beltsync.sim.codegen import kernel_modules
     for name in sorted(kernel_modules(kinds)):
         register_helpers(importlib.import_module(name))
     for kind in kinds:          # functions a type calls that are no module's helpers

@@ -43,8 +43,11 @@ import numpy as np
 
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import Raw, is_word_default, raw_overrides, split_overrides
+from beltsync.diagram.settings import number_field
+from beltsync.diagram.tree import Stop
 from beltsync.primitives.base import Block
 from beltsync.sim.numba_support import type_key
+from beltsync.sim.semantics import Rules
 
 __all__ = ["CaseDeriver", "DerivedCase", "NeedsResolution", "StructureChanged",
            "names_in", "rules_for"]
@@ -343,7 +346,6 @@ class CaseDeriver:
     def _stop(self, scope: dict) -> tuple[float, float]:
         """The stop condition's threshold and arming time in `scope`, as
         ``resolve_run_settings`` evaluates them."""
-        from beltsync.diagram.settings import number_field
         stop, file = self.model.spec.stop, self.model.file
         threshold = number_field(stop.threshold, scope, file, stop.lines.get(stop.direction),
                             f"stop.{stop.direction}")
@@ -362,8 +364,6 @@ def rules_for(base_rules, case: DerivedCase, model, layout):
         rules = copy.copy(base_rules)
         rules.seed = int(seed) if isinstance(seed, float) else seed
         return rules
-    from beltsync.diagram.tree import Stop
-    from beltsync.sim.semantics import Rules
     stop = model.stop
     return Rules(_RulesSource(Stop(stop.signal, case.threshold, stop.direction, case.after),
                               model.fail_on, {"seed": seed}), layout)

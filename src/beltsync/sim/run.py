@@ -16,7 +16,7 @@ import numpy as np
 
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
-from beltsync.sim import steploop
+from beltsync.sim import auto, python_code, steploop
 from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
 from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure, failure_result
@@ -97,7 +97,6 @@ def simulate(model, *, engine: str = "auto", inputs=None,
 def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
     """``engine="auto"``: the python engine's result if :func:`beltsync.sim.auto.choose`
     picks it and the run stays within its budget, else None (run compiled)."""
-    from beltsync.sim import auto
     if not is_fixed_step(method) or callable(inputs):
         return None
     key = ("compiled", step, method)
@@ -111,6 +110,7 @@ def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
                           rtol=settings.rtol, atol=settings.atol, functions=functions)
 
     if _calls_python(layout):
+        # deferred: it imports numba, scipy (heavy)
         from beltsync.sim.compiled import fast_path_refusal
         reason = fast_path_refusal(layout)
         if reason is not None:
@@ -164,6 +164,7 @@ def compiled_runner(model, step: float, method: str, progress=None):
     """The compiled runner of `model` for fixed steps of `step` s of `method`
     (:func:`beltsync.sim.compiled.compiled_engine`), made once per model, or None if
     the model cannot be compiled."""
+    # deferred: it imports numba, scipy (heavy)
     from beltsync.sim.compiled import compiled_engine
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
@@ -267,7 +268,6 @@ def _generated_run(rules: Rules, layout: Layout, engine, tableau, arguments: tup
     then made again on the block objects, which give NaN there, and ends the same).
 
     `arguments` are the step loop's ``(u, n_last, n_hold, step, stop_time)``."""
-    from beltsync.sim import python_code
     loop_functions, n_work = python_code.loop_functions(layout, tableau, rules.stop_port)
     if functions is not None:
         loop_functions = functions(loop_functions)

@@ -12,6 +12,12 @@ from __future__ import annotations
 
 import dataclasses
 from functools import lru_cache
+from beltsync.diagram.datafiles import FilePlaces
+from beltsync.diagram.flatten import flatten
+from beltsync.diagram.resolve import load_model, resolve_spec
+from beltsync.diagram.scopes import raw_overrides
+from beltsync.diagram.spec import BlockSpec, load_spec
+from beltsync.errors import DiagramError
 
 __all__ = ["Choice", "load_choice"]
 
@@ -40,8 +46,6 @@ class Choice:
 @lru_cache(maxsize=64)
 def _edited_spec(file: str, blocks: tuple):
     """The diagram structure of `file` with `blocks` changed (cached per process)."""
-    from beltsync.diagram.spec import BlockSpec, load_spec
-    from beltsync.errors import DiagramError
     spec = load_spec(file, kind="diagram")
     changed = dict(spec.blocks)
     for name, items in blocks:
@@ -78,10 +82,6 @@ def load_choice(choice: Choice, overrides: dict, check: bool = True,
 
     With ``check=False`` the algebraic-loop check is left to the run (which flattens the
     model again anyway)."""
-    from beltsync.diagram.datafiles import FilePlaces
-    from beltsync.diagram.flatten import flatten
-    from beltsync.diagram.resolve import load_model, resolve_spec
-    from beltsync.diagram.scopes import raw_overrides
     places = FilePlaces(allowed=tuple(allow_paths))
     if not choice.blocks:
         if check:

@@ -35,6 +35,7 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
+from beltsync.sim.layout import make_layout
 
 __all__ = ["Metric", "MetricSet", "SETS", "FUNCTIONS", "parse_metric", "resolve_metrics",
            "model_metrics",
@@ -271,7 +272,6 @@ def _check_unique(extremes: list, position: int) -> None:
 def model_metrics(items, model) -> MetricSet:
     """:func:`resolve_metrics` of `items` against the log of `model` (a resolved
     diagram); raises its ValueError."""
-    from beltsync.sim.layout import make_layout
     log = make_layout(model, model.solver.step).log
     logged = {label: size for label, (_, size) in log.items()}
     paths = {}

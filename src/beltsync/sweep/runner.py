@@ -23,7 +23,10 @@ from __future__ import annotations
 
 import warnings
 
+from beltsync.errors import SimulationError
+from beltsync.sim.run import simulate
 from beltsync.sweep.cases import Case
+from beltsync.sweep.metrics import model_metrics
 from beltsync.sweep.spec import SweepSpec
 
 __all__ = ["run_chunk", "run_case", "metric_columns", "metric_set"]
@@ -32,7 +35,6 @@ __all__ = ["run_chunk", "run_case", "metric_columns", "metric_set"]
 def metric_set(spec: SweepSpec, model):
     """The study's metrics resolved against `model`'s log
     (:func:`beltsync.sweep.metrics.model_metrics`; raises its ValueError)."""
-    from beltsync.sweep.metrics import model_metrics
     return model_metrics(spec.metrics, model)
 
 
@@ -82,7 +84,6 @@ def _error(row: dict, error: Exception) -> dict:
 
 def run_case(spec: SweepSpec, case: Case) -> dict:
     """The row of one run (see the module docstring), on its own."""
-    from beltsync.sim.run import simulate
     from beltsync.sweep.diagrams import load_choice
     row = _start(spec, case)
     try:
@@ -148,7 +149,6 @@ def _run_group(study: SweepSpec, name, cases: list) -> list:
     before it (derived or loaded already, so they will be again) are run as a batch of
     their own, and the cases after it as another. So each case that loads is derived
     at most twice, and a group whose cases all load is one batch."""
-    from beltsync.errors import SimulationError
     rows = [None] * len(cases)
     load = _loader(study.choice(name), study.allow_paths)
     segments = [list(range(len(cases)))]
@@ -192,6 +192,7 @@ def _batch_rows(study: SweepSpec, name, cases: list, overrides: list, load, rows
                 where: list) -> None:
     """Run `cases` (their `overrides`, models from `load`) as one batch and put their
     rows into ``rows[where[k]]``; the batch's errors pass through."""
+    # deferred: it imports numba, scipy (heavy)
     from beltsync.sim.batch import simulate_batch
     metrics = _metrics_of(study, name)
     with warnings.catch_warnings():
@@ -233,7 +234,7 @@ def _run_loaded(study: SweepSpec, name, cases: list) -> list:
     """The rows of `cases` of the diagram `name`, each case loaded on its own and the
     ones that load run as one batch given their models (what the derived batch falls
     back to)."""
-    from beltsync.errors import SimulationError
+    # deferred: it imports numba, scipy (heavy)
     from beltsync.sim.batch import simulate_batch
     from beltsync.sweep.diagrams import load_choice
     choice = study.choice(name)

@@ -4,6 +4,7 @@ reads."""
 
 from __future__ import annotations
 
+from beltsync.sweep.metrics import SETS
 from beltsync.sweep.spec import MAX_RUNS, RESERVED_COLUMNS, SEED_LIMIT
 from beltsync.sweep.values import MAX_VALUES
 
@@ -13,7 +14,6 @@ __all__ = ["sweep_schema"]
 def sweep_schema() -> dict:
     """The JSON Schema of a ``sweep:`` section (its shape: what needs the diagram, such
     as parameter paths and logged signals, is for :func:`load_sweep`)."""
-    from beltsync.sweep.metrics import SETS
     number = {"type": "number"}
     name = {"type": "string", "pattern": r"^\S+$"}
     value = {"type": ["number", "string"]}

@@ -52,9 +52,12 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.datafiles import allowed_folders
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.sweep.diagrams import Choice
+from beltsync.sweep.metrics import SETS, model_metrics, parse_metric
 from beltsync.sweep.values import choices as diagram_choices
 from beltsync.sweep.values import grid_values, is_integer, is_number
 
@@ -133,7 +136,6 @@ class SweepSpec:
     def diagrams(self) -> tuple:
         """The :class:`~beltsync.sweep.diagrams.Choice` of every diagram (one, unnamed,
         for a sweep of one file)."""
-        from beltsync.sweep.diagrams import Choice
         return self.choices or (Choice(None, self.diagram),)
 
     def choice(self, name):
@@ -311,7 +313,6 @@ def _seeds(section: LineDict, file: str, limit: int) -> tuple:
 def _metrics(section: LineDict, file: str) -> tuple:
     """``((column or None, text), ...)`` of ``metrics:``, their shape checked (what they
     name is checked against the diagrams by :func:`_check_metrics`)."""
-    from beltsync.sweep.metrics import SETS, parse_metric
     if "metrics" not in section:
         return ((None, "signals"),)
     items = section["metrics"]
@@ -385,7 +386,6 @@ def _check_parameters(spec: SweepSpec, section: LineDict, file: str) -> None:
 
 
 def _check_metrics(spec, model, choice, section, file) -> None:
-    from beltsync.sweep.metrics import model_metrics
     items = section.get("metrics")
 
     def fail(position, message):
@@ -493,7 +493,6 @@ def load_sweep(path: str | Path, check: bool = True, max_runs: int | None = None
     if runs > limit:
         _fail(_over(runs, limit), file, section.line_of("max_runs") or section.line,
               "sweep.max_runs" if "max_runs" in section else "sweep")
-    from beltsync.diagram.datafiles import allowed_folders
     spec = SweepSpec(name=study_name.strip(), file=file, diagram=diagram,
                      fixed={k: (float(v) if _is_number(v) else v) for k, v in fixed.items()},
                      grid=grid, random_count=count, random_seed=random_seed, ranges=ranges,

@@ -14,6 +14,7 @@ import numpy as np
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList
 from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.sweep.diagrams import Choice
 
 __all__ = ["grid_values", "choices", "MAX_VALUES"]
 
@@ -106,7 +107,6 @@ def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple
 
 def choices(section: LineDict, file: str, base: Path) -> tuple:
     """The diagrams: ``()`` and the one file, or the named choices and the first file."""
-    from beltsync.sweep.diagrams import Choice
     raw = section.get("diagram")
     line = section.line_of("diagram")
 

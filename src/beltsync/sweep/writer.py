@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from beltsync.errors import BeltsyncError
 
 __all__ = ["TableWriter", "PartStore", "schema", "write_atomic"]
 
@@ -148,7 +149,6 @@ class PartStore:
         import json
 
         import numpy as np
-        from beltsync.errors import BeltsyncError
         done = np.zeros(self.identity["runs"], dtype=bool)
         self.folder.mkdir(parents=True, exist_ok=True)
         for leftover in self.folder.glob("*.tmp"):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from beltsync.tune.spec import MARGIN_METRICS
 
 __all__ = ["integral", "step_metric", "margin_metric", "engagement_metric", "peak",
            "slack", "window_rows"]
@@ -112,8 +113,8 @@ def margin_metric(model, metric: str, break_at: str) -> float:
     ``bandwidth`` (rad/s) of the loop of `model` broken at `break_at`
     (:func:`beltsync.analysis.frequency.loop_analysis`); -inf where undefined or the
     closed loop is unstable (for a margin), inf for an undefined frequency."""
+    # deferred: it imports matplotlib, python-control, scipy (heavy)
     from beltsync.analysis.frequency import loop_analysis
-    from beltsync.tune.spec import MARGIN_METRICS
     margins = loop_analysis(model, break_at)["margins"]
     value = margins.get(MARGIN_METRICS[metric])
     if metric in ("phase_margin", "gain_margin"):

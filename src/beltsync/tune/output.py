@@ -16,7 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.resolve import load_model
 from beltsync.sim.results import write_atomic
+from beltsync.sim.run import simulate
+from beltsync.tune.search import better
 
 __all__ = ["table_text", "write_outputs", "patch_text", "history_rows", "format_number"]
 
@@ -65,7 +68,6 @@ def history_rows(outcome) -> list[list]:
     constraints = [c.name for c in outcome.spec.constraints]
     rows = [["evaluation", *names, "objective", "merit", "feasible",
              *[f"slack {c}" for c in constraints], "best_objective", "failure"]]
-    from beltsync.tune.search import better
     best = None
     for ev in outcome.history:
         if better(ev, best):
@@ -81,8 +83,7 @@ def _history_figure(outcome, path: Path) -> Path:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from beltsync.analysis.figures import save
-    from beltsync.tune.search import better
+    from beltsync.analysis.figures import save  # deferred: it imports matplotlib (heavy)
     index = [ev.index for ev in outcome.history]
     objective = [ev.objective if math.isfinite(ev.objective) else np.nan
                  for ev in outcome.history]
@@ -118,9 +119,7 @@ def _responses_figure(outcome, path: Path) -> Path | None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from beltsync.analysis.figures import save
-    from beltsync.diagram.resolve import load_model
-    from beltsync.sim.run import simulate
+    from beltsync.analysis.figures import save  # deferred: it imports matplotlib (heavy)
     spec = outcome.spec
     signals = []
     for item in [*spec.objective, *spec.constraints]:

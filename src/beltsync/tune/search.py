@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.tune import measures
 from beltsync.tune.spec import TuneSpec
@@ -148,7 +149,6 @@ class Tuning:
     """
 
     def __init__(self, spec: TuneSpec, progress=None, on_evaluation=None):
-        from beltsync.diagram.resolve import load_model
         self.spec = spec
         self.progress = progress
         self.on_evaluation = on_evaluation
@@ -223,6 +223,7 @@ class Tuning:
     def _runs(self, cases: list[dict]) -> list:
         """One batched run of `cases` (overrides); a list of Run, or the
         message of a case that could not be loaded or run."""
+        # deferred: it imports numba, scipy (heavy)
         from beltsync.sim.batch import simulate_batch
         spec = self.spec
         try:
@@ -312,7 +313,6 @@ class Tuning:
         """The model a margin is computed on: the case's overrides without its seed (a
         linearization has no noise) and the margin's own; one load per distinct set
         (the seeds of a scenario share it)."""
-        from beltsync.diagram.resolve import load_model
         full = {**{k: v for k, v in case.items() if k != "seed"}, **dict(overrides)}
         key = tuple(sorted(full.items()))
         if key not in self._models:

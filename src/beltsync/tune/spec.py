@@ -27,7 +27,9 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.yamlio import line_of, load_yaml
 from beltsync.errors import DiagramError
+from beltsync.resources import find_study
 
 __all__ = ["Parameter", "Term", "Constraint", "Scenario", "TuneSpec", "load_tuning",
            "tuning_from_dict", "INTEGRALS", "STEP_METRICS", "MARGIN_METRICS", "METHODS"]
@@ -146,7 +148,6 @@ def _fail(message, file, line, where):
 
 
 def _line(container, key):
-    from beltsync.diagram.yamlio import line_of
     return line_of(container, key, getattr(container, "line", None))
 
 
@@ -545,8 +546,6 @@ def tuning_from_dict(data: dict, file: str = "<dict>", base: Path | None = None,
 def load_tuning(path) -> TuneSpec:
     """Read and check the tuning study in `path` (a file, or a packaged study's name:
     ``dc_motor_tuning`` -> ``studies/dc_motor_tuning.yaml``)."""
-    from beltsync.diagram.yamlio import load_yaml
-    from beltsync.resources import find_study
     path = Path(find_study(path))
     data = load_yaml(path)
     return tuning_from_dict(data, str(path), base=path.parent)
