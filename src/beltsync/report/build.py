@@ -17,6 +17,9 @@ from beltsync.report import loops, paper_report, sections
 from beltsync.report.compute import compute
 from beltsync.report.document import Document
 from beltsync.report.study import Study, load_study
+from beltsync.report.tune_report import is_tuning_study, tune_report
+from beltsync.resources import find_study
+from beltsync.sim.semantics import TROUBLE_REASONS
 
 __all__ = ["SECTION_WRITERS", "make_report", "render"]
 
@@ -80,8 +83,6 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
         The PDF written and its number of pages.
     """
     if not isinstance(study, Study):
-        from beltsync.report.tune_report import is_tuning_study, tune_report
-        from beltsync.resources import find_study
         if is_tuning_study(find_study(study)):
             return tune_report(find_study(study), output, progress=progress)
         study = load_study(study)
@@ -96,7 +97,6 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
     with tempfile.TemporaryDirectory(prefix="beltsync-report-") as scratch:
         outcome = compute(study, Path(scratch), seeds=seeds, progress=progress, jobs=jobs)
         if on_trouble is not None:
-            from beltsync.sim.semantics import TROUBLE_REASONS
             for run in outcome.runs:
                 if run.result.stop_reason in TROUBLE_REASONS:
                     on_trouble(run.entry.name, run.result.stop_reason, run.result.message)

@@ -414,7 +414,6 @@ def load_study(path: str | Path | None = None) -> Study:
     paper = _paper(data, base, file)
     default_model = None
     if paper is not None:
-        from beltsync.diagram.resolve import load_model
         default_model = load_model(paper.scenarios.diagram)
     elif runs:
         default_model = runs[0].model

@@ -39,6 +39,8 @@ from beltsync.sim.batch_threads import ChunkRuns, token, typed_params
 from beltsync.sim.compiled import fast_call
 from beltsync.sim.layout import make_layout
 from beltsync.sim.numba_support import type_key
+from beltsync.sim.rederive import (CaseDeriver, NeedsResolution, StructureChanged,
+                                   rules_for)
 from beltsync.sim.results import Run
 from beltsync.sim.run import compiled_runner, input_vector, run_settings, simulate
 from beltsync.sim.semantics import Rules, ending, finish
@@ -237,7 +239,6 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     prepared = _Prepared(runner, first, step)
     deriver = None
     if base is not None and len(cases) > 1:
-        from beltsync.sim.rederive import CaseDeriver
         deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
     u = input_vector(inputs, runner.layout)
     n = len(cases)
@@ -299,7 +300,6 @@ class _Prepared:
         """Case `i`: derived from the first (`merged`: its overrides with the
         loader's), or loaded with `load` when it cannot be."""
         if deriver is not None:
-            from beltsync.sim.rederive import NeedsResolution, StructureChanged, rules_for
             try:
                 derived = deriver.derive(merged)
             except StructureChanged as error:

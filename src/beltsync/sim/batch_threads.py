@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.sim.compiled import import_source
 from beltsync.sim.numba_support import OWN_KERNELS, FastCall, heal_function, type_key
 from beltsync.sim.semantics import step_count
 
@@ -61,7 +62,6 @@ def nogil_batch(module) -> FastCall:
     with _LOCK:
         if name in _WRAPPERS:
             return _WRAPPERS[name]
-        from beltsync.sim.compiled import import_source
         path = Path(module.__file__).with_name(Path(module.__file__).stem + "_nogil.py")
         wrapper = import_source(path, _WRAPPER.format(module=name), f"{name}_nogil")
         _WRAPPERS[name] = FastCall(wrapper.run_batch_nogil)

@@ -43,7 +43,7 @@ import numpy as np
 
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import Raw, is_word_default, raw_overrides, split_overrides
-from beltsync.diagram.settings import number_field
+from beltsync.diagram.settings import check_seed, number_field
 from beltsync.diagram.tree import Stop
 from beltsync.primitives.base import Block
 from beltsync.sim.numba_support import type_key
@@ -254,7 +254,6 @@ class CaseDeriver:
                                            field=f"parameters.{name}")
                 affected.add(name)
         if spec.kind == "diagram" and "seed" in affected:
-            from beltsync.diagram.settings import check_seed
             check_seed(scope["seed"], file="--set", line=None, field="seed")
         heads = {k.partition(".")[0] for k in changed if "." in k}
         if any(name not in spec.blocks for name in heads):

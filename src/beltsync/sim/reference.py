@@ -13,6 +13,7 @@ from beltsync.diagram.build import build_flat_system
 from beltsync.errors import SimulationError
 from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout
+from beltsync.sim.loop_systems import flat_loop_system
 from beltsync.sim.loops import ARITHMETIC_ERRORS
 from beltsync.sim.loops import arithmetic_failure as _arithmetic
 
@@ -66,7 +67,6 @@ class ReferenceEngine(PythonEngine):
         self.file = model.file
         self._loops = None
         if layout.flat.loops:
-            from beltsync.sim.loop_systems import flat_loop_system
             self._loops = flat_loop_system(layout.flat, model.name)
             self.system = self._loops.system
         else:

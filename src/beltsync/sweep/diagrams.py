@@ -86,7 +86,6 @@ def load_choice(choice: Choice, overrides: dict, check: bool = True,
     if not choice.blocks:
         if check:
             return load_model(choice.file, overrides, allow_paths=list(allow_paths))
-        from beltsync.diagram.spec import load_spec
         return resolve_spec(load_spec(choice.file, kind="diagram"),
                             raw_overrides(overrides), [], places=places)
     model = resolve_spec(_edited_spec(choice.file, choice.blocks), raw_overrides(overrides),

@@ -29,7 +29,7 @@ from pathlib import Path
 
 from beltsync.diagram.yamlio import line_of, load_yaml
 from beltsync.errors import DiagramError
-from beltsync.resources import find_study
+from beltsync.resources import find_diagram, find_study
 
 __all__ = ["Parameter", "Term", "Constraint", "Scenario", "TuneSpec", "load_tuning",
            "tuning_from_dict", "INTEGRALS", "STEP_METRICS", "MARGIN_METRICS", "METHODS"]
@@ -499,7 +499,6 @@ def tuning_from_dict(data: dict, file: str = "<dict>", base: Path | None = None,
     name = _text(data, "tune", file, "", required=diagram is None, default="tuning")
     if diagram is None:
         raw = _text(data, "diagram", file, "")
-        from beltsync.resources import find_diagram
         candidate = (Path(base or ".") / raw)
         path = candidate if candidate.is_file() else find_diagram(raw)
         if not Path(path).is_file():
