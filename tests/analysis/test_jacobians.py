@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from beltsync.analysis.frequency import loop_analysis
-from beltsync.analysis.linearize import (AnalysisError, analysis_system, is_assembled,
-                                         linearize_model, operating_point)
+from beltsync.analysis.linearize import (analysis_system, is_assembled, linearize_model,
+                                         operating_point)
+from beltsync.analysis.overlay import AnalysisError
 from beltsync.diagram.resolve import load_model
 from beltsync.primitives.base import make_block
 

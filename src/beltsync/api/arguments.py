@@ -12,8 +12,9 @@ import os
 
 from beltsync.errors import DiagramError
 
-__all__ = ["mapping", "folders", "allowing", "choice", "number", "whole", "optional_text", "flag",
-           "vector", "mappings", "seeds", "drawing_options", "frequencies"]
+__all__ = ["mapping", "folders", "allowing", "choice", "number", "whole", "optional_text",
+           "flag", "vector", "mappings", "seeds", "drawing_options", "frequencies",
+           "override_text"]
 
 
 def _kind(value) -> str:
@@ -188,3 +189,13 @@ def allowing(value, name: str = "allow_paths"):
     :func:`beltsync.diagram.datafiles.allowing`)."""
     from beltsync.diagram.datafiles import allowing as allow
     return allow(folders(value, name))
+
+
+def override_text(value) -> str:
+    """An override as the text ``--set`` would give: strings are expressions, numbers
+    and lists are written as YAML/Python literals."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value.tolist() if hasattr(value, "tolist") else value)

@@ -28,7 +28,7 @@ sample hits, checks and budget):
   step as well (the start, a located crossing, a segment's end), once per time;
 - the stop condition is a crossing function too: it ends the run where located.
 
-Every located crossing counts (``SimulationResult.events``, with its time and block).
+Every located crossing counts (``Run.events``, with its time and block).
 A model that keeps crossing faster and faster (a bouncing ball coming to rest: Zeno;
 a relay without hysteresis in a loop: chattering) is ended after :data:`ZENO_LIMIT`
 consecutive crossings each within :data:`ZENO_SPACING` of the one before, as
@@ -222,7 +222,7 @@ def run_crossings(rules: Rules, layout, engine, method: str, step: float,
 
     Returns
     -------
-    SimulationResult
+    Run
         With ``events``, ``event_times`` and ``event_blocks``.
     """
     crossing = CrossingLayout(layout)

@@ -24,7 +24,9 @@ search goes on, as a sweep's chunk becomes error rows.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
+from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError
 from beltsync.tune import measures
 
@@ -41,7 +43,7 @@ def _text(value: float) -> str:
 
 def _runs(spec, model, cases: list[dict], threads: int | None = None) -> list:
     """One batched run of `cases` (overrides) of `model` on `threads` threads
-    (``simulate_batch``'s); a list of SimulationResult, or the message of a case that
+    (``simulate_batch``'s); a list of Run, or the message of a case that
     could not be loaded or run."""
     from beltsync.sim.batch import simulate_batch
     try:
@@ -67,7 +69,6 @@ def _analysis_model(spec, case: dict, overrides: tuple):
     """The model a margin is computed on: the case's overrides without its seed (a
     linearization has no noise) and the margin's own; one load per distinct set and
     process (the seeds of a scenario share it)."""
-    from beltsync.diagram.resolve import load_model
     full = {**{k: v for k, v in case.items() if k != "seed"}, **dict(overrides)}
     key = (str(spec.diagram), tuple(sorted(full.items())))
     if key not in _ANALYSIS:
@@ -141,8 +142,6 @@ def base_overrides(spec) -> dict:
 def measure_chunk(spec, cases: list[dict]) -> list:
     """:func:`measure` on a worker: the base model loaded once per process, one thread
     (a worker per core runs one chunk at a time, as the sweeps' workers do)."""
-    from beltsync.diagram.resolve import load_model
-    from pathlib import Path
     base = base_overrides(spec)
     # the file's time too: a worker that outlives a search may serve an edited diagram
     key = (str(spec.diagram), Path(spec.diagram).stat().st_mtime_ns,

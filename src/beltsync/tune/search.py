@@ -25,8 +25,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beltsync.diagram.resolve import load_model
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.tune import measures
+from beltsync.tune.evaluate import LocalEvaluator, base_overrides, evaluator_for
 from beltsync.tune.spec import TuneSpec
 
 __all__ = ["Evaluation", "TuneOutcome", "Tuning", "tune", "better"]
@@ -151,8 +153,6 @@ class Tuning:
 
     def __init__(self, spec: TuneSpec, progress=None, on_evaluation=None,
                  evaluator=None):
-        from beltsync.diagram.resolve import load_model
-        from beltsync.tune.evaluate import LocalEvaluator, base_overrides
         self.spec = spec
         self.progress = progress
         self.on_evaluation = on_evaluation
@@ -426,7 +426,6 @@ def tune(spec: TuneSpec, progress=None, on_evaluation=None, scheduler: str = "lo
     (`scheduler` ``"local"``) or as chunks on Dask workers (``"dask"``: the scheduler
     at `address`, else a ``LocalCluster`` of `jobs` worker processes, 0: one per
     core); the same outcome on both. The study is checked before a cluster starts."""
-    from beltsync.tune.evaluate import evaluator_for
     tuning = Tuning(spec, progress=progress, on_evaluation=on_evaluation)
     with evaluator_for(spec, tuning.model, scheduler, address, jobs) as evaluator:
         tuning.evaluator = evaluator
