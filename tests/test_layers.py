@@ -346,20 +346,11 @@ def _module_level(path: Path):
 #: module (issue 23: to go, callers importing from the defining module). The test fails
 #: when an entry is no longer true, so that the list only shrinks.
 KNOWN_RE_EXPORTS = {
-    "beltsync.analysis.linear": {"AnalysisError"},
-    "beltsync.analysis.linearize": {"AnalysisError", "input_labels", "tracking_output"},
     "beltsync.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
-    "beltsync.diagram.build": {"signal_spec"},
-    "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
-    "beltsync.diagram.resolve": {"Port", "Node", "Connection", "Model", "SignalPath",
-                                 "Solver", "Stop", "split_overrides"},
     # base is where a block type is written: Signal, Parameter and the registration
     # call (beltsync.primitives.registry) at hand in one import
     "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels", "register",
                                  "block_types", "get_type"},
-    "beltsync.sim.compiled": {"cache_dir", "is_compiled"},
-    "beltsync.sim.engines": {"ARITHMETIC_ERRORS"},
-    "beltsync.sim.variable": {"largest_state"},
 }
 
 
@@ -457,3 +448,22 @@ def test_a_shim_is_found(tmp_path):
     imported, own, listed = _module_level(shim)
     assert imported == {"get_solver": "beltsync.numerics.registry"} and not own
     assert listed == ["get_solver"]
+
+
+# -- one of each ---------------------------------------------------------------------
+def classes_named(name: str) -> list[str]:
+    """``module:line`` of every class `name` defined in the package."""
+    return [f"{module}:{node.lineno}" for module, path in all_modules().items()
+            for node in ast.walk(ast.parse(path.read_text(), filename=str(path)))
+            if isinstance(node, ast.ClassDef) and node.name == name]
+
+
+@pytest.mark.parametrize("name, where", [("Model", "beltsync.api.model"),
+                                         ("Result", "beltsync.api.result")])
+def test_one_model_and_one_result(name, where):
+    """A newcomer meets one Model (:class:`beltsync.Model`, which holds the resolved
+    tree, a :class:`beltsync.diagram.tree.Subsystem`) and one Result
+    (:class:`beltsync.Result`, a :class:`beltsync.sim.results.Run` with its model);
+    docs/develop.md, "One model, one result"."""
+    found = classes_named(name)
+    assert len(found) == 1 and found[0].startswith(where + ":"), found

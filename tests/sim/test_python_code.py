@@ -98,8 +98,11 @@ def test_the_local_vectors_are_made_once_per_run_and_not_shared_between_runs():
     assert first["signals_into"].__globals__ is not second["signals_into"].__globals__
     assert first["signals_into"].__code__ is second["signals_into"].__code__  # compiled once
     text = python_code._hoisted("def f():\n    y_0 = local_vector(3)\n    w_0 = local_vector(0)\n")
-    assert text == ("_LV0 = _vector(3)\n_LV1 = _vector(0)\ndef f():\n    y_0 = _LV0\n"
-                    "    w_0 = _LV1\n")
+    assert text == ("_NONE = np.zeros(0)\n_LV0 = _vector(3)\n_LV1 = _vector(0)\n"
+                    "def f():\n    y_0 = _LV0\n    w_0 = _LV1\n")
+    call = python_code._hoisted("    OUT_1(t, x[3:3], w_1, P[1], y_1)\n    F(x[2:4], dx[4:4])\n")
+    assert call.splitlines()[1:] == ["    OUT_1(t, _NONE, w_1, P[1], y_1)",
+                                     "    F(x[2:4], _NONE)"]
     assert python_code._vector(0).shape == (1,)        # as compiled: at least one element
 
 
@@ -212,8 +215,18 @@ PYTHON_FLOAT_CASES = {
     "saturation": [dict(lower=-24.0, upper=24.0), dict(lower=[-1.0, 0.0], upper=[1.0, 0.0]),
                    dict(lower=-0.5, upper=0.5, size=3)],
     "gain": [dict(K=2.5), dict(K=-1.0, size=3), dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]]),
-             dict(K=[[0.3]])],
+             dict(K=[[0.3]]), dict(K=[2.0, -0.5, 3.0], multiply="element"),
+             dict(K=[2.0, -3.0], multiply="element"),
+             dict(K=[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]], multiply="row"),
+             dict(K=[[1.0, 2.0], [3.0, 4.0]], multiply="element")],
     "sum": [dict(signs="+-"), dict(signs="++-", size=2), dict(signs="-")],
+    "two_link_arm": [dict(), dict(friction="physical", b1=0.3, b2=0.2)],
+    "computed_torque_pi": [dict(), dict(feedforward=False), dict(derivative="input"),
+                           dict(gain_update_period=0.01, friction="physical")],
+    "tip_kinematics": [dict(), dict(a1=1.0, a2=0.5)],
+    "engagement_geometry": [dict()],
+    "lhg_guidance": [dict()],
+    "startup_ramp": [dict(), dict(ramp_time=0.5)],
     "step": [dict(step_time=0.5, initial=0.0, final=1.0),
              dict(step_time=0.0, initial=[1.0, -2.0], final=[3.0, 4.0])],
 }
@@ -246,8 +259,34 @@ def test_the_functions_in_python_floats_are_the_blocks_own_bit_for_bit(type_name
             t = float(rng.choice([0.0, 0.25, 0.5, 0.75, 1.0]))
             for which, function in kernels.items():
                 size = n_states if which == "update" else n_outputs
-                ours, theirs = np.full(size, 7.0), np.full(size, 7.0)
-                with np.errstate(all="ignore"):
-                    function(t, x, u, block.params, ours)
-                    getattr(block.type, which)(t, x, u, block.params, theirs)
-                assert same_bits(ours, theirs), (which, params, x, u)
+                ours = written(function, t, x, u, block.params, size)
+                theirs = written(getattr(block.type, which), t, x, u, block.params, size)
+                if isinstance(theirs, type):            # math.cos(inf): both fail alike
+                    assert ours is theirs, (which, params, x, u)
+                else:
+                    assert same_bits(ours, theirs), (which, params, x, u)
+
+
+def written(function, t, x, u, p, size):
+    """What `function` writes into a vector of `size` elements, or the type of the
+    arithmetic error it raises (the generated code's run then goes again on the
+    block objects, :func:`test_a_block_failing_on_arithmetic_runs_again_on_the_block_objects`)."""
+    out = np.full(size, 7.0)
+    try:
+        with np.errstate(all="ignore"):
+            function(t, x, u, p, out)
+    except (ArithmeticError, ValueError) as error:
+        return type(error)
+    return out
+
+
+@pytest.mark.parametrize("size", [0, 1, 5, 64, 65, 300])
+def test_the_python_finite_check_is_numpys(size):
+    """A NaN or an infinity anywhere, or none, in vectors on both sides of the size at
+    which the check changes from Python floats to one numpy call."""
+    rng = np.random.default_rng(size)
+    for trial in range(30):
+        a = rng.standard_normal(size) * 10.0 ** rng.integers(-300, 300)
+        if size and trial % 3:
+            a[rng.integers(0, size)] = rng.choice([np.nan, np.inf, -np.inf, 1e308])
+        assert steploop._all_finite(a) is bool(np.isfinite(a).all())

@@ -40,12 +40,15 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from beltsync.analysis.linear import AnalysisError, linearize_model, operating_point
-from beltsync.analysis.linearize import refuse_approximations_in_loops
+from beltsync.analysis.figures import save
+from beltsync.analysis.linearize import (LINEARIZATION_TOLERANCE, evaluable,
+                                         linearize_model, operating_point,
+                                         refuse_approximations_in_loops)
+from beltsync.analysis.overlay import AnalysisError
 from beltsync.diagram.build import build_flat_system, build_interconnection
 from beltsync.diagram.flatten import flatten
-from beltsync.diagram.model import signal_spec
-from beltsync.diagram.resolve import Model, SignalPath
+from beltsync.diagram.tree import SignalPath, Subsystem, signal_spec
+from beltsync.sim.loop_systems import LoopSolveFailed, flat_loop_system
 
 __all__ = ["default_omega", "frequency_analysis", "parse_break_point", "loop_system",
            "loop_analysis", "json_summary", "summary_text", "bode_figure",
@@ -97,16 +100,16 @@ def _response(system: ct.LTI, omega: np.ndarray):
     return magnitude, db, phase
 
 
-def _sampled_blocks(model: Model) -> list[str]:
+def _sampled_blocks(model: Subsystem) -> list[str]:
     return [".".join(path) for path, block in model.leaves() if block.n_held]
 
 
-def frequency_analysis(model: Model, omega=None) -> dict:
+def frequency_analysis(model: Subsystem, omega=None) -> dict:
     """Frequency response from the diagram's inputs to its outputs, linearized.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram with ``inputs:`` and ``outputs:``.
     omega : array_like, optional
         Frequencies (rad/s); default :func:`default_omega` of the linearization.
@@ -158,7 +161,7 @@ def frequency_analysis(model: Model, omega=None) -> dict:
 _BREAK = re.compile(r"([A-Za-z_]\w*(?:\.[A-Za-z_]\w*)+)(?:\[(\d+)\])?")
 
 
-def parse_break_point(model: Model, text: str) -> SignalPath:
+def parse_break_point(model: Subsystem, text: str) -> SignalPath:
     """The one-element signal named by `text` (``block.port``, ``block.port[k]``,
     ``composite.output``), found through composites.
 
@@ -185,14 +188,12 @@ def parse_break_point(model: Model, text: str) -> SignalPath:
     return signal
 
 
-def _closed(model: Model, flat, signal: SignalPath):
+def _closed(model: Subsystem, flat, signal: SignalPath):
     """The flat interconnection with the output ``v`` (the break signal's port); a
     marked algebraic loop solved in it (:mod:`beltsync.sim.loop_systems`)."""
     if not flat.loops:
         return build_flat_system(model, outputs={"v": (signal.leaf, signal.port)},
                                  flat=flat, analysis=True)
-    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
-    from beltsync.sim.loop_systems import flat_loop_system
     leaf = flat.index(signal.leaf)
     port = flat.leaves[leaf].block.output_slice(signal.port)
     return flat_loop_system(flat, model.name, outputs=[(leaf, m) for m in
@@ -200,12 +201,10 @@ def _closed(model: Model, flat, signal: SignalPath):
                             tolerance=LINEARIZATION_TOLERANCE).system
 
 
-def _broken_with_loops(model: Model, flat, leaf: int, element: int):
+def _broken_with_loops(model: Subsystem, flat, leaf: int, element: int):
     """:func:`_broken` for a diagram with marked algebraic loops: the cut inputs read
     the new input ``loop_in`` (inside a loop's cluster too; a loop the break cuts is
     then solved in one Newton step, its residual no longer depending on the guess)."""
-    from beltsync.analysis.linearize import LINEARIZATION_TOLERANCE
-    from beltsync.sim.loop_systems import flat_loop_system
     sources, cut = [], []
     for i, item in enumerate(flat.leaves):
         labels = item.block.labels("inputs")
@@ -223,7 +222,7 @@ def _broken_with_loops(model: Model, flat, leaf: int, element: int):
     return system, cut
 
 
-def _broken(model: Model, flat, leaf: int, element: int):
+def _broken(model: Subsystem, flat, leaf: int, element: int):
     """The flat interconnection with the wires from output element `element` of leaf
     `leaf` cut: their targets fed by ``loop_in``, the element shown as ``loop_out``."""
     if flat.loops:
@@ -276,7 +275,7 @@ def _connected_states(A, B, C) -> np.ndarray:
     return np.flatnonzero(driven & seen)
 
 
-def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
+def loop_system(model: Subsystem, break_at: str) -> tuple[ct.StateSpace, dict]:
     """The loop transfer function ``L = -loop_out / loop_in`` at `break_at`.
 
     Returns
@@ -294,8 +293,6 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
     AnalysisError
         A bad break point, one that no block reads, or no equilibrium.
     """
-    from beltsync.analysis.linearize import evaluable
-    from beltsync.sim.loop_systems import LoopSolveFailed
     with evaluable(model):            # python-control's evaluation failing: one line
         try:
             return _loop_system(model, break_at)
@@ -304,7 +301,7 @@ def loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
                                 file=model.file) from None
 
 
-def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
+def _loop_system(model: Subsystem, break_at: str) -> tuple[ct.StateSpace, dict]:
     signal = parse_break_point(model, break_at)
     flat = flatten(model)
     leaf = flat.index(signal.leaf)
@@ -340,7 +337,7 @@ def _loop_system(model: Model, break_at: str) -> tuple[ct.StateSpace, dict]:
                "residual": float(np.max(np.abs(residual))) if residual.size else 0.0}
 
 
-def loop_analysis(model: Model, break_at: str, omega=None) -> dict:
+def loop_analysis(model: Subsystem, break_at: str, omega=None) -> dict:
     """Gain and phase margins, and the frequency response, of the loop at `break_at`.
 
     Returns
@@ -441,7 +438,6 @@ def bode_figure(report: dict, path: str | Path, title: str | None = None) -> Pat
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from beltsync.analysis.figures import save
     series = report["series"]
     omega, db, phase = series["omega"], series["magnitude_db"], series["phase_deg"]
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 6.0))

@@ -31,18 +31,16 @@ import control as ct
 import numpy as np
 
 from beltsync.analysis.jacobians import assembled, exact
-from beltsync.analysis.overlay import AnalysisError, input_labels, tracking_output
+from beltsync.analysis.overlay import AnalysisError, input_labels
 from beltsync.diagram.build import build_system
-from beltsync.diagram.model import signal_spec
 from beltsync.diagram.flatten import flatten
 from beltsync.diagram.loops import MIN_TOLERANCE
-from beltsync.diagram.resolve import Model
+from beltsync.diagram.tree import Subsystem, signal_spec
 from beltsync.primitives.base import signal_labels
 
-__all__ = ["AnalysisError", "initial_state", "input_labels", "tracking_output",
-           "operating_point", "linearize_model", "drop_unread_states", "channel_system",
-           "analysis_system", "LINEARIZATION_TOLERANCE", "output_elements",
-           "is_assembled", "refuse_approximations_in_loops"]
+__all__ = ["initial_state", "operating_point", "linearize_model", "drop_unread_states",
+           "channel_system", "analysis_system", "LINEARIZATION_TOLERANCE",
+           "output_elements", "is_assembled", "refuse_approximations_in_loops"]
 
 #: The tolerance of the algebraic loops' solves during a linearization (the smallest a
 #: diagram may ask for; see the module docstring for the error it bounds).
@@ -57,7 +55,7 @@ _UNREAD_RTOL = 1e-9
 
 
 # -- operating point and linearization ------------------------------------------------
-def analysis_system(model: Model):
+def analysis_system(model: Subsystem):
     """The system the analyses evaluate: :func:`build_system` (nested), or for a diagram
     that marks algebraic loops the flat interconnection with the loops solved
     (:func:`beltsync.sim.loop_systems.flat_loop_system`, solves to
@@ -83,7 +81,7 @@ def analysis_system(model: Model):
                             tolerance=LINEARIZATION_TOLERANCE).system
 
 
-def refuse_approximations_in_loops(model: Model, flat) -> None:
+def refuse_approximations_in_loops(model: Subsystem, flat) -> None:
     """Raise AnalysisError if a diagram with marked algebraic loops has a block that
     a linear analysis sees through an approximation (a transport delay's Pade form):
     the loops' solve evaluates every block as simulated, so the approximation would
@@ -99,7 +97,7 @@ def refuse_approximations_in_loops(model: Model, flat) -> None:
                 file=model.file)
 
 
-def output_elements(model: Model, flat) -> tuple[list, list]:
+def output_elements(model: Subsystem, flat) -> tuple[list, list]:
     """``(leaf, element of its output vector)`` of every element of the diagram's
     outputs, and their labels."""
     outputs, output_names = [], []
@@ -113,7 +111,7 @@ def output_elements(model: Model, flat) -> tuple[list, list]:
     return outputs, output_names
 
 
-def _system(model: Model, system):
+def _system(model: Subsystem, system):
     """`system`, or :func:`analysis_system` if none is given or it is the nested
     interconnection of a diagram with marked loops (which cannot evaluate them)."""
     from beltsync.sim.loop_systems import SolvedLoopsSystem
@@ -123,12 +121,12 @@ def _system(model: Model, system):
     return system
 
 
-def initial_state(model: Model, approximated: bool | None = None) -> np.ndarray:
+def initial_state(model: Subsystem, approximated: bool | None = None) -> np.ndarray:
     """The diagram's initial state in the state order of :func:`analysis_system`.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     approximated : bool, optional
         Whether blocks that a linear analysis sees through an approximation (a
@@ -156,7 +154,7 @@ def initial_state(model: Model, approximated: bool | None = None) -> np.ndarray:
 
 
 @contextlib.contextmanager
-def evaluable(model: Model):
+def evaluable(model: Subsystem):
     """python-control's "algebraic loop detected" (its iteration over feedthrough blocks
     starts from zero inputs; a block not finite there, ``1/u`` or ``log u``, leaves a
     NaN that never settles; or a marked algebraic loop whose solve fails, named) as
@@ -176,7 +174,7 @@ def evaluable(model: Model):
                             "the state is not)", file=model.file) from None
 
 
-def operating_point(model: Model, system=None) -> dict:
+def operating_point(model: Subsystem, system=None) -> dict:
     """The equilibrium with zero inputs nearest the diagram's initial state.
 
     ``control.find_operating_point`` solves ``f(x, 0) = 0`` starting from the initial
@@ -185,7 +183,7 @@ def operating_point(model: Model, system=None) -> dict:
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     system : control.InterconnectedSystem, optional
         :func:`analysis_system`, if already built.
@@ -207,7 +205,7 @@ def operating_point(model: Model, system=None) -> dict:
         return _operating_point(model, system)
 
 
-def _operating_point(model: Model, system) -> dict:
+def _operating_point(model: Subsystem, system) -> dict:
     x0 = initial_state(model)
     u0 = np.zeros(system.ninputs)
     if system.nstates == 0:
@@ -231,12 +229,12 @@ def _operating_point(model: Model, system) -> dict:
             "shift": float(np.max(np.abs(x_eq - x0))) if x0.size else 0.0}
 
 
-def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.StateSpace:
+def linearize_model(model: Subsystem, point: dict | None = None, system=None) -> ct.StateSpace:
     """The diagram linearized about `point`, with the diagram's signal names.
 
     Parameters
     ----------
-    model : Model
+    model : Subsystem
         A resolved diagram.
     point : dict, optional
         From :func:`operating_point` (found if not given).
@@ -269,7 +267,7 @@ def linearize_model(model: Model, point: dict | None = None, system=None) -> ct.
     return linear
 
 
-def _assembled(model: Model, system, point: dict):
+def _assembled(model: Subsystem, system, point: dict):
     """The linearization from the blocks' own linear models
     (:func:`beltsync.analysis.jacobians.assembled`), named as ``control.linearize``
     names it, or None where a block has none, a loop is marked, or the flat graph
@@ -289,7 +287,7 @@ def _assembled(model: Model, system, point: dict):
                  name=f"{model.name}_linear")
 
 
-def is_assembled(model: Model) -> bool:
+def is_assembled(model: Subsystem) -> bool:
     """Whether :func:`linearize_model` assembles `model`'s linearization from its
     blocks' exact linear models (no marked loop, every block ``linear``,
     ``jacobian``, ``approximation`` or a source:

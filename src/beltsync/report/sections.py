@@ -14,7 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.diagram.drawing.fitting import choose_bands
+from beltsync.diagram.resolve import load_model
 from beltsync.report.plots import diagram_figure, signal_figure, signal_unit
+from beltsync.report.study import parameter_value
 
 __all__ = ["number", "value_text", "relative", "front", "diagrams", "composites",
            "parameters", "signals", "metrics", "step", "diagram_models",
@@ -78,7 +81,7 @@ def front(doc, outcome, command: str) -> None:
         rows.append([f"run '{run.entry.name}'",
                      f"{relative(run.entry.diagram)}; solver {r.solver}, step "
                      f"{number(r.step)} s, stop time {number(run.entry.model.solver.stop_time)}"
-                     f" s; seed {r.seed if r.seed is not None else 'none'}; {r.path} engine"
+                     f" s; seed {r.seed if r.seed is not None else 'none'}; {r.engine} engine"
                      + (f"; set {_overrides_text(run.entry.overrides)}"
                         if run.entry.overrides else "")])
     for s in outcome.steps:
@@ -111,7 +114,6 @@ def _overrides_text(overrides: dict) -> str:
 def diagram_models(outcome) -> list:
     """``(model, is_paper)`` of every distinct diagram the study runs (the paper's
     engagement diagram first), with the first run's overrides."""
-    from beltsync.diagram.resolve import load_model
     study = outcome.study
     out, seen = [], set()
     if study.paper is not None:
@@ -156,7 +158,6 @@ def diagrams(doc, outcome) -> None:
 def _expanded(doc, outcome, model, k: int) -> None:
     """`model` with its composites drawn inside, on a landscape page: in bands where
     that prints it larger there (beltsync draw --page with the page's figure area)."""
-    from beltsync.diagram.drawing.fitting import choose_bands
     area = doc.figure_area("landscape", _EXPANDED_HEIGHT)
     bands = choose_bands(model, True, page=area).get("", 1)
     path = diagram_figure(model, outcome.scratch / f"diagram{k}-expanded.png", expand=True,
@@ -210,7 +211,6 @@ def _composite_nodes(model, prefix=()):
 # -- runs -----------------------------------------------------------------------------
 def parameters(doc, outcome) -> None:
     """The diagram parameters of every run side by side; overridden values in bold."""
-    from beltsync.report.study import parameter_value
     doc.heading("Parameters", 1)
     runs = outcome.runs
     by_diagram: dict = {}
@@ -269,7 +269,7 @@ def metrics(doc, outcome) -> None:
     for run in outcome.runs:
         r = run.result
         rows.append([run.entry.name, r.stop_reason, number(r.stop_time), str(r.time.size),
-                     str(r.seed) if r.seed is not None else "-", r.path,
+                     str(r.seed) if r.seed is not None else "-", r.engine,
                      f"{run.seconds:.2f}"])
     doc.table(rows, "How each run ended: the stop reason (stop_time, condition, flag, "
                     "nonfinite or error), when (s), the number of logged points, the seed, "

@@ -30,12 +30,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from beltsync.diagram.resolve import resolve_spec
+from beltsync.diagram.scopes import raw_overrides
+from beltsync.diagram.spec import load_spec
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
-from beltsync.sim.batch_threads import token, typed_params
+from beltsync.sim.batch_threads import ChunkRuns, token, typed_params
+from beltsync.sim.compiled import fast_call
 from beltsync.sim.layout import make_layout
 from beltsync.sim.numba_support import type_key
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.rederive import (CaseDeriver, NeedsResolution, StructureChanged,
+                                   rules_for)
+from beltsync.sim.results import Run
+from beltsync.sim.run import compiled_runner, input_vector, run_settings, simulate
 from beltsync.sim.semantics import Rules, ending, finish
 
 __all__ = ["simulate_batch", "BatchResult", "batch_cases"]
@@ -52,7 +59,7 @@ class BatchResult:
     seed : list
         Each case's diagram seed (or None).
     stop_reason : list of str
-        As :attr:`SimulationResult.stop_reason`.
+        As :attr:`Run.stop_reason`.
     stop_time : ndarray, shape (n_cases,)
         When each run ended (s).
     message : list of str
@@ -61,7 +68,7 @@ class BatchResult:
         Per logged signal label: its last logged value, smallest and largest over the
         run (the rows a single run logs, the located crossing included), shape
         ``(n_cases,)`` or ``(n_cases, size)``.
-    results : list of SimulationResult or None
+    results : list of Run or None
         With ``log=True``: each case's whole result, as ``simulate`` gives it.
     engine : str
         ``"compiled"`` (one call for every case) or the engine run case by case.
@@ -131,9 +138,6 @@ def _default_loader(model):
     errors), so the check would flatten every case twice. The loader's
     ``batch_overrides`` (none) are what it adds to a case's own: a batch derives the
     cases after the first from it (:mod:`beltsync.sim.rederive`)."""
-    from beltsync.diagram.resolve import resolve_spec
-    from beltsync.diagram.scopes import raw_overrides
-    from beltsync.diagram.spec import load_spec
     path = getattr(model.spec, "file", None)
     if not path or str(path).startswith("<"):
         raise SimulationError("this model was not loaded from a file: pass loader= "
@@ -164,14 +168,14 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         A resolved diagram (:func:`beltsync.diagram.resolve.load_model`): the structure,
         solver settings and file of every case.
     seeds : sequence of int, optional
         Each case's diagram seed.
     overrides : sequence of dict, optional
         Each case's overrides, as ``load_model`` takes them (``{"v_belt": "1.0"}``).
-    models : sequence of Model, optional
+    models : sequence of beltsync.diagram.tree.Subsystem, optional
         Each case's model, loaded already (instead of `seeds` and `overrides`).
     engine : {"compiled", "auto", "python", "reference"}
         ``compiled`` and ``auto``: all cases in one compiled call (or case by case on
@@ -185,7 +189,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
         Keep every run's logged rows (``BatchResult.results``); memory then grows with
         the number of cases times the steps.
     loader : callable, optional
-        ``loader(overrides) -> Model`` for a case; default: ``load_model`` of the
+        ``loader(overrides) -> Subsystem`` for a case; default: ``load_model`` of the
         model's file with the case's overrides. A loader with an attribute
         ``batch_overrides`` (a dict: the overrides it adds to each case's, a case's
         own winning) lets the compiled batch derive the cases after the first from
@@ -208,7 +212,6 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     SimulationError
         For a case whose structure differs from the first's, or bad settings.
     """
-    from beltsync.sim.run import run_settings
     if models is not None:
         models = list(models)
         if not models:
@@ -228,7 +231,6 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     if engine not in ("compiled", "auto") or not is_fixed_step(method) or callable(inputs):
         models = models or [first] + [load(case) for case in cases[1:]]
         return _one_by_one(models, cases, engine, inputs, method, step, stop_time, log)
-    from beltsync.sim.run import compiled_runner
     runner = compiled_runner(first, step, method, progress)
     if runner is None:
         models = models or [first] + [load(case) for case in cases[1:]]
@@ -237,15 +239,12 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     prepared = _Prepared(runner, first, step)
     deriver = None
     if base is not None and len(cases) > 1:
-        from beltsync.sim.rederive import CaseDeriver
         deriver = CaseDeriver(first, {**base, **cases[0]}, runner.layout, runner.rules)
-    from beltsync.sim.run import input_vector
     u = input_vector(inputs, runner.layout)
     n = len(cases)
     n_threads = _threads(threads)
     chunk = max(1, min(_CHUNK, n // (4 * n_threads))) if n_threads > 1 else n
     collect = _Collector(runner, cases, prepared, u, method, step, stop_time, log)
-    from beltsync.sim.batch_threads import ChunkRuns
     with ChunkRuns(runner, step, stop_time, u, log, n_threads) as runs:
         given, taken = [], 0        # chunk starts given to the runs, and collected
         for i in range(1, n + 1):
@@ -301,7 +300,6 @@ class _Prepared:
         """Case `i`: derived from the first (`merged`: its overrides with the
         loader's), or loaded with `load` when it cannot be."""
         if deriver is not None:
-            from beltsync.sim.rederive import NeedsResolution, StructureChanged, rules_for
             try:
                 derived = deriver.derive(merged)
             except StructureChanged as error:
@@ -372,7 +370,6 @@ class _Collector:
     as a single run is (:func:`ending`, or :func:`finish` with `log`)."""
 
     def __init__(self, runner, cases, prepared, u, method, step, stop_time, log):
-        from beltsync.sim.compiled import fast_call
         self.cases, self.prepared, self.log = cases, prepared, log
         self.method, self.step, self.stop_time = method, step, stop_time
         _, self.tableau = get_solver(method)
@@ -455,7 +452,7 @@ def _extreme(function, current, row):
     return function(current, row)
 
 
-def _logged_table(rules: Rules, result: SimulationResult) -> np.ndarray:
+def _logged_table(rules: Rules, result: Run) -> np.ndarray:
     """A result's logged signals as one table, the columns of ``rules.columns``."""
     parts = [np.asarray(result.signals[label], dtype=float).reshape(result.time.size, -1)
              for label in rules.columns]
@@ -475,7 +472,6 @@ def _one_by_one(models, cases, engine, inputs, method, step, stop_time, log,
                 keep_engine=False):
     """Each case through :func:`beltsync.sim.run.simulate` (what a batch does when the
     compiled engine cannot run it; with `keep_engine`, on the engine asked for)."""
-    from beltsync.sim.run import simulate
     if not keep_engine:
         engine = "python" if engine in ("compiled", "auto") else engine
     n = len(models)

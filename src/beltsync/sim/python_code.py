@@ -12,6 +12,11 @@ through the same loop text as before, and give the same numbers to the last digi
 test_python_code.py checks every shipped diagram bit for bit against the block-object
 evaluation).
 
+Where a block type gives them (``python_kernels``, :mod:`beltsync.primitives.floats`),
+its functions in Python floats take the place of its own in the module's namespace
+(:func:`python_floats`): the same operations on the same numbers without a numpy
+scalar for each element, so the same results.
+
 Two things differ from the text numba compiles:
 
 - each local vector (``y_i = local_vector(n)``, a block's outputs or inputs in one
@@ -70,17 +75,26 @@ def python_kernel(qualified: str, which: str):
     return getattr(kind, which)
 
 
+#: An empty slice handed to a block function (``x[3:3]``: the states of a block that
+#: has none).
+_EMPTY_SLICE = re.compile(r"(?<=[(\s])\w+\[(\d+):\1\](?=[,)])")
+
+
 def _hoisted(text: str) -> str:
     """`text` with each local vector made once, at module level, as
-    ``_LV<k> = _vector(n)``, and its line in the function body ``name = _LV<k>``."""
-    head, body = [], []
+    ``_LV<k> = _vector(n)``, and its line in the function body ``name = _LV<k>``;
+    each empty slice handed to a block function one empty array made once
+    (``_NONE``: nothing is read from it or written to it, and a slice costs as much
+    as a small block's arithmetic)."""
+    text = _EMPTY_SLICE.sub("_NONE", text)
+    head, body = ["_NONE = np.zeros(0)"], []
     for line in text.splitlines():
         match = _LOCAL_VECTOR.match(line)
         if match is None:
             body.append(line)
             continue
         indent, name, size = match.groups()
-        slot = f"_LV{len(head)}"
+        slot = f"_LV{len(head) - 1}"
         head.append(f"{slot} = _vector({int(size)})")
         body.append(f"{indent}{name} = {slot}")
     return "\n".join(head + body) + "\n"

@@ -43,8 +43,11 @@ import numpy as np
 
 from beltsync.diagram.params import evaluate_raw
 from beltsync.diagram.scopes import Raw, is_word_default, raw_overrides, split_overrides
+from beltsync.diagram.settings import check_seed, number_field
+from beltsync.diagram.tree import Stop
 from beltsync.primitives.base import Block
 from beltsync.sim.numba_support import type_key
+from beltsync.sim.semantics import Rules
 
 __all__ = ["CaseDeriver", "DerivedCase", "NeedsResolution", "StructureChanged",
            "names_in", "rules_for"]
@@ -132,7 +135,7 @@ class CaseDeriver:
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         The first case, resolved (a diagram).
     overrides : dict
         The overrides it was resolved with (``load_model``'s, raw text values).
@@ -251,7 +254,6 @@ class CaseDeriver:
                                            field=f"parameters.{name}")
                 affected.add(name)
         if spec.kind == "diagram" and "seed" in affected:
-            from beltsync.diagram.settings import check_seed
             check_seed(scope["seed"], file="--set", line=None, field="seed")
         heads = {k.partition(".")[0] for k in changed if "." in k}
         if any(name not in spec.blocks for name in heads):
@@ -343,7 +345,6 @@ class CaseDeriver:
     def _stop(self, scope: dict) -> tuple[float, float]:
         """The stop condition's threshold and arming time in `scope`, as
         ``resolve_run_settings`` evaluates them."""
-        from beltsync.diagram.settings import number_field
         stop, file = self.model.spec.stop, self.model.file
         threshold = number_field(stop.threshold, scope, file, stop.lines.get(stop.direction),
                             f"stop.{stop.direction}")
@@ -362,8 +363,6 @@ def rules_for(base_rules, case: DerivedCase, model, layout):
         rules = copy.copy(base_rules)
         rules.seed = int(seed) if isinstance(seed, float) else seed
         return rules
-    from beltsync.diagram.model import Stop
-    from beltsync.sim.semantics import Rules
     stop = model.stop
     return Rules(_RulesSource(Stop(stop.signal, case.threshold, stop.direction, case.after),
                               model.fail_on, {"seed": seed}), layout)

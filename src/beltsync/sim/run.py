@@ -16,11 +16,11 @@ import numpy as np
 
 from beltsync.errors import SimulationError
 from beltsync.numerics import get_solver, is_fixed_step
-from beltsync.sim import steploop
+from beltsync.sim import auto, python_code, steploop
 from beltsync.sim.engines import PythonEngine, quiet
 from beltsync.sim.layout import Layout, make_layout
 from beltsync.sim.loops import ARITHMETIC_ERRORS, arithmetic_failure, failure_result
-from beltsync.sim.results import SimulationResult
+from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, finish, step_count
 
 __all__ = ["simulate", "run_engine", "MAX_STEPS", "run_settings", "input_vector"]
@@ -30,12 +30,12 @@ MAX_STEPS = 10 ** 8   # a longer log would not fit in memory (8 bytes per value 
 
 def simulate(model, *, engine: str = "auto", inputs=None,
              solver: str | None = None, step: float | None = None,
-             stop_time: float | None = None, progress=None) -> SimulationResult:
+             stop_time: float | None = None, progress=None) -> Run:
     """Run `model` (a resolved diagram).
 
     Parameters
     ----------
-    model : Model
+    model : beltsync.diagram.tree.Subsystem
         From :func:`beltsync.diagram.resolve.load_model`.
     engine : {"auto", "compiled", "python", "reference"}
         ``auto`` (default): the fast path if this structure is compiled already, else
@@ -55,7 +55,7 @@ def simulate(model, *, engine: str = "auto", inputs=None,
 
     Returns
     -------
-    SimulationResult
+    Run
         Its ``stop_reason`` is one of :data:`beltsync.sim.semantics.STOP_REASONS`.
     """
     settings = model.solver
@@ -97,7 +97,6 @@ def simulate(model, *, engine: str = "auto", inputs=None,
 def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
     """``engine="auto"``: the python engine's result if :func:`beltsync.sim.auto.choose`
     picks it and the run stays within its budget, else None (run compiled)."""
-    from beltsync.sim import auto
     if not is_fixed_step(method) or callable(inputs):
         return None
     key = ("compiled", step, method)
@@ -111,6 +110,7 @@ def _auto(model, cache, layout, method, step, stop_time, inputs, progress):
                           rtol=settings.rtol, atol=settings.atol, functions=functions)
 
     if _calls_python(layout):
+        # deferred: it imports numba, scipy (heavy)
         from beltsync.sim.compiled import fast_path_refusal
         reason = fast_path_refusal(layout)
         if reason is not None:
@@ -164,6 +164,7 @@ def compiled_runner(model, step: float, method: str, progress=None):
     """The compiled runner of `model` for fixed steps of `step` s of `method`
     (:func:`beltsync.sim.compiled.compiled_engine`), made once per model, or None if
     the model cannot be compiled."""
+    # deferred: it imports numba, scipy (heavy)
     from beltsync.sim.compiled import compiled_engine
     cache = _cache_of(model)
     layout = _cached(cache, ("layout", step), lambda: make_layout(model, step))
@@ -220,7 +221,7 @@ def input_vector(inputs, layout: Layout) -> np.ndarray:
 
 def run_engine(rules: Rules, layout: Layout, engine, method: str, step: float,
                stop_time: float, inputs=None, *, rtol: float = 1e-3,
-               atol: float = 1e-6, functions=None) -> SimulationResult:
+               atol: float = 1e-6, functions=None) -> Run:
     """Run an uncompiled engine of :mod:`beltsync.sim.engines`: the fixed-step loop of
     :mod:`beltsync.sim.steploop` as Python, or a variable-step run
     (:mod:`beltsync.sim.variable`); `rtol` and `atol` are the variable-step solvers'
@@ -267,7 +268,6 @@ def _generated_run(rules: Rules, layout: Layout, engine, tableau, arguments: tup
     then made again on the block objects, which give NaN there, and ends the same).
 
     `arguments` are the step loop's ``(u, n_last, n_hold, step, stop_time)``."""
-    from beltsync.sim import python_code
     loop_functions, n_work = python_code.loop_functions(layout, tableau, rules.stop_port)
     if functions is not None:
         loop_functions = functions(loop_functions)

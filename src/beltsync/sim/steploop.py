@@ -34,6 +34,7 @@ The definitions above the marker are the stand-ins that make this a plain module
 
 from __future__ import annotations
 
+import math
 import types
 
 import numpy as np
@@ -149,8 +150,16 @@ def _python_step_state(x_new, x, hh, k):
     x_new[:] = out
 
 
+#: Up to this many elements :func:`_all_finite` tests them as Python floats: a numpy
+#: call and its temporary array cost more than that many ``math.isfinite``.
+_FEW = 64
+
+
 def _all_finite(a) -> bool:
-    """:func:`all_finite` for Python callers (the same rule, in one numpy call)."""
+    """:func:`all_finite` for Python callers (the same rule: no NaN, no infinity), in
+    Python floats for a few elements, else in one numpy call."""
+    if a.size <= _FEW:
+        return all(map(math.isfinite, a.tolist()))
     return bool(np.isfinite(a).all())
 
 
@@ -198,13 +207,12 @@ def fold_extremes(extremes, rows, n):
             high[j] = value if (value > high[j] or value != value) else high[j]
 
 
-# The stage sums are inlined by numba into the loop's own code (inline="always": typed
-# and optimised with the loop, not compiled first as functions of their own): a shorter
-# compile of each structure, the same operations in the same order.
 @njit(inline="always")
 def stage_state(xs, x, hh, k, s):
     """The state at stage `s` of a step of length `hh` from `x`: ``xs[m] = x[m] + hh *
-    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`."""
+    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`.
+    Compiled, numba inlines it into the loop before typing (no function of its own to
+    compile, as :data:`beltsync.sim.codegen.INLINED`)."""
     for m in range(x.size):
         acc = 0.0
         for j in range(s):
