@@ -7,18 +7,19 @@ functions alike, since both are dependencies at run time). The layers, lowest fi
 ====== ====================================================== =================
 rank   layer                                                  modules
 ====== ====================================================== =================
-0      errors, numerics, where the data is, figure text:      ``beltsync.errors``,
-       what everything may use                                ``beltsync.numerics*``,
+0      errors, numerics, where the data is, figure text,      ``beltsync.errors``,
+       the extension points: what everything may use          ``beltsync.numerics*``,
                                                               ``beltsync.resources``,
-                                                              ``beltsync.figtext``
+                                                              ``beltsync.figtext``,
+                                                              ``beltsync.extensions``
 1      primitives: block types                                ``beltsync.primitives*``
 2      diagram: YAML files to models                          ``beltsync.diagram*``
 3      sim: running models                                    ``beltsync.sim*``
 4      analysis: metrics, linear analysis, figures            ``beltsync.analysis*``
-5      paper: the reproduction                                ``beltsync.paper*``
+5      paper: the reproduction                                ``beltsync_assembly_line.paper*``
 6      sweep: bench, parameter sweeps, guidance laws,         ``beltsync.bench*``,
        tuning                                                 ``beltsync.sweep*``,
-                                                              ``beltsync.capture*``,
+                                                              ``beltsync_assembly_line.capture*``,
                                                               ``beltsync.tune*``
 7      report: the PDF of a study; the interactive view       ``beltsync.report*``,
                                                               ``beltsync.view*``
@@ -28,12 +29,21 @@ rank   layer                                                  modules
                                                               ``beltsync.schemas*``
 9      cli: the command, one module per subcommand            ``beltsync.cli*``,
                                                               ``*.__main__``
+10     the application beside the toolbox: the paper's        ``beltsync_assembly_line*``
+       blocks, reproduction, capture maps, report sections,
+       fused kernel, commands
 ====== ====================================================== =================
+
+The toolbox (every ``beltsync`` module) imports nothing of the application
+(``beltsync_assembly_line``): the application adds itself through the toolbox's
+extension points (entry points, :mod:`beltsync.extensions`), as a third party's library
+would; :func:`test_the_core_imports_nothing_of_the_application` says so in its own
+words, and the rank above every layer of the toolbox makes any such import upward too.
 
 A module may import modules of its own layer or of lower ranks, never higher ones; and
 no set of modules may import each other in a cycle (a package's ``__init__`` importing
 its own modules is fine, as long as they do not import it back). A ``__main__`` module
-(``python -m beltsync.capture``) is a way into the command: layer cli.
+(``python -m beltsync_assembly_line.capture``) is a way into the command: layer cli.
 
 The command line is one seam (docs/develop.md, "The command line"): argparse is imported
 under ``beltsync.cli`` only; a module of ``beltsync.cli`` imports the standard library,
@@ -51,21 +61,26 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = SRC / "beltsync"
+#: The paper's application, beside the toolbox in the same distribution.
+APPLICATION = "beltsync_assembly_line"
+#: The top-level packages checked here: the toolbox and the application.
+PACKAGES = ("beltsync", APPLICATION)
 
 # (rank, layer, test of a module name); the first match wins
 LAYERS = (
     (9, "cli", lambda m: m.endswith(".__main__")),
+    (10, "application", lambda m: _under(m, APPLICATION)),
     (0, "errors", lambda m: m == "beltsync.errors"),
     (0, "numerics", lambda m: _under(m, "beltsync.numerics")),
     (0, "resources", lambda m: m in ("beltsync.resources", "beltsync.figtext",
-                                     "beltsync.version")),
+                                     "beltsync.version", "beltsync.extensions")),
     (1, "primitives", lambda m: _under(m, "beltsync.primitives")),
     (2, "diagram", lambda m: _under(m, "beltsync.diagram")),
     (3, "sim", lambda m: _under(m, "beltsync.sim")),
     (4, "analysis", lambda m: _under(m, "beltsync.analysis")),
-    (5, "paper", lambda m: _under(m, "beltsync.paper")),
+    (5, "paper", lambda m: _under(m, "beltsync_assembly_line.paper")),
     (6, "sweep", lambda m: _under(m, "beltsync.bench") or _under(m, "beltsync.sweep")
-        or _under(m, "beltsync.capture") or _under(m, "beltsync.tune")),
+        or _under(m, "beltsync_assembly_line.capture") or _under(m, "beltsync.tune")),
     (7, "report", lambda m: _under(m, "beltsync.report")),
     (7, "view", lambda m: _under(m, "beltsync.view")),
     (8, "api", lambda m: m == "beltsync" or m.startswith("beltsync.api")
@@ -92,8 +107,14 @@ def module_name(path: Path) -> str:
     return ".".join(parts)
 
 
+def _ours(name: str) -> bool:
+    """Whether `name` is a module of the toolbox or of the application."""
+    return any(_under(name, package) for package in PACKAGES)
+
+
 def all_modules() -> dict[str, Path]:
-    return {module_name(path): path for path in sorted(PACKAGE.rglob("*.py"))}
+    return {module_name(path): path for package in PACKAGES
+            for path in sorted((SRC / package).rglob("*.py"))}
 
 
 def _resolve(name: str, modules: dict) -> str:
@@ -131,7 +152,7 @@ def imports_of(module: str, path: Path, modules: dict) -> list[tuple[int, str]]:
             names = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
                      for alias in node.names]
         for name in names:
-            if name == "beltsync" or name.startswith("beltsync."):
+            if _ours(name):
                 target = _resolve(name, modules)
                 if target and target != module and (node.lineno, target) not in out:
                     out.append((node.lineno, target))
@@ -167,6 +188,21 @@ def test_layers_only_import_downward():
                                  f"{target} ({destination[1]}), a higher layer")
     if offending:
         pytest.fail("upward imports:\n  " + "\n  ".join(sorted(offending)), pytrace=False)
+
+
+def test_the_core_imports_nothing_of_the_application():
+    """No module of the toolbox imports the application (at module level or inside a
+    function): what the application adds reaches the toolbox through its extension
+    points only."""
+    modules, edges = import_graph()
+    offending = [f"{modules[module].relative_to(SRC.parent)}:{line}: {module} imports "
+                 f"{target}"
+                 for module, targets in edges.items() if _under(module, "beltsync")
+                 for line, target in targets if _under(target, APPLICATION)]
+    assert any(_under(m, APPLICATION) for m in modules), "no application modules found"
+    if offending:
+        pytest.fail("the toolbox imports the application:\n  " + "\n  ".join(offending),
+                    pytrace=False)
 
 
 def _cycles(edges: dict) -> list[list[str]]:
@@ -217,7 +253,13 @@ def test_no_import_cycles():
 
 # -- the command line's seam -----------------------------------------------------------
 #: What a module of beltsync.cli may import of beltsync (besides beltsync.cli itself).
-CLI_MAY_IMPORT = ("beltsync.api", "beltsync.errors", "beltsync.version")
+CLI_MAY_IMPORT = ("beltsync.api", "beltsync.errors", "beltsync.version",
+                  "beltsync.extensions")
+#: What a module of the application's commands (beltsync_assembly_line.cli) may import
+#: (besides its own package): the application's api, and what the toolbox's commands
+#: share with a command of another distribution.
+APPLICATION_CLI_MAY_IMPORT = ("beltsync.api", "beltsync.errors", "beltsync.cli.options",
+                              f"{APPLICATION}.api")
 
 
 def _top_level_names(path: Path) -> list[tuple[int, str, bool]]:
@@ -253,17 +295,21 @@ def test_the_cli_imports_only_the_api_at_module_level():
     modules = all_modules()
     offending = []
     for module, path in modules.items():
-        if not _under(module, "beltsync.cli"):
+        if _under(module, "beltsync.cli"):
+            package, allowed = "beltsync.cli", CLI_MAY_IMPORT
+        elif _under(module, f"{APPLICATION}.cli"):
+            package, allowed = f"{APPLICATION}.cli", APPLICATION_CLI_MAY_IMPORT
+        else:
             continue
         where = path.relative_to(SRC.parent)
         for line, name, at_top in _top_level_names(path):
             if not at_top:
                 offending.append(f"{where}:{line}: an import inside a function ({name})")
-            elif name != "beltsync" and name not in sys.stdlib_module_names:
+            elif name not in PACKAGES and name not in sys.stdlib_module_names:
                 offending.append(f"{where}:{line}: imports {name} (not the standard "
                                  "library)")
         for line, target in imports_of(module, path, modules):
-            if not (target in CLI_MAY_IMPORT or _under(target, "beltsync.cli")):
+            if not (target in allowed or _under(target, package)):
                 offending.append(f"{where}:{line}: imports {target}: the cli reaches "
                                  "beltsync through beltsync.api only")
     if offending:
@@ -288,11 +334,11 @@ def private_uses(module: str, path: Path, modules: dict) -> list[tuple[int, str]
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
-                if alias.name.startswith("beltsync.") and alias.asname:
+                if _ours(alias.name) and "." in alias.name and alias.asname:
                     aliases[alias.asname] = alias.name
         elif isinstance(node, ast.ImportFrom):
             base = _absolute(node, module, is_package)
-            if not (base == "beltsync" or base.startswith("beltsync.")):
+            if not _ours(base):
                 continue
             for alias in node.names:
                 full = f"{base}.{alias.name}"
@@ -348,7 +394,7 @@ def _module_level(path: Path):
 KNOWN_RE_EXPORTS = {
     "beltsync.analysis.linear": {"AnalysisError"},
     "beltsync.analysis.linearize": {"AnalysisError", "input_labels", "tracking_output"},
-    "beltsync.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
+    f"{APPLICATION}.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
     "beltsync.diagram.build": {"signal_spec"},
     "beltsync.diagram.drawing.layered": {"TRACK_PITCH"},
     "beltsync.diagram.resolve": {"Port", "Node", "Connection", "Model", "SignalPath",
@@ -414,7 +460,9 @@ def test_cycle_finder_finds_a_cycle_and_ignores_a_chain():
     ("beltsync.primitives.base", "primitives"), ("beltsync.sim", "sim"),
     ("beltsync.bench", "sweep"), ("beltsync", "api"), ("beltsync.api", "api"),
     ("beltsync.cli", "cli"), ("beltsync.cli.simulate", "cli"),
-    ("beltsync.capture.__main__", "cli"), ("beltsync.simulation", None),
+    ("beltsync_assembly_line.capture.__main__", "cli"), ("beltsync.simulation", None),
+    ("beltsync_assembly_line.blocks.arm", "application"),
+    ("beltsync_assembly_line.paper.reproduce", "application"),
 ])
 def test_layer_names(module, layer):
     found = layer_of(module)

@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("numba")
 
 from beltsync.analysis.engagement import engagement_metrics  # noqa: E402
-from beltsync.bench.fused_engagement import (_uniform_pair, parameters_from_model,  # noqa: E402
+from beltsync_assembly_line.bench.fused_engagement import (_uniform_pair, parameters_from_model,  # noqa: E402
                                              run_fused)
 from beltsync.bench.run import engagement_path  # noqa: E402
 from beltsync.diagram.resolve import load_model  # noqa: E402

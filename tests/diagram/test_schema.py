@@ -142,8 +142,11 @@ def test_a_primitive_takes_only_its_parameters_in_the_schema(tmp_path):
 
 
 def test_every_built_in_type_has_an_entry():
+    """The toolbox's types and the paper's application's (a block library of the same
+    distribution) have entries; the application's are among them."""
     from beltsync.diagram.schema import block_type_entries
     from beltsync.primitives.base import block_types
     named = {e["if"]["properties"]["type"]["const"] for e in block_type_entries()}
     assert named == {n for n, k in block_types().items()
-                     if k.__module__.startswith("beltsync.")}
+                     if k.__module__.split(".")[0] in ("beltsync", "beltsync_assembly_line")}
+    assert {"two_link_arm", "belt", "lhg_guidance", "computed_torque_pi"} <= named

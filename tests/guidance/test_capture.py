@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import beltsync
-from beltsync.capture.laws import LAWS, engagement_model
-from beltsync.capture.runs import ROW_FIELDS, capture_row, reachable
-from beltsync.capture.study import (belt_limits, load_capture, read_rows, run_capture,
+from beltsync_assembly_line.capture.laws import LAWS, engagement_model
+from beltsync_assembly_line.capture.runs import ROW_FIELDS, capture_row, reachable
+from beltsync_assembly_line.capture.study import (belt_limits, load_capture, read_rows, run_capture,
                                     write_rows)
 from beltsync.errors import DiagramError
 
@@ -103,10 +103,10 @@ def test_a_bad_capture_section_names_its_line(tmp_path):
 
 def test_the_shipped_maps_sweep_every_law_with_table_2s_v_pe():
     """What docs/guidance.md says the maps are: a 40 x 40 grid (the issue asks for at
-    least that), every law with the composite beltsync.capture.laws names, configuration
+    least that), every law with the composite beltsync_assembly_line.capture.laws names, configuration
     2's v_Pe for every law and configurations 5's and 1's for LHG, as
     diagrams/scenarios.yaml gives them."""
-    from beltsync.paper.scenarios import load_scenarios
+    from beltsync_assembly_line.paper.scenarios import load_scenarios
     study = load_capture(STUDIES / "capture.yaml")
     table2 = {c.conf: float(c.parameters["v_Pe"]) for c in
               load_scenarios(STUDIES.parent / "diagrams" / "scenarios.yaml").configurations}
@@ -186,10 +186,10 @@ def test_a_torque_limit_saturates_the_applied_torque():
 def test_a_capture_row_is_the_run_through_model_simulate():
     """Rows of the tiny map run as one chunk crossing from LHG to the soft catch
     (batched per law, logs kept for the engagement metrics) against the same runs made
-    alone through the public API on the law's diagram as beltsync.capture.laws builds it
+    alone through the public API on the law's diagram as beltsync_assembly_line.capture.laws builds it
     (a dict, with the torque limit block at its never-reached default), the metrics
     recomputed here from the logged signals."""
-    from beltsync.capture.laws import engagement_spec
+    from beltsync_assembly_line.capture.laws import engagement_spec
     from beltsync.sweep.cases import cases
     from beltsync.sweep.runner import run_chunk
     spec = load_capture(TINY).map_sweeps[0]
@@ -226,12 +226,12 @@ def test_a_capture_row_is_the_run_through_model_simulate():
 
 
 def test_configurations_option_prints_the_five_configurations(capsys, tmp_path):
-    """``python -m beltsync.capture STUDY --configurations``: one row per configuration
+    """``python -m beltsync_assembly_line.capture STUDY --configurations``: one row per configuration
     and law of the study (tiny: LHG and the soft catch), nothing written; configuration
     1 under LHG catches at Table 3's 0.2424 s (README, 4 digits: half a unit of the
     last, tests/data/README.md), and the soft catch meets the slot below the 0.05 m/s
     the issue asks for in every configuration."""
-    from beltsync.capture.__main__ import main
+    from beltsync_assembly_line.capture.__main__ import main
     assert main([str(TINY), "--configurations"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split()[:4] == ["conf", "law", "outcome", "T_s"]

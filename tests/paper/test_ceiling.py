@@ -11,13 +11,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from beltsync.paper.ceiling import (ceiling_text, grid_ceiling,
+from beltsync_assembly_line.paper.ceiling import (ceiling_text, grid_ceiling,
                                     recorded_configuration_scores, variant_ceiling)
-from beltsync.paper.feedforward import model_tau_f, paired
-from beltsync.paper.scenarios import load_scenarios
-from beltsync.paper.seeds import score_candidates
-from beltsync.paper.sensitivity import recorded_tables
-from beltsync.paper.table3 import COLUMNS, paper_table3
+from beltsync_assembly_line.paper.feedforward import model_tau_f, paired
+from beltsync_assembly_line.paper.scenarios import load_scenarios
+from beltsync_assembly_line.paper.seeds import score_candidates
+from beltsync_assembly_line.paper.sensitivity import recorded_tables
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import paper_table3
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -123,7 +124,7 @@ def test_recorded_ceiling_cells_add_up_to_its_means():
     # two numbers of one record computed separately (per-cell counts, per-seed totals):
     # the counts over the cells are the total over the seeds, so sum(best) / n = mean
     # (the mean printed to 3 decimals: within 5e-4)
-    from beltsync.paper.ceiling import recorded_ceiling
+    from beltsync_assembly_line.paper.ceiling import recorded_ceiling
     ceiling = recorded_ceiling()
     assert sorted(ceiling) == [1, 2, 3, 4, 5]
     for conf, c in ceiling.items():

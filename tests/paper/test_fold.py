@@ -1,4 +1,4 @@
-"""The fold argument (beltsync.paper.fold, docs/reproduction.md "Why the elbow is slow"):
+"""The fold argument (beltsync_assembly_line.paper.fold, docs/reproduction.md "Why the elbow is slow"):
 the elbow speed is the tip's radial speed over a lever, checked on closed forms and on
 a simulated engagement."""
 
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from beltsync.diagram.resolve import load_model
-from beltsync.paper.fold import (filtered_derivative, fold_point, fold_profile, lever,
+from beltsync_assembly_line.paper.fold import (filtered_derivative, fold_point, fold_profile, lever,
                                  radial_speed, radius)
-from beltsync.paper.scenarios import load_scenarios
+from beltsync_assembly_line.paper.scenarios import load_scenarios
 from beltsync.sim.run import simulate
 
 A = 1.25                       # m, Table 1's equal links
@@ -90,7 +90,7 @@ def test_reproduce_study_fold_prints_each_point():
     # argument is printed for configurations 1-4, and the data is JSON-ready
     import json
 
-    from beltsync.paper.studies import run_study
+    from beltsync_assembly_line.paper.studies import run_study
     data, text = run_study("fold", load_scenarios(), seeds=0, progress=False)
     json.dumps(data)
     assert [r["conf"] for r in data["configurations"]] == [1, 2, 3, 4]

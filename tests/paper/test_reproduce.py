@@ -11,9 +11,10 @@ import pytest
 
 from beltsync.analysis.engagement import engagement_metrics, wrap_degrees
 from beltsync.cli import main
-from beltsync.paper.reproduce import reproduce, table_text
-from beltsync.paper.scenarios import load_scenarios
-from beltsync.paper.table3 import COLUMNS, paper_table3, score, tolerance, within
+from beltsync_assembly_line.paper.reproduce import reproduce, table_text
+from beltsync_assembly_line.paper.scenarios import load_scenarios
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import paper_table3, score, tolerance, within
 from beltsync.sim.results import SimulationResult
 
 

@@ -8,14 +8,15 @@ other seeds, compiled fast path).
 import numpy as np
 import pytest
 
-from beltsync.paper.reproduce import reproduce, table_text
-from beltsync.paper.seeds import choose, noise_seeds, seed_scores
-from beltsync.paper.sensitivity import extreme_phases, summarise
-from beltsync.paper.table3 import COLUMNS, paper_table3
+from beltsync_assembly_line.paper.reproduce import reproduce, table_text
+from beltsync_assembly_line.paper.seeds import choose, noise_seeds, seed_scores
+from beltsync_assembly_line.paper.sensitivity import extreme_phases, summarise
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import paper_table3
 from beltsync.sim.results import SimulationResult
 
 # the tolerances of the agreement score, written out here rather than read from
-# beltsync.paper.table3, so that the count below is an independent recomputation
+# beltsync_assembly_line.paper.table3, so that the count below is an independent recomputation
 _TOLERANCE_SHARE = {"engagement_time_s": 0.2, "vP_max_m_s": 0.2}
 _TOLERANCE_ABS = {"deg": 5.0, "rad_s": 2.0}
 

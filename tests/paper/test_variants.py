@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from beltsync.diagram.resolve import load_model
-from beltsync.paper.sensitivity import VARIANTS
+from beltsync_assembly_line.paper.sensitivity import VARIANTS
 from beltsync.sim.run import simulate
 
 DIAGRAMS = Path(__file__).resolve().parents[2] / "diagrams"

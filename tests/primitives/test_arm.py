@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.arm_model import (
+from beltsync_assembly_line.blocks.arm_model import (
     TABLE_1,
     UnreachablePointError,
     coriolis_friction_matrix,

@@ -13,7 +13,7 @@ import pytest
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.belt import loop_length, slot_state, wrap_angle
+from beltsync_assembly_line.blocks.belt import loop_length, slot_state, wrap_angle
 
 # Table 1
 L, RHO, D = 2.0, 0.5, 1.5

@@ -76,8 +76,9 @@ def test_every_module_of_the_package_is_imported():
     expected = {f"beltsync.primitives.{p.stem}" for p in folder.glob("*.py")
                 if not p.stem.startswith("_")}
     assert expected <= set(sys.modules)
+    # the other types come from block libraries (the paper's application's among them)
     assert {kind.__module__ for kind in registry.block_types().values()} <= expected | {
-        m for m in sys.modules if not m.startswith("beltsync")}
+        m for m in sys.modules if not m.startswith("beltsync.")}
 
 
 def test_an_installed_library_is_a_block_type_like_the_built_in_ones(library):

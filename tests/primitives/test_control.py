@@ -16,9 +16,9 @@ from scipy.linalg import expm
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.arm import ARM_MODEL_PARAMS
-from beltsync.primitives.arm_model import mass_matrix
-from beltsync.primitives.control import ComputedTorquePI, pi_gains
+from beltsync_assembly_line.blocks.arm import ARM_MODEL_PARAMS
+from beltsync_assembly_line.blocks.arm_model import mass_matrix
+from beltsync_assembly_line.blocks.control import ComputedTorquePI, pi_gains
 
 TEN_HERTZ = 2.0 * math.pi * 10.0
 

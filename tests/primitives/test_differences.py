@@ -12,7 +12,7 @@ from scipy import signal
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.arm_model import mass_matrix
+from beltsync_assembly_line.blocks.arm_model import mass_matrix
 
 from block_runs import assert_engines_agree, load_text, run_engines
 

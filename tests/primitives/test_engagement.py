@@ -13,7 +13,7 @@ import pytest
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.engagement import engagement
+from beltsync_assembly_line.blocks.engagement import engagement
 
 ATAN_4_3 = math.atan(4.0 / 3.0)
 TIP = np.array([1.0, 2.0])

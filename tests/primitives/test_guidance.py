@@ -14,7 +14,7 @@ from scipy.integrate import solve_ivp
 
 from beltsync.errors import ParameterError
 from beltsync.primitives import make_block
-from beltsync.primitives.guidance import damped_inverse_solve, lhg_heading
+from beltsync_assembly_line.blocks.guidance import damped_inverse_solve, lhg_heading
 
 A1 = A2 = 1.25                                   # Table 1
 START_THETA = (math.radians(-61.430), math.radians(-147.140))   # docs/paper.md, tip (-0.5, -0.5)

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from beltsync.errors import ParameterError
-from beltsync.primitives.arm_model import tip_jacobian
+from beltsync_assembly_line.blocks.arm_model import tip_jacobian
 from beltsync.primitives.base import make_block
-from beltsync.primitives.engagement import engagement
-from beltsync.primitives.guidance_laws import braking_profile, lhg_closing_speed
+from beltsync_assembly_line.blocks.engagement import engagement
+from beltsync_assembly_line.blocks.guidance_laws import braking_profile, lhg_closing_speed
 
 A = 1.25                       # m, link lengths of Table 1
 THETA = np.array([0.3, -1.2])  # rad, a posture far from the singularities

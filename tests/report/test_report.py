@@ -23,9 +23,9 @@ from pypdf.generic import ContentStream
 
 from beltsync.analysis.summary import run_metrics
 from beltsync.diagram.resolve import load_model
-from beltsync.paper.reproduce import reproduce
-from beltsync.paper.scenarios import load_scenarios
-from beltsync.paper.table3 import COLUMNS
+from beltsync_assembly_line.paper.reproduce import reproduce
+from beltsync_assembly_line.paper.scenarios import load_scenarios
+from beltsync.analysis.engagement import COLUMNS
 from beltsync.report.build import make_report
 from beltsync.report.document import FIGURE_DPI, figure_size
 from beltsync.report.sections import number
@@ -243,7 +243,7 @@ def test_paper_shows_the_joint_speed_loop_in_frequency(paper):
 def test_paper_marks_the_fold_cells_and_explains_them(paper):
     """The four joint-2 speed minima are marked explained-not-reproduced, and the
     section's numbers are those of `fold_study` run here (issue 28)."""
-    from beltsync.paper.fold import fold_study
+    from beltsync_assembly_line.paper.fold import fold_study
     text = flat(paper[2])
     assert "amber cells are outside tolerance and explained, not reproduced" in text
     start = text.index("The joint-2 speed minima: explained, not reproduced")

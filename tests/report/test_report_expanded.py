@@ -21,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_expanded_engagement_is_placed_in_the_form_that_prints_larger(tmp_path):
     path = ROOT / "diagrams" / "engagement.yaml"
     model = load_model(path)
-    study = SimpleNamespace(paper=None, runs=[SimpleNamespace(diagram=path, model=model)],
+    study = SimpleNamespace(extensions={}, runs=[SimpleNamespace(diagram=path, model=model)],
                             includes=lambda section: section in ("diagram", "composites"))
     doc = Document("drawings")
     sections.diagrams(doc, SimpleNamespace(study=study, scratch=tmp_path))

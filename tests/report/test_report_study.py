@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from beltsync.paper.explanations import (EXPLAINED_NOT_REPRODUCED, EXPLANATIONS, FALLBACK,
+from beltsync_assembly_line.paper.explanations import (EXPLAINED_NOT_REPRODUCED, EXPLANATIONS, FALLBACK,
                                         NOISE_FALLBACK, explain)
 from beltsync.report.study import load_study, parameter_value
 from beltsync.diagram.resolve import load_model
@@ -147,11 +147,11 @@ def test_output_must_be_a_pdf(folder):
 
 def test_the_shipped_studies_load():
     paper = load_study(ROOT / "studies" / "paper.yaml")
-    assert paper.paper is not None and paper.includes("table3")
+    assert paper.extensions["paper"] is not None and paper.includes("table3")
     assert [s.figures for s in paper.steps][0] == (7, 8)
     example = load_study(ROOT / "studies" / "dc_motor.yaml")
     assert [r.name for r in example.runs] == ["nominal", "unsaturated"]
-    assert example.paper is None
+    assert "paper" not in example.extensions
 
 
 def test_parameter_value_reads_every_level():

@@ -12,7 +12,7 @@ from pathlib import Path
 import beltsync
 
 SCRIPT = """
-from beltsync.primitives.arm import TwoLinkArm
+from beltsync_assembly_line.blocks.arm import TwoLinkArm
 from beltsync.sim.codegen import fingerprint
 import beltsync
 assert beltsync.__file__.startswith({root!r}), beltsync.__file__

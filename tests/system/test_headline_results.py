@@ -15,8 +15,8 @@ import pytest
 
 from beltsync.analysis.linear import step_analysis
 from beltsync.diagram.resolve import load_model
-from beltsync.paper.reproduce import reproduce
-from beltsync.paper.scenarios import load_scenarios
+from beltsync_assembly_line.paper.reproduce import reproduce
+from beltsync_assembly_line.paper.scenarios import load_scenarios
 from beltsync.sim.run import simulate
 
 # configuration 1 (seed 1, the scenario file's) as `beltsync reproduce --seeds 0 --json`

@@ -21,9 +21,20 @@ import numpy as np
 from beltsync.analysis.engagement_metrics import DESIGN_SIGNALS, design_metrics
 from beltsync.sim.results import SimulationResult
 
-__all__ = ["ENGAGEMENT_SIGNALS", "is_engagement", "engagement_metrics", "wrap_degrees"]
+__all__ = ["ENGAGEMENT_SIGNALS", "COLUMNS", "UNITS", "is_engagement", "engagement_metrics",
+           "wrap_degrees"]
 
 ENGAGEMENT_SIGNALS = ("theta", "theta_dot", "tip_speed", "range")
+
+#: The ten columns of an engagement's table (the paper's Table 3), and their units.
+COLUMNS = ("engagement_time_s", "vP_max_m_s", "theta1_min_deg", "theta1_max_deg",
+           "theta2_min_deg", "theta2_max_deg", "dtheta1_min_rad_s", "dtheta1_max_rad_s",
+           "dtheta2_min_rad_s", "dtheta2_max_rad_s")
+
+UNITS = {"engagement_time_s": "s", "vP_max_m_s": "m/s", "theta1_min_deg": "deg",
+         "theta1_max_deg": "deg", "theta2_min_deg": "deg", "theta2_max_deg": "deg",
+         "dtheta1_min_rad_s": "rad/s", "dtheta1_max_rad_s": "rad/s",
+         "dtheta2_min_rad_s": "rad/s", "dtheta2_max_rad_s": "rad/s"}
 
 
 def is_engagement(result: SimulationResult) -> bool:

@@ -1,7 +1,8 @@
 """The public Python API of beltsync (re-exported by :mod:`beltsync`).
 
-The layers below it (diagram, sim, analysis, paper, report) are the implementation; this
-package is the surface a user imports and the command line calls.
+The layers below it (diagram, sim, analysis, report, ...) are the implementation; this
+package is the surface a user imports and the command line calls. (The paper's
+application has its own, :mod:`beltsync_assembly_line.api`.)
 
 Its names load their modules on first use (``beltsync.api.load`` imports
 :mod:`beltsync.api.model` when first read): this table is the one seam where the
@@ -23,12 +24,9 @@ _NAMES = {
     "Diagram": "builder",
     "block_types": "catalog", "block_reference": "catalog", "check_solver": "catalog", "check_page": "catalog",
     "json_schema": "catalog",
-    "load_study": "studies", "make_report": "studies", "reproduce": "studies",
-    "reproduce_table_text": "studies", "paper_study": "studies",
+    "load_study": "studies", "make_report": "studies",
     "run_bench": "bench", "startup_bench": "bench",
     "load_sweep": "sweeps", "run_sweep": "sweeps", "missing_extra": "sweeps",
-    "load_capture": "sweeps", "run_capture": "sweeps",
-    "capture_configurations": "sweeps",
     "load_tuning": "tuning", "run_tuning": "tuning", "write_tuning": "tuning",
     "tuning_table_text": "tuning", "TUNE_METHODS": "tuning",
     "MAX_TUNE_EVALUATIONS": "tuning",

@@ -39,12 +39,16 @@ def block_reference(builtin_only: bool = False) -> str:
     Parameters
     ----------
     builtin_only : bool
-        Only the types of beltsync itself (what docs/blocks.md holds), not those of
-        installed block libraries.
+        Only the types of beltsync's distribution (what docs/blocks.md holds: the
+        toolbox's and the paper's application's,
+        :func:`beltsync.diagram.schema.shipped_packages`), not those of other installed
+        block libraries.
     """
+    from beltsync.diagram.schema import shipped_packages
     from beltsync.primitives.base import block_types as registry
+    shipped = shipped_packages()
     kinds = [kind for kind in registry().values()
-             if not builtin_only or kind.__module__.startswith("beltsync.")]
+             if not builtin_only or kind.__module__.split(".")[0] in shipped]
     how = {"linear": "exact (its matrices)",
            "jacobian": "exact Jacobian from `Block.jacobian`; in a diagram's "
                        "linearization, forward differences of its functions",

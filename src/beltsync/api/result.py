@@ -212,18 +212,20 @@ class Result:
             ``a_b``); nothing is written then.
         """
         from beltsync.analysis.engagement import is_engagement
+        from beltsync.extensions import entries
         out = Path(folder)
         name = self.model.name
-        engagement = is_engagement(self.raw)
+        # an engagement's figures come from the extension point beltsync.result_files
+        # (the paper's application gives them); without it, one figure per signal
+        engagement = entries("beltsync.result_files").get("engagement") \
+            if is_engagement(self.raw) else None
         if figures and not engagement:
             unique_names(self.labels, file=self.model.file)   # before writing anything
         files = [self.raw.to_csv(out / f"{name}.csv"), self.raw.to_npz(out / f"{name}.npz"),
                  self.raw.to_json(out / f"{name}.json")]
         if figures:
             if engagement:
-                from beltsync.paper.belt import engagement_files
-                files += engagement_files(self.raw, self.model.resolved, out,
-                                          prefix=f"{name}_")
+                files += engagement(self.raw, self.model.resolved, out, prefix=f"{name}_")
             else:
                 from beltsync.analysis.figures import signal_figures
                 files += signal_figures(self.raw, out)

@@ -1,5 +1,7 @@
-"""Studies and the paper from Python: ``load_study``, ``make_report``, ``reproduce``,
-``reproduce_table_text``, ``paper_study``."""
+"""Studies from Python: ``load_study``, ``make_report``.
+
+(The paper's reproduction, ``reproduce`` and ``paper_study``, is the application's:
+:mod:`beltsync_assembly_line.api`.)"""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ from pathlib import Path
 
 from beltsync.api.errors import user_errors
 
-__all__ = ["load_study", "make_report", "reproduce", "reproduce_table_text", "paper_study"]
+__all__ = ["load_study", "make_report"]
 
 
 @user_errors
@@ -74,77 +76,3 @@ def make_report(study=None, output=None, seeds: int | None = None,
             study = load_study(study)
     return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
                  on_trouble=on_trouble)
-
-
-@user_errors
-def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False) -> dict:
-    """The paper's Table 3 (configurations 1-5, seed 1 and `seeds` more realisations)
-    beside the paper's, and Figures 9-15 if `out` is given (``beltsync reproduce``).
-
-    Parameters
-    ----------
-    scenarios : path, optional
-        A scenario file (default the packaged ``diagrams/scenarios.yaml``).
-    seeds : int
-        Other noise realisations per configuration.
-    out : path, optional
-        Folder for the figures and ``reproduce.json``.
-    progress : bool
-        Progress lines on stdout.
-
-    Returns
-    -------
-    dict
-        What ``beltsync reproduce --json`` prints.
-    """
-    import json
-
-    from beltsync.errors import DiagramError
-    from beltsync.paper.reproduce import reproduce as run
-    from beltsync.paper.scenarios import load_scenarios
-    from beltsync.sim.results import write_atomic
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
-        raise DiagramError(f"--seeds {seeds}: expected a whole number >= 0")
-    report = run(load_scenarios(scenarios), seeds=seeds,
-                 out=None if out is None else Path(out), progress=progress)
-    if out is not None:
-        write_atomic(Path(out) / "reproduce.json",
-                     lambda handle: json.dump(report, handle, indent=2), text=True)
-    return report
-
-
-def reproduce_table_text(report: dict) -> str:
-    """Table 3 of :func:`reproduce`'s `report`, ours beside the paper's with the
-    deviations, as ``beltsync reproduce`` prints it ('*' marks a cell outside
-    tolerance)."""
-    from beltsync.paper.reproduce import table_text
-    return table_text(report)
-
-
-@user_errors
-def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = True,
-                out=None) -> tuple[dict, str]:
-    """Run a study behind Table 2 (``beltsync reproduce --study NAME``; minutes).
-
-    Parameters
-    ----------
-    name : {"select", "sensitivity", "elbow", "fold", "feedforward"}
-        The study (docs/reproduction.md).
-    scenarios : path, optional
-        A scenario file (default the packaged ``diagrams/scenarios.yaml``).
-    seeds : int
-        Noise seeds per configuration.
-    progress : bool
-        Progress lines.
-    out : path, optional
-        Folder for the study's files.
-
-    Returns
-    -------
-    (dict, str)
-        What ``--json`` prints, and the readable text.
-    """
-    from beltsync.paper.scenarios import load_scenarios
-    from beltsync.paper.studies import run_study
-    return run_study(name, load_scenarios(scenarios), seeds=seeds, progress=progress,
-                     out=out)

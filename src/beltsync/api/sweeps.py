@@ -1,6 +1,6 @@
-"""Sweeps and capture studies from Python (``beltsync sweep``, ``beltsync capture``).
+"""Sweeps from Python (``beltsync sweep``).
 
-Both need the ``sweep`` extra (pyarrow, tqdm; dask[distributed] for the Dask
+They need the ``sweep`` extra (pyarrow, tqdm; dask[distributed] for the Dask
 scheduler): :func:`missing_extra` says what of it is missing.
 """
 
@@ -8,8 +8,7 @@ from __future__ import annotations
 
 from beltsync.api.errors import user_errors
 
-__all__ = ["load_sweep", "run_sweep", "missing_extra", "load_capture", "run_capture",
-           "capture_configurations"]
+__all__ = ["load_sweep", "run_sweep", "missing_extra"]
 
 
 def missing_extra(scheduler: str = "local") -> list:
@@ -43,53 +42,3 @@ def run_sweep(spec, out, scheduler: str = "local", address: str | None = None,
     from beltsync.sweep import run_sweep as run
     return run(spec, out, scheduler=scheduler, address=address, jobs=jobs,
                progress=progress, resume=resume)
-
-
-@user_errors
-def load_capture(path):
-    """A capture study file (``studies/capture.yaml``), read and checked
-    (:class:`beltsync.capture.study.CaptureStudy`)."""
-    from beltsync.capture.study import load_capture as load
-    return load(path)
-
-
-@user_errors
-def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
-                figures: bool = True, rerun: bool = False, scheduler: str = "local",
-                address: str | None = None) -> dict:
-    """Run the sweeps of capture `study` (from :func:`load_capture`) that have no stored
-    table (all with `rerun`), then write its tables, figures (unless not `figures`) and
-    summary into `out` (default the study's ``out:``). Returns
-    :func:`beltsync.capture.study.run_capture`'s outcome (``text``: the summary) with
-    ``out``, the folder written."""
-    import dataclasses
-    from pathlib import Path
-
-    from beltsync.capture.study import run_capture as run
-    if out is not None:
-        study = dataclasses.replace(study, out=Path(out).resolve())
-    outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
-                  scheduler=scheduler, address=address)
-    return {**outcome, "out": study.out}
-
-
-@user_errors
-def capture_configurations(path) -> str:
-    """The paper's five configurations under each law of the ``guidance:`` section of
-    study file `path`, run in this process, as the table the comparison report opens
-    with (``beltsync capture STUDY --configurations``)."""
-    from pathlib import Path
-
-    from beltsync.capture.report import parse_guidance
-    from beltsync.capture.runs import configuration_rows, configuration_text
-    from beltsync.diagram.yamlio import LineDict, load_yaml
-    from beltsync.errors import BeltsyncError
-    path = Path(path)
-    top = load_yaml(path)
-    if not isinstance(top, LineDict) or "guidance" not in top:
-        raise BeltsyncError(f"{path}:1: guidance: expected a study file with a "
-                            "'guidance:' section")
-    spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
-                          str(top.get("study", "")))
-    rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations, spec.laws)
-    return configuration_text(rows)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from beltsync.bench.fused_engagement import GOLDEN, S11, UNIT, mix, sample_index
+from beltsync.bench.fused_support import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
 
 __all__ = ["fused_dc_motor", "fused_mass_spring_damper", "dc_motor_parameters",

@@ -7,7 +7,8 @@ torque disturbance and sensor noise on, stopping at the catch). Measured:
 - the fast path's first run (including compilation, or loading it from numba's cache),
   then ``warm`` runs, of which the median counts (wall time; the median CPU time of
   this process is printed beside it, which is lower when the run waited for a core);
-- the same engagement on the hand-fused kernel (:mod:`beltsync.bench.fused_engagement`:
+- the same engagement on the hand-fused kernel (:func:`fused_kernel`, the paper's
+  application's :mod:`beltsync_assembly_line.bench.fused_engagement`:
   the same equations, noise and catch, no log), first run and ``warm`` runs, and the
   ratio of the medians, generic fast warm over fused warm (``generic_over_fused``;
   ``generic_over_fused_cpu`` is the same with the CPU times, steadier when the machine
@@ -33,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["run_bench", "engagement_path", "monte_carlo"]
+__all__ = ["run_bench", "engagement_path", "monte_carlo", "fused_kernel", "BENCH_GROUP"]
 
 
 def engagement_path() -> Path:
@@ -85,17 +86,43 @@ def monte_carlo(path: Path, runs: int, jobs: int = 0, progress: bool = True,
             "engagement_time_std_s": float(np.std(times)) if times else None}
 
 
+#: The extension point of hand-fused kernels (:mod:`beltsync.extensions`): an entry
+#: point named for the bench's case (``engagement``) gives a callable
+#: ``prepare(model, stop_time) -> run``, where ``run()`` integrates the case of `model`
+#: once, to `stop_time` (s) if given, else to its end, as the fast path does. The
+#: paper's application gives the engagement's (:mod:`beltsync_assembly_line.bench`).
+BENCH_GROUP = "beltsync.bench"
+
+
+def fused_kernel(model, stop_time: float | None = None, case: str = "engagement"):
+    """``run()``: the hand-fused kernel of `case` prepared for `model` (extension point
+    :data:`BENCH_GROUP`).
+
+    Raises
+    ------
+    BeltsyncError
+        If no installed distribution gives a kernel for `case`.
+    """
+    from beltsync.errors import BeltsyncError
+    from beltsync.extensions import entries
+    kernels = entries(BENCH_GROUP)
+    if case not in kernels:
+        raise BeltsyncError(f"beltsync bench: no hand-fused kernel for the case {case!r} "
+                            f"(entry point group {BENCH_GROUP!r}; the paper's application, "
+                            "beltsync_assembly_line, gives it)")
+    return kernels[case](model, stop_time)
+
+
 def _fused_timings(model, warm: int, stop_time: float | None) -> dict:
     """First and warm wall times (s) of the hand-fused kernel on `model`'s parameters."""
-    from beltsync.bench.fused_engagement import parameters_from_model, run_fused
-    params = parameters_from_model(model, stop_time=stop_time)
+    run_fused = fused_kernel(model, stop_time)
     start = time.perf_counter()
-    run_fused(params)
+    run_fused()
     first = time.perf_counter() - start
     timings, cpu = [], []
     for _ in range(max(warm, 1)):
         start, start_cpu = time.perf_counter(), time.process_time()
-        run_fused(params)
+        run_fused()
         timings.append(time.perf_counter() - start)
         cpu.append(time.process_time() - start_cpu)
     return {"first_s": first, "warm_s": statistics.median(timings), "all_s": timings,

@@ -27,6 +27,7 @@ import os
 import sys
 import warnings
 
+from beltsync import extensions
 from beltsync.errors import BeltsyncError, one_line
 from beltsync.version import __version__
 
@@ -53,8 +54,14 @@ class _Parser(argparse.ArgumentParser):
 #: ``beltsync.cli.options`` only, so building the parser is cheap; what a command
 #: needs is imported when it runs.
 COMMAND_MODULES: tuple[str, ...] = tuple(f"beltsync.cli.{name}" for name in (
-    "blocks", "check", "draw", "view", "serve", "simulate", "step", "bode", "reproduce",
-    "report", "bench", "schema", "sweep", "compile", "capture", "tune"))
+    "blocks", "check", "draw", "view", "serve", "simulate", "step", "bode",
+    "report", "bench", "schema", "sweep", "compile", "tune"))
+
+#: The extension point of commands added by other distributions (the paper's
+#: application adds ``reproduce`` and ``capture``): each entry point names a module
+#: with ``add_command(subparsers)`` as above; they follow the toolbox's commands, in the
+#: order of their names.
+COMMANDS_GROUP = "beltsync.commands"
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -63,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMAND_MODULES:
         importlib.import_module(name).add_command(sub)
+    for module in extensions.entries(COMMANDS_GROUP).values():
+        module.add_command(sub)
     return parser
 
 
@@ -100,6 +109,9 @@ def main(argv: list[str] | None = None) -> int:
         warnings.showwarning = caught.show
         try:
             parser = _parser()          # imports the commands' modules
+        except BeltsyncError as error:  # an extension that does not load: one line
+            sys.stderr.write(f"beltsync: {error}\n")
+            return EXIT_INPUT
         except Exception as error:      # noqa: BLE001 - a bug: one line
             sys.stderr.write(_internal_error(error, caught))
             return EXIT_INTERNAL

@@ -63,15 +63,29 @@ def _mapping(values: dict, names: dict | None = None, **extra) -> dict:
     return out
 
 
+def shipped_packages() -> set:
+    """The top-level packages whose block types the shipped schemas describe: beltsync
+    and the block libraries its own distribution declares (entry point group
+    ``beltsync.blocks``: the paper's application), never another distribution's."""
+    import importlib.metadata
+    packages = {"beltsync"}
+    for point in importlib.metadata.entry_points(group="beltsync.blocks"):
+        if point.dist is not None and point.dist.name == "beltsync":
+            packages.add(point.value.split(":")[0].split(".")[0])
+    return packages
+
+
 def block_type_entries() -> list:
-    """One ``if``/``then`` entry per built-in block type (those of beltsync itself, not
-    of installed block libraries, so the shipped files do not depend on what is
-    installed): a block whose ``type`` is the type's name takes only its parameters
-    (and ``type``, ``description``), each described by its unit, domain and text."""
+    """One ``if``/``then`` entry per block type of the distribution (beltsync's and its
+    own block libraries', :func:`shipped_packages`; not those of other installed
+    libraries, so the shipped files do not depend on what is installed): a block whose
+    ``type`` is the type's name takes only its parameters (and ``type``,
+    ``description``), each described by its unit, domain and text."""
     from beltsync.primitives.base import block_types
     entries = []
+    packages = shipped_packages()
     for name, kind in block_types().items():
-        if not kind.__module__.startswith("beltsync."):
+        if kind.__module__.split(".")[0] not in packages:
             continue
         properties = {}
         for par in kind.params:

@@ -12,29 +12,25 @@ import sys
 import tempfile
 from pathlib import Path
 
-from beltsync.capture import report as guidance_report
-from beltsync.report import loops, paper_report, sections
+from beltsync.report import loops, sections
 from beltsync.report.compute import compute
 from beltsync.report.document import Document
+from beltsync.report.extensions import active
 from beltsync.report.study import Study, load_study
+from beltsync.report.study import sections as study_sections
 
 __all__ = ["SECTION_WRITERS", "make_report", "render"]
 
-#: Section name -> the function that writes it (in the order of study.SECTIONS).
+#: The report's own section name -> the function that writes it (a study extension's
+#: sections come with their writers: :mod:`beltsync.report.extensions`).
 SECTION_WRITERS = {
     "diagram": sections.diagrams,
     "composites": sections.composites,
-    "table1": paper_report.table1,
-    "table2": paper_report.table2,
     "parameters": sections.parameters,
     "step": sections.step,
     "bode": loops.bode,
     "signals": sections.signals,
     "metrics": sections.metrics,
-    "table3": paper_report.table3,
-    "figures": paper_report.figures,
-    **guidance_report.SECTION_WRITERS,
-    "choices": paper_report.choices,
 }
 
 
@@ -43,11 +39,13 @@ def render(outcome, output: Path, command: str) -> int:
     study = outcome.study
     # In the paper's study the paper's own tables and figures keep their numbers
     # (Table 3, Figure 9); the report's others are numbered R1, R2, ...
+    own = any(extension.numbers_own for extension, _ in active(study))
     doc = Document(study.title, subject=f"beltsync study {study.name}",
-                   prefix="R" if study.paper is not None else "")
+                   prefix="R" if own else "")
     sections.front(doc, outcome, command)
+    writers = study_sections()
     for name in study.include:
-        SECTION_WRITERS[name](doc, outcome)
+        (SECTION_WRITERS.get(name) or writers[name][2])(doc, outcome)
     return doc.write(output)
 
 
@@ -90,8 +88,9 @@ def make_report(study: Study | str | Path | None = None, output: str | Path | No
                                     else f"{study.name}.pdf")
     output = Path(output)
     command = f"beltsync report {sections.relative(study.file)}"
-    if study.paper is not None:
-        command += f" --seeds {study.paper.seeds if seeds is None else seeds}"
+    for extension, spec in active(study):
+        if extension.rerun_options is not None:
+            command += extension.rerun_options(spec, seeds)
     command += f" -o {output}"
     with tempfile.TemporaryDirectory(prefix="beltsync-report-") as scratch:
         outcome = compute(study, Path(scratch), seeds=seeds, progress=progress, jobs=jobs)

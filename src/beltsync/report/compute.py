@@ -18,7 +18,8 @@ from pathlib import Path
 
 from beltsync.report.study import Study
 
-__all__ = ["RunOutcome", "StepOutcome", "LoopOutcome", "Outcome", "compute", "versions"]
+__all__ = ["RunOutcome", "StepOutcome", "LoopOutcome", "Outcome", "compute", "versions",
+           "say"]
 
 #: Distributions whose versions the report lists (beltsync first).
 DISTRIBUTIONS = ("beltsync", "control", "numpy", "scipy", "matplotlib", "numba", "PyYAML",
@@ -64,12 +65,9 @@ class Outcome:
     runs: list = field(default_factory=list)
     steps: list = field(default_factory=list)
     loops: list = field(default_factory=list)
-    paper: dict | None = None           # reproduce()'s report
-    paper_seeds: int | None = None
     versions: dict = field(default_factory=dict)
     seconds: float = 0.0
-    guidance: dict | None = None        # beltsync.capture.report.compute_guidance()
-    fold: dict | None = None            # beltsync.paper.fold.fold_study(), profiles kept
+    extras: dict = field(default_factory=dict)   # a study extension's key -> its runs
 
 
 def versions() -> dict:
@@ -90,7 +88,8 @@ def versions() -> dict:
     return out
 
 
-def _say(progress: bool, text: str) -> None:
+def say(progress: bool, text: str) -> None:
+    """A progress line of the report on stderr (if `progress`)."""
     if progress:
         sys.stderr.write(f"  report: {text}\n")
         sys.stderr.flush()
@@ -107,11 +106,12 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
     scratch : Path
         An existing folder for figures; the caller removes it.
     seeds : int, optional
-        Noise realisations per paper configuration (default: the study's).
+        Noise realisations of a study extension's runs (the paper's engagements;
+        default: the study's).
     progress : bool
         Write progress lines to stderr.
     jobs : int
-        Processes for the paper's engagements (0: all cores).
+        Processes for a study extension's runs (0: all cores).
 
     Returns
     -------
@@ -124,7 +124,7 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
     need_runs = any(study.includes(s) for s in ("parameters", "signals", "metrics"))
     if need_runs:
         for k, entry in enumerate(study.runs):
-            _say(progress, f"run {k + 1}/{len(study.runs)}: {entry.name} "
+            say(progress, f"run {k + 1}/{len(study.runs)}: {entry.name} "
                            f"({Path(entry.diagram).name}, {entry.engine} engine)")
             t0 = time.perf_counter()
             with warnings.catch_warnings():
@@ -136,7 +136,7 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
         from beltsync.analysis.linear import step_analysis
         from beltsync.analysis.step_figures import step_figures
         for k, entry in enumerate(study.steps):
-            _say(progress, f"linear analysis {k + 1}/{len(study.steps)}: {entry.name}")
+            say(progress, f"linear analysis {k + 1}/{len(study.steps)}: {entry.name}")
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 analysis = step_analysis(entry.model, output=entry.output,
@@ -146,37 +146,16 @@ def compute(study: Study, scratch: Path, seeds: int | None = None,
     if study.includes("bode"):
         from beltsync.analysis.frequency import bode_figure, loop_analysis
         for k, entry in enumerate(e for e in study.steps if e.break_at):
-            _say(progress, f"loop {k + 1}: {entry.name} broken at {entry.break_at}")
+            say(progress, f"loop {k + 1}: {entry.name} broken at {entry.break_at}")
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 analysis = loop_analysis(entry.model, entry.break_at)
             figure = bode_figure(analysis, outcome.scratch / f"loop{k}.png",
                                  title=f"Loop broken at {entry.break_at}")
             outcome.loops.append(LoopOutcome(entry, analysis, figure))
-    if study.paper is not None and any(study.includes(s) for s in
-                                       ("table3", "figures")):
-        from beltsync.paper.reproduce import reproduce
-        n = study.paper.seeds if seeds is None else seeds
-        confs = len(study.paper.scenarios.configurations)
-        _say(progress, f"the paper's engagements: {confs} configurations x "
-                       f"(1 + {n} noise seeds) = {confs * (1 + n)} runs")
-        outcome.paper = reproduce(study.paper.scenarios, seeds=n,
-                                  out=outcome.scratch / "paper", progress=progress,
-                                  jobs=jobs)
-        outcome.paper_seeds = n
-        if study.includes("table3"):
-            from beltsync.paper.fold import FOLD_CONFIGURATIONS, fold_study
-            if any(c.conf in FOLD_CONFIGURATIONS
-                   for c in study.paper.scenarios.configurations):
-                _say(progress, "the elbow's fold (beltsync reproduce --study fold, "
-                               "no extra seeds)")
-                outcome.fold = fold_study(study.paper.scenarios, seeds=0,
-                                          progress=False, profiles=True)
-    if study.guidance is not None and any(study.includes(s) for s in
-                                          ("laws", "capture", "claim")):
-        from beltsync.capture.report import compute_guidance
-        outcome.guidance = compute_guidance(study.guidance, outcome.scratch / "guidance",
-                                            progress=progress, jobs=jobs,
-                                            configurations=study.includes("laws"))
+    from beltsync.report.extensions import active
+    for extension, spec in active(study):     # paper:, guidance: ... (their own runs)
+        if extension.compute is not None:
+            extension.compute(spec, outcome, seeds, progress, jobs)
     outcome.seconds = time.perf_counter() - start
     return outcome

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.report.extensions import active, notes
 from beltsync.report.plots import diagram_figure, signal_figure, signal_unit
 
 __all__ = ["number", "value_text", "relative", "front", "diagrams", "composites",
@@ -88,17 +89,9 @@ def front(doc, outcome, command: str) -> None:
                      f"{solver.method}, step {number(solver.step)} s, {s.entry.engine} engine"
                      + (f"; set {_overrides_text(s.entry.overrides)}"
                         if s.entry.overrides else "")])
-    if outcome.paper is not None:
-        p = outcome.paper
-        seeds = p["seeds"]
-        rows.append(["paper engagements",
-                     f"{relative(p['diagram'])} with {relative(study.paper.scenarios.file)}; "
-                     f"solver {p['solver']}, step {number(p['step'])} s; seed {p['seed']} "
-                     "for Table 3, noise seeds "
-                     + (f"{seeds[0]}..{seeds[-1]} ({len(seeds)})" if seeds else "none")])
-        rows.append(["the same Table 3 from",
-                     f"beltsync reproduce --scenarios {relative(study.paper.scenarios.file)} "
-                     f"--seeds {len(seeds)} --json"])
+    for extension, spec in active(study):
+        if extension.setup_rows is not None:
+            rows += extension.setup_rows(spec, outcome)
     doc.table(rows, "What was run, with which software, and how to run it again.",
               col_widths=[0.22, 0.78], align=["left", "left"])
 
@@ -109,20 +102,25 @@ def _overrides_text(overrides: dict) -> str:
 
 # -- diagrams -------------------------------------------------------------------------
 def diagram_models(outcome) -> list:
-    """``(model, is_paper)`` of every distinct diagram the study runs (the paper's
-    engagement diagram first), with the first run's overrides."""
+    """``(model, what, label)`` of every distinct diagram the study runs: the study
+    extensions' first (:attr:`~beltsync.report.extensions.StudyExtension.diagrams`: the
+    paper's engagement diagram), then the runs', with the first run's overrides; `what`
+    opens the figure's caption, `label` is the figure's own label (or None)."""
     from beltsync.diagram.resolve import load_model
     study = outcome.study
     out, seen = [], set()
-    if study.paper is not None:
-        path = Path(study.paper.scenarios.diagram).resolve()
-        out.append((load_model(path), True))
-        seen.add(path)
+    for extension, spec in active(study):
+        for path, what, label in (extension.diagrams(spec) if extension.diagrams
+                                  else ()):
+            path = Path(path).resolve()
+            if path not in seen:
+                out.append((load_model(path), what, label))
+                seen.add(path)
     for entry in study.runs:
         path = Path(entry.diagram).resolve()
         if path not in seen:
             seen.add(path)
-            out.append((entry.model, False))
+            out.append((entry.model, "", None))
     return out
 
 
@@ -130,9 +128,8 @@ def diagrams(doc, outcome) -> None:
     """Each diagram as a block diagram, on a landscape page."""
     models = diagram_models(outcome)
     doc.heading("Block diagram" + ("s" if len(models) > 1 else ""), 1, page="landscape")
-    for k, (model, is_paper) in enumerate(models):
+    for k, (model, what, label) in enumerate(models):
         path = diagram_figure(model, outcome.scratch / f"diagram{k}.png")
-        what = "the paper's block diagram, " if is_paper else ""
         inside = (" (their insides follow)" if outcome.study.includes("composites")
                   else "")
         parts = ("composite blocks are single boxes" + inside + "; "
@@ -146,7 +143,7 @@ def diagrams(doc, outcome) -> None:
                          + f" Interactive, with a run's signals on its wires: beltsync "
                            f"view {relative(model.file)} (docs/view.md).",
                    page="landscape",
-                   label="Figure 6" if is_paper else None,
+                   label=label,
                    # a page of its own; the first shares it with the heading
                    max_height_fraction=0.78 if k == 0 else 0.85)
         if any(True for _ in _composite_nodes(model)):
@@ -183,9 +180,9 @@ def composites(doc, outcome) -> None:
     seen = set()
     k = 0
     models = diagram_models(outcome)
-    if any(True for m, _ in models for _ in _composite_nodes(m)):
+    if any(True for m, _, _ in models for _ in _composite_nodes(m)):
         doc.heading("Composite blocks", 1)      # portrait: two wide figures a page
-    for model, _ in models:
+    for model, _, _ in models:
         for name, node in _composite_nodes(model):
             if node.type_name in seen:
                 continue
@@ -263,7 +260,7 @@ def metrics(doc, outcome) -> None:
     """How each run ended, and the final, minimum and maximum of each logged signal
     (or, for an engagement, Table 3's columns): the numbers of ``beltsync simulate
     --json``."""
-    from beltsync.paper.table3 import COLUMNS, UNITS
+    from beltsync.analysis.engagement import COLUMNS, UNITS
     doc.heading("Results", 1)
     rows = [["run", "ended", "at (s)", "points", "seed", "engine", "wall time (s)"]]
     for run in outcome.runs:
@@ -348,13 +345,7 @@ def step(doc, outcome) -> None:
     """Each linear analysis: operating point, poles, step metrics, bandwidth, coupling,
     the nonlinear check, and one step-response figure per input."""
     doc.heading("Linear analysis and unit step responses", 1)
-    if outcome.study.paper is not None:
-        doc.paragraph("The joint-speed loop (commanded to actual joint speeds) is "
-                      "linearized at configuration 1's start posture at rest; its unit step "
-                      "responses are the paper's Figures 7 and 8. The paper's figures show "
-                      "the loop without the feedforward of Eq. 15 (docs/reproduction.md "
-                      "gives the reasons); the engagement runs it with the feedforward on. "
-                      "Both are analysed.")
+    notes("step", doc, outcome)
     for s in outcome.steps:
         a = s.analysis
         units = a["units"]

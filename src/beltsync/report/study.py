@@ -17,9 +17,6 @@ A study file (YAML; paths relative to the file)::
       - {name: ..., diagram: ..., set: {...}, output: theta_dot,
          figures: [7, 8],                 # optional: a paper's figure number per input
          break: arm.theta_dot[0]}         # optional: a loop for the 'bode' section
-    paper:                                # the paper's engagements (optional)
-      scenarios: ../diagrams/scenarios.yaml
-      seeds: 20                           # noise realisations per configuration
     choices:                              # modelling choices (optional)
       - choice: Catch tolerance
         param: catch_tolerance            # read from the diagram; or `value: text`
@@ -28,9 +25,11 @@ A study file (YAML; paths relative to the file)::
     include: [diagram, parameters, signals, metrics]
     sweep: {...}                          # optional: read by the sweep command, passed
                                           # through here unchecked (Study.sweep)
-    guidance: {laws: [...], configurations: FILE, capture: FILE}
-                                          # optional: the guidance laws compared
-                                          # (beltsync.capture.report)
+
+Other keys come from study extensions (:mod:`beltsync.report.extensions`): the paper's
+application adds ``paper:`` (its engagements: a scenario file and noise seeds) and
+``guidance:`` (the guidance laws compared), with their sections (``table1``,
+``table3``, ``laws``, ...).
 
 A study is named on the command line by its file or, for the packaged ones, by the
 file's name without ``.yaml`` (``beltsync report paper``; :func:`load_study`).
@@ -51,38 +50,30 @@ from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
-__all__ = ["SECTIONS", "STUDY_KEYS", "ENTRY_KEYS", "PAPER_KEYS", "CHOICE_KEYS",
-           "ENGINES", "Entry", "Choice", "PaperSpec", "Study", "load_study",
-           "default_study", "parameter_value"]
+__all__ = ["CORE_SECTIONS", "CORE_KEYS", "ENTRY_KEYS", "CHOICE_KEYS", "ENGINES", "Entry",
+           "Choice", "Study", "load_study", "default_study", "parameter_value",
+           "sections", "study_keys"]
 
-#: Every section a study may include, in the order the report shows them, with what
-#: each needs from the study file.
-SECTIONS = {
-    "diagram": "runs or paper",
-    "composites": "runs or paper",
-    "table1": "paper",
-    "table2": "paper",
-    "parameters": "runs",
-    "step": "step",
-    "bode": "step",
-    "signals": "runs",
-    "metrics": "runs",
-    "table3": "paper",
-    "figures": "paper",
-    "laws": "guidance",
-    "capture": "guidance",
-    "claim": "guidance",
-    "choices": "choices or paper",
+#: The report's own sections, with the study-file keys of which each needs one
+#: ("diagrams": ``runs:`` or an extension's key that gives diagrams).
+CORE_SECTIONS = {
+    "diagram": ("runs", "diagrams"),
+    "composites": ("runs", "diagrams"),
+    "parameters": ("runs",),
+    "step": ("step",),
+    "bode": ("step",),
+    "signals": ("runs",),
+    "metrics": ("runs",),
 }
 
-#: The keys of a study file (``sweep`` is passed through for the sweep command).
-STUDY_KEYS = ("study", "title", "description", "runs", "step", "paper", "choices",
-              "units", "include", "sweep", "guidance")
+#: The report's own keys of a study file (``sweep`` is passed through for the sweep
+#: command); study extensions add theirs (:func:`study_keys`).
+CORE_KEYS = ("study", "title", "description", "runs", "step", "choices", "units",
+             "include", "sweep")
 #: The keys of an entry of ``runs:`` and of ``step:``.
 ENTRY_KEYS = {"runs": ("name", "diagram", "set", "description", "engine"),
               "step": ("name", "diagram", "set", "description", "output", "engine",
                        "figures", "break")}
-PAPER_KEYS = ("scenarios", "seeds")
 CHOICE_KEYS = ("choice", "param", "value", "unit", "diagram", "why")
 #: The engines an entry may name.
 ENGINES = ("compiled", "python", "reference")
@@ -123,12 +114,23 @@ class Choice:
     line: int | None = None
 
 
-@dataclass(frozen=True)
-class PaperSpec:
-    """The paper's engagements: a scenario file and the number of noise seeds."""
+def sections() -> dict:
+    """Every section a study may include, in the order the report shows them:
+    ``{name: (order, needs, writer or None)}`` (the report's own writers are
+    :mod:`beltsync.report.build`'s; an extension's come with it)."""
+    from beltsync.report.extensions import CORE_ORDER, study_extensions
+    out = {name: (CORE_ORDER[name], needs, None) for name, needs in CORE_SECTIONS.items()}
+    for key, extension in study_extensions().items():
+        for section in extension.sections:
+            out[section.name] = (section.order, tuple(section.needs) or (key,),
+                                 section.writer)
+    return dict(sorted(out.items(), key=lambda item: item[1][0]))
 
-    scenarios: object          # beltsync.paper.scenarios.Scenarios
-    seeds: int = 20
+
+def study_keys() -> tuple:
+    """The keys a study file may have: the report's own and the study extensions'."""
+    from beltsync.report.extensions import study_extensions
+    return CORE_KEYS + tuple(study_extensions())
 
 
 @dataclass(frozen=True)
@@ -142,11 +144,10 @@ class Study:
     description: str = ""
     runs: tuple = ()
     steps: tuple = ()
-    paper: PaperSpec | None = None
     choices: tuple = ()
     units: dict = field(default_factory=dict)
     sweep: object = None          # the file's ``sweep:`` section, unchecked here
-    guidance: object = None       # beltsync.capture.report.GuidanceSpec
+    extensions: dict = field(default_factory=dict)  # key -> its extension's parse()
 
     def includes(self, section: str) -> bool:
         return section in self.include
@@ -280,32 +281,6 @@ def _break_point(item: LineDict, model, file: str, where: str) -> str | None:
     return raw.strip()
 
 
-def _paper(data: LineDict, base: Path, file: str) -> PaperSpec | None:
-    from beltsync.paper.scenarios import load_scenarios
-    spec = data.get("paper")
-    if spec is None:
-        return None
-    if not isinstance(spec, LineDict):
-        _fail("expected a mapping with 'scenarios:' (and 'seeds:')", file,
-              data.line_of("paper"), "paper")
-    check_keys(spec, PAPER_KEYS, file, "paper.")
-    if "scenarios" not in spec:
-        _fail("missing 'scenarios:'", file, spec.line, "paper.scenarios")
-    raw = spec["scenarios"]
-    if not isinstance(raw, str):
-        _fail("expected the scenario file's name", file, spec.line_of("scenarios"),
-              "paper.scenarios")
-    path = (base / raw).resolve()
-    if not path.is_file():
-        _fail(f"no scenario file {raw!r} (looked for {path})", file,
-              spec.line_of("scenarios"), "paper.scenarios")
-    seeds = spec.get("seeds", 20)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
-        _fail(f"expected a whole number >= 0, got {seeds!r}", file, spec.line_of("seeds"),
-              "paper.seeds")
-    return PaperSpec(load_scenarios(path), int(seeds))
-
-
 def parameter_value(model, dotted: str):
     """The value of a parameter of `model` by its dotted path.
 
@@ -382,6 +357,18 @@ def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
     return tuple(out)
 
 
+def _parse_extension(extension, data: LineDict, key: str, base: Path, file: str,
+                     name: str):
+    """A study extension's key parsed; an error without a line gets the key's."""
+    try:
+        return extension.parse(data[key], base, file, name)
+    except DiagramError as error:
+        if error.line is None:
+            raise DiagramError(error.message, file=error.file or file,
+                               line=data.line_of(key), field=error.field) from None
+        raise
+
+
 def load_study(path: str | Path | None = None) -> Study:
     """Read and check a study file (default: :func:`default_study`).
 
@@ -402,7 +389,8 @@ def load_study(path: str | Path | None = None) -> Study:
     data = load_yaml(path)
     if not isinstance(data, LineDict) or "study" not in data:
         _fail("a study file starts with 'study: NAME'", file, 1, "study")
-    check_keys(data, STUDY_KEYS, file, "")
+    keys = study_keys()
+    check_keys(data, keys, file, "")
     name = _text(data, "study", file, "", required=True)
     if not re.match(NAME_PATTERN, name):
         _fail(f"expected a name (letters, digits and _, not starting with a digit), got "
@@ -412,41 +400,45 @@ def load_study(path: str | Path | None = None) -> Study:
     base = path.resolve().parent
     runs = _entries(data, "runs", base, file)
     steps = _entries(data, "step", base, file)
-    paper = _paper(data, base, file)
+    from beltsync.report.extensions import study_extensions
+    extensions = {key: _parse_extension(extension, data, key, base, file, name)
+                  for key, extension in study_extensions().items() if key in data}
     default_model = None
-    if paper is not None:
-        from beltsync.diagram.resolve import load_model
-        default_model = load_model(paper.scenarios.diagram)
-    elif runs:
+    for key, spec in sorted(extensions.items()):
+        extension = study_extensions()[key]
+        if default_model is None and extension.default_model is not None:
+            default_model = extension.default_model(spec)
+    if default_model is None and runs:
         default_model = runs[0].model
     choices = _choices(data, base, file, default_model)
     units = data.get("units") or {}
     if not isinstance(units, dict) or any(not isinstance(v, str) for v in units.values()):
         _fail("expected a mapping of logged signal -> unit", file, data.line_of("units"),
               "units")
+    known = sections()
     if "include" not in data and "sweep" in data:
         _fail("missing 'include:': this study has a sweep only; run it with "
               "`beltsync sweep FILE`, or name the report's sections (include: "
-              f"{', '.join(SECTIONS)})", file, data.line, "include")
+              f"{', '.join(known)})", file, data.line, "include")
     if "include" not in data:
         _fail("missing 'include:' (the sections to show: "
-              f"{', '.join(SECTIONS)})", file, data.line, "include")
+              f"{', '.join(known)})", file, data.line, "include")
     include = data["include"]
     if not isinstance(include, LineList) or not include:
-        _fail(f"expected a list of sections ({', '.join(SECTIONS)})", file,
+        _fail(f"expected a list of sections ({', '.join(known)})", file,
               data.line_of("include"), "include")
-    guidance = None
-    if "guidance" in data:
-        from beltsync.capture.report import parse_guidance
-        guidance = parse_guidance(data["guidance"], base, file, name)
-    have = {"runs": bool(runs), "paper": paper is not None, "step": bool(steps),
-            "choices": bool(choices), "guidance": guidance is not None}
+    have = {"runs": bool(runs), "step": bool(steps), "choices": bool(choices),
+            **{key: key in extensions for key in study_extensions()}}
+    # the keys that give diagrams to draw: runs:, and the extensions' that do
+    drawn = [key for key, extension in study_extensions().items()
+             if extension.diagrams is not None]
     for i, section in enumerate(include):
         at = include.line_of(i)
-        if not isinstance(section, str) or section not in SECTIONS:
-            _fail(f"unknown section {section!r} (sections: {', '.join(SECTIONS)})", file,
+        if not isinstance(section, str) or section not in known:
+            _fail(f"unknown section {section!r} (sections: {', '.join(known)})", file,
                   at, f"include[{i}]")
-        needs = SECTIONS[section].split(" or ")
+        needs = [n for need in known[section][1]
+                 for n in (drawn if need == "diagrams" else [need])]
         if not any(have[n] for n in needs):
             wanted = " or ".join(f"'{n}:'" for n in needs)
             _fail(f"section {section!r} needs {wanted} in the study file", file, at,
@@ -455,6 +447,6 @@ def load_study(path: str | Path | None = None) -> Study:
         at = include.line_of(list(include).index("bode"))
         _fail("section 'bode' needs a 'step:' entry with 'break:' (the loop's break "
               "point)", file, at, f"include[{list(include).index('bode')}]")
-    ordered = tuple(s for s in SECTIONS if s in include)
+    ordered = tuple(s for s in known if s in include)
     return Study(name, title, file, ordered, _text(data, "description", file, ""), runs,
-                 steps, paper, choices, dict(units), data.get("sweep"), guidance)
+                 steps, choices, dict(units), data.get("sweep"), extensions)

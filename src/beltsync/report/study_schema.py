@@ -1,5 +1,6 @@
 """The JSON Schema of a study file, built from the study loader's own definitions
-(:mod:`beltsync.report.study`: its keys, sections, engines and name rule), so that an
+(:mod:`beltsync.report.study`: its keys, sections, engines and name rule) and the study
+extensions' schemas of their keys (:mod:`beltsync.report.extensions`), so that an
 editor's checks and the loader's agree on the file's shape.
 
 The schema checks shape only; what needs the diagrams (an override the diagram refuses,
@@ -40,7 +41,7 @@ def study_schema() -> dict:
     """The JSON Schema (draft 2020-12) of a study file."""
     choice_properties = {"choice": _TEXT, "why": _TEXT, "param": _TEXT, "value": _TEXT,
                          "unit": _TEXT, "diagram": {"type": "string", "minLength": 1}}
-    from beltsync.capture.laws import LAWS
+    from beltsync.report.extensions import study_extensions
     from beltsync.sweep.schema import sweep_schema
     properties = {
         "study": {"type": "string", "pattern": study.NAME_PATTERN,
@@ -49,10 +50,6 @@ def study_schema() -> dict:
         "description": _TEXT,
         "runs": {"type": "array", "minItems": 1, "items": _entry("runs")},
         "step": {"type": "array", "minItems": 1, "items": _entry("step")},
-        "paper": {"type": "object", "required": ["scenarios"],
-                  "properties": {"scenarios": {"type": "string"},
-                                 "seeds": {"type": "integer", "minimum": 0}},
-                  "additionalProperties": False},
         "choices": {"type": "array", "items": {
             "type": "object", "required": ["choice", "why"],
             "properties": {k: choice_properties[k] for k in study.CHOICE_KEYS},
@@ -61,15 +58,9 @@ def study_schema() -> dict:
                       {"required": ["value"], "not": {"required": ["param"]}}]}},
         "units": {"type": "object", "additionalProperties": {"type": "string"}},
         "include": {"type": "array", "minItems": 1,
-                    "items": {"enum": list(study.SECTIONS)}},
+                    "items": {"enum": list(study.sections())}},
         "sweep": sweep_schema(),
-        "guidance": {"type": "object", "required": ["laws", "configurations", "capture"],
-                     "description": "the guidance laws compared (docs/guidance.md)",
-                     "properties": {"laws": {"type": "array", "minItems": 1,
-                                             "items": {"enum": list(LAWS)}},
-                                    "configurations": {"type": "string"},
-                                    "capture": {"type": ["string", "object"]}},
-                     "additionalProperties": False},
+        **{key: extension.schema() for key, extension in study_extensions().items()},
     }
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
@@ -80,6 +71,6 @@ def study_schema() -> dict:
         # a report study names its sections; a study with a sweep only is run by
         # `beltsync sweep` (the report refuses it, saying so)
         "anyOf": [{"required": ["include"]}, {"required": ["sweep"]}],
-        "properties": {k: properties[k] for k in study.STUDY_KEYS},
+        "properties": {k: properties[k] for k in study.study_keys()},
         "additionalProperties": False,
     }

@@ -5,7 +5,7 @@ reads."""
 from __future__ import annotations
 
 from beltsync.sweep.spec import MAX_RUNS, RESERVED_COLUMNS, SEED_LIMIT
-from beltsync.sweep.values import MAX_VALUES
+from beltsync.sweep.values import MAX_VALUES, value_sources
 
 __all__ = ["sweep_schema"]
 
@@ -26,11 +26,7 @@ def sweep_schema() -> dict:
                         "count": {"type": "integer", "minimum": 2, "maximum": MAX_VALUES}}},
         {"type": "object", "required": ["from", "to", "step"], "additionalProperties": False,
          "properties": {"from": number, "to": number,
-                        "step": {"type": "number", "exclusiveMinimum": 0}}},
-        {"type": "object", "required": ["scenarios"], "additionalProperties": False,
-         "properties": {"scenarios": diagram_file,
-                        "conf": {"type": "array", "minItems": 1,
-                                 "items": {"type": "integer"}}}}]}
+                        "step": {"type": "number", "exclusiveMinimum": 0}}}] + [source.schema for source in value_sources().values()]}
     metric = {"type": "string", "pattern": r"^\s*(final|min|max)\s*\(.+\)\s*$"}
     choice = {"oneOf": [diagram_file, {
         "type": "object", "required": ["file", "blocks"], "additionalProperties": False,

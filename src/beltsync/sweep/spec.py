@@ -56,7 +56,7 @@ from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 from beltsync.sweep.values import choices as diagram_choices
-from beltsync.sweep.values import grid_values, is_integer, is_number
+from beltsync.sweep.values import grid_values, is_integer, is_number, value_forms
 
 __all__ = ["SweepSpec", "load_sweep", "SEED_LIMIT", "RESERVED_COLUMNS", "fingerprint",
            "MAX_RUNS"]
@@ -207,8 +207,8 @@ def _grid(section: LineDict, file: str, base: Path) -> tuple:
             out.append((name, grid_values(values, file, base, where)))
             continue
         if not isinstance(values, LineList) or not values:
-            _fail("expected a non-empty list of values, {from, to, count}, {from, to, "
-                  "step} or {scenarios: FILE}", file, grid.line_of(name), where)
+            _fail(f"expected a non-empty list of values, {value_forms()}", file,
+                  grid.line_of(name), where)
         for i, value in enumerate(values):
             if not (_is_number(value) or (isinstance(value, str) and value.strip())):
                 _fail(f"value {value!r}: expected a number or an expression", file,

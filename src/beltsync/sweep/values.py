@@ -1,5 +1,6 @@
 """Parts of a ``sweep:`` section read by :mod:`beltsync.sweep.spec`: the values of a
-grid parameter given as a range or as a scenarios file's, and the choice of diagrams;
+grid parameter given as a range or by a value source (an extension point: the paper's
+application reads them from a scenario file), and the choice of diagrams;
 with the checks they share (every problem a :class:`~beltsync.errors.DiagramError`
 naming the study file, the line and the field)."""
 
@@ -7,6 +8,8 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +17,10 @@ import numpy as np
 from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList
 from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.extensions import entries
 
-__all__ = ["grid_values", "choices", "MAX_VALUES"]
+__all__ = ["grid_values", "choices", "MAX_VALUES", "VALUES_GROUP", "ValueSource",
+           "value_sources", "value_forms", "fail", "is_number"]
 
 _RANGE_KEYS = (("from", "to", "count"), ("from", "to", "step"))
 #: A grid parameter holds at most this many values (a mistyped step would otherwise
@@ -36,13 +41,57 @@ def is_integer(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
+#: The extension point of value sources (:mod:`beltsync.extensions`): an entry point
+#: named for the key that marks the source in a grid's mapping (``scenarios``: the
+#: paper's application reads a grid's values from a scenario file) gives a
+#: :class:`ValueSource`.
+VALUES_GROUP = "beltsync.sweep_values"
+
+
+@dataclass(frozen=True)
+class ValueSource:
+    """Where a grid parameter's values may come from besides a range.
+
+    Attributes
+    ----------
+    values : callable
+        ``values(spec, file, base, where) -> tuple of float``: the values of the grid
+        parameter (the last part of `where`, ``sweep.grid.NAME``) from `spec`, the
+        parameter's mapping (a :class:`~beltsync.diagram.yamlio.LineDict`); `base` is
+        the study file's folder; a problem is a :class:`~beltsync.errors.DiagramError`
+        naming `file`, the line and the field (:func:`fail`).
+    schema : dict
+        The JSON Schema of the mapping (in the study schema's choices of grid values).
+    form : str
+        How error messages show it (``"{scenarios: FILE}"``).
+    """
+
+    values: Callable
+    schema: dict
+    form: str
+
+
+def value_sources() -> dict:
+    """``{key: ValueSource}`` of the installed value sources."""
+    return entries(VALUES_GROUP)
+
+
+def value_forms() -> str:
+    """The forms a grid parameter's mapping may take, as error messages list them."""
+    forms = ["{from, to, count}", "{from, to, step}"] + [
+        source.form for source in value_sources().values()]
+    return ", ".join(forms[:-1]) + " or " + forms[-1]
+
+
 def grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
-    """The values of a grid parameter given as a range or as a scenarios file's."""
-    if "scenarios" in spec:
-        return _scenario_values(spec, file, base, where)
+    """The values of a grid parameter given as a range or by a value source
+    (:data:`VALUES_GROUP`)."""
+    for key, source in value_sources().items():
+        if key in spec:
+            return source.values(spec, file, base, where)
     keys = tuple(spec)
     if tuple(sorted(keys)) not in [tuple(sorted(k)) for k in _RANGE_KEYS]:
-        fail(f"expected {{from, to, count}}, {{from, to, step}} or {{scenarios: FILE}}, "
+        fail(f"expected {value_forms()}, "
              f"got the keys {', '.join(map(str, keys)) or 'none'}", file, spec.line, where)
     low, high = spec["from"], spec["to"]
     for key in ("from", "to"):
@@ -68,40 +117,6 @@ def grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
     # 0.1 + 2 * 0.1 is written 0.3
     n = int(math.floor((high - low) / step + 1e-9)) + 1
     return tuple(round(float(low) + k * float(step), 12) for k in range(n))
-
-
-def _scenario_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
-    """The sorted distinct values of the grid parameter (the last part of `where`) in
-    the configurations of a scenarios file (``diagrams/scenarios.yaml``: the paper's
-    Table 2), optionally only those of the configurations listed in ``conf``."""
-    from beltsync.paper.scenarios import load_scenarios
-    check_keys(spec, ("scenarios", "conf"), file, f"{where}.")
-    raw = spec["scenarios"]
-    if not isinstance(raw, str) or not (base / raw).is_file():
-        fail(f"no scenarios file {raw!r} (looked for {(base / str(raw)).resolve()})",
-             file, spec.line_of("scenarios"), f"{where}.scenarios")
-    try:
-        scenarios = load_scenarios((base / raw).resolve())
-    except BeltsyncError as error:
-        fail(f"the scenarios file does not load: {error}", file,
-             spec.line_of("scenarios"), f"{where}.scenarios")
-    name = where.split(".", 2)[2]
-    chosen = spec.get("conf")
-    known = [c.conf for c in scenarios.configurations]
-    if chosen is not None and (not isinstance(chosen, LineList) or not chosen
-                               or any(c not in known for c in chosen)):
-        fail(f"conf {chosen!r}: expected a list of configurations of the file "
-             f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
-    values = set()
-    for configuration in scenarios.configurations:
-        if chosen is not None and configuration.conf not in chosen:
-            continue
-        value = configuration.parameters.get(name)
-        if not is_number(value):
-            fail(f"configuration {configuration.conf} of {raw} gives no number for "
-                 f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
-        values.add(float(value))
-    return tuple(sorted(values))
 
 
 def choices(section: LineDict, file: str, base: Path) -> tuple:

@@ -10,8 +10,8 @@ What it computes, step by step, is what the diagram's blocks compute (the same f
 in the same order, so the same round-off where the compiler keeps it):
 
 - the arm, Eqs. 9-13 with the paper's or the physical friction form
-  (:mod:`beltsync.primitives.arm`), driven by the control torque plus the disturbance;
-- the belt, Eqs. 21, 22, 24 (:mod:`beltsync.primitives.belt`);
+  (:mod:`beltsync_assembly_line.blocks.arm`), driven by the control torque plus the disturbance;
+- the belt, Eqs. 21, 22, 24 (:mod:`beltsync_assembly_line.blocks.belt`);
 - the guidance from the *measured* joints (angles plus sensor noise, true speeds): tip
   kinematics (Eqs. 2-4, 23), the line of sight (Eq. 25), the start-up ramp to v_Pe over
   ``ramp_time`` (Section 9), the LHG law (Eqs. 26-28) with its ``clip`` or ``pursuit``
@@ -38,11 +38,12 @@ import math
 import numpy as np
 from numba import njit
 
-from beltsync.bench.fused_model import FusedParameters, parameters_from_model
+from beltsync_assembly_line.bench.fused_model import FusedParameters, parameters_from_model
+from beltsync.bench.fused_support import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
 
-__all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused",
-           "STATUS", "GOLDEN", "S11", "UNIT", "mix", "sample_index"]
+__all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused", "bench_kernel",
+           "STATUS"]
 
 #: fused_run's status codes, as the simulator's stop reasons.
 STATUS = {0: "stop_time", 1: "condition", 2: "condition", 3: "nonfinite"}
@@ -55,24 +56,8 @@ _P = tuple(tuple(float(v) for v in row) for row in DormandPrince.P)
 (_A1, _A2, _A3, _A4, _A5, _A6) = _A[1:]
 _C1, _C2, _C3, _C4, _C5, _C6 = _C[1:]
 
-# splitmix64 constants of beltsync.primitives.sources (GOLDEN, S11 and UNIT are shared
-# with beltsync.bench.fused_examples)
-#: splitmix64's increment (the golden ratio times 2**64).
-GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
-_MIX_2 = np.uint64(0x94D049BB133111EB)
-_S30, _S27, _S31, S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
-UNIT = 1.0 / 9007199254740992.0      # 2**-53
 _TWO_PI = 2.0 * math.pi
 _EVENT_XTOL = 1e-14                  # s, as the simulator's event location
-
-
-@njit(cache=True)
-def mix(z):
-    """splitmix64's finalizer: the 64-bit word `z` (np.uint64) mixed into another."""
-    z = (z ^ (z >> _S30)) * _MIX_1
-    z = (z ^ (z >> _S27)) * _MIX_2
-    return z ^ (z >> _S31)
 
 
 @njit(cache=True)
@@ -88,16 +73,8 @@ def _uniform_pair(seed, k, low, high):
 
 
 @njit(cache=True)
-def sample_index(t, period):
-    """The index k >= 0 of the sample period (s) holding time `t` (s), as the sampled
-    sources count them (a tolerance of 1e-9 periods against round-off at the hits)."""
-    k = int(math.floor(t / period + 1e-9))
-    return k if k > 0 else 0
-
-
-@njit(cache=True)
 def _wrap(angle):
-    """Angle wrapped to (-pi, pi] (beltsync.primitives.belt.wrap_angle)."""
+    """Angle wrapped to (-pi, pi] (beltsync_assembly_line.blocks.belt.wrap_angle)."""
     if -math.pi < angle <= math.pi:
         return angle
     wrapped = angle - _TWO_PI * math.floor((angle + math.pi) / _TWO_PI)
@@ -448,3 +425,12 @@ def run_fused(p: FusedParameters) -> dict:
                             "dtheta2_max_rad_s"), out[9:13]):
         result[name] = float(value)
     return result
+
+
+def bench_kernel(model, stop_time: float | None = None):
+    """``run()``: :func:`run_fused` on `model`'s parameters (to `stop_time`, s, if
+    given): the engagement's kernel of ``beltsync bench``, given to the toolbox
+    through the extension point ``beltsync.bench``
+    (:func:`beltsync.bench.run.fused_kernel`)."""
+    params = parameters_from_model(model, stop_time=stop_time)
+    return lambda: run_fused(params)

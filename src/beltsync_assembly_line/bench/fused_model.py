@@ -1,5 +1,5 @@
 """The parameters of the hand-fused engagement kernel, read from a model of
-``diagrams/engagement.yaml`` (:mod:`beltsync.bench.fused_engagement`).
+``diagrams/engagement.yaml`` (:mod:`beltsync_assembly_line.bench.fused_engagement`).
 
 The fused kernel takes every value as one flat tuple of floats; this module fills it
 from the resolved blocks of the diagram (any configuration, seed or override), and

@@ -1,7 +1,7 @@
 """The two-link arm's blocks: ``two_link_arm`` (Eqs. 9-13) and ``tip_kinematics``
 (Eqs. 2-4, 23), and the model parameters they share with the controller.
 
-The physics (kinematics, dynamics, Table 1) is in :mod:`beltsync.primitives.arm_model`
+The physics (kinematics, dynamics, Table 1) is in :mod:`beltsync_assembly_line.blocks.arm_model`
 (import it from there).
 """
 
@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from types import MappingProxyType
 
-from beltsync.primitives.arm_model import (
+from beltsync_assembly_line.blocks.arm_model import (
     FRICTION_FORMS,
     TABLE_1,
     forward_dynamics_tuple,

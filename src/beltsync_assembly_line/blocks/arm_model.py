@@ -1,6 +1,6 @@
 """The planar two-link arm's model: kinematics (paper Section 3) and dynamics (Section 4).
 
-The blocks that use it are in :mod:`beltsync.primitives.arm`.
+The blocks that use it are in :mod:`beltsync_assembly_line.blocks.arm`.
 
 Notation (world frame F0 of the paper throughout): ``theta = [theta1, theta2]`` are the
 relative joint angles (rad), ``theta_dot``/``theta_ddot`` their rates; ``p_P`` is the

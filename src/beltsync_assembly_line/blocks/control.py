@@ -3,7 +3,7 @@
 ``T = M theta_ddot_d + H theta_dot + K_p e + K_i int(e) dt``  (Eq. 15), with the joint
 speed error ``e = theta_dot_d - theta_dot`` (Eq. 14) and the gains
 ``K_p = M D - M_dot``, ``K_i = M W`` (Eqs. 19-20), ``D = diag(2 zeta_ci omega_ci)``,
-``W = diag(omega_ci^2)`` (Eq. 18). M, M_dot and H come from :mod:`beltsync.primitives.arm`
+``W = diag(omega_ci^2)`` (Eq. 18). M, M_dot and H come from :mod:`beltsync_assembly_line.blocks.arm`
 with the controller's own copy of the model parameters (same names and defaults as the
 ``two_link_arm`` block, so a diagram can share them; "assumed to be accurately
 calculated", Section 5).
@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from beltsync.primitives.arm import ARM_MODEL_PARAMS
-from beltsync.primitives.arm_model import (
+from beltsync_assembly_line.blocks.arm import ARM_MODEL_PARAMS
+from beltsync_assembly_line.blocks.arm_model import (
     inverse_dynamics_tuple,
     mass_matrix_tuple,
     mass_matrix_derivative_tuple,
@@ -67,7 +67,7 @@ def bandwidth_matrices(p):
 
 def _bandwidth_matrices(p):
     """:func:`bandwidth_matrices` as rows (tuples), allocation-free when compiled
-    (see :mod:`beltsync.primitives.arm`)."""
+    (see :mod:`beltsync_assembly_line.blocks.arm`)."""
     D = ((2.0 * p.zeta_c1 * p.omega_c1, 0.0), (0.0, 2.0 * p.zeta_c2 * p.omega_c2))
     W = ((p.omega_c1 ** 2, 0.0), (0.0, p.omega_c2 ** 2))
     return D, W

@@ -53,10 +53,10 @@ import math
 
 import numpy as np
 
-from beltsync.primitives.arm import ARM_MODEL_PARAMS
-from beltsync.primitives.arm_model import tip_jacobian_tuple
+from beltsync_assembly_line.blocks.arm import ARM_MODEL_PARAMS
+from beltsync_assembly_line.blocks.arm_model import tip_jacobian_tuple
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.primitives.belt import wrap_angle
+from beltsync_assembly_line.blocks.belt import wrap_angle
 
 __all__ = ["LhgGuidance", "StartupRamp", "lhg_heading", "damped_inverse_solve",
            "damped_inverse_solve_tuple"]
@@ -107,7 +107,7 @@ def damped_inverse_solve(theta, velocity, p, damping):
     velocity : array_like, shape (2,)
         Tip velocity v (m/s).
     p : parameters with fields a1, a2 (m)
-        Link lengths, as for :func:`beltsync.primitives.arm_model.tip_jacobian`.
+        Link lengths, as for :func:`beltsync_assembly_line.blocks.arm_model.tip_jacobian`.
     damping : float
         Damping mu (m), positive: ``(J^T J + mu^2 I)^-1 J^T v``.
 
@@ -121,7 +121,7 @@ def damped_inverse_solve(theta, velocity, p, damping):
 
 def damped_inverse_solve_tuple(theta, velocity, p, damping):
     """:func:`damped_inverse_solve` as a tuple, allocation-free when compiled (see
-    :mod:`beltsync.primitives.arm_model`)."""
+    :mod:`beltsync_assembly_line.blocks.arm_model`)."""
     (j00, j01), (j10, j11) = tip_jacobian_tuple(theta, p)  # Eq. 5
     det = p.a1 * p.a2 * math.sin(theta[1])             # det J_P, exact form
     mu2 = damping * damping

@@ -35,10 +35,10 @@ from __future__ import annotations
 import math
 
 from beltsync.errors import ParameterError
-from beltsync.primitives.arm import ARM_MODEL_PARAMS
+from beltsync_assembly_line.blocks.arm import ARM_MODEL_PARAMS
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.primitives.belt import wrap_angle
-from beltsync.primitives.guidance import damped_inverse_solve_tuple
+from beltsync_assembly_line.blocks.belt import wrap_angle
+from beltsync_assembly_line.blocks.guidance import damped_inverse_solve_tuple
 
 __all__ = ["PursuitGuidance", "PnGuidance", "SoftCatchGuidance", "braking_profile",
            "lhg_closing_speed", "soft_catch_closing_speed"]

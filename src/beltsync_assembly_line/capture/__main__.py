@@ -1,5 +1,5 @@
-"""``python -m beltsync.capture STUDY.yaml [options]``: the command ``beltsync capture``
-(:mod:`beltsync.cli.capture` says what it does)."""
+"""``python -m beltsync_assembly_line.capture STUDY.yaml [options]``: the command ``beltsync capture``
+(:mod:`beltsync_assembly_line.cli.capture` says what it does)."""
 
 from __future__ import annotations
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.analysis.figures import belt_outline, plt, save
-from beltsync.capture.laws import LAW_TITLES
+from beltsync_assembly_line.capture.laws import LAW_TITLES
 
 __all__ = ["OUTCOME_COLOURS", "PAPER_START_POINTS", "capture_maps", "map_panel"]
 

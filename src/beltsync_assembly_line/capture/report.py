@@ -7,7 +7,7 @@ A study file's ``guidance:`` section::
       configurations: ../diagrams/scenarios.yaml  # the paper's five engagements
       capture: capture.yaml                    # a capture study: a study file holding
                                                # one, or the mapping itself
-                                               # (beltsync.capture.study)
+                                               # (beltsync_assembly_line.capture.study)
 
 and its sections ``laws`` (the five configurations under each law), ``capture`` (the
 maps and the table of capture fractions and medians) and ``claim`` (up to which belt
@@ -15,7 +15,7 @@ speed LHG catches from the paper's start points). :func:`compute_guidance` runs 
 configurations through the sweep runner; the capture study's rows are its sweeps'
 tables in its output folder where they belong to the sweeps as they are now (the
 fingerprint in each table's ``summary.json``), its sweeps are run otherwise (``python -m
-beltsync.capture`` or ``beltsync sweep`` write them; minutes, see docs/guidance.md)
+beltsync_assembly_line.capture`` or ``beltsync sweep`` write them; minutes, see docs/guidance.md)
 into the report's scratch folder.
 """
 
@@ -27,9 +27,10 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from beltsync.capture.laws import LAW_TITLES, LAWS
+from beltsync_assembly_line.capture.laws import LAW_TITLES, LAWS
 from beltsync.diagram.yamlio import LineDict
 from beltsync.errors import DiagramError
+from beltsync_assembly_line.report.outcomes import guidance_run
 
 __all__ = ["GuidanceSpec", "parse_guidance", "compute_guidance", "laws_section",
            "capture_section", "claim_section", "SECTION_WRITERS"]
@@ -42,15 +43,15 @@ class GuidanceSpec:
     """A study's ``guidance:`` section, checked."""
 
     laws: tuple
-    configurations: object     # beltsync.paper.scenarios.Scenarios
-    capture: object            # beltsync.capture.study.CaptureStudy
+    configurations: object     # beltsync_assembly_line.paper.scenarios.Scenarios
+    capture: object            # beltsync_assembly_line.capture.study.CaptureStudy
 
 
 def parse_guidance(spec, base: Path, file: str, study_name: str = "") -> GuidanceSpec:
     """Check a ``guidance:`` section (format in the module docstring) of the study
     `study_name`; paths relative to `base`, errors naming `file`."""
-    from beltsync.capture.study import load_capture
-    from beltsync.paper.scenarios import load_scenarios
+    from beltsync_assembly_line.capture.study import load_capture
+    from beltsync_assembly_line.paper.scenarios import load_scenarios
     if not isinstance(spec, LineDict):
         raise DiagramError("expected {laws: [...], configurations: FILE, capture: FILE}",
                            file=file, field="guidance")
@@ -66,7 +67,7 @@ def parse_guidance(spec, base: Path, file: str, study_name: str = "") -> Guidanc
     if not isinstance(laws, list) or not laws or any(law not in LAWS for law in laws):
         raise DiagramError(f"expected a list of laws ({', '.join(LAWS)})", file=file,
                            line=spec.line_of("laws"), field="guidance.laws")
-    from beltsync.capture.study import capture_from_mapping
+    from beltsync_assembly_line.capture.study import capture_from_mapping
     paths = {}
     for key in ("configurations", "capture"):
         if key == "capture" and isinstance(spec[key], dict):
@@ -95,9 +96,9 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
         ``limits``, ``maps`` (figure files), ``capture_source`` and ``limits_source``
         (texts saying where the rows came from).
     """
-    from beltsync.capture.figures import capture_maps
-    from beltsync.capture.runs import configuration_rows
-    from beltsync.capture.study import run_capture, stored_rows
+    from beltsync_assembly_line.capture.figures import capture_maps
+    from beltsync_assembly_line.capture.runs import configuration_rows
+    from beltsync_assembly_line.capture.study import run_capture, stored_rows
     capture = spec.capture
     rows = []
     if configurations:
@@ -125,7 +126,7 @@ def compute_guidance(spec: GuidanceSpec, scratch: Path, progress: bool = True,
         if any(part in missing for part in parts):
             return "run for this report"
         return (f"read from {_relative(capture.out)} (the tables of beltsync sweep, "
-                "written by python -m beltsync.capture)")
+                "written by python -m beltsync_assembly_line.capture)")
     maps = capture_maps(ran["rows"], capture, Path(scratch))
     return {"configurations": rows, "rows": ran["rows"], "limit_rows": ran["limit_rows"],
             "summary": ran["summary"], "limits": ran["limits"], "maps": maps,
@@ -154,7 +155,7 @@ def _relative(path) -> str:
 
 def laws_section(doc, outcome) -> None:
     """The paper's five configurations under each law."""
-    g = outcome.guidance
+    g = guidance_run(outcome)
     doc.heading("The five configurations under each guidance law", 1)
     doc.paragraph(
         "Each of the paper's five engagements (the reconstructed Table 2: start point, "
@@ -220,7 +221,7 @@ def _reading_configurations(rows) -> str:
 
 def capture_section(doc, outcome) -> None:
     """The capture maps and the table of capture fractions and medians."""
-    g = outcome.guidance
+    g = guidance_run(outcome)
     study = g["capture"]
     doc.heading("Where each law catches: capture-region maps", 1)
     x0, x1, y0, y1, nx, ny = study.grid
@@ -293,7 +294,7 @@ def _reading_capture(summary) -> str:
 
 def claim_section(doc, outcome) -> None:
     """Up to which belt speed LHG catches from the paper's start points."""
-    g = outcome.guidance
+    g = guidance_run(outcome)
     doc.heading("Does the paper's claim hold?", 1)
     doc.paragraph(
         "The paper concludes that the arm catches slots on belts up to 2.5 m/s. From each "

@@ -92,7 +92,7 @@ def configuration_rows(spec, configurations, laws) -> list:
 
 def configuration_text(rows) -> str:
     """The rows of :func:`configuration_rows` as a fixed-width table (what ``python -m
-    beltsync.capture STUDY --configurations`` prints): per configuration and law the
+    beltsync_assembly_line.capture STUDY --configurations`` prints): per configuration and law the
     outcome, engagement time T (s), impact speed ``|v_P - v_S|`` (m/s), peak torque of
     each joint (N m), actuator energy (J), largest joint speed (rad/s), largest tip
     speed fed to the law (m/s) and time a commanded joint speed sat at its limit (s);

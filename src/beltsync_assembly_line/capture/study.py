@@ -1,7 +1,7 @@
 """Capture-region maps: where each guidance law catches the slot (``studies/capture.yaml``).
 
 A capture study is the ``capture:`` mapping of a study file's ``guidance:`` section
-(``beltsync.capture.report``; the study file is also a report: ``beltsync report
+(``beltsync_assembly_line.capture.report``; the study file is also a report: ``beltsync report
 studies/capture.yaml``)::
 
     study: capture_maps
@@ -22,14 +22,14 @@ blocks: {guidance: {type: guidance_soft, ...}}}}``) and the metrics ``table3`` a
 (``{from, to, count}``: the figures' cells), ``v_belt`` and ``v_Pe``; the limits sweep
 the start points (``x_P0``, ``y_P0``), ``v_Pe`` and a ladder of ``v_belt``.
 
-``python -m beltsync.capture studies/capture.yaml`` runs each sweep whose table is not
+``python -m beltsync_assembly_line.capture studies/capture.yaml`` runs each sweep whose table is not
 in ``out/<sweep study>/`` already (``runs.parquet`` with the sweep's fingerprint in
 ``summary.json``, as ``beltsync sweep FILE --out out/<sweep study>`` writes it, on any
 scheduler), then reads the tables (:func:`run_capture`) and writes ``capture.csv`` (one
 row per run: unreachable start points and failed runs included),
 ``limits.csv``, ``summary.csv`` and ``summary.txt`` (the capture fraction and medians
 per law, belt speed and v_Pe), and the maps (``map_*.png``,
-:mod:`beltsync.capture.figures`).
+:mod:`beltsync_assembly_line.capture.figures`).
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from beltsync.capture.laws import LAWS
-from beltsync.capture.runs import ROW_FIELDS, capture_row
+from beltsync_assembly_line.capture.laws import LAWS
+from beltsync_assembly_line.capture.runs import ROW_FIELDS, capture_row
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
 from beltsync.errors import BeltsyncError, DiagramError
 
@@ -429,7 +429,7 @@ def run_capture(study: CaptureStudy, jobs: int = 0, progress: bool = True,
     (out / "summary.txt").write_text(text + "\n", encoding="utf-8")
     files += [out / "summary.csv", out / "summary.txt"]
     if figures:
-        from beltsync.capture.figures import capture_maps
+        from beltsync_assembly_line.capture.figures import capture_maps
         files += capture_maps(rows, study, out)
     return {"rows": rows, "limit_rows": limit_rows, "summary": summary, "limits": limits,
             "seconds": seconds, "runs": runs, "runs_per_s": runs / max(seconds, 1e-9),

@@ -1,13 +1,14 @@
 """``beltsync capture STUDY.yaml``: run the sweeps of a capture study that have no
 stored table, then write its tables, figures and summary (docs/guidance.md);
 ``--configurations``: print the paper's five configurations under each law of the
-study's ``guidance:`` section and nothing else. (``python -m beltsync.capture`` is the
+study's ``guidance:`` section and nothing else. (``python -m beltsync_assembly_line.capture`` is the
 same command.)"""
 
 from __future__ import annotations
 
-from beltsync import api
+from beltsync import api as toolbox
 from beltsync.errors import BeltsyncError
+from beltsync_assembly_line import api
 
 __all__ = ["add_command", "run"]
 
@@ -40,7 +41,7 @@ def run(args) -> int:
         return 0
     if args.jobs < 0:
         raise BeltsyncError(f"--jobs {args.jobs}: must be at least 0")
-    missing = api.missing_extra(args.scheduler)
+    missing = toolbox.missing_extra(args.scheduler)
     if missing:
         raise BeltsyncError(f"capture sweeps need the 'sweep' extra (missing: "
                             f"{', '.join(missing)})")

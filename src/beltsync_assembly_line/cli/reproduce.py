@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import json
 
-from beltsync import api
 from beltsync.cli.options import out_dir
 from beltsync.errors import BeltsyncError
+from beltsync_assembly_line import api
 
 __all__ = ["add_command", "run"]
 

@@ -1,7 +1,7 @@
 """How many Table 3 cells choosing Table 2 can reach: the ceiling, recomputable.
 
 The seed-mean score of a whole Table 2 is the sum of its configurations' means (the same
-seeds serve every configuration, :mod:`beltsync.paper.seeds`). So the best that any
+seeds serve every configuration, :mod:`beltsync_assembly_line.paper.seeds`). So the best that any
 Table 2 of the grid can score on the seed mean is the sum, over the configurations, of
 each configuration's best candidate: the grid's **ceiling**. It is exact, not a bound:
 no Table 2 of the grid does better, and the one made of the best candidates (if the
@@ -29,7 +29,8 @@ from __future__ import annotations
 import csv
 from importlib import resources
 
-from beltsync.paper.table3 import COLUMNS, SHORT_NAMES
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import SHORT_NAMES
 
 __all__ = ["cell_counts", "grid_ceiling", "recorded_configuration_scores",
            "variant_ceiling", "ceiling_text", "write_ceiling", "recorded_ceiling", "TARGET",
@@ -41,7 +42,7 @@ TARGET = 45.0
 
 def cell_counts(cells_of_seeds: list, paper_row: dict) -> dict:
     """``{column: number of seeds with the cell within tolerance}``."""
-    from beltsync.paper.table3 import within
+    from beltsync_assembly_line.paper.table3 import within
     return {c: int(sum(within(c, cells.get(c), paper_row[c]) for cells in cells_of_seeds))
             for c in COLUMNS}
 
@@ -62,7 +63,7 @@ def grid_ceiling(rows: list, best: dict) -> dict:
     Parameters
     ----------
     rows : list of dict
-        Scored candidates (:func:`beltsync.paper.seeds.score_candidates`), each with
+        Scored candidates (:func:`beltsync_assembly_line.paper.seeds.score_candidates`), each with
         ``cells_within`` (``{column: seeds inside}``) and ``within`` (one count per seed).
     best : dict
         ``{conf: row}``: each configuration's best candidate over the whole grid, by the
@@ -102,14 +103,14 @@ def grid_ceiling(rows: list, best: dict) -> dict:
 
 
 def _order(row):
-    # the study's order of candidates (beltsync.paper.seeds): mean, worst seed, cost
+    # the study's order of candidates (beltsync_assembly_line.paper.seeds): mean, worst seed, cost
     return (round(row["mean"], 9), row["min"], -row.get("cost", 0.0))
 
 
 def read_data_csv(name: str) -> list:
     """The rows (dicts by column) of the CSV file `name` in the packaged
     ``beltsync/paper/data``; no rows if there is no such file."""
-    base = resources.files("beltsync.paper").joinpath("data")
+    base = resources.files("beltsync_assembly_line.paper").joinpath("data")
     try:
         return list(csv.DictReader(base.joinpath(name).read_text().splitlines()))
     except FileNotFoundError:

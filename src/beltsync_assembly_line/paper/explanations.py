@@ -56,7 +56,7 @@ EXPLANATIONS = {
 }
 
 #: The cells whose deviation has a cause the model explains but cannot remove (the
-#: elbow's fold, :mod:`beltsync.paper.fold`): the report marks them apart.
+#: elbow's fold, :mod:`beltsync_assembly_line.paper.fold`): the report marks them apart.
 EXPLAINED_NOT_REPRODUCED = frozenset((conf, "dtheta2_min_rad_s") for conf in (1, 2, 3, 4))
 
 #: For a cell outside tolerance that has no text of its own.
@@ -85,12 +85,13 @@ def explain(conf: int, column: str, row: dict) -> str:
     conf : int
         Configuration number.
     column : str
-        A Table 3 column (``beltsync.paper.table3.COLUMNS``).
+        A Table 3 column (``beltsync_assembly_line.paper.table3.COLUMNS``).
     row : dict
-        The configuration's row of :func:`beltsync.paper.reproduce.reproduce`
+        The configuration's row of :func:`beltsync_assembly_line.paper.reproduce.reproduce`
         (``ours``, ``paper``, ``deviation``, ``unwrapped``, ``noise``).
     """
-    from beltsync.paper.table3 import UNITS, tolerance
+    from beltsync.analysis.engagement import UNITS
+    from beltsync_assembly_line.paper.table3 import tolerance
     noise = (row.get("noise") or {}).get(column) or {}
     std = noise.get("std")
     deviation = row["deviation"][column]

@@ -4,7 +4,7 @@ tau_f (the time constant of the filtered derivative ``s / (tau_f s + 1)`` that r
 theta_ddot_d of Eq. 15) is not in the paper. A value that scores better on the seeds
 Table 2 was chosen on may only be fitted to them, and Table 2 itself was chosen under
 one tau_f. So for each candidate tau_f, :func:`feedforward_study` chooses Table 2 again
-under it (:func:`beltsync.paper.seeds.selection_study` on the fitting seeds), then scores
+under it (:func:`beltsync_assembly_line.paper.seeds.selection_study` on the fitting seeds), then scores
 that Table 2 on seeds that played no part in any choice: a held-out set of as many
 seeds, and a confirmation set of twice as many after it. Each candidate is compared
 with the model's own tau_f on the same seeds (a paired comparison: the same seed is the
@@ -77,7 +77,7 @@ def feedforward_study(scenarios, taus=TAU_F, seeds: int = 20, jobs: int = 0,
         max}}`` on the fitting seeds), ``fit``, ``held_out``, ``confirm`` (per-seed
         totals), ``held_out_vs_reference`` and ``confirm_vs_reference`` (:func:`paired`).
     """
-    from beltsync.paper.seeds import noise_seeds, selection_study
+    from beltsync_assembly_line.paper.seeds import noise_seeds, selection_study
     if seeds < 2:
         raise ValueError(f"seeds = {seeds}: the feedforward study needs at least 2 "
                          "(a standard error over the seeds)")

@@ -34,7 +34,7 @@ import warnings
 
 import numpy as np
 
-from beltsync.paper.table3 import paper_table3
+from beltsync_assembly_line.paper.table3 import paper_table3
 
 __all__ = ["lever", "radius", "radial_speed", "fold_profile", "fold_point",
            "filtered_derivative", "FOLD_CONFIGURATIONS", "LAG_CHOICES", "fold_study",
@@ -227,7 +227,7 @@ def fold_study(scenarios=None, seeds: int = 20, progress: bool = True,
         the filtered derivative of the measured angles), ``startup_step``,
         ``fast_start`` (per v_Pe), ``past_catch`` and ``lag`` (per choice) cases.
     """
-    from beltsync.paper.scenarios import Scenarios, load_scenarios
+    from beltsync_assembly_line.paper.scenarios import Scenarios, load_scenarios
     from beltsync.sim.batch import simulate_batch
     if not isinstance(scenarios, Scenarios):
         scenarios = load_scenarios(scenarios)

@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from beltsync.paper.scenarios import Scenarios, load_scenarios
-from beltsync.paper.table3 import (COLUMNS, SHORT_NAMES, UNITS, compare, paper_table3,
-                                   score)
+from beltsync_assembly_line.paper.scenarios import Scenarios, load_scenarios
+from beltsync.analysis.engagement import COLUMNS, UNITS
+from beltsync_assembly_line.paper.table3 import SHORT_NAMES, compare, paper_table3, score
 
 __all__ = ["run_configuration", "reproduce", "table_text", "FIGURES"]
 

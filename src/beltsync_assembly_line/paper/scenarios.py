@@ -23,10 +23,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from beltsync.diagram.spec import check_keys
 from beltsync.diagram.yamlio import LineDict, LineList, load_yaml
-from beltsync.errors import DiagramError
+from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.sweep.values import ValueSource, fail, is_number
 
-__all__ = ["Configuration", "Scenarios", "load_scenarios", "default_scenarios"]
+__all__ = ["Configuration", "Scenarios", "load_scenarios", "default_scenarios",
+           "grid_values", "sweep_values"]
 
 _KEYS = ("scenarios", "description", "diagram", "seed", "configurations", "choices")
 _CONF_KEYS = ("conf", "parameters", "reconstructed", "evidence", "figures")
@@ -148,3 +151,48 @@ def load_scenarios(path: str | Path | None = None) -> Scenarios:
               "choices")
     return Scenarios(str(data["scenarios"]), file, diagram_path, int(seed), tuple(out),
                      str(data.get("description") or ""), dict(choices))
+
+
+def grid_values(spec: LineDict, file: str, base: Path, where: str) -> tuple:
+    """The sorted distinct values of the grid parameter (the last part of `where`) in
+    the configurations of a scenarios file (``diagrams/scenarios.yaml``: the paper's
+    Table 2), optionally only those of the configurations listed in ``conf``."""
+    check_keys(spec, ("scenarios", "conf"), file, f"{where}.")
+    raw = spec["scenarios"]
+    if not isinstance(raw, str) or not (base / raw).is_file():
+        fail(f"no scenarios file {raw!r} (looked for {(base / str(raw)).resolve()})",
+             file, spec.line_of("scenarios"), f"{where}.scenarios")
+    try:
+        scenarios = load_scenarios((base / raw).resolve())
+    except BeltsyncError as error:
+        fail(f"the scenarios file does not load: {error}", file,
+             spec.line_of("scenarios"), f"{where}.scenarios")
+    name = where.split(".", 2)[2]
+    chosen = spec.get("conf")
+    known = [c.conf for c in scenarios.configurations]
+    if chosen is not None and (not isinstance(chosen, LineList) or not chosen
+                               or any(c not in known for c in chosen)):
+        fail(f"conf {chosen!r}: expected a list of configurations of the file "
+             f"({', '.join(map(str, known))})", file, spec.line_of("conf"), f"{where}.conf")
+    values = set()
+    for configuration in scenarios.configurations:
+        if chosen is not None and configuration.conf not in chosen:
+            continue
+        value = configuration.parameters.get(name)
+        if not is_number(value):
+            fail(f"configuration {configuration.conf} of {raw} gives no number for "
+                 f"{name}", file, spec.line_of("scenarios"), f"{where}.scenarios")
+        values.add(float(value))
+    return tuple(sorted(values))
+
+
+#: A sweep grid's values read from a scenario file (``v_Pe: {scenarios: FILE,
+#: conf: [1, 2]}``), given to the toolbox through the extension point
+#: ``beltsync.sweep_values`` (:data:`beltsync.sweep.values.VALUES_GROUP`).
+sweep_values = ValueSource(
+    values=grid_values,
+    schema={"type": "object", "required": ["scenarios"], "additionalProperties": False,
+            "properties": {"scenarios": {"type": "string", "minLength": 1},
+                           "conf": {"type": "array", "minItems": 1,
+                                    "items": {"type": "integer"}}}},
+    form="{scenarios: FILE}")

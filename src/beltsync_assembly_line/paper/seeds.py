@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from beltsync.paper.table3 import COLUMNS, paper_table3, tolerance, within
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import paper_table3, tolerance, within
 
 __all__ = ["noise_seeds", "run_cells", "run_many", "cells_within", "deviation_cost",
            "seed_scores", "GRID_V_PE", "GRID_BELT", "START", "grid", "score_candidates",
@@ -48,7 +49,7 @@ def noise_seeds(seed: int, n: int) -> list:
 def run_cells(task) -> dict:
     """One engagement; `task` is ``(diagram path, {name: value string})``. Returns the
     ten Table 3 cells (wrapped angles; None where undefined, e.g. no catch)."""
-    from beltsync.paper.reproduce import run_configuration
+    from beltsync_assembly_line.paper.reproduce import run_configuration
     diagram, overrides = task
     metrics = run_configuration((diagram, overrides, False))["wrapped"]
     return {c: metrics[c] for c in COLUMNS}
@@ -129,7 +130,7 @@ def score_candidates(candidates: list, seeds: list, diagram: str, choices: dict 
     tolerances), ``cells_within`` (``{column: seeds with that cell inside}``) and
     ``per_seed`` (the cells of every seed).
     """
-    from beltsync.paper.ceiling import cell_counts
+    from beltsync_assembly_line.paper.ceiling import cell_counts
     paper = paper_table3()
     tasks = []
     for conf, parameters in candidates:
@@ -224,12 +225,12 @@ def selection_study(diagram: str, seeds: list, check_seeds: list | None = None,
         ``seeds``, ``rows`` (every candidate, without per-seed cells), ``chosen``
         and ``current`` (``{conf: row}``), their per-seed totals ``chosen_totals`` and
         ``current_totals``, the same on `check_seeds` (``check``), and ``ceiling``
-        (:func:`beltsync.paper.ceiling.grid_ceiling`: each configuration's best
+        (:func:`beltsync_assembly_line.paper.ceiling.grid_ceiling`: each configuration's best
         candidate over the whole grid, cell by cell) with ``variant_ceiling`` (the
         recorded studies of the modelling choices added,
-        :func:`beltsync.paper.ceiling.variant_ceiling`).
+        :func:`beltsync_assembly_line.paper.ceiling.variant_ceiling`).
     """
-    from beltsync.paper.ceiling import grid_ceiling, variant_ceiling
+    from beltsync_assembly_line.paper.ceiling import grid_ceiling, variant_ceiling
     rows = score_candidates(grid(confs), seeds, diagram, choices=choices, jobs=jobs,
                             progress=progress)
     chosen = choose(rows)
@@ -300,7 +301,7 @@ def selection_text(study: dict) -> str:
                 lines.append(f"  {name}: {_stats(check[name + '_totals'])}; per seed "
                              f"{check[name + '_totals']}")
     if "ceiling" in study:
-        from beltsync.paper.ceiling import ceiling_text
+        from beltsync_assembly_line.paper.ceiling import ceiling_text
         lines.append(ceiling_text(study["ceiling"], study.get("variant_ceiling")))
     return "\n".join(lines)
 

@@ -22,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from beltsync.paper.scenarios import Scenarios
-from beltsync.paper.seeds import cells_within, noise_seeds, run_many
-from beltsync.paper.table3 import COLUMNS, SHORT_NAMES, paper_table3, within
+from beltsync_assembly_line.paper.scenarios import Scenarios
+from beltsync_assembly_line.paper.seeds import cells_within, noise_seeds, run_many
+from beltsync.analysis.engagement import COLUMNS
+from beltsync_assembly_line.paper.table3 import SHORT_NAMES, paper_table3, within
 
 __all__ = ["VARIANTS", "FINAL_APPROACH", "variant_tasks", "summarise", "extreme_phases",
            "sensitivity_study", "sensitivity_text"]
@@ -174,7 +175,7 @@ def extreme_phases(result, ramp_time: float = 0.1, final: float = FINAL_APPROACH
 
 
 def _phases_of(scenarios: Scenarios) -> dict:
-    from beltsync.paper.reproduce import run_configuration
+    from beltsync_assembly_line.paper.reproduce import run_configuration
     out = {}
     for c in scenarios.configurations:
         r = run_configuration((str(scenarios.diagram), c.overrides(scenarios.seed), True))
@@ -282,7 +283,7 @@ def recorded_tables() -> dict:
     empty dict when the package holds no record."""
     import csv
     from importlib import resources
-    base = resources.files("beltsync.paper").joinpath("data")
+    base = resources.files("beltsync_assembly_line.paper").joinpath("data")
     try:
         scores = list(csv.DictReader(base.joinpath("sensitivity_scores.csv")
                                      .read_text().splitlines()))

@@ -1,14 +1,14 @@
 """``beltsync reproduce --study NAME``: the studies behind the reconstructed Table 2.
 
-- ``select``: :func:`beltsync.paper.seeds.selection_study`, every candidate of the grid
+- ``select``: :func:`beltsync_assembly_line.paper.seeds.selection_study`, every candidate of the grid
   scored on the seeds ``beltsync reproduce`` reports, checked on as many other seeds;
-- ``sensitivity``: :func:`beltsync.paper.sensitivity.sensitivity_study`, every open
+- ``sensitivity``: :func:`beltsync_assembly_line.paper.sensitivity.sensitivity_study`, every open
   modelling choice on every Table 3 cell;
-- ``elbow``: :func:`beltsync.paper.seeds.refit_study`, the feedforward choices that
+- ``elbow``: :func:`beltsync_assembly_line.paper.seeds.refit_study`, the feedforward choices that
   speed up the elbow, each with v_Pe refitted on the seed mean;
-- ``fold``: :func:`beltsync.paper.fold.fold_study`, why the joint-2 speed minima stay
+- ``fold``: :func:`beltsync_assembly_line.paper.fold.fold_study`, why the joint-2 speed minima stay
   shallow: the elbow speed is the tip's radial speed over a lever, checked step by step;
-- ``feedforward``: :func:`beltsync.paper.feedforward.feedforward_study`, Table 2 chosen
+- ``feedforward``: :func:`beltsync_assembly_line.paper.feedforward.feedforward_study`, Table 2 chosen
   again under each candidate tau_f and compared on held-out seeds.
 
 :func:`run_study` returns a study's data and its text table; the command prints one of
@@ -17,7 +17,7 @@ them (the JSON object with ``--json``); docs/reproduction.md records what they p
 
 from __future__ import annotations
 
-from beltsync.paper.scenarios import Scenarios
+from beltsync_assembly_line.paper.scenarios import Scenarios
 
 __all__ = ["run_study"]
 
@@ -45,7 +45,7 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
     """
     from beltsync.sim.results import json_ready
     if name == "select":
-        from beltsync.paper.seeds import noise_seeds, selection_study, selection_text
+        from beltsync_assembly_line.paper.seeds import noise_seeds, selection_study, selection_text
         chosen_on = noise_seeds(scenarios.seed, seeds)
         check = noise_seeds(chosen_on[-1] if chosen_on else scenarios.seed, seeds)
         current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
@@ -53,34 +53,34 @@ def run_study(name: str, scenarios: Scenarios, seeds: int = 20, progress: bool =
                                 current=current, progress=progress)
         text = selection_text(study)
         if out is not None:
-            from beltsync.paper.ceiling import write_ceiling
+            from beltsync_assembly_line.paper.ceiling import write_ceiling
             write_ceiling(study, out)
     elif name == "elbow":
-        from beltsync.paper.seeds import noise_seeds, refit_study, refit_text
+        from beltsync_assembly_line.paper.seeds import noise_seeds, refit_study, refit_text
         current = {c.conf: dict(c.parameters) for c in scenarios.configurations}
         study = refit_study(str(scenarios.diagram), current,
                             noise_seeds(scenarios.seed, seeds), progress=progress)
         text = refit_text(study)
         if out is not None:
-            from beltsync.paper.seeds import write_refit_table
+            from beltsync_assembly_line.paper.seeds import write_refit_table
             write_refit_table(study, out)
     elif name == "fold":
-        from beltsync.paper.fold import fold_study, fold_text
+        from beltsync_assembly_line.paper.fold import fold_study, fold_text
         study = fold_study(scenarios, seeds=seeds, progress=progress)
         text = fold_text(study)
     elif name == "feedforward":
-        from beltsync.paper.feedforward import (feedforward_study, feedforward_text,
+        from beltsync_assembly_line.paper.feedforward import (feedforward_study, feedforward_text,
                                                 write_table)
         study = feedforward_study(scenarios, seeds=seeds, progress=progress)
         text = feedforward_text(study)
         if out is not None:
             write_table(study, out)
     elif name == "sensitivity":
-        from beltsync.paper.sensitivity import sensitivity_study, sensitivity_text
+        from beltsync_assembly_line.paper.sensitivity import sensitivity_study, sensitivity_text
         study = sensitivity_study(scenarios, seeds=seeds, progress=progress)
         text = sensitivity_text(study)
         if out is not None:
-            from beltsync.paper.sensitivity import write_tables
+            from beltsync_assembly_line.paper.sensitivity import write_tables
             write_tables(study, out)
     else:
         raise ValueError(f"unknown study {name!r} (select, sensitivity, elbow, "

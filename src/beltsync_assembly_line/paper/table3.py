@@ -10,16 +10,9 @@ from __future__ import annotations
 import csv
 from importlib import resources
 
-__all__ = ["COLUMNS", "UNITS", "SHORT_NAMES", "paper_table3", "tolerance", "within", "compare", "score"]
+from beltsync.analysis.engagement import COLUMNS, UNITS
 
-COLUMNS = ("engagement_time_s", "vP_max_m_s", "theta1_min_deg", "theta1_max_deg",
-           "theta2_min_deg", "theta2_max_deg", "dtheta1_min_rad_s", "dtheta1_max_rad_s",
-           "dtheta2_min_rad_s", "dtheta2_max_rad_s")
-
-UNITS = {"engagement_time_s": "s", "vP_max_m_s": "m/s", "theta1_min_deg": "deg",
-         "theta1_max_deg": "deg", "theta2_min_deg": "deg", "theta2_max_deg": "deg",
-         "dtheta1_min_rad_s": "rad/s", "dtheta1_max_rad_s": "rad/s",
-         "dtheta2_min_rad_s": "rad/s", "dtheta2_max_rad_s": "rad/s"}
+__all__ = ["SHORT_NAMES", "paper_table3", "tolerance", "within", "compare", "score"]
 
 #: Short column names of the text tables (T = engagement time, w = joint speed).
 SHORT_NAMES = {"engagement_time_s": "T", "vP_max_m_s": "vPmax", "theta1_min_deg": "th1min",
@@ -31,7 +24,7 @@ SHORT_NAMES = {"engagement_time_s": "T", "vP_max_m_s": "vPmax", "theta1_min_deg"
 
 def paper_table3() -> dict:
     """``{conf: {column: value}}`` from the paper's Table 3 (package copy)."""
-    text = resources.files("beltsync.paper").joinpath("data/table3.csv").read_text()
+    text = resources.files("beltsync_assembly_line.paper").joinpath("data/table3.csv").read_text()
     rows = csv.DictReader(text.splitlines())
     return {int(row["conf"]): {c: float(row[c]) for c in COLUMNS} for row in rows}
 

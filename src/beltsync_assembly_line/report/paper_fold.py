@@ -1,8 +1,8 @@
 """The elbow's fold in the paper report's Table 3 section: the joint-2 speed minima of
-configurations 1-4, explained and not reproduced (:mod:`beltsync.paper.fold`).
+configurations 1-4, explained and not reproduced (:mod:`beltsync_assembly_line.paper.fold`).
 
 The numbers of the paragraph and the figure come from
-:func:`beltsync.paper.fold.fold_study` run by the report (the scenarios' seed), so they
+:func:`beltsync_assembly_line.paper.fold.fold_study` run by the report (the scenarios' seed), so they
 are those of ``beltsync reproduce --study fold`` for the same scenarios.
 """
 
@@ -16,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from beltsync.analysis.figures import save  # noqa: E402
+from beltsync_assembly_line.report.outcomes import fold_run
 
 __all__ = ["fold_figure", "fold_section"]
 
@@ -69,7 +70,7 @@ def _span(values, digits: int = 1) -> str:
 
 def fold_section(doc, outcome) -> None:
     """The subsection of Table 3's page on the four cells explained, not reproduced."""
-    study = outcome.fold
+    study = fold_run(outcome)
     if not study or not study["configurations"]:
         return
     rows = study["configurations"]

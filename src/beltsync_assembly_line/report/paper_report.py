@@ -2,7 +2,7 @@
 
 Table 1 is read from the engagement diagram (the values the simulation used, beside
 the paper's); Table 2 from the scenario file (with the evidence for each value);
-Table 3 and Figures 9-15 from :func:`beltsync.paper.reproduce.reproduce`, so that the
+Table 3 and Figures 9-15 from :func:`beltsync_assembly_line.paper.reproduce.reproduce`, so that the
 report's numbers are those of ``beltsync reproduce --json`` for the same seeds. Table 3
 numbers are formatted with :func:`table3_number` (3 decimals, as ``beltsync
 reproduce`` prints them).
@@ -15,12 +15,14 @@ import math
 from importlib import resources
 from pathlib import Path
 
-from beltsync.paper.explanations import EXPLAINED_NOT_REPRODUCED, explain
-from beltsync.paper.table3 import COLUMNS, UNITS, tolerance
-from beltsync.report.paper_sensitivity import (ceiling_table, seed_score, sensitivity_table,
+from beltsync_assembly_line.paper.explanations import EXPLAINED_NOT_REPRODUCED, explain
+from beltsync.analysis.engagement import COLUMNS, UNITS
+from beltsync_assembly_line.paper.table3 import tolerance
+from beltsync_assembly_line.report.paper_sensitivity import (ceiling_table, seed_score, sensitivity_table,
                                               study_marks)
 from beltsync.report.sections import number, relative, value_text
 from beltsync.report.study import parameter_value
+from beltsync_assembly_line.report.outcomes import paper_run, paper_spec
 
 __all__ = ["TABLE1_PATHS", "COLUMN_TITLES", "table3_number", "table1", "table2", "table3",
            "figures", "choices", "paper_table1"]
@@ -58,13 +60,13 @@ def table3_number(value) -> str:
 
 def paper_table1() -> list[dict]:
     """The rows of the paper's Table 1 (package copy): parameter, symbol, value, unit."""
-    text = resources.files("beltsync.paper").joinpath("data/table1.csv").read_text()
+    text = resources.files("beltsync_assembly_line.paper").joinpath("data/table1.csv").read_text()
     return list(csv.DictReader(text.splitlines()))
 
 
 def _paper_model(outcome):
     from beltsync.diagram.resolve import load_model
-    return load_model(outcome.study.paper.scenarios.diagram)
+    return load_model(paper_spec(outcome.study).scenarios.diagram)
 
 
 # -- Table 1 --------------------------------------------------------------------------
@@ -123,7 +125,7 @@ def _same_name(model, path: str) -> str:
 # -- Table 2 --------------------------------------------------------------------------
 def table2(doc, outcome) -> None:
     """The reconstructed Table 2, with the evidence for each value."""
-    scenarios = outcome.study.paper.scenarios
+    scenarios = paper_spec(outcome.study).scenarios
     doc.heading("Table 2: the engagement configurations, reconstructed", 1)
     doc.paragraph(" ".join(scenarios.description.split()), "lead")
     names = []
@@ -155,7 +157,7 @@ def table2(doc, outcome) -> None:
 # -- Table 3 --------------------------------------------------------------------------
 def table3(doc, outcome) -> None:
     """Table 3, ours beside the paper's, the score, explanations, the noise spread."""
-    report = outcome.paper
+    report = paper_run(outcome)
     doc.heading("Table 3: results, ours beside the paper's", 1)
     score = report["score"]
     time_tol = tolerance("engagement_time_s", 1.0)
@@ -212,7 +214,7 @@ def table3(doc, outcome) -> None:
                      + _escape(explain(row["conf"], c, row)))
     if items:
         doc.bullets(items, markup=True)
-    from beltsync.report.paper_fold import fold_section
+    from beltsync_assembly_line.report.paper_fold import fold_section
     fold_section(doc, outcome)
     _noise_table(doc, report, n_seeds)
     _facts_table(doc, report, n_seeds)
@@ -271,8 +273,8 @@ def _facts_table(doc, report, n_seeds: int) -> None:
 # -- Figures 9-15 ---------------------------------------------------------------------
 def figures(doc, outcome) -> None:
     """The paper's Figures 9-15 from our engagements."""
-    from beltsync.paper.reproduce import FIGURES
-    report = outcome.paper
+    from beltsync_assembly_line.paper.reproduce import FIGURES
+    report = paper_run(outcome)
     doc.heading("Figures 9-15: the engagements", 1)
     by_number = {}
     for row in report["configurations"]:
@@ -319,8 +321,8 @@ def choices(doc, outcome) -> None:
                   "named by a block parameter are read from the diagram the report ran.",
                   "lead")
     rows = [["choice", "chosen", "why"]]
-    if study.paper is not None:
-        scenarios = study.paper.scenarios
+    if paper_spec(study) is not None:
+        scenarios = paper_spec(study).scenarios
         for c in scenarios.configurations:
             if c.reconstructed:
                 chosen = ", ".join(f"{n} = {value_text(c.parameters[n])}"
@@ -328,21 +330,21 @@ def choices(doc, outcome) -> None:
                                    for n in c.reconstructed)
                 rows.append([f"Table 2, configuration {c.conf}", chosen,
                              " ".join(c.evidence.split())])
-        if outcome.paper is not None:
-            rows.append(["noise realisation", f"seed {outcome.paper['seed']} for Table 3 "
-                         f"and Figures 9-15; {len(outcome.paper['seeds'])} more for the "
+        if paper_run(outcome) is not None:
+            rows.append(["noise realisation", f"seed {paper_run(outcome)['seed']} for Table 3 "
+                         f"and Figures 9-15; {len(paper_run(outcome)['seeds'])} more for the "
                          "spread", "The paper's random sequences are unknown; the spread "
                          "over seeds shows what the choice changes."
                          + study_marks("noise realisation")])
             rows.append(["joint angle convention of Table 3",
-                         outcome.paper["angle_convention"],
+                         paper_run(outcome)["angle_convention"],
                          "Matches configuration 5's theta1 maximum of 180 deg "
                          "(docs/reproduction.md); the unwrapped values are reported too."
                          + study_marks("joint angle convention of Table 3")])
     models = {}
     for choice in study.choices:
         if choice.param is not None:
-            key = choice.diagram or (study.paper.scenarios.diagram if study.paper
+            key = choice.diagram or (paper_spec(study).scenarios.diagram if paper_spec(study)
                                      else study.runs[0].diagram)
             if key not in models:
                 models[key] = load_model(key)

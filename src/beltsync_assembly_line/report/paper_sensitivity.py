@@ -1,7 +1,7 @@
 """The seed-mean score and the sensitivity study in the paper report's Table 3 section.
 
 The score over seeds comes from the report's own run (``score_over_seeds`` of
-:func:`beltsync.paper.reproduce.reproduce`); the sensitivity table from the study's
+:func:`beltsync_assembly_line.paper.reproduce.reproduce`); the sensitivity table from the study's
 recorded output (``beltsync/paper/data/sensitivity_*.csv``, written by ``beltsync
 reproduce --study sensitivity --out DIR``), since rerunning it takes minutes.
 :func:`study_marks` says which modelling choices the studies examined, for the
@@ -58,8 +58,8 @@ def seed_score(doc, report: dict) -> None:
 
 def sensitivity_table(doc) -> None:
     """The recorded sensitivity study: one row per variant."""
-    from beltsync.paper.sensitivity import recorded_tables
-    from beltsync.paper.table3 import paper_table3
+    from beltsync_assembly_line.paper.sensitivity import recorded_tables
+    from beltsync_assembly_line.paper.table3 import paper_table3
     recorded = recorded_tables()
     doc.heading("Sensitivity to the open modelling choices", 2)
     if not recorded:
@@ -98,8 +98,9 @@ def sensitivity_table(doc) -> None:
 
 def ceiling_table(doc) -> None:
     """The recorded ceiling of the select study: what choosing Table 2 can reach."""
-    from beltsync.paper.ceiling import TARGET, recorded_ceiling
-    from beltsync.paper.table3 import COLUMNS, SHORT_NAMES
+    from beltsync_assembly_line.paper.ceiling import TARGET, recorded_ceiling
+    from beltsync.analysis.engagement import COLUMNS
+    from beltsync_assembly_line.paper.table3 import SHORT_NAMES
     ceiling = recorded_ceiling()
     doc.heading("What choosing Table 2 can reach", 2)
     if not ceiling:
@@ -167,7 +168,7 @@ def study_marks(key: str) -> str:
     none did. Sources: the sensitivity study (:data:`MARKS`), the feedforward study
     (Table 2 chosen again under each tau_f, scored on held-out seeds), the elbow study
     (v_Pe refitted under each feedforward choice) and :data:`TEXT_MARKS`."""
-    from beltsync.paper.sensitivity import recorded_tables
+    from beltsync_assembly_line.paper.sensitivity import recorded_tables
     parts = []
     variants = MARKS.get(key)
     if variants:
@@ -204,7 +205,7 @@ TEXT_MARKS = {
 
 
 def _feedforward_marks() -> list:
-    from beltsync.paper.ceiling import read_data_csv
+    from beltsync_assembly_line.paper.ceiling import read_data_csv
     out = []
     rows = read_data_csv("feedforward_select.csv")
     if rows:
