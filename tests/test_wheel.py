@@ -1,70 +1,27 @@
 """The wheel works anywhere: built from this checkout, installed into a fresh virtual
-environment, every command runs from a folder that is not the checkout.
-
-Offline: the wheel is built without build isolation (setuptools from the test
-environment, the ``test`` extra) and installed with ``--no-index --no-deps``; its
-dependencies are the test environment's own packages, seen through a ``.pth`` file (a
-plain path entry: the test environment's own ``.pth`` files, such as an editable
-install of beltsync, are not run, so only the wheel's beltsync is importable).
+environment (:func:`wheel_env.install_wheel`), every command runs from a folder that is
+not the checkout. (tests/test_readme_commands.py runs the README's commands as written
+in the same kind of environment: ``make readme``.)
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import subprocess
-import sys
-import sysconfig
-import venv
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from wheel_env import clean_env as _env
+from wheel_env import install_wheel
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ("pyproject.toml", "setup.py", "README.md", "src", "blocks", "diagrams",
-           "studies")
-
-
-def _env(**extra) -> dict:
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "BELTSYNC_LIBRARY")}
-    env.update(MPLBACKEND="Agg", PYTHONNOUSERSITE="1", **extra)
-    return env
 
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
     """(bin folder, working folder) of a fresh environment holding the built wheel."""
-    base = tmp_path_factory.mktemp("wheel")
-    source = base / "source"
-    source.mkdir()
-    for name in SHIPPED:
-        item = ROOT / name
-        if item.is_dir():
-            shutil.copytree(item, source / name, ignore=shutil.ignore_patterns(
-                "__pycache__", "*.egg-info", "*.pyc"))
-        else:
-            shutil.copy2(item, source / name)
-    dist = base / "dist"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-build-isolation",
-                    "--no-deps", "--no-index", "--wheel-dir", str(dist), str(source)],
-                   check=True, env=_env(), capture_output=True, text=True)
-    (wheel,) = dist.glob("beltsync-*.whl")
-    target = base / "venv"
-    venv.EnvBuilder(with_pip=False).create(target)
-    python = target / ("Scripts" if os.name == "nt" else "bin") / "python"
-    site = Path(subprocess.run([str(python), "-c",
-                                "import sysconfig; print(sysconfig.get_path('purelib'))"],
-                               check=True, capture_output=True, text=True).stdout.strip())
-    ours = {sysconfig.get_path("purelib"), sysconfig.get_path("platlib")}
-    (site / "test-environment.pth").write_text("".join(f"{p}\n" for p in sorted(ours)))
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
-                    "--quiet", "--no-index", "--no-deps", str(wheel)],
-                   check=True, env=_env(), capture_output=True, text=True)
-    work = base / "elsewhere"
-    work.mkdir()
-    return python.parent, work
+    return install_wheel(tmp_path_factory.mktemp("wheel"))
 
 
 def _short_scenarios(bin_dir: Path, work: Path) -> Path:
@@ -96,6 +53,33 @@ def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     assert out[2] == str(sorted(p.stem for p in (ROOT / "studies").glob("*.yaml")))
     assert "paper" in out[2]
     assert out[3] == "True"                                      # the study schema ships
+
+
+def test_the_wheel_holds_the_application_and_registers_it(installed):
+    """The paper's application (beltsync_assembly_line) ships in the wheel and is
+    found through the wheel's own entry points: its block types, its commands, its
+    study keys, its sweep value source, its result figures and its bench kernel, each
+    from the installed files (not the checkout's)."""
+    bin_dir, work = installed
+    code = ("import importlib.metadata as m, beltsync_assembly_line as a; "
+            "from beltsync.primitives.registry import get_type; "
+            "from beltsync.extensions import GROUPS, entries; "
+            "print(a.__file__); print(get_type('two_link_arm').__module__); "
+            "import sys; print(sys.modules[get_type('lhg_guidance').__module__].__file__); "
+            "print({g: sorted(entries(g)) for g in GROUPS}); "
+            "print(sorted(e.value for e in m.entry_points(group='beltsync.blocks')))")
+    out = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=work, env=_env(),
+                         check=True, capture_output=True, text=True).stdout.splitlines()
+    venv_root = bin_dir.parent
+    assert Path(out[0]).is_relative_to(venv_root), out[0]
+    assert out[1] == "beltsync_assembly_line.blocks.arm"
+    assert Path(out[2]).is_relative_to(venv_root), out[2]
+    assert out[3] == str({"beltsync.commands": ["capture", "reproduce"],
+                          "beltsync.studies": ["guidance", "paper"],
+                          "beltsync.sweep_values": ["scenarios"],
+                          "beltsync.result_files": ["engagement"],
+                          "beltsync.bench": ["engagement"]})
+    assert out[4] == "['beltsync_assembly_line.blocks']"
 
 
 def test_every_command_runs_from_another_folder(installed):
