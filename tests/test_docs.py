@@ -162,11 +162,17 @@ def _table_names(section: str) -> list[tuple[str, list[str]]]:
 
 def test_every_beltsync_name_in_docs_api_exists():
     import beltsync
+    import beltsync_assembly_line.api
     names = set(re.findall(r"\bbeltsync\.([A-Za-z_]\w*)", API.read_text()))
-    assert {"load", "Diagram", "DiagramError", "block_types", "reproduce"} <= names
+    assert {"load", "Diagram", "DiagramError", "block_types"} <= names
     for name in sorted(names):
         if not hasattr(beltsync, name):
             importlib.import_module(f"beltsync.{name}")   # a documented module
+    # the paper's application, beside the toolbox
+    names = set(re.findall(r"\bbeltsync_assembly_line\.([A-Za-z_]\w*)", API.read_text()))
+    assert {"reproduce", "api"} <= names
+    for name in sorted(names - {"api"}):
+        assert hasattr(beltsync_assembly_line.api, name), name
 
 
 def test_every_member_in_docs_api_exists():

@@ -23,3 +23,26 @@ Its Python API (:mod:`.api`): ``reproduce``, ``reproduce_table_text``, ``paper_s
 :mod:`.paper` (the reproduction: scenarios, Table 3, the studies behind Table 2) and
 :mod:`.capture` (guidance laws compared, capture-region maps).
 """
+
+from __future__ import annotations
+
+import importlib
+
+#: The names of :mod:`.api`, read from the package on first use (``import
+#: beltsync_assembly_line.blocks``, what the block registry does, stays light).
+API_NAMES = ("reproduce", "reproduce_table_text", "paper_study", "load_capture",
+             "run_capture", "capture_configurations")
+
+__all__ = list(API_NAMES)
+
+
+def __getattr__(name):
+    if name in API_NAMES:
+        value = getattr(importlib.import_module("beltsync_assembly_line.api"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'beltsync_assembly_line' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(API_NAMES))
