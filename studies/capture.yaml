@@ -12,7 +12,7 @@ description: >
   (capture_limits.yaml) finds up to which speed LHG catches from the paper's two start
   points, for each v_Pe of Table 2. Each part is a sweep (beltsync sweep);
   docs/guidance.md explains the choice of belt speeds (the CPU budget). Run it with
-  python -m beltsync.capture studies/capture.yaml; beltsync report studies/capture.yaml
+  python -m beltsync_assembly_line.capture studies/capture.yaml; beltsync report studies/capture.yaml
   then draws the maps from the stored tables.
 guidance:
   laws: [lhg, pursuit, pn, soft]

@@ -11,7 +11,7 @@ description: >
   Dask: `--scheduler dask [--address ADDR]`, docs/scaling.md).
 sweep:
   diagram:                     # the law: the engagement with its guidance block's type
-    lhg: ../diagrams/engagement.yaml                  # (beltsync.capture.laws.LAWS)
+    lhg: ../diagrams/engagement.yaml                  # (beltsync_assembly_line.capture.laws.LAWS)
     pursuit:
       file: ../diagrams/engagement.yaml
       blocks: {guidance: {type: guidance_pursuit}}

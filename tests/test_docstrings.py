@@ -15,15 +15,18 @@ import re
 import pytest
 
 import beltsync
+import beltsync_assembly_line
 
 SECTION = re.compile(r"^(\s*)Parameters\n\1-{10,}\n", re.MULTILINE)
 ENTRY = re.compile(r"^([*\w][\w, *]*?)\s*:")
 
 
 def modules():
+    """Every module of the toolbox and of the paper's application beside it."""
     found = []
-    for info in pkgutil.walk_packages(beltsync.__path__, "beltsync."):
-        found.append(importlib.import_module(info.name))
+    for package in (beltsync, beltsync_assembly_line):
+        for info in pkgutil.walk_packages(package.__path__, f"{package.__name__}."):
+            found.append(importlib.import_module(info.name))
     return found
 
 

@@ -78,7 +78,7 @@ def test_joint_speed_command_gives_the_velocity_command(name, params):
                    np.array([0.0, 1.0]), 2.0)
     y = law.output(0.0, law.initial_state(), u)
     # J_P theta_dot = v within the damped inverse's 1e-10 relative error at this
-    # posture (|sin theta2| = 0.93 > 0.2; primitives/guidance.py)
+    # posture (|sin theta2| = 0.93 > 0.2; beltsync_assembly_line/blocks/guidance.py)
     np.testing.assert_allclose(tip_jacobian(THETA, law.params) @ y[3:5], y[1:3], rtol=1e-9)
     assert y[0] == pytest.approx(math.atan2(y[2], y[1]), abs=1e-12)
 

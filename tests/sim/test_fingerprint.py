@@ -10,12 +10,14 @@ import sys
 from pathlib import Path
 
 import beltsync
+import beltsync_assembly_line
 
 SCRIPT = """
 from beltsync_assembly_line.blocks.arm import TwoLinkArm
 from beltsync.sim.codegen import fingerprint
-import beltsync
+import beltsync, beltsync_assembly_line
 assert beltsync.__file__.startswith({root!r}), beltsync.__file__
+assert beltsync_assembly_line.__file__.startswith({root!r}), beltsync_assembly_line.__file__
 print(fingerprint({{TwoLinkArm}}))
 """
 
@@ -29,15 +31,15 @@ def fingerprint_in(root: Path) -> str:
 
 
 def test_the_fingerprint_follows_the_contents_not_the_place(tmp_path):
-    package = Path(beltsync.__file__).parent
     copies = []
     for name in ("one", "two"):
         root = tmp_path / name
-        shutil.copytree(package, root / "beltsync",
-                        ignore=shutil.ignore_patterns("__pycache__"))
+        for package in (beltsync, beltsync_assembly_line):     # the toolbox and the paper's
+            shutil.copytree(Path(package.__file__).parent, root / package.__name__,
+                            ignore=shutil.ignore_patterns("__pycache__"))
         copies.append(root)
     first, second = (fingerprint_in(root) for root in copies)
     assert len(first) == 40 and first == second
-    arm = copies[1] / "beltsync" / "primitives" / "arm.py"
+    arm = copies[1] / "beltsync_assembly_line" / "blocks" / "arm.py"
     arm.write_text(arm.read_text() + "\n# an edit\n")
     assert fingerprint_in(copies[1]) != first
