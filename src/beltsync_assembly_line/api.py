@@ -11,14 +11,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["reproduce", "reproduce_table_text", "paper_study", "load_capture",
-           "run_capture", "capture_configurations"]
+           "run_capture", "capture_configurations", "check_logged"]
 
 
 @user_errors
-def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False) -> dict:
+def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False,
+              allow_paths=None) -> dict:
     """The paper's Table 3 (configurations 1-5, seed 1 and `seeds` more realisations)
     beside the paper's, and Figures 9-15 if `out` is given (``beltsync reproduce``).
 
@@ -32,6 +34,9 @@ def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False)
         Folder for the figures and ``reproduce.json``.
     progress : bool
         Progress lines on stdout.
+    allow_paths : list of path, optional
+        Folders the scenarios' diagram's data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -46,12 +51,29 @@ def reproduce(scenarios=None, seeds: int = 20, out=None, progress: bool = False)
     from beltsync.sim.results import write_atomic
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 0:
         raise DiagramError(f"--seeds {seeds}: expected a whole number >= 0")
-    report = run(load_scenarios(scenarios), seeds=seeds,
-                 out=None if out is None else Path(out), progress=progress)
+    with arguments.allowing(allow_paths):
+        loaded = load_scenarios(scenarios)
+        check_logged(loaded.diagram)
+        report = run(loaded, seeds=seeds, out=None if out is None else Path(out),
+                     progress=progress)
     if out is not None:
         write_atomic(Path(out) / "reproduce.json",
                      lambda handle: json.dump(report, handle, indent=2), text=True)
     return report
+
+
+def check_logged(diagram) -> None:
+    """The scenarios' `diagram` logs the signals Table 3 is measured on (else a worker's
+    KeyError, not a line naming the diagram)."""
+    from beltsync.analysis.engagement import ENGAGEMENT_SIGNALS
+    from beltsync.diagram.resolve import load_model
+    from beltsync.errors import DiagramError
+    logged = load_model(diagram).log
+    missing = [name for name in ENGAGEMENT_SIGNALS if name not in logged]
+    if missing:
+        raise DiagramError(f"reproduce measures Table 3 on the logged signals "
+                           f"{', '.join(ENGAGEMENT_SIGNALS)}; the diagram does not log "
+                           f"{', '.join(missing)}", file=str(diagram), field="log")
 
 
 def reproduce_table_text(report: dict) -> str:
@@ -64,7 +86,7 @@ def reproduce_table_text(report: dict) -> str:
 
 @user_errors
 def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = True,
-                out=None) -> tuple[dict, str]:
+                out=None, allow_paths=None) -> tuple[dict, str]:
     """Run a study behind Table 2 (``beltsync reproduce --study NAME``; minutes).
 
     Parameters
@@ -79,6 +101,9 @@ def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = Tru
         Progress lines.
     out : path, optional
         Folder for the study's files.
+    allow_paths : list of path, optional
+        Folders the scenarios' diagram's data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -87,18 +112,20 @@ def paper_study(name: str, scenarios=None, seeds: int = 20, progress: bool = Tru
     """
     from beltsync_assembly_line.paper.scenarios import load_scenarios
     from beltsync_assembly_line.paper.studies import run_study
-    return run_study(name, load_scenarios(scenarios), seeds=seeds, progress=progress,
-                     out=out)
+    with arguments.allowing(allow_paths):
+        return run_study(name, load_scenarios(scenarios), seeds=seeds,
+                         progress=progress, out=out)
 
 
 @user_errors
-def load_capture(path="capture"):
+def load_capture(path="capture", allow_paths=None):
     """A capture study, read and checked (:class:`beltsync_assembly_line.capture.study.CaptureStudy`):
     a study file, or a packaged study's name (default ``capture``:
     ``studies/capture.yaml``). A packaged study's output folder (its ``out:``, relative
     to the packaged ``studies/``) is taken relative to the current folder instead, so
     that an installed package is never written into: ``../reports/capture`` becomes
-    ``./reports/capture``."""
+    ``./reports/capture``. `allow_paths` are folders its diagrams' data files may be in
+    (``--allow-path``; its sweeps keep them)."""
     import dataclasses
     import os
     from pathlib import Path
@@ -106,7 +133,8 @@ def load_capture(path="capture"):
     from beltsync_assembly_line.capture.study import load_capture as load
     from beltsync.resources import data_folder, find_study
     file = find_study(path)
-    study = load(file)
+    with arguments.allowing(allow_paths):
+        study = load(file)
     packaged = data_folder("studies")
     if file.resolve().parent == packaged.resolve():
         relative = os.path.relpath(study.out, packaged.resolve().parent)
@@ -118,10 +146,11 @@ def load_capture(path="capture"):
 @user_errors
 def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
                 figures: bool = True, rerun: bool = False, scheduler: str = "local",
-                address: str | None = None) -> dict:
+                address: str | None = None, allow_paths=None) -> dict:
     """Run the sweeps of capture `study` (from :func:`load_capture`) that have no stored
     table (all with `rerun`), then write its tables, figures (unless not `figures`) and
-    summary into `out` (default the study's ``out:``). Returns
+    summary into `out` (default the study's ``out:``); `allow_paths` as
+    :func:`load_capture`'s, for the figures' and configurations' runs. Returns
     :func:`beltsync_assembly_line.capture.study.run_capture`'s outcome (``text``: the summary) with
     ``out``, the folder written."""
     import dataclasses
@@ -130,16 +159,18 @@ def run_capture(study, out=None, jobs: int = 0, progress: bool = True,
     from beltsync_assembly_line.capture.study import run_capture as run
     if out is not None:
         study = dataclasses.replace(study, out=Path(out).resolve())
-    outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
-                  scheduler=scheduler, address=address)
+    with arguments.allowing(allow_paths):
+        outcome = run(study, jobs=jobs, progress=progress, figures=figures, rerun=rerun,
+                      scheduler=scheduler, address=address)
     return {**outcome, "out": study.out}
 
 
 @user_errors
-def capture_configurations(path="capture") -> str:
+def capture_configurations(path="capture", allow_paths=None) -> str:
     """The paper's five configurations under each law of the ``guidance:`` section of
     study file `path` (or the packaged study of that name), run in this process, as the
-    table the comparison report opens with (``beltsync capture STUDY --configurations``)."""
+    table the comparison report opens with (``beltsync capture STUDY --configurations``);
+    `allow_paths` as :func:`load_capture`'s."""
     from beltsync_assembly_line.capture.report import parse_guidance
     from beltsync_assembly_line.capture.runs import configuration_rows, configuration_text
     from beltsync.diagram.yamlio import LineDict, load_yaml
@@ -150,7 +181,9 @@ def capture_configurations(path="capture") -> str:
     if not isinstance(top, LineDict) or "guidance" not in top:
         raise BeltsyncError(f"{path}:1: guidance: expected a study file with a "
                             "'guidance:' section")
-    spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
-                          str(top.get("study", "")))
-    rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations, spec.laws)
+    with arguments.allowing(allow_paths):
+        spec = parse_guidance(top["guidance"], path.resolve().parent, str(path),
+                              str(top.get("study", "")))
+        rows = configuration_rows(spec.capture.map_sweeps[0], spec.configurations,
+                                  spec.laws)
     return configuration_text(rows)

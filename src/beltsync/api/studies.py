@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_study", "make_report"]
@@ -33,7 +34,8 @@ def load_study(source=None):
 
 @user_errors
 def make_report(study=None, output=None, seeds: int | None = None,
-                progress: bool = False, jobs: int = 0, on_trouble=None) -> tuple[Path, int]:
+                progress: bool = False, jobs: int = 0, on_trouble=None,
+                allow_paths=None) -> tuple[Path, int]:
     """Run a study and write its PDF report (``beltsync report``).
 
     Parameters
@@ -54,6 +56,9 @@ def make_report(study=None, output=None, seeds: int | None = None,
         Called as ``on_trouble(run_name, stop_reason, message)`` for each of the study's
         runs that ended in trouble (``flag``, ``nonfinite``, ``failed``: see
         :attr:`Result.ok`); the PDF is written all the same.
+    allow_paths : list of path, optional
+        Folders the study's diagrams' data files may be in besides each diagram's own
+        (``--allow-path``), allowed to every load of the call.
 
     Returns
     -------
@@ -69,10 +74,11 @@ def make_report(study=None, output=None, seeds: int | None = None,
     if output is not None and Path(output).suffix.lower() != ".pdf":
         from beltsync.errors import DiagramError
         raise DiagramError(f"-o {output}: expected a .pdf file")
-    if not isinstance(study, Study):
-        from beltsync.report.tune_report import is_tuning_study
-        from beltsync.resources import find_study
-        if not is_tuning_study(find_study(study)):      # a tuning study: build runs it
-            study = load_study(study)
-    return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
-                 on_trouble=on_trouble)
+    with arguments.allowing(allow_paths):
+        if not isinstance(study, Study):
+            from beltsync.report.tune_report import is_tuning_study
+            from beltsync.resources import find_study
+            if not is_tuning_study(find_study(study)):  # a tuning study: build runs it
+                study = load_study(study)
+        return build(study, output, seeds=seeds, progress=progress, jobs=jobs,
+                     on_trouble=on_trouble)

@@ -6,6 +6,7 @@ scheduler): :func:`missing_extra` says what of it is missing.
 
 from __future__ import annotations
 
+from beltsync.api import arguments
 from beltsync.api.errors import user_errors
 
 __all__ = ["load_sweep", "run_sweep", "missing_extra"]

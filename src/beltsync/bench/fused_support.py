@@ -9,9 +9,12 @@ paper's engagement kernel (:mod:`beltsync_assembly_line.bench.fused_engagement`)
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
+
+from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
 __all__ = ["GOLDEN", "S11", "UNIT", "mix", "sample_index"]
 
@@ -38,3 +41,6 @@ def sample_index(t, period):
     sources count them (a tolerance of 1e-9 periods against round-off at the hits)."""
     k = int(math.floor(t / period + 1e-9))
     return k if k > 0 else 0
+
+
+heal_cache(sys.modules[__name__], OWN_KERNELS)   # a stale cache entry is compiled again

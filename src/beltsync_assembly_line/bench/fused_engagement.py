@@ -34,6 +34,7 @@ the catch times agree to about 1e-14 s.
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 from numba import njit
@@ -41,6 +42,7 @@ from numba import njit
 from beltsync_assembly_line.bench.fused_model import FusedParameters, parameters_from_model
 from beltsync.bench.fused_support import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
+from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
 __all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused", "bench_kernel",
            "STATUS"]
@@ -434,3 +436,6 @@ def bench_kernel(model, stop_time: float | None = None):
     (:func:`beltsync.bench.run.fused_kernel`)."""
     params = parameters_from_model(model, stop_time=stop_time)
     return lambda: run_fused(params)
+
+
+heal_cache(sys.modules[__name__], OWN_KERNELS)   # a stale cache entry is compiled again
