@@ -167,3 +167,23 @@ def test_the_bench_says_when_no_kernel_is_installed(isolated):
     with pytest.raises(BeltsyncError, match="no hand-fused kernel for the case "
                                             "'engagement'"):
         fused_kernel(None)
+
+
+def test_a_choice_without_a_diagram_names_the_keys_that_give_one(isolated, tmp_path):
+    """A ``choices:`` entry's ``param:`` needs a diagram: from ``diagram:``, a study
+    extension that gives a default one (the paper's ``paper:``), or ``runs:``."""
+    from beltsync.report.study import load_study
+    path = tmp_path / "study.yaml"
+    path.write_text("study: s\ntitle: t\nchoices:\n  - {choice: c, param: x, why: w}\n"
+                    "include: [choices]\n")
+    with pytest.raises(DiagramError) as caught:
+        load_study(path)
+    assert str(caught.value).endswith(
+        ":4: choices[0].param: 'param:' needs a diagram: give 'diagram:', 'paper:' or "
+        "'runs:'")
+    isolated.setattr(extensions.importlib.metadata, "entry_points", lambda group: [])
+    isolated.setattr(extensions, "_LOADED", {})          # read again: none installed
+    with pytest.raises(DiagramError) as caught:
+        load_study(path)
+    assert str(caught.value).endswith("'param:' needs a diagram: give 'diagram:' or "
+                                      "'runs:'")

@@ -345,7 +345,11 @@ def _choices(data: LineDict, base: Path, file: str, default_model) -> tuple:
         if param is not None:
             model = load_model(diagram) if diagram is not None else default_model
             if model is None:
-                _fail("'param:' needs a diagram: give 'diagram:', 'paper:' or 'runs:'",
+                from beltsync.report.extensions import study_extensions
+                keys = ["diagram"] + [key for key, extension in study_extensions().items()
+                                      if extension.default_model is not None] + ["runs"]
+                given = ", ".join(f"'{k}:'" for k in keys[:-1]) + f" or '{keys[-1]}:'"
+                _fail(f"'param:' needs a diagram: give {given}",
                       file, item.line_of("param"), f"{where}param")
             try:
                 parameter_value(model, param)
