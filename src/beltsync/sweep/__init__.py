@@ -1,8 +1,9 @@
 """Sweeps as studies: many runs of one diagram, on this machine or a Dask cluster.
 
 - :mod:`beltsync.sweep.spec`: the ``sweep:`` section of a study file, read and checked;
-- :mod:`beltsync.sweep.values`: grid values given as ranges or from a scenarios file,
-  and the choice of diagrams, read;
+- :mod:`beltsync.sweep.values`: grid values given as ranges or by a value source (an
+  extension point: the paper's application reads them from a scenario file), and the
+  choice of diagrams, read;
 - :mod:`beltsync.sweep.diagrams`: its diagram, or a choice of diagrams, loaded;
 - :mod:`beltsync.sweep.schema`: the JSON Schema of the section;
 - :mod:`beltsync.sweep.metrics`: what each row measures;
