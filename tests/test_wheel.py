@@ -55,6 +55,33 @@ def test_the_wheel_holds_the_data_and_imports_from_itself(installed):
     assert out[3] == "True"                                      # the study schema ships
 
 
+def test_the_wheel_holds_the_application_and_registers_it(installed):
+    """The paper's application (beltsync_assembly_line) ships in the wheel and is
+    found through the wheel's own entry points: its block types, its commands, its
+    study keys, its sweep value source, its result figures and its bench kernel, each
+    from the installed files (not the checkout's)."""
+    bin_dir, work = installed
+    code = ("import importlib.metadata as m, beltsync_assembly_line as a; "
+            "from beltsync.primitives.registry import get_type; "
+            "from beltsync.extensions import GROUPS, entries; "
+            "print(a.__file__); print(get_type('two_link_arm').__module__); "
+            "import sys; print(sys.modules[get_type('lhg_guidance').__module__].__file__); "
+            "print({g: sorted(entries(g)) for g in GROUPS}); "
+            "print(sorted(e.value for e in m.entry_points(group='beltsync.blocks')))")
+    out = subprocess.run([str(bin_dir / "python"), "-c", code], cwd=work, env=_env(),
+                         check=True, capture_output=True, text=True).stdout.splitlines()
+    venv_root = bin_dir.parent
+    assert Path(out[0]).is_relative_to(venv_root), out[0]
+    assert out[1] == "beltsync_assembly_line.blocks.arm"
+    assert Path(out[2]).is_relative_to(venv_root), out[2]
+    assert out[3] == str({"beltsync.commands": ["capture", "reproduce"],
+                          "beltsync.studies": ["guidance", "paper"],
+                          "beltsync.sweep_values": ["scenarios"],
+                          "beltsync.result_files": ["engagement"],
+                          "beltsync.bench": ["engagement"]})
+    assert out[4] == "['beltsync_assembly_line.blocks']"
+
+
 def test_every_command_runs_from_another_folder(installed):
     bin_dir, work = installed
     script = str(bin_dir / "beltsync")

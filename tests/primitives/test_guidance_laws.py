@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from beltsync.errors import ParameterError
-from beltsync.primitives.arm_model import tip_jacobian
+from beltsync_assembly_line.blocks.arm_model import tip_jacobian
 from beltsync.primitives.base import make_block
-from beltsync.primitives.engagement import engagement
-from beltsync.primitives.guidance_laws import braking_profile, lhg_closing_speed
+from beltsync_assembly_line.blocks.engagement import engagement
+from beltsync_assembly_line.blocks.guidance_laws import braking_profile, lhg_closing_speed
 
 A = 1.25                       # m, link lengths of Table 1
 THETA = np.array([0.3, -1.2])  # rad, a posture far from the singularities
@@ -78,7 +78,7 @@ def test_joint_speed_command_gives_the_velocity_command(name, params):
                    np.array([0.0, 1.0]), 2.0)
     y = law.output(0.0, law.initial_state(), u)
     # J_P theta_dot = v within the damped inverse's 1e-10 relative error at this
-    # posture (|sin theta2| = 0.93 > 0.2; primitives/guidance.py)
+    # posture (|sin theta2| = 0.93 > 0.2; beltsync_assembly_line/blocks/guidance.py)
     np.testing.assert_allclose(tip_jacobian(THETA, law.params) @ y[3:5], y[1:3], rtol=1e-9)
     assert y[0] == pytest.approx(math.atan2(y[2], y[1]), abs=1e-12)
 

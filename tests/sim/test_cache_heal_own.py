@@ -66,9 +66,10 @@ def test_a_stale_entry_of_an_own_kernel_is_compiled_again(tmp_path, monkeypatch)
 def test_every_own_cached_kernel_heals():
     """Each numba dispatcher with a disk cache in the package's modules of kernels is
     wrapped (a load that raises is a miss), not only the generated modules'."""
-    from beltsync.bench import fused_engagement, fused_examples
+    from beltsync.bench import fused_examples, fused_support
+    from beltsync_assembly_line.bench import fused_engagement
     wrapped = 0
-    for module in (fused_engagement, fused_examples):
+    for module in (fused_engagement, fused_examples, fused_support):
         for function in vars(module).values():
             cache = getattr(function, "_cache", None)
             if getattr(cache, "_cache_file", None) is not None:

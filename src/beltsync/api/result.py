@@ -12,6 +12,7 @@ from beltsync.analysis.engagement import is_engagement
 from beltsync.analysis.summary import run_metrics, summary_text
 from beltsync.api.errors import user_errors
 from beltsync.api.outputs import unique_names
+from beltsync.extensions import entries
 from beltsync.sim.results import Run, json_ready
 from beltsync.sim.semantics import TROUBLE_REASONS
 
@@ -201,16 +202,17 @@ class Result(Run):
         """
         out = Path(folder)
         name = self.model.name
-        engagement = is_engagement(self)
+        # an engagement's figures come from the extension point beltsync.result_files
+        # (the paper's application gives them); without it, one figure per signal
+        engagement = entries("beltsync.result_files").get("engagement") \
+            if is_engagement(self) else None
         if figures and not engagement:
             unique_names(self.labels, file=self.model.file)   # before writing anything
         files = [self.to_csv(out / f"{name}.csv"), self.to_npz(out / f"{name}.npz"),
                  self.to_json(out / f"{name}.json")]
         if figures:
             if engagement:
-                from beltsync.paper.belt import engagement_files
-                files += engagement_files(self, self.model.resolved, out,
-                                          prefix=f"{name}_")
+                files += engagement(self, self.model.resolved, out, prefix=f"{name}_")
             else:
                 # deferred: the figures' module imports matplotlib (heavy)
                 from beltsync.analysis.figures import signal_figures
