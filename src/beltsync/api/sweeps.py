@@ -25,7 +25,6 @@ def load_sweep(study, max_runs: int | None = None, allow_paths=None):
     read and checked (:class:`beltsync.sweep.spec.SweepSpec`); `max_runs` raises (or
     lowers) the limit on its runs (``--max-runs``), `allow_paths` are folders its
     diagrams' data files may be in (``--allow-path``)."""
-    from beltsync.api import arguments
     from beltsync.resources import find_study
     from beltsync.sweep import load_sweep as load
     max_runs = arguments.whole(max_runs, "max_runs", minimum=1)

@@ -17,7 +17,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from beltsync.diagram.drawing.fitting import choose_bands, parse_page
+from beltsync.diagram.drawing.fitting import choose_bands
 from beltsync.diagram.drawing.scene import scene
 from beltsync.diagram.tree import Subsystem
 

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from beltsync.diagram.spec import check_keys
-from beltsync.diagram.yamlio import LineDict, LineList
-from beltsync.errors import BeltsyncError, DiagramError
+from beltsync.diagram.yamlio import LineDict
+from beltsync.errors import DiagramError
 from beltsync.extensions import entries
 from beltsync.sweep.diagrams import Choice
 

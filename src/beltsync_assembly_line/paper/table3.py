@@ -10,7 +10,7 @@ from __future__ import annotations
 import csv
 from importlib import resources
 
-from beltsync.analysis.engagement import COLUMNS, UNITS
+from beltsync.analysis.engagement import COLUMNS
 
 __all__ = ["SHORT_NAMES", "paper_table3", "tolerance", "within", "compare", "score"]
 
