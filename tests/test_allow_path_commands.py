@@ -103,7 +103,7 @@ def test_capture_refuses_and_allows(tmp_path):
     (local processes or Dask: ``SweepSpec.allow_paths``)."""
     pytest.importorskip("pyarrow")
     pytest.importorskip("tqdm")
-    from beltsync import api
+    from beltsync_assembly_line import api
     write(tmp_path / "data" / "series.csv", "time,value\n0,0\n1,1\n")
     text = (ROOT / "diagrams" / "engagement.yaml").read_text()
     assert text.count("\nblocks:\n") == 1

@@ -23,7 +23,7 @@ import sys
 import numpy as np
 from numba import njit
 
-from beltsync.bench.fused_engagement import GOLDEN, S11, UNIT, mix, sample_index
+from beltsync.bench.fused_support import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
 from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
