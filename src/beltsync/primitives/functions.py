@@ -16,7 +16,7 @@ import math
 import numpy as np
 
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
-from beltsync.primitives.math import Elementwise, divide, sized
+from beltsync.primitives.math import Elementwise, divide, hypot, sized
 
 __all__ = ["UNARY", "BINARY", "apply_function", "Abs", "Sign", "MinMax", "MathFunction"]
 
@@ -78,7 +78,7 @@ def apply_function(code: int, a: float, b: float) -> float:
             odd = a < 0.0 and b % 2.0 == 1.0
             return -np.inf if odd else np.inf
         return math.pow(a, b)
-    return math.hypot(a, b)
+    return hypot(a, b)
 
 
 @register

@@ -30,6 +30,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
     "Saturation", "Gain", "GainParameter", "MULTIPLY", "Bias", "Sum", "Product", "Derivative", "divide",
+    "hypot",
 ]
 
 
@@ -517,6 +518,17 @@ def divide(a: float, b: float) -> float:
             return np.nan
         return np.inf if (a > 0.0) == (np.copysign(1.0, b) > 0.0) else -np.inf
     return a / b
+
+
+def hypot(a: float, b: float) -> float:
+    """sqrt(a^2 + b^2) without overflow or underflow in the squares: the C library's
+    ``hypot``, the same bits on every engine. Block functions call this, never
+    ``math.hypot``: CPython's ``math.hypot`` is an algorithm of its own, which differs
+    from the C library's in the last bit for about 0.2 % of arguments, while numba's
+    ``math.hypot`` and numpy's ``hypot`` (what this calls, in Python and compiled) are
+    the C library's; a diagram would otherwise give other last bits on the python
+    engine than compiled (tests/primitives/test_elementary_bits.py)."""
+    return float(np.hypot(a, b))
 
 
 # -- filtered derivative -------------------------------------------------------------

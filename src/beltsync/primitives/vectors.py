@@ -13,6 +13,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
+from beltsync.primitives.math import hypot
 
 __all__ = ["DotProduct", "Selector", "CartesianToPolar", "PolarToCartesian"]
 
@@ -117,7 +118,7 @@ class CartesianToPolar(Primitive):
     @staticmethod
     def output(t, x, u, p, y):
         """[radius, angle], shape (2,)."""
-        y[0] = math.hypot(u[0], u[1])
+        y[0] = hypot(u[0], u[1])
         y[1] = math.atan2(u[1], u[0])
 
 

@@ -7,7 +7,6 @@ The physics (kinematics, dynamics, Table 1) is in :mod:`beltsync_assembly_line.b
 
 from __future__ import annotations
 
-import math
 from types import MappingProxyType
 
 from beltsync_assembly_line.blocks.arm_model import (
@@ -20,6 +19,7 @@ from beltsync_assembly_line.blocks.arm_model import (
     tip_velocity_tuple,
 )
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
+from beltsync.primitives.math import hypot
 
 __all__ = [
     "START_TIP_POSITION",
@@ -152,7 +152,7 @@ class TipKinematics(Primitive):
         p_P = forward_kinematics_tuple(theta, p)                              # Eqs. 2-3
         v_P = tip_velocity_tuple(theta, theta_dot, p)                         # Eq. 4
         y[0], y[1], y[2], y[3] = p_P[0], p_P[1], v_P[0], v_P[1]
-        y[4] = math.hypot(v_P[0], v_P[1])                                     # Eq. 23
+        y[4] = hypot(v_P[0], v_P[1])                                          # Eq. 23
 
     @classmethod
     def python_kernels(cls, p) -> dict:

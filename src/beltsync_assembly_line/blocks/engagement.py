@@ -24,6 +24,7 @@ import math
 
 
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
+from beltsync.primitives.math import hypot
 
 __all__ = ["EngagementGeometry", "engagement"]
 
@@ -55,7 +56,7 @@ def engagement(p_P, v_P, p_S, v_S, zero_range=0.0):
     r_y = p_S[1] - p_P[1] + 0.0
     w_x = v_S[0] - v_P[0]
     w_y = v_S[1] - v_P[1]
-    range_ = math.hypot(r_x, r_y)
+    range_ = hypot(r_x, r_y)
     los_angle = math.atan2(r_y, r_x)   # Eq. 25 (four-quadrant)
     if range_ <= zero_range or range_ == 0.0:
         return range_, los_angle, 0.0, 0.0
