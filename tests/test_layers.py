@@ -392,7 +392,6 @@ def _module_level(path: Path):
 #: module (issue 23: to go, callers importing from the defining module). The test fails
 #: when an entry is no longer true, so that the list only shrinks.
 KNOWN_RE_EXPORTS = {
-    f"{APPLICATION}.bench.fused_engagement": {"FusedParameters", "parameters_from_model"},
     # base is where a block type is written: Signal, Parameter and the registration
     # call (beltsync.primitives.registry) at hand in one import
     "beltsync.primitives.base": {"Signal", "Parameter", "signal_labels", "register",

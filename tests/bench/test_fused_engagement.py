@@ -14,8 +14,8 @@ import pytest
 pytest.importorskip("numba")
 
 from beltsync.analysis.engagement import engagement_metrics  # noqa: E402
-from beltsync_assembly_line.bench.fused_engagement import (_uniform_pair, parameters_from_model,  # noqa: E402
-                                             run_fused)
+from beltsync_assembly_line.bench.fused_engagement import _uniform_pair, run_fused  # noqa: E402
+from beltsync_assembly_line.bench.fused_model import parameters_from_model  # noqa: E402
 from beltsync.bench.run import engagement_path  # noqa: E402
 from beltsync.diagram.resolve import load_model  # noqa: E402
 from beltsync.primitives.sources import uniform_unit  # noqa: E402

@@ -12,7 +12,8 @@ pytest.importorskip("tqdm")
 import pyarrow.csv as pcsv  # noqa: E402
 import pyarrow.parquet as pq  # noqa: E402
 
-from beltsync_assembly_line.bench.fused_engagement import parameters_from_model, run_fused  # noqa: E402
+from beltsync_assembly_line.bench.fused_engagement import run_fused  # noqa: E402
+from beltsync_assembly_line.bench.fused_model import parameters_from_model  # noqa: E402
 from beltsync.diagram.resolve import load_model  # noqa: E402
 from beltsync.sweep import load_sweep, run_sweep  # noqa: E402
 from beltsync.sweep.schedulers import drive  # noqa: E402

@@ -44,7 +44,7 @@ from beltsync.bench.fused_support import GOLDEN, S11, UNIT, mix, sample_index
 from beltsync.numerics.tableaus import DormandPrince
 from beltsync.sim.numba_support import OWN_KERNELS, heal_cache
 
-__all__ = ["FusedParameters", "parameters_from_model", "fused_run", "run_fused", "bench_kernel",
+__all__ = ["fused_run", "run_fused", "bench_kernel",
            "STATUS"]
 
 #: fused_run's status codes, as the simulator's stop reasons.
