@@ -50,7 +50,10 @@ def test_a_structure_run_again_and_again_is_compiled(tmp_path, monkeypatch):
     monkeypatch.setenv("BELTSYNC_CACHE", str(tmp_path / "cache"))
     monkeypatch.setattr(auto, "_PYTHON_RUNS", {})
     path = tmp_path / "auto_decay.yaml"
-    path.write_text(DIAGRAM.replace("ode4", "ode3"))
+    # a structure of its own (a second-order decay: another state count), not the one
+    # the test above compiled; another method would not do: every fixed-step method of
+    # a structure runs on its one compiled module
+    path.write_text(DIAGRAM.replace("den: [1, rate]", "den: [1, rate, 1]"))
     paths = [simulate(load_model(path, {"rate": str(r)})).engine for r in (1, 2, 3)]
     assert paths == ["python"] * auto.REPEATS + ["compiled"]
 

@@ -55,7 +55,7 @@ def _damage(cache, path) -> int:
     from beltsync.sim.cache import source_digest
     model = load_model(path)
     layout = make_layout(model, model.solver.step)
-    source = generated_source(model, layout, model.solver.method)
+    source = generated_source(model, layout)
     digest = source_digest(source)
     cache.mkdir()
     module = import_source(cache / f"bs_{digest}.py", source, f"heal_test_{digest}")
@@ -98,7 +98,7 @@ def test_a_damaged_cache_heals_in_two_processes_at_once(tmp_path, monkeypatch):
     third = subprocess.run(command, capture_output=True, text=True, env=env, timeout=600)
     assert third.returncode == 0 and third.stderr == "" and third.stdout == outcomes[0][1]
     monkeypatch.setenv("BELTSYNC_CACHE", str(cache))
-    assert is_compiled(model, layout, model.solver.method)
+    assert is_compiled(model, layout)
     # and the run is the loop's: x' = lag, 0.2 lag' = -0.5 x - lag, from x = 1 (the
     # python engine, uncompiled, is the independent reference; ode2 both)
     import json

@@ -42,11 +42,11 @@ def python_kernel(qualified: str, which: str):
     return getattr(kind, which)
 
 
-def generated_as_python(layout, tableau, stop_port):
+def generated_as_python(layout, stop_port):
     namespace = {"np": np, "njit": steploop.njit, "unowned": steploop.unowned,
                  "local_vector": steploop.local_vector, "prange": steploop.prange,
                  "kernel_of": python_kernel}
-    exec(compile(codegen.module_body(layout, tableau, stop_port), "<generated>", "exec"),
+    exec(compile(codegen.module_body(layout, stop_port), "<generated>", "exec"),
          namespace)
     return namespace
 
@@ -64,7 +64,7 @@ def test_the_generated_code_run_as_python_is_the_python_engine(path):
     stop_port = None
     if model.stop is not None:
         stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
-    generated = generated_as_python(layout, tableau, stop_port)
+    generated = generated_as_python(layout, stop_port)
     rules = Rules(model, layout)
     n_last, final_hit = step_count(stop_time, step)
     params = tuple(leaf.block.params for leaf in layout.flat.leaves)
@@ -74,7 +74,7 @@ def test_the_generated_code_run_as_python_is_the_python_engine(path):
         status, rows, times, table, *_ = generated["run"](
             layout.initial_state(), np.zeros(layout.n_inputs), n_last,
             n_last + 1 if final_hit else n_last, step, stop_time, params,
-            *rules.loop_arguments())
+            *rules.loop_arguments(), *steploop.tableau_arguments(tableau))
     python = simulate(model, engine="python", stop_time=stop_time, solver=method)
     assert status == steploop.STOP_TIME and python.stop_reason == "stop_time"
     assert np.array_equal(times[:rows], python.time)

@@ -91,9 +91,8 @@ def test_every_shipped_diagram_runs_bit_for_bit_as_on_the_block_objects(path):
 def test_the_local_vectors_are_made_once_per_run_and_not_shared_between_runs():
     model = load_model(ROOT / "diagrams" / "examples" / "dc_motor.yaml")
     layout = make_layout(model, model.solver.step)
-    _, tableau = get_solver(model.solver.method)
-    first, n_work = python_code.loop_functions(layout, tableau)
-    second, _ = python_code.loop_functions(layout, tableau)
+    first, n_work = python_code.loop_functions(layout)
+    second, _ = python_code.loop_functions(layout)
     assert n_work == sum(leaf.block.n_inputs for leaf in layout.flat.leaves)
     assert first["signals_into"].__globals__ is not second["signals_into"].__globals__
     assert first["signals_into"].__code__ is second["signals_into"].__code__  # compiled once
@@ -169,6 +168,7 @@ def test_the_stage_sums_in_python_floats_are_the_element_loops_bit_for_bit(metho
     unused = {"derivative_into": None}
     python = steploop.bind(unused, tableau, 1, name="run_into")
     loops = steploop.bind(unused, tableau, 1, name="run_into", python_sums=False)
+    A, B, _, _ = steploop.tableau_arguments(tableau)
     rng = np.random.default_rng(5)
     special = [0.0, -0.0, np.inf, -np.inf, np.nan, 1e308, -1e308, 5e-324, 1.0, -1.0]
     for n in (0, 1, 4, 17):
@@ -182,13 +182,13 @@ def test_the_stage_sums_in_python_floats_are_the_element_loops_bit_for_bit(metho
             for s in range(1, tableau.n_stages):
                 a, b = np.full(n, 7.0), np.full(n, 7.0)
                 with np.errstate(all="ignore"):         # inf - inf, as it comes
-                    python.__globals__["stage_state"](a, x, hh, k, s)
-                    loops.__globals__["stage_state"](b, x, hh, k, s)
+                    python.__globals__["stage_state"](a, x, hh, k, s, A)
+                    loops.__globals__["stage_state"](b, x, hh, k, s, A)
                 assert same_bits(a, b)
             a, b = np.full(n, 7.0), np.full(n, 7.0)
             with np.errstate(all="ignore"):
-                python.__globals__["step_state"](a, x, hh, k)
-                loops.__globals__["step_state"](b, x, hh, k)
+                python.__globals__["step_state"](a, x, hh, k, B)
+                loops.__globals__["step_state"](b, x, hh, k, B)
             assert same_bits(a, b)
 
 

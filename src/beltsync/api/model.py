@@ -527,7 +527,7 @@ class Model:
         step = float(step if step is not None else self.resolved.solver.step)
         fixed = is_fixed_step(method)
         compiled = (fixed and math.isfinite(step) and step > 0
-                    and is_compiled(self.resolved, make_layout(self.resolved, step), method))
+                    and is_compiled(self.resolved, make_layout(self.resolved, step)))
         return {"method": method, "fixed_step": fixed, "step": step,
                 "compiled": bool(compiled), "cache": str(cache_dir())}
 

@@ -73,9 +73,9 @@ def choose(model, layout, method: str, step: float, stop_time: float, probe) -> 
     module docstring); `probe(n)` runs the first `n` steps on the python engine.
     ``budget`` is None for a run expected to finish within the compile's estimate, or
     the seconds after which to give up on the python engine."""
-    if is_compiled(model, layout, method):
+    if is_compiled(model, layout):
         return "compiled", None
-    digest = source_digest(generated_source(model, layout, method))
+    digest = source_digest(generated_source(model, layout))
     if _PYTHON_RUNS.get(digest, 0) >= REPEATS:
         return "compiled", None
     choice = _choose(model, layout, step, stop_time, probe)

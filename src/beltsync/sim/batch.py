@@ -245,7 +245,7 @@ def simulate_batch(model, seeds=None, overrides=None, *, models=None,
     n_threads = _threads(threads)
     chunk = max(1, min(_CHUNK, n // (4 * n_threads))) if n_threads > 1 else n
     collect = _Collector(runner, cases, prepared, u, method, step, stop_time, log)
-    with ChunkRuns(runner, step, stop_time, u, log, n_threads) as runs:
+    with ChunkRuns(runner, method, step, stop_time, u, log, n_threads) as runs:
         given, taken = [], 0        # chunk starts given to the runs, and collected
         for i in range(1, n + 1):
             if i < n:

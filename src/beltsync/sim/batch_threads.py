@@ -26,9 +26,11 @@ from pathlib import Path
 
 import numpy as np
 
+from beltsync.numerics import get_solver
 from beltsync.sim.compiled import import_source
 from beltsync.sim.numba_support import OWN_KERNELS, FastCall, heal_function, type_key
 from beltsync.sim.semantics import step_count
+from beltsync.sim.steploop import tableau_arguments
 
 __all__ = ["nogil_batch", "ChunkRuns", "token", "typed_params"]
 
@@ -42,10 +44,10 @@ run_batch_serial = sys.modules["{module}"].run_batch_serial
 
 @njit(cache=True, nogil=True)
 def run_batch_nogil(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index, stop_index,
-                    stop_sign, thresholds, afters, flag_index, keep_rows):
+                    stop_sign, thresholds, afters, flag_index, keep_rows, A, B, C, fsal):
     return run_batch_serial(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index,
                             stop_index, stop_sign, thresholds, afters, flag_index,
-                            keep_rows)
+                            keep_rows, A, B, C, fsal)
 '''
 
 _WRAPPERS: dict = {}
@@ -118,6 +120,8 @@ class ChunkRuns:
     ----------
     runner : CompiledRunner
         The batch's compiled model.
+    method : str
+        The fixed-step method (its tableau is passed to the loop).
     step, stop_time : float
         The runs' step and stop time (s).
     inputs : ndarray
@@ -128,8 +132,8 @@ class ChunkRuns:
         Worker threads.
     """
 
-    def __init__(self, runner, step: float, stop_time: float, inputs: np.ndarray,
-                 keep_rows: bool, threads: int):
+    def __init__(self, runner, method: str, step: float, stop_time: float,
+                 inputs: np.ndarray, keep_rows: bool, threads: int):
         self._function = nogil_batch(runner.module)
         n_last, final_hit = step_count(stop_time, step)
         log_index, stop_index, sign, _, _, flag_index = runner.rules.loop_arguments()
@@ -138,6 +142,7 @@ class ChunkRuns:
                        float(stop_time))
         self._loop = (log_index, stop_index, sign)
         self._flags, self._keep_rows = flag_index, bool(keep_rows)
+        self._tableau = tableau_arguments(get_solver(method)[1])
         self._key = ("nogil", token(runner._key), type_key(runner._x0.copy()),
                      type_key(self._inputs), self._keep_rows)
         self._done: dict = {}
@@ -175,7 +180,7 @@ class ChunkRuns:
         arguments = (x0s, self._inputs, *self._fixed, items, *self._loop,
                      np.ascontiguousarray(thresholds, dtype=float),
                      np.ascontiguousarray(afters, dtype=float), self._flags,
-                     self._keep_rows)
+                     self._keep_rows, *self._tableau)
         if not self._workers or (self._function, self._key) not in _CALLED:
             # no workers, or the first call (may compile: numba's notes stay here)
             self._done[start] = self._call(arguments)

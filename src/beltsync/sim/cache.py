@@ -13,7 +13,6 @@ import os
 from pathlib import Path
 
 from beltsync.errors import BeltsyncError
-from beltsync.numerics import get_solver
 from beltsync.sim.codegen import module_source
 from beltsync.sim.layout import Layout
 
@@ -61,13 +60,13 @@ def source_digest(source: str) -> str:
     return hashlib.sha1(source.encode()).hexdigest()[:16]
 
 
-def generated_source(model, layout: Layout, method: str) -> str:
-    """The generated module's text for `model` and the fixed-step `method`."""
-    _, tableau = get_solver(method)
+def generated_source(model, layout: Layout) -> str:
+    """The generated module's text for `model`: one for every fixed-step method (the
+    method's tableau is an argument of its loop)."""
     stop_port = None
     if model.stop is not None:
         stop_port = (layout.flat.index(model.stop.signal.leaf), model.stop.signal.port)
-    return module_source(layout, tableau, stop_port)
+    return module_source(layout, stop_port)
 
 
 def in_numba_cache(module) -> bool:
@@ -93,11 +92,11 @@ def _indexed(path: Path) -> bool:
     return False
 
 
-def is_compiled(model, layout: Layout, method: str = "ode5") -> bool:
-    """Whether the fast path of `model`'s structure for `method` is compiled already:
-    in this process, or in numba's disk cache (by an earlier process or ``beltsync
-    compile``), so that a run costs no compile."""
-    digest = source_digest(generated_source(model, layout, method))
+def is_compiled(model, layout: Layout) -> bool:
+    """Whether the fast path of `model`'s structure is compiled already (for every
+    fixed-step method at once): in this process, or in numba's disk cache (by an
+    earlier process or ``beltsync compile``), so that a run costs no compile."""
+    digest = source_digest(generated_source(model, layout))
     module = MODULES.get(digest)
     if module is not None:
         return in_numba_cache(module)

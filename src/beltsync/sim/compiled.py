@@ -38,6 +38,7 @@ from beltsync.sim.loops import failure_result, memory_size
 from beltsync.sim.numba_support import FastCall, heal_cache, set_cache_notice, type_key
 from beltsync.sim.results import Run
 from beltsync.sim.semantics import Rules, finish, step_count
+from beltsync.sim.steploop import tableau_arguments
 
 __all__ = ["compiled_engine", "CompiledRunner", "fast_call", "fast_path_refusal"]
 
@@ -186,21 +187,24 @@ class CompiledRunner:
         n_hold = n_last + 1 if final_hit else n_last     # steps whose start is a hit
         params, key, memory, x0, inputs, call_key = self._arguments(params, x0, inputs)
         arguments = (x0, inputs, int(n_last), int(n_hold), float(step), float(stop_time),
-                     params, *rules.loop_arguments())
+                     params, *rules.loop_arguments(), *tableau_arguments(tableau))
         outcome = self._call_run(call_key, arguments)
         return failure_result(finish(rules, layout, self.engine(params, key), tableau,
                                      outcome, lambda _t: inputs, method=method, step=step,
                                      stop_time=stop_time), layout.flat, memory)
 
-    def prime(self, step: float, n_inputs: int) -> None:
+    def prime(self, step: float, n_inputs: int, method: str = "ode5") -> None:
         """Compile the step loop (or load it from numba's cache) for the argument types
         of a run of the model's own parameters and initial state, by a run of no step
-        (the signals at ``t = 0`` evaluated, nothing returned): a block numba cannot
-        compile fails here. The loop's ``signals`` and ``derivatives`` entry points
+        of `method` (the signals at ``t = 0`` evaluated, nothing returned; every
+        fixed-step method's tableau has the same types, so one compile serves them
+        all): a block numba cannot compile fails here. The loop's ``signals`` and ``derivatives`` entry points
         compile only when a run needs them (a crossing inside a step, a message)."""
         params, _, _, x0, inputs, call_key = self._arguments(None, None, np.zeros(n_inputs))
+        _, tableau = get_solver(method)
         self._call_run(call_key, (x0, inputs, 0, 1, float(step), float(step), params,
-                                  *self.rules.loop_arguments()))
+                                  *self.rules.loop_arguments(),
+                                  *tableau_arguments(tableau)))
 
     def _arguments(self, params, x0, inputs):
         """``(params, key, memory, x0, inputs, call_key)`` of a run (see :meth:`run`):
@@ -258,14 +262,14 @@ _REFUSALS: dict = {}
 
 def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                     ) -> CompiledRunner | None:
-    """The compiled runner of `model` for the fixed-step `method`, or None if numba is
+    """The compiled runner of `model` (primed with the fixed-step `method`; it runs
+    every fixed-step method of the structure), or None if numba is
     missing or cannot compile a block (a warning then says why). `notify`, if given, is
     called with a line of text before a structure not in the cache is compiled."""
     try:
         import numba  # noqa: F401
     except ImportError:  # pragma: no cover - numba is a dependency
         return None
-    _, tableau = get_solver(method)
     for kind in {leaf.block.type for leaf in layout.flat.leaves}:
         if getattr(kind, "compilable", True) is False:
             warnings.warn(f"the fast path cannot compile this diagram ({kind.type_name} "
@@ -286,7 +290,7 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
         if notify is not None:
             notify(f"running on the python engine: {reason}")
         return None
-    source = generated_source(model, layout, method)
+    source = generated_source(model, layout)
     if source in _FAILED:
         return None
     try:
@@ -299,7 +303,7 @@ def compiled_engine(model, layout: Layout, method: str = "ode5", notify=None
                        f"20-40 s; cached in {cache_dir()})")
             # compile the run loop now (or load it from the cache), so that failures
             # show here; once per structure and parameter types, then a cheap call
-            runner.prime(layout.step, layout.n_inputs)
+            runner.prime(layout.step, layout.n_inputs, method)
         return runner
     except Exception as error:  # numba's errors have no common base class
         if type(error).__module__.startswith("numba") or "numba" in type(error).__name__.lower():

@@ -105,9 +105,9 @@ def _vector(size: int) -> np.ndarray:
     return np.zeros(max(size, 1))
 
 
-def _code(layout: Layout, tableau, stop_port):
+def _code(layout: Layout, stop_port):
     """The code object of the structure's generated module, compiled once."""
-    text = _hoisted(codegen.module_body(layout, tableau, stop_port))
+    text = _hoisted(codegen.module_body(layout, stop_port))
     with _LOCK:
         code = _CODE.get(text)
         if code is None:
@@ -118,7 +118,7 @@ def _code(layout: Layout, tableau, stop_port):
     return code
 
 
-def loop_functions(layout: Layout, tableau, stop_port=None) -> tuple[dict, int]:
+def loop_functions(layout: Layout, stop_port=None) -> tuple[dict, int]:
     """The generated functions of :data:`FUNCTIONS` for one run, and the size of
     their work vector (``n_work`` of :func:`beltsync.sim.steploop.bind`).
 
@@ -126,8 +126,6 @@ def loop_functions(layout: Layout, tableau, stop_port=None) -> tuple[dict, int]:
     ----------
     layout : Layout
         The flat model's layout.
-    tableau : type[ButcherTableau]
-        The fixed-step method.
     stop_port : tuple, optional
         ``(leaf index, output port)`` of the stop signal, if any.
 
@@ -150,7 +148,7 @@ def loop_functions(layout: Layout, tableau, stop_port=None) -> tuple[dict, int]:
     namespace = {"np": np, "njit": steploop.njit, "prange": steploop.prange,
                  "unowned": steploop.unowned, "local_vector": _vector,
                  "_vector": _vector, "kernel_of": kernel_of}
-    exec(_code(layout, tableau, stop_port), namespace)
+    exec(_code(layout, stop_port), namespace)
     for i, leaf in enumerate(layout.flat.leaves):
         for which, function in python_floats(leaf.block).items():
             namespace[f"{_KERNEL_NAMES[which]}_{i}"] = function

@@ -268,7 +268,7 @@ def _generated_run(rules: Rules, layout: Layout, engine, tableau, arguments: tup
     then made again on the block objects, which give NaN there, and ends the same).
 
     `arguments` are the step loop's ``(u, n_last, n_hold, step, stop_time)``."""
-    loop_functions, n_work = python_code.loop_functions(layout, tableau, rules.stop_port)
+    loop_functions, n_work = python_code.loop_functions(layout, rules.stop_port)
     if functions is not None:
         loop_functions = functions(loop_functions)
     loop = steploop.bind(loop_functions, tableau, layout.n_signals, n_work)

@@ -19,8 +19,11 @@ rules). It calls six functions of the model at hand, named as globals:
 ``stop_signal_into(t, x, u, P, y, w)``
     at least the stop condition's signal;
 
-and the tableau as constants ``N_STAGES``, ``FSAL``, ``A``, ``B``, ``C`` with the sizes
-``N_SIGNALS`` and ``N_WORK``. Two ways bind them:
+and the sizes ``N_SIGNALS`` and ``N_WORK`` as constants. The fixed-step method is no
+constant: its Butcher tableau comes as the loop's last arguments ``A`` (shape
+``(n_stages, n_stages)``), ``B``, ``C`` (shape ``(n_stages,)``) and ``fsal``
+(:func:`tableau_arguments`), so one compiled loop serves every fixed-step method. Two
+ways bind the functions:
 
 - the compiled engine (:mod:`beltsync.sim.compiled`) writes the model's functions into
   a generated module and appends this module's text from the line after
@@ -39,7 +42,7 @@ import types
 
 import numpy as np
 
-__all__ = ["bind", "run", "run_into", "run_batch", "all_finite", "STOP_TIME", "CONDITION_AT_START",
+__all__ = ["bind", "tableau_arguments", "run", "run_into", "run_batch", "all_finite", "STOP_TIME", "CONDITION_AT_START",
            "CONDITION_IN_STEP", "NONFINITE", "FLAG", "COMPILED_FROM_HERE"]
 
 
@@ -69,15 +72,32 @@ def _unbound(*args):
 
 hold_into = signals_into = stage_signals_into = updates_into = stop_signal_into = _unbound
 derivative_into = _unbound
-N_SIGNALS = N_WORK = N_STAGES = 1
-FSAL = False
-A = B = C = np.zeros(1)
+N_SIGNALS = N_WORK = 1
+
+
+_TABLEAU_ARGUMENTS: dict = {}
+
+
+def tableau_arguments(tableau) -> tuple:
+    """``(A, B, C, fsal)``, the step loop's last arguments for the fixed-step method
+    `tableau` (a :class:`~beltsync.numerics.tableaus.ButcherTableau` type): its
+    coefficients as C-contiguous float arrays of shapes ``(n_stages, n_stages)``,
+    ``(n_stages,)``, ``(n_stages,)`` (always of the same numba types, whatever the
+    method, so one compiled signature serves them all) and whether it is FSAL (bool).
+    Made once per tableau and shared: not to be written."""
+    if tableau not in _TABLEAU_ARGUMENTS:
+        A = np.array(tableau.A, dtype=float).reshape(tableau.n_stages, tableau.n_stages)
+        B = np.array(tableau.B, dtype=float).reshape(tableau.n_stages)
+        C = np.array(tableau.C, dtype=float).reshape(tableau.n_stages)
+        _TABLEAU_ARGUMENTS[tableau] = (A, B, C, bool(tableau.fsal))
+    return _TABLEAU_ARGUMENTS[tableau]
 
 
 def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = "run",
          python_sums: bool = True):
     """``run`` with the model's functions (the five names of the module docstring, as
-    Python callables) and `tableau` as its globals: the loop of every uncompiled engine.
+    Python callables) as its globals and `tableau`'s :func:`tableau_arguments` as the
+    defaults of its last arguments: the loop of every uncompiled engine.
 
     Parameters
     ----------
@@ -107,28 +127,22 @@ def bind(functions: dict, tableau, n_signals: int, n_work: int = 1, name: str = 
             stage(t, x, u, P, y, w)
             updates(t, x, u, P, y, w, dx)
         names["derivative_into"] = derivative_into
-    names.update(N_SIGNALS=n_signals, N_WORK=n_work, N_STAGES=tableau.n_stages,
-                 FSAL=bool(tableau.fsal), A=np.asarray(tableau.A), B=np.asarray(tableau.B),
-                 C=np.asarray(tableau.C))
-    # the stage sums in Python floats (the same operations in the same order as the
-    # element loops the compiled loop runs, without a numpy scalar for every term)
-    names["A_ROWS"] = [[float(a) for a in row[:s]] for s, row in enumerate(names["A"])]
-    names["B_ROW"] = [float(b) for b in names["B"]]
-    for name in ("stage_state", "step_state"):
-        written = globals()[("_python_" if python_sums else "") + name]
-        names[name] = types.FunctionType(written.__code__, names, name)
-    for name in ("run_into", "run_batch", "run"):
-        function = globals()[name]
-        names[name] = types.FunctionType(function.__code__, names, name,
-                                         function.__defaults__)
+    names.update(N_SIGNALS=n_signals, N_WORK=n_work)
+    for written_name in ("stage_state", "step_state"):
+        written = globals()[("_python_" if python_sums else "") + written_name]
+        names[written_name] = types.FunctionType(written.__code__, names, written_name)
+    defaults = tableau_arguments(tableau)            # the method: A, B, C, fsal
+    for loop_name in ("run_into", "run_batch", "run"):
+        function = globals()[loop_name]
+        names[loop_name] = types.FunctionType(function.__code__, names, loop_name, defaults)
     return names[name]
 
 
-def _python_stage_state(xs, x, hh, k, s):
+def _python_stage_state(xs, x, hh, k, s, A):
     """:func:`stage_state` for Python callers (bound by :func:`bind`): the same sums,
     term by term from 0.0 in the order of ``j``, in Python floats (IEEE doubles, as
-    numpy's: the same numbers to the last bit)."""
-    row = A_ROWS[s]                                          # noqa: F821 - bound
+    numpy's: the same numbers to the last bit, without a numpy scalar for every term)."""
+    row = A[s, :s].tolist()
     out = []
     for start, column in zip(x.tolist(), zip(*k[:s].tolist())):
         acc = 0.0
@@ -138,13 +152,14 @@ def _python_stage_state(xs, x, hh, k, s):
     xs[:] = out
 
 
-def _python_step_state(x_new, x, hh, k):
+def _python_step_state(x_new, x, hh, k, B):
     """:func:`step_state` for Python callers (bound by :func:`bind`), as
     :func:`_python_stage_state`."""
     out = []
+    row = B.tolist()
     for start, column in zip(x.tolist(), zip(*k.tolist())):
         acc = 0.0
-        for weight, term in zip(B_ROW, column):              # noqa: F821 - bound
+        for weight, term in zip(row, column):
             acc += weight * term
         out.append(start + hh * acc)
     x_new[:] = out
@@ -208,9 +223,10 @@ def fold_extremes(extremes, rows, n):
 
 
 @njit(inline="always")
-def stage_state(xs, x, hh, k, s):
+def stage_state(xs, x, hh, k, s, A):
     """The state at stage `s` of a step of length `hh` from `x`: ``xs[m] = x[m] + hh *
-    sum_j A[s, j] k[j, m]`` over ``j < s``, each sum from 0.0 in the order of `j`.
+    sum_j A[s, j] k[j, m]`` over ``j < s`` (`A` the tableau's matrix), each sum from 0.0
+    in the order of `j`.
     Compiled, numba inlines it into the loop before typing (no function of its own to
     compile, as :data:`beltsync.sim.codegen.INLINED`)."""
     for m in range(x.size):
@@ -221,20 +237,21 @@ def stage_state(xs, x, hh, k, s):
 
 
 @njit(inline="always")
-def step_state(x_new, x, hh, k):
+def step_state(x_new, x, hh, k, B):
     """The state at the end of the step: ``x_new[m] = x[m] + hh * sum_s B[s] k[s, m]``,
-    each sum from 0.0 in the order of `s`."""
+    each sum from 0.0 in the order of `s` (`B` the tableau's weights)."""
     for m in range(x.size):
         acc = 0.0
-        for s in range(N_STAGES):
+        for s in range(B.size):
             acc += B[s] * k[s, m]
         x_new[m] = x[m] + hh * acc
 
 
 @njit(cache=True)
 def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign,
-        threshold, after, flag_index):
-    """The fixed-step loop over steps ``n = 0 .. n_last``.
+        threshold, after, flag_index, A, B, C, fsal):
+    """The fixed-step loop over steps ``n = 0 .. n_last`` of the method of Butcher
+    tableau ``A, B, C`` (first same as last if `fsal`: :func:`tableau_arguments`).
 
     Steps ``n < n_hold`` have sample hits. Returns ``(status, rows, times, table, x,
     x_new, k, t, hh)``: the status (the constants above), the number of logged rows
@@ -246,12 +263,12 @@ def run(x0, u, n_last, n_hold, h, stop_time, P, log_index, stop_index, stop_sign
     table = np.empty((n_last + 1, log_index.size))
     return run_into(times, table, np.empty((2, 0)), True, x0, u, n_last, n_hold, h,
                     stop_time, P, log_index, stop_index, stop_sign, threshold, after,
-                    flag_index)
+                    flag_index, A, B, C, fsal)
 
 
 @njit(cache=True)
 def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_time, P,
-             log_index, stop_index, stop_sign, threshold, after, flag_index):
+             log_index, stop_index, stop_sign, threshold, after, flag_index, A, B, C, fsal):
     """:func:`run` logging into `times` and `table`: every row if `keep_rows`, else
     only the last row (row 0), the smallest and largest value of each logged column
     kept in ``extremes[0]`` and ``extremes[1]`` (shape ``(2, n_logged)``; a NaN, once
@@ -266,12 +283,13 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
             extremes[1, j] = -np.inf
     logged = table if keep_rows else np.empty((N_FOLD, n_log))
     owned = (np.zeros(N_SIGNALS), np.zeros(N_WORK), x0.copy(), x0.copy(), x0.copy(),
-             x0.copy(), np.zeros((N_STAGES, x0.size)), u.copy())
+             x0.copy(), np.zeros((B.size, x0.size)), u.copy())
     # compiled, the loop works on unowned views of these (see `unowned`); `owned`
     # keeps the memory alive and is what is returned
     y, w, x, xh, xs, x_new = (unowned(owned[0]), unowned(owned[1]), unowned(owned[2]),
                               unowned(owned[3]), unowned(owned[4]), unowned(owned[5]))
     k, u, P = unowned(owned[6]), unowned(owned[7]), unowned(P)
+    n_stages = B.size
     have_k0 = False
     status = STOP_TIME
     rows = 0
@@ -311,21 +329,21 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
         hh = h if n + 1 < n_last else min(h, stop_time - t)
         if not have_k0:
             updates_into(t, x, u, P, y, w, k[0])     # y: the signals at (t, x), just done
-        for s in range(1, N_STAGES):
-            stage_state(xs, x, hh, k, s)
+        for s in range(1, n_stages):
+            stage_state(xs, x, hh, k, s, A)
             derivative_into(t + C[s] * hh, xs, u, P, y, w, k[s])
-        if FSAL:
+        if fsal:
             x_new[:] = xs
         else:
-            step_state(x_new, x, hh, k)
+            step_state(x_new, x, hh, k, B)
         # 4. the stop condition at the step's end
         if stop_index >= 0 and t + hh >= after:
             stop_signal_into(t + hh, x_new, u, P, y, w)
             if np.isfinite(y[stop_index]) and stop_sign * (y[stop_index] - threshold) <= 0:
                 status = CONDITION_IN_STEP
                 break
-        if FSAL:
-            k[0] = k[N_STAGES - 1]
+        if fsal:
+            k[0] = k[n_stages - 1]
             have_k0 = True
         else:
             have_k0 = False
@@ -340,7 +358,7 @@ def run_into(times, table, extremes, keep_rows, x0, u, n_last, n_hold, h, stop_t
 
 @njit(cache=True, parallel=True)
 def run_batch(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index, stop_index, stop_sign,
-              thresholds, afters, flag_index, keep_rows):
+              thresholds, afters, flag_index, keep_rows, A, B, C, fsal):
     """:func:`run_into` for each case ``c`` of the initial states ``x0s[c]`` (shape
     ``(n_cases, n_states)``), parameter tuples ``Ps[c]`` (a list) and stop condition
     ``thresholds[c]``, ``afters[c]``, in parallel over the cases. With `keep_rows` every row is logged (``times`` of shape ``(n_cases,
@@ -360,14 +378,14 @@ def run_batch(x0s, u, n_last, n_hold, h, stop_time, Ps, log_index, stop_index, s
     h_last = np.zeros(n_cases)
     x_last = np.zeros((n_cases, n_states))
     x_end = np.zeros((n_cases, n_states))
-    k_last = np.zeros((n_cases, N_STAGES, n_states))
+    k_last = np.zeros((n_cases, B.size, n_states))
     times = np.zeros((n_cases, n_rows))
     table = np.zeros((n_cases, n_rows, n_log))
     extremes = np.zeros((n_cases, 2, n_log))
     for c in prange(n_cases):
         outcome = run_into(times[c], table[c], extremes[c], keep_rows, x0s[c], u, n_last,
                            n_hold, h, stop_time, Ps[c], log_index, stop_index, stop_sign,
-                           thresholds[c], afters[c], flag_index)
+                           thresholds[c], afters[c], flag_index, A, B, C, fsal)
         status[c], rows[c], t_last[c], h_last[c] = outcome[0], outcome[1], outcome[7], outcome[8]
         x_last[c] = outcome[4]
         x_end[c] = outcome[5]
