@@ -43,3 +43,22 @@ def test_the_fingerprint_follows_the_contents_not_the_place(tmp_path):
     arm = copies[1] / "beltsync_assembly_line" / "blocks" / "arm.py"
     arm.write_text(arm.read_text() + "\n# an edit\n")
     assert fingerprint_in(copies[1]) != first
+
+
+def test_the_modules_of_a_kernel_are_followed_through_its_helpers():
+    """A guidance law's output calls damped_inverse_solve_tuple (guidance.py), which calls
+    the arm's tip_jacobian_tuple (arm_model.py): every module on that chain is compiled
+    into the kernel (registered with numba) and enters the fingerprint, whichever block
+    types a process compiled before (the law alone failed to compile in a fresh worker);
+    another package's modules are taken where a block module names one of their
+    functions (collections.namedtuple) and not followed further."""
+    from beltsync.sim.codegen import kernel_modules
+    from beltsync_assembly_line.blocks.guidance_laws import PnGuidance
+    names = kernel_modules({PnGuidance})
+    for module in ("beltsync_assembly_line.blocks.guidance_laws",
+                   "beltsync_assembly_line.blocks.guidance",
+                   "beltsync_assembly_line.blocks.arm_model",
+                   "beltsync.primitives.base"):
+        assert module in names, module
+    assert {name.split(".")[0] for name in names} == {"beltsync", "beltsync_assembly_line",
+                                                      "collections"}, names

@@ -29,7 +29,7 @@ from beltsync.primitives.base import Parameter, Signal, register
 from beltsync.primitives.linear import StateSpace
 from beltsync.primitives.math import BroadcastParameter, element, sized
 from beltsync.primitives.sampled import (SAMPLING_DERIVED, SAMPLING_PARAMS, Sampled,
-                                         SampledElementwise)
+                                         SampledElementwise, shift_in)
 
 __all__ = ["method_code", "UnitDelay", "DiscreteTransferFunction", "DiscreteStateSpace",
            "DiscreteIntegrator", "METHODS", "FORWARD_EULER", "BACKWARD_EULER",
@@ -80,10 +80,7 @@ class UnitDelay(SampledElementwise):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[next, y_k] = [u_k, next] at a hit, shape (2 n,)."""
-        n = u.size
-        for i in range(n):
-            xh[n + i] = x[i]
-            xh[i] = u[i]
+        shift_in(x, u, xh)
 
 
 # -- discrete transfer function ------------------------------------------------------

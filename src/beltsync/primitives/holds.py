@@ -8,7 +8,7 @@ its own (not inherited or constant).
 from __future__ import annotations
 
 from beltsync.primitives.base import Parameter, Signal, register, sample_index
-from beltsync.primitives.sampled import SAMPLING_PARAMS, SampledElementwise
+from beltsync.primitives.sampled import SAMPLING_PARAMS, SampledElementwise, shift_in
 
 __all__ = ["FirstOrderHold"]
 
@@ -39,10 +39,7 @@ class FirstOrderHold(SampledElementwise):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[u_k, u_(k-1)] at a hit, shape (2 n,)."""
-        n = u.size
-        for i in range(n):
-            xh[n + i] = x[i]
-            xh[i] = u[i]
+        shift_in(x, u, xh)
 
     @staticmethod
     def output(t, x, u, p, y):

@@ -49,6 +49,7 @@ from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Primitive, Signal, register
 from beltsync.primitives.math import (BroadcastParameter, Elementwise, broadcast_size,
                                       element)
+from beltsync.primitives.sampled import shift_in
 
 __all__ = ["Memory", "Merge"]
 
@@ -84,10 +85,7 @@ class Memory(Elementwise):
     @staticmethod
     def hold(t, x, u, p, xh):
         """[next, y_held] = [u(t_n), next] at the major step t_n, shape (2 n,)."""
-        n = u.size
-        for i in range(n):
-            xh[n + i] = x[i]
-            xh[i] = u[i]
+        shift_in(x, u, xh)
 
     @staticmethod
     def output(t, x, u, p, y):

@@ -49,7 +49,7 @@ from beltsync.primitives.base import Parameter, Primitive
 from beltsync.primitives.math import Elementwise
 
 __all__ = ["SAMPLING_PARAMS", "SAMPLING_DERIVED", "INHERITED", "sampling", "Sampled",
-           "SampledElementwise", "sample_time_kind"]
+           "SampledElementwise", "sample_time_kind", "shift_in"]
 
 #: The sample time written -1: inherited from the driving sampled blocks.
 INHERITED = -1.0
@@ -63,6 +63,16 @@ SAMPLING_PARAMS = (
 #: Derived sampling values: the period Ts (s; -1 inherited, inf constant) and the
 #: time of the first hit (s).
 SAMPLING_DERIVED = ("period", "first_hit")
+
+
+def shift_in(x, u, xh):
+    """The held memory of a delay by one hit (unit_delay, first_order_hold) or one major
+    step (memory): ``xh = [u, x[0:n]]`` with ``n = u.size``, the newest value first and
+    the previous newest after it; `x`, `xh` of shape (2 n,), `u` of shape (n,)."""
+    n = u.size
+    for i in range(n):
+        xh[n + i] = x[i]
+        xh[i] = u[i]
 
 
 def sample_time_kind(period: float) -> str:

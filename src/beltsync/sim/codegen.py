@@ -54,21 +54,32 @@ HEADER_IMPORTS = [
 
 def kernel_modules(kinds) -> set:
     """Names of the modules whose functions are compiled into the kernels of the block
-    types `kinds`: each type's module, the modules it takes functions from (their
-    module-level functions are registered with numba and compiled where called), and
-    :mod:`beltsync.primitives.base`."""
-    names = {"beltsync.primitives.base"}
+    types `kinds`: each type's module, the modules it takes functions from and, within
+    beltsync and the types' own packages, the modules those take functions from, and so
+    on (their module-level functions are registered with numba and compiled where
+    called), and :mod:`beltsync.primitives.base`."""
+    names, todo = {"beltsync.primitives.base"}, []
     for kind in kinds:
-        module = sys.modules.get(kind.__module__)
-        if module is None:
-            continue
-        names.add(module.__name__)
+        if kind.__module__ in sys.modules:
+            todo.append(kind.__module__)
         extra = getattr(kind, "source_modules", None)      # python_function's callables
-        names.update(m for m in (extra() if extra else ()) if m in sys.modules)
-        for obj in list(vars(module).values()):
+        todo.extend(m for m in (extra() if extra else ()) if m in sys.modules)
+    # the modules found are read in turn, those of the block types' own packages (and
+    # beltsync's) followed further: a helper may call a helper of a third module (a
+    # guidance law's damped_inverse_solve_tuple calls the arm's tip_jacobian_tuple);
+    # another package's (numpy's) functions are taken where a block module names them
+    packages = {"beltsync"} | {m.split(".")[0] for m in todo}
+    scanned = set()
+    while todo:
+        name = todo.pop()
+        names.add(name)
+        if name in scanned or name.split(".")[0] not in packages:
+            continue
+        scanned.add(name)
+        for obj in list(vars(sys.modules[name]).values()):
             owner = getattr(obj, "__module__", None)
             if inspect.isfunction(obj) and owner in sys.modules and owner != "builtins":
-                names.add(owner)
+                todo.append(owner)
     return names
 
 
