@@ -30,7 +30,7 @@ from beltsync.primitives.base import Parameter, Primitive, Signal, register
 __all__ = [
     "BroadcastParameter", "broadcast_size", "element", "sized", "feedthrough_if",
     "Saturation", "Gain", "GainParameter", "MULTIPLY", "Bias", "Sum", "Product", "Derivative", "divide",
-    "hypot",
+    "hypot", "band_crossings",
 ]
 
 
@@ -101,6 +101,16 @@ def broadcast_size(p, names, size: str | None = "size") -> int:
 def element(a, i: int) -> float:
     """Element `i` of a broadcast parameter `a`: its one number, or ``a[i]``."""
     return a.flat[0] if a.size == 1 else a.flat[i]     # .flat: no copy, also compiled
+
+
+def band_crossings(u, upper, lower, z) -> None:
+    """The zero-crossing signals of a band ``[lower, upper]`` (broadcast parameters, as
+    :func:`element` reads them): ``z = [u - upper, u - lower]``, shape (2 n,) for `u`
+    of shape (n,); saturation's limits and dead_zone's region."""
+    n = u.size
+    for i in range(n):
+        z[i] = u[i] - element(upper, i)
+        z[n + i] = u[i] - element(lower, i)
 
 
 def sized(signal: Signal, size: int, **changes) -> Signal:
@@ -205,10 +215,7 @@ class Saturation(Elementwise):
     @staticmethod
     def crossings(t, x, u, p, z):
         """u - upper (n), then u - lower (n)."""
-        n = u.size
-        for i in range(n):
-            z[i] = u[i] - element(p.upper, i)
-            z[n + i] = u[i] - element(p.lower, i)
+        band_crossings(u, p.upper, p.lower, z)
 
     @staticmethod
     def mode_output(t, x, u, p, s, y):

@@ -28,7 +28,7 @@ import numpy as np
 
 from beltsync.errors import ParameterError
 from beltsync.primitives.base import Parameter, Signal, register
-from beltsync.primitives.math import BroadcastParameter, Elementwise, element
+from beltsync.primitives.math import BroadcastParameter, Elementwise, band_crossings, element
 
 __all__ = ["round_half_away", "DeadZone", "Quantizer", "RateLimiter", "Backlash", "Relay"]
 
@@ -98,10 +98,7 @@ class DeadZone(Elementwise):
     @staticmethod
     def crossings(t, x, u, p, z):
         """u - end (n), then u - start (n)."""
-        n = u.size
-        for i in range(n):
-            z[i] = u[i] - element(p.end, i)
-            z[n + i] = u[i] - element(p.start, i)
+        band_crossings(u, p.end, p.start, z)
 
     @staticmethod
     def mode_output(t, x, u, p, s, y):
