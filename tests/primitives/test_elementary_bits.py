@@ -52,6 +52,8 @@ def test_hypot_is_the_same_in_python_and_compiled():
 
 def test_hypot_is_the_c_librarys_and_exact_where_that_is_known():
     assert hypot(3.0, 4.0) == 5.0 and hypot(-5.0, 12.0) == 13.0
+    # no overflow in the squares; 1e-15: the C library's hypot and sqrt(2) * 1e300 are
+    # each within an ulp (1.1e-16 relative) of the exact value, a few ulps apart at most
     assert hypot(1e300, 1e300) == pytest.approx(math.sqrt(2.0) * 1e300, rel=1e-15)
     assert hypot(np.inf, np.nan) == np.inf and math.isnan(hypot(np.nan, 1.0))
     assert hypot(5e-324, 0.0) == 5e-324
